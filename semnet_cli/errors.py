@@ -1,0 +1,50 @@
+"""Errors that reach the user as one line: ``semnet: error: FILE:LINE: what is wrong``."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+
+class SemnetError(Exception):
+    """A problem with the user's input; the CLI prints it as one line and exits 2."""
+
+    def __init__(self, message: str, path: str | Path | None = None, line: int | None = None) -> None:
+        self.message = message
+        self.path = str(path) if path is not None else None
+        self.line = line
+        super().__init__(self.render())
+
+    def render(self) -> str:
+        """The error as ``FILE:LINE: message`` (place parts omitted when unknown)."""
+        place = ""
+        if self.path is not None:
+            place = self.path if self.line is None else f"{self.path}:{self.line}"
+            place += ": "
+        return place + self.message
+
+
+class CheckFailed(Exception):
+    """A check the user asked for (``--expect``) failed: exit code 1."""
+
+
+@dataclass
+class ProblemList:
+    """Collects every problem found in one file so that all of them are reported at once."""
+
+    path: str
+    problems: list[tuple[int | None, str]] = field(default_factory=list)
+
+    def add(self, line: int | None, message: str) -> None:
+        self.problems.append((line, message))
+
+    def raise_if_any(self) -> None:
+        """Raise one SemnetError listing every problem (first one on the error line)."""
+        if not self.problems:
+            return
+        self.problems.sort(key=lambda p: (p[0] or 0))
+        line, message = self.problems[0]
+        if len(self.problems) > 1:
+            rest = "; ".join(f"line {ln}: {msg}" if ln else msg for ln, msg in self.problems[1:])
+            message = f"{message} (and {len(self.problems) - 1} more: {rest})"
+        raise SemnetError(message, self.path, line)

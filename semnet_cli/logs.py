@@ -1,0 +1,352 @@
+"""Reading and writing semnet's logs: MCAP files with JSON messages, and JSON-lines streams.
+
+Every log is an MCAP file whose messages are JSON objects described by ``jsonschema``
+schemas (so Foxglove shows them), in zstd-compressed chunks, with times as integer
+nanoseconds. Writers are atomic: they write to a temporary file beside the target and
+rename it into place on :meth:`LogWriter.close`, so bad input never leaves a half-written
+file, while an interrupted recording that is closed normally is still a valid log.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import tempfile
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import IO, Any
+
+from mcap.exceptions import McapError
+from mcap.reader import make_reader
+from mcap.writer import CompressionType, Writer
+
+from semnet_cli.errors import SemnetError
+
+MCAP_MAGIC = b"\x89MCAP0\r\n"
+SESSION_METADATA = "semnet.session"
+NS_PER_S = 1_000_000_000
+
+RAW_TOPICS = ("/rfid", "/cmd", "/scan", "/pose")
+ACTIVATION_TOPIC = "/semnet/activation"
+CONTEXTS_TOPIC = "/semnet/contexts"
+ACTION_TOPIC = "/semnet/action"
+
+_NUMBER = {"type": "number"}
+_NUMBERS = {"type": "array", "items": _NUMBER}
+_STRINGS = {"type": "array", "items": {"type": "string"}}
+
+#: JSON schemas of the topics semnet knows; other topics are written with an open schema.
+TOPIC_SCHEMAS: dict[str, dict[str, Any]] = {
+    "/rfid": {
+        "title": "semnet.RfidScan",
+        "type": "object",
+        "properties": {"tags": _STRINGS, "strength": _NUMBERS},
+        "required": ["tags"],
+    },
+    "/cmd": {
+        "title": "semnet.Command",
+        "type": "object",
+        "properties": {
+            "linear": _NUMBER,
+            "angular": _NUMBER,
+            "gripper": {"type": "string", "enum": ["open", "closed"]},
+            "action": {"type": "string"},
+        },
+    },
+    "/scan": {
+        "title": "semnet.Scan",
+        "type": "object",
+        "properties": {
+            "ranges": _NUMBERS,
+            "angle_min": _NUMBER,
+            "angle_increment": _NUMBER,
+            "range_max": _NUMBER,
+        },
+        "required": ["ranges"],
+    },
+    "/pose": {
+        "title": "semnet.Pose",
+        "type": "object",
+        "properties": {"x": _NUMBER, "y": _NUMBER, "theta": _NUMBER, "room": {"type": "string"}},
+    },
+    ACTIVATION_TOPIC: {
+        "title": "semnet.Activation",
+        "type": "object",
+        "properties": {
+            "sample": {"type": "integer"},
+            "run": {"type": "integer"},
+            "nodes": _STRINGS,
+            "values": _NUMBERS,
+            "sources": _STRINGS,
+        },
+        "required": ["sample", "nodes", "values"],
+    },
+    CONTEXTS_TOPIC: {
+        "title": "semnet.Contexts",
+        "type": "object",
+        "properties": {
+            "sample": {"type": "integer"},
+            "selected": {"type": ["string", "null"]},
+            "contexts": {
+                "type": "object",
+                "additionalProperties": {
+                    "type": "object",
+                    "properties": {
+                        "activation": _NUMBER,
+                        "ratio": _NUMBER,
+                        "candidate": {"type": "boolean"},
+                        "selected": {"type": "boolean"},
+                    },
+                },
+            },
+        },
+    },
+    ACTION_TOPIC: {
+        "title": "semnet.Action",
+        "type": "object",
+        "properties": {
+            "sample": {"type": "integer"},
+            "context": {"type": ["string", "null"]},
+            "action": {"type": ["string", "null"]},
+        },
+    },
+}
+
+
+@dataclass(frozen=True, slots=True)
+class LogMessage:
+    """One message of a log: its topic, its time in nanoseconds and its decoded JSON body."""
+
+    topic: str
+    t_ns: int
+    msg: dict[str, Any]
+
+
+def _atomic_temp(path: Path) -> tuple[IO[bytes], Path]:
+    """Open a temporary file in the target's folder (so the final rename is atomic)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+    return os.fdopen(fd, "wb"), Path(tmp)
+
+
+class LogWriter:
+    """Writes an MCAP log of JSON messages atomically.
+
+    Use as a context manager: on normal exit (and on KeyboardInterrupt, so that an
+    interrupted recording is kept) the file is finished and renamed into place; on any
+    other exception the temporary file is removed and nothing is left behind.
+    """
+
+    def __init__(self, path: str | Path, *, profile: str = "", library: str = "semnet") -> None:
+        self.path = Path(path)
+        self._stream, self._tmp = _atomic_temp(self.path)
+        self._writer = Writer(self._stream, compression=CompressionType.ZSTD)
+        self._writer.start(profile=profile, library=library)
+        self._channels: dict[str, int] = {}
+        self._sequence: dict[str, int] = {}
+        self._closed = False
+        self.message_count = 0
+
+    def register(self, topic: str, schema: dict[str, Any] | None = None, schema_name: str | None = None) -> int:
+        """Register a topic (with its JSON schema) and return its channel id."""
+        if topic in self._channels:
+            return self._channels[topic]
+        schema = schema if schema is not None else TOPIC_SCHEMAS.get(topic, {"type": "object"})
+        name = schema_name or str(schema.get("title", topic.strip("/").replace("/", ".") or "message"))
+        schema_id = self._writer.register_schema(
+            name=name, encoding="jsonschema", data=json.dumps(schema, sort_keys=True).encode()
+        )
+        channel_id = self._writer.register_channel(topic=topic, message_encoding="json", schema_id=schema_id)
+        self._channels[topic] = channel_id
+        self._sequence[topic] = 0
+        return channel_id
+
+    def write(self, topic: str, t_ns: int, msg: dict[str, Any]) -> None:
+        """Write one message; ``msg`` is encoded as compact JSON with sorted keys."""
+        channel_id = self._channels.get(topic)
+        if channel_id is None:
+            channel_id = self.register(topic)
+        data = json.dumps(msg, separators=(",", ":"), sort_keys=True, allow_nan=False).encode()
+        self._writer.add_message(
+            channel_id=channel_id, log_time=t_ns, publish_time=t_ns, data=data, sequence=self._sequence[topic]
+        )
+        self._sequence[topic] += 1
+        self.message_count += 1
+
+    def add_metadata(self, name: str, data: dict[str, str]) -> None:
+        """Add a metadata record (string keys and values, as MCAP requires)."""
+        self._writer.add_metadata(name, {str(k): str(v) for k, v in data.items()})
+
+    def close(self) -> Path:
+        """Finish the MCAP file and move it into place; returns its path."""
+        if not self._closed:
+            self._closed = True
+            self._writer.finish()
+            self._stream.close()
+            os.replace(self._tmp, self.path)
+        return self.path
+
+    def abort(self) -> None:
+        """Drop everything written so far: no file is left behind."""
+        if not self._closed:
+            self._closed = True
+            self._stream.close()
+            self._tmp.unlink(missing_ok=True)
+
+    def __enter__(self) -> LogWriter:
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: Any) -> None:
+        if exc_type is None or issubclass(exc_type, KeyboardInterrupt):
+            self.close()
+        else:
+            self.abort()
+
+
+def check_mcap_file(path: str | Path) -> Path:
+    """Fail with a one-line error unless ``path`` is an existing, non-empty MCAP file."""
+    p = Path(path)
+    if not p.exists():
+        raise SemnetError("no such file", p)
+    if p.is_dir():
+        raise SemnetError("is a folder, not an MCAP log", p)
+    size = p.stat().st_size
+    if size == 0:
+        raise SemnetError("empty file, not an MCAP log", p)
+    with p.open("rb") as f:
+        head = f.read(len(MCAP_MAGIC))
+        f.seek(max(0, size - len(MCAP_MAGIC)))
+        tail = f.read(len(MCAP_MAGIC))
+    if head != MCAP_MAGIC:
+        raise SemnetError("not an MCAP file (bad magic bytes)", p)
+    if tail != MCAP_MAGIC:
+        raise SemnetError(f"truncated MCAP file ({size} bytes, no closing magic); was the recording cut off?", p)
+    return p
+
+
+def _decode(path: Path, topic: str, t_ns: int, data: bytes) -> dict[str, Any]:
+    try:
+        msg = json.loads(data)
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise SemnetError(f"{topic} at {t_ns / NS_PER_S:.3f} s: message is not JSON ({exc})", path) from None
+    if not isinstance(msg, dict):
+        raise SemnetError(f"{topic} at {t_ns / NS_PER_S:.3f} s: message is not a JSON object", path)
+    return msg
+
+
+def read_messages(path: str | Path, topics: Iterable[str] | None = None) -> Iterator[LogMessage]:
+    """Stream a log's messages in log-time order, optionally only some topics.
+
+    Chunks are decompressed one at a time as the reader reaches them, so memory stays
+    bounded however long the log is.
+    """
+    p = check_mcap_file(path)
+    wanted = list(topics) if topics is not None else None
+    with p.open("rb") as f:
+        try:
+            reader = make_reader(f)
+            for _schema, channel, message in reader.iter_messages(topics=wanted, log_time_order=True):
+                yield LogMessage(channel.topic, message.log_time, _decode(p, channel.topic, message.log_time, message.data))
+        except (McapError, EOFError, ValueError, KeyError) as exc:
+            raise SemnetError(f"corrupt MCAP file ({type(exc).__name__}: {exc})", p) from None
+
+
+@dataclass
+class TopicInfo:
+    """What a log holds on one topic."""
+
+    topic: str
+    schema: str
+    count: int
+
+
+@dataclass
+class LogSummary:
+    """What ``semnet inspect`` reports about a log."""
+
+    path: str
+    topics: list[TopicInfo]
+    message_count: int
+    start_ns: int
+    end_ns: int
+    metadata: dict[str, dict[str, str]] = field(default_factory=dict)
+
+    @property
+    def duration_s(self) -> float:
+        return (self.end_ns - self.start_ns) / NS_PER_S if self.message_count else 0.0
+
+
+def summarize(path: str | Path) -> LogSummary:
+    """Topics, counts, time span and metadata records of a log, from its summary section."""
+    p = check_mcap_file(path)
+    with p.open("rb") as f:
+        try:
+            reader = make_reader(f)
+            summary = reader.get_summary()
+            metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
+        except (McapError, EOFError, ValueError, KeyError) as exc:
+            raise SemnetError(f"corrupt MCAP file ({type(exc).__name__}: {exc})", p) from None
+    if summary is None or summary.statistics is None:
+        raise SemnetError("MCAP file has no summary section (not written by a finished recorder)", p)
+    stats = summary.statistics
+    topics = []
+    for channel_id, channel in sorted(summary.channels.items(), key=lambda kv: kv[1].topic):
+        schema = summary.schemas.get(channel.schema_id)
+        topics.append(
+            TopicInfo(channel.topic, schema.name if schema else "", stats.channel_message_counts.get(channel_id, 0))
+        )
+    return LogSummary(
+        path=str(p),
+        topics=topics,
+        message_count=stats.message_count,
+        start_ns=stats.message_start_time,
+        end_ns=stats.message_end_time,
+        metadata=metadata,
+    )
+
+
+def read_session_info(path: str | Path) -> dict[str, str] | None:
+    """The ``semnet.session`` metadata record of a session log, or None for a raw log."""
+    return summarize(path).metadata.get(SESSION_METADATA)
+
+
+def read_jsonl(stream: IO[str], name: str = "<stdin>") -> Iterator[LogMessage]:
+    """Stream live input: one ``{"t": seconds, "topic": ..., "msg": {...}}`` per line.
+
+    Blank lines are skipped; times must not go backwards (a live source is in time order).
+    """
+    last_ns: int | None = None
+    for line_no, line in enumerate(stream, start=1):
+        if not line.strip():
+            continue
+        try:
+            record = json.loads(line)
+        except json.JSONDecodeError as exc:
+            raise SemnetError(f"not a JSON line ({exc.msg})", name, line_no) from None
+        if not isinstance(record, dict):
+            raise SemnetError('expected an object {"t": ..., "topic": ..., "msg": {...}}', name, line_no)
+        t, topic, msg = record.get("t"), record.get("topic"), record.get("msg")
+        if isinstance(t, bool) or not isinstance(t, (int, float)):
+            raise SemnetError('"t" must be a number of seconds', name, line_no)
+        if not isinstance(topic, str) or not topic:
+            raise SemnetError('"topic" must be a non-empty string', name, line_no)
+        if not isinstance(msg, dict):
+            raise SemnetError('"msg" must be a JSON object', name, line_no)
+        t_ns = round(t * NS_PER_S)
+        if last_ns is not None and t_ns < last_ns:
+            raise SemnetError(f'"t" goes backwards ({t} s after {last_ns / NS_PER_S} s)', name, line_no)
+        last_ns = t_ns
+        yield LogMessage(topic, t_ns, msg)
+
+
+def merge_inputs(inputs: list[str], topics: Iterable[str] | None = None) -> Iterator[Iterator[LogMessage]]:
+    """One message stream per ``--input`` (``-`` is standard input as JSON lines)."""
+    wanted = set(topics) if topics is not None else None
+    for item in inputs:
+        if item == "-":
+            stream = read_jsonl(sys.stdin)
+            yield (m for m in stream if wanted is None or m.topic in wanted)
+        else:
+            yield read_messages(item, wanted)
