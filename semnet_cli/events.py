@@ -1,0 +1,303 @@
+"""Sensory-motor events: one sample's laser scan, gripper state and motor command, discretised.
+
+PSL (SPEC section 7) learns sequences of discrete *events*, so the continuous stream of a
+robot has to be cut into samples and each sample binned. This module does both, with a
+binning that is explicit, configurable and stored in the network file (so that performing
+bins exactly as learning did).
+
+An :class:`Event` has a sensory part and a motor part:
+
+``sectors``
+    The laser scan split into ``n_sectors`` contiguous sectors of equal beam count, in
+    the scan's beam order (increasing angle from ``angle_min``; for a ROS scan that is
+    right to left). Each sector is summarised by its *nearest* return, because the nearest
+    obstacle is what a controller must react to, and that distance is binned by
+    ``range_edges``: bin ``i`` holds distances ``d`` with ``edges[i-1] <= d < edges[i]``
+    (bin 0 is closer than the first edge, bin ``len(edges)`` is at or beyond the last).
+    A return that is missing, not finite, non-positive or beyond ``range_max`` means
+    "nothing seen" and counts as ``range_max`` (or as infinitely far when the scan gives no
+    ``range_max``). With no scan at all yet, every sector is ``NO_SCAN`` (-1).
+``gripper``
+    ``"open"`` / ``"closed"``: the latest gripper state commanded on ``/cmd``
+    (``"unknown"`` before any command named it), or ``""`` when ``include_gripper`` is off.
+``action``
+    The motor command. A ``/cmd`` message's ``"action"`` string is taken verbatim; without
+    it the action is derived from the velocities (see :func:`derive_action`). With no
+    command yet, the action is ``"stop"``. The action of a *predicted* event is what the
+    controller executes.
+"""
+
+from __future__ import annotations
+
+import math
+from bisect import bisect_right
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field, fields
+from typing import Any, NamedTuple
+
+from semnet_cli.errors import SemnetError
+from semnet_cli.logs import LogMessage
+
+SCAN_TOPIC = "/scan"
+CMD_TOPIC = "/cmd"
+
+#: The safe action: what the robot does when nothing tells it otherwise.
+STOP = "stop"
+#: Sector value when no scan has been received yet.
+NO_SCAN = -1
+GRIPPER_STATES = ("open", "closed")
+UNKNOWN_GRIPPER = "unknown"
+
+CODING_FORMAT_VERSION = 1
+
+
+class Event(NamedTuple):
+    """One sample's discretised sensory-motor state; hashable, and a plain tuple on disk."""
+
+    sectors: tuple[int, ...]
+    gripper: str
+    action: str
+
+    @property
+    def sensory(self) -> tuple[tuple[int, ...], str]:
+        """The sensory part: what the robot perceived (laser sectors and gripper state)."""
+        return (self.sectors, self.gripper)
+
+
+def action_of(event: Any) -> Any:
+    """The motor part of an event.
+
+    For an :class:`Event` (or a plain tuple with the same layout, as read back from a
+    file) it is the last element; any other event (e.g. the letters of SPEC section 7's
+    ABCC example) is its own action.
+    """
+    if isinstance(event, tuple) and event:
+        return event[-1]
+    return event
+
+
+def derive_action(linear: float, angular: float, linear_threshold: float, angular_threshold: float) -> str:
+    """The discrete action of a velocity command.
+
+    The translation part is ``forward`` when ``linear >= linear_threshold``, ``backward``
+    when ``linear <= -linear_threshold``, else none; the rotation part is ``left`` when
+    ``angular >= angular_threshold`` (counter-clockwise, the ROS convention), ``right``
+    when ``angular <= -angular_threshold``, else none. The action joins the present parts
+    with ``_`` (``forward_left``, ``right``, ...), or is ``stop`` when both are none.
+    Thresholds keep sensor-noise-sized commands from counting as motion.
+    """
+    parts = []
+    if linear >= linear_threshold:
+        parts.append("forward")
+    elif linear <= -linear_threshold:
+        parts.append("backward")
+    if angular >= angular_threshold:
+        parts.append("left")
+    elif angular <= -angular_threshold:
+        parts.append("right")
+    return "_".join(parts) if parts else STOP
+
+
+def _number(value: Any, default: float) -> float:
+    """A JSON number as float, or ``default`` for anything else (missing fields are allowed)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return default
+    return float(value)
+
+
+@dataclass(frozen=True)
+class EventCoding:
+    """How one sample is binned into an :class:`Event` (see the module docstring)."""
+
+    n_sectors: int = 5  #: laser sectors (equal beam counts, beam order)
+    range_edges: tuple[float, ...] = (0.35, 0.75, 1.5)  #: metres; ``len + 1`` distance bins per sector
+    include_gripper: bool = True  #: whether the gripper state is part of the event
+    linear_threshold: float = 0.05  #: m/s; smaller |linear| is no translation
+    angular_threshold: float = 0.2  #: rad/s; smaller |angular| is no rotation
+    version: int = field(default=CODING_FORMAT_VERSION, repr=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "range_edges", tuple(float(e) for e in self.range_edges))
+        problems = self.problems()
+        if problems:
+            raise ValueError("; ".join(problems))
+
+    def problems(self) -> list[str]:
+        """Every invalid setting, as short sentences."""
+        out = []
+        if isinstance(self.n_sectors, bool) or not isinstance(self.n_sectors, int) or self.n_sectors < 0:
+            out.append(f"n_sectors must be a whole number >= 0, got {self.n_sectors!r}")
+        edges = self.range_edges
+        if any(not math.isfinite(e) or e <= 0 for e in edges):
+            out.append(f"range_edges must be positive finite metres, got {list(edges)}")
+        elif any(b <= a for a, b in zip(edges, edges[1:])):
+            out.append(f"range_edges must be strictly increasing, got {list(edges)}")
+        for name in ("linear_threshold", "angular_threshold"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                out.append(f"{name} must be a positive number, got {value!r}")
+        if self.version != CODING_FORMAT_VERSION:
+            out.append(f"version must be {CODING_FORMAT_VERSION}, got {self.version!r}")
+        return out
+
+    @property
+    def n_range_bins(self) -> int:
+        return len(self.range_edges) + 1
+
+    def sectors(self, scan: Mapping[str, Any] | None) -> tuple[int, ...]:
+        """The binned nearest return of each sector (``NO_SCAN`` everywhere without a scan)."""
+        if scan is None:
+            return (NO_SCAN,) * self.n_sectors
+        ranges = scan.get("ranges")
+        if not isinstance(ranges, list):
+            ranges = []
+        far = _number(scan.get("range_max"), math.inf)
+        if not far > 0:
+            far = math.inf
+        n = len(ranges)
+        out = []
+        for s in range(self.n_sectors):
+            lo, hi = (s * n) // self.n_sectors, ((s + 1) * n) // self.n_sectors
+            nearest = far
+            for r in ranges[lo:hi]:
+                r = _number(r, far)
+                if 0 < r < nearest:
+                    nearest = r
+            out.append(bisect_right(self.range_edges, nearest))
+        return tuple(out)
+
+    def action(self, cmd: Mapping[str, Any] | None) -> str:
+        """The discrete action of a ``/cmd`` message: its ``action`` field, else derived."""
+        if cmd is None:
+            return STOP
+        named = cmd.get("action")
+        if isinstance(named, str) and named:
+            return named
+        linear = _number(cmd.get("linear"), 0.0)
+        angular = _number(cmd.get("angular"), 0.0)
+        return derive_action(linear, angular, self.linear_threshold, self.angular_threshold)
+
+    def encode(
+        self, scan: Mapping[str, Any] | None, cmd: Mapping[str, Any] | None, gripper: str | None = None
+    ) -> Event:
+        """The event of one sample.
+
+        ``gripper`` is the gripper state known at the sample (the latest one commanded, which
+        a single ``/cmd`` may not repeat); when None, the given ``cmd``'s field is used.
+        """
+        if self.include_gripper:
+            if gripper is None and cmd is not None:
+                gripper = cmd.get("gripper") if cmd.get("gripper") in GRIPPER_STATES else None
+            grip = gripper if gripper in GRIPPER_STATES else UNKNOWN_GRIPPER
+        else:
+            grip = ""
+        return Event(self.sectors(scan), grip, self.action(cmd))
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain JSON/YAML data, for the network file."""
+        return {
+            "version": self.version,
+            "n_sectors": self.n_sectors,
+            "range_edges": list(self.range_edges),
+            "include_gripper": self.include_gripper,
+            "linear_threshold": self.linear_threshold,
+            "angular_threshold": self.angular_threshold,
+        }
+
+    @classmethod
+    def from_dict(cls, data: Any, source: str | None = None) -> EventCoding:
+        """Read :meth:`to_dict`'s data back; bad data is a one-line SemnetError."""
+        if not isinstance(data, Mapping):
+            raise SemnetError("event coding must be a mapping", source)
+        version = data.get("version", CODING_FORMAT_VERSION)
+        if isinstance(version, bool) or not isinstance(version, int):
+            raise SemnetError(f"event coding version must be a whole number, got {version!r}", source)
+        if version > CODING_FORMAT_VERSION:
+            raise SemnetError(
+                f"event coding version {version} is newer than this semnet understands ({CODING_FORMAT_VERSION})",
+                source,
+            )
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise SemnetError(f"event coding: unknown key(s) {', '.join(map(str, unknown))}", source)
+        kwargs = dict(data)
+        edges = kwargs.get("range_edges", cls.range_edges)
+        if not isinstance(edges, (list, tuple)) or not all(
+            isinstance(e, (int, float)) and not isinstance(e, bool) for e in edges
+        ):
+            raise SemnetError(f"event coding: range_edges must be a list of numbers, got {edges!r}", source)
+        if "include_gripper" in kwargs and not isinstance(kwargs["include_gripper"], bool):
+            raise SemnetError("event coding: include_gripper must be true or false", source)
+        for name in ("linear_threshold", "angular_threshold"):
+            value = kwargs.get(name, 1.0)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise SemnetError(f"event coding: {name} must be a number, got {value!r}", source)
+        try:
+            return cls(**kwargs)
+        except (TypeError, ValueError) as exc:
+            raise SemnetError(f"event coding: {exc}", source) from None
+
+
+@dataclass
+class _LatestState:
+    """The latest /scan, /cmd and gripper state seen so far in a stream."""
+
+    scan: Mapping[str, Any] | None = None
+    cmd: Mapping[str, Any] | None = None
+    gripper: str | None = None
+
+    def take(self, message: LogMessage) -> None:
+        if message.topic == SCAN_TOPIC:
+            self.scan = message.msg
+        elif message.topic == CMD_TOPIC:
+            self.cmd = message.msg
+            if message.msg.get("gripper") in GRIPPER_STATES:
+                self.gripper = message.msg["gripper"]
+
+
+def sample_period_ns(rate_hz: float) -> int:
+    """The sampling period in integer nanoseconds, rounded as the activation engine does."""
+    if not (math.isfinite(rate_hz) and rate_hz > 0):
+        raise ValueError(f"rate must be a positive number of samples per second, got {rate_hz}")
+    return max(1, round(1e9 / rate_hz))
+
+
+def events_from_messages(messages: Iterable[LogMessage], rate_hz: float, coding: EventCoding) -> list[Event]:
+    """Resample a raw message stream at ``rate_hz`` and encode one event per sample.
+
+    Samples fall at ``t0, t0 + T, t0 + 2T, ...`` up to the last message's time, where ``t0``
+    is the first message's time and ``T`` the period in whole nanoseconds; each sample
+    uses the latest ``/scan`` and ``/cmd`` at or before its time (so a message stamped
+    exactly at a sample time counts for it). Other topics only extend the time span.
+    Messages must come in time order, as :func:`semnet_cli.logs.read_messages` gives them.
+    """
+    period = sample_period_ns(rate_hz)
+    state = _LatestState()
+    events: list[Event] = []
+    t0: int | None = None
+    next_sample = 0
+    last_t: int | None = None
+    for message in messages:
+        if last_t is not None and message.t_ns < last_t:
+            raise SemnetError(
+                f"{message.topic} at {message.t_ns / 1e9:.3f} s comes before a message at {last_t / 1e9:.3f} s; "
+                "the stream must be in time order"
+            )
+        last_t = message.t_ns
+        if t0 is None:
+            t0 = next_sample = message.t_ns
+        while next_sample < message.t_ns:
+            events.append(coding.encode(state.scan, state.cmd, state.gripper))
+            next_sample = t0 + len(events) * period
+        state.take(message)
+    if t0 is not None:
+        while next_sample <= last_t:  # type: ignore[operator]
+            events.append(coding.encode(state.scan, state.cmd, state.gripper))
+            next_sample = t0 + len(events) * period
+    return events
+
+
+def actions(events: Sequence[Any]) -> list[Any]:
+    """The motor part of every event."""
+    return [action_of(e) for e in events]
