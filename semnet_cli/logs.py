@@ -115,13 +115,48 @@ TOPIC_SCHEMAS: dict[str, dict[str, Any]] = {
 }
 
 
-@dataclass(frozen=True, slots=True)
 class LogMessage:
-    """One message of a log: its topic, its time in nanoseconds and its decoded JSON body."""
+    """One message of a log: its topic, its time in nanoseconds and its JSON body.
 
-    topic: str
-    t_ns: int
-    msg: dict[str, Any]
+    The body is decoded only when :attr:`msg` is first read, and the original bytes are
+    kept in :attr:`data`, so copying a /scan message into a session log costs no JSON work.
+    """
+
+    __slots__ = ("topic", "t_ns", "_data", "_msg", "origin")
+
+    def __init__(
+        self, topic: str, t_ns: int, msg: dict[str, Any] | None = None, *, data: bytes | None = None, origin: str = "<input>"
+    ) -> None:
+        if msg is None and data is None:
+            raise ValueError("a LogMessage needs msg or data")
+        self.topic = topic
+        self.t_ns = t_ns
+        self._msg = msg
+        self._data = data
+        self.origin = origin
+
+    @property
+    def msg(self) -> dict[str, Any]:
+        if self._msg is None:
+            self._msg = _decode(self.origin, self.topic, self.t_ns, self._data or b"")
+        return self._msg
+
+    @property
+    def data(self) -> bytes:
+        if self._data is None:
+            self._data = encode_json(self._msg)
+        return self._data
+
+    def __repr__(self) -> str:
+        return f"LogMessage({self.topic!r}, {self.t_ns}, {self.msg!r})"
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, LogMessage) and (self.topic, self.t_ns, self.msg) == (other.topic, other.t_ns, other.msg)
+
+
+def encode_json(msg: Any) -> bytes:
+    """Compact, key-sorted JSON: the one encoding of every message semnet writes."""
+    return json.dumps(msg, separators=(",", ":"), sort_keys=True, allow_nan=False).encode()
 
 
 def _atomic_temp(path: Path) -> tuple[IO[bytes], Path]:
@@ -165,10 +200,13 @@ class LogWriter:
 
     def write(self, topic: str, t_ns: int, msg: dict[str, Any]) -> None:
         """Write one message; ``msg`` is encoded as compact JSON with sorted keys."""
+        self.write_data(topic, t_ns, encode_json(msg))
+
+    def write_data(self, topic: str, t_ns: int, data: bytes) -> None:
+        """Write one already-encoded JSON message (used to copy messages unchanged)."""
         channel_id = self._channels.get(topic)
         if channel_id is None:
             channel_id = self.register(topic)
-        data = json.dumps(msg, separators=(",", ":"), sort_keys=True, allow_nan=False).encode()
         self._writer.add_message(
             channel_id=channel_id, log_time=t_ns, publish_time=t_ns, data=data, sequence=self._sequence[topic]
         )
@@ -226,7 +264,7 @@ def check_mcap_file(path: str | Path) -> Path:
     return p
 
 
-def _decode(path: Path, topic: str, t_ns: int, data: bytes) -> dict[str, Any]:
+def _decode(path: str | Path, topic: str, t_ns: int, data: bytes) -> dict[str, Any]:
     try:
         msg = json.loads(data)
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
@@ -248,7 +286,7 @@ def read_messages(path: str | Path, topics: Iterable[str] | None = None) -> Iter
         try:
             reader = make_reader(f)
             for _schema, channel, message in reader.iter_messages(topics=wanted, log_time_order=True):
-                yield LogMessage(channel.topic, message.log_time, _decode(p, channel.topic, message.log_time, message.data))
+                yield LogMessage(channel.topic, message.log_time, data=message.data, origin=str(p))
         except (McapError, EOFError, ValueError, KeyError) as exc:
             raise SemnetError(f"corrupt MCAP file ({type(exc).__name__}: {exc})", p) from None
 
@@ -338,7 +376,7 @@ def read_jsonl(stream: IO[str], name: str = "<stdin>") -> Iterator[LogMessage]:
         if last_ns is not None and t_ns < last_ns:
             raise SemnetError(f'"t" goes backwards ({t} s after {last_ns / NS_PER_S} s)', name, line_no)
         last_ns = t_ns
-        yield LogMessage(topic, t_ns, msg)
+        yield LogMessage(topic, t_ns, msg, origin=name)
 
 
 def merge_inputs(inputs: list[str], topics: Iterable[str] | None = None) -> Iterator[Iterator[LogMessage]]:

@@ -1,0 +1,345 @@
+"""The ``semnet`` command line: parse, call the module that does the work, print.
+
+Errors in the user's input are one line on stderr (``semnet: error: FILE:LINE: ...``)
+with exit code 2, never a traceback unless ``--debug``. Human output (tables, progress
+bars) goes to stderr when a command's stdout carries data (``--json``), and progress
+bars only appear on a terminal.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+from rich.table import Table
+
+from semnet_cli import __version__
+from semnet_cli.errors import CheckFailed, SemnetError
+from semnet_cli.logs import NS_PER_S, summarize
+from semnet_cli.parameters import COMBINE_MODES
+
+app = typer.Typer(
+    name="semnet",
+    help="Learn when to run a robot behaviour from demonstrations, through a semantic network.",
+    add_completion=False,
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    rich_markup_mode="rich",
+)
+stdout = Console(soft_wrap=True)
+stderr = Console(stderr=True, soft_wrap=True)
+_state = {"debug": False}
+
+
+def _version(value: bool) -> None:
+    if value:
+        print(f"semnet {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    debug: Annotated[bool, typer.Option("--debug", help="Show full tracebacks on errors.")] = False,
+    version: Annotated[Optional[bool], typer.Option("--version", callback=_version, is_eager=True, help="Print the version.")] = None,
+) -> None:
+    _state["debug"] = debug
+
+
+# ----------------------------------------------------------------------------- shared options
+
+OntologyOpt = Annotated[Path, typer.Option("--ontology", "-o", help="Ontology YAML (nodes, links, tags).")]
+TagsOpt = Annotated[Optional[Path], typer.Option("--tags", help="Separate tag database (a YAML file with a tags: mapping).")]
+InputOpt = Annotated[list[str], typer.Option("--input", "-i", help="Raw log (MCAP) or - for JSON lines on stdin; repeat to pool runs.")]
+RateOpt = Annotated[Optional[float], typer.Option("--rate", help="Samples per second (default: the ontology's, else 10).")]
+EnergyOpt = Annotated[Optional[int], typer.Option("--energy", help="Link levels activation spreads (overrides the ontology default).")]
+DelayOpt = Annotated[Optional[float], typer.Option("--decay-delay", help="Seconds a read node stays a source.")]
+HalfLifeOpt = Annotated[Optional[float], typer.Option("--half-life", help="Seconds for unstimulated activation to halve.")]
+CombineOpt = Annotated[Optional[str], typer.Option("--combine", help=f"How sources combine: {' | '.join(COMBINE_MODES)}.")]
+
+
+def _overrides(rate: float | None, energy: int | None, decay_delay: float | None, half_life: float | None, combine: str | None) -> dict:
+    given = {"rate": rate, "energy": energy, "decay_delay": decay_delay, "half_life": half_life, "combine": combine}
+    return {k: v for k, v in given.items() if v is not None}
+
+
+def _progress() -> Progress:
+    return Progress(
+        TextColumn("[bold]{task.description}"),
+        BarColumn(),
+        TextColumn("{task.fields[samples]} samples"),
+        TimeRemainingColumn(),
+        console=stderr,
+        transient=True,
+        disable=not stderr.is_terminal,
+    )
+
+
+def _progress_callback(progress: Progress, task_id: int, rate: float):
+    """Advance the bar by log time; called once per sample (cheap when disabled)."""
+    count = [0]
+
+    def on_sample(run: int, elapsed_ns: int, span_ns: int | None) -> None:
+        count[0] += 1
+        if count[0] % 256 == 0 and span_ns:
+            progress.update(task_id, total=span_ns, completed=elapsed_ns, samples=count[0])
+
+    return on_sample
+
+
+def _warn(warnings: list[str]) -> None:
+    for warning in warnings:
+        stderr.print(f"[yellow]semnet: warning:[/yellow] {warning}", highlight=False)
+
+
+def _check_output(out: Path, *inputs: str | Path) -> None:
+    """Refuse to overwrite an input with an output."""
+    for item in inputs:
+        if item != "-" and Path(item).exists() and out.exists() and out.resolve() == Path(item).resolve():
+            raise SemnetError("output would overwrite an input; choose another --out", out)
+
+
+# ----------------------------------------------------------------------------- commands
+
+
+@app.command()
+def validate(path: Annotated[Path, typer.Argument(help="Ontology or network YAML.")], tags: TagsOpt = None) -> None:
+    """Check an ontology or network file; report every problem with its line."""
+    from semnet_cli.network import is_network_file, load_network
+    from semnet_cli.ontology import load_ontology
+
+    if is_network_file(path):
+        network = load_network(path)
+        o = network.ontology
+        stdout.print(f"{path}: network '{o.name}': {o.size} nodes, {len(o.links)} links, {len(o.tags)} tags, "
+                     f"{len(network.contexts)} context(s): {', '.join(network.contexts) or 'none'}", highlight=False)
+    else:
+        o = load_ontology(path, tags)
+        stdout.print(f"{path}: ontology '{o.name}': {o.size} nodes, {len(o.links)} links, {len(o.tags)} tags — valid", highlight=False)
+
+
+def _record(kind: str, ontology: Path, inputs: list[str], out: Path, behavior: str | None, tags: Path | None, overrides: dict) -> None:
+    from semnet_cli.ontology import load_ontology
+    from semnet_cli.record import record_session
+
+    if not inputs:
+        raise SemnetError("give at least one --input (an MCAP log, or - for JSON lines on stdin)")
+    _check_output(out, *inputs)
+    o = load_ontology(ontology, tags)
+    params = o.params(**overrides)
+    bad = params.problems()
+    if bad:
+        raise SemnetError(f"--{bad[0][0].replace('_', '-')} {bad[0][1]}")
+    with _progress() as progress:
+        task = progress.add_task(f"recording {kind}", total=None, samples=0)
+        stats = record_session(o, params, inputs, str(out), kind, behavior, _progress_callback(progress, task, params.rate))
+    _warn(stats.warnings)
+    what = f"{kind} of '{behavior}'" if behavior else kind
+    stderr.print(f"wrote {out}: {what}, {stats.samples} samples at {params.rate:g} Hz from {stats.runs} run(s), "
+                 f"{stats.rfid_scans} RFID scans", highlight=False)
+
+
+@app.command("record-history")
+def record_history(
+    ontology: OntologyOpt,
+    input: InputOpt = [],
+    out: Annotated[Path, typer.Option("--out", help="Session log to write (MCAP).")] = Path("history.mcap"),
+    tags: TagsOpt = None,
+    rate: RateOpt = None,
+    energy: EnergyOpt = None,
+    decay_delay: DelayOpt = None,
+    half_life: HalfLifeOpt = None,
+    combine: CombineOpt = None,
+) -> None:
+    """Sample the high-level sensors in the world's normal state: a history session."""
+    _record("history", ontology, input, out, None, tags, _overrides(rate, energy, decay_delay, half_life, combine))
+
+
+@app.command("record-demo")
+def record_demo(
+    ontology: OntologyOpt,
+    behavior: Annotated[str, typer.Option("--behavior", "-b", help="Name of the demonstrated behaviour.")],
+    input: InputOpt = [],
+    out: Annotated[Path, typer.Option("--out", help="Session log to write (MCAP).")] = Path("demo.mcap"),
+    tags: TagsOpt = None,
+    rate: RateOpt = None,
+    energy: EnergyOpt = None,
+    decay_delay: DelayOpt = None,
+    half_life: HalfLifeOpt = None,
+    combine: CombineOpt = None,
+) -> None:
+    """Sample the sensors while the tutor demonstrates a behaviour: a demonstration session."""
+    if not behavior.strip() or not behavior.replace("_", "").replace("-", "").isalnum():
+        raise SemnetError(f"--behavior must be a name of letters, digits, _ or -, got {behavior!r}")
+    _record("demonstration", ontology, input, out, behavior, tags, _overrides(rate, energy, decay_delay, half_life, combine))
+
+
+def _table1(context) -> Table:
+    """Table 1 of the paper for one learned context."""
+    table = Table(title=f"context '{context.name}': A_max = {context.a_max:.4f}, threshold = {context.threshold:g}",
+                  title_justify="left")
+    for header in ("node", "μ_H", "σ_H", "N_H", "μ_L", "σ_L", "N_L", "t", "DF", "t_crit", "w"):
+        table.add_column(header, justify="left" if header == "node" else "right")
+    for r in context.rows:
+        weight = f"{r.weight:.4f}" if r.kept else "--"
+        t = f"{r.t:.2f}" if r.tested else "."
+        table.add_row(r.node, f"{r.mu_h:.3f}", f"{r.sigma_h:.3f}", str(r.N_h), f"{r.mu_l:.3f}", f"{r.sigma_l:.3f}", str(r.N_l),
+                      t, f"{r.df:.0f}", f"{r.t_crit:.3f}", weight, style="bold" if r.kept else None)
+    return table
+
+
+@app.command()
+def learn(
+    ontology: OntologyOpt,
+    history: Annotated[list[Path], typer.Option("--history", help="History session log(s).")],
+    demo: Annotated[list[Path], typer.Option("--demo", help="Demonstration session log(s); one context per behaviour.")],
+    out: Annotated[Path, typer.Option("--out", help="Network file to write; an existing one gets the new contexts added.")],
+    alpha: Annotated[float, typer.Option("--alpha", help="Significance level of the t-test.")] = 0.05,
+    test: Annotated[str, typer.Option("--test", help="paper (eq. 1 with DF = n_H+n_L-2) | student | welch.")] = "paper",
+    correction: Annotated[str, typer.Option("--correction", help="none | holm | bonferroni.")] = "holm",
+    threshold: Annotated[float, typer.Option("--threshold", help="Fraction of A_max that triggers the context.")] = 0.6,
+    replace: Annotated[bool, typer.Option("--replace", help="Write a new network even if --out exists.")] = False,
+    tags: TagsOpt = None,
+    rate: RateOpt = None,
+    energy: EnergyOpt = None,
+    decay_delay: DelayOpt = None,
+    half_life: HalfLifeOpt = None,
+    combine: CombineOpt = None,
+) -> None:
+    """Compare history and demonstration node by node; write the learned contexts."""
+    from semnet_cli.learning import LearnSettings
+    from semnet_cli.network import learn_network
+
+    settings = LearnSettings(alpha=alpha, test=test, correction=correction, threshold=threshold)
+    overrides = _overrides(rate, energy, decay_delay, half_life, combine)
+    result = learn_network(ontology, [str(h) for h in history], [str(d) for d in demo], out, settings, overrides, tags, replace)
+    _warn(result.warnings)
+    for context in result.learned:
+        stdout.print(_table1(context))
+    stderr.print(f"wrote {out}: {len(result.network.contexts)} context(s): {', '.join(result.network.contexts)}", highlight=False)
+
+
+@app.command()
+def perform(
+    network: Annotated[Path, typer.Option("--network", "-n", help="Network file written by semnet learn.")],
+    input: InputOpt = [],
+    out: Annotated[Optional[Path], typer.Option("--out", help="Write per-sample contexts (and actions) to this MCAP log.")] = None,
+    json_output: Annotated[bool, typer.Option("--json", help="Print one JSON summary on stdout and nothing else.")] = False,
+    expect: Annotated[list[str], typer.Option("--expect", help="Exit 1 unless this context is triggered; repeatable.")] = [],
+) -> None:
+    """Stream a sensor log through activation and context recognition."""
+    from semnet_cli.network import load_network
+    from semnet_cli.perform import perform_log
+
+    if not input:
+        raise SemnetError("give at least one --input (an MCAP log, or - for JSON lines on stdin)")
+    net = load_network(network)
+    unknown = [name for name in expect if name not in net.contexts]
+    if unknown:
+        raise SemnetError(f"--expect {unknown[0]}: no such context (known: {', '.join(net.contexts) or 'none'})", network)
+    if out is not None:
+        _check_output(out, *input, network)
+    with _progress() as progress:
+        task = progress.add_task("performing", total=None, samples=0)
+        summary = perform_log(net, input, str(out) if out else None, _progress_callback(progress, task, net.params.rate))
+    _warn(summary.warnings)
+    if json_output:
+        print(json.dumps(summary.to_json(), indent=2))
+    else:
+        table = Table(title=f"{summary.samples} samples, {summary.duration_s:.1f} s", title_justify="left")
+        for header in ("context", "A_max", "threshold", "max A_c", "max ratio", "triggered", "first at (s)", "selected"):
+            table.add_column(header, justify="left" if header == "context" else "right")
+        for name, report in summary.contexts.items():
+            j = report.to_json()
+            first = "" if j["first_trigger_s"] is None else f"{j['first_trigger_s']:.1f}"
+            table.add_row(name, f"{j['a_max']:.4f}", f"{j['threshold']:g}", f"{j['max_activation']:.4f}", f"{j['max_ratio']:.1%}",
+                          "yes" if j["triggered"] else "no", first, f"{j['active_fraction']:.0%}")
+        stdout.print(table)
+        if out is not None:
+            stderr.print(f"wrote {out}", highlight=False)
+    missed = [name for name in expect if not summary.contexts[name].triggered]
+    if missed:
+        raise CheckFailed(f"expected context(s) not triggered: {', '.join(missed)}")
+
+
+@app.command()
+def inspect(log: Annotated[Path, typer.Argument(help="An MCAP log.")],
+            json_output: Annotated[bool, typer.Option("--json", help="Print JSON instead of a table.")] = False) -> None:
+    """What a log holds: topics, message counts, duration and session information."""
+    summary = summarize(log)
+    if json_output:
+        print(json.dumps({
+            "path": summary.path,
+            "messages": summary.message_count,
+            "duration_s": summary.duration_s,
+            "topics": {t.topic: {"schema": t.schema, "count": t.count} for t in summary.topics},
+            "metadata": summary.metadata,
+        }, indent=2, sort_keys=True))
+        return
+    table = Table(title=f"{log}: {summary.message_count} messages over {summary.duration_s:.2f} s", title_justify="left")
+    table.add_column("topic")
+    table.add_column("schema")
+    table.add_column("messages", justify="right")
+    table.add_column("rate (Hz)", justify="right")
+    for t in summary.topics:
+        rate = t.count / summary.duration_s if summary.duration_s > 0 else 0.0
+        table.add_row(t.topic, t.schema, str(t.count), f"{rate:.1f}")
+    stdout.print(table)
+    for name, record in summary.metadata.items():
+        meta = Table(title=f"metadata {name}", title_justify="left", show_header=False)
+        meta.add_column("key")
+        meta.add_column("value")
+        for key, value in record.items():
+            meta.add_row(key, value)
+        stdout.print(meta)
+
+
+# ----------------------------------------------------------------------------- entry point
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the CLI; returns the exit code (0 ok, 1 a requested check failed, 2 bad input)."""
+    args = sys.argv[1:] if argv is None else argv
+    debug = "--debug" in args
+    try:
+        app(args=args, standalone_mode=False)
+    except SemnetError as exc:
+        if debug:
+            raise
+        stderr.print(f"semnet: error: {exc.render()}", highlight=False, markup=False, soft_wrap=True)
+        return 2
+    except CheckFailed as exc:
+        stderr.print(f"semnet: {exc}", highlight=False, markup=False)
+        return 1
+    except KeyboardInterrupt:
+        stderr.print("semnet: interrupted", highlight=False)
+        return 130
+    except typer.Exit as exc:
+        return exc.exit_code
+    except _click_exceptions() as exc:
+        exc.show(file=sys.stderr)
+        return 2
+    except _click_abort():
+        stderr.print("semnet: aborted", highlight=False)
+        return 130
+    return 0
+
+
+def _click_exceptions():
+    import click
+
+    return click.ClickException
+
+
+def _click_abort():
+    import click
+
+    return click.Abort
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,414 @@
+"""Ontologies and tag databases (SPEC section 3): loading, validation, and the link graph.
+
+An ontology is a set of concept nodes and typed, weighted links between them, plus a tag
+database saying which nodes one read of an RFID tag activates. Loading checks everything
+and reports every problem with its file and line. The graph is kept as compressed sparse
+rows of "passing" edges (what each node passes activation along, with the share
+w_uv / W_u of SPEC section 4 precomputed), so the activation engine never touches Python
+objects per link.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from semnet_cli.errors import ProblemList, SemnetError
+from semnet_cli.parameters import PARAMETER_TYPES, ActivationParams, coerce_parameter
+from semnet_cli.yamlio import YamlDocument, load_yaml
+
+FORMAT_VERSION = 1
+NODE_ID = re.compile(r"^[a-z][a-z0-9_]*$")
+TOP_KEYS = {"semnet", "name", "defaults", "nodes", "links", "tags", "description"}
+NODE_KEYS = {"label", "energy", "description"}
+LINK_KEYS = {"a", "b", "type", "weight", "directed"}
+DEFAULT_LINK_TYPE = "related-to"
+
+
+@dataclass(frozen=True, slots=True)
+class Link:
+    """A link between two concept nodes; undirected unless ``directed`` (then a -> b)."""
+
+    a: str
+    b: str
+    type: str = DEFAULT_LINK_TYPE
+    weight: float = 1.0
+    directed: bool = False
+
+    def to_yaml(self) -> list[Any] | dict[str, Any]:
+        """Short form ``[a, b, type]`` when weight and direction are the defaults."""
+        if self.weight == 1.0 and not self.directed:
+            return [self.a, self.b, self.type]
+        out: dict[str, Any] = {"a": self.a, "b": self.b, "type": self.type, "weight": self.weight}
+        if self.directed:
+            out["directed"] = True
+        return out
+
+
+@dataclass
+class Ontology:
+    """A validated ontology. Node order is the file's order; arrays index nodes by position."""
+
+    name: str
+    node_ids: list[str]
+    labels: list[str]
+    node_energy: dict[str, int]
+    defaults: dict[str, Any]
+    links: list[Link]
+    tags: dict[str, tuple[str, ...]]
+    source: str = "<memory>"
+    descriptions: dict[str, str] = field(default_factory=dict)
+
+    @cached_property
+    def index(self) -> dict[str, int]:
+        """Node id -> position in every per-node array."""
+        return {node: i for i, node in enumerate(self.node_ids)}
+
+    @property
+    def size(self) -> int:
+        return len(self.node_ids)
+
+    def label(self, node: str) -> str:
+        return self.labels[self.index[node]]
+
+    def params(self, **overrides: Any) -> ActivationParams:
+        """The ontology's default activation parameters, with command-line overrides."""
+        return ActivationParams(**self.defaults).with_overrides(**overrides)
+
+    @cached_property
+    def tag_nodes(self) -> dict[str, np.ndarray]:
+        """Tag id -> array of the node positions one read of it activates."""
+        return {tag: np.array([self.index[n] for n in nodes], dtype=np.int64) for tag, nodes in self.tags.items()}
+
+    @cached_property
+    def graph(self) -> PassingGraph:
+        return PassingGraph.build(self)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ontology in its YAML form (used to embed it in network files)."""
+        nodes: dict[str, dict[str, Any]] = {}
+        for node, label in zip(self.node_ids, self.labels):
+            attrs: dict[str, Any] = {"label": label}
+            if node in self.node_energy:
+                attrs["energy"] = self.node_energy[node]
+            if node in self.descriptions:
+                attrs["description"] = self.descriptions[node]
+            nodes[node] = attrs
+        return {
+            "semnet": FORMAT_VERSION,
+            "name": self.name,
+            "defaults": dict(self.defaults),
+            "nodes": nodes,
+            "links": [link.to_yaml() for link in self.links],
+            "tags": {tag: list(nodes_) for tag, nodes_ in self.tags.items()},
+        }
+
+    @cached_property
+    def digest(self) -> str:
+        """SHA-256 of the canonical form: sessions and networks record it to catch mix-ups."""
+        canonical = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
+        return "sha256:" + hashlib.sha256(canonical.encode()).hexdigest()
+
+
+@dataclass(frozen=True)
+class PassingGraph:
+    """Compressed sparse rows of the edges along which activation passes.
+
+    Row u lists the v that u passes to, with ``share[k] = w_uv / W_u``, where W_u is the
+    sum of the weights of u's passing edges (its undirected links and its outgoing
+    directed ones), as SPEC section 4 defines.
+    """
+
+    indptr: np.ndarray
+    targets: np.ndarray
+    share: np.ndarray
+
+    @staticmethod
+    def build(ontology: Ontology) -> PassingGraph:
+        n = ontology.size
+        index = ontology.index
+        src: list[int] = []
+        dst: list[int] = []
+        weight: list[float] = []
+        for link in ontology.links:
+            a, b = index[link.a], index[link.b]
+            src.append(a), dst.append(b), weight.append(link.weight)
+            if not link.directed:
+                src.append(b), dst.append(a), weight.append(link.weight)
+        return PassingGraph.from_edges(n, np.array(src, dtype=np.int64), np.array(dst, dtype=np.int64), np.array(weight, dtype=np.float64))
+
+    @staticmethod
+    def from_edges(n: int, src: np.ndarray, dst: np.ndarray, weight: np.ndarray) -> PassingGraph:
+        """Build from arrays of passing edges (each undirected link given in both directions)."""
+        order = np.lexsort((dst, src))
+        src, dst, weight = src[order], dst[order], weight[order]
+        out_weight = np.bincount(src, weights=weight, minlength=n)
+        share = weight / out_weight[src] if len(src) else weight
+        indptr = np.zeros(n + 1, dtype=np.int64)
+        np.cumsum(np.bincount(src, minlength=n), out=indptr[1:])
+        return PassingGraph(indptr=indptr, targets=dst.astype(np.int64), share=share.astype(np.float64))
+
+    def degree(self, node: int) -> int:
+        return int(self.indptr[node + 1] - self.indptr[node])
+
+
+# ----------------------------------------------------------------------------- loading
+
+
+def _check_version(doc: YamlDocument, data: dict[str, Any], problems: ProblemList) -> None:
+    version = data.get("semnet")
+    if version is None:
+        problems.add(doc.line(), "missing format version: add 'semnet: 1' at the top")
+    elif isinstance(version, bool) or not isinstance(version, int):
+        problems.add(doc.line("semnet"), f"'semnet' (format version) must be a whole number, got {version!r}")
+    elif version > FORMAT_VERSION:
+        raise SemnetError(
+            f"format version {version} is newer than this semnet supports ({FORMAT_VERSION}); upgrade semnet",
+            doc.path,
+            doc.line("semnet"),
+        )
+    elif version < 1:
+        problems.add(doc.line("semnet"), f"unknown format version {version}")
+
+
+def _parse_defaults(doc: YamlDocument, raw: Any, problems: ProblemList, where: tuple[Any, ...]) -> dict[str, Any]:
+    if raw is None:
+        return {}
+    if not isinstance(raw, dict):
+        problems.add(doc.line(*where), "'defaults' must be a mapping of activation parameters")
+        return {}
+    defaults: dict[str, Any] = {}
+    for key, value in raw.items():
+        if key not in PARAMETER_TYPES:
+            known = ", ".join(PARAMETER_TYPES)
+            problems.add(doc.line(*where, key), f"unknown activation parameter {key!r} (known: {known})")
+            continue
+        try:
+            defaults[key] = coerce_parameter(key, value)
+        except ValueError as exc:
+            problems.add(doc.line(*where, key), str(exc))
+    if not problems.problems:
+        for name, why in ActivationParams(**defaults).problems():
+            if name in defaults:
+                problems.add(doc.line(*where, name), f"{name} {why}")
+    return defaults
+
+
+def _parse_nodes(doc: YamlDocument, raw: Any, problems: ProblemList, where: tuple[Any, ...]):
+    node_ids: list[str] = []
+    labels: list[str] = []
+    energy: dict[str, int] = {}
+    descriptions: dict[str, str] = {}
+    if not isinstance(raw, dict) or not raw:
+        problems.add(doc.line(*where), "'nodes' must be a non-empty mapping of node id -> attributes")
+        return node_ids, labels, energy, descriptions
+    for node, attrs in raw.items():
+        line = doc.line(*where, node)
+        if not isinstance(node, str) or not NODE_ID.match(node):
+            problems.add(line, f"node id {node!r} is not lower_snake_case")
+            continue
+        attrs = {} if attrs is None else attrs
+        if not isinstance(attrs, dict):
+            problems.add(line, f"node {node!r}: attributes must be a mapping like {{label: Box}}")
+            continue
+        for key in sorted(set(attrs) - NODE_KEYS, key=str):
+            problems.add(doc.line(*where, node, key), f"node {node!r}: unknown key {key!r} (known: {', '.join(sorted(NODE_KEYS))})")
+        label = attrs.get("label", node)
+        if not isinstance(label, (str, int, float)) or isinstance(label, bool):
+            problems.add(doc.line(*where, node, "label"), f"node {node!r}: label must be a string")
+            label = node
+        if "energy" in attrs:
+            value = attrs["energy"]
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                problems.add(doc.line(*where, node, "energy"), f"node {node!r}: energy must be a whole number >= 0, got {value!r}")
+            else:
+                energy[node] = value
+        if "description" in attrs:
+            descriptions[node] = str(attrs["description"])
+        node_ids.append(node)
+        labels.append(str(label))
+    return node_ids, labels, energy, descriptions
+
+
+def _parse_link(doc: YamlDocument, item: Any, where: tuple[Any, ...], problems: ProblemList) -> Link | None:
+    line = doc.line(*where)
+    if isinstance(item, list):
+        if not 2 <= len(item) <= 3:
+            problems.add(line, f"link must be [a, b] or [a, b, type], got {item!r}")
+            return None
+        fields_ = {"a": item[0], "b": item[1], "type": item[2] if len(item) == 3 else DEFAULT_LINK_TYPE}
+    elif isinstance(item, dict):
+        for key in sorted(set(item) - LINK_KEYS, key=str):
+            problems.add(doc.line(*where, key), f"link: unknown key {key!r} (known: {', '.join(sorted(LINK_KEYS))})")
+        if "a" not in item or "b" not in item:
+            problems.add(line, "link needs both 'a' and 'b'")
+            return None
+        fields_ = dict(item)
+    else:
+        problems.add(line, f"link must be a list [a, b, type] or a mapping {{a: ..., b: ...}}, got {item!r}")
+        return None
+    a, b = fields_["a"], fields_["b"]
+    link_type = fields_.get("type", DEFAULT_LINK_TYPE)
+    weight = fields_.get("weight", 1.0)
+    directed = fields_.get("directed", False)
+    ok = True
+    if not isinstance(a, str) or not isinstance(b, str):
+        problems.add(line, f"link ends must be node ids, got {a!r} and {b!r}")
+        ok = False
+    if not isinstance(link_type, str) or not link_type:
+        problems.add(line, f"link type must be a non-empty string, got {link_type!r}")
+        ok = False
+    if isinstance(weight, bool) or not isinstance(weight, (int, float)):
+        problems.add(line, f"link weight must be a number, got {weight!r}")
+        ok = False
+    elif not weight > 0 or weight != weight or weight == float("inf"):
+        problems.add(line, f"link weight must be positive and finite, got {weight!r}")
+        ok = False
+    if not isinstance(directed, bool):
+        problems.add(line, f"link 'directed' must be true or false, got {directed!r}")
+        ok = False
+    if ok and a == b:
+        problems.add(line, f"self link on {a!r}")
+        ok = False
+    return Link(a, b, link_type, float(weight), directed) if ok else None
+
+
+def _parse_links(doc: YamlDocument, raw: Any, known: set[str], problems: ProblemList) -> list[Link]:
+    if raw is None:
+        return []
+    if not isinstance(raw, list):
+        problems.add(doc.line("links"), "'links' must be a list")
+        return []
+    links: list[Link] = []
+    seen: dict[tuple[str, str, bool], int] = {}
+    for i, item in enumerate(raw):
+        link = _parse_link(doc, item, ("links", i), problems)
+        if link is None:
+            continue
+        line = doc.line("links", i)
+        missing = [end for end in (link.a, link.b) if end not in known]
+        for end in missing:
+            problems.add(line, f"link names unknown node {end!r}")
+        if missing:
+            continue
+        key = (link.a, link.b, True) if link.directed else (*sorted((link.a, link.b)), False)
+        if key in seen:
+            problems.add(line, f"duplicate link {link.a} - {link.b} (first at line {seen[key]})")
+            continue
+        seen[key] = line or 0
+        links.append(link)
+    return links
+
+
+def parse_tags(doc: YamlDocument, raw: Any, known: set[str], problems: ProblemList, where: tuple[Any, ...] = ("tags",)) -> dict[str, tuple[str, ...]]:
+    """Validate a ``tags:`` mapping (tag id -> list of node ids)."""
+    if raw is None:
+        return {}
+    if not isinstance(raw, dict):
+        problems.add(doc.line(*where), "'tags' must be a mapping of tag id -> list of nodes")
+        return {}
+    tags: dict[str, tuple[str, ...]] = {}
+    for tag, nodes in raw.items():
+        line = doc.line(*where, tag)
+        nodes = [nodes] if isinstance(nodes, str) else nodes
+        if not isinstance(nodes, list) or not nodes or not all(isinstance(n, str) for n in nodes):
+            problems.add(line, f"tag {tag!r}: must map to a non-empty list of node ids")
+            continue
+        unknown = [n for n in nodes if n not in known]
+        for n in unknown:
+            problems.add(line, f"tag {tag!r} names unknown node {n!r}")
+        if not unknown:
+            tags[str(tag)] = tuple(dict.fromkeys(nodes))
+    return tags
+
+
+def _report_duplicates(doc: YamlDocument, problems: ProblemList) -> None:
+    for path, line in doc.duplicates:
+        what = {"nodes": "node id", "tags": "tag id"}.get(str(path[-2]) if len(path) >= 2 else "", "key")
+        problems.add(line, f"duplicate {what} {path[-1]!r}")
+
+
+def ontology_from_document(doc: YamlDocument, prefix: tuple[Any, ...] = ()) -> Ontology:
+    """Validate parsed YAML (at ``prefix`` inside the document) and build an Ontology."""
+    problems = ProblemList(doc.path)
+    data = doc.data
+    for key in prefix:
+        data = data.get(key) if isinstance(data, dict) else None
+    if not isinstance(data, dict):
+        raise SemnetError("not an ontology: expected a mapping with 'semnet', 'nodes', 'links', 'tags'", doc.path, doc.line(*prefix))
+    _report_duplicates(doc, problems)
+    _check_version(doc, data, problems)
+    for key in sorted(set(data) - TOP_KEYS, key=str):
+        problems.add(doc.line(*prefix, key), f"unknown key {key!r} (known: {', '.join(sorted(TOP_KEYS))})")
+    name = data.get("name", Path(doc.path).stem)
+    if not isinstance(name, str):
+        problems.add(doc.line(*prefix, "name"), "'name' must be a string")
+        name = str(name)
+    defaults = _parse_defaults(doc, data.get("defaults"), problems, (*prefix, "defaults"))
+    node_ids, labels, energy, descriptions = _parse_nodes(doc, data.get("nodes"), problems, (*prefix, "nodes"))
+    known = set(node_ids)
+    sub = _Prefixed(doc, prefix)
+    links = _parse_links(sub, data.get("links"), known, problems)
+    tags = parse_tags(sub, data.get("tags"), known, problems)
+    problems.raise_if_any()
+    return Ontology(
+        name=name,
+        node_ids=node_ids,
+        labels=labels,
+        node_energy=energy,
+        defaults=defaults,
+        links=links,
+        tags=tags,
+        source=doc.path,
+        descriptions=descriptions,
+    )
+
+
+class _Prefixed(YamlDocument):
+    """A view of a document whose key paths start below ``prefix`` (for embedded ontologies)."""
+
+    def __init__(self, doc: YamlDocument, prefix: tuple[Any, ...]) -> None:
+        super().__init__(path=doc.path, data=doc.data, lines=doc.lines, duplicates=doc.duplicates)
+        self._prefix = prefix
+
+    def line(self, *keys: Any) -> int | None:
+        return super().line(*self._prefix, *keys)
+
+
+def load_tag_file(path: str | Path, ontology: Ontology) -> dict[str, tuple[str, ...]]:
+    """Read a separate tag database (a file with a ``tags:`` mapping) against an ontology."""
+    doc = load_yaml(path)
+    problems = ProblemList(doc.path)
+    _report_duplicates(doc, problems)
+    if not isinstance(doc.data, dict) or "tags" not in doc.data:
+        raise SemnetError("not a tag database: expected a mapping with a 'tags:' key", doc.path, doc.line())
+    for key in sorted(set(doc.data) - {"semnet", "tags", "name", "description"}, key=str):
+        problems.add(doc.line(key), f"unknown key {key!r} in tag database")
+    tags = parse_tags(doc, doc.data["tags"], set(ontology.node_ids), problems)
+    problems.raise_if_any()
+    return tags
+
+
+def load_ontology(path: str | Path, tags_path: str | Path | None = None) -> Ontology:
+    """Load and validate an ontology file; ``tags_path`` adds (and overrides) tags."""
+    doc = load_yaml(path)
+    if isinstance(doc.data, dict) and doc.data.get("kind") == "network":
+        raise SemnetError("this is a network file, not an ontology (give it to --network)", doc.path, doc.line("kind"))
+    ontology = ontology_from_document(doc)
+    if tags_path is not None:
+        ontology.tags = {**ontology.tags, **load_tag_file(tags_path, ontology)}
+        ontology.__dict__.pop("tag_nodes", None)
+        ontology.__dict__.pop("digest", None)
+    return ontology
+
+
+def ontology_from_dict(data: dict[str, Any], source: str = "<memory>") -> Ontology:
+    """Build an Ontology from plain data (tests, generators), with the same validation."""
+    return ontology_from_document(YamlDocument(path=source, data=data))

@@ -1,0 +1,135 @@
+"""Perception (SPEC section 4 step 1): from RFID reads to the sources of each sample.
+
+Time advances in samples at ``rate`` Hz. Sample k stands at t0 + k * period (t0: the
+first message of the run) and gathers the messages with times in (t_{k-1}, t_k]; the last
+sample is the first one at or after the last message. A tag read maps, through the tag
+database, to nodes; a node stays a source while it was read in this sample's window or its
+last read lies at most ``decay_delay`` seconds before the sample, so one missed read does
+not switch it off. A source's stimulus is the largest strength among its reads in the
+latest window in which it was read (1 when the reader gives no strength).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from semnet_cli.errors import SemnetError
+from semnet_cli.logs import NS_PER_S, LogMessage
+from semnet_cli.ontology import Ontology
+from semnet_cli.parameters import ActivationParams
+
+RFID_TOPIC = "/rfid"
+
+
+@dataclass
+class Sample:
+    """One sample: its number, time, the RFID scans of its window, and the latest other messages."""
+
+    index: int
+    t_ns: int
+    scans: list[LogMessage]
+    latest: dict[str, LogMessage]
+    window: list[LogMessage] = field(default_factory=list)
+
+
+def iter_samples(messages: Iterable[LogMessage], period_ns: int) -> Iterator[Sample]:
+    """Group a time-ordered message stream into samples (see the module docstring).
+
+    ``latest`` holds, per topic, the newest message at or before the sample time (so the
+    low-level learner sees the current /scan and /cmd); ``window`` all messages of the
+    sample's window in order.
+    """
+    latest: dict[str, LogMessage] = {}
+    window: list[LogMessage] = []
+    k = 0
+    t0: int | None = None
+    t_k = 0
+    for message in messages:
+        if t0 is None:
+            t0 = t_k = message.t_ns
+        while message.t_ns > t_k:
+            yield Sample(k, t_k, [m for m in window if m.topic == RFID_TOPIC], dict(latest), window)
+            window = []
+            k += 1
+            t_k = t0 + k * period_ns
+        window.append(message)
+        latest[message.topic] = message
+    if t0 is not None:
+        yield Sample(k, t_k, [m for m in window if m.topic == RFID_TOPIC], dict(latest), window)
+
+
+@dataclass
+class UnknownTags:
+    """Tags read that the tag database does not know, with how often (reported once, at the end)."""
+
+    counts: Counter[str] = field(default_factory=Counter)
+
+    def warning(self, source: str) -> str | None:
+        if not self.counts:
+            return None
+        total = sum(self.counts.values())
+        listed = ", ".join(f"{tag} ({n})" for tag, n in sorted(self.counts.items(), key=lambda kv: (-kv[1], kv[0]))[:8])
+        more = f" and {len(self.counts) - 8} more" if len(self.counts) > 8 else ""
+        return f"{source}: {total} read(s) of {len(self.counts)} unknown tag(s) ignored: {listed}{more}"
+
+
+class Perception:
+    """Turns each sample's RFID scans into source nodes and their stimuli."""
+
+    def __init__(self, ontology: Ontology, params: ActivationParams, source_name: str = "<input>") -> None:
+        self.tag_nodes = ontology.tag_nodes
+        self.delay_ns = round(params.decay_delay * NS_PER_S)
+        self.source_name = source_name
+        self.unknown = UnknownTags()
+        self._last_read: dict[int, int] = {}
+        self._strength: dict[int, float] = {}
+        self.scans_seen = 0
+
+    def reset(self) -> None:
+        self._last_read.clear()
+        self._strength.clear()
+
+    def _scan_strengths(self, scan: LogMessage) -> list[tuple[str, float]]:
+        msg = scan.msg
+        where = f"{RFID_TOPIC} at {scan.t_ns / NS_PER_S:.3f} s"
+        tags = msg.get("tags")
+        if not isinstance(tags, list) or not all(isinstance(t, str) for t in tags):
+            raise SemnetError(f'{where}: "tags" must be a list of tag ids', self.source_name)
+        strength = msg.get("strength")
+        if strength is None:
+            return [(tag, 1.0) for tag in tags]
+        if not isinstance(strength, list) or len(strength) != len(tags):
+            raise SemnetError(f'{where}: "strength" must be a list as long as "tags"', self.source_name)
+        out = []
+        for tag, value in zip(tags, strength):
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not (0.0 <= value <= 1.0) or math.isnan(value):
+                raise SemnetError(f'{where}: strength of {tag} must be in [0, 1], got {value!r}', self.source_name)
+            out.append((tag, float(value)))
+        return out
+
+    def sources(self, sample: Sample) -> tuple[np.ndarray, np.ndarray]:
+        """Source node positions (ascending) and their stimuli for this sample."""
+        read_now: dict[int, float] = {}
+        for scan in sample.scans:
+            self.scans_seen += 1
+            for tag, strength in self._scan_strengths(scan):
+                nodes = self.tag_nodes.get(tag)
+                if nodes is None:
+                    self.unknown.counts[tag] += 1
+                    continue
+                for node in nodes.tolist():
+                    self._last_read[node] = scan.t_ns
+                    read_now[node] = max(read_now.get(node, 0.0), strength)
+        self._strength.update(read_now)
+        expired = [n for n, t in self._last_read.items() if n not in read_now and sample.t_ns - t > self.delay_ns]
+        for node in expired:
+            del self._last_read[node]
+            del self._strength[node]
+        index = np.array(sorted(self._last_read), dtype=np.int64)
+        stimulus = np.array([self._strength[n] for n in index.tolist()], dtype=np.float64)
+        return index, stimulus

@@ -1,0 +1,171 @@
+"""Performing (SPEC section 6): recognise learned contexts in a sensor stream.
+
+Every sample goes through the same perception and activation as when learning (the
+network file stores the parameters, sampling rate included); then, for each context c,
+A_c (equation 6) and ratio_c = A_c / A_max_c. A context is a candidate when its ratio
+reaches its threshold. Among candidates the low-level controller decides; without PSL
+libraries the highest ratio wins (ties: the name that sorts first).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from semnet_cli.logs import ACTIVATION_TOPIC, CONTEXTS_TOPIC, NS_PER_S, LogWriter
+from semnet_cli.network import Network
+from semnet_cli.record import SEMNET_TOPIC_PREFIX, InputRun, RunStats, activation_message, activation_stream, open_input
+
+
+@dataclass(frozen=True)
+class ContextState:
+    """One context in one sample."""
+
+    name: str
+    activation: float
+    ratio: float
+    candidate: bool
+
+
+@dataclass
+class ContextReport:
+    """A context's summary over a run: the fields of ``perform --json``."""
+
+    a_max: float
+    threshold: float
+    max_activation: float = 0.0
+    max_ratio: float = 0.0
+    triggered: bool = False
+    first_trigger_s: float | None = None
+    selected_samples: int = 0
+    samples: int = 0
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "a_max": self.a_max,
+            "threshold": self.threshold,
+            "max_activation": round(self.max_activation, 12),
+            "max_ratio": round(self.max_ratio, 12),
+            "triggered": self.triggered,
+            "first_trigger_s": None if self.first_trigger_s is None else round(self.first_trigger_s, 9),
+            "active_fraction": round(self.selected_samples / self.samples, 12) if self.samples else 0.0,
+        }
+
+
+@dataclass
+class PerformSummary:
+    """What ``perform`` found over the whole input."""
+
+    samples: int
+    duration_s: float
+    contexts: dict[str, ContextReport]
+    warnings: list[str] = field(default_factory=list)
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "samples": self.samples,
+            "duration_s": round(self.duration_s, 9),
+            "contexts": {name: report.to_json() for name, report in self.contexts.items()},
+        }
+
+
+class ContextRecognizer:
+    """Equation 6 and the threshold test for every context of a network, per sample."""
+
+    def __init__(self, network: Network) -> None:
+        self.names = sorted(network.contexts)
+        self.arrays = [network.weight_arrays(name) for name in self.names]
+        self.a_max = [network.contexts[name].a_max for name in self.names]
+        self.threshold = [network.contexts[name].threshold for name in self.names]
+
+    def evaluate(self, activation: np.ndarray) -> list[ContextState]:
+        """Each context's A_c, ratio and candidacy for a dense activation vector."""
+        states = []
+        for name, (index, weights), amax, threshold in zip(self.names, self.arrays, self.a_max, self.threshold):
+            a_c = float(np.dot(weights, activation[index]))
+            ratio = a_c / amax
+            states.append(ContextState(name, a_c, ratio, ratio >= threshold))
+        return states
+
+    @staticmethod
+    def select_by_ratio(states: list[ContextState]) -> str | None:
+        """Without a low-level controller: the candidate with the highest ratio."""
+        candidates = [s for s in states if s.candidate]
+        if not candidates:
+            return None
+        return min(candidates, key=lambda s: (-s.ratio, s.name)).name
+
+
+def perform_log(
+    network: Network,
+    inputs: list[str],
+    out: str | None = None,
+    on_sample: Callable[[int, int, int | None], None] | None = None,
+) -> PerformSummary:
+    """Stream the inputs through activation and context recognition; optionally log it."""
+    recognizer = ContextRecognizer(network)
+    reports = {
+        name: ContextReport(a_max=network.contexts[name].a_max, threshold=network.contexts[name].threshold) for name in recognizer.names
+    }
+    stats = RunStats()
+    runs: Iterable[InputRun] = (open_input(name) for name in inputs)
+    writer = LogWriter(out) if out else None
+    elapsed_ns = 0  # time of the current sample from the start of the pooled input
+    run_start_ns = 0
+    current_run = -1
+    sample_ns = 0
+    try:
+        for item in activation_stream(network.ontology, network.params, runs, stats, on_sample):
+            if item.run != current_run:
+                run_start_ns = elapsed_ns + (network.params.period_ns if current_run >= 0 else 0) - item.sample.t_ns
+                current_run = item.run
+            sample_ns = item.sample.t_ns + run_start_ns
+            elapsed_ns = sample_ns
+            states = recognizer.evaluate(item.dense)
+            selected = recognizer.select_by_ratio(states)
+            _update_reports(reports, states, selected, sample_ns)
+            if writer is not None:
+                _write_sample(writer, network, item, states, selected, sample_ns, stats.samples - 1)
+    except BaseException:
+        if writer is not None:
+            writer.abort()
+        raise
+    if writer is not None:
+        writer.close()
+    return PerformSummary(stats.samples, sample_ns / NS_PER_S, reports, stats.warnings)
+
+
+def _update_reports(reports: dict[str, ContextReport], states: list[ContextState], selected: str | None, sample_ns: int) -> None:
+    for state in states:
+        report = reports[state.name]
+        report.samples += 1
+        report.max_activation = max(report.max_activation, state.activation)
+        report.max_ratio = max(report.max_ratio, state.ratio)
+        if state.candidate and not report.triggered:
+            report.triggered = True
+            report.first_trigger_s = sample_ns / NS_PER_S
+        if state.name == selected:
+            report.selected_samples += 1
+
+
+def _write_sample(writer: LogWriter, network: Network, item: Any, states: list[ContextState], selected: str | None, sample_ns: int, sample_no: int) -> None:
+    offset = sample_ns - item.sample.t_ns
+    for message in item.sample.window:
+        if not message.topic.startswith(SEMNET_TOPIC_PREFIX):
+            writer.write_data(message.topic, message.t_ns + offset, message.data)
+    writer.write(ACTIVATION_TOPIC, sample_ns, activation_message(network.ontology, item, sample_no))
+    writer.write(
+        CONTEXTS_TOPIC,
+        sample_ns,
+        {
+            "sample": sample_no,
+            "selected": selected,
+            "contexts": {
+                s.name: {"activation": round(s.activation, 12), "ratio": round(s.ratio, 12), "candidate": s.candidate, "selected": s.name == selected}
+                for s in states
+            },
+        },
+    )

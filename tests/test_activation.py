@@ -1,0 +1,213 @@
+"""The activation engine against SPEC section 4: the worked example, hand-computed decay,
+and random small graphs against a brute-force path enumeration."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from semnet_cli.activation import ActivationEngine, spread
+from semnet_cli.ontology import load_ontology, ontology_from_dict
+from semnet_cli.parameters import ActivationParams
+
+APARTMENT = "ontologies/apartment.yaml"
+
+
+def values_of(ontology, activation) -> dict[str, float]:
+    return {ontology.node_ids[i]: v for i, v in zip(activation.index.tolist(), activation.values.tolist())}
+
+
+def sources_for(ontology, *nodes):
+    index = np.array(sorted(ontology.index[n] for n in nodes), dtype=np.int64)
+    return index, np.ones(len(index))
+
+
+def test_worked_example_of_spec_section_4():
+    o = load_ontology(APARTMENT)
+    engine = ActivationEngine(o, o.params())
+    got = values_of(o, engine.step(*sources_for(o, "box1", "blue")))
+    expected = {"box1": 1, "box": 1, "movable_object": 0.5, "ball": 0.25, "ball1": 0.125,
+                "blue": 1, "color": 1, "red": 1 / 3, "green": 1 / 3}
+    assert got.keys() == expected.keys()
+    for node, value in expected.items():
+        assert got[node] == pytest.approx(value, abs=1e-9), node
+
+
+def test_energy_limits_link_levels():
+    o = load_ontology(APARTMENT)
+    engine = ActivationEngine(o, o.params(energy=2))
+    got = values_of(o, engine.step(*sources_for(o, "box1")))
+    assert got == pytest.approx({"box1": 1.0, "box": 1.0, "movable_object": 0.5})
+
+
+def test_per_node_energy_overrides_the_default():
+    data = {"semnet": 1, "defaults": {"energy": 1}, "nodes": {"a": {"energy": 3}, "b": {}, "c": {}, "d": {}},
+            "links": [["a", "b", "x"], ["b", "c", "x"], ["c", "d", "x"]], "tags": {}}
+    o = ontology_from_dict(data)
+    engine = ActivationEngine(o, o.params())
+    assert values_of(o, engine.step(*sources_for(o, "a"))) == pytest.approx({"a": 1, "b": 1, "c": 0.5, "d": 0.25})
+    engine.reset()
+    assert values_of(o, engine.step(*sources_for(o, "b"))) == pytest.approx({"b": 1, "a": 0.5, "c": 0.5})
+
+
+def test_weights_divide_activation_and_directed_links_pass_one_way():
+    data = {"semnet": 1, "nodes": {"s": {}, "heavy": {}, "light": {}, "back": {}},
+            "links": [{"a": "s", "b": "heavy", "weight": 3.0}, {"a": "s", "b": "light", "weight": 1.0},
+                      {"a": "back", "b": "s", "directed": True}], "tags": {}}
+    o = ontology_from_dict(data)
+    engine = ActivationEngine(o, o.params())
+    got = values_of(o, engine.step(*sources_for(o, "s")))
+    # W_s = 3 + 1 (the directed link back -> s does not count for s); heavy has one link back to s
+    assert got == pytest.approx({"s": 1.0, "heavy": 0.75, "light": 0.25})
+    engine.reset()
+    got = values_of(o, engine.step(*sources_for(o, "back")))
+    assert got == pytest.approx({"back": 1.0, "s": 1.0, "heavy": 0.75, "light": 0.25})
+
+
+def test_combine_sum_and_max():
+    data = {"semnet": 1, "nodes": {"a": {}, "b": {}, "m": {}}, "links": [["a", "m", "x"], ["b", "m", "x"]], "tags": {}}
+    o = ontology_from_dict(data)
+    for mode, expected_m in (("sum", 2.0), ("max", 1.0)):
+        engine = ActivationEngine(o, o.params(combine=mode))
+        got = values_of(o, engine.step(*sources_for(o, "a", "b")))
+        # a gets 1 (itself) + 0.5 (b -> m -> a, m has two links) under sum
+        assert got["m"] == pytest.approx(expected_m)
+        assert got["a"] == pytest.approx(1.5 if mode == "sum" else 1.0)
+
+
+def test_min_activation_stops_faint_paths():
+    o = load_ontology(APARTMENT)
+    engine = ActivationEngine(o, o.params(min_activation=0.2))
+    got = values_of(o, engine.step(*sources_for(o, "box1")))
+    assert got == pytest.approx({"box1": 1.0, "box": 1.0, "movable_object": 0.5, "ball": 0.25})
+
+
+def test_half_life_decay_by_hand():
+    o = load_ontology(APARTMENT)
+    params = o.params(rate=10.0, half_life=0.5)
+    engine = ActivationEngine(o, params)
+    engine.step(*sources_for(o, "blue"))
+    empty = (np.empty(0, dtype=np.int64), np.empty(0))
+    for k in range(1, 6):
+        got = values_of(o, engine.step(*empty))
+        assert got["blue"] == pytest.approx(2 ** (-0.1 * k / 0.5), abs=1e-12)
+        assert got["red"] == pytest.approx(2 ** (-0.1 * k / 0.5) / 3, abs=1e-12)
+    # spread wins over the decayed value when it is larger, decay wins when it is larger
+    got = values_of(o, engine.step(*sources_for(o, "red")))
+    assert got["red"] == 1.0
+    assert got["blue"] == pytest.approx(2 ** (-0.6 / 0.5), abs=1e-12)  # decayed 1 > spread 1/3
+
+
+def test_activations_below_min_activation_become_zero():
+    o = load_ontology(APARTMENT)
+    engine = ActivationEngine(o, o.params(half_life=0.1))
+    engine.step(*sources_for(o, "blue"))
+    empty = (np.empty(0, dtype=np.int64), np.empty(0))
+    steps = 0
+    while engine.current().index.size:
+        engine.step(*empty)
+        steps += 1
+    # blue = 1 halves every sample: 2^-k < 0.001 first at k = 10
+    assert steps == 10
+    assert not engine.activation.any()
+
+
+def test_unchanged_sources_reuse_the_spread():
+    o = load_ontology(APARTMENT)
+    engine = ActivationEngine(o, o.params())
+    for _ in range(5):
+        engine.step(*sources_for(o, "box1", "blue"))
+    assert engine.spread_evaluations == 1
+    engine.step(*sources_for(o, "ball1"))
+    assert engine.spread_evaluations == 2
+
+
+# ----------------------------------------------------------------------------- brute force
+
+
+def brute_force(n, links, sources, strengths, energies, min_act, combine):
+    """Every walk of at most `energy` links from every source, by explicit enumeration."""
+    out_edges = {u: [] for u in range(n)}
+    for a, b, w, directed in links:
+        out_edges[a].append((b, w))
+        if not directed:
+            out_edges[b].append((a, w))
+    total = {u: sum(w for _, w in out_edges[u]) for u in range(n)}
+    result = [0.0] * n
+    for s, x, energy in zip(sources, strengths, energies):
+        best = [0.0] * n
+
+        def walk(u, value, left):
+            if value < min_act:
+                return
+            best[u] = max(best[u], value)
+            if left == 0:
+                return
+            for v, w in out_edges[u]:
+                walk(v, value * w / total[u], left - 1)
+
+        walk(s, x, energy)
+        for j in range(n):
+            result[j] = result[j] + best[j] if combine == "sum" else max(result[j], best[j])
+    return [v if v >= min_act else 0.0 for v in result]
+
+
+@st.composite
+def small_graphs(draw):
+    n = draw(st.integers(2, 7))
+    pairs = [(a, b) for a in range(n) for b in range(a + 1, n)]
+    chosen = draw(st.lists(st.sampled_from(pairs), unique=True, max_size=len(pairs)))
+    links = []
+    for a, b in chosen:
+        if draw(st.booleans()):
+            a, b = b, a
+        weight = draw(st.floats(0.1, 5.0))
+        links.append((a, b, weight, draw(st.booleans())))
+    sources = draw(st.lists(st.integers(0, n - 1), unique=True, min_size=1, max_size=n))
+    strengths = [draw(st.floats(0.0, 1.0)) for _ in sources]
+    energies = [draw(st.integers(0, 5)) for _ in sources]
+    min_act = draw(st.sampled_from([0.001, 0.01, 0.1]))
+    combine = draw(st.sampled_from(["sum", "max"]))
+    return n, links, sources, strengths, energies, min_act, combine
+
+
+def build(n, links):
+    nodes = {f"n{i}": {} for i in range(n)}
+    data = {"semnet": 1, "nodes": nodes, "tags": {},
+            "links": [{"a": f"n{a}", "b": f"n{b}", "weight": w, "directed": d} for a, b, w, d in links]}
+    return ontology_from_dict(data)
+
+
+@settings(max_examples=300, deadline=None)
+@given(small_graphs())
+def test_spread_equals_brute_force_path_enumeration(case):
+    n, links, sources, strengths, energies, min_act, combine = case
+    o = build(n, links)
+    order = np.argsort(sources)
+    got = spread(o.graph, np.array(sources)[order], np.array(strengths)[order], np.array(energies)[order], min_act, combine)
+    dense = got.to_dense(n)
+    expected = brute_force(n, links, sources, strengths, energies, min_act, combine)
+    assert dense == pytest.approx(expected, rel=1e-12, abs=1e-15)
+
+
+@settings(max_examples=100, deadline=None)
+@given(small_graphs(), st.lists(st.lists(st.booleans(), min_size=7, max_size=7), min_size=1, max_size=8))
+def test_engine_is_max_of_spread_and_decayed_previous(case, schedule):
+    n, links, _, _, _, min_act, combine = case
+    o = build(n, links)
+    params = ActivationParams(min_activation=min_act, combine=combine, energy=3)
+    engine = ActivationEngine(o, params)
+    previous = np.zeros(n)
+    for on in schedule:
+        src = np.array([i for i in range(n) if on[i]], dtype=np.int64)
+        stim = np.ones(len(src))
+        now = engine.step(src, stim).to_dense(n)
+        fresh = spread(o.graph, src, stim, np.full(len(src), 3), min_act, combine).to_dense(n)
+        expected = np.maximum(fresh, previous * math.exp(-math.log(2) * 0.1 / 0.5))
+        expected[expected < min_act] = 0.0
+        assert now == pytest.approx(expected, rel=1e-12, abs=1e-15)
+        previous = now

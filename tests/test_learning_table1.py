@@ -1,0 +1,114 @@
+"""Table 1 of the paper fed straight into the statistics layer (SPEC section 5)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from semnet_cli.learning import LearnSettings, PhaseSummary, a_max, compare_phases
+
+# node: (mu_H, sigma_H, N_H, mu_L, sigma_L, N_L, paper weight or None)
+TABLE1 = {
+    "living_room": (1.51, 0.56, 36, 1.65, 0.37, 58, None),
+    "sofa": (1.82, 1.2, 28, 2.24, 0.94, 51, None),
+    "table1": (1.73, 1.16, 28, 2.15, 0.9, 51, None),
+    "furniture": (2.64, 1.62, 31, 3.21, 1.24, 54, None),
+    "box": (0.0, 0.0, 0, 0.73, 0.44, 44, 0.1974),
+    "box1": (0.0, 0.0, 0, 0.73, 0.44, 44, 0.1974),
+    "bed_room": (1.3, 0.48, 36, 1.41, 0.32, 58, None),
+    "chair2": (2.81, 1.71, 31, 3.41, 1.31, 54, None),
+    "table": (2.12, 1.40, 28, 2.61, 1.09, 51, None),
+    "blue": (0.0, 0.0, 0, 0.66, 0.47, 40, 0.1632),
+    "chair1": (2.26, 1.40, 31, 2.76, 1.07, 54, None),
+    "kitchen": (0.87, 0.31, 36, 0.95, 0.20, 58, None),
+    "movable_object": (0.0, 0.0, 0, 0.36, 0.22, 44, 0.0987),
+    "green": (0.0, 0.0, 0, 0.21, 0.15, 39, 0.0517),
+    "chair3": (3.21, 1.89, 31, 3.87, 1.43, 54, None),
+    "sofa1": (0.67, 0.46, 27, 0.85, 0.35, 51, None),
+    "ball1": (0.0, 0.0, 0, 0.09, 0.05, 44, 0.0247),
+    "red": (0.0, 0.0, 0, 0.22, 0.15, 40, 0.0544),
+    "storage_room": (1.97, 0.69, 36, 2.14, 0.43, 58, None),
+    "ball": (0.0, 0.0, 0, 0.18, 0.11, 44, 0.0494),
+    "place": (2.62, 0.94, 36, 2.85, 0.60, 58, None),
+    "chair": (3.65, 2.13, 31, 4.39, 1.61, 54, None),
+    "color": (0.0, 0.0, 0, 0.66, 0.47, 40, 0.1632),
+}
+PAPER_KEPT = {node for node, row in TABLE1.items() if row[6] is not None}
+N_H, N_L = 40, 60
+
+
+def phases() -> tuple[list[str], PhaseSummary, PhaseSummary]:
+    nodes = list(TABLE1)
+    col = lambda k: np.array([TABLE1[n][k] for n in nodes], dtype=float)  # noqa: E731
+    h = PhaseSummary(N_H, col(0), col(1), col(2).astype(int), col(0) * 2)
+    l = PhaseSummary(N_L, col(3), col(4), col(5).astype(int), col(3) * 2)
+    return nodes, h, l
+
+
+def run(**settings) -> dict[str, object]:
+    nodes, h, l = phases()
+    return {r.node: r for r in compare_phases(nodes, h, l, LearnSettings(**settings))}
+
+
+def test_holm_keeps_exactly_the_papers_nine_nodes():
+    rows = run()
+    assert {n for n, r in rows.items() if r.kept} == PAPER_KEPT
+
+
+def test_holm_reproduces_the_weight_column_within_0_002():
+    rows = run()
+    for node in PAPER_KEPT:
+        assert rows[node].weight == pytest.approx(TABLE1[node][6], abs=0.002), node
+    assert sum(r.weight for r in rows.values()) == pytest.approx(1.0)
+    # hand computation: P = 2*0.73*44 + 2*0.66*40 + 0.36*44 + 0.21*39 + 0.09*44 + 0.22*40 + 0.18*44 = 161.75
+    assert rows["box"].weight == pytest.approx(0.73 * 44 / 161.75, abs=1e-12)
+
+
+def test_equation_1_and_4_by_hand_for_sofa1():
+    rows = run(correction="none")
+    expected_t = (0.67 - 0.85) / np.sqrt(0.46**2 / 40 + 0.35**2 / 60)
+    assert rows["sofa1"].t == pytest.approx(expected_t, abs=1e-12)
+    assert rows["sofa1"].t == pytest.approx(-2.10, abs=0.01)
+    assert rows["sofa1"].df == 98
+    assert rows["sofa1"].t_crit == pytest.approx(stats.t.isf(0.025, 98), abs=1e-12)
+    assert rows["sofa1"].t_crit == pytest.approx(1.9845, abs=1e-4)
+
+
+def test_uncorrected_paper_test_keeps_sofa1_the_known_discrepancy():
+    kept = {n for n, r in run(correction="none").items() if r.kept}
+    assert kept == PAPER_KEPT | {"sofa1"}
+
+
+def test_uncorrected_student_test_also_keeps_table1_and_chair1():
+    kept = {n for n, r in run(correction="none", test="student").items() if r.kept}
+    assert {"sofa1", "table1", "chair1"} <= kept
+    assert PAPER_KEPT <= kept
+
+
+def test_uncorrected_welch_test_keeps_sofa1_with_welch_df():
+    rows = run(correction="none", test="welch")
+    assert rows["sofa1"].kept
+    vh, vl = 0.46**2 / 40, 0.35**2 / 60
+    assert rows["sofa1"].df == pytest.approx((vh + vl) ** 2 / (vh**2 / 39 + vl**2 / 59), rel=1e-12)
+    assert PAPER_KEPT <= {n for n, r in rows.items() if r.kept}
+
+
+def test_zero_variance_rules_of_equation_5():
+    nodes = ["same", "different"]
+    h = PhaseSummary(10, np.array([0.5, 0.0]), np.zeros(2), np.array([10, 0]), np.array([0.5, 0.0]))
+    l = PhaseSummary(10, np.array([0.5, 1.0]), np.zeros(2), np.array([10, 10]), np.array([0.5, 1.0]))
+    rows = {r.node: r for r in compare_phases(nodes, h, l, LearnSettings(correction="none"))}
+    assert not rows["same"].kept and rows["different"].kept
+    assert rows["different"].weight == 1.0
+    assert a_max(rows.values()) == 1.0
+
+
+def test_never_active_nodes_are_not_tested_and_do_not_count_for_holm():
+    nodes = ["x", "never"]
+    h = PhaseSummary(40, np.array([0.0, 0.0]), np.zeros(2), np.array([0, 0]), np.zeros(2))
+    l = PhaseSummary(60, np.array([0.5, 0.0]), np.array([0.5, 0.0]), np.array([30, 0]), np.array([1.0, 0.0]))
+    rows = {r.node: r for r in compare_phases(nodes, h, l, LearnSettings())}
+    assert not rows["never"].tested and not rows["never"].kept
+    # one tested node: Holm's level equals alpha itself
+    assert rows["x"].t_crit == pytest.approx(stats.t.isf(0.025, 98))
