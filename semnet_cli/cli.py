@@ -306,7 +306,7 @@ def main(argv: list[str] | None = None) -> int:
     args = sys.argv[1:] if argv is None else argv
     debug = "--debug" in args
     try:
-        app(args=args, standalone_mode=False)
+        app(args=args, prog_name="semnet")  # standalone: usage errors print and exit 2 themselves
     except SemnetError as exc:
         if debug:
             raise
@@ -315,30 +315,9 @@ def main(argv: list[str] | None = None) -> int:
     except CheckFailed as exc:
         stderr.print(f"semnet: {exc}", highlight=False, markup=False)
         return 1
-    except KeyboardInterrupt:
-        stderr.print("semnet: interrupted", highlight=False)
-        return 130
-    except typer.Exit as exc:
-        return exc.exit_code
-    except _click_exceptions() as exc:
-        exc.show(file=sys.stderr)
-        return 2
-    except _click_abort():
-        stderr.print("semnet: aborted", highlight=False)
-        return 130
+    except SystemExit as exc:
+        return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
     return 0
-
-
-def _click_exceptions():
-    import click
-
-    return click.ClickException
-
-
-def _click_abort():
-    import click
-
-    return click.Abort
 
 
 if __name__ == "__main__":
