@@ -1,0 +1,128 @@
+"""Context bias and behaviour recognition (semnet_cli/control.py)."""
+
+from __future__ import annotations
+
+import pytest
+
+from semnet_cli.control import BehaviourRecognizer, ContextController, propose_action
+from semnet_cli.events import Event
+from semnet_cli.psl import PSL
+
+NEAR, FAR = (0, 0), (3, 3)
+
+
+def ev(sectors: tuple[int, int], action: str) -> Event:
+    return Event(sectors, "open", action)
+
+
+# Two behaviours that see the same obstacle but answer it differently.
+AVOID_LEFT = [ev(FAR, "forward"), ev(NEAR, "left"), ev(FAR, "forward"), ev(NEAR, "left")] * 3
+AVOID_RIGHT = [ev(FAR, "forward"), ev(NEAR, "right"), ev(FAR, "forward"), ev(NEAR, "right")] * 3
+
+
+@pytest.fixture
+def libraries() -> dict[str, PSL]:
+    return {"go_left": PSL().fit([AVOID_LEFT]), "go_right": PSL().fit([AVOID_RIGHT])}
+
+
+def test_a_single_candidate_alone_proposes(libraries: dict[str, PSL]) -> None:
+    history = [ev(NEAR, "left"), ev(FAR, "forward")]
+    for name, action in (("go_left", "left"), ("go_right", "right")):
+        proposal = propose_action(libraries, {name: 0.7}, history)
+        assert proposal.action == action
+        assert proposal.context == name
+        assert [v.context for v in proposal.votes] == [name]  # the other library is inhibited
+        assert not proposal.fallback
+
+
+def test_several_candidates_vote_by_activation_times_confidence(libraries: dict[str, PSL]) -> None:
+    history = [ev(FAR, "forward")]
+    assert propose_action(libraries, {"go_left": 0.7, "go_right": 0.6}, history).action == "left"
+    proposal = propose_action(libraries, {"go_left": 0.6, "go_right": 0.7}, history)
+    assert proposal.action == "right"
+    assert proposal.scores == pytest.approx({"left": 0.6, "right": 0.7})  # both hypotheses 1/1
+
+
+def test_votes_for_one_action_add_up(libraries: dict[str, PSL]) -> None:
+    libraries = dict(libraries, also_right=PSL().fit([AVOID_RIGHT]))
+    proposal = propose_action(libraries, {"go_left": 0.7, "go_right": 0.4, "also_right": 0.4}, [ev(FAR, "forward")])
+    assert proposal.action == "right"
+    assert proposal.scores["right"] == pytest.approx(0.8)
+
+
+def test_confidence_weighs_in() -> None:
+    # "unsure" saw its obstacle answered left, right, left: left=>1/2 (miss on the second
+    # demonstration), right=>1/2 (selected as new on the third, missed); the tie goes to
+    # the older, left
+    demos = [[ev(FAR, "forward"), ev(NEAR, turn)] for turn in ("left", "right", "left")]
+    unsure = PSL().fit(demos)
+    chosen = unsure.select([ev(FAR, "forward")])
+    assert chosen is not None and (chosen.target.action, chosen.confidence) == ("left", 0.5)
+    sure = PSL().fit([AVOID_RIGHT])
+    proposal = propose_action({"unsure": unsure, "sure": sure}, {"unsure": 1.0, "sure": 0.6}, [ev(FAR, "forward")])
+    assert proposal.scores == pytest.approx({"left": 0.5, "right": 0.6})
+    assert proposal.action == "right"
+
+
+def test_nothing_matching_falls_back_to_stop(libraries: dict[str, PSL]) -> None:
+    proposal = propose_action(libraries, {"go_left": 1.0}, [ev((1, 1), "forward")])
+    assert (proposal.action, proposal.fallback, proposal.context) == ("stop", True, None)
+    assert propose_action(libraries, {}, [ev(FAR, "forward")]).fallback
+    assert propose_action(libraries, {"unknown": 1.0}, [ev(FAR, "forward")]).fallback
+
+
+def test_recognition_score_is_an_exponentially_weighted_hit_rate() -> None:
+    model = PSL().fit(["ABABAB"])
+    recognizer = BehaviourRecognizer({"ab": model}, half_life=1.0)  # each older sample counts half
+    # predictions: none, then B (hit), A (C came: miss), none after C (miss), B (hit)
+    hits = [0, 1, 0, 0, 1]
+    for event in "ABCAB":
+        recognizer.observe(event)
+    num = sum(h * 0.5 ** (len(hits) - 1 - i) for i, h in enumerate(hits))
+    den = sum(0.5 ** (len(hits) - 1 - i) for i in range(len(hits)))
+    assert recognizer.scores["ab"] == pytest.approx(num / den)
+    assert recognizer.prediction("ab") == "A"
+
+
+def test_recognition_picks_the_library_that_predicts_the_running_behaviour(libraries: dict[str, PSL]) -> None:
+    recognizer = BehaviourRecognizer(libraries, half_life=5.0)
+    for event in AVOID_RIGHT[:6]:
+        recognizer.observe(event)
+    scores = recognizer.scores
+    assert scores["go_right"] > scores["go_left"]
+    assert recognizer.recognise({"go_left": 0.9, "go_right": 0.6}) == "go_right"
+    assert recognizer.recognise(["go_left"]) == "go_left"  # only candidates are considered
+    assert recognizer.recognise([]) is None
+    recognizer.reset()
+    assert recognizer.scores == {"go_left": 0.0, "go_right": 0.0}
+    # equal scores: the larger activation, then the name
+    assert recognizer.recognise({"go_left": 0.6, "go_right": 0.9}) == "go_right"
+    assert recognizer.recognise(["go_right", "go_left"]) == "go_left"
+
+
+def test_controller_recognises_then_lets_the_recognised_library_act(libraries: dict[str, PSL]) -> None:
+    controller = ContextController(libraries, half_life=5.0)
+    decisions = [controller.step(e, {"go_left": 0.9, "go_right": 0.7}) for e in AVOID_RIGHT[:7]]
+    last = decisions[-1]
+    assert last.selected == "go_right"  # though go_left is more activated
+    assert last.action == "right"  # after (FAR, forward) go_right turns right
+    assert last.recognition["go_right"] > last.recognition["go_left"]
+    assert [v.context for v in last.proposal.votes] == ["go_right"]
+
+
+def test_weighted_arbitration_lets_all_candidates_vote(libraries: dict[str, PSL]) -> None:
+    controller = ContextController(libraries, half_life=5.0, arbitration="weighted")
+    for e in AVOID_RIGHT[:7]:
+        decision = controller.step(e, {"go_left": 0.9, "go_right": 0.7})
+    assert decision.selected == "go_right"
+    assert decision.action == "left"  # the more activated context's library outvotes
+    assert {v.context for v in decision.proposal.votes} == {"go_left", "go_right"}
+
+
+def test_controller_without_candidates_stops(libraries: dict[str, PSL]) -> None:
+    decision = ContextController(libraries).step(ev(FAR, "forward"), {})
+    assert (decision.selected, decision.action, decision.fallback) == (None, "stop", True)
+    with pytest.raises(ValueError):
+        ContextController(libraries, arbitration="vote")
+    with pytest.raises(ValueError):
+        BehaviourRecognizer(libraries, half_life=0)
