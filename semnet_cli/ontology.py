@@ -238,46 +238,44 @@ def _parse_nodes(doc: YamlDocument, raw: Any, problems: ProblemList, where: tupl
 
 
 def _parse_link(doc: YamlDocument, item: Any, where: tuple[Any, ...], problems: ProblemList) -> Link | None:
-    line = doc.line(*where)
+    """One link in its short ``[a, b, type]`` or long mapping form (lines looked up only on error)."""
+    if isinstance(item, list) and len(item) == 3 and all(isinstance(x, str) for x in item) and item[0] != item[1] and item[2]:
+        return Link(item[0], item[1], item[2])  # the common short form, already valid
     if isinstance(item, list):
         if not 2 <= len(item) <= 3:
-            problems.add(line, f"link must be [a, b] or [a, b, type], got {item!r}")
+            problems.add(doc.line(*where), f"link must be [a, b] or [a, b, type], got {item!r}")
             return None
         fields_ = {"a": item[0], "b": item[1], "type": item[2] if len(item) == 3 else DEFAULT_LINK_TYPE}
     elif isinstance(item, dict):
         for key in sorted(set(item) - LINK_KEYS, key=str):
             problems.add(doc.line(*where, key), f"link: unknown key {key!r} (known: {', '.join(sorted(LINK_KEYS))})")
         if "a" not in item or "b" not in item:
-            problems.add(line, "link needs both 'a' and 'b'")
+            problems.add(doc.line(*where), "link needs both 'a' and 'b'")
             return None
         fields_ = dict(item)
     else:
-        problems.add(line, f"link must be a list [a, b, type] or a mapping {{a: ..., b: ...}}, got {item!r}")
+        problems.add(doc.line(*where), f"link must be a list [a, b, type] or a mapping {{a: ..., b: ...}}, got {item!r}")
         return None
     a, b = fields_["a"], fields_["b"]
     link_type = fields_.get("type", DEFAULT_LINK_TYPE)
     weight = fields_.get("weight", 1.0)
     directed = fields_.get("directed", False)
-    ok = True
+    errors = []
     if not isinstance(a, str) or not isinstance(b, str):
-        problems.add(line, f"link ends must be node ids, got {a!r} and {b!r}")
-        ok = False
+        errors.append(f"link ends must be node ids, got {a!r} and {b!r}")
     if not isinstance(link_type, str) or not link_type:
-        problems.add(line, f"link type must be a non-empty string, got {link_type!r}")
-        ok = False
+        errors.append(f"link type must be a non-empty string, got {link_type!r}")
     if isinstance(weight, bool) or not isinstance(weight, (int, float)):
-        problems.add(line, f"link weight must be a number, got {weight!r}")
-        ok = False
+        errors.append(f"link weight must be a number, got {weight!r}")
     elif not weight > 0 or weight != weight or weight == float("inf"):
-        problems.add(line, f"link weight must be positive and finite, got {weight!r}")
-        ok = False
+        errors.append(f"link weight must be positive and finite, got {weight!r}")
     if not isinstance(directed, bool):
-        problems.add(line, f"link 'directed' must be true or false, got {directed!r}")
-        ok = False
-    if ok and a == b:
-        problems.add(line, f"self link on {a!r}")
-        ok = False
-    return Link(a, b, link_type, float(weight), directed) if ok else None
+        errors.append(f"link 'directed' must be true or false, got {directed!r}")
+    if not errors and a == b:
+        errors.append(f"self link on {a!r}")
+    for error in errors:
+        problems.add(doc.line(*where), error)
+    return None if errors else Link(a, b, link_type, float(weight), directed)
 
 
 def _parse_links(doc: YamlDocument, raw: Any, known: set[str], problems: ProblemList) -> list[Link]:
@@ -292,17 +290,16 @@ def _parse_links(doc: YamlDocument, raw: Any, known: set[str], problems: Problem
         link = _parse_link(doc, item, ("links", i), problems)
         if link is None:
             continue
-        line = doc.line("links", i)
         missing = [end for end in (link.a, link.b) if end not in known]
         for end in missing:
-            problems.add(line, f"link names unknown node {end!r}")
+            problems.add(doc.line("links", i), f"link names unknown node {end!r}")
         if missing:
             continue
-        key = (link.a, link.b, True) if link.directed else (*sorted((link.a, link.b)), False)
+        key = (link.a, link.b, True) if link.directed else ((link.a, link.b, False) if link.a < link.b else (link.b, link.a, False))
         if key in seen:
-            problems.add(line, f"duplicate link {link.a} - {link.b} (first at line {seen[key]})")
+            problems.add(doc.line("links", i), f"duplicate link {link.a} - {link.b} (first at line {doc.line('links', seen[key])})")
             continue
-        seen[key] = line or 0
+        seen[key] = i
         links.append(link)
     return links
 

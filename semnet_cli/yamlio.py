@@ -7,6 +7,7 @@ and list item, and reports duplicate mapping keys (which PyYAML would silently m
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -59,8 +60,99 @@ def _walk(node: yaml.Node, prefix: YamlPath, doc: YamlDocument) -> None:
             _walk(item, path, doc)
 
 
+# Lines of the two bulk blocks of an ontology in their plain canonical shapes:
+#   "  - [a, b, type]" under "links:" and "  node_id: {}" / "  node_id: {label: Word words}" under "nodes:".
+_LINK_LINE = re.compile(r"^  - \[([A-Za-z0-9_.-]+), ([A-Za-z0-9_.-]+)(?:, ([A-Za-z0-9_.-]+))?\]$")
+_NODE_LINE = re.compile(r"^  ([A-Za-z0-9_]+): \{(?:label: ([A-Za-z0-9_.][A-Za-z0-9_. ]*[A-Za-z0-9_.]|[A-Za-z0-9_.]))?\}$")
+_STR_TAG = "tag:yaml.org,2002:str"
+
+
+def _plain_strings(tokens: set[str]) -> bool:
+    """Whether YAML reads every token as a plain string (not a bool, null, number, ...)."""
+    resolve = yaml.SafeLoader.resolve
+    loader = yaml.SafeLoader("")
+    try:
+        return all(resolve(loader, yaml.ScalarNode, token, (True, False)) == _STR_TAG for token in tokens)
+    finally:
+        loader.dispose()
+
+
+def _fast_blocks(text: str) -> tuple[str, dict[str, tuple[Any, dict[YamlPath, int], list[tuple[YamlPath, int]]]]]:
+    """Parse the bulk ``links:`` / ``nodes:`` blocks of a large ontology without PyYAML.
+
+    A block is taken only when every one of its lines has the canonical shape above and
+    every token resolves to a plain YAML string, so the result is exactly what the safe
+    loader would build; the block is then blanked (same line count) for the safe loader to
+    parse the rest. Anything else is left to the safe loader untouched.
+    """
+    lines = text.split("\n")
+    taken: dict[str, tuple[Any, dict[YamlPath, int], list[tuple[YamlPath, int]]]] = {}
+    i = 0
+    while i < len(lines):
+        key = lines[i].rstrip()
+        if key not in ("links:", "nodes:"):
+            i += 1
+            continue
+        j = i + 1
+        while j < len(lines) and (lines[j].startswith("  ") or not lines[j].strip()):
+            j += 1
+        block = [ln for ln in lines[i + 1 : j]]
+        parsed = _parse_block(key[:-1], block, i + 2)
+        if parsed is not None and key[:-1] not in taken:
+            taken[key[:-1]] = parsed
+            lines[i] = key + " " + ("[]" if key == "links:" else "{}")
+            for k in range(i + 1, j):
+                lines[k] = ""
+        i = j
+    return "\n".join(lines), taken
+
+
+def _parse_block(name: str, block: list[str], first_line: int):
+    pattern = _LINK_LINE if name == "links" else _NODE_LINE
+    matches = []
+    tokens: set[str] = set()
+    for offset, line in enumerate(block):
+        if not line.strip():
+            continue
+        m = pattern.match(line)
+        if m is None:
+            return None
+        matches.append((first_line + offset, m.groups()))
+        tokens.update(g for g in m.groups() if g is not None)
+    if len(matches) < 1000 or not _plain_strings(tokens):
+        return None  # small blocks: the safe loader is fast enough and reports everything itself
+    lines: dict[YamlPath, int] = {}
+    duplicates: list[tuple[YamlPath, int]] = []
+    if name == "links":
+        data: Any = []
+        for index, (line, (a, b, link_type)) in enumerate(matches):
+            data.append([a, b] if link_type is None else [a, b, link_type])
+            lines[(name, index)] = line
+        return data, lines, duplicates
+    data = {}
+    for line, (node, label) in matches:
+        if node in data:
+            duplicates.append(((name, node), line))
+            continue
+        data[node] = {} if label is None else {"label": label}
+        lines[(name, node)] = line
+    return data, lines, duplicates
+
+
 def parse_yaml(text: str, path: str = "<string>") -> YamlDocument:
     """Parse YAML text safely; a syntax error becomes a SemnetError with its line."""
+    text, fast = _fast_blocks(text) if len(text) > 200_000 else (text, {})
+    doc = _parse_with_loader(text, path)
+    if fast and isinstance(doc.data, dict):
+        for name, (data, lines, duplicates) in fast.items():
+            if doc.data.get(name) in ([], {}):
+                doc.data[name] = data
+                doc.lines.update(lines)
+                doc.duplicates.extend(duplicates)
+    return doc
+
+
+def _parse_with_loader(text: str, path: str) -> YamlDocument:
     loader = _SafeLoader(text)
     try:
         node = loader.get_single_node()
