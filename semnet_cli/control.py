@@ -17,6 +17,19 @@ recent sensory-motor events is chosen.
   ``score = Σ λ^(age) hit / Σ λ^(age)`` with ``λ = 2^(-1/half_life)``, ``half_life`` in
   samples; normalising by the weight sum keeps a young score unbiased.
 * :class:`ContextController` — both together, one call per sample, as ``perform`` needs.
+* :class:`LowLevelModel` — what a network file stores for the low-level controller: the
+  event coding, one library per context, the baselines, and the controller's settings.
+* :class:`NextActionAccuracy` — streaming next-action accuracy of the controller and of
+  the baselines against a log's own commands.
+
+Unseen events. SPEC section 7 says: with no matching hypothesis, fall back to the safe
+action (stop). That is the default (``unknown="stop"``). A robot meets sensory states its
+demonstrations never showed, though, and a stopped robot usually keeps seeing the same
+unseen state, so it stays stopped. ``unknown="nearest"`` is an extension for closed-loop
+control: each library reads the history with every event it has never seen replaced by
+the most similar one it has (:meth:`semnet_cli.psl.PSL.nearest_known`: same action and
+gripper state first, then the fewest laser bins apart). Recognition still scores every
+prediction against the event that really came.
 """
 
 from __future__ import annotations
@@ -27,10 +40,12 @@ from collections.abc import Hashable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from semnet_cli.events import STOP, action_of
-from semnet_cli.psl import PSL
+from semnet_cli.errors import SemnetError
+from semnet_cli.events import STOP, EventCoding, action_of
+from semnet_cli.psl import BASELINE_NAMES, PSL, PSL_FORMAT_VERSION, Baselines
 
 ARBITRATIONS = ("recognised", "weighted")
+UNKNOWN_POLICIES = ("stop", "nearest")
 
 
 @dataclass(frozen=True)
@@ -66,21 +81,24 @@ class Proposal:
 def propose_action(
     libraries: Mapping[str, PSL],
     weights: Mapping[str, float],
-    history: Sequence[Hashable],
+    history: Sequence[Hashable] | Mapping[str, Sequence[Hashable]],
     fallback_action: Any = STOP,
 ) -> Proposal:
     """The next action, proposed by the libraries of the candidate contexts in ``weights``.
 
     ``weights`` maps each candidate context to its activation weight (contexts absent from
-    it do not vote; a candidate without a library is skipped). See the module docstring.
+    it do not vote; a candidate without a library is skipped). ``history`` is the recent
+    events, most recent last, or a mapping from context to the history its library should
+    read (see ``unknown="nearest"``). See the module docstring.
     """
-    history = history if isinstance(history, (list, tuple)) else list(history)
+    shared = None if isinstance(history, Mapping) else list(history)
     votes = []
     for name in sorted(weights):
         model = libraries.get(name)
         if model is None:
             continue
-        h = model.select(history)
+        own = shared if shared is not None else list(history.get(name, ()))  # type: ignore[union-attr]
+        h = model.select(own)
         if h is not None:
             votes.append(Vote(name, action_of(h.target), h.confidence, float(weights[name])))
     if not votes:
@@ -108,16 +126,24 @@ class _Score:
 
 
 class BehaviourRecognizer:
-    """Running score per library of how well it predicted the recent events (module docstring)."""
+    """Running score per library of how well it predicted the recent events (module docstring).
 
-    def __init__(self, libraries: Mapping[str, PSL], half_life: float = 10.0) -> None:
+    ``unknown="nearest"`` makes each library read the history with its nearest known
+    event in place of every event it has never seen.
+    """
+
+    def __init__(self, libraries: Mapping[str, PSL], half_life: float = 10.0, unknown: str = "stop") -> None:
         if not (math.isfinite(half_life) and half_life > 0):
             raise ValueError(f"half_life must be a positive number of samples, got {half_life}")
+        if unknown not in UNKNOWN_POLICIES:
+            raise ValueError(f"unknown must be one of {', '.join(UNKNOWN_POLICIES)}, got {unknown!r}")
         self.libraries = dict(libraries)
         self.half_life = half_life
+        self.unknown = unknown
         self.decay = 2.0 ** (-1.0 / half_life)
         longest = max((m.max_length for m in self.libraries.values()), default=1)
         self.history: deque[Hashable] = deque(maxlen=longest)
+        self.histories: dict[str, deque[Hashable]] = {name: deque(maxlen=longest) for name in self.libraries}
         self._scores = {name: _Score() for name in self.libraries}
         self._predictions: dict[str, Any] = {name: None for name in self.libraries}
 
@@ -128,9 +154,15 @@ class BehaviourRecognizer:
             score.hits = score.hits * self.decay + (1.0 if predicted is not None and predicted == event else 0.0)
             score.weight = score.weight * self.decay + 1.0
         self.history.append(event)
-        history = list(self.history)
         for name, model in self.libraries.items():
-            self._predictions[name] = model.predict(history)
+            seen = event
+            if self.unknown == "nearest":
+                seen = model.nearest_known(event)
+                if seen is None:
+                    seen = event
+            own = self.histories[name]
+            own.append(seen)
+            self._predictions[name] = model.predict(list(own))
 
     def prediction(self, name: str) -> Any | None:
         """What library ``name`` predicts the next event to be."""
@@ -156,6 +188,8 @@ class BehaviourRecognizer:
     def reset(self) -> None:
         """Forget the history and all scores (e.g. between two runs)."""
         self.history.clear()
+        for own in self.histories.values():
+            own.clear()
         self._scores = {name: _Score() for name in self.libraries}
         self._predictions = {name: None for name in self.libraries}
 
@@ -179,7 +213,8 @@ class ContextController:
     candidate that best predicted the recent events), so the behaviour being performed
     is carried through; ``"weighted"`` — all candidate libraries vote, weighted by context
     activation (:func:`propose_action`), while ``selected`` still names the recognised one.
-    With a single candidate both are the same: only its library proposes.
+    With a single candidate both are the same: only its library proposes. ``unknown``:
+    what an event no library has seen does (module docstring).
     """
 
     def __init__(
@@ -188,13 +223,14 @@ class ContextController:
         half_life: float = 10.0,
         arbitration: str = "recognised",
         fallback_action: Any = STOP,
+        unknown: str = "stop",
     ) -> None:
         if arbitration not in ARBITRATIONS:
             raise ValueError(f"arbitration must be one of {', '.join(ARBITRATIONS)}, got {arbitration!r}")
         self.libraries = dict(libraries)
         self.arbitration = arbitration
         self.fallback_action = fallback_action
-        self.recognizer = BehaviourRecognizer(self.libraries, half_life)
+        self.recognizer = BehaviourRecognizer(self.libraries, half_life, unknown)
 
     def step(self, event: Hashable, candidates: Mapping[str, float]) -> Decision:
         """Take this sample's event and the candidate contexts (name -> weight)."""
@@ -204,8 +240,122 @@ class ContextController:
             return Decision(None, self.fallback_action, True, None, recognition)
         selected = self.recognizer.recognise(candidates)
         voters = candidates if self.arbitration == "weighted" else {selected: candidates[selected]}
-        proposal = propose_action(self.libraries, voters, list(self.recognizer.history), self.fallback_action)
+        proposal = propose_action(self.libraries, voters, self.recognizer.histories, self.fallback_action)
         return Decision(selected, proposal.action, proposal.fallback, proposal, recognition)
 
     def reset(self) -> None:
         self.recognizer.reset()
+
+
+@dataclass
+class LowLevelModel:
+    """The low-level controller as learned: one PSL library per context, and how to use them.
+
+    All contexts share one :class:`EventCoding`, so their libraries read the same events and
+    can be compared by recognition. ``baselines`` are fitted on all demonstrations pooled,
+    for :class:`NextActionAccuracy`.
+    """
+
+    coding: EventCoding
+    libraries: dict[str, PSL]
+    baselines: Baselines
+    half_life: float = 10.0
+    arbitration: str = "recognised"
+    unknown: str = "stop"
+
+    @classmethod
+    def train(
+        cls,
+        coding: EventCoding,
+        demonstrations: Mapping[str, Iterable[Sequence[Hashable]]],
+        max_length: int = 10,
+        seed: int | None = None,
+        **settings: Any,
+    ) -> LowLevelModel:
+        """One library per context from that context's demonstrations (event sequences);
+        ``settings`` are ``half_life``, ``arbitration`` and ``unknown``."""
+        demos = {name: [list(s) for s in seqs] for name, seqs in demonstrations.items()}
+        libraries = {name: PSL(max_length=max_length, seed=seed).fit(seqs) for name, seqs in sorted(demos.items())}
+        pooled = [s for name in sorted(demos) for s in demos[name]]
+        return cls(coding, libraries, Baselines.fit(pooled), **settings)
+
+    def controller(self) -> ContextController:
+        return ContextController(self.libraries, self.half_life, self.arbitration, unknown=self.unknown)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain JSON/YAML data (libraries as :meth:`PSL.to_dict`), sorted by context name."""
+        return {
+            "version": PSL_FORMAT_VERSION,
+            "coding": self.coding.to_dict(),
+            "half_life": self.half_life,
+            "arbitration": self.arbitration,
+            "unknown": self.unknown,
+            "libraries": {name: self.libraries[name].to_dict() for name in sorted(self.libraries)},
+            "baselines": self.baselines.to_dict(),
+        }
+
+    @classmethod
+    def from_dict(cls, data: Any, source: str | None = None) -> LowLevelModel:
+        """Read :meth:`to_dict`'s data back; bad or newer data is a one-line SemnetError."""
+        if not isinstance(data, Mapping):
+            raise SemnetError("low-level controller (psl) must be a mapping", source)
+        version = data.get("version")
+        if isinstance(version, bool) or not isinstance(version, int) or version < 1:
+            raise SemnetError(f"low-level controller: version must be a whole number >= 1, got {version!r}", source)
+        if version > PSL_FORMAT_VERSION:
+            raise SemnetError(
+                f"low-level controller: version {version} is newer than this semnet reads ({PSL_FORMAT_VERSION})",
+                source,
+            )
+        libraries = data.get("libraries")
+        if not isinstance(libraries, Mapping):
+            raise SemnetError("low-level controller: libraries must map context names to PSL libraries", source)
+        half_life = data.get("half_life", 10.0)
+        if isinstance(half_life, bool) or not isinstance(half_life, (int, float)) or not half_life > 0:
+            raise SemnetError(f"low-level controller: half_life must be a positive number, got {half_life!r}", source)
+        for key, allowed in (("arbitration", ARBITRATIONS), ("unknown", UNKNOWN_POLICIES)):
+            if data.get(key, allowed[0]) not in allowed:
+                raise SemnetError(f"low-level controller: {key} must be one of {', '.join(allowed)}", source)
+        return cls(
+            coding=EventCoding.from_dict(data.get("coding"), source),
+            libraries={str(name): PSL.from_dict(lib, source) for name, lib in libraries.items()},
+            baselines=Baselines.from_dict(data.get("baselines"), source),
+            half_life=float(half_life),
+            arbitration=data.get("arbitration", ARBITRATIONS[0]),
+            unknown=data.get("unknown", UNKNOWN_POLICIES[0]),
+        )
+
+
+class NextActionAccuracy:
+    """Streaming next-action accuracy of the controller and the baselines on one log.
+
+    Call :meth:`observe` once per sample with the sample's event (whose action is the
+    tutor's command) and the action the controller proposed for the next sample. Each
+    proposal is scored against the action of the following event; the baselines predict
+    from the same event. Only counters are kept, so a log of any length fits in memory.
+    """
+
+    def __init__(self, baselines: Baselines) -> None:
+        self.baselines = baselines
+        self.n = 0
+        self.correct = {name: 0 for name in ("psl", *BASELINE_NAMES)}
+        self._pending: dict[str, Any] | None = None
+
+    def observe(self, event: Hashable, proposed: Any) -> None:
+        actual = action_of(event)
+        if self._pending is not None:
+            self.n += 1
+            for name, predicted in self._pending.items():
+                self.correct[name] += predicted == actual
+        self._pending = {"psl": proposed, **self.baselines.predict_next(event)}
+
+    def reset(self) -> None:
+        """Forget the pending predictions (call between two runs; the counts are kept)."""
+        self._pending = None
+
+    def summary(self) -> dict[str, Any]:
+        """``{"n_predictions": n, "psl": acc, "most_frequent": acc, "markov_event": acc,
+        "markov_action": acc}``, accuracies in [0, 1] (0 with no prediction scored)."""
+        out: dict[str, Any] = {"n_predictions": self.n}
+        out.update({name: (c / self.n if self.n else 0.0) for name, c in self.correct.items()})
+        return out

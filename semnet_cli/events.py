@@ -33,10 +33,11 @@ import math
 from bisect import bisect_right
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, fields
+from pathlib import Path
 from typing import Any, NamedTuple
 
 from semnet_cli.errors import SemnetError
-from semnet_cli.logs import LogMessage
+from semnet_cli.logs import RAW_TOPICS, LogMessage, read_messages
 
 SCAN_TOPIC = "/scan"
 CMD_TOPIC = "/cmd"
@@ -76,6 +77,19 @@ def action_of(event: Any) -> Any:
     return event
 
 
+def event_distance(a: Event, b: Event) -> tuple[int, int, int]:
+    """How unlike two events are, compared lexicographically: a different action first,
+    then a different gripper state, then the summed bin difference over the laser sectors.
+
+    Used to stand a known event in for one never seen in training (see
+    :meth:`semnet_cli.psl.PSL.nearest_known`): keeping the action and gripper state and
+    moving the fewest distance bins is the smallest change to what the robot did and saw.
+    """
+    if len(a.sectors) != len(b.sectors):
+        return (int(a.action != b.action), int(a.gripper != b.gripper), 1 << 30)
+    return (int(a.action != b.action), int(a.gripper != b.gripper), sum(abs(x - y) for x, y in zip(a.sectors, b.sectors)))
+
+
 def derive_action(linear: float, angular: float, linear_threshold: float, angular_threshold: float) -> str:
     """The discrete action of a velocity command.
 
@@ -110,7 +124,7 @@ class EventCoding:
     """How one sample is binned into an :class:`Event` (see the module docstring)."""
 
     n_sectors: int = 5  #: laser sectors (equal beam counts, beam order)
-    range_edges: tuple[float, ...] = (0.35, 0.75, 1.5)  #: metres; ``len + 1`` distance bins per sector
+    range_edges: tuple[float, ...] = (0.5, 1.0, 2.0)  #: metres; ``len + 1`` distance bins per sector
     include_gripper: bool = True  #: whether the gripper state is part of the event
     linear_threshold: float = 0.05  #: m/s; smaller |linear| is no translation
     angular_threshold: float = 0.2  #: rad/s; smaller |angular| is no rotation
@@ -240,20 +254,31 @@ class EventCoding:
 
 
 @dataclass
-class _LatestState:
-    """The latest /scan, /cmd and gripper state seen so far in a stream."""
+class EventSampler:
+    """The latest ``/scan``, ``/cmd`` and gripper state of a stream, encodable at any time.
 
+    Feed it every message in time order with :meth:`take`; at each sample time,
+    :meth:`event` is that sample's event. This is how a streaming caller (``perform``)
+    samples exactly as :func:`events_from_messages` does.
+    """
+
+    coding: EventCoding
     scan: Mapping[str, Any] | None = None
     cmd: Mapping[str, Any] | None = None
     gripper: str | None = None
 
     def take(self, message: LogMessage) -> None:
+        """Remember a message if it is a ``/scan`` or a ``/cmd``; others are ignored."""
         if message.topic == SCAN_TOPIC:
             self.scan = message.msg
         elif message.topic == CMD_TOPIC:
             self.cmd = message.msg
             if message.msg.get("gripper") in GRIPPER_STATES:
                 self.gripper = message.msg["gripper"]
+
+    def event(self) -> Event:
+        """The event of a sample taken now."""
+        return self.coding.encode(self.scan, self.cmd, self.gripper)
 
 
 def sample_period_ns(rate_hz: float) -> int:
@@ -266,14 +291,17 @@ def sample_period_ns(rate_hz: float) -> int:
 def events_from_messages(messages: Iterable[LogMessage], rate_hz: float, coding: EventCoding) -> list[Event]:
     """Resample a raw message stream at ``rate_hz`` and encode one event per sample.
 
-    Samples fall at ``t0, t0 + T, t0 + 2T, ...`` up to the last message's time, where ``t0``
-    is the first message's time and ``T`` the period in whole nanoseconds; each sample
-    uses the latest ``/scan`` and ``/cmd`` at or before its time (so a message stamped
-    exactly at a sample time counts for it). Other topics only extend the time span.
-    Messages must come in time order, as :func:`semnet_cli.logs.read_messages` gives them.
+    Samples fall at ``t0, t0 + T, t0 + 2T, ...`` where ``t0`` is the first message's time
+    and ``T`` the period in whole nanoseconds; the last sample is the first one at or after
+    the last message, as in the activation engine's sampling
+    (:func:`semnet_cli.perception.iter_samples`), so a session gives PSL exactly one event
+    per activation sample. Each sample uses the latest ``/scan`` and ``/cmd`` at or before
+    its time (a message stamped exactly at a sample time counts for it). Other topics only
+    extend the time span. Messages must come in time order, as
+    :func:`semnet_cli.logs.read_messages` gives them.
     """
     period = sample_period_ns(rate_hz)
-    state = _LatestState()
+    sampler = EventSampler(coding)
     events: list[Event] = []
     t0: int | None = None
     next_sample = 0
@@ -288,14 +316,21 @@ def events_from_messages(messages: Iterable[LogMessage], rate_hz: float, coding:
         if t0 is None:
             t0 = next_sample = message.t_ns
         while next_sample < message.t_ns:
-            events.append(coding.encode(state.scan, state.cmd, state.gripper))
+            events.append(sampler.event())
             next_sample = t0 + len(events) * period
-        state.take(message)
-    if t0 is not None:
-        while next_sample <= last_t:  # type: ignore[operator]
-            events.append(coding.encode(state.scan, state.cmd, state.gripper))
-            next_sample = t0 + len(events) * period
+        sampler.take(message)
+    if t0 is not None:  # every sample before the last message is out: add the first one at or after it
+        events.append(sampler.event())
     return events
+
+
+def events_from_log(path: str | Path, rate_hz: float, coding: EventCoding) -> list[Event]:
+    """The events of a (raw or session) MCAP log, sampled from its raw topics.
+
+    Only the raw sensor topics are read (:data:`semnet_cli.logs.RAW_TOPICS`), so ``t0`` is
+    the first raw message, as when the session was recorded.
+    """
+    return events_from_messages(read_messages(path, RAW_TOPICS), rate_hz, coding)
 
 
 def actions(events: Sequence[Any]) -> list[Any]:

@@ -56,7 +56,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from semnet_cli.errors import SemnetError
-from semnet_cli.events import STOP, Event, action_of
+from semnet_cli.events import STOP, Event, action_of, event_distance
 
 #: Version of the serialised library written by :meth:`PSL.to_dict`; newer ones are refused.
 PSL_FORMAT_VERSION = 1
@@ -117,6 +117,8 @@ class Library:
     index: dict[Any, int] = field(default_factory=dict)  #: event -> id
     root: _Node = field(default_factory=_Node)
     size: int = 0  #: number of hypotheses (also the next creation number)
+    nearest: dict[Any, Any] = field(default_factory=dict, repr=False)  #: cache of nearest_known
+    nearest_for: int = field(default=0, repr=False)  #: codebook size the cache is valid for
 
     def intern(self, event: Any) -> int:
         """The id of ``event``, adding it to the codebook when new."""
@@ -126,6 +128,19 @@ class Library:
             self.events.append(event)
             self.index[event] = i
         return i
+
+    def nearest_known(self, event: Any) -> Any | None:
+        """See :meth:`PSL.nearest_known`. The cache is emptied whenever the codebook grows."""
+        if event in self.index:
+            return event
+        if not isinstance(event, Event):
+            return None
+        if self.nearest_for != len(self.events):
+            self.nearest, self.nearest_for = {}, len(self.events)
+        if event not in self.nearest:
+            known = [e for e in self.events if isinstance(e, Event)]
+            self.nearest[event] = min(known, key=lambda e: event_distance(event, e)) if known else None
+        return self.nearest[event]
 
     def ids(self, events: Iterable[Any]) -> list[int]:
         """Ids of known events; an unknown event becomes -1 (it matches no context)."""
@@ -329,6 +344,16 @@ class PSL:
                 break
             out.append(event)
         return out
+
+    def nearest_known(self, event: Hashable) -> Any | None:
+        """``event`` if the library has seen it, else the most similar event it has seen.
+
+        Similarity is :func:`semnet_cli.events.event_distance` (same action and gripper
+        state preferred, then the fewest laser bins apart; ties: the event seen first).
+        Only :class:`~semnet_cli.events.Event` events have a similarity: for others, and for
+        an empty library, an unseen event gives None. Answers are cached until the codebook grows.
+        """
+        return self._library().nearest_known(event)
 
     @property
     def size(self) -> int:
@@ -576,7 +601,86 @@ class MarkovAction:
 
     def predict_actions(self, sequence: Sequence[Hashable]) -> list[Any]:
         """``out[t]`` predicts the action of ``sequence[t + 1]``."""
-        return [self.table_.get(self._state(e), self.default_) for e in sequence]
+        return [self.predict_next(e) for e in sequence]
+
+    def predict_next(self, event: Hashable) -> Any:
+        """The action predicted to follow ``event``."""
+        return self.table_.get(self._state(event), self.default_)
+
+
+BASELINE_NAMES = ("most_frequent", "markov_event", "markov_action")
+
+
+@dataclass
+class Baselines:
+    """The two baselines of the next-action accuracy, fitted on the same demonstrations as
+    PSL and storable beside it, so that ``perform`` can score all three on a new log."""
+
+    most_frequent: MostFrequentAction
+    markov_event: MarkovAction
+    markov_action: MarkovAction
+
+    @classmethod
+    def fit(cls, sequences: Iterable[Sequence[Hashable]]) -> Baselines:
+        sequences = [list(s) for s in sequences]
+        return cls(
+            MostFrequentAction().fit(sequences), MarkovAction("event").fit(sequences), MarkovAction("action").fit(sequences)
+        )
+
+    def predict_next(self, event: Hashable) -> dict[str, Any]:
+        """Each baseline's prediction of the action after ``event``."""
+        return {
+            "most_frequent": self.most_frequent.action_,
+            "markov_event": self.markov_event.predict_next(event),
+            "markov_action": self.markov_action.predict_next(event),
+        }
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data: the Markov tables as ``[state, action]`` pairs in first-seen order."""
+        states = list(self.markov_event.table_)
+        return {
+            "version": PSL_FORMAT_VERSION,
+            "most_frequent": _event_to_json(self.most_frequent.action_),
+            "event_kind": "event" if all(isinstance(e, Event) for e in states) else "plain",
+            "markov_event": [[_event_to_json(k), _event_to_json(v)] for k, v in self.markov_event.table_.items()],
+            "markov_action": [[_event_to_json(k), _event_to_json(v)] for k, v in self.markov_action.table_.items()],
+        }
+
+    @classmethod
+    def from_dict(cls, data: Any, source: str | None = None) -> Baselines:
+        def fail(message: str) -> SemnetError:
+            return SemnetError(f"PSL baselines: {message}", source)
+
+        if not isinstance(data, Mapping):
+            raise fail("must be a mapping")
+        version = data.get("version")
+        if isinstance(version, bool) or not isinstance(version, int) or version < 1:
+            raise fail(f"version must be a whole number >= 1, got {version!r}")
+        if version > PSL_FORMAT_VERSION:
+            raise fail(f"version {version} is newer than this semnet reads ({PSL_FORMAT_VERSION}); upgrade semnet")
+        kind = data.get("event_kind", "plain")
+        tables = []
+        for name, as_events in (("markov_event", kind == "event"), ("markov_action", False)):
+            pairs = data.get(name)
+            if not isinstance(pairs, list) or not all(isinstance(p, list) and len(p) == 2 for p in pairs):
+                raise fail(f"{name} must be a list of [state, action] pairs")
+            table = {}
+            for state, action in pairs:
+                state = _event_from_json(state)
+                if as_events:
+                    if not (isinstance(state, tuple) and len(state) == 3 and isinstance(state[0], tuple)):
+                        raise fail(f"state {state!r} is not [sectors, gripper, action]")
+                    state = Event(*state)
+                table[state] = _event_from_json(action)
+            tables.append(table)
+        most = MostFrequentAction()
+        most.action_ = _event_from_json(data.get("most_frequent", STOP))
+        markovs = []
+        for on, table in zip(("event", "action"), tables):
+            m = MarkovAction(on)
+            m.table_, m.default_ = table, most.action_
+            markovs.append(m)
+        return cls(most, markovs[0], markovs[1])
 
 
 def action_accuracy(predicted: Sequence[Any], sequence: Sequence[Hashable]) -> float:

@@ -126,3 +126,66 @@ def test_controller_without_candidates_stops(libraries: dict[str, PSL]) -> None:
         ContextController(libraries, arbitration="vote")
     with pytest.raises(ValueError):
         BehaviourRecognizer(libraries, half_life=0)
+
+
+def test_nearest_policy_keeps_an_unseen_state_from_stopping_the_robot(libraries: dict[str, PSL]) -> None:
+    almost_far = ev((3, 2), "forward")  # one bin off anything go_right saw
+    stopping = ContextController(libraries)
+    nearest = ContextController(libraries, unknown="nearest")
+    for controller in (stopping, nearest):
+        controller.step(ev(NEAR, "right"), {"go_right": 1.0})
+    assert stopping.step(almost_far, {"go_right": 1.0}).action == "stop"
+    decision = nearest.step(almost_far, {"go_right": 1.0})
+    assert (decision.action, decision.fallback) == ("right", False)
+    # recognition still scores against what really came: go_right predicted (3, 3), not
+    # (3, 2), so both samples so far are misses (the first had no prediction at all)
+    assert nearest.recognizer.scores["go_right"] == 0.0
+    assert nearest.recognizer.prediction("go_right") == ev(NEAR, "right")
+    with pytest.raises(ValueError):
+        ContextController(libraries, unknown="guess")
+
+
+def test_low_level_model_trains_one_library_per_context_and_round_trips() -> None:
+    import json
+
+    from semnet_cli.control import LowLevelModel
+    from semnet_cli.errors import SemnetError
+    from semnet_cli.events import EventCoding
+
+    coding = EventCoding(n_sectors=2)
+    model = LowLevelModel.train(coding, {"go_right": [AVOID_RIGHT], "go_left": [AVOID_LEFT, AVOID_LEFT]}, unknown="nearest")
+    assert sorted(model.libraries) == ["go_left", "go_right"]
+    assert model.libraries["go_left"].predict_action([ev(FAR, "forward")]) == "left"
+    data = json.loads(json.dumps(model.to_dict()))
+    again = LowLevelModel.from_dict(data)
+    assert again.to_dict() == model.to_dict()
+    assert (again.coding, again.unknown, again.arbitration) == (coding, "nearest", "recognised")
+    assert again.controller().step(ev(NEAR, "left"), {"go_left": 1.0}).action == "forward"
+    data["version"] = 99
+    with pytest.raises(SemnetError, match="newer"):
+        LowLevelModel.from_dict(data, source="net.yaml")
+    data["version"] = 1
+    data["libraries"]["go_left"]["version"] = 99
+    with pytest.raises(SemnetError, match="newer"):
+        LowLevelModel.from_dict(data, source="net.yaml")
+
+
+def test_next_action_accuracy_scores_each_proposal_against_the_next_command() -> None:
+    from semnet_cli.control import NextActionAccuracy
+    from semnet_cli.psl import Baselines
+
+    train = [ev(FAR, "forward"), ev(FAR, "forward"), ev(NEAR, "left"), ev(FAR, "forward")]
+    baselines = Baselines.fit([train])  # most frequent: forward; Markov: FAR,forward -> forward, NEAR,left -> forward
+    tracker = NextActionAccuracy(baselines)
+    log = [ev(FAR, "forward"), ev(NEAR, "left"), ev(NEAR, "left"), ev(FAR, "forward")]
+    proposals = ["left", "left", "forward", "stop"]  # the last one is never scored
+    for event, proposed in zip(log, proposals):
+        tracker.observe(event, proposed)
+    summary = tracker.summary()
+    assert summary["n_predictions"] == 3
+    assert summary["psl"] == pytest.approx(3 / 3)
+    assert summary["most_frequent"] == pytest.approx(1 / 3)
+    assert summary["markov_event"] == pytest.approx(1 / 3)  # FAR->forward (miss), NEAR->forward (miss), (hit)
+    # on the action alone: forward was followed once by forward, once by left (tie: first seen) -> forward
+    assert summary["markov_action"] == pytest.approx(1 / 3)
+    assert NextActionAccuracy(baselines).summary()["psl"] == 0.0

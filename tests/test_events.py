@@ -157,13 +157,14 @@ def test_resampling_uses_latest_messages_at_or_before_each_sample() -> None:
         msg("/rfid", 0.15, tags=[]),
         msg("/scan", 0.25, ranges=[2.0]),  # between samples 2 and 3
         msg("/cmd", 0.3, angular=1.0),  # gripper not repeated: stays open
-        msg("/pose", 0.42, x=0.0),  # last message: samples up to 0.4
+        msg("/pose", 0.42, x=0.0),  # last message: the last sample is the first at or after it, 0.5
     ]
     events = events_from_messages(stream, 10.0, coding)
     assert events == [
         Event((0,), "unknown", "stop"),
         Event((0,), "open", "forward"),
         Event((0,), "open", "forward"),
+        Event((1,), "open", "left"),
         Event((1,), "open", "left"),
         Event((1,), "open", "left"),
     ]
@@ -189,7 +190,7 @@ def test_resampling_gives_one_event_per_period_of_the_span(times: list[int], rat
     stream = [LogMessage("/cmd", t, {"linear": 0.1 * (i % 3)}) for i, t in enumerate(times)]
     events = events_from_messages(stream, rate, EventCoding())
     period = round(1e9 / rate)
-    assert len(events) == (times[-1] - times[0]) // period + 1
+    assert len(events) == -(-(times[-1] - times[0]) // period) + 1  # up to the first sample >= the last message
     # each sample holds the action of the latest command at or before its time
     for k, event in enumerate(events):
         t = times[0] + k * period
@@ -202,3 +203,65 @@ def test_bad_rate_is_refused() -> None:
         events_from_messages([], 0.0, EventCoding())
     with pytest.raises(ValueError):
         events_from_messages([], math.inf, EventCoding())
+
+
+def test_event_distance_prefers_same_action_then_gripper_then_fewest_bins() -> None:
+    from semnet_cli.events import event_distance
+
+    here = Event((0, 2, 3), "open", "forward")
+    assert event_distance(here, here) == (0, 0, 0)
+    assert event_distance(here, Event((1, 2, 1), "open", "forward")) == (0, 0, 3)
+    assert event_distance(here, Event((0, 2, 3), "closed", "forward")) == (0, 1, 0)
+    assert event_distance(here, Event((0, 2, 3), "open", "left")) == (1, 0, 0)
+    assert event_distance(here, Event((3, 3, 3), "open", "forward")) < event_distance(
+        here, Event((0, 2, 3), "closed", "forward")
+    )
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    stamps=st.lists(
+        st.tuples(st.integers(min_value=0, max_value=3 * S), st.sampled_from(["/scan", "/cmd", "/rfid"])),
+        min_size=1,
+        max_size=25,
+    )
+)
+def test_one_event_per_activation_sample_from_each_samples_latest_messages(stamps: list[tuple[int, str]]) -> None:
+    """The same sample grid as the activation engine (semnet_cli.perception.iter_samples)."""
+    from semnet_cli.events import EventSampler
+    from semnet_cli.perception import iter_samples
+
+    stamps.sort()
+    bodies = {"/scan": lambda i: {"ranges": [0.3 * (i % 5)]}, "/cmd": lambda i: {"linear": 0.1 * (i % 2)}}
+    stream = [LogMessage(topic, t, bodies.get(topic, lambda i: {"tags": []})(i)) for i, (t, topic) in enumerate(stamps)]
+    coding = EventCoding(n_sectors=1)
+    events = events_from_messages(stream, 10.0, coding)
+    samples = list(iter_samples(stream, round(1e9 / 10.0)))
+    assert len(events) == len(samples)
+    sampler = EventSampler(coding)
+    for event, sample in zip(events, samples):
+        for m in sample.window:
+            sampler.take(m)
+        assert event == sampler.event()
+        latest = sample.latest
+        expected = coding.encode(latest["/scan"].msg if "/scan" in latest else None, latest["/cmd"].msg if "/cmd" in latest else None)
+        assert event == expected
+
+
+def test_events_from_a_logged_run(tmp_path) -> None:
+    from semnet_cli.events import events_from_log
+    from semnet_cli.logs import LogWriter
+
+    path = tmp_path / "run.mcap"
+    with LogWriter(path) as log:
+        log.write("/rfid", 0, {"tags": ["E200-0001"]})
+        log.write("/scan", 50_000_000, {"ranges": [0.4, 3.0], "range_max": 8.0})
+        log.write("/cmd", 50_000_000, {"linear": 0.4, "angular": 0.0, "gripper": "open", "action": "forward"})
+        log.write("/semnet/activation", 100_000_000, {"sample": 0, "nodes": [], "values": []})
+        log.write("/cmd", 200_000_000, {"linear": 0.0, "angular": 0.0, "gripper": "closed", "action": "grasp"})
+    events = events_from_log(path, 10.0, EventCoding(n_sectors=2))
+    assert events == [
+        Event((NO_SCAN, NO_SCAN), "unknown", "stop"),
+        Event((0, 3), "open", "forward"),
+        Event((0, 3), "closed", "grasp"),
+    ]

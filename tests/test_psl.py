@@ -370,3 +370,32 @@ def test_psl_accuracy_counts_the_fallback_as_stop() -> None:
     assert psl_actions(model, "ZA") == ["stop", "B"]
     assert action_accuracy(["stop", "B"], ["Z", "stop", "B"]) == 1.0
     assert action_accuracy([], ["A"]) == 0.0
+
+
+def test_nearest_known_event_stands_in_for_an_unseen_one() -> None:
+    fwd_far = Event((3, 3), "open", "forward")
+    fwd_mid = Event((2, 3), "open", "forward")
+    left_near = Event((0, 0), "open", "left")
+    model = PSL().fit([[fwd_far, fwd_far, left_near]])
+    assert model.nearest_known(fwd_far) is fwd_far
+    assert model.nearest_known(Event((0, 1), "open", "forward")) == fwd_far  # same action beats closer bins
+    assert model.nearest_known(Event((0, 1), "open", "stop")) == left_near  # no stop event: nearest bins
+    model.partial_fit([fwd_mid, left_near])  # the codebook grew: the cache must not answer from before
+    assert model.nearest_known(Event((1, 3), "open", "forward")) == fwd_mid
+    assert PSL().fit(["AB"]).nearest_known("Z") is None
+
+
+def test_baselines_round_trip_and_refuse_newer_versions() -> None:
+    from semnet_cli.psl import Baselines
+
+    a, b = Event((0,), "open", "forward"), Event((1,), "closed", "grasp")
+    baselines = Baselines.fit([[a, a, b, a], [b, b]])
+    again = Baselines.from_dict(json.loads(json.dumps(baselines.to_dict())))
+    assert again.to_dict() == baselines.to_dict()
+    for event in (a, b, Event((2,), "open", "stop")):
+        assert again.predict_next(event) == baselines.predict_next(event)
+    assert isinstance(next(iter(again.markov_event.table_)), Event)
+    data = baselines.to_dict()
+    data["version"] = 2
+    with pytest.raises(SemnetError, match="newer"):
+        Baselines.from_dict(data)
