@@ -147,6 +147,7 @@ class ActivationEngine:
         self._active = EMPTY_INDEX
         self._last_sources: tuple[bytes, bytes] | None = None
         self._last_spread = SparseActivation.empty()
+        self._steady: SparseActivation | None = None
         self.spread_evaluations = 0
 
     def reset(self) -> None:
@@ -155,6 +156,7 @@ class ActivationEngine:
         self._active = EMPTY_INDEX
         self._last_sources = None
         self._last_spread = SparseActivation.empty()
+        self._steady = None
 
     def spread(self, sources: np.ndarray, stimulus: np.ndarray) -> SparseActivation:
         """Spread values for these sources; reuses the last result when they are unchanged."""
@@ -168,8 +170,17 @@ class ActivationEngine:
         return self._last_spread
 
     def step(self, sources: np.ndarray, stimulus: np.ndarray) -> SparseActivation:
-        """Advance one sample: spread from the sources, then decay what is not stimulated."""
-        spread_now = self.spread(np.asarray(sources, dtype=np.int64), np.asarray(stimulus, dtype=np.float64))
+        """Advance one sample: spread from the sources, then decay what is not stimulated.
+
+        When the sources are unchanged and the activation already equals their spread
+        (nothing left decaying), the next state is the same again: it is returned at once.
+        """
+        sources = np.asarray(sources, dtype=np.int64)
+        stimulus = np.asarray(stimulus, dtype=np.float64)
+        if self._steady is not None and (sources.tobytes(), stimulus.tobytes()) == self._last_sources:
+            return self._steady
+        self._steady = None
+        spread_now = self.spread(sources, stimulus)
         act = self.activation
         act[self._active] *= self.decay
         act[spread_now.index] = np.maximum(act[spread_now.index], spread_now.values)
@@ -177,7 +188,10 @@ class ActivationEngine:
         faint = act[touched] < self.params.min_activation
         act[touched[faint]] = 0.0
         self._active = touched[~faint]
-        return self.current()
+        now = self.current()
+        if np.array_equal(now.index, spread_now.index) and np.array_equal(now.values, spread_now.values):
+            self._steady = now
+        return now
 
     def current(self) -> SparseActivation:
         """The nodes with non-zero activation now, ascending, with their values."""
