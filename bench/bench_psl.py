@@ -19,8 +19,9 @@ from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
+from semnet_cli.control import ContextController  # noqa: E402
 from semnet_cli.events import Event  # noqa: E402
-from semnet_cli.psl import PSL  # noqa: E402
+from semnet_cli.psl import PSL, evaluate_actions  # noqa: E402
 
 TARGET_EVENTS_PER_S = 50_000
 N_EVENTS = 100_000
@@ -34,26 +35,33 @@ def periodic_with_noise(n: int, period: int, alphabet: int, noise: float, seed: 
     return [rng.randrange(alphabet) if rng.random() < noise else base[i % period] for i in range(n)]
 
 
-def robot_like(n: int, seed: int) -> list[Event]:
-    """A 10 Hz robot stream: a task of ~20 segments (an action held while the laser
-    sectors stay binned the same), each lasting 5-15 samples with jittered durations,
-    repeated; 2% of samples get one sector's bin flipped (sensor noise)."""
-    rng = random.Random(seed)
-    actions = ["forward", "forward_left", "forward_right", "left", "right", "stop", "grasp", "release"]
-    segments = []
-    for _ in range(20):
-        sectors = tuple(rng.randrange(4) for _ in range(5))
-        segments.append((Event(sectors, rng.choice(("open", "closed")), rng.choice(actions)), rng.randint(5, 15)))
+def robot_like(n: int, seed: int, run: int = 0) -> list[Event]:
+    """A 10 Hz robot stream with the causality of real tele-operation.
+
+    The task (fixed by ``seed``) is a route of 20 segments; a segment holds one action
+    while the robot sees one of 12 places (binned laser sectors and gripper state), so
+    places recur along the route with different actions. The robot sees the next place one
+    sample before the tutor's command changes (the tutor reacts to what the robot sees).
+    The route repeats. Each run (fixed by ``run``) jitters every segment's duration (5-15
+    samples) by up to 2 samples and flips one sector's bin in 2% of the samples.
+    """
+    task = random.Random(seed)
+    actions = ["forward", "left", "right", "stop", "grasp", "release"]
+    places = [(tuple(task.randrange(4) for _ in range(5)), task.choice(("open", "closed"))) for _ in range(12)]
+    route = [(task.choice(places), task.choice(actions), task.randint(5, 15)) for _ in range(20)]
+    rng = random.Random(seed * 1_000_003 + run)
     out: list[Event] = []
     while len(out) < n:
-        for event, length in segments:
-            for _ in range(max(1, length + rng.randint(-2, 2))):
+        for i, ((sectors, gripper), action, length) in enumerate(route):
+            following = route[(i + 1) % len(route)][0]
+            duration = max(2, length + rng.randint(-2, 2))
+            for k in range(duration):
+                seen, grip = following if k == duration - 1 else (sectors, gripper)
                 if rng.random() < 0.02:
-                    s = list(event.sectors)
-                    s[rng.randrange(len(s))] = rng.randrange(4)
-                    out.append(Event(tuple(s), event.gripper, event.action))
-                else:
-                    out.append(event)
+                    noisy = list(seen)
+                    noisy[rng.randrange(len(noisy))] = rng.randrange(4)
+                    seen = tuple(noisy)
+                out.append(Event(seen, grip, action))
     return out[:n]
 
 
@@ -79,7 +87,28 @@ def measure(name: str, events: list[Any], max_length: int, repeats: int = 3) -> 
         "predict_events_per_s": len(events) / predict_s,
         "hypotheses": model.size,
         "codebook": len(model.library_.events),
+        "stored_bytes": len(model.dumps()),
     }
+
+
+def measure_controller(n_samples: int = 20_000) -> dict[str, Any]:
+    """Per-sample cost of the full controller (recognition over two libraries, proposal,
+    nearest-known-event policy) on a new run of one of the two tasks."""
+    libraries = {"a": PSL().fit([robot_like(20_000, seed=11)]), "b": PSL().fit([robot_like(20_000, seed=12)])}
+    stream = robot_like(n_samples, seed=11, run=1)
+    controller = ContextController(libraries, unknown="nearest")
+    start = time.perf_counter()
+    for event in stream:
+        controller.step(event, {"a": 0.8, "b": 0.7})
+    return {"samples_per_s": n_samples / (time.perf_counter() - start), "libraries": 2}
+
+
+def measure_accuracy(n_runs: int = 6, run_length: int = 1_500) -> dict[str, Any]:
+    """Held-out next-action accuracy on robot-like data: one task, trained on the first
+    ``n_runs - 1`` runs (demonstrations), tested on the last one."""
+    runs = [robot_like(run_length, seed=21, run=r) for r in range(n_runs)]
+    model = PSL().fit(runs[:-1])
+    return evaluate_actions(model, runs[:-1], runs[-1]).to_dict()
 
 
 def workloads(n: int = N_EVENTS) -> list[tuple[str, list[Any], int]]:
@@ -94,8 +123,9 @@ def workloads(n: int = N_EVENTS) -> list[tuple[str, list[Any], int]]:
 def run(print_fn: Callable[[str], Any] = print, n: int = N_EVENTS, repeats: int = 3) -> dict[str, Any]:
     """Measure every workload, print a table, and return the numbers.
 
-    Returns ``{"target_events_per_s": ..., "ok": bool, "rows": [...]}``; ``ok`` is whether
-    every workload met the target in both training and prediction.
+    Returns ``{"target_events_per_s": ..., "ok": bool, "rows": [...], "controller": {...},
+    "accuracy": {...}}``; ``ok`` is whether every workload met the target in both training
+    and prediction.
     """
     rows = [measure(name, events, max_length, repeats) for name, events, max_length in workloads(n)]
     header = f"{'PSL workload':<34} {'events':>8} {'train ev/s':>12} {'predict ev/s':>13} {'hypotheses':>11} {'codebook':>9}"
@@ -106,12 +136,21 @@ def run(print_fn: Callable[[str], Any] = print, n: int = N_EVENTS, repeats: int 
             f"{r['workload']:<34} {r['events']:>8} {r['train_events_per_s']:>12,.0f} "
             f"{r['predict_events_per_s']:>13,.0f} {r['hypotheses']:>11} {r['codebook']:>9}"
         )
+    ctl = measure_controller()
+    print_fn(f"controller step (2 libraries, recognition + proposal, nearest policy): {ctl['samples_per_s']:,.0f} samples/s")
+    acc = measure_accuracy()
+    print_fn(
+        "held-out next-action accuracy, robot-like: "
+        f"PSL {acc['psl']:.3f}, most frequent {acc['most_frequent']:.3f}, "
+        f"Markov on event {acc['markov_event']:.3f}, Markov on action {acc['markov_action']:.3f} "
+        f"({acc['n_predictions']} predictions, {acc['library_size']} hypotheses)"
+    )
     ok = all(
         r["train_events_per_s"] >= TARGET_EVENTS_PER_S and r["predict_events_per_s"] >= TARGET_EVENTS_PER_S
         for r in rows
     )
     print_fn(f"target >= {TARGET_EVENTS_PER_S:,} events/s in training and prediction: {'met' if ok else 'MISSED'}")
-    return {"target_events_per_s": TARGET_EVENTS_PER_S, "ok": ok, "rows": rows}
+    return {"target_events_per_s": TARGET_EVENTS_PER_S, "ok": ok, "rows": rows, "controller": ctl, "accuracy": acc}
 
 
 if __name__ == "__main__":
