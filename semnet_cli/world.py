@@ -760,8 +760,9 @@ def world_from_document(doc: YamlDocument, ontology_check: Callable[[str], set[s
         r.add(("task", "deliver_to"), f"task deliver_to names unknown room {deliver_to!r}")
     spot = r.numbers(task_raw.get("spot"), ("task", "spot"), "task spot", (2,))
     ontology = r.string(data.get("ontology"), ("ontology",), "'ontology'", "") or None
-    r.problems.raise_if_any()
-    assert robot is not None and deliver_to is not None and spot is not None  # guaranteed by raise_if_any
+    if robot is None or deliver_to is None or spot is None or deliver_to not in rooms:
+        r.problems.raise_if_any()
+        raise SemnetError("incomplete world", doc.path)  # unreachable: each None above added a problem
     world = World(
         name=str(name), source=doc.path, rooms=rooms, doors=doors, furniture=furniture, objects=objects,
         situations=situations, robot=robot, laser=laser, rfid=rfid, task=TaskSpec(deliver_to, (spot[0], spot[1])),
