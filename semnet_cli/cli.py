@@ -259,6 +259,15 @@ def perform(
             table.add_row(name, f"{j['a_max']:.4f}", f"{j['threshold']:g}", f"{j['max_activation']:.4f}", f"{j['max_ratio']:.1%}",
                           "yes" if j["triggered"] else "no", first, f"{j['active_fraction']:.0%}")
         stdout.print(table)
+        if summary.recognition:
+            spans = ", ".join(f"{seg.context} {seg.from_s:.1f}–{seg.to_s:.1f} s" for seg in summary.recognition[:12])
+            more = f" (+{len(summary.recognition) - 12} more)" if len(summary.recognition) > 12 else ""
+            stdout.print(f"recognised ({'PSL' if summary.low_level else 'highest ratio'}): {spans}{more}", highlight=False)
+        if summary.actions and summary.actions["predictions"]:
+            a = summary.actions
+            stdout.print(f"next-action accuracy vs the tutor's /cmd over {a['predictions']} predictions: PSL {a['psl']:.1%}, "
+                         f"most frequent {a['most_frequent']:.1%}, Markov (event) {a['markov_event']:.1%}, "
+                         f"Markov (action) {a['markov_action']:.1%}", highlight=False)
         if out is not None:
             stderr.print(f"wrote {out}", highlight=False)
     missed = [name for name in expect if not summary.contexts[name].triggered]
@@ -296,6 +305,44 @@ def inspect(log: Annotated[Path, typer.Argument(help="An MCAP log.")],
         for key, value in record.items():
             meta.add_row(key, value)
         stdout.print(meta)
+
+
+@app.command()
+def simulate(
+    world: Annotated[Path, typer.Option("--world", "-w", help="World YAML (rooms, doors, furniture, objects, situations).")],
+    script: Annotated[str, typer.Option("--script", "-s", help="Tutor script: explore | moving-object.")],
+    out: Annotated[Path, typer.Option("--out", help="Raw log to write (MCAP).")],
+    seed: Annotated[int, typer.Option("--seed", help="Start-pose jitter, wheel slip and sensor noise.")] = 0,
+    duration: Annotated[Optional[float], typer.Option("--duration", help="Seconds to log (default: until the script is done).")] = None,
+    situation: Annotated[Optional[str], typer.Option("--situation", help="Objects placed (default: no-object for explore, blue-box for moving-object).")] = None,
+    json_output: Annotated[bool, typer.Option("--json", help="Print the run's summary as JSON on stdout.")] = False,
+) -> None:
+    """Run a scripted tele-operator in the simulated apartment; write a raw sensor log."""
+    from semnet_cli.simulate import simulate as run_simulation
+
+    result = run_simulation(world, script, out, seed=seed, duration=duration, situation=situation)
+    if json_output:
+        print(json.dumps(result.to_dict(), indent=2))
+        return
+    stderr.print(f"wrote {out}: {result.script} in situation {result.situation!r}, seed {result.seed}, "
+                 f"{result.duration_s:.1f} s, {result.distance_m:.1f} m driven, script "
+                 f"{'completed' if result.script_completed else 'cut short'}, task "
+                 f"{'succeeded' if result.task_succeeded else 'not achieved'}", highlight=False)
+
+
+@app.command()
+def show(
+    path: Annotated[Path, typer.Argument(help="Ontology or network YAML.")],
+    out: Annotated[Path, typer.Option("--out", help="Figure to write: .dot, .svg or .png.")],
+    activation: Annotated[Optional[Path], typer.Option("--activation", help="Session or perform log whose activation fills the nodes.")] = None,
+    at: Annotated[Optional[float], typer.Option("--at", help="Seconds from the log's start (default: the peak of the context).")] = None,
+) -> None:
+    """Draw an ontology or network: nodes, typed links, context weights, activation levels."""
+    from semnet_cli.show import render
+
+    result = render(path, out, activation, at)
+    when = f", activation at {result.at_s:.1f} s (sample {result.sample})" if result.at_s is not None else ""
+    stderr.print(f"wrote {out}: {result.nodes} nodes, {result.links} links, {result.contexts} context(s){when}", highlight=False)
 
 
 # ----------------------------------------------------------------------------- entry point
