@@ -37,7 +37,7 @@ from semnet_cli.parameters import ActivationParams, params_from_dict
 from semnet_cli.yamlio import YamlDocument, dump_yaml, load_yaml
 
 NETWORK_KIND = "network"
-NETWORK_KEYS = {"semnet", "kind", "ontology", "parameters", "contexts"}
+NETWORK_KEYS = {"semnet", "kind", "ontology", "parameters", "low_level", "contexts"}
 CONTEXT_KEYS = {"threshold", "a_max", "learning", "sessions", "weights", "nodes", "psl"}
 
 
@@ -49,6 +49,13 @@ class Network:
     params: ActivationParams
     contexts: dict[str, Context] = field(default_factory=dict)
     source: str = "<memory>"
+    low_level: dict[str, Any] | None = None  #: PSL settings shared by the contexts' libraries (event coding, ...)
+
+    def controller_model(self):
+        """The low-level controller (one PSL library per context), or None when any context has none."""
+        from semnet_cli.lowlevel import model_from_network
+
+        return model_from_network(self)
 
     def weight_arrays(self, name: str) -> tuple[np.ndarray, np.ndarray]:
         """A context's kept nodes as (node positions, weights), for equation 6."""
@@ -62,6 +69,7 @@ class Network:
             "kind": NETWORK_KIND,
             "ontology": self.ontology.to_dict(),
             "parameters": self.params.to_dict(),
+            **({"low_level": self.low_level} if self.low_level is not None else {}),
             "contexts": {name: _context_to_dict(ctx) for name, ctx in self.contexts.items()},
         }
 
@@ -219,8 +227,12 @@ def load_network(path: str | Path) -> Network:
             ctx = _context_from_dict(doc, str(name), raw, ontology, problems)
             if ctx is not None:
                 contexts[str(name)] = ctx
+    low_level = data.get("low_level")
+    if low_level is not None and not isinstance(low_level, dict):
+        problems.add(doc.line("low_level"), "'low_level' must be a mapping")
+        low_level = None
     problems.raise_if_any()
-    return Network(ontology, params, contexts, doc.path)
+    return Network(ontology, params, contexts, doc.path, low_level)
 
 
 def is_network_file(path: str | Path) -> bool:
@@ -278,11 +290,8 @@ def learn_network(
             warnings.append(f"replaced the existing context '{context.name}' in {out_path}")
         network.contexts[context.name] = context
     network.contexts = dict(sorted(network.contexts.items()))
-    _train_psl(network, contexts, demos)
+    from semnet_cli.lowlevel import train_low_level
+
+    warnings += train_low_level(network, contexts, demos)
     network.save(out_path)
     return LearnResult(network, contexts, warnings)
-
-
-def _train_psl(network: Network, contexts: list[Context], demos: list[str]) -> None:
-    """Hook for the low-level learner: each context's PSL library from its demonstrations."""
-    return None

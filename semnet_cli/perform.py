@@ -15,7 +15,9 @@ from typing import Any
 
 import numpy as np
 
-from semnet_cli.logs import ACTIVATION_TOPIC, CONTEXTS_TOPIC, NS_PER_S, LogWriter
+from semnet_cli.events import EventSampler
+from semnet_cli.logs import ACTION_TOPIC, ACTIVATION_TOPIC, CONTEXTS_TOPIC, NS_PER_S, LogWriter
+from semnet_cli.lowlevel import ActionAccuracy
 from semnet_cli.network import Network
 from semnet_cli.record import SEMNET_TOPIC_PREFIX, InputRun, RunStats, activation_message, activation_stream, open_input
 
@@ -56,6 +58,19 @@ class ContextReport:
 
 
 @dataclass
+class Segment:
+    """A stretch of samples during which one context was selected (recognised)."""
+
+    context: str
+    from_s: float
+    to_s: float
+    samples: int = 1
+
+    def to_json(self) -> dict[str, Any]:
+        return {"context": self.context, "from_s": round(self.from_s, 9), "to_s": round(self.to_s, 9), "samples": self.samples}
+
+
+@dataclass
 class PerformSummary:
     """What ``perform`` found over the whole input."""
 
@@ -63,13 +78,30 @@ class PerformSummary:
     duration_s: float
     contexts: dict[str, ContextReport]
     warnings: list[str] = field(default_factory=list)
+    recognition: list[Segment] = field(default_factory=list)
+    actions: dict[str, Any] | None = None  #: next-action accuracy vs the tutor's /cmd (PSL and baselines)
+    low_level: bool = False
 
     def to_json(self) -> dict[str, Any]:
         return {
             "samples": self.samples,
             "duration_s": round(self.duration_s, 9),
             "contexts": {name: report.to_json() for name, report in self.contexts.items()},
+            "controller": "psl" if self.low_level else "ratio",
+            "recognition": [segment.to_json() for segment in self.recognition],
+            "actions": self.actions,
         }
+
+
+def _extend_recognition(segments: list[Segment], selected: str | None, sample_s: float, period_s: float) -> None:
+    if selected is None:
+        return
+    last = segments[-1] if segments else None
+    if last is not None and last.context == selected and abs(sample_s - last.to_s - period_s) < period_s / 2:
+        last.to_s = sample_s
+        last.samples += 1
+    else:
+        segments.append(Segment(selected, sample_s, sample_s))
 
 
 class ContextRecognizer:
@@ -113,6 +145,12 @@ def perform_log(
     stats = RunStats()
     runs: Iterable[InputRun] = (open_input(name) for name in inputs)
     writer = LogWriter(out) if out else None
+    low = network.controller_model()
+    accuracy = ActionAccuracy()
+    commands_seen = False
+    segments: list[Segment] = []
+    sampler = EventSampler(low.coding) if low else None
+    period_s = network.params.period_ns / NS_PER_S
     elapsed_ns = 0  # time of the current sample from the start of the pooled input
     run_start_ns = 0
     current_run = -1
@@ -122,20 +160,46 @@ def perform_log(
             if item.run != current_run:
                 run_start_ns = elapsed_ns + (network.params.period_ns if current_run >= 0 else 0) - item.sample.t_ns
                 current_run = item.run
+                if low is not None:
+                    low.controller.reset()
+                    accuracy.reset()
+                    sampler = EventSampler(low.coding)
             sample_ns = item.sample.t_ns + run_start_ns
             elapsed_ns = sample_ns
             states = recognizer.evaluate(item.dense)
-            selected = recognizer.select_by_ratio(states)
+            action: dict[str, Any] | None = None
+            if low is None:
+                selected = recognizer.select_by_ratio(states)
+            else:
+                for message in item.sample.window:
+                    sampler.take(message)
+                    commands_seen = commands_seen or message.topic == "/cmd"
+                event = sampler.event()
+                decision = low.controller.step(event, {st.name: st.ratio for st in states if st.candidate})
+                selected = decision.selected
+                if commands_seen:
+                    accuracy.observe(event, decision.action if selected else None, low.baselines.get(selected) if selected else None)
+                action = {"sample": stats.samples - 1, "context": selected, "action": _json_action(decision.action),
+                          "fallback": decision.fallback}
             _update_reports(reports, states, selected, sample_ns)
+            _extend_recognition(segments, selected, sample_ns / NS_PER_S, period_s)
             if writer is not None:
                 _write_sample(writer, network, item, states, selected, sample_ns, stats.samples - 1)
+                if action is not None:
+                    writer.write(ACTION_TOPIC, sample_ns, action)
     except BaseException:
         if writer is not None:
             writer.abort()
         raise
     if writer is not None:
         writer.close()
-    return PerformSummary(stats.samples, sample_ns / NS_PER_S, reports, stats.warnings)
+    actions = accuracy.summary() if (low is not None and commands_seen) else None
+    return PerformSummary(stats.samples, sample_ns / NS_PER_S, reports, stats.warnings, segments, actions, low is not None)
+
+
+def _json_action(action: Any) -> Any:
+    """Actions are strings in the standard coding; anything else is written as its text."""
+    return action if action is None or isinstance(action, (str, int, float, bool)) else str(action)
 
 
 def _update_reports(reports: dict[str, ContextReport], states: list[ContextState], selected: str | None, sample_ns: int) -> None:

@@ -168,3 +168,21 @@ def test_inspect_reports_topics_and_session(learned, semnet):
     assert info["metadata"]["semnet.session"]["behavior"] == "moving_object"
     human = semnet("inspect", d / "demo.mcap", check=True).stdout
     assert "/rfid" in human and "semnet.session" in human
+
+
+def test_learn_trains_a_psl_library_and_perform_proposes_actions(learned, semnet):
+    d, _ = learned
+    net = yaml.safe_load((d / "net.yaml").read_text())
+    assert net["low_level"]["coding"]["n_sectors"] == 5
+    psl = net["contexts"]["moving_object"]["psl"]
+    # 60 identical events (forward, same scan): one hypothesis (e) => e
+    assert psl["events"] == 60 and psl["hypotheses"] == 1
+    proc = semnet("perform", "--network", d / "net.yaml", "--input", d / "raw_redball.mcap", "--json", "--out", d / "perf_psl.mcap")
+    report = json.loads(proc.stdout)
+    assert report["controller"] == "psl"
+    assert report["recognition"] == [{"context": "moving_object", "from_s": 0.0, "to_s": 2.0, "samples": 21}]
+    assert report["actions"]["predictions"] == 20
+    assert report["actions"]["psl"] == 1.0 and report["actions"]["most_frequent"] == 1.0
+    actions = [m.msg for m in read_messages(d / "perf_psl.mcap", ["/semnet/action"])]
+    assert len(actions) == 21 and {a["action"] for a in actions} == {"forward"}
+    assert all(a["context"] == "moving_object" and not a["fallback"] for a in actions)
