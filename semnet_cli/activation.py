@@ -59,13 +59,15 @@ def _expand(graph: PassingGraph, nodes: np.ndarray) -> tuple[np.ndarray, np.ndar
 
 def _best_per_key(keys: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Unique keys (ascending) with the largest value each."""
-    order = np.lexsort((-values, keys))
+    if len(keys) == 0:
+        return keys, values
+    order = np.argsort(keys, kind="stable")
     keys, values = keys[order], values[order]
     first = np.empty(len(keys), dtype=bool)
-    if len(keys):
-        first[0] = True
-        np.not_equal(keys[1:], keys[:-1], out=first[1:])
-    return keys[first], values[first]
+    first[0] = True
+    np.not_equal(keys[1:], keys[:-1], out=first[1:])
+    starts = np.flatnonzero(first)
+    return keys[starts], np.maximum.reduceat(values, starts)
 
 
 def spread(
