@@ -1,0 +1,275 @@
+"""Write the Moving Object report and check its targets (run by run.sh; exit 1 on a miss).
+
+Reads what run.sh produced in OUT (the network file with its Table-1 columns per node, the
+perform summaries of each test situation and of the energy sweep, the simulator summaries)
+and writes into REPORT:
+
+- ``table1.md`` / ``table1.csv``: our Table 1 next to the paper's values, node by node;
+- ``situations.md`` / ``situations.csv``: each test situation's ratio A_c / A_max and verdict;
+- ``energy.csv`` / ``energy.png``: the red ball's ratio (and A_max) against energy 1..6;
+- ``summary.json``: every number above, and the targets with pass/fail;
+- ``report.md``: all of it on one page, with the figures.
+
+The targets (issue 3): the context keeps exactly the paper's nine nodes and no place or
+furniture node; A_max within 0.02 of 0.8214; the red ball triggers (ratio >= 0.6); red
+alone, ball alone and no object do not; and the sessions have n_H = 40, n_L = 60 samples.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+PAPER_A_MAX = 0.8214
+PAPER_RED_BALL_A = 0.5246
+PAPER_RED_BALL_RATIO = 0.63
+A_MAX_TOLERANCE = 0.02
+PAPER_KEPT = {"box", "box1", "blue", "movable_object", "green", "ball1", "red", "ball", "color"}
+PLACES_AND_FURNITURE = {"place", "living_room", "bed_room", "kitchen", "storage_room", "furniture", "sofa", "table",
+                        "chair", "sofa1", "table1", "chair1", "chair2", "chair3"}
+N_H, N_L = 40, 60
+
+# Table 1 of the paper, in its row order: mu_H, sigma_H, N_H, mu_L, sigma_L, N_L, t, DF, CI, w ("" = removed).
+PAPER_TABLE1 = """\
+node,mu_h,sigma_h,N_h,mu_l,sigma_l,N_l,t,df,ci,w
+living_room,1.51,0.56,36,1.65,0.37,58,-0.48,98,2.0,
+sofa,1.82,1.2,28,2.24,0.94,51,-1.0,98,2.0,
+table1,1.73,1.16,28,2.15,0.9,51,-1.03,98,2.0,
+furniture,2.64,1.62,31,3.21,1.24,54,-0.96,98,2.0,
+box,0.0,0.0,0,0.73,0.44,44,-6.52,58,2.02,0.1974
+box1,0.0,0.0,0,0.73,0.44,44,-6.52,58,2.02,0.1974
+bed_room,1.3,0.48,36,1.41,0.32,58,-0.48,98,2.0,
+chair2,2.81,1.71,31,3.41,1.31,54,-0.95,98,2.0,
+table,2.12,1.40,28,2.61,1.09,51,-1.0,98,2.0,
+blue,0.0,0.0,0,0.66,0.47,40,-6.21,58,2.02,0.1632
+chair1,2.26,1.40,31,2.76,1.07,54,-0.97,98,2.0,
+kitchen,0.87,0.31,36,0.95,0.20,58,-0.46,98,2.0,
+movable_object,0.0,0.0,0,0.36,0.22,44,-6.52,58,2.02,0.0987
+green,0.0,0.0,0,0.21,0.15,39,-6.14,58,2.02,0.0517
+chair3,3.21,1.89,31,3.87,1.43,54,-0.93,98,2.0,
+sofa1,0.67,0.46,27,0.85,0.35,51,-1.09,98,2.0,
+ball1,0.0,0.0,0,0.09,0.05,44,-6.52,58,2.02,0.0247
+red,0.0,0.0,0,0.22,0.15,40,-6.21,58,2.02,0.0544
+storage_room,1.97,0.69,36,2.14,0.43,58,-0.46,98,2.0,
+ball,0.0,0.0,0,0.18,0.11,44,-6.52,58,2.02,0.0494
+place,2.62,0.94,36,2.85,0.60,58,-0.46,98,2.0,
+chair,3.65,2.13,31,4.39,1.61,54,-0.92,98,2.0,
+color,0.0,0.0,0,0.66,0.47,40,-6.21,58,2.02,0.1632
+"""
+
+# Each test situation: the tag its object carries, the nodes that read activates, and
+# whether the paper's method should trigger Moving Object there (None: no expectation).
+SITUATIONS: list[tuple[str, str, str, bool | None]] = [
+    ("blue-box", "E200-0001", "box1 + blue (the demonstrated object)", True),
+    ("red-box", "E200-0003", "box + red", None),
+    ("blue-ball", "E200-0004", "ball + blue", None),
+    ("red-ball", "E200-0002", "ball1 + red (the paper's test)", True),
+    ("red-only", "E200-0005", "red", False),
+    ("ball-only", "E200-0006", "ball1", False),
+    ("no-object", "", "nothing", False),
+]
+
+
+def _fmt(value: Any, digits: int = 3) -> str:
+    if value is None or value == "":
+        return ""
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        return f"{value:.{digits}f}"
+    return str(value)
+
+
+def _markdown(header: list[str], rows: list[list[Any]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    lines += ["| " + " | ".join(_fmt(v) for v in row) + " |" for row in rows]
+    return "\n".join(lines) + "\n"
+
+
+def _csv(header: list[str], rows: list[list[Any]]) -> str:
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(header)
+    writer.writerows([["" if v is None else v for v in row] for row in rows])
+    return buf.getvalue()
+
+
+def table1(network: dict[str, Any]) -> tuple[list[str], list[list[Any]]]:
+    """Our Table 1 (from the network file's per-node columns) beside the paper's, in its order."""
+    ctx = network["contexts"]["moving_object"]
+    labels = {n: (a or {}).get("label", n) for n, a in network["ontology"]["nodes"].items()}
+    paper = {row["node"]: row for row in csv.DictReader(io.StringIO(PAPER_TABLE1))}
+    header = ["node", "mu_H", "sigma_H", "N_H", "mu_L", "sigma_L", "N_L", "t", "DF", "t_crit", "kept", "w",
+              "paper mu_H", "paper sigma_H", "paper N_H", "paper mu_L", "paper sigma_L", "paper N_L", "paper t",
+              "paper DF", "paper CI", "paper w"]
+    order = list(paper) + [n for n in ctx["nodes"] if n not in paper]
+    rows = []
+    for node in order:
+        ours = ctx["nodes"][node]
+        p = paper.get(node, {})
+        t = ours.get("t") if ours.get("tested", True) else None
+        rows.append([
+            labels.get(node, node), ours["mu_h"], ours["sigma_h"], ours["N_h"], ours["mu_l"], ours["sigma_l"], ours["N_l"],
+            t, ours.get("df"), ours.get("t_crit"), bool(ours["kept"]), ours.get("weight") if ours["kept"] else None,
+            *(float(p[k]) if k in p and p[k] != "" and k not in ("N_h", "N_l", "df") else (int(p[k]) if k in p and p[k] != "" else None)
+              for k in ("mu_h", "sigma_h", "N_h", "mu_l", "sigma_l", "N_l", "t", "df", "ci", "w")),
+        ])
+    return header, rows
+
+
+def energy_plot(points: list[tuple[int, float, float, bool]], threshold: float, path: Path) -> None:
+    """Red-ball ratio and A_max against energy (deterministic PNG: no dates in metadata)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(6.0, 3.8), dpi=110)
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot(1, 1, 1)
+    energies = [p[0] for p in points]
+    ax.plot(energies, [p[1] for p in points], "o-", color="#b2182b", label="red ball: max A_c / A_max")
+    ax.plot(energies, [p[2] for p in points], "s--", color="#2166ac", label="A_max of the learned context")
+    ax.axhline(threshold, color="#555555", lw=1, ls=":", label=f"threshold {threshold:g}")
+    ax.axhline(PAPER_RED_BALL_RATIO, color="#b2182b", lw=0.8, ls="-.", alpha=0.6, label="paper: red ball 63% (energy unstated)")
+    for e, ratio, _, trig in points:
+        ax.annotate(f"{ratio:.0%}", (e, ratio), textcoords="offset points", xytext=(0, -14 if trig else 8), ha="center", fontsize=8)
+    ax.set_xlabel("energy (link levels activation spreads)")
+    ax.set_ylabel("value")
+    ax.set_xticks(energies)
+    ax.set_ylim(0, 1.1)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="lower right")
+    ax.set_title("Degree of generalisation: the red ball against energy", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, format="png", metadata={"Software": "semnet demo"})
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, required=True, help="run.sh's folder of intermediate files")
+    parser.add_argument("--report", type=Path, required=True, help="folder to write the report into")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--rate", type=float, default=1.0)
+    args = parser.parse_args(argv)
+    out, report = args.out, args.report
+    report.mkdir(parents=True, exist_ok=True)
+
+    network = yaml.safe_load((out / "network.yaml").read_text())
+    ctx = network["contexts"]["moving_object"]
+    nodes = ctx["nodes"]
+    kept = {n for n, row in nodes.items() if row["kept"]}
+    a_max = float(ctx["a_max"])
+    threshold = float(ctx["threshold"])
+    n_h = int(next(iter(nodes.values()))["n_h"])
+    n_l = int(next(iter(nodes.values()))["n_l"])
+
+    header, rows = table1(network)
+    (report / "table1.md").write_text(
+        f"Table 1, Moving Object (ours: seed {args.seed}, {args.rate:g} Hz, n_H = {n_h}, n_L = {n_l}; "
+        f"A_max = {a_max:.4f}, paper 0.8214)\n\n" + _markdown(header, rows))
+    (report / "table1.csv").write_text(_csv(header, rows))
+
+    situations = []
+    for name, tag, perceived, expected in SITUATIONS:
+        summary = json.loads((out / "perform" / f"{name}.json").read_text())["contexts"]["moving_object"]
+        sim = json.loads((out / "raw" / f"test-{name}.json").read_text())
+        verdict = "triggers" if summary["triggered"] else "does not trigger"
+        ok = None if expected is None else summary["triggered"] == expected
+        situations.append({
+            "situation": name, "tag": tag, "perceived": perceived, "max_activation": summary["max_activation"],
+            "max_ratio": summary["max_ratio"], "triggered": summary["triggered"], "first_trigger_s": summary["first_trigger_s"],
+            "active_fraction": summary["active_fraction"], "expected": expected, "verdict": verdict, "as_expected": ok,
+            "task_succeeded": sim["task_succeeded"],
+        })
+    s_header = ["situation", "tag", "perceived", "max A_c", "max A_c / A_max", "verdict", "first trigger (s)", "expected", "object delivered"]
+    s_rows = [[s["situation"], s["tag"], s["perceived"], s["max_activation"], f"{s['max_ratio']:.1%}", s["verdict"],
+               s["first_trigger_s"], {True: "trigger", False: "no trigger", None: "-"}[s["expected"]], s["task_succeeded"]]
+              for s in situations]
+    (report / "situations.md").write_text(
+        f"Test situations (seed {args.seed + 1}), A_max = {a_max:.4f}, threshold {threshold:g}\n\n" + _markdown(s_header, s_rows))
+    (report / "situations.csv").write_text(_csv(s_header, s_rows))
+
+    energy = []
+    for e in range(1, 7):
+        summary = json.loads((out / "energy" / f"red-ball-e{e}.json").read_text())["contexts"]["moving_object"]
+        energy.append((e, float(summary["max_ratio"]), float(summary["a_max"]), bool(summary["triggered"])))
+    (report / "energy.csv").write_text(_csv(["energy", "red_ball_max_ratio", "a_max", "triggered"], [list(p) for p in energy]))
+    energy_plot(energy, threshold, report / "energy.png")
+
+    by_name = {s["situation"]: s for s in situations}
+    red = by_name["red-ball"]
+    targets = [
+        ("n_H = 40 and n_L = 60 samples", n_h == N_H and n_l == N_L, f"n_H = {n_h}, n_L = {n_l}"),
+        ("the context keeps exactly the paper's nine nodes", kept == PAPER_KEPT, ", ".join(sorted(kept))),
+        ("no place or furniture node is kept", not (kept & PLACES_AND_FURNITURE), ", ".join(sorted(kept & PLACES_AND_FURNITURE)) or "none"),
+        (f"A_max within {A_MAX_TOLERANCE} of {PAPER_A_MAX}", abs(a_max - PAPER_A_MAX) <= A_MAX_TOLERANCE, f"A_max = {a_max:.4f}"),
+        ("the red ball triggers Moving Object (ratio >= 0.6)", red["triggered"] and red["max_ratio"] >= threshold, f"{red['max_ratio']:.1%}"),
+        ("red alone does not trigger", not by_name["red-only"]["triggered"], f"{by_name['red-only']['max_ratio']:.1%}"),
+        ("ball alone does not trigger", not by_name["ball-only"]["triggered"], f"{by_name['ball-only']['max_ratio']:.1%}"),
+        ("no object does not trigger", not by_name["no-object"]["triggered"], f"{by_name['no-object']['max_ratio']:.1%}"),
+    ]
+    demo_sim = json.loads((out / "raw" / "demonstration.json").read_text())
+    history_sim = json.loads((out / "raw" / "history.json").read_text())
+
+    summary_doc = {
+        "seed": args.seed, "rate_hz": args.rate, "n_h": n_h, "n_l": n_l, "a_max": a_max, "paper_a_max": PAPER_A_MAX,
+        "threshold": threshold, "kept": sorted(kept), "weights": ctx.get("weights", {}),
+        "red_ball": {"max_activation": red["max_activation"], "max_ratio": red["max_ratio"],
+                     "paper_activation": PAPER_RED_BALL_A, "paper_ratio": PAPER_RED_BALL_RATIO},
+        "situations": situations, "energy": [{"energy": e, "red_ball_max_ratio": r, "a_max": a, "triggered": t} for e, r, a, t in energy],
+        "simulation": {"history": history_sim, "demonstration": demo_sim},
+        "targets": [{"target": name, "passed": bool(ok), "value": value} for name, ok, value in targets],
+    }
+    (report / "summary.json").write_text(json.dumps(summary_doc, indent=2, sort_keys=True) + "\n")
+
+    weights_rows = [[n, w] for n, w in sorted(ctx.get("weights", {}).items(), key=lambda kv: -kv[1])]
+    page = [
+        "# Moving Object: the paper's experiment, reproduced by `make demo`\n",
+        f"Seed {args.seed} (test situations: seed {args.seed + 1}); sessions sampled at {args.rate:g} Hz; "
+        f"n_H = {n_h}, n_L = {n_l}. History: explore tour, {history_sim['distance_m']:.1f} m driven. "
+        f"Demonstration: {demo_sim['distance_m']:.1f} m, box delivered: {'yes' if demo_sim['task_succeeded'] else 'no'}.\n",
+        "## Targets\n",
+        _markdown(["target", "result", "value"], [[n, "PASS" if ok else "FAIL", v] for n, ok, v in targets]),
+        "## Headline numbers\n",
+        _markdown(["quantity", "ours", "paper"], [
+            ["A_max", f"{a_max:.4f}", f"{PAPER_A_MAX:.4f}"],
+            ["red ball A_c (max over the run)", f"{red['max_activation']:.4f}", f"{PAPER_RED_BALL_A:.4f}"],
+            ["red ball A_c / A_max", f"{red['max_ratio']:.1%}", "63%"],
+            ["kept nodes", str(len(kept)), "9"],
+        ]),
+        "## Context weights\n",
+        _markdown(["node", "w"], weights_rows),
+        "## Test situations\n",
+        (report / "situations.md").read_text().split("\n", 2)[2],
+        "## Table 1 next to the paper\n",
+        (report / "table1.md").read_text().split("\n", 2)[2],
+        "## Energy\n",
+        "![red ball against energy](energy.png)\n",
+        _markdown(["energy", "red ball ratio", "A_max", "triggered"], [[e, f"{r:.1%}", f"{a:.4f}", t] for e, r, a, t in energy]),
+        "## Figures\n",
+        "Figure 2, the history network (activation at its peak sample):\n\n![history](fig2-history-network.png)\n",
+        "Figure 3, the learned network with its weights:\n\n![learned](fig3-learned-network.png)\n",
+        "Figure 4, performing on the red ball (activation at the context's peak):\n\n![performing](fig4-performing-red-ball.png)\n",
+    ]
+    (report / "report.md").write_text("\n".join(page))
+
+    failed = [name for name, ok, _ in targets if not ok]
+    for name, ok, value in targets:
+        print(f"  {'PASS' if ok else 'FAIL'}  {name}: {value}", file=sys.stderr)
+    print(f"report written to {report}/report.md", file=sys.stderr)
+    if failed:
+        print(f"demo: {len(failed)} target(s) failed: {'; '.join(failed)}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,86 @@
+#!/usr/bin/env bash
+# The paper's Moving Object experiment (Fonooni et al., ICAART 2012, section 5), end to end,
+# through the semnet CLI only:
+#
+#   1. simulate the history (a tour of every room, the box absent) and the demonstration
+#      (drive to the blue box, grasp it, push it into the storage room);
+#   2. record both as sessions and learn the Moving Object context;
+#   3. simulate and perform the test situations (blue box, red box, blue ball, red ball,
+#      red alone, ball alone, no object) with a different seed than the demonstration;
+#   4. re-learn with energy 1..6 and perform the red ball again (degree of generalisation);
+#   5. draw the paper's Figures 2-4 with `semnet show`;
+#   6. write the report (report.py) and check the targets: exit 1 when one fails.
+#
+# Sampling: the paper has n_H = 40 and n_L = 60 samples. A tour of four rooms cannot be
+# driven in 4 s, so the sessions are sampled at RATE = 1 Hz (the sensors still run at
+# 10 Hz; each sample pools the reads of its second). `simulate --duration D` logs messages
+# at 0, 0.1, ..., D - 0.1 s; sampling puts samples at 0, 1, ... up to the first one at or
+# after the last message, i.e. at 0..D s: D = 39 gives 40 samples, D = 59 gives 60.
+#
+# Environment: SEED (default 0), OUT (intermediate files, default out/moving_object),
+# REPORT (default report), SEMNET (the CLI, default semnet from PATH).
+set -euo pipefail
+
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+root="$(cd "$here/../.." && pwd)"
+cd "$root"
+
+SEED="${SEED:-0}"
+TEST_SEED=$((SEED + 1))
+RATE="${RATE:-1}"
+OUT="${OUT:-out/moving_object}"
+REPORT="${REPORT:-report}"
+SEMNET="${SEMNET:-semnet}"
+PYTHON="${PYTHON:-python}"
+WORLD=demos/moving_object/world.yaml
+ONT=ontologies/apartment.yaml
+HISTORY_S=39   # -> 40 samples at 1 Hz
+DEMO_S=59      # -> 60 samples at 1 Hz
+SITUATIONS=(blue-box red-box blue-ball red-ball red-only ball-only no-object)
+
+rm -rf "$OUT" "$REPORT"
+mkdir -p "$OUT/raw" "$OUT/perform" "$OUT/energy" "$REPORT"
+
+step() { printf '\n== %s\n' "$*" >&2; }
+
+step "1. simulate the history and the demonstration (seed $SEED)"
+$SEMNET simulate --world "$WORLD" --script explore --seed "$SEED" --duration "$HISTORY_S" \
+    --out "$OUT/raw/history.mcap" --json > "$OUT/raw/history.json"
+$SEMNET simulate --world "$WORLD" --script moving-object --situation blue-box --seed "$SEED" --duration "$DEMO_S" \
+    --out "$OUT/raw/demonstration.mcap" --json > "$OUT/raw/demonstration.json"
+
+step "2. record the sessions at $RATE Hz and learn"
+$SEMNET record-history --ontology "$ONT" --rate "$RATE" --input "$OUT/raw/history.mcap" --out "$OUT/history.mcap"
+$SEMNET record-demo --ontology "$ONT" --rate "$RATE" --behavior moving_object \
+    --input "$OUT/raw/demonstration.mcap" --out "$OUT/demonstration.mcap"
+$SEMNET learn --ontology "$ONT" --history "$OUT/history.mcap" --demo "$OUT/demonstration.mcap" \
+    --out "$OUT/network.yaml" --replace > "$OUT/learn.txt"
+cat "$OUT/learn.txt" >&2
+
+step "3. test situations (seed $TEST_SEED)"
+for sit in "${SITUATIONS[@]}"; do
+    $SEMNET simulate --world "$WORLD" --script moving-object --situation "$sit" --seed "$TEST_SEED" \
+        --out "$OUT/raw/test-$sit.mcap" --json > "$OUT/raw/test-$sit.json"
+    $SEMNET perform --network "$OUT/network.yaml" --input "$OUT/raw/test-$sit.mcap" \
+        --out "$OUT/perform/$sit.mcap" --json > "$OUT/perform/$sit.json"
+done
+
+step "4. energy 1..6: re-learn, perform the red ball"
+for energy in 1 2 3 4 5 6; do
+    $SEMNET learn --ontology "$ONT" --history "$OUT/history.mcap" --demo "$OUT/demonstration.mcap" \
+        --energy "$energy" --out "$OUT/energy/network-e$energy.yaml" --replace > /dev/null
+    $SEMNET perform --network "$OUT/energy/network-e$energy.yaml" --input "$OUT/raw/test-red-ball.mcap" \
+        --json > "$OUT/energy/red-ball-e$energy.json"
+done
+
+step "5. figures 2-4"
+$SEMNET show "$ONT" --activation "$OUT/history.mcap" --out "$REPORT/fig2-history-network.png"
+$SEMNET show "$ONT" --activation "$OUT/history.mcap" --out "$REPORT/fig2-history-network.svg"
+$SEMNET show "$OUT/network.yaml" --out "$REPORT/fig3-learned-network.png"
+$SEMNET show "$OUT/network.yaml" --out "$REPORT/fig3-learned-network.svg"
+$SEMNET show "$OUT/network.yaml" --out "$REPORT/fig3-learned-network.dot"
+$SEMNET show "$OUT/network.yaml" --activation "$OUT/perform/red-ball.mcap" --out "$REPORT/fig4-performing-red-ball.png"
+$SEMNET show "$OUT/network.yaml" --activation "$OUT/perform/red-ball.mcap" --out "$REPORT/fig4-performing-red-ball.svg"
+
+step "6. report and targets"
+$PYTHON "$here/report.py" --out "$OUT" --report "$REPORT" --seed "$SEED" --rate "$RATE"

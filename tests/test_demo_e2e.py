@@ -1,0 +1,104 @@
+"""`make demo` end to end: demos/moving_object/run.sh with a fixed seed, and its targets.
+
+Runs the real script (simulate -> record -> learn -> perform -> show -> report) once, then
+checks the issue's targets from the report it wrote, and that the report's checker does
+fail when a target is missed.
+"""
+
+from __future__ import annotations
+
+import csv
+import importlib.util
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+RUN = ROOT / "demos" / "moving_object" / "run.sh"
+NINE = {"box", "box1", "blue", "movable_object", "green", "ball1", "red", "ball", "color"}
+
+
+@pytest.fixture(scope="module")
+def demo(tmp_path_factory) -> tuple[Path, Path, subprocess.CompletedProcess]:
+    d = tmp_path_factory.mktemp("demo")
+    out, report = d / "out", d / "report"
+    bindir = Path(sys.executable).parent
+    env = {**os.environ, "OUT": str(out), "REPORT": str(report), "SEED": "0", "SEMNET": str(bindir / "semnet"),
+           "PYTHON": sys.executable, "PATH": f"{bindir}{os.pathsep}{os.environ.get('PATH', '')}"}
+    proc = subprocess.run(["bash", str(RUN)], cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
+    return out, report, proc
+
+
+def _summary(report: Path) -> dict:
+    return json.loads((report / "summary.json").read_text())
+
+
+def test_demo_runs_and_every_target_passes(demo):
+    _, report, proc = demo
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    summary = _summary(report)
+    assert all(t["passed"] for t in summary["targets"]), summary["targets"]
+    assert len(summary["targets"]) == 8
+
+
+def test_learned_context_is_the_papers(demo):
+    _, report, _ = demo
+    s = _summary(report)
+    assert (s["n_h"], s["n_l"]) == (40, 60)
+    assert set(s["kept"]) == NINE
+    assert abs(s["a_max"] - 0.8214) <= 0.02
+    # weights follow eq. 2-3 and sum to 1; box and blue weigh the same (one tag gives both)
+    assert sum(s["weights"].values()) == pytest.approx(1.0, abs=1e-6)
+    assert s["weights"]["box"] == pytest.approx(s["weights"]["blue"], rel=1e-6)
+
+
+def test_situations_trigger_as_the_paper_says(demo):
+    _, report, _ = demo
+    by = {x["situation"]: x for x in _summary(report)["situations"]}
+    assert by["blue-box"]["triggered"] and by["blue-box"]["max_ratio"] == pytest.approx(1.0, abs=1e-6)
+    assert by["red-ball"]["triggered"] and by["red-ball"]["max_ratio"] >= 0.6
+    for name in ("red-only", "ball-only", "no-object"):
+        assert not by[name]["triggered"] and by[name]["max_ratio"] < 0.6
+    assert all(x["task_succeeded"] for n, x in by.items() if n != "no-object")
+
+
+def test_energy_controls_generalisation(demo):
+    _, report, _ = demo
+    energy = _summary(report)["energy"]
+    ratios = [e["red_ball_max_ratio"] for e in energy]
+    assert [e["energy"] for e in energy] == [1, 2, 3, 4, 5, 6]
+    assert ratios == sorted(ratios) and ratios[0] < 0.6 <= ratios[3]  # more energy, more generalisation
+
+
+def test_report_files(demo):
+    _, report, _ = demo
+    for name in ("table1.md", "table1.csv", "situations.md", "situations.csv", "energy.csv", "report.md"):
+        assert (report / name).stat().st_size > 100, name
+    for name in ("energy.png", "fig2-history-network.png", "fig3-learned-network.png", "fig4-performing-red-ball.png"):
+        assert (report / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
+    assert (report / "fig3-learned-network.dot").read_text().count('"context:moving_object" --') == 9
+    rows = list(csv.DictReader((report / "table1.csv").open()))
+    assert len(rows) == 23 and rows[0]["node"] == "Living Room" and rows[0]["paper mu_H"] == "1.51"
+    kept = {r["node"] for r in rows if r["kept"] == "True"}
+    assert kept == {"Box", "Box1", "Blue", "Movable Obj.", "Green", "Ball1", "Red", "Ball", "Color"}
+
+
+def test_report_fails_when_a_target_is_missed(demo, tmp_path: Path):
+    out, _, _ = demo
+    broken = tmp_path / "out"
+    shutil.copytree(out, broken, ignore=shutil.ignore_patterns("*.mcap"))
+    path = broken / "perform" / "red-only.json"
+    data = json.loads(path.read_text())
+    data["contexts"]["moving_object"]["triggered"] = True
+    path.write_text(json.dumps(data))
+    spec = importlib.util.spec_from_file_location("demo_report", ROOT / "demos" / "moving_object" / "report.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    assert module.main(["--out", str(broken), "--report", str(tmp_path / "report")]) == 1
+    failed = [t["target"] for t in json.loads((tmp_path / "report" / "summary.json").read_text())["targets"] if not t["passed"]]
+    assert failed == ["red alone does not trigger"]
