@@ -398,7 +398,9 @@ class Simulation:
             cmd = self.command(command)
         else:
             action = command.get("action", "stop")
-            base = self.command(action if action in ACTIONS else "stop") if isinstance(action, str) else self.command("stop")
+            if not isinstance(action, str):
+                raise SemnetError(f"action must be one of {', '.join(ACTIONS)}, got {action!r}")
+            base = self.command(action)  # raises on an unknown action
             gripper = command.get("gripper", base.gripper)
             if gripper not in GRIPPER_STATES:
                 raise SemnetError(f"gripper must be 'open' or 'closed', got {gripper!r}")

@@ -131,6 +131,10 @@ def test_forward_turn_and_canonical_commands(corridor):
     assert obs.pose.theta == pytest.approx(0.0, abs=1e-12)
     with pytest.raises(SemnetError, match="unknown action"):
         sim.step("fly")
+    with pytest.raises(SemnetError, match="unknown action"):
+        sim.step({"action": "fly", "linear": 0.1})
+    with pytest.raises(SemnetError, match="gripper"):
+        sim.step({"action": "stop", "gripper": "ajar"})
 
 
 def test_collisions_stop_motion_and_nothing_penetrates_walls(corridor):
