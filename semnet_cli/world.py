@@ -703,7 +703,13 @@ def _check_layout(r: _Reader, world: World) -> None:
         r.add(("robot", "start"), f"robot start {problem}")
     for name, placed in world.situations.items():
         for i, p in enumerate(placed):
-            problem = free(p.x, p.y, world.objects[p.object].radius)
+            radius = world.objects[p.object].radius
+            problem = free(p.x, p.y, radius)
+            if problem is None and math.hypot(p.x - sx, p.y - sy) < radius + world.robot.radius:
+                problem = "overlaps the robot's start"
+            for q in placed[:i]:
+                if problem is None and math.hypot(p.x - q.x, p.y - q.y) < radius + world.objects[q.object].radius:
+                    problem = f"overlaps object {q.object!r}"
             if problem:
                 r.add(("situations", name, i, "at"), f"object {p.object!r} in situation {name!r} {problem}")
     if world.room_at(*world.task.spot) is None:

@@ -111,6 +111,8 @@ def test_minimal_world_loads():
         (("[{object: cube, at: [6.0, 2.0]}]", "[{object: sphere, at: [6.0, 2.0]}]"), 15, "unknown object 'sphere'"),
         (("[{object: cube, at: [6.0, 2.0]}]", "[{object: cube, at: [9.0, 2.0]}]"), 15, "outside every room"),
         (("robot: {start: [2.0, 2.0, 0.0]}", "robot: {start: [1.0, 0.7, 0.0]}"), 17, "overlaps furniture 'desk'"),
+        (("[{object: cube, at: [6.0, 2.0]}]", "[{object: cube, at: [2.2, 2.0]}]"), 15, "overlaps the robot's start"),
+
         (("task: {deliver_to: a,", "task: {deliver_to: c,"), 16, "unknown room 'c'"),
         (("semnet: 1", "semnet: 2"), 1, "format version"),
         (("shape: box", "shape: cone"), 12, "object shape must be one of"),
@@ -123,6 +125,13 @@ def test_bad_worlds_name_the_line(edit, line, fragment):
     err = _error(MINIMAL.replace(old, new, 1))
     assert err.path == "w.yaml" and err.line == line, err.render()
     assert fragment in err.message
+
+
+def test_objects_of_a_situation_must_not_overlap():
+    text = MINIMAL.replace("objects:\n", "objects:\n  ball: {shape: ball, size: 0.2, tag: T-E}\n").replace(
+        "[{object: cube, at: [6.0, 2.0]}]", "[{object: cube, at: [6.0, 2.0]}, {object: ball, at: [6.2, 2.0]}]")
+    err = _error(text)
+    assert err.line == 16 and "object 'ball' in situation 'cube' overlaps object 'cube'" in err.message
 
 
 def test_every_problem_is_reported_at_once():
