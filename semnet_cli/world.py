@@ -775,8 +775,13 @@ def world_from_document(doc: YamlDocument, ontology_check: Callable[[str], set[s
         physics_rate=physics_rate, control_rate=control_rate, ontology=ontology,
     )
     _check_layout(r, world)
+    known: set[str] | None = None
     if ontology_check is not None and ontology is not None:
-        known = ontology_check(ontology)
+        try:
+            known = ontology_check(ontology)
+        except SemnetError as exc:
+            r.add(("ontology",), f"cannot use ontology {ontology!r}: {exc.render()}")
+    if known is not None:
         for tag, keys in [(room.tag, ("rooms", room.id, "tag")) for room in rooms.values()] + [
             (f.tag, ("furniture", f.id, "tag")) for f in furniture.values()
         ] + [(o.tag, ("objects", o.id, "tag")) for o in objects.values()]:

@@ -316,3 +316,22 @@ def test_duration_fixes_the_log_span_and_bad_arguments_fail(tmp_path: Path):
     with pytest.raises(SemnetError, match="--duration"):
         simulate(DEMO_WORLD, "explore", tmp_path / "x.mcap", duration=-1)
     assert not (tmp_path / "x.mcap").exists()
+
+
+def test_cli_simulate_prints_json_and_bad_worlds_exit_2(tmp_path: Path, capsys):
+    import json
+
+    from semnet_cli.cli import main
+
+    out = tmp_path / "run.mcap"
+    assert main(["simulate", "--world", str(DEMO_WORLD), "--script", "moving-object", "--situation", "red-ball",
+                 "--seed", "4", "--duration", "5", "--out", str(out), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["situation"] == "red-ball" and doc["duration_s"] == pytest.approx(4.9) and out.exists()
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(DEMO_WORLD.read_text().replace("width: 1.0}", "width: 9.0}", 1))  # its ontology path is now wrong too
+    assert main(["simulate", "--world", str(bad), "--script", "explore", "--out", str(tmp_path / "no.mcap")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"semnet: error: {bad}:") and "\n" not in err
+    assert "does not fit" in err and "and 1 more" in err and "cannot use ontology" in err
+    assert not (tmp_path / "no.mcap").exists()
