@@ -31,7 +31,8 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
     rich_markup_mode="rich",
 )
-stdout = Console(soft_wrap=True)
+# Wide when piped, so that tables written to files and CI logs are never cut.
+stdout = Console(soft_wrap=True, width=None if sys.stdout.isatty() else 200)
 stderr = Console(stderr=True, soft_wrap=True)
 _state = {"debug": False}
 
@@ -178,8 +179,8 @@ def record_demo(
     _record("demonstration", ontology, input, out, behavior, tags, _overrides(rate, energy, decay_delay, half_life, combine))
 
 
-def _table1(context) -> Table:
-    """Table 1 of the paper for one learned context."""
+def _table1(context, labels: dict[str, str]) -> Table:
+    """Table 1 of the paper for one learned context (nodes by their labels)."""
     table = Table(title=f"context '{context.name}': A_max = {context.a_max:.4f}, threshold = {context.threshold:g}",
                   title_justify="left")
     for header in ("node", "μ_H", "σ_H", "N_H", "μ_L", "σ_L", "N_L", "t", "DF", "t_crit", "w"):
@@ -187,7 +188,7 @@ def _table1(context) -> Table:
     for r in context.rows:
         weight = f"{r.weight:.4f}" if r.kept else "--"
         t = f"{r.t:.2f}" if r.tested else "."
-        table.add_row(r.node, f"{r.mu_h:.3f}", f"{r.sigma_h:.3f}", str(r.N_h), f"{r.mu_l:.3f}", f"{r.sigma_l:.3f}", str(r.N_l),
+        table.add_row(labels.get(r.node, r.node), f"{r.mu_h:.3f}", f"{r.sigma_h:.3f}", str(r.N_h), f"{r.mu_l:.3f}", f"{r.sigma_l:.3f}", str(r.N_l),
                       t, f"{r.df:.0f}", f"{r.t_crit:.3f}", weight, style="bold" if r.kept else None)
     return table
 
@@ -218,8 +219,9 @@ def learn(
     overrides = _overrides(rate, energy, decay_delay, half_life, combine)
     result = learn_network(ontology, [str(h) for h in history], [str(d) for d in demo], out, settings, overrides, tags, replace)
     _warn(result.warnings)
+    labels = dict(zip(result.network.ontology.node_ids, result.network.ontology.labels))
     for context in result.learned:
-        stdout.print(_table1(context))
+        stdout.print(_table1(context, labels))
     stderr.print(f"wrote {out}: {len(result.network.contexts)} context(s): {', '.join(result.network.contexts)}", highlight=False)
 
 

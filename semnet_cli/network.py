@@ -279,6 +279,8 @@ def learn_network(
     network = Network(ontology, params)
     out_path = Path(out)
     if out_path.exists() and not replace:
+        if out_path.is_dir() or out_path.suffix.lower() not in (".yaml", ".yml") or not is_network_file(out_path):
+            raise SemnetError("exists and is not a network file; use --replace to overwrite it, or another --out", out_path)
         existing = load_network(out_path)
         if existing.ontology.digest != ontology.digest:
             raise SemnetError("exists with a different ontology; use --replace to overwrite it or another --out", out_path)

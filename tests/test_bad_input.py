@@ -190,3 +190,14 @@ def test_ctrl_c_during_live_recording_leaves_a_valid_log(tmp_path):
     assert "interrupted" in err
     record = summarize(out).metadata["semnet.session"]
     assert int(record["samples"]) >= 1
+
+
+def test_learn_refuses_to_overwrite_a_file_that_is_not_a_network(tmp_path, semnet):
+    raw = write_raw_log(tmp_path / "raw.mcap", ROOM_AND_SOFA, seconds=1.0)
+    demo_raw = write_raw_log(tmp_path / "demo_raw.mcap", ROOM_AND_SOFA + [BLUE_BOX], seconds=1.0)
+    semnet("record-history", "--ontology", ONT, "--input", raw, "--out", tmp_path / "h.mcap", check=True)
+    semnet("record-demo", "--ontology", ONT, "--behavior", "b", "--input", demo_raw, "--out", tmp_path / "d.mcap", check=True)
+    out = write(tmp_path / "notes.yaml", "just: notes\n")
+    proc = semnet("learn", "--ontology", ONT, "--history", tmp_path / "h.mcap", "--demo", tmp_path / "d.mcap", "--out", out)
+    assert_one_line_error(proc, "is not a network file; use --replace")
+    assert out.read_text() == "just: notes\n"
