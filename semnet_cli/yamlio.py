@@ -194,4 +194,5 @@ def dump_yaml(data: Any) -> str:
         def ignore_aliases(self, data: Any) -> bool:
             return True
 
-    return yaml.dump(data, Dumper=_NoAliasDumper, sort_keys=False, allow_unicode=True, width=120)
+    # allow_unicode=False: PyYAML writes some characters (U+0085) raw that it then cannot read back.
+    return yaml.dump(data, Dumper=_NoAliasDumper, sort_keys=False, allow_unicode=False, width=120)
