@@ -204,6 +204,7 @@ def learn(
     correction: Annotated[str, typer.Option("--correction", help="none | holm | bonferroni.")] = "holm",
     threshold: Annotated[float, typer.Option("--threshold", help="Fraction of A_max that triggers the context.")] = 0.6,
     replace: Annotated[bool, typer.Option("--replace", help="Write a new network even if --out exists.")] = False,
+    psl_rate: Annotated[Optional[float], typer.Option("--psl-rate", help="Samples per second of the low-level (PSL) events (default 10).")] = None,
     tags: TagsOpt = None,
     rate: RateOpt = None,
     energy: EnergyOpt = None,
@@ -217,7 +218,7 @@ def learn(
 
     settings = LearnSettings(alpha=alpha, test=test, correction=correction, threshold=threshold)
     overrides = _overrides(rate, energy, decay_delay, half_life, combine)
-    result = learn_network(ontology, [str(h) for h in history], [str(d) for d in demo], out, settings, overrides, tags, replace)
+    result = learn_network(ontology, [str(h) for h in history], [str(d) for d in demo], out, settings, overrides, tags, replace, psl_rate)
     _warn(result.warnings)
     labels = dict(zip(result.network.ontology.node_ids, result.network.ontology.labels))
     for context in result.learned:
@@ -232,19 +233,61 @@ def perform(
     out: Annotated[Optional[Path], typer.Option("--out", help="Write per-sample contexts (and actions) to this MCAP log.")] = None,
     json_output: Annotated[bool, typer.Option("--json", help="Print one JSON summary on stdout and nothing else.")] = False,
     expect: Annotated[list[str], typer.Option("--expect", help="Exit 1 unless this context is triggered; repeatable.")] = [],
+    sim: Annotated[Optional[Path], typer.Option("--sim", help="Closed loop: run the simulated robot in this world under the network's control.")] = None,
+    script: Annotated[Optional[str], typer.Option("--script", help="Closed loop: the situation to run (objects placed), e.g. red-ball.")] = None,
+    task: Annotated[Optional[str], typer.Option("--task", help="Closed loop: the task judged (moving-object | fetch-ball; default: the situation's).")] = None,
+    seed: Annotated[int, typer.Option("--seed", help="Closed loop: start-pose jitter, wheel slip and sensor noise.")] = 0,
+    max_duration: Annotated[float, typer.Option("--max-duration", help="Closed loop: give up after this many seconds.")] = 120.0,
 ) -> None:
-    """Stream a sensor log through activation and context recognition."""
+    """Stream a sensor log through activation, context recognition and PSL, or (--sim) run
+    the simulated robot in closed loop under the network's control."""
     from semnet_cli.network import load_network
-    from semnet_cli.perform import perform_log
 
-    if not input:
-        raise SemnetError("give at least one --input (an MCAP log, or - for JSON lines on stdin)")
+    if sim is None and (script is not None or task is not None):
+        raise SemnetError("--script and --task go with --sim WORLD.yaml (the closed loop)")
+    if sim is not None and input:
+        raise SemnetError("give either --input (a log) or --sim (the closed loop), not both")
+    if sim is None and not input:
+        raise SemnetError("give at least one --input (an MCAP log, or - for JSON lines on stdin), or --sim WORLD.yaml")
+    if sim is not None and script is None:
+        raise SemnetError("--sim needs --script SITUATION (e.g. red-ball)")
     net = load_network(network)
     unknown = [name for name in expect if name not in net.contexts]
     if unknown:
         raise SemnetError(f"--expect {unknown[0]}: no such context (known: {', '.join(net.contexts) or 'none'})", network)
     if out is not None:
-        _check_output(out, *input, network)
+        _check_output(out, *input, network, *([sim] if sim is not None else []))
+    if sim is not None:
+        triggered = _perform_closed_loop(net, sim, script or "", task, seed, max_duration, out, json_output)
+    else:
+        triggered = _perform_log(net, network, input, out, json_output)
+    missed = [name for name in expect if not triggered[name]]
+    if missed:
+        raise CheckFailed(f"expected context(s) not triggered: {', '.join(missed)}")
+
+
+def _contexts_table(title: str, contexts: dict) -> Table:
+    table = Table(title=title, title_justify="left")
+    for header in ("context", "A_max", "threshold", "max A_c", "max ratio", "triggered", "first at (s)", "selected"):
+        table.add_column(header, justify="left" if header == "context" else "right")
+    for name, report in contexts.items():
+        j = report.to_json()
+        first = "" if j["first_trigger_s"] is None else f"{j['first_trigger_s']:.1f}"
+        table.add_row(name, f"{j['a_max']:.4f}", f"{j['threshold']:g}", f"{j['max_activation']:.4f}", f"{j['max_ratio']:.1%}",
+                      "yes" if j["triggered"] else "no", first, f"{j['active_fraction']:.0%}")
+    return table
+
+
+def _print_recognition(segments: list, low_level: bool) -> None:
+    if segments:
+        spans = ", ".join(f"{seg.context} {seg.from_s:.1f}–{seg.to_s:.1f} s" for seg in segments[:12])
+        more = f" (+{len(segments) - 12} more)" if len(segments) > 12 else ""
+        stdout.print(f"recognised ({'PSL' if low_level else 'highest ratio'}): {spans}{more}", highlight=False)
+
+
+def _perform_log(net, network: Path, input: list[str], out: Path | None, json_output: bool) -> dict[str, bool]:
+    from semnet_cli.perform import perform_log
+
     with _progress() as progress:
         task = progress.add_task("performing", total=None, samples=0)
         summary = perform_log(net, input, str(out) if out else None, _progress_callback(progress, task, net.params.rate))
@@ -252,19 +295,8 @@ def perform(
     if json_output:
         print(json.dumps(summary.to_json(), indent=2))
     else:
-        table = Table(title=f"{summary.samples} samples, {summary.duration_s:.1f} s", title_justify="left")
-        for header in ("context", "A_max", "threshold", "max A_c", "max ratio", "triggered", "first at (s)", "selected"):
-            table.add_column(header, justify="left" if header == "context" else "right")
-        for name, report in summary.contexts.items():
-            j = report.to_json()
-            first = "" if j["first_trigger_s"] is None else f"{j['first_trigger_s']:.1f}"
-            table.add_row(name, f"{j['a_max']:.4f}", f"{j['threshold']:g}", f"{j['max_activation']:.4f}", f"{j['max_ratio']:.1%}",
-                          "yes" if j["triggered"] else "no", first, f"{j['active_fraction']:.0%}")
-        stdout.print(table)
-        if summary.recognition:
-            spans = ", ".join(f"{seg.context} {seg.from_s:.1f}–{seg.to_s:.1f} s" for seg in summary.recognition[:12])
-            more = f" (+{len(summary.recognition) - 12} more)" if len(summary.recognition) > 12 else ""
-            stdout.print(f"recognised ({'PSL' if summary.low_level else 'highest ratio'}): {spans}{more}", highlight=False)
+        stdout.print(_contexts_table(f"{summary.samples} samples, {summary.duration_s:.1f} s", summary.contexts))
+        _print_recognition(summary.recognition, summary.low_level)
         if summary.actions and summary.actions["predictions"]:
             a = summary.actions
             stdout.print(f"next-action accuracy vs the tutor's /cmd over {a['predictions']} predictions: PSL {a['psl']:.1%}, "
@@ -272,9 +304,28 @@ def perform(
                          f"Markov (action) {a['markov_action']:.1%}", highlight=False)
         if out is not None:
             stderr.print(f"wrote {out}", highlight=False)
-    missed = [name for name in expect if not summary.contexts[name].triggered]
-    if missed:
-        raise CheckFailed(f"expected context(s) not triggered: {', '.join(missed)}")
+    return {name: report.triggered for name, report in summary.contexts.items()}
+
+
+def _perform_closed_loop(net, world: Path, situation: str, task: str | None, seed: int, max_duration: float, out: Path | None,
+                         json_output: bool) -> dict[str, bool]:
+    from semnet_cli.closedloop import run_closed_loop
+
+    result = run_closed_loop(net, world, situation, seed, max_duration, out, task)
+    if json_output:
+        print(json.dumps(result.to_json(), indent=2))
+    else:
+        verdict = (f"succeeded after {result.success_s:.1f} s" if result.succeeded
+                   else f"not achieved in {result.duration_s:.1f} s")
+        stdout.print(_contexts_table(f"closed loop in {situation!r}, seed {seed}: {result.samples} samples, {result.ticks} PSL ticks",
+                                     result.contexts))
+        _print_recognition(result.recognition, True)
+        actions = ", ".join(f"{a} {n}" for a, n in sorted(result.actions.items()))
+        stdout.print(f"task {result.task} (object into {result.deliver_to}): {verdict}; actions: {actions}; "
+                     f"{result.normal_ticks} ticks without a context, {result.fallbacks} fallbacks", highlight=False)
+        if out is not None:
+            stderr.print(f"wrote {out}", highlight=False)
+    return {name: report.triggered for name, report in result.contexts.items()}
 
 
 @app.command()
@@ -312,7 +363,7 @@ def inspect(log: Annotated[Path, typer.Argument(help="An MCAP log.")],
 @app.command()
 def simulate(
     world: Annotated[Path, typer.Option("--world", "-w", help="World YAML (rooms, doors, furniture, objects, situations).")],
-    script: Annotated[str, typer.Option("--script", "-s", help="Tutor script: explore | moving-object.")],
+    script: Annotated[str, typer.Option("--script", "-s", help="Tutor script: explore | moving-object | fetch-ball.")],
     out: Annotated[Path, typer.Option("--out", help="Raw log to write (MCAP).")],
     seed: Annotated[int, typer.Option("--seed", help="Start-pose jitter, wheel slip and sensor noise.")] = 0,
     duration: Annotated[Optional[float], typer.Option("--duration", help="Seconds to log (default: until the script is done).")] = None,

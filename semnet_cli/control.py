@@ -46,6 +46,9 @@ from semnet_cli.psl import BASELINE_NAMES, PSL, PSL_FORMAT_VERSION, Baselines
 
 ARBITRATIONS = ("recognised", "weighted")
 UNKNOWN_POLICIES = ("stop", "nearest")
+#: The key of the normal-state library (learned from the history sessions) among the
+#: recognizer's libraries. Behaviour names cannot contain parentheses, so it never clashes.
+NORMAL = "(normal)"
 
 
 @dataclass(frozen=True)
@@ -215,6 +218,12 @@ class ContextController:
     activation (:func:`propose_action`), while ``selected`` still names the recognised one.
     With a single candidate both are the same: only its library proposes. ``unknown``:
     what an event no library has seen does (module docstring).
+
+    ``normal`` is the library of the robot's normal activity (learned from the history
+    sessions, where the tutor drove the robot with no task's object about): it proposes
+    when no context is a candidate, so that the robot goes about its routine until a
+    learned context is recognised, instead of standing still where nothing can ever be
+    perceived. Without it, no candidate means the fallback action (``stop``).
     """
 
     def __init__(
@@ -224,10 +233,14 @@ class ContextController:
         arbitration: str = "recognised",
         fallback_action: Any = STOP,
         unknown: str = "stop",
+        normal: PSL | None = None,
     ) -> None:
         if arbitration not in ARBITRATIONS:
             raise ValueError(f"arbitration must be one of {', '.join(ARBITRATIONS)}, got {arbitration!r}")
         self.libraries = dict(libraries)
+        if normal is not None:
+            self.libraries[NORMAL] = normal
+        self.has_normal = normal is not None
         self.arbitration = arbitration
         self.fallback_action = fallback_action
         self.recognizer = BehaviourRecognizer(self.libraries, half_life, unknown)
@@ -235,9 +248,18 @@ class ContextController:
     def step(self, event: Hashable, candidates: Mapping[str, float]) -> Decision:
         """Take this sample's event and the candidate contexts (name -> weight)."""
         self.recognizer.observe(event)
+        return self.decide(candidates)
+
+    def decide(self, candidates: Mapping[str, float]) -> Decision:
+        """Decide again on the events seen so far, for a new set of candidates (no new event:
+        with one event per change, the candidates can change while the event does not)."""
         recognition = self.recognizer.scores
+        candidates = {name: w for name, w in candidates.items() if name != NORMAL}
         if not candidates:
-            return Decision(None, self.fallback_action, True, None, recognition)
+            if not self.has_normal:
+                return Decision(None, self.fallback_action, True, None, recognition)
+            proposal = propose_action(self.libraries, {NORMAL: 1.0}, self.recognizer.histories, self.fallback_action)
+            return Decision(None, proposal.action, proposal.fallback, proposal, recognition)
         selected = self.recognizer.recognise(candidates)
         voters = candidates if self.arbitration == "weighted" else {selected: candidates[selected]}
         proposal = propose_action(self.libraries, voters, self.recognizer.histories, self.fallback_action)
@@ -262,6 +284,7 @@ class LowLevelModel:
     half_life: float = 10.0
     arbitration: str = "recognised"
     unknown: str = "stop"
+    normal: PSL | None = None  #: the normal-state library (see :class:`ContextController`)
 
     @classmethod
     def train(
@@ -280,7 +303,7 @@ class LowLevelModel:
         return cls(coding, libraries, Baselines.fit(pooled), **settings)
 
     def controller(self) -> ContextController:
-        return ContextController(self.libraries, self.half_life, self.arbitration, unknown=self.unknown)
+        return ContextController(self.libraries, self.half_life, self.arbitration, unknown=self.unknown, normal=self.normal)
 
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON/YAML data (libraries as :meth:`PSL.to_dict`), sorted by context name."""

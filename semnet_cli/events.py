@@ -25,6 +25,20 @@ An :class:`Event` has a sensory part and a motor part:
     it the action is derived from the velocities (see :func:`derive_action`). With no
     command yet, the action is ``"stop"``. The action of a *predicted* event is what the
     controller executes.
+
+Which command belongs to a sample (``command_timing``):
+
+``at_sample``
+    the latest ``/cmd`` at or before the sample time. A tele-operation log stamps the
+    command with the time it was given, so this is the tutor's *reply* to the sample's
+    scan: predicting the next event then predicts the next reply from a scan one sample
+    old.
+``before_sample``
+    the latest ``/cmd`` strictly before the sample time: the command in force while the
+    robot moved to where it took the sample's scan. An event is then "what the robot did,
+    and what it perceived as a result", and the action of the *next* event is the reply
+    to the current scan. This is the pairing a closed-loop controller needs (it must act
+    on the scan it has now), and the one PSL's authors use (motor, then sensor).
 """
 
 from __future__ import annotations
@@ -50,6 +64,7 @@ GRIPPER_STATES = ("open", "closed")
 UNKNOWN_GRIPPER = "unknown"
 
 CODING_FORMAT_VERSION = 1
+COMMAND_TIMINGS = ("at_sample", "before_sample")
 
 
 class Event(NamedTuple):
@@ -128,6 +143,7 @@ class EventCoding:
     include_gripper: bool = True  #: whether the gripper state is part of the event
     linear_threshold: float = 0.05  #: m/s; smaller |linear| is no translation
     angular_threshold: float = 0.2  #: rad/s; smaller |angular| is no rotation
+    command_timing: str = "at_sample"  #: which /cmd belongs to a sample (module docstring)
     version: int = field(default=CODING_FORMAT_VERSION, repr=False)
 
     def __post_init__(self) -> None:
@@ -150,6 +166,8 @@ class EventCoding:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 out.append(f"{name} must be a positive number, got {value!r}")
+        if self.command_timing not in COMMAND_TIMINGS:
+            out.append(f"command_timing must be one of {', '.join(COMMAND_TIMINGS)}, got {self.command_timing!r}")
         if self.version != CODING_FORMAT_VERSION:
             out.append(f"version must be {CODING_FORMAT_VERSION}, got {self.version!r}")
         return out
@@ -216,6 +234,7 @@ class EventCoding:
             "include_gripper": self.include_gripper,
             "linear_threshold": self.linear_threshold,
             "angular_threshold": self.angular_threshold,
+            "command_timing": self.command_timing,
         }
 
     @classmethod
@@ -241,6 +260,8 @@ class EventCoding:
             isinstance(e, (int, float)) and not isinstance(e, bool) for e in edges
         ):
             raise SemnetError(f"event coding: range_edges must be a list of numbers, got {edges!r}", source)
+        if "command_timing" in kwargs and kwargs["command_timing"] not in COMMAND_TIMINGS:
+            raise SemnetError(f"event coding: command_timing must be one of {', '.join(COMMAND_TIMINGS)}", source)
         if "include_gripper" in kwargs and not isinstance(kwargs["include_gripper"], bool):
             raise SemnetError("event coding: include_gripper must be true or false", source)
         for name in ("linear_threshold", "angular_threshold"):
@@ -258,27 +279,42 @@ class EventSampler:
     """The latest ``/scan``, ``/cmd`` and gripper state of a stream, encodable at any time.
 
     Feed it every message in time order with :meth:`take`; at each sample time,
-    :meth:`event` is that sample's event. This is how a streaming caller (``perform``)
-    samples exactly as :func:`events_from_messages` does.
+    :meth:`event` is that sample's event. This is how a streaming caller (``perform``, the
+    closed loop) samples exactly as :func:`events_from_messages` does. For
+    ``command_timing="before_sample"`` it also remembers the command state in force before
+    the latest command's time stamp.
     """
 
     coding: EventCoding
     scan: Mapping[str, Any] | None = None
     cmd: Mapping[str, Any] | None = None
     gripper: str | None = None
+    cmd_t_ns: int | None = None  #: time of the latest /cmd
+    before: tuple[Mapping[str, Any] | None, str | None] = (None, None)  #: (cmd, gripper) before cmd_t_ns
 
     def take(self, message: LogMessage) -> None:
         """Remember a message if it is a ``/scan`` or a ``/cmd``; others are ignored."""
         if message.topic == SCAN_TOPIC:
             self.scan = message.msg
         elif message.topic == CMD_TOPIC:
+            if self.cmd_t_ns is not None and self.cmd_t_ns < message.t_ns:
+                self.before = (self.cmd, self.gripper)
+            self.cmd_t_ns = message.t_ns
             self.cmd = message.msg
             if message.msg.get("gripper") in GRIPPER_STATES:
                 self.gripper = message.msg["gripper"]
 
-    def event(self) -> Event:
-        """The event of a sample taken now."""
-        return self.coding.encode(self.scan, self.cmd, self.gripper)
+    def event(self, t_ns: int | None = None) -> Event:
+        """The event of a sample taken now (at ``t_ns``: needed for ``before_sample``)."""
+        cmd, gripper = self.cmd, self.gripper
+        if self.coding.command_timing == "before_sample" and t_ns is not None and self.cmd_t_ns is not None and self.cmd_t_ns >= t_ns:
+            cmd, gripper = self.before
+        return self.coding.encode(self.scan, cmd, gripper)
+
+    def reset(self) -> None:
+        """Forget everything (a new run starts)."""
+        self.scan = self.cmd = self.gripper = self.cmd_t_ns = None
+        self.before = (None, None)
 
 
 def sample_period_ns(rate_hz: float) -> int:
@@ -316,11 +352,11 @@ def events_from_messages(messages: Iterable[LogMessage], rate_hz: float, coding:
         if t0 is None:
             t0 = next_sample = message.t_ns
         while next_sample < message.t_ns:
-            events.append(sampler.event())
+            events.append(sampler.event(next_sample))
             next_sample = t0 + len(events) * period
         sampler.take(message)
     if t0 is not None:  # every sample before the last message is out: add the first one at or after it
-        events.append(sampler.event())
+        events.append(sampler.event(next_sample))
     return events
 
 
@@ -331,6 +367,22 @@ def events_from_log(path: str | Path, rate_hz: float, coding: EventCoding) -> li
     the first raw message, as when the session was recorded.
     """
     return events_from_messages(read_messages(path, RAW_TOPICS), rate_hz, coding)
+
+
+def drop_repeats(events: Iterable[Any]) -> list[Any]:
+    """The events with every immediate repetition removed: one event per *change*.
+
+    At 10 Hz one sensory-motor state lasts many samples, so a sampled sequence is mostly
+    ``e, e, e, ...`` and a PSL context of ``max_length`` samples sees less than a second
+    of the past, nearly always the same event. Keeping only the changes makes every
+    hypothesis span the last ``max_length`` *different* states, and makes PSL predict what
+    comes next rather than "the same again" (see docs/psl.md, "Events per change").
+    """
+    out: list[Any] = []
+    for event in events:
+        if not out or out[-1] != event:
+            out.append(event)
+    return out
 
 
 def actions(events: Sequence[Any]) -> list[Any]:

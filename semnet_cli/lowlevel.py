@@ -1,34 +1,55 @@
 """Connecting the low-level learner (PSL) to learning and performing.
 
 ``learn`` trains one PSL library per context from that context's demonstration sessions
-(their /scan and /cmd, sampled on the same grid as the activation) and stores it in the
-context, with the two baselines fitted on the same events; the event coding and the
-controller's settings are stored once, in the network's ``low_level`` block, since all
-libraries must read the same events to be compared by behaviour recognition.
+(their /scan and /cmd, resampled at the low-level rate) and stores it in the context, with
+the baselines fitted on the same events; the event coding and the controller's settings
+are stored once, in the network's ``low_level`` block, since all libraries must read the
+same events to be compared by behaviour recognition.
+
+The low-level block has a sampling ``rate`` of its own (default 10 Hz), apart from the
+activation rate: the high-level contexts change over seconds (the paper's demo samples them
+at 1 Hz), sensory-motor control needs a tenth of a second. A block without ``rate`` (an
+older network file) samples at the activation rate, as it was learned. ``events:
+changes`` keeps one event per change of the binned state (:func:`events.drop_repeats`);
+``samples`` keeps one per sample.
+
+The history sessions, too, are the tutor driving the robot: their events train the
+*normal-state* library (``low_level.normal``), which drives the robot when no context is a
+candidate (see :class:`semnet_cli.control.ContextController`).
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
 from semnet_cli.control import ContextController, LowLevelModel
 from semnet_cli.errors import SemnetError
-from semnet_cli.events import EventCoding, action_of, events_from_log
+from semnet_cli.events import EventCoding, EventSampler, action_of, drop_repeats, events_from_log
 from semnet_cli.learning import Context
 from semnet_cli.logs import summarize
 from semnet_cli.psl import PSL, Baselines
 from semnet_cli.record import read_session
 
 DEFAULT_MAX_LENGTH = 10
+DEFAULT_RATE = 10.0
 LOW_LEVEL_VERSION = 1
+EVENT_MODES = ("changes", "samples")
+#: The event coding of new networks: 7 laser sectors (about 26 degrees each) binned at
+#: 0.3 / 0.6 / 1.0 / 1.5 / 2.5 m, and the command in force before each sample
+#: (docs/closed_loop.md gives the measurements behind these choices).
+DEFAULT_CODING = EventCoding(n_sectors=7, range_edges=(0.3, 0.6, 1.0, 1.5, 2.5), command_timing="before_sample")
 
 
-def default_low_level() -> dict[str, Any]:
+def default_low_level(rate: float | None = None) -> dict[str, Any]:
     """The shared low-level settings of a new network."""
     return {
         "version": LOW_LEVEL_VERSION,
-        "coding": EventCoding().to_dict(),
+        "rate": float(DEFAULT_RATE if rate is None else rate),
+        "events": "changes",
+        "coding": DEFAULT_CODING.to_dict(),
         "max_length": DEFAULT_MAX_LENGTH,
         "half_life": 10.0,
         "arbitration": "recognised",
@@ -36,46 +57,98 @@ def default_low_level() -> dict[str, Any]:
     }
 
 
+def check_rate(rate: float | None, what: str = "--psl-rate") -> None:
+    """A low-level rate must be a positive, finite number of samples per second."""
+    if rate is not None and (isinstance(rate, bool) or not isinstance(rate, (int, float)) or not (math.isfinite(rate) and rate > 0)):
+        raise SemnetError(f"{what} must be a positive number of samples per second, got {rate!r}")
+
+
+def low_level_rate(settings: dict[str, Any], activation_rate: float) -> float:
+    """The rate a low-level block samples at (an older block without one: the activation rate)."""
+    rate = settings.get("rate", activation_rate)
+    check_rate(rate, "low_level rate")
+    return float(rate)
+
+
 def _has_commands(path: str) -> bool:
     return any(t.topic == "/cmd" and t.count > 0 for t in summarize(path).topics)
 
 
-def train_low_level(network: Any, contexts: list[Context], demos: list[str]) -> list[str]:
-    """Train the PSL library of each newly learned context; returns warnings."""
-    warnings: list[str] = []
+def session_events(path: str, rate: float, coding: EventCoding, mode: str) -> list[Any]:
+    """The low-level events of one session log, as PSL is trained on them."""
+    events = events_from_log(path, rate, coding)
+    return drop_repeats(events) if mode == "changes" else events
+
+
+def _settings(network: Any, rate: float | None) -> dict[str, Any]:
+    check_rate(rate)
     if network.low_level is None:
-        network.low_level = default_low_level()
+        network.low_level = default_low_level(rate)
+        return network.low_level
     settings = network.low_level
+    current = low_level_rate(settings, network.params.rate)
+    if rate is not None and float(rate) != current:
+        raise SemnetError(
+            f"the network's PSL libraries sample at {current:g} Hz, not {float(rate):g} Hz; "
+            "use --replace to learn a new network, or the same --psl-rate"
+        )
+    settings.setdefault("rate", current)
+    if settings.get("events", "samples") not in EVENT_MODES:
+        raise SemnetError(f"low_level events must be one of {', '.join(EVENT_MODES)}", network.source)
+    return settings
+
+
+def train_low_level(
+    network: Any, contexts: list[Context], demos: list[str], history: list[str] | None = None, rate: float | None = None
+) -> list[str]:
+    """Train the PSL library of each newly learned context (and the normal-state library
+    from the history sessions) at the low-level rate; returns warnings."""
+    warnings: list[str] = []
+    settings = _settings(network, rate)
+    rate_hz = float(settings["rate"])
+    mode = str(settings.get("events", "samples"))
     coding = EventCoding.from_dict(settings["coding"], network.source)
+    max_length = int(settings["max_length"])
     by_behavior: dict[str, list[str]] = {}
     for path in demos:
         by_behavior.setdefault(read_session(path).behavior, []).append(path)
     for context in contexts:
-        paths = by_behavior.get(context.name, [])
-        usable = [p for p in paths if _has_commands(p)]
+        usable = [p for p in by_behavior.get(context.name, []) if _has_commands(p)]
         if not usable:
             warnings.append(f"context '{context.name}': its demonstrations hold no /cmd, so it has no PSL library")
             context.psl = None
             continue
-        sequences = [events_from_log(p, network.params.rate, coding) for p in usable]
-        library = PSL(max_length=int(settings["max_length"])).fit(sequences)
-        context.psl = {
-            "library": library.to_dict(),
-            "baselines": Baselines.fit(sequences).to_dict(),
-            "events": sum(len(s) for s in sequences),
-            "hypotheses": library.size,
-        }
+        context.psl = _library_block([session_events(p, rate_hz, coding, mode) for p in usable], max_length)
+    usable_history = [p for p in (history or []) if _has_commands(p)]
+    if usable_history:
+        settings["normal"] = _library_block([session_events(p, rate_hz, coding, mode) for p in usable_history], max_length)
     return warnings
+
+
+def _library_block(sequences: list[list[Any]], max_length: int) -> dict[str, Any]:
+    library = PSL(max_length=max_length).fit(sequences)
+    return {
+        "library": library.to_dict(),
+        "baselines": Baselines.fit(sequences).to_dict(),
+        "events": sum(len(s) for s in sequences),
+        "hypotheses": library.size,
+    }
 
 
 @dataclass
 class LowLevel:
-    """What ``perform`` needs of the low-level controller."""
+    """What ``perform`` and the closed loop need of the low-level controller."""
 
     coding: EventCoding
     controller: ContextController
     baselines: dict[str, Baselines]
     sizes: dict[str, int] = field(default_factory=dict)
+    rate: float = DEFAULT_RATE  #: samples per second of the low-level events
+    changes_only: bool = False  #: True: the controller steps only when the event changes
+
+    @property
+    def period_ns(self) -> int:
+        return max(1, round(1e9 / self.rate))
 
 
 def model_from_network(network: Any) -> LowLevel | None:
@@ -89,8 +162,12 @@ def model_from_network(network: Any) -> LowLevel | None:
         coding = EventCoding.from_dict(settings.get("coding"), network.source)
         libraries = {name: PSL.from_dict(ctx.psl["library"], network.source) for name, ctx in network.contexts.items()}
         baselines = {name: Baselines.from_dict(ctx.psl["baselines"], network.source) for name, ctx in network.contexts.items()}
+        normal = PSL.from_dict(settings["normal"]["library"], network.source) if "normal" in settings else None
     except (KeyError, TypeError) as exc:
         raise SemnetError(f"broken PSL block in network file ({exc})", network.source) from None
+    mode = settings.get("events", "samples")
+    if mode not in EVENT_MODES:
+        raise SemnetError(f"low_level events must be one of {', '.join(EVENT_MODES)}, got {mode!r}", network.source)
     model = LowLevelModel(
         coding,
         libraries,
@@ -98,8 +175,95 @@ def model_from_network(network: Any) -> LowLevel | None:
         half_life=float(settings.get("half_life", 10.0)),
         arbitration=str(settings.get("arbitration", "recognised")),
         unknown=str(settings.get("unknown", "nearest")),
+        normal=normal,
     )
-    return LowLevel(coding, model.controller(), baselines, {n: lib.size for n, lib in libraries.items()})
+    sizes = {n: lib.size for n, lib in libraries.items()}
+    return LowLevel(coding, model.controller(), baselines, sizes, low_level_rate(settings, network.params.rate), mode == "changes")
+
+
+@dataclass(frozen=True)
+class Tick:
+    """One low-level sample: its event, the controller's decision, and whether it stepped."""
+
+    t_ns: int
+    event: Any
+    decision: Any  #: a :class:`semnet_cli.control.Decision`
+    new_event: bool  #: False when the event repeated the last one (``events: changes``)
+
+
+@dataclass
+class TickGrid:
+    """The low-level sample times of one run: ``t0 + k * period`` (``t0``: the run's first
+    message), as :func:`semnet_cli.events.events_from_messages` samples for training."""
+
+    period_ns: int
+    t0_ns: int | None = None
+    count: int = 0
+    last_emitted_ns: int | None = None
+
+    @property
+    def next_ns(self) -> int:
+        assert self.t0_ns is not None
+        return self.t0_ns + self.count * self.period_ns
+
+    def start(self, t0_ns: int) -> None:
+        self.t0_ns, self.count, self.last_emitted_ns = t0_ns, 0, None
+
+    def due(self, t_ns: int, inclusive: bool) -> Iterator[int]:
+        """The sample times before ``t_ns`` (or at it, when ``inclusive``) not yet given out."""
+        if self.t0_ns is None:
+            return
+        while self.next_ns < t_ns or (inclusive and self.next_ns == t_ns):
+            self.last_emitted_ns = self.next_ns
+            self.count += 1
+            yield self.last_emitted_ns
+
+    def final(self, last_message_ns: int) -> int | None:
+        """The closing sample (the first at or after the run's last message), when still due."""
+        if self.t0_ns is None or (self.last_emitted_ns is not None and self.last_emitted_ns >= last_message_ns):
+            return None
+        self.last_emitted_ns = self.next_ns
+        self.count += 1
+        return self.last_emitted_ns
+
+
+class LowLevelDriver:
+    """Runs a :class:`LowLevel` controller tick by tick, as ``learn`` sampled its events.
+
+    Feed every message with :meth:`take` (time order); at each low-level sample call
+    :meth:`tick` with the candidate contexts of the latest activation sample. With one
+    event per change, a repeated event does not step the controller: the last decision
+    stands, unless the candidate contexts changed (then it is taken again on the same
+    events), so a context that triggers while the robot's state stays the same still
+    takes over at once.
+    """
+
+    def __init__(self, low: LowLevel) -> None:
+        self.low = low
+        self.sampler = EventSampler(low.coding)
+        self._last_event: Any = None
+        self._last_candidates: tuple[str, ...] | None = None
+        self._decision: Any = None
+
+    def reset(self) -> None:
+        """A new run: forget the stream and the controller's history."""
+        self.sampler.reset()
+        self.low.controller.reset()
+        self._last_event = self._decision = self._last_candidates = None
+
+    def take(self, message: Any) -> None:
+        self.sampler.take(message)
+
+    def tick(self, t_ns: int, candidates: dict[str, float]) -> Tick:
+        event = self.sampler.event(t_ns)
+        names = tuple(sorted(candidates))
+        new = self._decision is None or not self.low.changes_only or event != self._last_event
+        if new:
+            self._decision = self.low.controller.step(event, candidates)
+        elif names != self._last_candidates:
+            self._decision = self.low.controller.decide(candidates)
+        self._last_event, self._last_candidates = event, names
+        return Tick(t_ns, event, self._decision, new)
 
 
 class ActionAccuracy:

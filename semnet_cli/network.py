@@ -259,12 +259,14 @@ def learn_network(
     overrides: dict[str, Any] | None = None,
     tags_path: str | Path | None = None,
     replace: bool = False,
+    psl_rate: float | None = None,
 ) -> LearnResult:
     """Learn contexts from sessions and write them to ``out``.
 
     When ``out`` already is a network file (and ``replace`` is off), the new contexts are
     added to it; it must then have the same ontology and parameters, and a context of the
-    same name is replaced (with a warning).
+    same name is replaced (with a warning). ``psl_rate`` is the low-level (PSL) sampling
+    rate of a new network (default 10 Hz); an existing network keeps its own.
     """
     from semnet_cli.learning import learn_contexts
     from semnet_cli.ontology import load_ontology
@@ -294,6 +296,6 @@ def learn_network(
     network.contexts = dict(sorted(network.contexts.items()))
     from semnet_cli.lowlevel import train_low_level
 
-    warnings += train_low_level(network, contexts, demos)
+    warnings += train_low_level(network, contexts, demos, history, psl_rate)
     network.save(out_path)
     return LearnResult(network, contexts, warnings)

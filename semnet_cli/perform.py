@@ -4,20 +4,21 @@ Every sample goes through the same perception and activation as when learning (t
 network file stores the parameters, sampling rate included); then, for each context c,
 A_c (equation 6) and ratio_c = A_c / A_max_c. A context is a candidate when its ratio
 reaches its threshold. Among candidates the low-level controller decides; without PSL
-libraries the highest ratio wins (ties: the name that sorts first).
+libraries the highest ratio wins (ties: the name that sorts first). The low-level
+controller runs at its own rate (:class:`LowLevelPass`).
 """
 
 from __future__ import annotations
 
+from collections import deque
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from semnet_cli.events import EventSampler
 from semnet_cli.logs import ACTION_TOPIC, ACTIVATION_TOPIC, CONTEXTS_TOPIC, NS_PER_S, LogWriter
-from semnet_cli.lowlevel import ActionAccuracy
+from semnet_cli.lowlevel import ActionAccuracy, LowLevel, LowLevelDriver, Tick, TickGrid
 from semnet_cli.network import Network
 from semnet_cli.record import SEMNET_TOPIC_PREFIX, InputRun, RunStats, activation_message, activation_stream, open_input
 
@@ -93,7 +94,7 @@ class PerformSummary:
         }
 
 
-def _extend_recognition(segments: list[Segment], selected: str | None, sample_s: float, period_s: float) -> None:
+def extend_recognition(segments: list[Segment], selected: str | None, sample_s: float, period_s: float) -> None:
     if selected is None:
         return
     last = segments[-1] if segments else None
@@ -131,13 +132,107 @@ class ContextRecognizer:
         return min(candidates, key=lambda s: (-s.ratio, s.name)).name
 
 
+class LowLevelPass:
+    """``perform``'s low-level side over a pooled input: PSL at its own rate.
+
+    The controller steps on the low-level grid (``low_level.rate``, 10 Hz by default),
+    which need not be the activation grid (the paper's demo samples activation at 1 Hz).
+    Between two activation samples a tick uses the candidate contexts of the latest
+    activation sample at or before it. A tick at time t is taken once every message up to
+    t has been read, exactly as :func:`semnet_cli.events.events_from_messages` sampled the
+    demonstrations for training; the run's last tick is the first at or after its last
+    message.
+    """
+
+    def __init__(self, low: LowLevel) -> None:
+        self.low = low
+        self.driver = LowLevelDriver(low)
+        self.grid = TickGrid(low.period_ns)
+        self.accuracy = ActionAccuracy()
+        self.commands_seen = False
+        self.ticks = 0
+        self.offset_ns = 0
+        self.last_message_ns: int | None = None
+        self.samples: deque[tuple[int, int, dict[str, float]]] = deque(maxlen=8)  #: (t_ns, sample no, candidates)
+        self.last_tick: Tick | None = None
+        self.pending: list[tuple[int, dict[str, Any]]] = []  #: /semnet/action messages not yet written
+
+    def start_run(self, offset_ns: int) -> None:
+        """A new run: fresh controller history, grid and pending prediction (counts are kept)."""
+        self.driver.reset()
+        self.accuracy.reset()
+        self.grid = TickGrid(self.low.period_ns)
+        self.offset_ns = offset_ns
+        self.last_message_ns = None
+        self.samples.clear()
+        self.last_tick = None
+
+    def end_run(self) -> None:
+        """Take the run's closing tick, if it is still due."""
+        if self.last_message_ns is not None:
+            t = self.grid.final(self.last_message_ns)
+            if t is not None:
+                self._tick(t)
+
+    def sample(self, sample: Any, sample_no: int, candidates: dict[str, float]) -> str | None:
+        """Read one activation sample's messages, taking every tick they make due; returns
+        the context selected at the sample (the decision of a tick at the same time, else
+        the candidate whose library predicted best so far)."""
+        for message in sample.window:
+            if self.grid.t0_ns is None:
+                self.grid.start(message.t_ns)
+            for t in self.grid.due(message.t_ns, inclusive=False):
+                self._tick(t)
+            self.driver.take(message)
+            self.commands_seen = self.commands_seen or message.topic == "/cmd"
+            self.last_message_ns = message.t_ns
+        if self.last_message_ns is None:
+            return None
+        before_sample = self.last_message_ns < sample.t_ns
+        for t in self.grid.due(min(self.last_message_ns, sample.t_ns), inclusive=before_sample):
+            self._tick(t)
+        self.samples.append((sample.t_ns, sample_no, candidates))
+        if not before_sample:  # a tick at the sample's own time uses this sample's candidates
+            for t in self.grid.due(sample.t_ns, inclusive=True):
+                self._tick(t)
+        if self.last_tick is not None and self.last_tick.t_ns == sample.t_ns:
+            return self.last_tick.decision.selected
+        return self.low.controller.recognizer.recognise(candidates) if candidates else None
+
+    def _candidates_at(self, t_ns: int) -> tuple[int, dict[str, float]]:
+        for t, no, candidates in reversed(self.samples):
+            if t <= t_ns:
+                return no, candidates
+        return -1, {}
+
+    def _tick(self, t_ns: int) -> None:
+        sample_no, candidates = self._candidates_at(t_ns)
+        tick = self.driver.tick(t_ns, candidates)
+        decision = tick.decision
+        selected = decision.selected
+        if tick.new_event and self.commands_seen:
+            self.accuracy.observe(tick.event, decision.action if selected else None,
+                                  self.low.baselines.get(selected) if selected else None)
+        self.pending.append((t_ns + self.offset_ns, {
+            "tick": self.ticks, "sample": sample_no, "context": selected, "action": _json_action(decision.action),
+            "fallback": decision.fallback, "new_event": tick.new_event,
+        }))
+        self.ticks += 1
+        self.last_tick = tick
+
+    def take_pending(self) -> list[tuple[int, dict[str, Any]]]:
+        out, self.pending = self.pending, []
+        return out
+
+
 def perform_log(
     network: Network,
     inputs: list[str],
     out: str | None = None,
     on_sample: Callable[[int, int, int | None], None] | None = None,
 ) -> PerformSummary:
-    """Stream the inputs through activation and context recognition; optionally log it."""
+    """Stream the inputs through activation, context recognition and (with PSL libraries)
+    the low-level controller at its own rate; optionally log it all."""
     recognizer = ContextRecognizer(network)
     reports = {
         name: ContextReport(a_max=network.contexts[name].a_max, threshold=network.contexts[name].threshold) for name in recognizer.names
@@ -146,10 +241,8 @@ def perform_log(
     runs: Iterable[InputRun] = (open_input(name) for name in inputs)
     writer = LogWriter(out) if out else None
     low = network.controller_model()
-    accuracy = ActionAccuracy()
-    commands_seen = False
+    lowpass = LowLevelPass(low) if low is not None else None
     segments: list[Segment] = []
-    sampler = EventSampler(low.coding) if low else None
     period_s = network.params.period_ns / NS_PER_S
     elapsed_ns = 0  # time of the current sample from the start of the pooled input
     run_start_ns = 0
@@ -159,41 +252,34 @@ def perform_log(
         for item in activation_stream(network.ontology, network.params, runs, stats, on_sample):
             if item.run != current_run:
                 run_start_ns = elapsed_ns + (network.params.period_ns if current_run >= 0 else 0) - item.sample.t_ns
+                if lowpass is not None:
+                    lowpass.end_run()
+                    lowpass.start_run(run_start_ns)
                 current_run = item.run
-                if low is not None:
-                    low.controller.reset()
-                    accuracy.reset()
-                    sampler = EventSampler(low.coding)
             sample_ns = item.sample.t_ns + run_start_ns
             elapsed_ns = sample_ns
             states = recognizer.evaluate(item.dense)
-            action: dict[str, Any] | None = None
-            if low is None:
+            if lowpass is None:
                 selected = recognizer.select_by_ratio(states)
             else:
-                for message in item.sample.window:
-                    sampler.take(message)
-                    commands_seen = commands_seen or message.topic == "/cmd"
-                event = sampler.event()
-                decision = low.controller.step(event, {st.name: st.ratio for st in states if st.candidate})
-                selected = decision.selected
-                if commands_seen:
-                    accuracy.observe(event, decision.action if selected else None, low.baselines.get(selected) if selected else None)
-                action = {"sample": stats.samples - 1, "context": selected, "action": _json_action(decision.action),
-                          "fallback": decision.fallback}
-            _update_reports(reports, states, selected, sample_ns)
-            _extend_recognition(segments, selected, sample_ns / NS_PER_S, period_s)
+                selected = lowpass.sample(item.sample, stats.samples - 1, {st.name: st.ratio for st in states if st.candidate})
+            update_reports(reports, states, selected, sample_ns)
+            extend_recognition(segments, selected, sample_ns / NS_PER_S, period_s)
             if writer is not None:
-                _write_sample(writer, network, item, states, selected, sample_ns, stats.samples - 1)
-                if action is not None:
-                    writer.write(ACTION_TOPIC, sample_ns, action)
+                _write_sample(writer, network, item, states, selected, sample_ns, stats.samples - 1,
+                              lowpass.take_pending() if lowpass is not None else [])
+        if lowpass is not None:
+            lowpass.end_run()
+            if writer is not None:
+                for t_ns, action in lowpass.take_pending():
+                    writer.write(ACTION_TOPIC, t_ns, action)
     except BaseException:
         if writer is not None:
             writer.abort()
         raise
     if writer is not None:
         writer.close()
-    actions = accuracy.summary() if (low is not None and commands_seen) else None
+    actions = lowpass.accuracy.summary() if (lowpass is not None and lowpass.commands_seen) else None
     return PerformSummary(stats.samples, sample_ns / NS_PER_S, reports, stats.warnings, segments, actions, low is not None)
 
 
@@ -202,7 +288,7 @@ def _json_action(action: Any) -> Any:
     return action if action is None or isinstance(action, (str, int, float, bool)) else str(action)
 
 
-def _update_reports(reports: dict[str, ContextReport], states: list[ContextState], selected: str | None, sample_ns: int) -> None:
+def update_reports(reports: dict[str, ContextReport], states: list[ContextState], selected: str | None, sample_ns: int) -> None:
     for state in states:
         report = reports[state.name]
         report.samples += 1
@@ -215,21 +301,30 @@ def _update_reports(reports: dict[str, ContextReport], states: list[ContextState
             report.selected_samples += 1
 
 
-def _write_sample(writer: LogWriter, network: Network, item: Any, states: list[ContextState], selected: str | None, sample_ns: int, sample_no: int) -> None:
-    offset = sample_ns - item.sample.t_ns
-    for message in item.sample.window:
-        if not message.topic.startswith(SEMNET_TOPIC_PREFIX):
-            writer.write_data(message.topic, message.t_ns + offset, message.data)
-    writer.write(ACTIVATION_TOPIC, sample_ns, activation_message(network.ontology, item, sample_no))
-    writer.write(
-        CONTEXTS_TOPIC,
-        sample_ns,
-        {
-            "sample": sample_no,
-            "selected": selected,
-            "contexts": {
-                s.name: {"activation": round(s.activation, 12), "ratio": round(s.ratio, 12), "candidate": s.candidate, "selected": s.name == selected}
-                for s in states
-            },
+def contexts_message(states: list[ContextState], selected: str | None, sample_no: int) -> dict[str, Any]:
+    """The /semnet/contexts message of one activation sample."""
+    return {
+        "sample": sample_no,
+        "selected": selected,
+        "contexts": {
+            s.name: {"activation": round(s.activation, 12), "ratio": round(s.ratio, 12), "candidate": s.candidate, "selected": s.name == selected}
+            for s in states
         },
-    )
+    }
+
+
+def _write_sample(writer: LogWriter, network: Network, item: Any, states: list[ContextState], selected: str | None, sample_ns: int,
+                  sample_no: int, actions: list[tuple[int, dict[str, Any]]]) -> None:
+    """The sample's raw messages and the actions of its ticks, merged in time order, then
+    its activation and contexts."""
+    offset = sample_ns - item.sample.t_ns
+    raw = [(m.t_ns + offset, 0, i) for i, m in enumerate(item.sample.window) if not m.topic.startswith(SEMNET_TOPIC_PREFIX)]
+    ticks = [(t, 1, i) for i, (t, _) in enumerate(actions)]
+    for t_ns, kind, i in sorted(raw + ticks):
+        if kind == 0:
+            message = item.sample.window[i]
+            writer.write_data(message.topic, t_ns, message.data)
+        else:
+            writer.write(ACTION_TOPIC, t_ns, actions[i][1])
+    writer.write(ACTIVATION_TOPIC, sample_ns, activation_message(network.ontology, item, sample_no))
+    writer.write(CONTEXTS_TOPIC, sample_ns, contexts_message(states, selected, sample_no))

@@ -28,7 +28,9 @@ the situation's object, grasps it and pushes it into the task's room (by default
 situation ``blue-box``, the demonstration). ``--situation`` picks any situation of the
 world file for either script (``red-ball``, ``red-box``, ``blue-ball``, ``red-only``,
 ``ball-only``, ``no-object``, ``blue-box`` in the demo world); with no object placed the
-tutor drives the same route through the task's spot without grasping.
+tutor drives the same route through the task's spot without grasping. ``fetch-ball`` is the
+demo world's second behaviour: the same kind of plan, but the object is delivered to the
+kitchen (:data:`SCRIPT_GOALS`), by default in the situation ``ball-in-bed-room``.
 
 Randomness (start pose, wheel slip, laser noise, missed reads) comes from independent
 streams of ``numpy.random.default_rng`` seeded from ``--seed``: the same seed gives a
@@ -51,9 +53,13 @@ from semnet_cli.logs import NS_PER_S, LogWriter
 from semnet_cli.world import Door, Placement, World, load_world, point_segment_distance
 
 #: The tele-operation actions (the ``action`` field of ``/cmd``), in a fixed order.
-ACTIONS: tuple[str, ...] = ("forward", "left", "right", "stop", "grasp", "release")
+ACTIONS: tuple[str, ...] = ("forward", "left", "right", "stop", "grasp", "release", "forward_left", "forward_right")
 #: The scripts ``semnet simulate --script`` knows, with their default situation.
-SCRIPTS: dict[str, str] = {"explore": "no-object", "moving-object": "blue-box"}
+SCRIPTS: dict[str, str] = {"explore": "no-object", "moving-object": "blue-box", "fetch-ball": "ball-in-bed-room"}
+#: Where a script delivers the object (None: the world's ``task.deliver_to``).
+SCRIPT_GOALS: dict[str, str | None] = {"explore": None, "moving-object": None, "fetch-ball": "kitchen"}
+#: Angular speed of ``forward_left`` / ``forward_right``, as a fraction of the turn speed.
+STEER_FRACTION = 0.3
 GRIPPER_STATES = ("open", "closed")
 FOXGLOVE_SCAN_TOPIC = "/scan/foxglove"
 FRAME_ID = "world"
@@ -299,12 +305,15 @@ class Simulation:
     situation's first object is inside the task's room.
     """
 
-    def __init__(self, world: World, situation: str = "no-object", seed: int = 0) -> None:
+    def __init__(self, world: World, situation: str = "no-object", seed: int = 0, deliver_to: str | None = None) -> None:
         if situation not in world.situations:
             known = ", ".join(sorted(world.situations)) or "none"
             raise SemnetError(f"unknown situation {situation!r} (the world has: {known})", world.source)
+        if deliver_to is not None and deliver_to not in world.rooms:
+            raise SemnetError(f"no room {deliver_to!r} to deliver to (rooms: {', '.join(sorted(world.rooms))})", world.source)
         self.world = world
         self.situation = situation
+        self.deliver_to = deliver_to or world.task.deliver_to
         self.physics_dt = 1.0 / world.physics_rate
         self.physics_dt_ns = round(NS_PER_S / world.physics_rate)
         self.substeps = round(world.physics_rate / world.control_rate)
@@ -367,11 +376,12 @@ class Simulation:
         raise KeyError(kind)
 
     def task_succeeded(self) -> bool:
-        """Moving Object: the situation's first object lies wholly inside the task's room."""
+        """The situation's first object lies wholly inside the delivery room (``deliver_to``:
+        the world's task room for Moving Object, the kitchen for fetch-ball)."""
         if not self.bodies:
             return False
         b = self.bodies[0]
-        return self.world.rooms[self.world.task.deliver_to].rect.contains(b.x, b.y, margin=b.radius)
+        return self.world.rooms[self.deliver_to].rect.contains(b.x, b.y, margin=b.radius)
 
     # -------------------------------------------------------------------------- commands
     def command(self, action: str) -> Command:
@@ -383,6 +393,10 @@ class Simulation:
             return Command(0.0, spec.turn_speed, self.gripper, action)
         if action == "right":
             return Command(0.0, -spec.turn_speed, self.gripper, action)
+        if action in ("forward_left", "forward_right"):
+            sign = 1.0 if action == "forward_left" else -1.0
+            speed = spec.loaded_speed if self.held is not None else spec.forward_speed
+            return Command(speed, sign * STEER_FRACTION * spec.turn_speed, self.gripper, action)
         if action == "stop":
             return Command(0.0, 0.0, self.gripper, action)
         if action == "grasp":
@@ -640,8 +654,12 @@ def explore_plan(world: World, start: tuple[float, float]) -> list[Step]:
     return steps
 
 
-def moving_object_plan(world: World, start: tuple[float, float], placed: tuple[Placement, ...]) -> list[Step]:
-    """Drive to the object (or the task's spot), grasp it, push it into the task's room."""
+def moving_object_plan(
+    world: World, start: tuple[float, float], placed: tuple[Placement, ...], deliver_to: str | None = None
+) -> list[Step]:
+    """Drive to the object (or the task's spot), grasp it, push it into the delivery room
+    (``deliver_to``, by default the task's room; fetch-ball gives the kitchen)."""
+    goal = deliver_to or world.task.deliver_to
     start_room = world.room_at(*start)
     if start_room is None:
         raise SemnetError("the robot starts outside every room", world.source)
@@ -666,9 +684,9 @@ def moving_object_plan(world: World, start: tuple[float, float], placed: tuple[P
     steps.append(Step("close_in", tx, ty, stop_at=contact, note="inch forward until the gripper is at the object"))
     if placed:
         steps.append(Step("grasp", note="grasp"))
-    steps += _route(world, target_room, world.task.deliver_to, visit_centres=True)
+    steps += _route(world, target_room, goal, visit_centres=True)
     if placed:
-        steps.append(Step("release", note="release in the task's room"))
+        steps.append(Step("release", note=f"release in {goal}"))
     steps.append(Step("wait", seconds=0.0, note="task done"))
     return steps
 
@@ -678,13 +696,16 @@ class Tutor:
 
     Far off the bearing to the next waypoint it turns on the spot (``left``/``right``) until
     nearly aligned (hysteresis: turn above 0.35 rad, stop turning below 0.06 rad); otherwise
-    it drives ``forward`` steering gently towards the waypoint. A waypoint is reached within
+    it drives ``forward``, or ``forward_left`` / ``forward_right`` (a gentle arc) when more
+    than ``STEER_DEADBAND`` off the bearing. Steering is discrete, like a joystick pushed
+    slightly sideways, so that every command the tutor gives is an action a learner can
+    reproduce: a steering correction hidden in a ``forward`` would be lost to PSL. A waypoint is reached within
     ``tolerance`` metres (or when it is close and already behind the robot).
     """
 
     TURN_START = 0.35
     TURN_STOP = 0.06
-    STEER_GAIN = 2.0
+    STEER_DEADBAND = 0.05
     FACE_TOLERANCE = 0.05
 
     def __init__(self, sim: Simulation, plan: list[Step], tolerance: float = 0.1) -> None:
@@ -750,9 +771,9 @@ class Tutor:
                 self._turning = True
             if self._turning:
                 return sim.command("left" if err > 0 else "right")
-            base = sim.command("forward")
-            steer = float(np.clip(self.STEER_GAIN * err, -0.5 * sim.world.robot.turn_speed, 0.5 * sim.world.robot.turn_speed))
-            return Command(base.linear, steer, base.gripper, "forward")
+            if abs(err) <= self.STEER_DEADBAND:
+                return sim.command("forward")
+            return sim.command("forward_left" if err > 0 else "forward_right")
         return sim.command("stop")
 
 
@@ -761,8 +782,8 @@ def make_plan(script: str, sim: Simulation) -> list[Step]:
     start = (sim.x, sim.y)
     if script == "explore":
         return explore_plan(sim.world, start)
-    if script == "moving-object":
-        return moving_object_plan(sim.world, start, sim.world.situations[sim.situation])
+    if script in ("moving-object", "fetch-ball"):
+        return moving_object_plan(sim.world, start, sim.world.situations[sim.situation], sim.deliver_to)
     raise SemnetError(f"unknown script {script!r} (known: {', '.join(SCRIPTS)})")
 
 
@@ -820,7 +841,7 @@ def simulate(
         raise SemnetError(f"--duration must be a positive number of seconds, got {duration}")
     world = load_world(world_path)
     situation = situation or SCRIPTS[script]
-    sim = Simulation(world, situation, seed)
+    sim = Simulation(world, situation, seed, SCRIPT_GOALS[script])
     obs = sim.reset(seed)
     tutor = Tutor(sim, make_plan(script, sim))
     period = sim.control_period_ns

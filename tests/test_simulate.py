@@ -294,7 +294,7 @@ def test_no_object_run_follows_the_route_without_grasping(tmp_path: Path):
     result = simulate(DEMO_WORLD, "moving-object", out, seed=2, situation="no-object")
     assert result.script_completed and not result.task_succeeded
     assert result.final_pose["room"] == "storage_room"
-    assert {m.msg["action"] for m in read_messages(out, ["/cmd"])} <= {"forward", "left", "right", "stop"}
+    assert {m.msg["action"] for m in read_messages(out, ["/cmd"])} <= {"forward", "forward_left", "forward_right", "left", "right", "stop"}
 
 
 def test_same_seed_same_bytes_other_seed_other_bytes(tmp_path: Path):

@@ -173,16 +173,43 @@ def test_inspect_reports_topics_and_session(learned, semnet):
 def test_learn_trains_a_psl_library_and_perform_proposes_actions(learned, semnet):
     d, _ = learned
     net = yaml.safe_load((d / "net.yaml").read_text())
-    assert net["low_level"]["coding"]["n_sectors"] == 5
+    low = net["low_level"]
+    assert low["rate"] == 10.0 and low["events"] == "changes" and low["coding"]["command_timing"] == "before_sample"
     psl = net["contexts"]["moving_object"]["psl"]
-    # 60 identical events (forward, same scan): one hypothesis (e) => e
-    assert psl["events"] == 60 and psl["hypotheses"] == 1
+    # 60 samples, one change: (no command yet, stop) then (open, forward) for good -> 2 events, (e0) => e1
+    assert psl["events"] == 2 and psl["hypotheses"] == 1
+    assert low["normal"]["events"] == 2  # the history's commands train the normal-state library
     proc = semnet("perform", "--network", d / "net.yaml", "--input", d / "raw_redball.mcap", "--json", "--out", d / "perf_psl.mcap")
     report = json.loads(proc.stdout)
     assert report["controller"] == "psl"
     assert report["recognition"] == [{"context": "moving_object", "from_s": 0.0, "to_s": 2.0, "samples": 21}]
-    assert report["actions"]["predictions"] == 20
-    assert report["actions"]["psl"] == 1.0 and report["actions"]["most_frequent"] == 1.0
+    # one change, so one prediction: from e0 PSL predicts e1's forward, as the tutor did
+    assert report["actions"]["predictions"] == 1 and report["actions"]["psl"] == 1.0
     actions = [m.msg for m in read_messages(d / "perf_psl.mcap", ["/semnet/action"])]
-    assert len(actions) == 21 and {a["action"] for a in actions} == {"forward"}
-    assert all(a["context"] == "moving_object" and not a["fallback"] for a in actions)
+    assert len(actions) == 21 and all(a["context"] == "moving_object" for a in actions)
+    assert actions[0]["action"] == "forward" and not actions[0]["fallback"]
+    # nothing ever followed e1 in the demonstration: PSL has no hypothesis, the fallback is stop
+    assert all(a["action"] == "stop" and a["fallback"] for a in actions[1:])
+    assert [a["new_event"] for a in actions[:3]] == [True, True, False]
+
+
+def test_psl_rate_of_its_own(learned, tmp_path, semnet):
+    """--psl-rate 5 with activation at 10 Hz: 11 low-level ticks (every 0.2 s) over 21 activation samples."""
+    d, _ = learned
+    net = tmp_path / "net5.yaml"
+    semnet("learn", "--ontology", ONT, "--history", d / "history.mcap", "--demo", d / "demo.mcap", "--psl-rate", "5",
+           "--out", net, check=True)
+    assert yaml.safe_load(net.read_text())["low_level"]["rate"] == 5.0
+    proc = semnet("perform", "--network", net, "--input", d / "raw_redball.mcap", "--json", "--out", tmp_path / "p.mcap")
+    report = json.loads(proc.stdout)
+    assert report["samples"] == 21 and report["contexts"]["moving_object"]["active_fraction"] == 1.0
+    actions = list(read_messages(tmp_path / "p.mcap", ["/semnet/action"]))
+    assert [m.t_ns for m in actions] == [k * 200_000_000 for k in range(11)]
+    assert [m.msg["sample"] for m in actions] == list(range(0, 21, 2))  # the activation sample at the same time
+    # adding a context with another PSL rate is refused (libraries must read the same events)
+    bad = semnet("learn", "--ontology", ONT, "--history", d / "history.mcap", "--demo", d / "demo.mcap", "--psl-rate", "10",
+                 "--out", net)
+    assert bad.returncode == 2 and "5 Hz, not 10 Hz" in bad.stderr and bad.stderr.count("\n") == 1
+    zero = semnet("learn", "--ontology", ONT, "--history", d / "history.mcap", "--demo", d / "demo.mcap", "--psl-rate", "0",
+                  "--out", tmp_path / "n0.yaml")
+    assert zero.returncode == 2 and "--psl-rate must be a positive number" in zero.stderr

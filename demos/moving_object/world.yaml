@@ -42,6 +42,7 @@ situations:                                  # what stands where; the test objec
   blue-ball: [{object: blue_ball, at: [2.0, 2.0]}]
   red-only:  [{object: red_thing, at: [2.0, 2.0]}]
   ball-only: [{object: plain_ball, at: [2.0, 2.0]}]
+  ball-in-bed-room: [{object: ball1, at: [3.0, 5.4]}]   # the second behaviour: fetch the red ball to the kitchen
 
 task: {deliver_to: storage_room, spot: [2.0, 2.0]}
 

@@ -1,0 +1,266 @@
+"""Closed loop: the simulated robot under semnet's control (``semnet perform --sim``).
+
+Every control period (0.1 s in the demo world) the simulator's observation is read the
+way a recorded log is read by ``perform``:
+
+1. its messages feed perception and activation on the network's activation grid (the
+   paper's demo: 1 Hz) and the event sampler on the low-level grid (10 Hz by default);
+2. at an activation sample, equation 6 and the thresholds give the candidate contexts;
+3. at a low-level sample, the controller (:class:`semnet_cli.control.ContextController`)
+   observes the event, recognises the behaviour among the candidates, and its library
+   proposes the action; with no candidate, the normal-state library learned from the
+   history sessions proposes (the robot goes about its routine until a context triggers);
+4. the action's canonical command (:meth:`semnet_cli.simulate.Simulation.command`) drives
+   the robot for the next control period (between two low-level samples it is repeated).
+
+Nothing else moves the robot: no planner, no scripted motion, and the controller sees only
+the laser, the gripper state it commanded and the RFID reads (never poses or object
+positions). The run ends when the task succeeds (the situation's object lies wholly inside
+the delivery room) or at ``max_duration``. The log holds the raw topics, ``/cmd`` (what the
+controller commanded), ``/semnet/activation``, ``/semnet/contexts`` and ``/semnet/action``;
+the same network, world, situation and seed give a byte-identical file.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from collections import Counter
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from semnet_cli.activation import ActivationEngine
+from semnet_cli.errors import SemnetError
+from semnet_cli.logs import ACTION_TOPIC, ACTIVATION_TOPIC, CONTEXTS_TOPIC, NS_PER_S, LogMessage, LogWriter
+from semnet_cli.lowlevel import LowLevelDriver, Tick
+from semnet_cli.network import Network
+from semnet_cli.perception import RFID_TOPIC, Perception, Sample
+from semnet_cli.perform import ContextRecognizer, ContextReport, Segment, extend_recognition, update_reports, contexts_message
+from semnet_cli.record import SampleActivation, activation_message
+from semnet_cli.simulate import ACTIONS, FOXGLOVE_LASER_SCAN_SCHEMA, FOXGLOVE_SCAN_TOPIC, SCRIPT_GOALS, SCRIPTS, Simulation
+from semnet_cli.world import World, load_world
+
+DEFAULT_MAX_DURATION = 120.0
+CLOSED_LOOP_METADATA = "semnet.closed_loop"
+
+
+def task_of(situation: str) -> str:
+    """The task a situation is judged by: the script whose default situation it is, else
+    Moving Object (the demo's test situations put their object in the box's place)."""
+    for script, default in SCRIPTS.items():
+        if default == situation and SCRIPT_GOALS.get(script) is not None:
+            return script
+    return "moving-object"
+
+
+@dataclass
+class ClosedLoopResult:
+    """What one closed-loop run did (``perform --sim --json``)."""
+
+    world: str
+    situation: str
+    task: str
+    deliver_to: str
+    seed: int
+    succeeded: bool
+    success_s: float | None
+    duration_s: float
+    samples: int
+    ticks: int
+    contexts: dict[str, ContextReport]
+    recognition: list[Segment]
+    actions: dict[str, int]
+    fallbacks: int
+    normal_ticks: int  #: ticks with no candidate context (the normal-state library in control)
+    distance_m: float
+    blocked_steps: int
+    holding: str | None
+    object_at: list[float] | None
+    out: str | None = None
+    warnings: list[str] = field(default_factory=list)
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "world": self.world, "situation": self.situation, "task": self.task, "deliver_to": self.deliver_to,
+            "seed": self.seed, "succeeded": self.succeeded,
+            "success_s": None if self.success_s is None else round(self.success_s, 9),
+            "samples": self.samples, "duration_s": round(self.duration_s, 9), "ticks": self.ticks,
+            "contexts": {name: report.to_json() for name, report in self.contexts.items()},
+            "controller": "psl",
+            "recognition": [segment.to_json() for segment in self.recognition],
+            "actions": dict(sorted(self.actions.items())), "fallbacks": self.fallbacks, "normal_ticks": self.normal_ticks,
+            "distance_m": round(self.distance_m, 3), "blocked_steps": self.blocked_steps, "holding": self.holding,
+            "object_at": self.object_at, "out": self.out,
+        }
+
+
+def _grid_steps(period_ns: int, control_ns: int, what: str, rate: float, control_rate: float) -> int:
+    """How many control periods one sample period spans (it must be a whole number)."""
+    steps = period_ns / control_ns
+    if steps < 1 - 1e-9 or abs(steps - round(steps)) > 1e-6:
+        raise SemnetError(
+            f"the network's {what} rate ({rate:g} Hz) must divide the simulator's control rate ({control_rate:g} Hz)"
+        )
+    return round(steps)
+
+
+class ClosedLoop:
+    """One closed-loop run; :meth:`run` steps it to the end (see the module docstring)."""
+
+    def __init__(self, network: Network, world: World, situation: str, seed: int, task: str | None = None) -> None:
+        low = network.controller_model()
+        if low is None:
+            raise SemnetError("the network has no PSL library for every context: learn it from demonstrations with /cmd", network.source)
+        self.task = task or task_of(situation)
+        if self.task not in SCRIPT_GOALS or self.task == "explore":
+            raise SemnetError(f"unknown task {self.task!r} (known: {', '.join(s for s in SCRIPTS if s != 'explore')})")
+        self.network, self.world, self.low, self.seed = network, world, low, seed
+        self.sim = Simulation(world, situation, seed, SCRIPT_GOALS[self.task])
+        control_ns = self.sim.control_period_ns
+        self.activation_every = _grid_steps(network.params.period_ns, control_ns, "activation", network.params.rate, world.control_rate)
+        self.psl_every = _grid_steps(low.period_ns, control_ns, "PSL", low.rate, world.control_rate)
+        self.recognizer = ContextRecognizer(network)
+        self.reports = {n: ContextReport(a_max=network.contexts[n].a_max, threshold=network.contexts[n].threshold) for n in self.recognizer.names}
+        self.segments: list[Segment] = []
+        self.perception = Perception(network.ontology, network.params, "<simulation>")
+        self.engine = ActivationEngine(network.ontology, network.params)
+        self.driver = LowLevelDriver(low)
+        self.actions: Counter[str] = Counter()
+        self.fallbacks = 0
+        self.normal_ticks = 0
+        self.samples = 0
+        self.ticks = 0
+
+    def run(self, max_duration: float, writer: LogWriter | None) -> ClosedLoopResult:
+        if not (math.isfinite(max_duration) and max_duration > 0):
+            raise SemnetError(f"--max-duration must be a positive number of seconds, got {max_duration}")
+        end_ns = round(max_duration * NS_PER_S)
+        self.engine.reset()
+        self.driver.reset()
+        obs = self.sim.reset(self.seed)
+        window: list[LogMessage] = []
+        latest: dict[str, LogMessage] = {}
+        candidates: dict[str, float] = {}
+        action = "stop"
+        success_ns: int | None = None
+        for step in range(end_ns // self.sim.control_period_ns + 1):
+            t_ns = obs.t_ns
+            for topic, t, body in obs.messages(foxglove=writer is not None):
+                if writer is not None:
+                    writer.write(topic, t, body)
+                if topic == FOXGLOVE_SCAN_TOPIC:
+                    continue
+                message = LogMessage(topic, t, body)
+                window.append(message)
+                latest[topic] = message
+                self.driver.take(message)
+            states = None
+            if step % self.activation_every == 0:
+                states, candidates, item = self._activation(t_ns, window, latest)
+                window = []
+            tick = self._tick(t_ns, candidates) if step % self.psl_every == 0 else None
+            if tick is not None:
+                action = tick.decision.action if tick.decision.action in ACTIONS else "stop"
+            if states is not None:
+                self._report(states, candidates, tick, t_ns, item, writer)
+            if tick is not None and writer is not None:
+                writer.write(ACTION_TOPIC, t_ns, {
+                    "tick": self.ticks - 1, "sample": self.samples - 1, "context": tick.decision.selected,
+                    "action": action, "fallback": tick.decision.fallback, "new_event": tick.new_event,
+                })
+            if self.sim.task_succeeded():
+                success_ns = t_ns
+                break
+            if t_ns + self.sim.control_period_ns > end_ns:
+                break
+            command = self.sim.command(action)
+            if writer is not None:
+                writer.write("/cmd", t_ns, command.to_msg())
+            obs = self.sim.step(command)
+        return self._result(success_ns, obs.t_ns)
+
+    def _activation(self, t_ns: int, window: list[LogMessage], latest: dict[str, LogMessage]) -> tuple[Any, dict[str, float], SampleActivation]:
+        sample = Sample(self.samples, t_ns, [m for m in window if m.topic == RFID_TOPIC], dict(latest), window)
+        sources, stimulus = self.perception.sources(sample)
+        activation = self.engine.step(sources, stimulus)
+        item = SampleActivation(0, sample, sources, activation, self.engine.activation)
+        states = self.recognizer.evaluate(self.engine.activation)
+        self.samples += 1
+        return states, {s.name: s.ratio for s in states if s.candidate}, item
+
+    def _tick(self, t_ns: int, candidates: dict[str, float]) -> Tick:
+        tick = self.driver.tick(t_ns, candidates)
+        self.ticks += 1
+        self.actions[str(tick.decision.action)] += 1
+        self.fallbacks += bool(tick.decision.fallback)
+        self.normal_ticks += tick.decision.selected is None
+        return tick
+
+    def _report(self, states: Any, candidates: dict[str, float], tick: Tick | None, t_ns: int, item: SampleActivation,
+                writer: LogWriter | None) -> None:
+        if tick is not None:
+            selected = tick.decision.selected
+        else:
+            selected = self.low.controller.recognizer.recognise(candidates) if candidates else None
+        update_reports(self.reports, states, selected, t_ns)
+        period_s = self.network.params.period_ns / NS_PER_S
+        extend_recognition(self.segments, selected, t_ns / NS_PER_S, period_s)
+        if writer is not None:
+            writer.write(ACTIVATION_TOPIC, t_ns, activation_message(self.network.ontology, item, self.samples - 1))
+            writer.write(CONTEXTS_TOPIC, t_ns, contexts_message(states, selected, self.samples - 1))
+
+    def _result(self, success_ns: int | None, end_ns: int) -> ClosedLoopResult:
+        sim = self.sim
+        body = sim.bodies[0] if sim.bodies else None
+        return ClosedLoopResult(
+            world=self.world.name, situation=sim.situation, task=self.task, deliver_to=sim.deliver_to, seed=self.seed,
+            succeeded=success_ns is not None, success_s=None if success_ns is None else success_ns / NS_PER_S,
+            duration_s=end_ns / NS_PER_S, samples=self.samples, ticks=self.ticks, contexts=self.reports,
+            recognition=self.segments, actions=dict(self.actions), fallbacks=self.fallbacks, normal_ticks=self.normal_ticks,
+            distance_m=sim.distance, blocked_steps=sim.blocked_steps, holding=sim.holding,
+            object_at=None if body is None else [round(body.x, 3), round(body.y, 3)],
+        )
+
+
+def run_closed_loop(
+    network: Network,
+    world_path: str | Path,
+    situation: str,
+    seed: int = 0,
+    max_duration: float = DEFAULT_MAX_DURATION,
+    out: str | Path | None = None,
+    task: str | None = None,
+) -> ClosedLoopResult:
+    """Run the simulated robot under the network's control; optionally write the MCAP log
+    (atomically: on any error nothing is left at ``out``)."""
+    world = load_world(world_path)
+    loop = ClosedLoop(network, world, situation, seed, task)
+    if out is None:
+        return loop.run(max_duration, None)
+    writer = LogWriter(out)
+    try:
+        for topic in ("/rfid", "/cmd", "/scan", "/pose"):
+            writer.register(topic)
+        writer.register(FOXGLOVE_SCAN_TOPIC, FOXGLOVE_LASER_SCAN_SCHEMA, "foxglove.LaserScan")
+        for topic in (ACTIVATION_TOPIC, CONTEXTS_TOPIC, ACTION_TOPIC):
+            writer.register(topic)
+        result = loop.run(max_duration, writer)
+        writer.add_metadata(CLOSED_LOOP_METADATA, {
+            "world": world.name, "world_sha256": hashlib.sha256(Path(world_path).read_bytes()).hexdigest(),
+            "network_sha256": _network_digest(network), "situation": situation, "task": result.task,
+            "seed": str(seed), "max_duration_s": repr(float(max_duration)), "succeeded": str(result.succeeded).lower(),
+            "success_s": "" if result.success_s is None else repr(result.success_s),
+        })
+    except BaseException:
+        writer.abort()
+        raise
+    writer.close()
+    result.out = str(out)
+    return result
+
+
+def _network_digest(network: Network) -> str:
+    source = Path(network.source)
+    return hashlib.sha256(source.read_bytes()).hexdigest() if source.is_file() else ""
+
