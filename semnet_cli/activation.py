@@ -61,7 +61,7 @@ def _best_per_key(keys: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.
     """Unique keys (ascending) with the largest value each."""
     if len(keys) == 0:
         return keys, values
-    order = np.argsort(keys, kind="stable")
+    order = np.argsort(keys)  # any order among equal keys: reduceat takes their maximum
     keys, values = keys[order], values[order]
     first = np.empty(len(keys), dtype=bool)
     first[0] = True
