@@ -157,6 +157,10 @@ def main() -> None:
         return
     print("\nPSL")
     bench_psl.run(print)
+    import bench_closedloop
+
+    print("\nclosed loop (PSL drives the simulated robot)")
+    bench_closedloop.run(print)
 
 
 if __name__ == "__main__":

@@ -102,3 +102,18 @@ def test_report_fails_when_a_target_is_missed(demo, tmp_path: Path):
     assert module.main(["--out", str(broken), "--report", str(tmp_path / "report")]) == 1
     failed = [t["target"] for t in json.loads((tmp_path / "report" / "summary.json").read_text())["targets"] if not t["passed"]]
     assert failed == ["red alone does not trigger"]
+
+
+def test_report_has_both_behaviours_their_recognition_and_the_closed_loop(demo):
+    _, report, _ = demo
+    s = _summary(report)
+    assert [c["name"] for c in s["contexts"]] == ["fetch_ball", "moving_object"]
+    fetch, moving = s["contexts"]
+    assert fetch["weights"]["ball1"] > fetch["weights"].get("box1", 0) and moving["weights"]["box1"] > moving["weights"]["ball1"]
+    by = {r["situation"]: r for r in s["recognition"]}
+    assert {seg["context"] for seg in by["red-ball"]["segments"]} <= {"fetch_ball", "moving_object"} and by["red-ball"]["segments"]
+    assert by["no-object"]["segments"] == []
+    loop = s["closed_loop_red_ball"]
+    assert loop["situation"] == "red-ball" and loop["task"] == "moving-object" and loop["ticks"] > 0
+    assert isinstance(loop["succeeded"], bool) and loop["duration_s"] > 0
+    assert "Closed loop, red ball" in (report / "report.md").read_text()

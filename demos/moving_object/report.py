@@ -152,6 +152,22 @@ def energy_plot(points: list[tuple[int, float, float, bool]], threshold: float, 
     fig.savefig(path, format="png", metadata={"Software": "semnet demo"})
 
 
+def _two_behaviours(network: dict[str, Any], out: Path) -> tuple[list[dict[str, Any]], list[dict[str, Any]], dict[str, Any]]:
+    """The learned contexts, who was recognised when on each test run, and the closed-loop run."""
+    contexts = []
+    for name, ctx in sorted(network["contexts"].items()):
+        weights = {n: float(w) for n, w in sorted(ctx.get("weights", {}).items(), key=lambda kv: -kv[1]) if w > 0}
+        contexts.append({"name": name, "a_max": float(ctx["a_max"]), "weights": weights,
+                         "hypotheses": (ctx.get("psl") or {}).get("hypotheses")})
+    rows = []
+    for name, *_ in SITUATIONS:
+        segments = json.loads((out / "perform" / f"{name}.json").read_text()).get("recognition", [])
+        spans = ", ".join(f"{s['context']} {s['from_s']:.0f}-{s['to_s']:.0f}" for s in segments) or "none"
+        rows.append({"situation": name, "segments": segments, "spans": spans})
+    closed_loop = json.loads((out / "perform" / "closed-loop-red-ball.json").read_text())
+    return contexts, rows, closed_loop
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, required=True, help="run.sh's folder of intermediate files")
@@ -216,6 +232,7 @@ def main(argv: list[str] | None = None) -> int:
         ("ball alone does not trigger", not by_name["ball-only"]["triggered"], f"{by_name['ball-only']['max_ratio']:.1%}"),
         ("no object does not trigger", not by_name["no-object"]["triggered"], f"{by_name['no-object']['max_ratio']:.1%}"),
     ]
+    contexts_doc, recognition_rows, closed_loop = _two_behaviours(network, out)
     demo_sim = json.loads((out / "raw" / "demonstration.json").read_text())
     history_sim = json.loads((out / "raw" / "history.json").read_text())
 
@@ -227,6 +244,7 @@ def main(argv: list[str] | None = None) -> int:
         "situations": situations, "energy": [{"energy": e, "red_ball_max_ratio": r, "a_max": a, "triggered": t} for e, r, a, t in energy],
         "simulation": {"history": history_sim, "demonstration": demo_sim},
         "targets": [{"target": name, "passed": bool(ok), "value": value} for name, ok, value in targets],
+        "contexts": contexts_doc, "recognition": recognition_rows, "closed_loop_red_ball": closed_loop,
     }
     (report / "summary.json").write_text(json.dumps(summary_doc, indent=2, sort_keys=True) + "\n")
 
@@ -249,6 +267,16 @@ def main(argv: list[str] | None = None) -> int:
         _markdown(["node", "w"], weights_rows),
         "## Test situations\n",
         (report / "situations.md").read_text().split("\n", 2)[2],
+        "## Two behaviours: contexts, recognition, closed loop\n",
+        _markdown(["context", "A_max", "kept nodes (weight)", "PSL hypotheses"],
+                  [[c["name"], f"{c['a_max']:.4f}", ", ".join(f"{n} {w:.3f}" for n, w in c["weights"].items()), c["hypotheses"]]
+                   for c in contexts_doc]),
+        "Which context the low-level controller recognised when, on each test run (PSL recognition among the candidates):\n",
+        _markdown(["situation", "recognised (context from-to s)"], [[r["situation"], r["spans"]] for r in recognition_rows]),
+        f"Closed loop, red ball (seed {args.seed + 1}, `semnet perform --sim`): task {closed_loop['task']} "
+        f"{'succeeded after ' + format(closed_loop['success_s'], '.1f') + ' s' if closed_loop['succeeded'] else 'not achieved in ' + format(closed_loop['duration_s'], '.1f') + ' s'}; "
+        f"actions {closed_loop['actions']}; {closed_loop['normal_ticks']} of {closed_loop['ticks']} ticks with no context "
+        f"(normal-state library); the object ended at {closed_loop['object_at']}.\n",
         "## Table 1 next to the paper\n",
         (report / "table1.md").read_text().split("\n", 2)[2],
         "## Energy\n",

@@ -4,9 +4,11 @@
 #
 #   1. simulate the history (a tour of every room, the box absent) and the demonstration
 #      (drive to the blue box, grasp it, push it into the storage room);
-#   2. record both as sessions and learn the Moving Object context;
+#   2. record both as sessions and learn the Moving Object context; then the second behaviour,
+#      fetch_ball (the red ball from the bed room to the kitchen), into the same network;
 #   3. simulate and perform the test situations (blue box, red box, blue ball, red ball,
 #      red alone, ball alone, no object) with a different seed than the demonstration;
+#      and run the red ball in closed loop (semnet perform --sim: PSL drives the robot);
 #   4. re-learn with energy 1..6 and perform the red ball again (degree of generalisation);
 #   5. draw the paper's Figures 2-4 with `semnet show`;
 #   6. write the report (report.py) and check the targets: exit 1 when one fails.
@@ -36,6 +38,7 @@ WORLD=demos/moving_object/world.yaml
 ONT=ontologies/apartment.yaml
 HISTORY_S=39   # -> 40 samples at 1 Hz
 DEMO_S=59      # -> 60 samples at 1 Hz
+FETCH_S=49     # the fetch-ball tutor is done after about 39 s
 SITUATIONS=(blue-box red-box blue-ball red-ball red-only ball-only no-object)
 
 rm -rf "$OUT" "$REPORT"
@@ -57,6 +60,14 @@ $SEMNET learn --ontology "$ONT" --history "$OUT/history.mcap" --demo "$OUT/demon
     --out "$OUT/network.yaml" --replace > "$OUT/learn.txt"
 cat "$OUT/learn.txt" >&2
 
+step "2b. the second behaviour: fetch the red ball from the bed room to the kitchen (seed $SEED)"
+$SEMNET simulate --world "$WORLD" --script fetch-ball --situation ball-in-bed-room --seed "$SEED" --duration "$FETCH_S" \
+    --out "$OUT/raw/fetch-ball.mcap" --json > "$OUT/raw/fetch-ball.json"
+$SEMNET record-demo --ontology "$ONT" --rate "$RATE" --behavior fetch_ball \
+    --input "$OUT/raw/fetch-ball.mcap" --out "$OUT/fetch-ball.mcap"
+$SEMNET learn --ontology "$ONT" --history "$OUT/history.mcap" --demo "$OUT/fetch-ball.mcap" \
+    --out "$OUT/network.yaml" > "$OUT/learn-fetch-ball.txt"
+
 step "3. test situations (seed $TEST_SEED)"
 for sit in "${SITUATIONS[@]}"; do
     $SEMNET simulate --world "$WORLD" --script moving-object --situation "$sit" --seed "$TEST_SEED" \
@@ -64,6 +75,10 @@ for sit in "${SITUATIONS[@]}"; do
     $SEMNET perform --network "$OUT/network.yaml" --input "$OUT/raw/test-$sit.mcap" \
         --out "$OUT/perform/$sit.mcap" --json > "$OUT/perform/$sit.json"
 done
+
+step "3b. closed loop: the red ball under semnet's control (seed $TEST_SEED)"
+$SEMNET perform --network "$OUT/network.yaml" --sim "$WORLD" --script red-ball --seed "$TEST_SEED" \
+    --out "$OUT/perform/closed-loop-red-ball.mcap" --json > "$OUT/perform/closed-loop-red-ball.json"
 
 step "4. energy 1..6: re-learn, perform the red ball"
 for energy in 1 2 3 4 5 6; do
