@@ -48,3 +48,13 @@ class ProblemList:
             rest = "; ".join(f"line {ln}: {msg}" if ln else msg for ln, msg in self.problems[1:])
             message = f"{message} (and {len(self.problems) - 1} more: {rest})"
         raise SemnetError(message, self.path, line)
+
+
+def existing_file(path: str | Path, kind: str) -> Path:
+    """``path`` as a Path, or a one-line error if it is missing or a folder (``kind``: what it should be)."""
+    p = Path(path)
+    if not p.exists():
+        raise SemnetError("no such file", p)
+    if p.is_dir():
+        raise SemnetError(f"is a folder, not {kind}", p)
+    return p

@@ -22,7 +22,7 @@ from mcap.exceptions import McapError
 from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
 
-from semnet_cli.errors import SemnetError
+from semnet_cli.errors import SemnetError, existing_file
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 SESSION_METADATA = "semnet.session"
@@ -245,11 +245,7 @@ class LogWriter:
 
 def check_mcap_file(path: str | Path) -> Path:
     """Fail with a one-line error unless ``path`` is an existing, non-empty MCAP file."""
-    p = Path(path)
-    if not p.exists():
-        raise SemnetError("no such file", p)
-    if p.is_dir():
-        raise SemnetError("is a folder, not an MCAP log", p)
+    p = existing_file(path, "an MCAP log")
     size = p.stat().st_size
     if size == 0:
         raise SemnetError("empty file, not an MCAP log", p)

@@ -14,7 +14,7 @@ from typing import Any
 
 import yaml
 
-from semnet_cli.errors import SemnetError
+from semnet_cli.errors import SemnetError, existing_file
 
 YamlPath = tuple[Any, ...]
 
@@ -173,11 +173,7 @@ def _parse_with_loader(text: str, path: str) -> YamlDocument:
 
 def load_yaml(path: str | Path) -> YamlDocument:
     """Read and parse a YAML file; missing or unreadable files are one-line errors."""
-    p = Path(path)
-    if not p.exists():
-        raise SemnetError("no such file", p)
-    if p.is_dir():
-        raise SemnetError("is a folder, not a YAML file", p)
+    p = existing_file(path, "a YAML file")
     try:
         text = p.read_text(encoding="utf-8")
     except UnicodeDecodeError:
