@@ -96,7 +96,8 @@ def spread(
     frontier_keys, frontier_vals = best_keys, best_vals
     for hop in range(1, int(slot_energy.max()) + 1):
         slots = frontier_keys // n
-        may_spread = slot_energy[slots] >= hop
+        # an entry spreads while its source has energy left and some edge keeps it strong enough
+        may_spread = (slot_energy[slots] >= hop) & (frontier_vals * graph.max_share[frontier_keys - slots * n] >= min_activation)
         if not may_spread.all():
             frontier_keys, frontier_vals, slots = frontier_keys[may_spread], frontier_vals[may_spread], slots[may_spread]
         if len(frontier_keys) == 0:

@@ -129,6 +129,7 @@ class PassingGraph:
     indptr: np.ndarray
     targets: np.ndarray
     share: np.ndarray
+    max_share: np.ndarray  #: per node, its largest share (0 without edges): bounds what it can pass on
 
     @staticmethod
     def build(ontology: Ontology) -> PassingGraph:
@@ -153,7 +154,9 @@ class PassingGraph:
         share = weight / out_weight[src] if len(src) else weight
         indptr = np.zeros(n + 1, dtype=np.int64)
         np.cumsum(np.bincount(src, minlength=n), out=indptr[1:])
-        return PassingGraph(indptr=indptr, targets=dst.astype(np.int64), share=share.astype(np.float64))
+        max_share = np.zeros(n, dtype=np.float64)
+        np.maximum.at(max_share, src, share)
+        return PassingGraph(indptr=indptr, targets=dst.astype(np.int64), share=share.astype(np.float64), max_share=max_share)
 
     def degree(self, node: int) -> int:
         return int(self.indptr[node + 1] - self.indptr[node])
