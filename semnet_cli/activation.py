@@ -9,7 +9,9 @@ one sample period of half-life decay; values below ``min_activation`` are 0.
 
 The spread is a hop-bounded max-product Bellman-Ford run for all sources at once: the
 state is a sorted array of (source slot, node) keys with their best values, and each hop
-expands only the entries that improved on the previous hop. Work is therefore
+expands only the entries that improved on the previous hop and whose strongest edge can
+still carry them above ``min_activation`` (a per-node bound precomputed with the graph,
+so the pruning never changes a value). Work is therefore
 proportional to the part of the network the sources reach, never to the whole network,
 and an unchanged set of sources reuses the previous spread outright.
 """
