@@ -62,6 +62,9 @@ CLOSED_LOOP: dict[str, tuple[str, str]] = {
     "ball in the bed room (demonstrated, fetch_ball)": ("ball-in-bed-room", "fetch-ball"),
     "red ball (the paper's test, Moving Object)": ("red-ball", "moving-object"),
 }
+#: the demonstrations' tutor: "sensing" (every command a function of the percepts,
+#: simulate.SensingTutor) or "plan" (waypoints on the pose, the CLI's)
+TUTOR = "sensing"
 HELD_OUT_SEED = 1000
 CLOSED_LOOP_SEED0 = 100
 
@@ -72,14 +75,14 @@ def build(tmp: Path, demos: int = DEMOS) -> Path:
     params = ontology.params(rate=ACTIVATION_RATE)
     histories = []
     for seed in range(demos):  # the tours also train the normal-state library: as many as demonstrations
-        simulate(WORLD, "explore", tmp / f"raw_history_{seed}.mcap", seed=seed, duration=39.0)
+        simulate(WORLD, "explore", tmp / f"raw_history_{seed}.mcap", seed=seed, duration=39.0, tutor=TUTOR)
         record_session(ontology, params, [str(tmp / f"raw_history_{seed}.mcap")], str(tmp / f"history_{seed}.mcap"), "history")
         histories.append(str(tmp / f"history_{seed}.mcap"))
     sessions = []
     for behaviour, (script, situation, seconds) in BEHAVIOURS.items():
         for seed in range(demos):
             raw = tmp / f"raw_{behaviour}_{seed}.mcap"
-            simulate(WORLD, script, raw, seed=seed, duration=seconds, situation=situation)
+            simulate(WORLD, script, raw, seed=seed, duration=seconds, situation=situation, tutor=TUTOR)
             session = tmp / f"{behaviour}_{seed}.mcap"
             record_session(ontology, params, [str(raw)], str(session), "demonstration", behaviour)
             sessions.append(str(session))
@@ -107,7 +110,7 @@ def held_out_accuracy(tmp: Path, network: Network, demos: int) -> dict[str, dict
     out: dict[str, dict[str, Any]] = {}
     for behaviour, (script, situation, seconds) in BEHAVIOURS.items():
         raw = tmp / f"held_out_{behaviour}.mcap"
-        simulate(WORLD, script, raw, seed=HELD_OUT_SEED, duration=seconds, situation=situation)
+        simulate(WORLD, script, raw, seed=HELD_OUT_SEED, duration=seconds, situation=situation, tutor=TUTOR)
         test = session_events(str(raw), rate, coding, mode)
         train = [session_events(str(tmp / f"raw_{behaviour}_{s}.mcap"), rate, coding, mode) for s in range(demos)]
         library = PSL(max_length=int(low["max_length"])).fit(train)

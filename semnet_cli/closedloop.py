@@ -175,6 +175,7 @@ class ClosedLoop:
             if t_ns + self.sim.control_period_ns > end_ns:
                 break
             command = self.sim.command(action)
+            self.driver.take(LogMessage("/cmd", t_ns, command.to_msg()))  # the events carry the robot's own commands
             if writer is not None:
                 writer.write("/cmd", t_ns, command.to_msg())
             obs = self.sim.step(command)

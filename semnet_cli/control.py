@@ -28,8 +28,10 @@ demonstrations never showed, though, and a stopped robot usually keeps seeing th
 unseen state, so it stays stopped. ``unknown="nearest"`` is an extension for closed-loop
 control: each library reads the history with every event it has never seen replaced by
 the most similar one it has (:meth:`semnet_cli.psl.PSL.nearest_known`: same action and
-gripper state first, then the fewest laser bins apart). Recognition still scores every
-prediction against the event that really came.
+gripper state first, then the fewest laser bins apart); ``unknown="nearest_sensory"``
+does the same by :func:`semnet_cli.events.sensory_distance` (the fewest percepts
+different first, the action last), which suits the percept codings. Recognition still
+scores every prediction against the event that really came.
 """
 
 from __future__ import annotations
@@ -45,7 +47,7 @@ from semnet_cli.events import STOP, EventCoding, action_of
 from semnet_cli.psl import BASELINE_NAMES, PSL, PSL_FORMAT_VERSION, Baselines
 
 ARBITRATIONS = ("recognised", "weighted")
-UNKNOWN_POLICIES = ("stop", "nearest")
+UNKNOWN_POLICIES = ("stop", "nearest", "nearest_sensory")
 #: The key of the normal-state library (learned from the history sessions) among the
 #: recognizer's libraries. Behaviour names cannot contain parentheses, so it never clashes.
 NORMAL = "(normal)"
@@ -159,8 +161,8 @@ class BehaviourRecognizer:
         self.history.append(event)
         for name, model in self.libraries.items():
             seen = event
-            if self.unknown == "nearest":
-                seen = model.nearest_known(event)
+            if self.unknown in ("nearest", "nearest_sensory"):
+                seen = model.nearest_known(event, self.unknown == "nearest_sensory")
                 if seen is None:
                     seen = event
             own = self.histories[name]
@@ -234,6 +236,7 @@ class ContextController:
         fallback_action: Any = STOP,
         unknown: str = "stop",
         normal: PSL | None = None,
+        attend: int = 0,
     ) -> None:
         if arbitration not in ARBITRATIONS:
             raise ValueError(f"arbitration must be one of {', '.join(ARBITRATIONS)}, got {arbitration!r}")
@@ -244,6 +247,18 @@ class ContextController:
         self.arbitration = arbitration
         self.fallback_action = fallback_action
         self.recognizer = BehaviourRecognizer(self.libraries, half_life, unknown)
+        #: ``attend`` > 0: the last ``attend`` sensory values of an event are percepts the
+        #: normal state must know (semnet: whether an object's tag is read); an event whose
+        #: values there the normal-state library never saw stops the robot (it attends to
+        #: the novelty) until a context becomes a candidate, instead of driving on.
+        self.attend = attend
+        self._normal_tails: set[Any] = set()
+        if normal is not None and attend > 0:
+            self._normal_tails = {self._tail(e) for e in normal._library().events}
+
+    def _tail(self, event: Any) -> Any:
+        sectors = event[0] if isinstance(event, tuple) and event and isinstance(event[0], tuple) else None
+        return None if sectors is None else tuple(sectors[-self.attend:])
 
     def step(self, event: Hashable, candidates: Mapping[str, float]) -> Decision:
         """Take this sample's event and the candidate contexts (name -> weight)."""
@@ -257,6 +272,8 @@ class ContextController:
         candidates = {name: w for name, w in candidates.items() if name != NORMAL}
         if not candidates:
             if not self.has_normal:
+                return Decision(None, self.fallback_action, True, None, recognition)
+            if self.attend > 0 and self.recognizer.history and self._tail(self.recognizer.history[-1]) not in self._normal_tails:
                 return Decision(None, self.fallback_action, True, None, recognition)
             proposal = propose_action(self.libraries, {NORMAL: 1.0}, self.recognizer.histories, self.fallback_action)
             return Decision(None, proposal.action, proposal.fallback, proposal, recognition)
@@ -285,6 +302,7 @@ class LowLevelModel:
     arbitration: str = "recognised"
     unknown: str = "stop"
     normal: PSL | None = None  #: the normal-state library (see :class:`ContextController`)
+    attend: int = 0  #: see :class:`ContextController`
 
     @classmethod
     def train(
@@ -303,7 +321,8 @@ class LowLevelModel:
         return cls(coding, libraries, Baselines.fit(pooled), **settings)
 
     def controller(self) -> ContextController:
-        return ContextController(self.libraries, self.half_life, self.arbitration, unknown=self.unknown, normal=self.normal)
+        return ContextController(self.libraries, self.half_life, self.arbitration, unknown=self.unknown, normal=self.normal,
+                                 attend=self.attend)
 
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON/YAML data (libraries as :meth:`PSL.to_dict`), sorted by context name."""

@@ -54,6 +54,7 @@ from semnet_cli.errors import SemnetError
 from semnet_cli.logs import RAW_TOPICS, LogMessage, read_messages
 
 SCAN_TOPIC = "/scan"
+RFID_TOPIC = "/rfid"
 CMD_TOPIC = "/cmd"
 
 #: The safe action: what the robot does when nothing tells it otherwise.
@@ -62,6 +63,8 @@ STOP = "stop"
 NO_SCAN = -1
 GRIPPER_STATES = ("open", "closed")
 UNKNOWN_GRIPPER = "unknown"
+#: metres: a masked beam whose range moved less than this still sees the held object
+HELD_TOLERANCE = 0.05
 
 CODING_FORMAT_VERSION = 1
 COMMAND_TIMINGS = ("at_sample", "before_sample")
@@ -105,6 +108,18 @@ def event_distance(a: Event, b: Event) -> tuple[int, int, int]:
     return (int(a.action != b.action), int(a.gripper != b.gripper), sum(abs(x - y) for x, y in zip(a.sectors, b.sectors)))
 
 
+def sensory_distance(a: Event, b: Event) -> tuple[int, int, int, int]:
+    """How unlike two events are in what the robot perceived, compared lexicographically: a
+    different gripper state, then how many sensory values differ, then their summed bin
+    difference, and a different action last. For percept codings, whose values are
+    categories (a room, a bearing) more than distances, an unseen event then stands for
+    the known event that looks most alike, whatever the robot was doing."""
+    if len(a.sectors) != len(b.sectors):
+        return (int(a.gripper != b.gripper), 1 << 30, 1 << 30, int(a.action != b.action))
+    diff = [abs(x - y) for x, y in zip(a.sectors, b.sectors)]
+    return (int(a.gripper != b.gripper), sum(1 for d in diff if d), sum(diff), int(a.action != b.action))
+
+
 def derive_action(linear: float, angular: float, linear_threshold: float, angular_threshold: float) -> str:
     """The discrete action of a velocity command.
 
@@ -144,10 +159,31 @@ class EventCoding:
     linear_threshold: float = 0.05  #: m/s; smaller |linear| is no translation
     angular_threshold: float = 0.2  #: rad/s; smaller |angular| is no rotation
     command_timing: str = "at_sample"  #: which /cmd belongs to a sample (module docstring)
+    # -- features that generalise across poses ("Percept features" in docs/psl.md); all off by default
+    front_edges: tuple[float, ...] = ()  #: metres; bins the nearest return within +-front_width of the heading
+    front_width: float = 0.35  #: radians, half-width of the front cone
+    bearing_edges: tuple[float, ...] = ()  #: radians; bins the bearings of ``nearest`` and ``gap``
+    nearest: bool = False  #: the bearing bin of the nearest return (within +-nearest_width)
+    nearest_width: float = 1.2  #: radians
+    nearest_edges: tuple[float, ...] = ()  #: metres; with ``nearest``, also bins the nearest return's range
+    gap: bool = False  #: the bearing bin of the largest far gap (0: none)
+    gap_min: float = 2.0  #: metres; a gap's beams all reach at least this far
+    gap_window: int = 15  #: beams: the width of the window a gap is looked for with
+    gap_fraction: float = 0.6  #: the opening around it: beams reaching this fraction of its depth (and gap_min)
+    held_ignore: float = 0.0  #: metres; with the gripper closed, returns nearer than this ...
+    held_width: float = 0.6  #: ... within +-held_width radians of the heading are the held object
+    room_tags: tuple[str, ...] = ()  #: the room (area) tags, in order: the room feature is 1 + the index of the last one read
+    fixed_tags: tuple[str, ...] = ()  #: landmark tags (furniture): neither a room nor an object
+    object_edges: tuple[float, ...] = ()  #: RFID strength bins of the strongest object tag read lately (0: none)
+    tag_memory: int = 10  #: RFID reads an object tag read is remembered for
     version: int = field(default=CODING_FORMAT_VERSION, repr=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "range_edges", tuple(float(e) for e in self.range_edges))
+        for name in ("front_edges", "bearing_edges", "object_edges", "nearest_edges"):
+            object.__setattr__(self, name, tuple(float(e) for e in getattr(self, name)))
+        for name in ("room_tags", "fixed_tags"):
+            object.__setattr__(self, name, tuple(str(t) for t in getattr(self, name)))
         problems = self.problems()
         if problems:
             raise ValueError("; ".join(problems))
@@ -166,6 +202,22 @@ class EventCoding:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 out.append(f"{name} must be a positive number, got {value!r}")
+        for name in ("front_edges", "bearing_edges", "object_edges", "nearest_edges"):
+            values = getattr(self, name)
+            if any(not math.isfinite(e) for e in values) or any(b <= a for a, b in zip(values, values[1:])):
+                out.append(f"{name} must be strictly increasing finite numbers, got {list(values)}")
+        if isinstance(self.gap_window, bool) or not isinstance(self.gap_window, int) or self.gap_window < 1:
+            out.append(f"gap_window must be a whole number >= 1, got {self.gap_window!r}")
+        for name in ("front_width", "nearest_width", "gap_min", "gap_fraction", "held_width"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value > 0):
+                out.append(f"{name} must be a positive number, got {value!r}")
+        if isinstance(self.held_ignore, bool) or not isinstance(self.held_ignore, (int, float)) or not self.held_ignore >= 0:
+            out.append(f"held_ignore must be a number >= 0, got {self.held_ignore!r}")
+        if (self.nearest or self.gap) and not self.bearing_edges:
+            out.append("nearest and gap need bearing_edges")
+        if isinstance(self.tag_memory, bool) or not isinstance(self.tag_memory, int) or self.tag_memory < 1:
+            out.append(f"tag_memory must be a whole number >= 1, got {self.tag_memory!r}")
         if self.command_timing not in COMMAND_TIMINGS:
             out.append(f"command_timing must be one of {', '.join(COMMAND_TIMINGS)}, got {self.command_timing!r}")
         if self.version != CODING_FORMAT_VERSION:
@@ -198,6 +250,120 @@ class EventCoding:
             out.append(bisect_right(self.range_edges, nearest))
         return tuple(out)
 
+    @property
+    def uses_laser_features(self) -> bool:
+        return bool(self.front_edges) or self.nearest or self.gap
+
+    def held_mask(self, scan: Mapping[str, Any] | None) -> dict[int, float]:
+        """The beams the held object answers, from the first scan after the gripper closed:
+        every return nearer than ``held_ignore`` within +-``held_width`` of the heading (an
+        object held rigidly answers the same beams at the same ranges from then on)."""
+        if scan is None or not self.held_ignore:
+            return {}
+        ranges = scan.get("ranges")
+        if not isinstance(ranges, list):
+            return {}
+        a0 = _number(scan.get("angle_min"), 0.0)
+        inc = _number(scan.get("angle_increment"), 0.0)
+        out = {}
+        for i, r in enumerate(ranges):
+            r = _number(r, math.inf)
+            if 0 < r < self.held_ignore and abs(a0 + i * inc) <= self.held_width:
+                out[i] = r
+        return out
+
+    def laser_features(self, scan: Mapping[str, Any] | None, holding: bool, mask: Mapping[int, float] | None = None) -> tuple[int, ...]:
+        """The pose-independent laser features: front clearance bin, nearest-return bearing
+        bin, largest-gap bearing bin (each only when configured; ``NO_SCAN`` without a scan).
+
+        Bearings are relative to the heading (positive to the left); ``nearest`` and ``gap``
+        are ``1 + bisect(bearing_edges, bearing)``, 0 when there is none. With ``holding``
+        (the gripper commanded closed), front returns nearer than ``held_ignore`` are the
+        held object and are left out.
+        """
+        count = (1 if self.front_edges else 0) + int(self.nearest) * (2 if self.nearest_edges else 1) + int(self.gap)
+        if scan is None:
+            return (NO_SCAN,) * count
+        ranges = scan.get("ranges")
+        if not isinstance(ranges, list):
+            ranges = []
+        far = _number(scan.get("range_max"), math.inf)
+        if not far > 0:
+            far = math.inf
+        a0 = _number(scan.get("angle_min"), 0.0)
+        inc = _number(scan.get("angle_increment"), 0.0)
+        rs: list[float] = []
+        angles: list[float] = []
+        for i, r in enumerate(ranges):
+            r = _number(r, far)
+            if not (0 < r < far):
+                r = far
+            angle = a0 + i * inc
+            if holding and mask is not None and i in mask and abs(r - mask[i]) <= HELD_TOLERANCE:
+                r = math.nan  # the held object: no information
+            rs.append(r)
+            angles.append(angle)
+        out: list[int] = []
+        if self.front_edges:
+            front = min((r for r, a in zip(rs, angles) if abs(a) <= self.front_width and r == r), default=far)
+            out.append(bisect_right(self.front_edges, front))
+        if self.nearest:
+            best, where = math.inf, None
+            for r, a in zip(rs, angles):
+                if r == r and abs(a) <= self.nearest_width and r < best:
+                    best, where = r, a
+            out.append(0 if where is None or best >= far else 1 + bisect_right(self.bearing_edges, where))
+            if self.nearest_edges:
+                out.append(bisect_right(self.nearest_edges, best))
+        if self.gap:  # the window of gap_window beams whose nearest return is farthest
+            w = max(1, min(self.gap_window, len(rs)))
+            best, where, where_i = -1.0, None, 0
+            for i in range(len(rs) - w + 1):
+                window = [r for r in rs[i:i + w] if r == r]  # the held object's beams tell nothing
+                if 3 * len(window) < w:
+                    continue
+                depth = min(window)
+                if depth > best:
+                    best, where_i = depth, i
+                    where = 0.0
+            if where is not None and best >= self.gap_min:  # widen it to the whole opening around that window
+                edge = max(self.gap_min, self.gap_fraction * best)
+                inside = [k for k in range(where_i, where_i + w) if rs[k] == rs[k]]
+                lo, hi = inside[0], inside[-1]
+                while lo > 0 and rs[lo - 1] >= edge:  # (a held object's beam, NaN, ends it too)
+                    lo -= 1
+                while hi < len(rs) - 1 and rs[hi + 1] >= edge:
+                    hi += 1
+                where = (angles[lo] + angles[hi]) / 2
+            out.append(0 if where is None or best < self.gap_min else 1 + bisect_right(self.bearing_edges, where))
+        return tuple(out)
+
+    @property
+    def uses_tags(self) -> bool:
+        return bool(self.room_tags) or bool(self.object_edges)
+
+    def tag_features(self, room: str | None, reads: Iterable[Mapping[str, Any]]) -> tuple[int, ...]:
+        """The RFID features: the room (1 + index in ``room_tags`` of the last room tag read,
+        0 before any) and the strength bin of the strongest object tag (any tag neither a
+        room nor a fixed tag) in the remembered reads (0: none)."""
+        out: list[int] = []
+        if self.room_tags:
+            out.append(0 if room is None or room not in self.room_tags else 1 + self.room_tags.index(room))
+        if self.object_edges:
+            strongest = 0.0
+            known = set(self.room_tags) | set(self.fixed_tags)
+            for msg in reads:
+                tags, strength = msg.get("tags"), msg.get("strength")
+                if not isinstance(tags, list):
+                    continue
+                for k, tag in enumerate(tags):
+                    if tag in known:
+                        continue
+                    value = _number(strength[k], 1.0) if isinstance(strength, list) and k < len(strength) else 1.0
+                    strongest = max(strongest, value)
+            out.append(0 if strongest <= 0 else 1 + bisect_right(self.object_edges, strongest))
+        return tuple(out)
+
     def action(self, cmd: Mapping[str, Any] | None) -> str:
         """The discrete action of a ``/cmd`` message: its ``action`` field, else derived."""
         if cmd is None:
@@ -210,7 +376,8 @@ class EventCoding:
         return derive_action(linear, angular, self.linear_threshold, self.angular_threshold)
 
     def encode(
-        self, scan: Mapping[str, Any] | None, cmd: Mapping[str, Any] | None, gripper: str | None = None
+        self, scan: Mapping[str, Any] | None, cmd: Mapping[str, Any] | None, gripper: str | None = None,
+        room: str | None = None, reads: Iterable[Mapping[str, Any]] = (), mask: Mapping[int, float] | None = None,
     ) -> Event:
         """The event of one sample.
 
@@ -223,10 +390,25 @@ class EventCoding:
             grip = gripper if gripper in GRIPPER_STATES else UNKNOWN_GRIPPER
         else:
             grip = ""
-        return Event(self.sectors(scan), grip, self.action(cmd))
+        sectors = self.sectors(scan)
+        if self.uses_laser_features:
+            holding = (gripper if gripper is not None else (cmd or {}).get("gripper")) == "closed"
+            sectors += self.laser_features(scan, holding, mask)
+        if self.uses_tags:
+            sectors += self.tag_features(room, reads)
+        return Event(sectors, grip, self.action(cmd))
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain JSON/YAML data, for the network file."""
+        """Plain JSON/YAML data, for the network file (the percept features only when used)."""
+        out = self._base_dict()
+        if self.uses_laser_features or self.uses_tags or self.held_ignore:
+            for f in fields(self):
+                if f.name not in out and f.name != "version":
+                    value = getattr(self, f.name)
+                    out[f.name] = list(value) if isinstance(value, tuple) else value
+        return out
+
+    def _base_dict(self) -> dict[str, Any]:
         return {
             "version": self.version,
             "n_sectors": self.n_sectors,
@@ -262,6 +444,12 @@ class EventCoding:
             raise SemnetError(f"event coding: range_edges must be a list of numbers, got {edges!r}", source)
         if "command_timing" in kwargs and kwargs["command_timing"] not in COMMAND_TIMINGS:
             raise SemnetError(f"event coding: command_timing must be one of {', '.join(COMMAND_TIMINGS)}", source)
+        for name in ("front_edges", "bearing_edges", "object_edges", "nearest_edges", "room_tags", "fixed_tags"):
+            if name in kwargs and not isinstance(kwargs[name], (list, tuple)):
+                raise SemnetError(f"event coding: {name} must be a list, got {kwargs[name]!r}", source)
+        for name in ("nearest", "gap"):
+            if name in kwargs and not isinstance(kwargs[name], bool):
+                raise SemnetError(f"event coding: {name} must be true or false", source)
         if "include_gripper" in kwargs and not isinstance(kwargs["include_gripper"], bool):
             raise SemnetError("event coding: include_gripper must be true or false", source)
         for name in ("linear_threshold", "angular_threshold"):
@@ -272,6 +460,20 @@ class EventCoding:
             return cls(**kwargs)
         except (TypeError, ValueError) as exc:
             raise SemnetError(f"event coding: {exc}", source) from None
+
+
+#: The percept coding of new networks (docs/closed_loop.md): no distance sectors; the front
+#: clearance (bins at 0.25 / 0.6 m in +-0.35 rad), the bearing of the nearest return
+#: (bins at +-0.12 / +-0.9 rad) and whether it is nearer than 0.55 m, the bearing of the
+#: largest far gap (2.5 m deep at least), the held object's returns left out, the room tag
+#: read last, and whether an object's tag was read in the last second (strength bins at
+#: 0.6). ``room_tags`` and ``fixed_tags`` come from the ontology or the world.
+PERCEPT_CODING = EventCoding(
+    n_sectors=0, range_edges=(), command_timing="before_sample",
+    front_edges=(0.25, 0.6), front_width=0.35, bearing_edges=(-0.9, -0.12, 0.12, 0.9),
+    nearest=True, nearest_width=1.2, nearest_edges=(0.55,), gap=True, gap_min=2.5, gap_window=15, gap_fraction=0.6,
+    held_ignore=0.7, held_width=1.0, object_edges=(0.6,), tag_memory=10,
+)
 
 
 @dataclass
@@ -291,11 +493,26 @@ class EventSampler:
     gripper: str | None = None
     cmd_t_ns: int | None = None  #: time of the latest /cmd
     before: tuple[Mapping[str, Any] | None, str | None] = (None, None)  #: (cmd, gripper) before cmd_t_ns
+    room: str | None = None  #: the last room tag read (``coding.room_tags``)
+    reads: list[Mapping[str, Any]] = field(default_factory=list)  #: the last ``coding.tag_memory`` /rfid reads
+    mask: dict[int, float] | None = None  #: the held object's beams (None: not taken since the gripper closed)
 
     def take(self, message: LogMessage) -> None:
-        """Remember a message if it is a ``/scan`` or a ``/cmd``; others are ignored."""
-        if message.topic == SCAN_TOPIC:
+        """Remember a message if it is a ``/scan``, a ``/cmd`` or (for the tag features) an
+        ``/rfid`` read; others are ignored."""
+        if message.topic == RFID_TOPIC:
+            if self.coding.uses_tags:
+                tags = message.msg.get("tags")
+                if isinstance(tags, list):
+                    for tag in tags:
+                        if tag in self.coding.room_tags:
+                            self.room = tag
+                self.reads.append(message.msg)
+                del self.reads[: -self.coding.tag_memory]
+        elif message.topic == SCAN_TOPIC:
             self.scan = message.msg
+            if self.gripper == "closed" and self.mask is None and self.coding.held_ignore:
+                self.mask = self.coding.held_mask(message.msg)
         elif message.topic == CMD_TOPIC:
             if self.cmd_t_ns is not None and self.cmd_t_ns < message.t_ns:
                 self.before = (self.cmd, self.gripper)
@@ -303,17 +520,20 @@ class EventSampler:
             self.cmd = message.msg
             if message.msg.get("gripper") in GRIPPER_STATES:
                 self.gripper = message.msg["gripper"]
+                if self.gripper != "closed":
+                    self.mask = None
 
     def event(self, t_ns: int | None = None) -> Event:
         """The event of a sample taken now (at ``t_ns``: needed for ``before_sample``)."""
         cmd, gripper = self.cmd, self.gripper
         if self.coding.command_timing == "before_sample" and t_ns is not None and self.cmd_t_ns is not None and self.cmd_t_ns >= t_ns:
             cmd, gripper = self.before
-        return self.coding.encode(self.scan, cmd, gripper)
+        return self.coding.encode(self.scan, cmd, gripper, self.room, self.reads, self.mask)
 
     def reset(self) -> None:
         """Forget everything (a new run starts)."""
-        self.scan = self.cmd = self.gripper = self.cmd_t_ns = None
+        self.scan = self.cmd = self.gripper = self.cmd_t_ns = self.room = self.mask = None
+        self.reads = []
         self.before = (None, None)
 
 

@@ -37,23 +37,60 @@ DEFAULT_MAX_LENGTH = 10
 DEFAULT_RATE = 10.0
 LOW_LEVEL_VERSION = 1
 EVENT_MODES = ("changes", "samples")
-#: The event coding of new networks: 7 laser sectors (about 26 degrees each) binned at
-#: 0.3 / 0.6 / 1.0 / 1.5 / 2.5 m, and the command in force before each sample
-#: (docs/closed_loop.md gives the measurements behind these choices).
-DEFAULT_CODING = EventCoding(n_sectors=7, range_edges=(0.3, 0.6, 1.0, 1.5, 2.5), command_timing="before_sample")
+#: The event coding of networks learned before the percept features: 7 laser sectors
+#: (about 26 degrees each) binned at 0.3 / 0.6 / 1.0 / 1.5 / 2.5 m, and the command in
+#: force before each sample (docs/closed_loop.md gives the measurements behind these choices).
+SECTOR_CODING = EventCoding(n_sectors=7, range_edges=(0.3, 0.6, 1.0, 1.5, 2.5), command_timing="before_sample")
+#: The ontology classes whose tags are rooms and fixed landmarks for :func:`ontology_coding`.
+ROOM_CLASS, FIXED_CLASS = "place", "furniture"
 
 
-def default_low_level(rate: float | None = None) -> dict[str, Any]:
+def _descends(ontology: Any, node: str, cls: str) -> bool:
+    parents: dict[str, list[str]] = {}
+    for link in ontology.links:
+        if link.type == "is-a":
+            parents.setdefault(link.a, []).append(link.b)
+    seen, todo = set(), [node]
+    while todo:
+        n = todo.pop()
+        if n == cls:
+            return True
+        if n not in seen:
+            seen.add(n)
+            todo += parents.get(n, [])
+    return False
+
+
+def ontology_coding(ontology: Any) -> EventCoding:
+    """The event coding of a new network: :data:`semnet_cli.events.PERCEPT_CODING`, with
+    the room tags (tags of nodes that are-a ``place``, sorted) and the fixed landmarks'
+    tags (``furniture``) from the ontology. An ontology without a ``place`` class gets
+    :data:`SECTOR_CODING` (the percept features need to know which tags are rooms)."""
+    from dataclasses import replace
+
+    from semnet_cli.events import PERCEPT_CODING
+
+    if ontology is None or ROOM_CLASS not in getattr(ontology, "node_ids", ()):
+        return SECTOR_CODING
+    rooms = sorted(t for t, nodes in ontology.tags.items() if any(_descends(ontology, n, ROOM_CLASS) for n in nodes))
+    fixed = sorted(t for t, nodes in ontology.tags.items() if any(_descends(ontology, n, FIXED_CLASS) for n in nodes))
+    if not rooms:
+        return SECTOR_CODING
+    return replace(PERCEPT_CODING, room_tags=tuple(rooms), fixed_tags=tuple(fixed))
+
+
+def default_low_level(rate: float | None = None, ontology: Any = None) -> dict[str, Any]:
     """The shared low-level settings of a new network."""
     return {
         "version": LOW_LEVEL_VERSION,
         "rate": float(DEFAULT_RATE if rate is None else rate),
         "events": "changes",
-        "coding": DEFAULT_CODING.to_dict(),
+        "coding": ontology_coding(ontology).to_dict(),
         "max_length": DEFAULT_MAX_LENGTH,
         "half_life": 10.0,
         "arbitration": "recognised",
-        "unknown": "nearest",
+        "unknown": "nearest_sensory",
+        "attend": True,
     }
 
 
@@ -83,7 +120,7 @@ def session_events(path: str, rate: float, coding: EventCoding, mode: str) -> li
 def _settings(network: Any, rate: float | None) -> dict[str, Any]:
     check_rate(rate)
     if network.low_level is None:
-        network.low_level = default_low_level(rate)
+        network.low_level = default_low_level(rate, getattr(network, "ontology", None))
         return network.low_level
     settings = network.low_level
     current = low_level_rate(settings, network.params.rate)
@@ -120,9 +157,50 @@ def train_low_level(
             continue
         context.psl = _library_block([session_events(p, rate_hz, coding, mode) for p in usable], max_length)
     usable_history = [p for p in (history or []) if _has_commands(p)]
-    if usable_history:
-        settings["normal"] = _library_block([session_events(p, rate_hz, coding, mode) for p in usable_history], max_length)
+    normal = [session_events(p, rate_hz, coding, mode) for p in usable_history]
+    if usable_history and settings.get("attend", False):
+        normal += _before_contexts(network, [p for ps in by_behavior.values() for p in ps if _has_commands(p)], rate_hz, coding, mode)
+    if normal:
+        settings["normal"] = _library_block(normal, max_length)
     return warnings
+
+
+def _before_contexts(network: Any, demos: list[str], rate: float, coding: EventCoding, mode: str) -> list[list[Any]]:
+    """The part of each demonstration before any context of the network was a candidate.
+
+    The tutor was then acting in what the robot would see as the normal state (no context
+    triggered yet: for the demo, approaching an object whose tag has just been read), so
+    these events train the normal-state library beside the history sessions. Activation
+    runs over the session as ``perform`` would (same parameters and sampling)."""
+    from semnet_cli.activation import ActivationEngine
+    from semnet_cli.events import events_from_messages
+    from semnet_cli.logs import RAW_TOPICS, read_messages
+    from semnet_cli.perception import Perception, iter_samples
+
+    arrays = [(network.weight_arrays(n), c.a_max, c.threshold) for n, c in sorted(network.contexts.items())]
+    out = []
+    for path in sorted(demos):
+        messages = list(read_messages(path, RAW_TOPICS))
+        if not messages:
+            continue
+        perception = Perception(network.ontology, network.params, path)
+        engine = ActivationEngine(network.ontology, network.params)
+        engine.reset()
+        start = None
+        for sample in iter_samples(iter(messages), network.params.period_ns):
+            sources, stimulus = perception.sources(sample)
+            engine.step(sources, stimulus)
+            if any(a_max > 0 and float(weights @ engine.activation[index]) / a_max >= threshold
+                   for (index, weights), a_max, threshold in arrays):
+                start = sample.t_ns
+                break
+        if start is None:
+            continue
+        prefix = [m for m in messages if m.t_ns < start]
+        if prefix:
+            events = events_from_messages(prefix, rate, coding)
+            out.append(drop_repeats(events) if mode == "changes" else events)
+    return out
 
 
 def _library_block(sequences: list[list[Any]], max_length: int) -> dict[str, Any]:
@@ -176,6 +254,7 @@ def model_from_network(network: Any) -> LowLevel | None:
         arbitration=str(settings.get("arbitration", "recognised")),
         unknown=str(settings.get("unknown", "nearest")),
         normal=normal,
+        attend=1 if settings.get("attend", False) and coding.object_edges else 0,
     )
     sizes = {n: lib.size for n, lib in libraries.items()}
     return LowLevel(coding, model.controller(), baselines, sizes, low_level_rate(settings, network.params.rate), mode == "changes")

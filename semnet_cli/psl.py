@@ -56,7 +56,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from semnet_cli.errors import SemnetError
-from semnet_cli.events import STOP, Event, action_of, event_distance
+from semnet_cli.events import STOP, Event, action_of, event_distance, sensory_distance
 
 #: Version of the serialised library written by :meth:`PSL.to_dict`; newer ones are refused.
 PSL_FORMAT_VERSION = 1
@@ -129,7 +129,7 @@ class Library:
             self.index[event] = i
         return i
 
-    def nearest_known(self, event: Any) -> Any | None:
+    def nearest_known(self, event: Any, sensory: bool = False) -> Any | None:
         """See :meth:`PSL.nearest_known`. The cache is emptied whenever the codebook grows."""
         if event in self.index:
             return event
@@ -137,10 +137,12 @@ class Library:
             return None
         if self.nearest_for != len(self.events):
             self.nearest, self.nearest_for = {}, len(self.events)
-        if event not in self.nearest:
+        key = (event, sensory)
+        if key not in self.nearest:
             known = [e for e in self.events if isinstance(e, Event)]
-            self.nearest[event] = min(known, key=lambda e: event_distance(event, e)) if known else None
-        return self.nearest[event]
+            distance = sensory_distance if sensory else event_distance
+            self.nearest[key] = min(known, key=lambda e: distance(event, e)) if known else None
+        return self.nearest[key]
 
     def ids(self, events: Iterable[Any]) -> list[int]:
         """Ids of known events; an unknown event becomes -1 (it matches no context)."""
@@ -345,15 +347,17 @@ class PSL:
             out.append(event)
         return out
 
-    def nearest_known(self, event: Hashable) -> Any | None:
+    def nearest_known(self, event: Hashable, sensory: bool = False) -> Any | None:
         """``event`` if the library has seen it, else the most similar event it has seen.
 
         Similarity is :func:`semnet_cli.events.event_distance` (same action and gripper
         state preferred, then the fewest laser bins apart; ties: the event seen first).
         Only :class:`~semnet_cli.events.Event` events have a similarity: for others, and for
         an empty library, an unseen event gives None. Answers are cached until the codebook grows.
+        ``sensory``: :func:`semnet_cli.events.sensory_distance` instead (what the robot
+        perceives first, the action last).
         """
-        return self._library().nearest_known(event)
+        return self._library().nearest_known(event, sensory)
 
     @property
     def size(self) -> int:

@@ -777,6 +777,85 @@ class Tutor:
         return sim.command("stop")
 
 
+def world_coding(world: World) -> Any:
+    """The demo's percept coding (:data:`semnet_cli.events.PERCEPT_CODING`) with the world's
+    room tags (in the world's order) and furniture tags."""
+    from dataclasses import replace
+
+    from semnet_cli.events import PERCEPT_CODING
+
+    return replace(PERCEPT_CODING, room_tags=tuple(r.tag for r in world.rooms.values()),
+                   fixed_tags=tuple(f.tag for f in world.furniture.values()))
+
+
+class SensingTutor:
+    """A tutor whose every command is a function of what the robot senses (``simulate(tutor="sensing")``).
+
+    It reads the percept features of an :class:`semnet_cli.events.EventCoding` (front
+    clearance, the bearing of the nearest return and of the largest far gap, the room tag
+    read last, whether an object's tag is read) and the gripper state it commanded, never a
+    pose, so that a learner given the same features can reproduce it (docs/closed_loop.md).
+    It reads the bins of :data:`semnet_cli.events.PERCEPT_CODING` (bearing bin 3 is
+    straight ahead, 4/5 to the left, 1/2 to the right; its room and object features last):
+
+    * with the gripper open and an object's tag read (the moving-object and fetch-ball
+      scripts): turn towards the nearest return, drive at it, grasp when it is in front
+      and nearer than the first front edge;
+    * holding: release as soon as the delivery room's tag is read;
+    * otherwise (and always for ``explore``): follow the largest far gap, a doorway
+      seen from inside a room, turning on the spot when it is far to a side, arcing
+      when it is a little off, and turning towards it when something is right in front.
+    """
+
+    def __init__(self, sim: Simulation, script: str, coding: Any) -> None:
+        from semnet_cli.events import EventSampler
+
+        self.sim, self.script, self.coding = sim, script, coding
+        self.sampler = EventSampler(coding)
+        self.done = False
+        self.last_gap = 0
+        self.goal_index = 1 + coding.room_tags.index(sim.world.rooms[sim.deliver_to].tag) if coding.room_tags else 0
+
+    def features(self, obs: Observation) -> tuple[int, ...]:
+        from semnet_cli.logs import LogMessage
+
+        sampler = self.sampler
+        sampler.gripper = obs.gripper
+        if obs.gripper != "closed":
+            sampler.mask = None
+        for topic, t, body in obs.messages(foxglove=False):
+            sampler.take(LogMessage(topic, t, body))
+        event = sampler.coding.encode(sampler.scan, None, obs.gripper, sampler.room, sampler.reads, sampler.mask)
+        return event.sectors[self.coding.n_sectors:]
+
+    def command(self, obs: Observation) -> Command:
+        sim = self.sim
+        if self.done:
+            return sim.command("stop")
+        front, nearest, near, gap, room, seen = self.features(obs)
+        if obs.gripper == "closed":
+            if room == self.goal_index:
+                self.done = True
+                return sim.command("release")
+        elif self.script != "explore" and seen > 0:
+            if nearest == 3:
+                if front == 0:
+                    self.last_gap = 0
+                    return sim.command("grasp")
+                return sim.command("forward")
+            return sim.command("left" if nearest in (4, 5, 0) else "right")
+        seen_gap, self.last_gap = self.last_gap, gap or self.last_gap
+        if gap == 0 and obs.gripper == "closed" and seen_gap in (2, 3, 4) and front > 0:
+            return sim.command("forward")  # the doorway is behind the held object: keep going
+        if front == 0:
+            return sim.command("right" if gap in (1, 2) else "left")
+        if near == 0 and nearest in (4, 5) and gap in (2, 3, 4):
+            return sim.command("forward_right")
+        if near == 0 and nearest in (1, 2) and gap in (2, 3, 4):
+            return sim.command("forward_left")
+        return sim.command({0: "left", 1: "right", 2: "forward_right", 3: "forward", 4: "forward_left", 5: "left"}[gap])
+
+
 def make_plan(script: str, sim: Simulation) -> list[Step]:
     """The plan of a named script for the simulation's situation and start pose."""
     start = (sim.x, sim.y)
@@ -827,6 +906,8 @@ def simulate(
     foxglove: bool = True,
     max_duration: float = 600.0,
     idle_after: float = 1.0,
+    tutor: str = "plan",
+    coding: Any = None,
 ) -> SimulationResult:
     """Run a scripted tutor in a world and write the raw MCAP log (SPEC section 8).
 
@@ -843,7 +924,13 @@ def simulate(
     situation = situation or SCRIPTS[script]
     sim = Simulation(world, situation, seed, SCRIPT_GOALS[script])
     obs = sim.reset(seed)
-    tutor = Tutor(sim, make_plan(script, sim))
+    tutor_kind = tutor
+    if tutor == "sensing":
+        tutor = SensingTutor(sim, script, coding if coding is not None else world_coding(world))
+    elif tutor == "plan":
+        tutor = Tutor(sim, make_plan(script, sim))
+    else:
+        raise SemnetError(f"unknown tutor {tutor!r} (known: plan, sensing)")
     period = sim.control_period_ns
     end_ns = round(duration * NS_PER_S) if duration is not None else round(max_duration * NS_PER_S)
     idle_steps = max(0, round(idle_after * NS_PER_S / period))
@@ -871,7 +958,8 @@ def simulate(
             "semnet.simulation",
             {"world": world.name, "world_sha256": digest, "script": script, "situation": situation, "seed": seed,
              "duration_s": "" if duration is None else duration, "physics_rate": world.physics_rate,
-             "control_rate": world.control_rate, "actions": ",".join(ACTIONS)},
+             "control_rate": world.control_rate, "actions": ",".join(ACTIONS),
+             **({"tutor": tutor_kind} if tutor_kind != "plan" else {})},
         )
         emit(writer, obs)
         idle = 0

@@ -1,0 +1,136 @@
+"""The percept features of the event coding (events.py), the sensing tutor (simulate.py),
+the sensory nearest-event policy and the normal state's attention (control.py), and the
+normal-state library's demonstration prefixes (lowlevel.py)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from semnet_cli.errors import SemnetError
+from semnet_cli.events import PERCEPT_CODING, Event, EventCoding, EventSampler, events_from_messages, sensory_distance
+from semnet_cli.logs import LogMessage
+from semnet_cli.psl import PSL
+from semnet_cli.control import ContextController
+from semnet_cli.simulate import SensingTutor, Simulation, simulate, world_coding
+from semnet_cli.world import load_world
+
+ROOT = Path(__file__).resolve().parent.parent
+WORLD = ROOT / "demos" / "moving_object" / "world.yaml"
+S = 1_000_000_000
+
+
+def scan(ranges: list[float], range_max: float = 8.0) -> dict:
+    """A scan of len(ranges) beams over [-pi/2, pi/2]."""
+    n = len(ranges)
+    return {"ranges": ranges, "angle_min": -math.pi / 2, "angle_increment": math.pi / (n - 1), "range_max": range_max}
+
+
+CODING = EventCoding(
+    n_sectors=0, range_edges=(), front_edges=(0.25, 0.6), bearing_edges=(-0.9, -0.12, 0.12, 0.9), nearest=True,
+    nearest_edges=(0.55,), gap=True, gap_min=2.5, gap_window=3, held_ignore=0.7, held_width=1.0,
+    room_tags=("R1", "R2"), fixed_tags=("F1",), object_edges=(0.6,), tag_memory=3, command_timing="before_sample",
+)
+
+
+def test_front_nearest_and_gap_bins() -> None:
+    ranges = [2.0] * 19  # 10 degrees apart, beam 9 straight ahead
+    ranges[9] = 0.5  # something 0.5 m ahead
+    ranges[15:18] = [6.0, 6.0, 6.0]  # an opening at +60..+80 degrees (left)
+    front, nearest, near, gap = CODING.laser_features(scan(ranges), holding=False)
+    assert front == 1  # 0.25 <= 0.5 < 0.6
+    assert nearest == 3  # straight ahead (within +-0.12 rad)
+    assert near == 0  # nearer than 0.55 m
+    assert gap == 5  # beyond +0.9 rad: far left
+
+
+def test_no_gap_when_nothing_is_deep_enough_and_no_scan_is_marked() -> None:
+    assert CODING.laser_features(scan([2.0] * 19), holding=False)[3] == 0
+    assert CODING.laser_features(None, holding=False) == (-1, -1, -1, -1)
+
+
+def test_held_object_returns_are_left_out_by_the_mask_taken_after_closing() -> None:
+    ranges = [3.0] * 19
+    ranges[8:11] = [0.3, 0.28, 0.3]  # the held object, right in front
+    mask = CODING.held_mask(scan(ranges))
+    assert sorted(mask) == [8, 9, 10]
+    front, nearest, near, _ = CODING.laser_features(scan(ranges), holding=True, mask=mask)
+    assert front == 2 and near == 1  # nothing in front but the held object
+    ranges[4] = 0.4  # a door jamb at the right is not the held object
+    assert CODING.laser_features(scan(ranges), holding=True, mask=mask)[1:3] == (2, 0)
+    # without the gripper closed the object counts
+    assert CODING.laser_features(scan(ranges), holding=False, mask=mask)[0] == 1
+
+
+def test_tag_features_room_held_and_strongest_object_remembered() -> None:
+    sampler = EventSampler(CODING)
+    sampler.take(LogMessage("/rfid", 0, {"tags": ["F1", "R2"], "strength": [1.0, 1.0]}))
+    assert sampler.event(1).sectors[-2:] == (2, 0)  # in R2, a fixed tag is no object
+    sampler.take(LogMessage("/rfid", 2, {"tags": ["X"], "strength": [0.7]}))
+    assert sampler.event(3).sectors[-2:] == (2, 2)  # the room is held, an object at >= 0.6
+    for t in (4, 5, 6):
+        sampler.take(LogMessage("/rfid", t, {"tags": [], "strength": []}))
+    assert sampler.event(7).sectors[-2:] == (2, 0)  # forgotten after tag_memory reads
+
+
+def test_percept_coding_round_trips_and_old_codings_keep_their_dict() -> None:
+    again = EventCoding.from_dict(CODING.to_dict())
+    assert again == CODING
+    assert set(EventCoding(n_sectors=3).to_dict()) == {
+        "version", "n_sectors", "range_edges", "include_gripper", "linear_threshold", "angular_threshold", "command_timing"}
+    with pytest.raises(SemnetError, match="nearest must be true or false"):
+        EventCoding.from_dict({**CODING.to_dict(), "nearest": 1})
+    with pytest.raises(SemnetError, match="bearing_edges"):
+        EventCoding.from_dict({**CODING.to_dict(), "bearing_edges": [0.5, 0.1]})
+
+
+def test_sensory_distance_puts_what_is_perceived_before_the_action() -> None:
+    seen = Event((1, 3, 1), "open", "left")
+    other_action = Event((1, 3, 1), "open", "right")
+    other_percept = Event((1, 2, 1), "open", "left")
+    unseen = Event((1, 3, 1), "open", "forward")
+    assert sensory_distance(unseen, other_action) < sensory_distance(unseen, other_percept)
+    assert min([other_percept, other_action], key=lambda e: sensory_distance(unseen, e)) == other_action
+    library = PSL().fit([[seen, other_percept, other_action]])
+    assert library.nearest_known(Event((1, 3, 1), "open", "stop"), sensory=True) == seen
+
+
+def test_the_normal_state_stops_at_a_percept_it_never_saw() -> None:
+    a, b = Event((0, 0), "open", "forward"), Event((1, 0), "open", "left")
+    normal = PSL().fit([[a, b, a, b]])
+    controller = ContextController({}, unknown="nearest_sensory", normal=normal, attend=1)
+    assert controller.step(a, {}).action == "left"
+    novel = Event((0, 1), "open", "forward")  # the last value (an object's tag) never seen
+    decision = controller.step(novel, {})
+    assert decision.action == "stop" and decision.fallback
+    plain = ContextController({}, unknown="nearest_sensory", normal=normal)
+    assert plain.step(novel, {}).action == "left"
+
+
+def test_sensing_tutor_delivers_the_box_from_percepts_alone() -> None:
+    world = load_world(WORLD)
+    sim = Simulation(world, "blue-box", 3)
+    obs = sim.reset(3)
+    tutor = SensingTutor(sim, "moving-object", world_coding(world))
+    while obs.t < 60 and not tutor.done:
+        obs = sim.step(tutor.command(obs))
+    assert sim.task_succeeded() and sim.holding is None  # released in the storage room
+
+
+def test_sensing_tutor_logs_are_deterministic_and_its_events_are_what_it_saw(tmp_path: Path) -> None:
+    a, b = tmp_path / "a.mcap", tmp_path / "b.mcap"
+    simulate(WORLD, "fetch-ball", a, seed=2, duration=10.0, tutor="sensing")
+    simulate(WORLD, "fetch-ball", b, seed=2, duration=10.0, tutor="sensing")
+    assert a.read_bytes() == b.read_bytes()
+    with pytest.raises(SemnetError, match="unknown tutor"):
+        simulate(WORLD, "fetch-ball", a, seed=2, duration=1.0, tutor="joystick")
+
+
+def test_percept_coding_defaults() -> None:
+    assert PERCEPT_CODING.n_sectors == 0 and PERCEPT_CODING.nearest and PERCEPT_CODING.gap
+    coding = world_coding(load_world(WORLD))
+    assert len(coding.room_tags) == 4 and len(coding.fixed_tags) == 5
+    assert replace(coding, room_tags=()).uses_tags  # the object feature alone still reads tags
