@@ -154,7 +154,7 @@ def run(print_fn: Callable[[str], Any] = print, seeds: int = SEEDS, demos: int =
         accuracy = held_out_accuracy(tmp, network, demos)
         loops = closed_loop(network, seeds)
     kept = {name: sorted(n for n, w in ctx.weights.items() if w > 0) for name, ctx in network.contexts.items()}
-    print_fn(f"closed loop: {len(BEHAVIOURS)} behaviours x {demos} demonstrations, PSL at {PSL_RATE:g} Hz, "
+    print_fn(f"closed loop: {len(BEHAVIOURS)} behaviours x {demos} demonstrations ({TUTOR} tutor), PSL at {PSL_RATE:g} Hz, "
              f"activation at {ACTIVATION_RATE:g} Hz, {seeds} seeds per situation")
     for name, nodes in kept.items():
         print_fn(f"  context {name}: {', '.join(nodes)}")
@@ -173,16 +173,20 @@ def run(print_fn: Callable[[str], Any] = print, seeds: int = SEEDS, demos: int =
     ok_accuracy = all(a["above_baselines"] for a in accuracy.values())
     print_fn(f"  target: success >= {TARGET_SUCCESS:.0%} in the demonstrated situations: {'met' if ok_success else 'MISSED'}; "
              f"accuracy above both baselines: {'met' if ok_accuracy else 'MISSED'} ({time.perf_counter() - started:.0f} s)")
-    return {"seeds": seeds, "demos": demos, "psl_rate": PSL_RATE, "activation_rate": ACTIVATION_RATE, "contexts": kept,
+    return {"seeds": seeds, "demos": demos, "tutor": TUTOR, "psl_rate": PSL_RATE, "activation_rate": ACTIVATION_RATE, "contexts": kept,
             "library_size": libraries, "normal_library_size": normal, "accuracy": accuracy, "closed_loop": loops,
             "ok_success": ok_success, "ok_accuracy": ok_accuracy}
 
 
 def main() -> None:
+    global TUTOR
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=SEEDS)
     parser.add_argument("--demos", type=int, default=DEMOS)
+    parser.add_argument("--tutor", choices=("sensing", "plan"), default=TUTOR,
+                        help="the tutor of the history tours and demonstrations (default: sensing)")
     args = parser.parse_args()
+    TUTOR = args.tutor
     run(print, args.seeds, args.demos)
 
 

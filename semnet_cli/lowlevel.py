@@ -117,6 +117,19 @@ def session_events(path: str, rate: float, coding: EventCoding, mode: str) -> li
     return drop_repeats(events) if mode == "changes" else events
 
 
+def trim_idle(events: list[Any]) -> list[Any]:
+    """A demonstration without its idle end: the events after the first of the final run
+    of ``stop`` commands (the tutor done, the log still running) are left out, so that a
+    behaviour's library does not learn to stand still wherever it looks like the end of
+    its task. A demonstration that never stops is kept whole."""
+    from semnet_cli.events import STOP, action_of
+
+    end = len(events)
+    while end > 1 and action_of(events[end - 1]) == STOP and action_of(events[end - 2]) == STOP:
+        end -= 1
+    return list(events[:end])
+
+
 def _settings(network: Any, rate: float | None) -> dict[str, Any]:
     check_rate(rate)
     if network.low_level is None:
@@ -155,7 +168,7 @@ def train_low_level(
             warnings.append(f"context '{context.name}': its demonstrations hold no /cmd, so it has no PSL library")
             context.psl = None
             continue
-        context.psl = _library_block([session_events(p, rate_hz, coding, mode) for p in usable], max_length)
+        context.psl = _library_block([trim_idle(session_events(p, rate_hz, coding, mode)) for p in usable], max_length)
     usable_history = [p for p in (history or []) if _has_commands(p)]
     normal = [session_events(p, rate_hz, coding, mode) for p in usable_history]
     if usable_history and settings.get("attend", False):

@@ -131,7 +131,7 @@ class Library:
 
     def nearest_known(self, event: Any, sensory: bool = False) -> Any | None:
         """See :meth:`PSL.nearest_known`. The cache is emptied whenever the codebook grows."""
-        if event in self.index:
+        if event in self.index and (not sensory or self._predicts(self.index[event])):
             return event
         if not isinstance(event, Event):
             return None
@@ -139,10 +139,16 @@ class Library:
             self.nearest, self.nearest_for = {}, len(self.events)
         key = (event, sensory)
         if key not in self.nearest:
-            known = [e for e in self.events if isinstance(e, Event)]
+            known = [e for i, e in enumerate(self.events) if isinstance(e, Event) and (not sensory or self._predicts(i))]
             distance = sensory_distance if sensory else event_distance
             self.nearest[key] = min(known, key=lambda e: distance(event, e)) if known else None
         return self.nearest[key]
+
+    def _predicts(self, i: int) -> bool:
+        """Whether event ``i`` ends the context of some hypothesis (a last event of a
+        demonstration may not: standing in for an unseen event, it would predict nothing)."""
+        node = self.root.children.get(i)
+        return node is not None and bool(node.targets)
 
     def ids(self, events: Iterable[Any]) -> list[int]:
         """Ids of known events; an unknown event becomes -1 (it matches no context)."""
@@ -355,7 +361,8 @@ class PSL:
         Only :class:`~semnet_cli.events.Event` events have a similarity: for others, and for
         an empty library, an unseen event gives None. Answers are cached until the codebook grows.
         ``sensory``: :func:`semnet_cli.events.sensory_distance` instead (what the robot
-        perceives first, the action last).
+        perceives first, the action last), among the events that predict something (a
+        known event that predicts nothing, e.g. a demonstration's last, is replaced too).
         """
         return self._library().nearest_known(event, sensory)
 

@@ -134,3 +134,21 @@ def test_percept_coding_defaults() -> None:
     coding = world_coding(load_world(WORLD))
     assert len(coding.room_tags) == 4 and len(coding.fixed_tags) == 5
     assert replace(coding, room_tags=()).uses_tags  # the object feature alone still reads tags
+
+
+def test_trim_idle_keeps_the_first_stop_of_the_end() -> None:
+    from semnet_cli.lowlevel import trim_idle
+
+    go, stop = Event((0,), "open", "forward"), Event((1,), "open", "stop")
+    assert trim_idle([go, stop, Event((2,), "open", "stop"), stop]) == [go, stop]
+    assert trim_idle([go, go]) == [go, go]
+    assert trim_idle([]) == []
+
+
+def test_sensory_nearest_skips_events_that_predict_nothing() -> None:
+    a, b, end = Event((0, 0), "open", "forward"), Event((0, 1), "open", "left"), Event((5, 5), "open", "stop")
+    library = PSL().fit([[a, b, a, end]])
+    unseen = Event((5, 4), "open", "stop")
+    assert library.nearest_known(unseen) == end  # the plain policy: same action first
+    assert library.nearest_known(unseen, sensory=True) in (a, b)  # end is last: it predicts nothing
+    assert library.nearest_known(end, sensory=True) in (a, b)

@@ -188,8 +188,9 @@ def test_learn_trains_a_psl_library_and_perform_proposes_actions(learned, semnet
     actions = [m.msg for m in read_messages(d / "perf_psl.mcap", ["/semnet/action"])]
     assert len(actions) == 21 and all(a["context"] == "moving_object" for a in actions)
     assert actions[0]["action"] == "forward" and not actions[0]["fallback"]
-    # nothing ever followed e1 in the demonstration: PSL has no hypothesis, the fallback is stop
-    assert all(a["action"] == "stop" and a["fallback"] for a in actions[1:])
+    # nothing ever followed e1 in the demonstration, so it predicts nothing: with the default
+    # unknown policy (nearest_sensory) the known event that does, e0, stands in for it
+    assert all(a["action"] == "forward" and not a["fallback"] for a in actions[1:])
     assert [a["new_event"] for a in actions[:3]] == [True, True, False]
 
 
