@@ -152,3 +152,33 @@ def test_sensory_nearest_skips_events_that_predict_nothing() -> None:
     assert library.nearest_known(unseen) == end  # the plain policy: same action first
     assert library.nearest_known(unseen, sensory=True) in (a, b)  # end is last: it predicts nothing
     assert library.nearest_known(end, sensory=True) in (a, b)
+
+
+def test_psl_drives_the_demonstrated_task_in_closed_loop(tmp_path: Path) -> None:
+    """Sensing-tutor tours and demonstrations, learned with the percept coding: PSL alone
+    delivers the box from a start pose no demonstration had (bench_closedloop in small)."""
+    from semnet_cli.closedloop import run_closed_loop
+    from semnet_cli.learning import LearnSettings
+    from semnet_cli.network import learn_network, load_network
+    from semnet_cli.ontology import load_ontology
+    from semnet_cli.record import record_session
+
+    ontology_path = ROOT / "ontologies" / "apartment.yaml"
+    ontology = load_ontology(ontology_path)
+    params = ontology.params(rate=1.0)
+    histories, demos = [], []
+    for seed in range(3):
+        raw = tmp_path / f"raw_h{seed}.mcap"
+        simulate(WORLD, "explore", raw, seed=seed, duration=39.0, tutor="sensing")
+        record_session(ontology, params, [str(raw)], str(tmp_path / f"h{seed}.mcap"), "history")
+        histories.append(str(tmp_path / f"h{seed}.mcap"))
+        raw = tmp_path / f"raw_d{seed}.mcap"
+        simulate(WORLD, "moving-object", raw, seed=seed, duration=59.0, situation="blue-box", tutor="sensing")
+        record_session(ontology, params, [str(raw)], str(tmp_path / f"d{seed}.mcap"), "demonstration", "moving_object")
+        demos.append(str(tmp_path / f"d{seed}.mcap"))
+    net = tmp_path / "net.yaml"
+    learn_network(ontology_path, histories, demos, net, LearnSettings(), {"rate": 1.0}, replace=True, psl_rate=10.0)
+    network = load_network(net)
+    assert network.low_level["coding"]["nearest"] and network.low_level["unknown"] == "nearest_sensory"
+    result = run_closed_loop(network, WORLD, "blue-box", 104, task="moving-object")
+    assert result.succeeded and result.actions.get("grasp", 0) >= 1
