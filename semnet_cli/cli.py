@@ -368,12 +368,13 @@ def simulate(
     seed: Annotated[int, typer.Option("--seed", help="Start-pose jitter, wheel slip and sensor noise.")] = 0,
     duration: Annotated[Optional[float], typer.Option("--duration", help="Seconds to log (default: until the script is done).")] = None,
     situation: Annotated[Optional[str], typer.Option("--situation", help="Objects placed (default: no-object for explore, blue-box for moving-object).")] = None,
+    tutor: Annotated[str, typer.Option("--tutor", help="plan: waypoints on the pose | sensing: every command a function of what the robot senses (learnable by PSL).")] = "plan",
     json_output: Annotated[bool, typer.Option("--json", help="Print the run's summary as JSON on stdout.")] = False,
 ) -> None:
     """Run a scripted tele-operator in the simulated apartment; write a raw sensor log."""
     from semnet_cli.simulate import simulate as run_simulation
 
-    result = run_simulation(world, script, out, seed=seed, duration=duration, situation=situation)
+    result = run_simulation(world, script, out, seed=seed, duration=duration, situation=situation, tutor=tutor)
     if json_output:
         print(json.dumps(result.to_dict(), indent=2))
         return

@@ -113,7 +113,9 @@ def test_report_has_both_behaviours_their_recognition_and_the_closed_loop(demo):
     by = {r["situation"]: r for r in s["recognition"]}
     assert {seg["context"] for seg in by["red-ball"]["segments"]} <= {"fetch_ball", "moving_object"} and by["red-ball"]["segments"]
     assert by["no-object"]["segments"] == []
-    loop = s["closed_loop_red_ball"]
-    assert loop["situation"] == "red-ball" and loop["task"] == "moving-object" and loop["ticks"] > 0
-    assert isinstance(loop["succeeded"], bool) and loop["duration_s"] > 0
-    assert "Closed loop, red ball" in (report / "report.md").read_text()
+    runs = {run["situation"]: run for run in s["closed_loop"]}
+    assert set(runs) == {"blue-box", "ball-in-bed-room", "red-ball"}
+    assert runs["blue-box"]["task"] == "moving-object" and runs["ball-in-bed-room"]["task"] == "fetch-ball"
+    for run in runs.values():
+        assert run["ticks"] > 0 and isinstance(run["succeeded"], bool) and run["duration_s"] > 0
+    assert "Closed loop (seed" in (report / "report.md").read_text()

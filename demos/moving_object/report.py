@@ -75,6 +75,8 @@ SITUATIONS: list[tuple[str, str, str, bool | None]] = [
     ("ball-only", "E200-0006", "ball1", False),
     ("no-object", "", "nothing", False),
 ]
+#: the closed-loop runs of run.sh step 3b (situation names)
+CLOSED_LOOP_RUNS = ("blue-box", "ball-in-bed-room", "red-ball")
 
 
 def _fmt(value: Any, digits: int = 3) -> str:
@@ -164,7 +166,7 @@ def _two_behaviours(network: dict[str, Any], out: Path) -> tuple[list[dict[str, 
         segments = json.loads((out / "perform" / f"{name}.json").read_text()).get("recognition", [])
         spans = ", ".join(f"{s['context']} {s['from_s']:.0f}-{s['to_s']:.0f}" for s in segments) or "none"
         rows.append({"situation": name, "segments": segments, "spans": spans})
-    closed_loop = json.loads((out / "perform" / "closed-loop-red-ball.json").read_text())
+    closed_loop = [json.loads((out / "perform" / f"closed-loop-{name}.json").read_text()) for name in CLOSED_LOOP_RUNS]
     return contexts, rows, closed_loop
 
 
@@ -244,7 +246,7 @@ def main(argv: list[str] | None = None) -> int:
         "situations": situations, "energy": [{"energy": e, "red_ball_max_ratio": r, "a_max": a, "triggered": t} for e, r, a, t in energy],
         "simulation": {"history": history_sim, "demonstration": demo_sim},
         "targets": [{"target": name, "passed": bool(ok), "value": value} for name, ok, value in targets],
-        "contexts": contexts_doc, "recognition": recognition_rows, "closed_loop_red_ball": closed_loop,
+        "contexts": contexts_doc, "recognition": recognition_rows, "closed_loop": closed_loop,
     }
     (report / "summary.json").write_text(json.dumps(summary_doc, indent=2, sort_keys=True) + "\n")
 
@@ -273,10 +275,13 @@ def main(argv: list[str] | None = None) -> int:
                    for c in contexts_doc]),
         "Which context the low-level controller recognised when, on each test run (PSL recognition among the candidates):\n",
         _markdown(["situation", "recognised (context from-to s)"], [[r["situation"], r["spans"]] for r in recognition_rows]),
-        f"Closed loop, red ball (seed {args.seed + 1}, `semnet perform --sim`): task {closed_loop['task']} "
-        f"{'succeeded after ' + format(closed_loop['success_s'], '.1f') + ' s' if closed_loop['succeeded'] else 'not achieved in ' + format(closed_loop['duration_s'], '.1f') + ' s'}; "
-        f"actions {closed_loop['actions']}; {closed_loop['normal_ticks']} of {closed_loop['ticks']} ticks with no context "
-        f"(normal-state library); the object ended at {closed_loop['object_at']}.\n",
+        f"Closed loop (seed {args.seed + 1}, `semnet perform --sim`; PSL chooses every action; the network learned from "
+        "the sensing tutor's demonstrations, see `run.sh` step 3b; success rates over 20 seeds: `make bench`):\n",
+        _markdown(["situation", "task", "result", "recognised (context from-to s)", "ticks with no context", "object ended at"],
+                  [[run["situation"], run["task"],
+                    f"succeeded after {run['success_s']:.1f} s" if run["succeeded"] else f"not achieved in {run['duration_s']:.1f} s",
+                    ", ".join(f"{seg['context']} {seg['from_s']:.0f}-{seg['to_s']:.0f}" for seg in run.get("recognition", [])) or "none",
+                    f"{run['normal_ticks']} of {run['ticks']}", run["object_at"]] for run in closed_loop]),
         "## Table 1 next to the paper\n",
         (report / "table1.md").read_text().split("\n", 2)[2],
         "## Energy\n",

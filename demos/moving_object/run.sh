@@ -38,6 +38,7 @@ WORLD=demos/moving_object/world.yaml
 ONT=ontologies/apartment.yaml
 HISTORY_S=39   # -> 40 samples at 1 Hz
 DEMO_S=59      # -> 60 samples at 1 Hz
+CL_DEMOS="${CL_DEMOS:-4}"  # demonstrations per behaviour for the closed loop
 FETCH_S=49     # the fetch-ball tutor is done after about 39 s
 SITUATIONS=(blue-box red-box blue-ball red-ball red-only ball-only no-object)
 
@@ -76,9 +77,35 @@ for sit in "${SITUATIONS[@]}"; do
         --out "$OUT/perform/$sit.mcap" --json > "$OUT/perform/$sit.json"
 done
 
-step "3b. closed loop: the red ball under semnet's control (seed $TEST_SEED)"
-$SEMNET perform --network "$OUT/network.yaml" --sim "$WORLD" --script red-ball --seed "$TEST_SEED" \
-    --out "$OUT/perform/closed-loop-red-ball.mcap" --json > "$OUT/perform/closed-loop-red-ball.json"
+step "3b. closed loop: PSL drives the robot (sensing tutor, $CL_DEMOS demonstrations per behaviour, seed $TEST_SEED)"
+# The paper's sessions above come from the waypoint tutor, whose steering depends on the
+# pose, which PSL cannot see. For the closed loop the tutor is the sensing one (every
+# command a function of what the robot senses), with several demonstrations per
+# behaviour from jittered start poses, as bench/bench_closedloop.py measures over 20 seeds.
+mkdir -p "$OUT/closed_loop"
+cl_hist=() cl_demo=()
+for ((s = 0; s < CL_DEMOS; s++)); do
+    $SEMNET simulate --world "$WORLD" --script explore --tutor sensing --seed "$s" --duration "$HISTORY_S" \
+        --out "$OUT/closed_loop/raw-history-$s.mcap" --json > /dev/null
+    $SEMNET record-history --ontology "$ONT" --rate "$RATE" --input "$OUT/closed_loop/raw-history-$s.mcap" \
+        --out "$OUT/closed_loop/history-$s.mcap" 2> /dev/null
+    cl_hist+=(--history "$OUT/closed_loop/history-$s.mcap")
+    for spec in "moving_object moving-object blue-box $DEMO_S" "fetch_ball fetch-ball ball-in-bed-room $FETCH_S"; do
+        read -r behavior script situation seconds <<< "$spec"
+        $SEMNET simulate --world "$WORLD" --script "$script" --situation "$situation" --tutor sensing --seed "$s" \
+            --duration "$seconds" --out "$OUT/closed_loop/raw-$behavior-$s.mcap" --json > /dev/null
+        $SEMNET record-demo --ontology "$ONT" --rate "$RATE" --behavior "$behavior" \
+            --input "$OUT/closed_loop/raw-$behavior-$s.mcap" --out "$OUT/closed_loop/$behavior-$s.mcap" 2> /dev/null
+        cl_demo+=(--demo "$OUT/closed_loop/$behavior-$s.mcap")
+    done
+done
+$SEMNET learn --ontology "$ONT" "${cl_hist[@]}" "${cl_demo[@]}" --out "$OUT/closed_loop/network.yaml" --replace \
+    > "$OUT/closed_loop/learn.txt"
+for spec in "blue-box moving-object" "ball-in-bed-room fetch-ball" "red-ball moving-object"; do
+    read -r situation task <<< "$spec"
+    $SEMNET perform --network "$OUT/closed_loop/network.yaml" --sim "$WORLD" --script "$situation" --task "$task" \
+        --seed "$TEST_SEED" --out "$OUT/perform/closed-loop-$situation.mcap" --json > "$OUT/perform/closed-loop-$situation.json"
+done
 
 step "4. energy 1..6: re-learn, perform the red ball"
 for energy in 1 2 3 4 5 6; do
