@@ -149,6 +149,13 @@ def _number(value: Any, default: float) -> float:
     return float(value)
 
 
+def _ranges_and_max(scan: Mapping[str, Any]) -> tuple[list[Any], float]:
+    """A scan's ranges (empty when malformed) and its range_max (infinite when absent or bad)."""
+    ranges = scan.get("ranges")
+    far = _number(scan.get("range_max"), math.inf)
+    return (ranges if isinstance(ranges, list) else []), (far if far > 0 else math.inf)
+
+
 @dataclass(frozen=True)
 class EventCoding:
     """How one sample is binned into an :class:`Event` (see the module docstring)."""
@@ -232,12 +239,7 @@ class EventCoding:
         """The binned nearest return of each sector (``NO_SCAN`` everywhere without a scan)."""
         if scan is None:
             return (NO_SCAN,) * self.n_sectors
-        ranges = scan.get("ranges")
-        if not isinstance(ranges, list):
-            ranges = []
-        far = _number(scan.get("range_max"), math.inf)
-        if not far > 0:
-            far = math.inf
+        ranges, far = _ranges_and_max(scan)
         n = len(ranges)
         out = []
         for s in range(self.n_sectors):
@@ -284,12 +286,7 @@ class EventCoding:
         count = (1 if self.front_edges else 0) + int(self.nearest) * (2 if self.nearest_edges else 1) + int(self.gap)
         if scan is None:
             return (NO_SCAN,) * count
-        ranges = scan.get("ranges")
-        if not isinstance(ranges, list):
-            ranges = []
-        far = _number(scan.get("range_max"), math.inf)
-        if not far > 0:
-            far = math.inf
+        ranges, far = _ranges_and_max(scan)
         a0 = _number(scan.get("angle_min"), 0.0)
         inc = _number(scan.get("angle_increment"), 0.0)
         rs: list[float] = []
