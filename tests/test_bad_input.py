@@ -183,7 +183,10 @@ def test_ctrl_c_during_live_recording_leaves_a_valid_log(tmp_path):
     for k in range(30):
         proc.stdin.write(json.dumps({"t": k / 10, "topic": "/rfid", "msg": {"tags": [BLUE_BOX]}}) + "\n")
     proc.stdin.flush()
-    time.sleep(1.5)
+    deadline = time.monotonic() + 60
+    while not list(tmp_path.glob(".h.mcap.*.part")) and time.monotonic() < deadline:
+        time.sleep(0.05)  # wait until the recorder is writing (a slow machine may take a while to start)
+    time.sleep(0.5)
     os.kill(proc.pid, signal.SIGINT)
     _, err = proc.communicate(timeout=30)
     assert proc.returncode == 0, err
