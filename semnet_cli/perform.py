@@ -244,20 +244,21 @@ def perform_log(
     lowpass = LowLevelPass(low) if low is not None else None
     segments: list[Segment] = []
     period_s = network.params.period_ns / NS_PER_S
-    elapsed_ns = 0  # time of the current sample from the start of the pooled input
-    run_start_ns = 0
     current_run = -1
+    origin_ns: int | None = None  # perform's times count from the start of the pooled input
+    shift_ns = 0
     sample_ns = 0
     try:
         for item in activation_stream(network.ontology, network.params, runs, stats, on_sample):
+            if origin_ns is None:
+                origin_ns = item.pooled_ns
             if item.run != current_run:
-                run_start_ns = elapsed_ns + (network.params.period_ns if current_run >= 0 else 0) - item.sample.t_ns
+                shift_ns = item.offset_ns - origin_ns
                 if lowpass is not None:
                     lowpass.end_run()
-                    lowpass.start_run(run_start_ns)
+                    lowpass.start_run(shift_ns)
                 current_run = item.run
-            sample_ns = item.sample.t_ns + run_start_ns
-            elapsed_ns = sample_ns
+            sample_ns = item.sample.t_ns + shift_ns
             states = recognizer.evaluate(item.dense)
             if lowpass is None:
                 selected = recognizer.select_by_ratio(states)

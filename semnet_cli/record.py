@@ -57,6 +57,12 @@ class SampleActivation:
     sources: np.ndarray
     activation: SparseActivation
     dense: np.ndarray  #: the engine's dense activation vector; valid until the next sample
+    offset_ns: int = 0  #: added to this run's times to lay it after the earlier runs (pooled time)
+
+    @property
+    def pooled_ns(self) -> int:
+        """The sample's time in the pooled input: runs follow one another, one period apart."""
+        return self.sample.t_ns + self.offset_ns
 
 
 @dataclass
@@ -76,23 +82,32 @@ def activation_stream(
     stats: RunStats,
     on_sample: Callable[[int, int, int | None], None] | None = None,
 ) -> Iterator[SampleActivation]:
-    """Perception and activation over every run, sample by sample (streaming)."""
+    """Perception and activation over every run, sample by sample (streaming).
+
+    Runs after the first are shifted in time (``offset_ns``) to start one sample period
+    after the previous run's last sample, so pooled times only go forward.
+    """
     engine = ActivationEngine(ontology, params)
+    last_pooled_ns: int | None = None
     for run_no, run in enumerate(runs):
         perception = Perception(ontology, params, run.name)
         engine.reset()
         stats.runs += 1
         seen_rfid = False
         first_ns: int | None = None
+        offset_ns = 0
         for sample in iter_samples(run.messages, params.period_ns):
-            first_ns = sample.t_ns if first_ns is None else first_ns
+            if first_ns is None:
+                first_ns = sample.t_ns
+                offset_ns = 0 if last_pooled_ns is None else last_pooled_ns + params.period_ns - first_ns
             seen_rfid = seen_rfid or bool(sample.scans)
             sources, stimulus = perception.sources(sample)
             activation = engine.step(sources, stimulus)
             stats.samples += 1
             if on_sample is not None:
                 on_sample(run_no, sample.t_ns - first_ns, run.span_ns)
-            yield SampleActivation(run_no, sample, sources, activation, engine.activation)
+            last_pooled_ns = sample.t_ns + offset_ns
+            yield SampleActivation(run_no, sample, sources, activation, engine.activation, offset_ns)
         if not seen_rfid:
             raise SemnetError(f"no {RFID_TOPIC} messages in this input: nothing to perceive", run.name)
         stats.rfid_scans += perception.scans_seen
@@ -142,8 +157,7 @@ def record_session(
 ) -> RunStats:
     """Record a session log from raw inputs; returns its counts.
 
-    Runs after the first are shifted in time to start one sample period after the previous
-    run's last sample, so the session's times only go forward. On bad input nothing is
+    Runs are laid one after the other in time (see :func:`activation_stream`). On bad input nothing is
     left at ``out``; on Ctrl-C or end of stdin the samples so far are kept, as a valid log.
     """
     if kind not in SESSION_KINDS:
@@ -151,19 +165,12 @@ def record_session(
     stats = RunStats()
     runs = (open_input(name) for name in inputs)
     with LogWriter(out) as writer:
-        offset_ns = 0
-        current_run = -1
-        last_ns = 0
         try:
             for item in activation_stream(ontology, params, runs, stats, on_sample):
-                if item.run != current_run:
-                    current_run = item.run
-                    offset_ns = 0 if item.run == 0 else last_ns + params.period_ns - item.sample.t_ns
                 for message in item.sample.window:
                     if not message.topic.startswith(SEMNET_TOPIC_PREFIX):
-                        writer.write_data(message.topic, message.t_ns + offset_ns, message.data)
-                last_ns = item.sample.t_ns + offset_ns
-                writer.write(ACTIVATION_TOPIC, last_ns, activation_message(ontology, item, stats.samples - 1))
+                        writer.write_data(message.topic, message.t_ns + item.offset_ns, message.data)
+                writer.write(ACTIVATION_TOPIC, item.pooled_ns, activation_message(ontology, item, stats.samples - 1))
         except KeyboardInterrupt:
             stats.warnings.append(f"interrupted: kept the {stats.samples} sample(s) recorded so far")
         if stats.samples == 0:

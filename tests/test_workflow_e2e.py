@@ -214,3 +214,21 @@ def test_psl_rate_of_its_own(learned, tmp_path, semnet):
     zero = semnet("learn", "--ontology", ONT, "--history", d / "history.mcap", "--demo", d / "demo.mcap", "--psl-rate", "0",
                   "--out", tmp_path / "n0.yaml")
     assert zero.returncode == 2 and "--psl-rate must be a positive number" in zero.stderr
+
+
+def test_several_inputs_are_pooled_one_period_apart(learned, tmp_path, semnet):
+    d, _ = learned
+    semnet("record-history", "--ontology", ONT, "--input", d / "raw_empty.mcap", "--input", d / "raw_redball.mcap",
+           "--out", tmp_path / "pooled.mcap", check=True)
+    times = [m.t_ns for m in read_messages(tmp_path / "pooled.mcap", ["/semnet/activation"])]
+    runs = [m.msg["run"] for m in read_messages(tmp_path / "pooled.mcap", ["/semnet/activation"])]
+    assert len(times) == 42 and runs == [0] * 21 + [1] * 21
+    assert all(b - a == 100_000_000 for a, b in zip(times, times[1:]))  # the second run starts one period later
+    # the second run starts afresh: its first sample holds only its own reads
+    first_of_run2 = list(read_messages(tmp_path / "pooled.mcap", ["/semnet/activation"]))[21].msg
+    assert "ball1" in first_of_run2["nodes"] and "box1" in first_of_run2["nodes"]
+    proc = semnet("perform", "--network", d / "net.yaml", "--input", d / "raw_empty.mcap", "--input", d / "raw_redball.mcap", "--json")
+    report = json.loads(proc.stdout)
+    assert report["samples"] == 42 and report["duration_s"] == pytest.approx(4.1)
+    assert report["contexts"]["moving_object"]["first_trigger_s"] == pytest.approx(2.1)
+    assert report["contexts"]["moving_object"]["active_fraction"] == pytest.approx(0.5)
