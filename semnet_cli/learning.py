@@ -369,8 +369,9 @@ def accumulate(ontology: Ontology, paths: list[str], params: ActivationParams, r
 
 def learn_contexts(
     ontology: Ontology, history: list[str], demos: list[str], settings: LearnSettings, overrides: dict[str, Any] | None = None
-) -> tuple[ActivationParams, list[Context]]:
-    """Learn one context per demonstrated behaviour against the pooled history."""
+) -> tuple[ActivationParams, list[Context], dict[str, list[str]]]:
+    """Learn one context per demonstrated behaviour against the pooled history; also
+    returns each behaviour's demonstration sessions (for the low-level learner)."""
     bad = settings.problems()
     if bad:
         raise SemnetError(bad[0])
@@ -392,4 +393,4 @@ def learn_contexts(
                 paths[0],
             )
         contexts.append(context)
-    return sessions.params, contexts
+    return sessions.params, contexts, sessions.demos

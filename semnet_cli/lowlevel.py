@@ -31,7 +31,6 @@ from semnet_cli.events import EventCoding, EventSampler, action_of, drop_repeats
 from semnet_cli.learning import Context
 from semnet_cli.logs import summarize
 from semnet_cli.psl import PSL, Baselines
-from semnet_cli.record import read_session
 
 DEFAULT_MAX_LENGTH = 10
 DEFAULT_RATE = 10.0
@@ -149,19 +148,21 @@ def _settings(network: Any, rate: float | None) -> dict[str, Any]:
 
 
 def train_low_level(
-    network: Any, contexts: list[Context], demos: list[str], history: list[str] | None = None, rate: float | None = None
+    network: Any,
+    contexts: list[Context],
+    by_behavior: dict[str, list[str]],
+    history: list[str] | None = None,
+    rate: float | None = None,
 ) -> list[str]:
-    """Train the PSL library of each newly learned context (and the normal-state library
-    from the history sessions) at the low-level rate; returns warnings."""
+    """Train the PSL library of each newly learned context from its demonstration sessions
+    (``by_behavior``: behaviour -> session paths), and the normal-state library from the
+    history sessions, at the low-level rate; returns warnings."""
     warnings: list[str] = []
     settings = _settings(network, rate)
     rate_hz = float(settings["rate"])
     mode = str(settings.get("events", "samples"))
     coding = EventCoding.from_dict(settings["coding"], network.source)
     max_length = int(settings["max_length"])
-    by_behavior: dict[str, list[str]] = {}
-    for path in demos:
-        by_behavior.setdefault(read_session(path).behavior, []).append(path)
     for context in contexts:
         usable = [p for p in by_behavior.get(context.name, []) if _has_commands(p)]
         if not usable:

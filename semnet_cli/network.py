@@ -276,19 +276,19 @@ def learn_network(
     if not demos:
         raise SemnetError("give at least one --demo session")
     ontology = load_ontology(ontology_path, tags_path)
-    params, contexts = learn_contexts(ontology, history, demos, settings, overrides)
-    warnings: list[str] = []
-    network = Network(ontology, params)
     out_path = Path(out)
-    if out_path.exists() and not replace:
+    existing = None
+    if out_path.exists() and not replace:  # checked before the work of learning, not after
         if out_path.is_dir() or out_path.suffix.lower() not in (".yaml", ".yml") or not is_network_file(out_path):
             raise SemnetError("exists and is not a network file; use --replace to overwrite it, or another --out", out_path)
         existing = load_network(out_path)
         if existing.ontology.digest != ontology.digest:
             raise SemnetError("exists with a different ontology; use --replace to overwrite it or another --out", out_path)
-        if existing.params != params:
-            raise SemnetError("exists with other activation parameters; use --replace to overwrite it or another --out", out_path)
-        network = existing
+    params, contexts, demos_by_behavior = learn_contexts(ontology, history, demos, settings, overrides)
+    warnings: list[str] = []
+    if existing is not None and existing.params != params:
+        raise SemnetError("exists with other activation parameters; use --replace to overwrite it or another --out", out_path)
+    network = existing if existing is not None else Network(ontology, params)
     for context in contexts:
         if context.name in network.contexts:
             warnings.append(f"replaced the existing context '{context.name}' in {out_path}")
@@ -296,6 +296,6 @@ def learn_network(
     network.contexts = dict(sorted(network.contexts.items()))
     from semnet_cli.lowlevel import train_low_level
 
-    warnings += train_low_level(network, contexts, demos, history, psl_rate)
+    warnings += train_low_level(network, contexts, demos_by_behavior, history, psl_rate)
     network.save(out_path)
     return LearnResult(network, contexts, warnings)
