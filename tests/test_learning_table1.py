@@ -2,38 +2,29 @@
 
 from __future__ import annotations
 
+import csv
+from pathlib import Path
+
 import numpy as np
 import pytest
 from scipy import stats
 
 from semnet_cli.learning import LearnSettings, PhaseSummary, a_max, compare_phases
 
-# node: (mu_H, sigma_H, N_H, mu_L, sigma_L, N_L, paper weight or None)
-TABLE1 = {
-    "living_room": (1.51, 0.56, 36, 1.65, 0.37, 58, None),
-    "sofa": (1.82, 1.2, 28, 2.24, 0.94, 51, None),
-    "table1": (1.73, 1.16, 28, 2.15, 0.9, 51, None),
-    "furniture": (2.64, 1.62, 31, 3.21, 1.24, 54, None),
-    "box": (0.0, 0.0, 0, 0.73, 0.44, 44, 0.1974),
-    "box1": (0.0, 0.0, 0, 0.73, 0.44, 44, 0.1974),
-    "bed_room": (1.3, 0.48, 36, 1.41, 0.32, 58, None),
-    "chair2": (2.81, 1.71, 31, 3.41, 1.31, 54, None),
-    "table": (2.12, 1.40, 28, 2.61, 1.09, 51, None),
-    "blue": (0.0, 0.0, 0, 0.66, 0.47, 40, 0.1632),
-    "chair1": (2.26, 1.40, 31, 2.76, 1.07, 54, None),
-    "kitchen": (0.87, 0.31, 36, 0.95, 0.20, 58, None),
-    "movable_object": (0.0, 0.0, 0, 0.36, 0.22, 44, 0.0987),
-    "green": (0.0, 0.0, 0, 0.21, 0.15, 39, 0.0517),
-    "chair3": (3.21, 1.89, 31, 3.87, 1.43, 54, None),
-    "sofa1": (0.67, 0.46, 27, 0.85, 0.35, 51, None),
-    "ball1": (0.0, 0.0, 0, 0.09, 0.05, 44, 0.0247),
-    "red": (0.0, 0.0, 0, 0.22, 0.15, 40, 0.0544),
-    "storage_room": (1.97, 0.69, 36, 2.14, 0.43, 58, None),
-    "ball": (0.0, 0.0, 0, 0.18, 0.11, 44, 0.0494),
-    "place": (2.62, 0.94, 36, 2.85, 0.60, 58, None),
-    "chair": (3.65, 2.13, 31, 4.39, 1.61, 54, None),
-    "color": (0.0, 0.0, 0, 0.66, 0.47, 40, 0.1632),
-}
+# Table 1 of the paper (the same file the demo's report compares against).
+PAPER_CSV = Path(__file__).resolve().parent.parent / "demos" / "moving_object" / "paper_table1.csv"
+
+
+def _paper_rows() -> dict[str, tuple]:
+    """node -> (mu_H, sigma_H, N_H, mu_L, sigma_L, N_L, paper weight or None)."""
+    rows = {}
+    for r in csv.DictReader(PAPER_CSV.read_text().splitlines()):
+        rows[r["node"]] = (float(r["mu_h"]), float(r["sigma_h"]), int(r["N_h"]), float(r["mu_l"]), float(r["sigma_l"]),
+                           int(r["N_l"]), float(r["w"]) if r["w"] else None)
+    return rows
+
+
+TABLE1 = _paper_rows()
 PAPER_KEPT = {node for node, row in TABLE1.items() if row[6] is not None}
 N_H, N_L = 40, 60
 

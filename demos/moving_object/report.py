@@ -37,32 +37,7 @@ PLACES_AND_FURNITURE = {"place", "living_room", "bed_room", "kitchen", "storage_
 N_H, N_L = 40, 60
 
 # Table 1 of the paper, in its row order: mu_H, sigma_H, N_H, mu_L, sigma_L, N_L, t, DF, CI, w ("" = removed).
-PAPER_TABLE1 = """\
-node,mu_h,sigma_h,N_h,mu_l,sigma_l,N_l,t,df,ci,w
-living_room,1.51,0.56,36,1.65,0.37,58,-0.48,98,2.0,
-sofa,1.82,1.2,28,2.24,0.94,51,-1.0,98,2.0,
-table1,1.73,1.16,28,2.15,0.9,51,-1.03,98,2.0,
-furniture,2.64,1.62,31,3.21,1.24,54,-0.96,98,2.0,
-box,0.0,0.0,0,0.73,0.44,44,-6.52,58,2.02,0.1974
-box1,0.0,0.0,0,0.73,0.44,44,-6.52,58,2.02,0.1974
-bed_room,1.3,0.48,36,1.41,0.32,58,-0.48,98,2.0,
-chair2,2.81,1.71,31,3.41,1.31,54,-0.95,98,2.0,
-table,2.12,1.40,28,2.61,1.09,51,-1.0,98,2.0,
-blue,0.0,0.0,0,0.66,0.47,40,-6.21,58,2.02,0.1632
-chair1,2.26,1.40,31,2.76,1.07,54,-0.97,98,2.0,
-kitchen,0.87,0.31,36,0.95,0.20,58,-0.46,98,2.0,
-movable_object,0.0,0.0,0,0.36,0.22,44,-6.52,58,2.02,0.0987
-green,0.0,0.0,0,0.21,0.15,39,-6.14,58,2.02,0.0517
-chair3,3.21,1.89,31,3.87,1.43,54,-0.93,98,2.0,
-sofa1,0.67,0.46,27,0.85,0.35,51,-1.09,98,2.0,
-ball1,0.0,0.0,0,0.09,0.05,44,-6.52,58,2.02,0.0247
-red,0.0,0.0,0,0.22,0.15,40,-6.21,58,2.02,0.0544
-storage_room,1.97,0.69,36,2.14,0.43,58,-0.46,98,2.0,
-ball,0.0,0.0,0,0.18,0.11,44,-6.52,58,2.02,0.0494
-place,2.62,0.94,36,2.85,0.60,58,-0.46,98,2.0,
-chair,3.65,2.13,31,4.39,1.61,54,-0.92,98,2.0,
-color,0.0,0.0,0,0.66,0.47,40,-6.21,58,2.02,0.1632
-"""
+PAPER_TABLE1 = Path(__file__).resolve().parent / "paper_table1.csv"
 
 # Each test situation: the tag its object carries, the nodes that read activates, and
 # whether the paper's method should trigger Moving Object there (None: no expectation).
@@ -109,7 +84,7 @@ def table1(network: dict[str, Any]) -> tuple[list[str], list[list[Any]]]:
     """Our Table 1 (from the network file's per-node columns) beside the paper's, in its order."""
     ctx = network["contexts"]["moving_object"]
     labels = {n: (a or {}).get("label", n) for n, a in network["ontology"]["nodes"].items()}
-    paper = {row["node"]: row for row in csv.DictReader(io.StringIO(PAPER_TABLE1))}
+    paper = {row["node"]: row for row in csv.DictReader(PAPER_TABLE1.read_text().splitlines())}
     header = ["node", "mu_H", "sigma_H", "N_H", "mu_L", "sigma_L", "N_L", "t", "DF", "t_crit", "kept", "w",
               "paper mu_H", "paper sigma_H", "paper N_H", "paper mu_L", "paper sigma_L", "paper N_L", "paper t",
               "paper DF", "paper CI", "paper w"]
