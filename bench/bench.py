@@ -23,17 +23,17 @@ import networkx as nx
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from generate import large_ontology_yaml, long_raw_log  # noqa: E402
+from generate import large_ontology_yaml, long_raw_log
 
-from semnet_cli.activation import ActivationEngine, spread  # noqa: E402
-from semnet_cli.ontology import Ontology, load_ontology  # noqa: E402
+from semnet_cli.core.activation import ActivationEngine, spread
+from semnet_cli.core.ontology import Ontology, load_ontology
 
 ROOT = Path(__file__).resolve().parent.parent
 SEMNET = str(Path(sys.executable).parent / "semnet")
 
 
 def networkx_spread(graph: nx.DiGraph, sources: list[int], energy: int, min_act: float) -> dict[int, float]:
-    """SPEC section 4 in plain networkx: per source, hop-bounded strongest paths, then summed."""
+    """docs/model.md §4 in plain networkx: per source, hop-bounded strongest paths, then summed."""
     total: dict[int, float] = {}
     for source in sources:
         best = {source: 1.0}
@@ -81,20 +81,31 @@ def bench_step(name: str, ontology: Ontology, n_sources: int, rows: list[tuple[s
     rng = np.random.default_rng(1)
     params = ontology.params(energy=4)
     engine = ActivationEngine(ontology, params)
-    source_sets = [np.sort(rng.choice(ontology.size, size=min(n_sources, ontology.size), replace=False)) for _ in range(50)]
+    source_sets = [
+        np.sort(rng.choice(ontology.size, size=min(n_sources, ontology.size), replace=False)) for _ in range(50)
+    ]
     ones = np.ones(len(source_sets[0]))
     energies = np.full(len(ones), 4)
-    fresh = timeit(lambda: [spread(engine.graph, s, ones, energies, params.min_activation) for s in source_sets], 5) / len(source_sets)
+    fresh = timeit(
+        lambda: [spread(engine.graph, s, ones, energies, params.min_activation) for s in source_sets], 5
+    ) / len(source_sets)
     engine.step(source_sets[0], ones)
     cached = timeit(lambda: engine.step(source_sets[0], ones), 200)
     reached = len(spread(engine.graph, source_sets[0], ones, energies, params.min_activation).index)
     graph = to_networkx(ontology)
-    reference = timeit(lambda: [networkx_spread(graph, s.tolist(), 4, params.min_activation) for s in source_sets[:10]], 3) / 10
+    reference = (
+        timeit(lambda: [networkx_spread(graph, s.tolist(), 4, params.min_activation) for s in source_sets[:10]], 3) / 10
+    )
     check = networkx_spread(graph, source_sets[0].tolist(), 4, params.min_activation)
     ours = spread(engine.graph, source_sets[0], ones, energies, params.min_activation)
-    agree = np.allclose(ours.to_dense(ontology.size), [check.get(i, 0.0) for i in range(ontology.size)], rtol=1e-12, atol=1e-15)
+    agree = np.allclose(
+        ours.to_dense(ontology.size), [check.get(i, 0.0) for i in range(ontology.size)], rtol=1e-12, atol=1e-15
+    )
     rows += [
-        (f"{name}: fresh activation step ({len(ones)} sources, energy 4, {reached} nodes reached)", f"{fresh * 1e3:.3f} ms"),
+        (
+            f"{name}: fresh activation step ({len(ones)} sources, energy 4, {reached} nodes reached)",
+            f"{fresh * 1e3:.3f} ms",
+        ),
         (f"{name}: step with unchanged sources", f"{cached * 1e3:.3f} ms"),
         (f"{name}: same step in plain networkx", f"{reference * 1e3:.3f} ms"),
         (f"{name}: semnet speed-up over networkx (fresh step)", f"{reference / fresh:.1f}x (results agree: {agree})"),
@@ -117,18 +128,60 @@ def bench_pipeline(tmp: Path, rows: list[tuple[str, str]], million: bool) -> Non
     n = 100_000
     long_raw_log(tmp / "raw.mcap", n, seed=1)
     long_raw_log(tmp / "raw_demo.mcap", n, seed=2)
-    secs, mem = run_cli(["record-history", "--ontology", ontology, "--input", str(tmp / "raw.mcap"), "--out", str(tmp / "h.mcap")])
-    rows.append(("record-history, 100,000 samples (apartment), end to end", f"{n / secs:,.0f} samples/s ({secs:.1f} s, peak {mem:.0f} MiB)"))
-    run_cli(["record-demo", "--ontology", ontology, "--behavior", "b", "--input", str(tmp / "raw_demo.mcap"), "--out", str(tmp / "d.mcap")])
-    secs, mem = run_cli(["learn", "--ontology", ontology, "--history", str(tmp / "h.mcap"), "--demo", str(tmp / "d.mcap"),
-                         "--out", str(tmp / "net.yaml")])
+    secs, mem = run_cli(
+        ["record-history", "--ontology", ontology, "--input", str(tmp / "raw.mcap"), "--out", str(tmp / "h.mcap")]
+    )
+    rows.append(
+        (
+            "record-history, 100,000 samples (apartment), end to end",
+            f"{n / secs:,.0f} samples/s ({secs:.1f} s, peak {mem:.0f} MiB)",
+        )
+    )
+    run_cli(
+        [
+            "record-demo",
+            "--ontology",
+            ontology,
+            "--behavior",
+            "b",
+            "--input",
+            str(tmp / "raw_demo.mcap"),
+            "--out",
+            str(tmp / "d.mcap"),
+        ]
+    )
+    secs, mem = run_cli(
+        [
+            "learn",
+            "--ontology",
+            ontology,
+            "--history",
+            str(tmp / "h.mcap"),
+            "--demo",
+            str(tmp / "d.mcap"),
+            "--out",
+            str(tmp / "net.yaml"),
+        ]
+    )
     rows.append(("learn, 2 x 100,000 samples", f"{2 * n / secs:,.0f} samples/s ({secs:.1f} s, peak {mem:.0f} MiB)"))
     secs, mem = run_cli(["perform", "--network", str(tmp / "net.yaml"), "--input", str(tmp / "raw.mcap"), "--json"])
     rows.append(("perform, 100,000 samples", f"{n / secs:,.0f} samples/s ({secs:.1f} s, peak {mem:.0f} MiB)"))
     if million:
         long_raw_log(tmp / "raw_1m.mcap", 1_000_000, seed=3)
-        secs, mem = run_cli(["record-history", "--ontology", ontology, "--input", str(tmp / "raw_1m.mcap"), "--out", str(tmp / "h1m.mcap")])
-        rows.append(("record-history, 1,000,000 samples", f"{1e6 / secs:,.0f} samples/s ({secs:.1f} s, peak {mem:.0f} MiB)"))
+        secs, mem = run_cli(
+            [
+                "record-history",
+                "--ontology",
+                ontology,
+                "--input",
+                str(tmp / "raw_1m.mcap"),
+                "--out",
+                str(tmp / "h1m.mcap"),
+            ]
+        )
+        rows.append(
+            ("record-history, 1,000,000 samples", f"{1e6 / secs:,.0f} samples/s ({secs:.1f} s, peak {mem:.0f} MiB)")
+        )
 
 
 def main() -> None:

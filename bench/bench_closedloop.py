@@ -33,16 +33,16 @@ from typing import Any
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from semnet_cli.closedloop import run_closed_loop  # noqa: E402
-from semnet_cli.control import ContextController  # noqa: E402
-from semnet_cli.events import EventCoding, action_of  # noqa: E402
-from semnet_cli.learning import LearnSettings  # noqa: E402
-from semnet_cli.lowlevel import session_events  # noqa: E402
-from semnet_cli.network import Network, learn_network, load_network  # noqa: E402
-from semnet_cli.ontology import load_ontology  # noqa: E402
-from semnet_cli.psl import PSL, evaluate_actions  # noqa: E402
-from semnet_cli.record import record_session  # noqa: E402
-from semnet_cli.simulate import simulate  # noqa: E402
+from semnet_cli.core.learning import LearnSettings  # noqa: E402
+from semnet_cli.core.network import Network, learn_network, load_network  # noqa: E402
+from semnet_cli.core.ontology import load_ontology  # noqa: E402
+from semnet_cli.lowlevel.control import ContextController  # noqa: E402
+from semnet_cli.lowlevel.events import EventCoding, action_of  # noqa: E402
+from semnet_cli.lowlevel.model import session_events  # noqa: E402
+from semnet_cli.lowlevel.psl import PSL, evaluate_actions  # noqa: E402
+from semnet_cli.pipelines.closedloop import run_closed_loop  # noqa: E402
+from semnet_cli.pipelines.record import record_session  # noqa: E402
+from semnet_cli.sim.simulate import simulate  # noqa: E402
 
 WORLD = ROOT / "demos" / "moving_object" / "world.yaml"
 ONTOLOGY = ROOT / "ontologies" / "apartment.yaml"
@@ -76,7 +76,9 @@ def build(tmp: Path, demos: int = DEMOS) -> Path:
     histories = []
     for seed in range(demos):  # the tours also train the normal-state library: as many as demonstrations
         simulate(WORLD, "explore", tmp / f"raw_history_{seed}.mcap", seed=seed, duration=39.0, tutor=TUTOR)
-        record_session(ontology, params, [str(tmp / f"raw_history_{seed}.mcap")], str(tmp / f"history_{seed}.mcap"), "history")
+        record_session(
+            ontology, params, [str(tmp / f"raw_history_{seed}.mcap")], str(tmp / f"history_{seed}.mcap"), "history"
+        )
         histories.append(str(tmp / f"history_{seed}.mcap"))
     sessions = []
     for behaviour, (script, situation, seconds) in BEHAVIOURS.items():
@@ -87,8 +89,9 @@ def build(tmp: Path, demos: int = DEMOS) -> Path:
             record_session(ontology, params, [str(raw)], str(session), "demonstration", behaviour)
             sessions.append(str(session))
     net = tmp / "network.yaml"
-    learn_network(ONTOLOGY, histories, sessions, net, LearnSettings(), {"rate": ACTIVATION_RATE},
-                  replace=True, psl_rate=PSL_RATE)
+    learn_network(
+        ONTOLOGY, histories, sessions, net, LearnSettings(), {"rate": ACTIVATION_RATE}, replace=True, psl_rate=PSL_RATE
+    )
     return net
 
 
@@ -117,7 +120,9 @@ def held_out_accuracy(tmp: Path, network: Network, demos: int) -> dict[str, dict
         plain = evaluate_actions(library, train, test).to_dict()
         plain["psl_plain"] = plain.pop("psl")
         plain["psl"] = controller_accuracy(library, test, str(low.get("unknown", "stop")))
-        plain["above_baselines"] = plain["psl"] > max(plain["most_frequent"], plain["markov_event"], plain["markov_action"])
+        plain["above_baselines"] = plain["psl"] > max(
+            plain["most_frequent"], plain["markov_event"], plain["markov_action"]
+        )
         out[behaviour] = plain
     return out
 
@@ -133,12 +138,17 @@ def closed_loop(network: Network, seeds: int) -> dict[str, dict[str, Any]]:
             for segment in r.recognition:
                 recognised[segment.context] = recognised.get(segment.context, 0) + segment.samples
         out[label] = {
-            "situation": situation, "task": task, "runs": seeds, "successes": len(times),
+            "situation": situation,
+            "task": task,
+            "runs": seeds,
+            "successes": len(times),
             "success_rate": len(times) / seeds if seeds else 0.0,
             "mean_success_s": statistics.fmean(times) if times else None,
             "grasped": sum(r.holding is not None or r.succeeded for r in runs),
             "recognised_samples": recognised,
-            "failures": [{"seed": r.seed, "object_at": r.object_at, "holding": r.holding} for r in runs if not r.succeeded][:5],
+            "failures": [
+                {"seed": r.seed, "object_at": r.object_at, "holding": r.holding} for r in runs if not r.succeeded
+            ][:5],
         }
     return out
 
@@ -154,28 +164,49 @@ def run(print_fn: Callable[[str], Any] = print, seeds: int = SEEDS, demos: int =
         accuracy = held_out_accuracy(tmp, network, demos)
         loops = closed_loop(network, seeds)
     kept = {name: sorted(n for n, w in ctx.weights.items() if w > 0) for name, ctx in network.contexts.items()}
-    print_fn(f"closed loop: {len(BEHAVIOURS)} behaviours x {demos} demonstrations ({TUTOR} tutor), PSL at {PSL_RATE:g} Hz, "
-             f"activation at {ACTIVATION_RATE:g} Hz, {seeds} seeds per situation")
+    print_fn(
+        f"closed loop: {len(BEHAVIOURS)} behaviours x {demos} demonstrations ({TUTOR} tutor), PSL at {PSL_RATE:g} Hz, "
+        f"activation at {ACTIVATION_RATE:g} Hz, {seeds} seeds per situation"
+    )
     for name, nodes in kept.items():
         print_fn(f"  context {name}: {', '.join(nodes)}")
-    print_fn(f"  library size (hypotheses): {', '.join(f'{n} {h}' for n, h in libraries.items())}, normal state {normal}")
+    print_fn(
+        f"  library size (hypotheses): {', '.join(f'{n} {h}' for n, h in libraries.items())}, normal state {normal}"
+    )
     for name, acc in accuracy.items():
-        print_fn(f"  held-out next-action accuracy, {name} ({acc['n_predictions']} predictions): PSL {acc['psl']:.3f} "
-                 f"(plain, unknown=stop: {acc['psl_plain']:.3f}), most frequent {acc['most_frequent']:.3f}, "
-                 f"Markov event {acc['markov_event']:.3f}, Markov action {acc['markov_action']:.3f} -> "
-                 f"{'above both baselines' if acc['above_baselines'] else 'NOT above the baselines'}")
+        print_fn(
+            f"  held-out next-action accuracy, {name} ({acc['n_predictions']} predictions): PSL {acc['psl']:.3f} "
+            f"(plain, unknown=stop: {acc['psl_plain']:.3f}), most frequent {acc['most_frequent']:.3f}, "
+            f"Markov event {acc['markov_event']:.3f}, Markov action {acc['markov_action']:.3f} -> "
+            f"{'above both baselines' if acc['above_baselines'] else 'NOT above the baselines'}"
+        )
     for label, r in loops.items():
         mean = f", mean {r['mean_success_s']:.1f} s" if r["mean_success_s"] is not None else ""
-        print_fn(f"  closed loop, {label}: {r['successes']}/{r['runs']} succeeded ({r['success_rate']:.0%}{mean}); "
-                 f"object grasped in {r['grasped']}")
+        print_fn(
+            f"  closed loop, {label}: {r['successes']}/{r['runs']} succeeded ({r['success_rate']:.0%}{mean}); "
+            f"object grasped in {r['grasped']}"
+        )
     demonstrated = [r for label, r in loops.items() if "demonstrated" in label]
     ok_success = all(r["success_rate"] >= TARGET_SUCCESS for r in demonstrated)
     ok_accuracy = all(a["above_baselines"] for a in accuracy.values())
-    print_fn(f"  target: success >= {TARGET_SUCCESS:.0%} in the demonstrated situations: {'met' if ok_success else 'MISSED'}; "
-             f"accuracy above both baselines: {'met' if ok_accuracy else 'MISSED'} ({time.perf_counter() - started:.0f} s)")
-    return {"seeds": seeds, "demos": demos, "tutor": TUTOR, "psl_rate": PSL_RATE, "activation_rate": ACTIVATION_RATE, "contexts": kept,
-            "library_size": libraries, "normal_library_size": normal, "accuracy": accuracy, "closed_loop": loops,
-            "ok_success": ok_success, "ok_accuracy": ok_accuracy}
+    print_fn(
+        f"  target: success >= {TARGET_SUCCESS:.0%} in the demonstrated situations: {'met' if ok_success else 'MISSED'}; "
+        f"accuracy above both baselines: {'met' if ok_accuracy else 'MISSED'} ({time.perf_counter() - started:.0f} s)"
+    )
+    return {
+        "seeds": seeds,
+        "demos": demos,
+        "tutor": TUTOR,
+        "psl_rate": PSL_RATE,
+        "activation_rate": ACTIVATION_RATE,
+        "contexts": kept,
+        "library_size": libraries,
+        "normal_library_size": normal,
+        "accuracy": accuracy,
+        "closed_loop": loops,
+        "ok_success": ok_success,
+        "ok_accuracy": ok_accuracy,
+    }
 
 
 def main() -> None:
@@ -183,8 +214,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=SEEDS)
     parser.add_argument("--demos", type=int, default=DEMOS)
-    parser.add_argument("--tutor", choices=("sensing", "plan"), default=TUTOR,
-                        help="the tutor of the history tours and demonstrations (default: sensing)")
+    parser.add_argument(
+        "--tutor",
+        choices=("sensing", "plan"),
+        default=TUTOR,
+        help="the tutor of the history tours and demonstrations (default: sensing)",
+    )
     args = parser.parse_args()
     TUTOR = args.tutor
     run(print, args.seeds, args.demos)

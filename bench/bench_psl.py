@@ -19,9 +19,9 @@ from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from semnet_cli.control import ContextController  # noqa: E402
-from semnet_cli.events import Event  # noqa: E402
-from semnet_cli.psl import PSL, evaluate_actions  # noqa: E402
+from semnet_cli.lowlevel.control import ContextController
+from semnet_cli.lowlevel.events import Event
+from semnet_cli.lowlevel.psl import PSL, evaluate_actions
 
 TARGET_EVENTS_PER_S = 50_000
 N_EVENTS = 100_000
@@ -128,7 +128,9 @@ def run(print_fn: Callable[[str], Any] = print, n: int = N_EVENTS, repeats: int 
     and prediction.
     """
     rows = [measure(name, events, max_length, repeats) for name, events, max_length in workloads(n)]
-    header = f"{'PSL workload':<34} {'events':>8} {'train ev/s':>12} {'predict ev/s':>13} {'hypotheses':>11} {'codebook':>9}"
+    header = (
+        f"{'PSL workload':<34} {'events':>8} {'train ev/s':>12} {'predict ev/s':>13} {'hypotheses':>11} {'codebook':>9}"
+    )
     print_fn(header)
     print_fn("-" * len(header))
     for r in rows:
@@ -137,7 +139,9 @@ def run(print_fn: Callable[[str], Any] = print, n: int = N_EVENTS, repeats: int 
             f"{r['predict_events_per_s']:>13,.0f} {r['hypotheses']:>11} {r['codebook']:>9}"
         )
     ctl = measure_controller()
-    print_fn(f"controller step (2 libraries, recognition + proposal, nearest policy): {ctl['samples_per_s']:,.0f} samples/s")
+    print_fn(
+        f"controller step (2 libraries, recognition + proposal, nearest policy): {ctl['samples_per_s']:,.0f} samples/s"
+    )
     acc = measure_accuracy()
     print_fn(
         "held-out next-action accuracy, robot-like: "

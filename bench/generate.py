@@ -6,10 +6,12 @@ from pathlib import Path
 
 import numpy as np
 
-from semnet_cli.logs import NS_PER_S, LogWriter
+from semnet_cli.io.mcap_log import NS_PER_S, LogWriter
 
 
-def large_ontology_yaml(path: Path, nodes: int = 100_000, links: int = 500_000, tags: int = 1_000, seed: int = 0) -> Path:
+def large_ontology_yaml(
+    path: Path, nodes: int = 100_000, links: int = 500_000, tags: int = 1_000, seed: int = 0
+) -> Path:
     """A random connected ontology: a random tree plus random extra links, written as YAML.
 
     Written by hand (one short line per node and link) because a generic dumper takes
@@ -37,8 +39,19 @@ def large_ontology_yaml(path: Path, nodes: int = 100_000, links: int = 500_000, 
     return path
 
 
-APARTMENT_TAGS = ["E200-1001", "E200-1002", "E200-1003", "E200-1004", "E200-2001", "E200-2002", "E200-2003",
-                  "E200-2004", "E200-2005", "E200-0001", "E200-0002"]
+APARTMENT_TAGS = [
+    "E200-1001",
+    "E200-1002",
+    "E200-1003",
+    "E200-1004",
+    "E200-2001",
+    "E200-2002",
+    "E200-2003",
+    "E200-2004",
+    "E200-2005",
+    "E200-0001",
+    "E200-0002",
+]
 
 
 def long_raw_log(path: Path, samples: int, rate_hz: float = 10.0, seed: int = 0) -> Path:

@@ -1,3 +1,5 @@
 """semnet: learning high-level robot behaviours from demonstration through semantic networks."""
 
-__version__ = "0.1.0"
+from semnet_cli._version import __version__
+
+__all__ = ["__version__"]

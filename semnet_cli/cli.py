@@ -11,17 +11,17 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 from rich.table import Table
 
-from semnet_cli import __version__
+from semnet_cli._version import __version__
+from semnet_cli.core.parameters import COMBINE_MODES
 from semnet_cli.errors import CheckFailed, SemnetError
-from semnet_cli.logs import NS_PER_S, summarize
-from semnet_cli.parameters import COMBINE_MODES
+from semnet_cli.io.mcap_log import summarize
 
 app = typer.Typer(
     name="semnet",
@@ -46,7 +46,9 @@ def _version(value: bool) -> None:
 @app.callback()
 def _root(
     debug: Annotated[bool, typer.Option("--debug", help="Show full tracebacks on errors.")] = False,
-    version: Annotated[Optional[bool], typer.Option("--version", callback=_version, is_eager=True, help="Print the version.")] = None,
+    version: Annotated[
+        bool | None, typer.Option("--version", callback=_version, is_eager=True, help="Print the version.")
+    ] = None,
 ) -> None:
     _state["debug"] = debug
 
@@ -54,16 +56,30 @@ def _root(
 # ----------------------------------------------------------------------------- shared options
 
 OntologyOpt = Annotated[Path, typer.Option("--ontology", "-o", help="Ontology YAML (nodes, links, tags).")]
-TagsOpt = Annotated[Optional[Path], typer.Option("--tags", help="Separate tag database (a YAML file with a tags: mapping).")]
-InputOpt = Annotated[list[str], typer.Option("--input", "-i", help="Raw log (MCAP) or - for JSON lines on stdin; repeat to pool runs.")]
-RateOpt = Annotated[Optional[float], typer.Option("--rate", help="Samples per second (default: the ontology's, else 10).")]
-EnergyOpt = Annotated[Optional[int], typer.Option("--energy", help="Link levels activation spreads (overrides the ontology default).")]
-DelayOpt = Annotated[Optional[float], typer.Option("--decay-delay", help="Seconds a read node stays a source.")]
-HalfLifeOpt = Annotated[Optional[float], typer.Option("--half-life", help="Seconds for unstimulated activation to halve.")]
-CombineOpt = Annotated[Optional[str], typer.Option("--combine", help=f"How sources combine: {' | '.join(COMBINE_MODES)}.")]
+TagsOpt = Annotated[
+    Path | None, typer.Option("--tags", help="Separate tag database (a YAML file with a tags: mapping).")
+]
+InputOpt = Annotated[
+    list[str], typer.Option("--input", "-i", help="Raw log (MCAP) or - for JSON lines on stdin; repeat to pool runs.")
+]
+RateOpt = Annotated[
+    float | None, typer.Option("--rate", help="Samples per second (default: the ontology's, else 10).")
+]
+EnergyOpt = Annotated[
+    int | None, typer.Option("--energy", help="Link levels activation spreads (overrides the ontology default).")
+]
+DelayOpt = Annotated[float | None, typer.Option("--decay-delay", help="Seconds a read node stays a source.")]
+HalfLifeOpt = Annotated[
+    float | None, typer.Option("--half-life", help="Seconds for unstimulated activation to halve.")
+]
+CombineOpt = Annotated[
+    str | None, typer.Option("--combine", help=f"How sources combine: {' | '.join(COMBINE_MODES)}.")
+]
 
 
-def _overrides(rate: float | None, energy: int | None, decay_delay: float | None, half_life: float | None, combine: str | None) -> dict:
+def _overrides(
+    rate: float | None, energy: int | None, decay_delay: float | None, half_life: float | None, combine: str | None
+) -> dict:
     given = {"rate": rate, "energy": energy, "decay_delay": decay_delay, "half_life": half_life, "combine": combine}
     return {k: v for k, v in given.items() if v is not None}
 
@@ -110,22 +126,30 @@ def _check_output(out: Path, *inputs: str | Path) -> None:
 @app.command()
 def validate(path: Annotated[Path, typer.Argument(help="Ontology or network YAML.")], tags: TagsOpt = None) -> None:
     """Check an ontology or network file; report every problem with its line."""
-    from semnet_cli.network import is_network_file, load_network
-    from semnet_cli.ontology import load_ontology
+    from semnet_cli.core.network import is_network_file, load_network
+    from semnet_cli.core.ontology import load_ontology
 
     if is_network_file(path):
         network = load_network(path)
         o = network.ontology
-        stdout.print(f"{path}: network '{o.name}': {o.size} nodes, {len(o.links)} links, {len(o.tags)} tags, "
-                     f"{len(network.contexts)} context(s): {', '.join(network.contexts) or 'none'}", highlight=False)
+        stdout.print(
+            f"{path}: network '{o.name}': {o.size} nodes, {len(o.links)} links, {len(o.tags)} tags, "
+            f"{len(network.contexts)} context(s): {', '.join(network.contexts) or 'none'}",
+            highlight=False,
+        )
     else:
         o = load_ontology(path, tags)
-        stdout.print(f"{path}: ontology '{o.name}': {o.size} nodes, {len(o.links)} links, {len(o.tags)} tags — valid", highlight=False)
+        stdout.print(
+            f"{path}: ontology '{o.name}': {o.size} nodes, {len(o.links)} links, {len(o.tags)} tags — valid",
+            highlight=False,
+        )
 
 
-def _record(kind: str, ontology: Path, inputs: list[str], out: Path, behavior: str | None, tags: Path | None, overrides: dict) -> None:
-    from semnet_cli.ontology import load_ontology
-    from semnet_cli.record import record_session
+def _record(
+    kind: str, ontology: Path, inputs: list[str], out: Path, behavior: str | None, tags: Path | None, overrides: dict
+) -> None:
+    from semnet_cli.core.ontology import load_ontology
+    from semnet_cli.pipelines.record import record_session
 
     if not inputs:
         raise SemnetError("give at least one --input (an MCAP log, or - for JSON lines on stdin)")
@@ -137,11 +161,16 @@ def _record(kind: str, ontology: Path, inputs: list[str], out: Path, behavior: s
         raise SemnetError(f"--{bad[0][0].replace('_', '-')} {bad[0][1]}")
     with _progress() as progress:
         task = progress.add_task(f"recording {kind}", total=None, samples=0)
-        stats = record_session(o, params, inputs, str(out), kind, behavior, _progress_callback(progress, task, params.rate))
+        stats = record_session(
+            o, params, inputs, str(out), kind, behavior, _progress_callback(progress, task, params.rate)
+        )
     _warn(stats.warnings)
     what = f"{kind} of '{behavior}'" if behavior else kind
-    stderr.print(f"wrote {out}: {what}, {stats.samples} samples at {params.rate:g} Hz from {stats.runs} run(s), "
-                 f"{stats.rfid_scans} RFID scans", highlight=False)
+    stderr.print(
+        f"wrote {out}: {what}, {stats.samples} samples at {params.rate:g} Hz from {stats.runs} run(s), "
+        f"{stats.rfid_scans} RFID scans",
+        highlight=False,
+    )
 
 
 @app.command("record-history")
@@ -176,20 +205,36 @@ def record_demo(
     """Sample the sensors while the tutor demonstrates a behaviour: a demonstration session."""
     if not behavior.strip() or not behavior.replace("_", "").replace("-", "").isalnum():
         raise SemnetError(f"--behavior must be a name of letters, digits, _ or -, got {behavior!r}")
-    _record("demonstration", ontology, input, out, behavior, tags, _overrides(rate, energy, decay_delay, half_life, combine))
+    _record(
+        "demonstration", ontology, input, out, behavior, tags, _overrides(rate, energy, decay_delay, half_life, combine)
+    )
 
 
 def _table1(context, labels: dict[str, str]) -> Table:
     """Table 1 of the paper for one learned context (nodes by their labels)."""
-    table = Table(title=f"context '{context.name}': A_max = {context.a_max:.4f}, threshold = {context.threshold:g}",
-                  title_justify="left")
+    table = Table(
+        title=f"context '{context.name}': A_max = {context.a_max:.4f}, threshold = {context.threshold:g}",
+        title_justify="left",
+    )
     for header in ("node", "μ_H", "σ_H", "N_H", "μ_L", "σ_L", "N_L", "t", "DF", "t_crit", "w"):
         table.add_column(header, justify="left" if header == "node" else "right")
     for r in context.rows:
         weight = f"{r.weight:.4f}" if r.kept else "--"
         t = f"{r.t:.2f}" if r.tested else "."
-        table.add_row(labels.get(r.node, r.node), f"{r.mu_h:.3f}", f"{r.sigma_h:.3f}", str(r.N_h), f"{r.mu_l:.3f}", f"{r.sigma_l:.3f}", str(r.N_l),
-                      t, f"{r.df:.0f}", f"{r.t_crit:.3f}", weight, style="bold" if r.kept else None)
+        table.add_row(
+            labels.get(r.node, r.node),
+            f"{r.mu_h:.3f}",
+            f"{r.sigma_h:.3f}",
+            str(r.N_h),
+            f"{r.mu_l:.3f}",
+            f"{r.sigma_l:.3f}",
+            str(r.N_l),
+            t,
+            f"{r.df:.0f}",
+            f"{r.t_crit:.3f}",
+            weight,
+            style="bold" if r.kept else None,
+        )
     return table
 
 
@@ -197,14 +242,21 @@ def _table1(context, labels: dict[str, str]) -> Table:
 def learn(
     ontology: OntologyOpt,
     history: Annotated[list[Path], typer.Option("--history", help="History session log(s).")],
-    demo: Annotated[list[Path], typer.Option("--demo", help="Demonstration session log(s); one context per behaviour.")],
-    out: Annotated[Path, typer.Option("--out", help="Network file to write; an existing one gets the new contexts added.")],
+    demo: Annotated[
+        list[Path], typer.Option("--demo", help="Demonstration session log(s); one context per behaviour.")
+    ],
+    out: Annotated[
+        Path, typer.Option("--out", help="Network file to write; an existing one gets the new contexts added.")
+    ],
     alpha: Annotated[float, typer.Option("--alpha", help="Significance level of the t-test.")] = 0.05,
     test: Annotated[str, typer.Option("--test", help="paper (eq. 1 with DF = n_H+n_L-2) | student | welch.")] = "paper",
     correction: Annotated[str, typer.Option("--correction", help="none | holm | bonferroni.")] = "holm",
     threshold: Annotated[float, typer.Option("--threshold", help="Fraction of A_max that triggers the context.")] = 0.6,
     replace: Annotated[bool, typer.Option("--replace", help="Write a new network even if --out exists.")] = False,
-    psl_rate: Annotated[Optional[float], typer.Option("--psl-rate", help="Samples per second of the low-level (PSL) events (default 10).")] = None,
+    psl_rate: Annotated[
+        float | None,
+        typer.Option("--psl-rate", help="Samples per second of the low-level (PSL) events (default 10)."),
+    ] = None,
     tags: TagsOpt = None,
     rate: RateOpt = None,
     energy: EnergyOpt = None,
@@ -213,35 +265,60 @@ def learn(
     combine: CombineOpt = None,
 ) -> None:
     """Compare history and demonstration node by node; write the learned contexts."""
-    from semnet_cli.learning import LearnSettings
-    from semnet_cli.network import learn_network
+    from semnet_cli.core.learning import LearnSettings
+    from semnet_cli.core.network import learn_network
 
     settings = LearnSettings(alpha=alpha, test=test, correction=correction, threshold=threshold)
     overrides = _overrides(rate, energy, decay_delay, half_life, combine)
-    result = learn_network(ontology, [str(h) for h in history], [str(d) for d in demo], out, settings, overrides, tags, replace, psl_rate)
+    result = learn_network(
+        ontology, [str(h) for h in history], [str(d) for d in demo], out, settings, overrides, tags, replace, psl_rate
+    )
     _warn(result.warnings)
     labels = dict(zip(result.network.ontology.node_ids, result.network.ontology.labels))
     for context in result.learned:
         stdout.print(_table1(context, labels))
-    stderr.print(f"wrote {out}: {len(result.network.contexts)} context(s): {', '.join(result.network.contexts)}", highlight=False)
+    stderr.print(
+        f"wrote {out}: {len(result.network.contexts)} context(s): {', '.join(result.network.contexts)}", highlight=False
+    )
 
 
 @app.command()
 def perform(
     network: Annotated[Path, typer.Option("--network", "-n", help="Network file written by semnet learn.")],
     input: InputOpt = [],
-    out: Annotated[Optional[Path], typer.Option("--out", help="Write per-sample contexts (and actions) to this MCAP log.")] = None,
-    json_output: Annotated[bool, typer.Option("--json", help="Print one JSON summary on stdout and nothing else.")] = False,
-    expect: Annotated[list[str], typer.Option("--expect", help="Exit 1 unless this context is triggered; repeatable.")] = [],
-    sim: Annotated[Optional[Path], typer.Option("--sim", help="Closed loop: run the simulated robot in this world under the network's control.")] = None,
-    script: Annotated[Optional[str], typer.Option("--script", help="Closed loop: the situation to run (objects placed), e.g. red-ball.")] = None,
-    task: Annotated[Optional[str], typer.Option("--task", help="Closed loop: the task judged (moving-object | fetch-ball; default: the situation's).")] = None,
-    seed: Annotated[int, typer.Option("--seed", help="Closed loop: start-pose jitter, wheel slip and sensor noise.")] = 0,
-    max_duration: Annotated[float, typer.Option("--max-duration", help="Closed loop: give up after this many seconds.")] = 120.0,
+    out: Annotated[
+        Path | None, typer.Option("--out", help="Write per-sample contexts (and actions) to this MCAP log.")
+    ] = None,
+    json_output: Annotated[
+        bool, typer.Option("--json", help="Print one JSON summary on stdout and nothing else.")
+    ] = False,
+    expect: Annotated[
+        list[str], typer.Option("--expect", help="Exit 1 unless this context is triggered; repeatable.")
+    ] = [],
+    sim: Annotated[
+        Path | None,
+        typer.Option("--sim", help="Closed loop: run the simulated robot in this world under the network's control."),
+    ] = None,
+    script: Annotated[
+        str | None,
+        typer.Option("--script", help="Closed loop: the situation to run (objects placed), e.g. red-ball."),
+    ] = None,
+    task: Annotated[
+        str | None,
+        typer.Option(
+            "--task", help="Closed loop: the task judged (moving-object | fetch-ball; default: the situation's)."
+        ),
+    ] = None,
+    seed: Annotated[
+        int, typer.Option("--seed", help="Closed loop: start-pose jitter, wheel slip and sensor noise.")
+    ] = 0,
+    max_duration: Annotated[
+        float, typer.Option("--max-duration", help="Closed loop: give up after this many seconds.")
+    ] = 120.0,
 ) -> None:
     """Stream a sensor log through activation, context recognition and PSL, or (--sim) run
     the simulated robot in closed loop under the network's control."""
-    from semnet_cli.network import load_network
+    from semnet_cli.core.network import load_network
 
     if sim is None and (script is not None or task is not None):
         raise SemnetError("--script and --task go with --sim WORLD.yaml (the closed loop)")
@@ -254,7 +331,9 @@ def perform(
     net = load_network(network)
     unknown = [name for name in expect if name not in net.contexts]
     if unknown:
-        raise SemnetError(f"--expect {unknown[0]}: no such context (known: {', '.join(net.contexts) or 'none'})", network)
+        raise SemnetError(
+            f"--expect {unknown[0]}: no such context (known: {', '.join(net.contexts) or 'none'})", network
+        )
     if out is not None:
         _check_output(out, *input, network, *([sim] if sim is not None else []))
     if sim is not None:
@@ -273,8 +352,16 @@ def _contexts_table(title: str, contexts: dict) -> Table:
     for name, report in contexts.items():
         j = report.to_json()
         first = "" if j["first_trigger_s"] is None else f"{j['first_trigger_s']:.1f}"
-        table.add_row(name, f"{j['a_max']:.4f}", f"{j['threshold']:g}", f"{j['max_activation']:.4f}", f"{j['max_ratio']:.1%}",
-                      "yes" if j["triggered"] else "no", first, f"{j['active_fraction']:.0%}")
+        table.add_row(
+            name,
+            f"{j['a_max']:.4f}",
+            f"{j['threshold']:g}",
+            f"{j['max_activation']:.4f}",
+            f"{j['max_ratio']:.1%}",
+            "yes" if j["triggered"] else "no",
+            first,
+            f"{j['active_fraction']:.0%}",
+        )
     return table
 
 
@@ -286,11 +373,13 @@ def _print_recognition(segments: list, low_level: bool) -> None:
 
 
 def _perform_log(net, network: Path, input: list[str], out: Path | None, json_output: bool) -> dict[str, bool]:
-    from semnet_cli.perform import perform_log
+    from semnet_cli.pipelines.perform import perform_log
 
     with _progress() as progress:
         task = progress.add_task("performing", total=None, samples=0)
-        summary = perform_log(net, input, str(out) if out else None, _progress_callback(progress, task, net.params.rate))
+        summary = perform_log(
+            net, input, str(out) if out else None, _progress_callback(progress, task, net.params.rate)
+        )
     _warn(summary.warnings)
     if json_output:
         print(json.dumps(summary.to_json(), indent=2))
@@ -299,50 +388,81 @@ def _perform_log(net, network: Path, input: list[str], out: Path | None, json_ou
         _print_recognition(summary.recognition, summary.low_level)
         if summary.actions and summary.actions["predictions"]:
             a = summary.actions
-            stdout.print(f"next-action accuracy vs the tutor's /cmd over {a['predictions']} predictions: PSL {a['psl']:.1%}, "
-                         f"most frequent {a['most_frequent']:.1%}, Markov (event) {a['markov_event']:.1%}, "
-                         f"Markov (action) {a['markov_action']:.1%}", highlight=False)
+            stdout.print(
+                f"next-action accuracy vs the tutor's /cmd over {a['predictions']} predictions: PSL {a['psl']:.1%}, "
+                f"most frequent {a['most_frequent']:.1%}, Markov (event) {a['markov_event']:.1%}, "
+                f"Markov (action) {a['markov_action']:.1%}",
+                highlight=False,
+            )
         if out is not None:
             stderr.print(f"wrote {out}", highlight=False)
     return {name: report.triggered for name, report in summary.contexts.items()}
 
 
-def _perform_closed_loop(net, world: Path, situation: str, task: str | None, seed: int, max_duration: float, out: Path | None,
-                         json_output: bool) -> dict[str, bool]:
-    from semnet_cli.closedloop import run_closed_loop
+def _perform_closed_loop(
+    net,
+    world: Path,
+    situation: str,
+    task: str | None,
+    seed: int,
+    max_duration: float,
+    out: Path | None,
+    json_output: bool,
+) -> dict[str, bool]:
+    from semnet_cli.pipelines.closedloop import run_closed_loop
 
     result = run_closed_loop(net, world, situation, seed, max_duration, out, task)
     if json_output:
         print(json.dumps(result.to_json(), indent=2))
     else:
-        verdict = (f"succeeded after {result.success_s:.1f} s" if result.succeeded
-                   else f"not achieved in {result.duration_s:.1f} s")
-        stdout.print(_contexts_table(f"closed loop in {situation!r}, seed {seed}: {result.samples} samples, {result.ticks} PSL ticks",
-                                     result.contexts))
+        verdict = (
+            f"succeeded after {result.success_s:.1f} s"
+            if result.succeeded
+            else f"not achieved in {result.duration_s:.1f} s"
+        )
+        stdout.print(
+            _contexts_table(
+                f"closed loop in {situation!r}, seed {seed}: {result.samples} samples, {result.ticks} PSL ticks",
+                result.contexts,
+            )
+        )
         _print_recognition(result.recognition, True)
         actions = ", ".join(f"{a} {n}" for a, n in sorted(result.actions.items()))
-        stdout.print(f"task {result.task} (object into {result.deliver_to}): {verdict}; actions: {actions}; "
-                     f"{result.normal_ticks} ticks without a context, {result.fallbacks} fallbacks", highlight=False)
+        stdout.print(
+            f"task {result.task} (object into {result.deliver_to}): {verdict}; actions: {actions}; "
+            f"{result.normal_ticks} ticks without a context, {result.fallbacks} fallbacks",
+            highlight=False,
+        )
         if out is not None:
             stderr.print(f"wrote {out}", highlight=False)
     return {name: report.triggered for name, report in result.contexts.items()}
 
 
 @app.command()
-def inspect(log: Annotated[Path, typer.Argument(help="An MCAP log.")],
-            json_output: Annotated[bool, typer.Option("--json", help="Print JSON instead of a table.")] = False) -> None:
+def inspect(
+    log: Annotated[Path, typer.Argument(help="An MCAP log.")],
+    json_output: Annotated[bool, typer.Option("--json", help="Print JSON instead of a table.")] = False,
+) -> None:
     """What a log holds: topics, message counts, duration and session information."""
     summary = summarize(log)
     if json_output:
-        print(json.dumps({
-            "path": summary.path,
-            "messages": summary.message_count,
-            "duration_s": summary.duration_s,
-            "topics": {t.topic: {"schema": t.schema, "count": t.count} for t in summary.topics},
-            "metadata": summary.metadata,
-        }, indent=2, sort_keys=True))
+        print(
+            json.dumps(
+                {
+                    "path": summary.path,
+                    "messages": summary.message_count,
+                    "duration_s": summary.duration_s,
+                    "topics": {t.topic: {"schema": t.schema, "count": t.count} for t in summary.topics},
+                    "metadata": summary.metadata,
+                },
+                indent=2,
+                sort_keys=True,
+            )
+        )
         return
-    table = Table(title=f"{log}: {summary.message_count} messages over {summary.duration_s:.2f} s", title_justify="left")
+    table = Table(
+        title=f"{log}: {summary.message_count} messages over {summary.duration_s:.2f} s", title_justify="left"
+    )
     table.add_column("topic")
     table.add_column("schema")
     table.add_column("messages", justify="right")
@@ -362,41 +482,65 @@ def inspect(log: Annotated[Path, typer.Argument(help="An MCAP log.")],
 
 @app.command()
 def simulate(
-    world: Annotated[Path, typer.Option("--world", "-w", help="World YAML (rooms, doors, furniture, objects, situations).")],
+    world: Annotated[
+        Path, typer.Option("--world", "-w", help="World YAML (rooms, doors, furniture, objects, situations).")
+    ],
     script: Annotated[str, typer.Option("--script", "-s", help="Tutor script: explore | moving-object | fetch-ball.")],
     out: Annotated[Path, typer.Option("--out", help="Raw log to write (MCAP).")],
     seed: Annotated[int, typer.Option("--seed", help="Start-pose jitter, wheel slip and sensor noise.")] = 0,
-    duration: Annotated[Optional[float], typer.Option("--duration", help="Seconds to log (default: until the script is done).")] = None,
-    situation: Annotated[Optional[str], typer.Option("--situation", help="Objects placed (default: no-object for explore, blue-box for moving-object).")] = None,
-    tutor: Annotated[str, typer.Option("--tutor", help="plan: waypoints on the pose | sensing: every command a function of what the robot senses (learnable by PSL).")] = "plan",
+    duration: Annotated[
+        float | None, typer.Option("--duration", help="Seconds to log (default: until the script is done).")
+    ] = None,
+    situation: Annotated[
+        str | None,
+        typer.Option(
+            "--situation", help="Objects placed (default: no-object for explore, blue-box for moving-object)."
+        ),
+    ] = None,
+    tutor: Annotated[
+        str,
+        typer.Option(
+            "--tutor",
+            help="plan: waypoints on the pose | sensing: every command a function of what the robot senses (learnable by PSL).",
+        ),
+    ] = "plan",
     json_output: Annotated[bool, typer.Option("--json", help="Print the run's summary as JSON on stdout.")] = False,
 ) -> None:
     """Run a scripted tele-operator in the simulated apartment; write a raw sensor log."""
-    from semnet_cli.simulate import simulate as run_simulation
+    from semnet_cli.sim.simulate import simulate as run_simulation
 
     result = run_simulation(world, script, out, seed=seed, duration=duration, situation=situation, tutor=tutor)
     if json_output:
         print(json.dumps(result.to_dict(), indent=2))
         return
-    stderr.print(f"wrote {out}: {result.script} in situation {result.situation!r}, seed {result.seed}, "
-                 f"{result.duration_s:.1f} s, {result.distance_m:.1f} m driven, script "
-                 f"{'completed' if result.script_completed else 'cut short'}, task "
-                 f"{'succeeded' if result.task_succeeded else 'not achieved'}", highlight=False)
+    stderr.print(
+        f"wrote {out}: {result.script} in situation {result.situation!r}, seed {result.seed}, "
+        f"{result.duration_s:.1f} s, {result.distance_m:.1f} m driven, script "
+        f"{'completed' if result.script_completed else 'cut short'}, task "
+        f"{'succeeded' if result.task_succeeded else 'not achieved'}",
+        highlight=False,
+    )
 
 
 @app.command()
 def show(
     path: Annotated[Path, typer.Argument(help="Ontology or network YAML.")],
     out: Annotated[Path, typer.Option("--out", help="Figure to write: .dot, .svg or .png.")],
-    activation: Annotated[Optional[Path], typer.Option("--activation", help="Session or perform log whose activation fills the nodes.")] = None,
-    at: Annotated[Optional[float], typer.Option("--at", help="Seconds from the log's start (default: the peak of the context).")] = None,
+    activation: Annotated[
+        Path | None, typer.Option("--activation", help="Session or perform log whose activation fills the nodes.")
+    ] = None,
+    at: Annotated[
+        float | None, typer.Option("--at", help="Seconds from the log's start (default: the peak of the context).")
+    ] = None,
 ) -> None:
     """Draw an ontology or network: nodes, typed links, context weights, activation levels."""
-    from semnet_cli.show import render
+    from semnet_cli.pipelines.show import render
 
     result = render(path, out, activation, at)
     when = f", activation at {result.at_s:.1f} s (sample {result.sample})" if result.at_s is not None else ""
-    stderr.print(f"wrote {out}: {result.nodes} nodes, {result.links} links, {result.contexts} context(s){when}", highlight=False)
+    stderr.print(
+        f"wrote {out}: {result.nodes} nodes, {result.links} links, {result.contexts} context(s){when}", highlight=False
+    )
 
 
 # ----------------------------------------------------------------------------- entry point

@@ -42,7 +42,7 @@ class ProblemList:
         """Raise one SemnetError listing every problem (first one on the error line)."""
         if not self.problems:
             return
-        self.problems.sort(key=lambda p: (p[0] or 0))
+        self.problems.sort(key=lambda p: p[0] or 0)
         line, message = self.problems[0]
         if len(self.problems) > 1:
             rest = "; ".join(f"line {ln}: {msg}" if ln else msg for ln, msg in self.problems[1:])

@@ -20,8 +20,14 @@ def run_semnet(*args: str, input: str | None = None, check: bool = False) -> sub
     """Run the real ``semnet`` console script, as a user would."""
     exe = Path(sys.executable).parent / "semnet"
     cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "semnet_cli.cli"]
-    proc = subprocess.run([*cmd, *map(str, args)], input=input, capture_output=True, text=True, cwd=ROOT,
-                          env={**os.environ, "COLUMNS": "200"})
+    proc = subprocess.run(
+        [*cmd, *map(str, args)],
+        input=input,
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        env={**os.environ, "COLUMNS": "200"},
+    )
     if check and proc.returncode != 0:
         raise AssertionError(f"semnet {' '.join(map(str, args))} exited {proc.returncode}:\n{proc.stderr}")
     return proc

@@ -1,4 +1,4 @@
-"""The activation engine against SPEC section 4: the worked example, hand-computed decay,
+"""The activation engine against docs/model.md §4: the worked example, hand-computed decay,
 and random small graphs against a brute-force path enumeration."""
 
 from __future__ import annotations
@@ -10,9 +10,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from semnet_cli.activation import ActivationEngine, spread
-from semnet_cli.ontology import load_ontology, ontology_from_dict
-from semnet_cli.parameters import ActivationParams
+from semnet_cli.core.activation import ActivationEngine, spread
+from semnet_cli.core.ontology import load_ontology, ontology_from_dict
+from semnet_cli.core.parameters import ActivationParams
 
 APARTMENT = "ontologies/apartment.yaml"
 
@@ -30,8 +30,17 @@ def test_worked_example_of_spec_section_4():
     o = load_ontology(APARTMENT)
     engine = ActivationEngine(o, o.params())
     got = values_of(o, engine.step(*sources_for(o, "box1", "blue")))
-    expected = {"box1": 1, "box": 1, "movable_object": 0.5, "ball": 0.25, "ball1": 0.125,
-                "blue": 1, "color": 1, "red": 1 / 3, "green": 1 / 3}
+    expected = {
+        "box1": 1,
+        "box": 1,
+        "movable_object": 0.5,
+        "ball": 0.25,
+        "ball1": 0.125,
+        "blue": 1,
+        "color": 1,
+        "red": 1 / 3,
+        "green": 1 / 3,
+    }
     assert got.keys() == expected.keys()
     for node, value in expected.items():
         assert got[node] == pytest.approx(value, abs=1e-9), node
@@ -45,8 +54,13 @@ def test_energy_limits_link_levels():
 
 
 def test_per_node_energy_overrides_the_default():
-    data = {"semnet": 1, "defaults": {"energy": 1}, "nodes": {"a": {"energy": 3}, "b": {}, "c": {}, "d": {}},
-            "links": [["a", "b", "x"], ["b", "c", "x"], ["c", "d", "x"]], "tags": {}}
+    data = {
+        "semnet": 1,
+        "defaults": {"energy": 1},
+        "nodes": {"a": {"energy": 3}, "b": {}, "c": {}, "d": {}},
+        "links": [["a", "b", "x"], ["b", "c", "x"], ["c", "d", "x"]],
+        "tags": {},
+    }
     o = ontology_from_dict(data)
     engine = ActivationEngine(o, o.params())
     assert values_of(o, engine.step(*sources_for(o, "a"))) == pytest.approx({"a": 1, "b": 1, "c": 0.5, "d": 0.25})
@@ -55,9 +69,16 @@ def test_per_node_energy_overrides_the_default():
 
 
 def test_weights_divide_activation_and_directed_links_pass_one_way():
-    data = {"semnet": 1, "nodes": {"s": {}, "heavy": {}, "light": {}, "back": {}},
-            "links": [{"a": "s", "b": "heavy", "weight": 3.0}, {"a": "s", "b": "light", "weight": 1.0},
-                      {"a": "back", "b": "s", "directed": True}], "tags": {}}
+    data = {
+        "semnet": 1,
+        "nodes": {"s": {}, "heavy": {}, "light": {}, "back": {}},
+        "links": [
+            {"a": "s", "b": "heavy", "weight": 3.0},
+            {"a": "s", "b": "light", "weight": 1.0},
+            {"a": "back", "b": "s", "directed": True},
+        ],
+        "tags": {},
+    }
     o = ontology_from_dict(data)
     engine = ActivationEngine(o, o.params())
     got = values_of(o, engine.step(*sources_for(o, "s")))
@@ -177,8 +198,12 @@ def small_graphs(draw):
 
 def build(n, links):
     nodes = {f"n{i}": {} for i in range(n)}
-    data = {"semnet": 1, "nodes": nodes, "tags": {},
-            "links": [{"a": f"n{a}", "b": f"n{b}", "weight": w, "directed": d} for a, b, w, d in links]}
+    data = {
+        "semnet": 1,
+        "nodes": nodes,
+        "tags": {},
+        "links": [{"a": f"n{a}", "b": f"n{b}", "weight": w, "directed": d} for a, b, w, d in links],
+    }
     return ontology_from_dict(data)
 
 
@@ -188,7 +213,9 @@ def test_spread_equals_brute_force_path_enumeration(case):
     n, links, sources, strengths, energies, min_act, combine = case
     o = build(n, links)
     order = np.argsort(sources)
-    got = spread(o.graph, np.array(sources)[order], np.array(strengths)[order], np.array(energies)[order], min_act, combine)
+    got = spread(
+        o.graph, np.array(sources)[order], np.array(strengths)[order], np.array(energies)[order], min_act, combine
+    )
     dense = got.to_dense(n)
     expected = brute_force(n, links, sources, strengths, energies, min_act, combine)
     assert dense == pytest.approx(expected, rel=1e-12, abs=1e-15)

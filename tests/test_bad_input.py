@@ -7,7 +7,7 @@ import json
 import pytest
 from rawlogs import BLUE_BOX, ROOM_AND_SOFA, write_raw_log
 
-from semnet_cli.logs import LogWriter
+from semnet_cli.io.mcap_log import LogWriter
 
 ONT = "ontologies/apartment.yaml"
 
@@ -83,7 +83,12 @@ def test_valid_ontology(semnet):
 @pytest.mark.parametrize("kind", ["missing", "empty", "text", "truncated"])
 def test_bad_log_files(tmp_path, semnet, kind):
     path = tmp_path / "raw.mcap"
-    expected = {"missing": "no such file", "empty": "empty file", "text": "not an MCAP file", "truncated": "truncated MCAP file"}
+    expected = {
+        "missing": "no such file",
+        "empty": "empty file",
+        "text": "not an MCAP file",
+        "truncated": "truncated MCAP file",
+    }
     if kind == "empty":
         path.write_bytes(b"")
     elif kind == "text":
@@ -103,7 +108,9 @@ def test_log_without_rfid(tmp_path, semnet):
     with LogWriter(path) as log:
         log.write("/cmd", 1, {"action": "forward"})
     out = tmp_path / "h.mcap"
-    assert_one_line_error(semnet("record-history", "--ontology", ONT, "--input", path, "--out", out), "no /rfid messages")
+    assert_one_line_error(
+        semnet("record-history", "--ontology", ONT, "--input", path, "--out", out), "no /rfid messages"
+    )
     assert not out.exists()
 
 
@@ -141,7 +148,9 @@ def test_bad_rfid_strength_names_the_place(tmp_path, semnet):
 def test_network_of_a_newer_format_version(tmp_path, semnet):
     net = write(tmp_path / "net.yaml", "semnet: 2\nkind: network\n")
     raw = write_raw_log(tmp_path / "raw.mcap", ROOM_AND_SOFA, seconds=0.5)
-    assert_one_line_error(semnet("perform", "--network", net, "--input", raw), str(net), ":1:", "newer than this semnet")
+    assert_one_line_error(
+        semnet("perform", "--network", net, "--input", raw), str(net), ":1:", "newer than this semnet"
+    )
 
 
 def test_raw_log_given_to_learn(tmp_path, semnet):
@@ -155,7 +164,17 @@ def test_raw_log_given_to_learn(tmp_path, semnet):
 def test_sessions_swapped(tmp_path, semnet):
     raw = write_raw_log(tmp_path / "raw.mcap", ROOM_AND_SOFA, seconds=0.5)
     semnet("record-history", "--ontology", ONT, "--input", raw, "--out", tmp_path / "h.mcap", check=True)
-    proc = semnet("learn", "--ontology", ONT, "--history", tmp_path / "h.mcap", "--demo", tmp_path / "h.mcap", "--out", tmp_path / "n.yaml")
+    proc = semnet(
+        "learn",
+        "--ontology",
+        ONT,
+        "--history",
+        tmp_path / "h.mcap",
+        "--demo",
+        tmp_path / "h.mcap",
+        "--out",
+        tmp_path / "n.yaml",
+    )
     assert_one_line_error(proc, "history session, but it was given to --demo")
 
 
@@ -174,12 +193,16 @@ def test_ctrl_c_during_live_recording_leaves_a_valid_log(tmp_path):
     import time
     from pathlib import Path
 
-    from semnet_cli.logs import summarize
+    from semnet_cli.io.mcap_log import summarize
 
     out = tmp_path / "h.mcap"
     exe = Path(sys.executable).parent / "semnet"
-    proc = subprocess.Popen([str(exe), "record-history", "--ontology", ONT, "--input", "-", "--out", str(out)],
-                            stdin=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [str(exe), "record-history", "--ontology", ONT, "--input", "-", "--out", str(out)],
+        stdin=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     for k in range(30):
         proc.stdin.write(json.dumps({"t": k / 10, "topic": "/rfid", "msg": {"tags": [BLUE_BOX]}}) + "\n")
     proc.stdin.flush()
@@ -199,8 +222,21 @@ def test_learn_refuses_to_overwrite_a_file_that_is_not_a_network(tmp_path, semne
     raw = write_raw_log(tmp_path / "raw.mcap", ROOM_AND_SOFA, seconds=1.0)
     demo_raw = write_raw_log(tmp_path / "demo_raw.mcap", ROOM_AND_SOFA + [BLUE_BOX], seconds=1.0)
     semnet("record-history", "--ontology", ONT, "--input", raw, "--out", tmp_path / "h.mcap", check=True)
-    semnet("record-demo", "--ontology", ONT, "--behavior", "b", "--input", demo_raw, "--out", tmp_path / "d.mcap", check=True)
+    semnet(
+        "record-demo",
+        "--ontology",
+        ONT,
+        "--behavior",
+        "b",
+        "--input",
+        demo_raw,
+        "--out",
+        tmp_path / "d.mcap",
+        check=True,
+    )
     out = write(tmp_path / "notes.yaml", "just: notes\n")
-    proc = semnet("learn", "--ontology", ONT, "--history", tmp_path / "h.mcap", "--demo", tmp_path / "d.mcap", "--out", out)
+    proc = semnet(
+        "learn", "--ontology", ONT, "--history", tmp_path / "h.mcap", "--demo", tmp_path / "d.mcap", "--out", out
+    )
     assert_one_line_error(proc, "is not a network file; use --replace")
     assert out.read_text() == "just: notes\n"

@@ -1,4 +1,4 @@
-"""Closed loop (semnet_cli/closedloop.py, ``perform --sim``) and the second behaviour.
+"""Closed loop (semnet_cli/pipelines/closedloop.py, ``perform --sim``) and the second behaviour.
 
 One small network is learned once from the demo world: a history tour and one short
 demonstration of each behaviour (Moving Object, fetch_ball), sampled at 1 Hz for
@@ -14,17 +14,17 @@ from pathlib import Path
 import pytest
 import yaml
 
-from semnet_cli.closedloop import run_closed_loop, task_of
+from semnet_cli.core.learning import LearnSettings
+from semnet_cli.core.network import learn_network, load_network
+from semnet_cli.core.ontology import load_ontology
 from semnet_cli.errors import SemnetError
-from semnet_cli.events import EventCoding, EventSampler, drop_repeats, events_from_log, events_from_messages
-from semnet_cli.learning import LearnSettings
-from semnet_cli.logs import LogMessage, read_messages, summarize
-from semnet_cli.network import learn_network, load_network
-from semnet_cli.ontology import load_ontology
-from semnet_cli.perform import perform_log
-from semnet_cli.record import record_session
-from semnet_cli.simulate import SCRIPT_GOALS, Simulation, simulate
-from semnet_cli.world import load_world
+from semnet_cli.io.mcap_log import LogMessage, read_messages, summarize
+from semnet_cli.lowlevel.events import EventCoding, EventSampler, drop_repeats, events_from_log, events_from_messages
+from semnet_cli.pipelines.closedloop import run_closed_loop, task_of
+from semnet_cli.pipelines.perform import perform_log
+from semnet_cli.pipelines.record import record_session
+from semnet_cli.sim.simulate import SCRIPT_GOALS, Simulation, simulate
+from semnet_cli.sim.world import load_world
 
 ROOT = Path(__file__).resolve().parent.parent
 WORLD = ROOT / "demos" / "moving_object" / "world.yaml"
@@ -39,9 +39,19 @@ def two_behaviours(tmp_path_factory) -> tuple[Path, Path]:
     simulate(WORLD, "explore", d / "raw_history.mcap", seed=0, duration=39.0)
     record_session(ontology, params, [str(d / "raw_history.mcap")], str(d / "history.mcap"), "history")
     demos = []
-    for behaviour, script, situation in (("moving_object", "moving-object", "blue-box"), ("fetch_ball", "fetch-ball", "ball-in-bed-room")):
+    for behaviour, script, situation in (
+        ("moving_object", "moving-object", "blue-box"),
+        ("fetch_ball", "fetch-ball", "ball-in-bed-room"),
+    ):
         simulate(WORLD, script, d / f"raw_{behaviour}.mcap", seed=0, situation=situation)
-        record_session(ontology, params, [str(d / f"raw_{behaviour}.mcap")], str(d / f"{behaviour}.mcap"), "demonstration", behaviour)
+        record_session(
+            ontology,
+            params,
+            [str(d / f"raw_{behaviour}.mcap")],
+            str(d / f"{behaviour}.mcap"),
+            "demonstration",
+            behaviour,
+        )
         demos.append(str(d / f"{behaviour}.mcap"))
     learn_network(ONT, [str(d / "history.mcap")], demos, d / "net.yaml", LearnSettings(), {"rate": 1.0}, replace=True)
     simulate(WORLD, "moving-object", d / "raw_red_ball.mcap", seed=1, situation="red-ball")
@@ -93,7 +103,10 @@ def test_perform_recognises_one_behaviour_at_a_time_at_its_own_rate(two_behaviou
 def test_closed_loop_runs_the_robot_and_writes_a_deterministic_log(two_behaviours, tmp_path):
     _, net_path = two_behaviours
     network = load_network(net_path)
-    runs = [run_closed_loop(network, WORLD, "red-ball", seed=3, max_duration=12.0, out=tmp_path / f"run{i}.mcap") for i in (1, 2)]
+    runs = [
+        run_closed_loop(network, WORLD, "red-ball", seed=3, max_duration=12.0, out=tmp_path / f"run{i}.mcap")
+        for i in (1, 2)
+    ]
     assert (tmp_path / "run1.mcap").read_bytes() == (tmp_path / "run2.mcap").read_bytes()
     result = runs[0].to_json()
     assert result["task"] == "moving-object" and result["deliver_to"] == "storage_room"
@@ -112,8 +125,22 @@ def test_closed_loop_runs_the_robot_and_writes_a_deterministic_log(two_behaviour
 
 def test_closed_loop_cli(two_behaviours, tmp_path, semnet):
     _, net_path = two_behaviours
-    proc = semnet("perform", "--network", net_path, "--sim", WORLD, "--script", "ball-in-bed-room", "--seed", "1",
-                  "--max-duration", "5", "--json", "--out", tmp_path / "cl.mcap")
+    proc = semnet(
+        "perform",
+        "--network",
+        net_path,
+        "--sim",
+        WORLD,
+        "--script",
+        "ball-in-bed-room",
+        "--seed",
+        "1",
+        "--max-duration",
+        "5",
+        "--json",
+        "--out",
+        tmp_path / "cl.mcap",
+    )
     assert proc.returncode == 0, proc.stderr
     report = json.loads(proc.stdout)
     assert report["task"] == "fetch-ball" and report["deliver_to"] == "kitchen" and report["controller"] == "psl"
@@ -149,8 +176,17 @@ def test_closed_loop_refuses_a_network_without_libraries(tmp_path):
     write_raw_log(tmp_path / "h.mcap", ROOM_AND_SOFA, seconds=3.9, cmd=None)
     write_raw_log(tmp_path / "d.mcap", ROOM_AND_SOFA + [BLUE_BOX], seconds=5.9, cmd=None)
     record_session(ontology, params, [str(tmp_path / "h.mcap")], str(tmp_path / "hs.mcap"), "history")
-    record_session(ontology, params, [str(tmp_path / "d.mcap")], str(tmp_path / "ds.mcap"), "demonstration", "moving_object")
-    learn_network(ONT, [str(tmp_path / "hs.mcap")], [str(tmp_path / "ds.mcap")], tmp_path / "n.yaml", LearnSettings(), {"rate": 1.0})
+    record_session(
+        ontology, params, [str(tmp_path / "d.mcap")], str(tmp_path / "ds.mcap"), "demonstration", "moving_object"
+    )
+    learn_network(
+        ONT,
+        [str(tmp_path / "hs.mcap")],
+        [str(tmp_path / "ds.mcap")],
+        tmp_path / "n.yaml",
+        LearnSettings(),
+        {"rate": 1.0},
+    )
     with pytest.raises(SemnetError, match="no PSL library"):
         run_closed_loop(load_network(tmp_path / "n.yaml"), WORLD, "red-ball")
 
@@ -161,8 +197,14 @@ def _cmd(t: float, action: str) -> LogMessage:
 
 def test_before_sample_timing_pairs_each_scan_with_the_command_that_led_to_it():
     scan = {"ranges": [1.0], "angle_min": 0.0, "angle_increment": 0.1, "range_max": 5.0}
-    messages = [LogMessage("/scan", 0, scan), _cmd(0.0, "forward"), LogMessage("/scan", 100_000_000, scan), _cmd(0.1, "left"),
-                LogMessage("/scan", 200_000_000, scan), _cmd(0.2, "left")]
+    messages = [
+        LogMessage("/scan", 0, scan),
+        _cmd(0.0, "forward"),
+        LogMessage("/scan", 100_000_000, scan),
+        _cmd(0.1, "left"),
+        LogMessage("/scan", 200_000_000, scan),
+        _cmd(0.2, "left"),
+    ]
     at = events_from_messages(messages, 10.0, EventCoding(n_sectors=1))
     before = events_from_messages(messages, 10.0, EventCoding(n_sectors=1, command_timing="before_sample"))
     assert [e.action for e in at] == ["forward", "left", "left"]

@@ -1,12 +1,12 @@
-"""Context bias and behaviour recognition (semnet_cli/control.py)."""
+"""Context bias and behaviour recognition (semnet_cli/lowlevel/control.py)."""
 
 from __future__ import annotations
 
 import pytest
 
-from semnet_cli.control import BehaviourRecognizer, ContextController, propose_action
-from semnet_cli.events import Event
-from semnet_cli.psl import PSL
+from semnet_cli.lowlevel.control import BehaviourRecognizer, ContextController, propose_action
+from semnet_cli.lowlevel.events import Event
+from semnet_cli.lowlevel.psl import PSL
 
 NEAR, FAR = (0, 0), (3, 3)
 
@@ -148,12 +148,14 @@ def test_nearest_policy_keeps_an_unseen_state_from_stopping_the_robot(libraries:
 def test_low_level_model_trains_one_library_per_context_and_round_trips() -> None:
     import json
 
-    from semnet_cli.control import LowLevelModel
     from semnet_cli.errors import SemnetError
-    from semnet_cli.events import EventCoding
+    from semnet_cli.lowlevel.control import LowLevelModel
+    from semnet_cli.lowlevel.events import EventCoding
 
     coding = EventCoding(n_sectors=2)
-    model = LowLevelModel.train(coding, {"go_right": [AVOID_RIGHT], "go_left": [AVOID_LEFT, AVOID_LEFT]}, unknown="nearest")
+    model = LowLevelModel.train(
+        coding, {"go_right": [AVOID_RIGHT], "go_left": [AVOID_LEFT, AVOID_LEFT]}, unknown="nearest"
+    )
     assert sorted(model.libraries) == ["go_left", "go_right"]
     assert model.libraries["go_left"].predict_action([ev(FAR, "forward")]) == "left"
     data = json.loads(json.dumps(model.to_dict()))
@@ -171,8 +173,8 @@ def test_low_level_model_trains_one_library_per_context_and_round_trips() -> Non
 
 
 def test_next_action_accuracy_scores_each_proposal_against_the_next_command() -> None:
-    from semnet_cli.control import NextActionAccuracy
-    from semnet_cli.psl import Baselines
+    from semnet_cli.lowlevel.control import NextActionAccuracy
+    from semnet_cli.lowlevel.psl import Baselines
 
     train = [ev(FAR, "forward"), ev(FAR, "forward"), ev(NEAR, "left"), ev(FAR, "forward")]
     baselines = Baselines.fit([train])  # most frequent: forward; Markov: FAR,forward -> forward, NEAR,left -> forward

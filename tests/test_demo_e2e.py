@@ -28,8 +28,15 @@ def demo(tmp_path_factory) -> tuple[Path, Path, subprocess.CompletedProcess]:
     d = tmp_path_factory.mktemp("demo")
     out, report = d / "out", d / "report"
     bindir = Path(sys.executable).parent
-    env = {**os.environ, "OUT": str(out), "REPORT": str(report), "SEED": "0", "SEMNET": str(bindir / "semnet"),
-           "PYTHON": sys.executable, "PATH": f"{bindir}{os.pathsep}{os.environ.get('PATH', '')}"}
+    env = {
+        **os.environ,
+        "OUT": str(out),
+        "REPORT": str(report),
+        "SEED": "0",
+        "SEMNET": str(bindir / "semnet"),
+        "PYTHON": sys.executable,
+        "PATH": f"{bindir}{os.pathsep}{os.environ.get('PATH', '')}",
+    }
     proc = subprocess.run(["bash", str(RUN)], cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
     return out, report, proc
 
@@ -100,7 +107,11 @@ def test_report_fails_when_a_target_is_missed(demo, tmp_path: Path):
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     assert module.main(["--out", str(broken), "--report", str(tmp_path / "report")]) == 1
-    failed = [t["target"] for t in json.loads((tmp_path / "report" / "summary.json").read_text())["targets"] if not t["passed"]]
+    failed = [
+        t["target"]
+        for t in json.loads((tmp_path / "report" / "summary.json").read_text())["targets"]
+        if not t["passed"]
+    ]
     assert failed == ["red alone does not trigger"]
 
 
@@ -109,9 +120,14 @@ def test_report_has_both_behaviours_their_recognition_and_the_closed_loop(demo):
     s = _summary(report)
     assert [c["name"] for c in s["contexts"]] == ["fetch_ball", "moving_object"]
     fetch, moving = s["contexts"]
-    assert fetch["weights"]["ball1"] > fetch["weights"].get("box1", 0) and moving["weights"]["box1"] > moving["weights"]["ball1"]
+    assert (
+        fetch["weights"]["ball1"] > fetch["weights"].get("box1", 0)
+        and moving["weights"]["box1"] > moving["weights"]["ball1"]
+    )
     by = {r["situation"]: r for r in s["recognition"]}
-    assert {seg["context"] for seg in by["red-ball"]["segments"]} <= {"fetch_ball", "moving_object"} and by["red-ball"]["segments"]
+    assert {seg["context"] for seg in by["red-ball"]["segments"]} <= {"fetch_ball", "moving_object"} and by["red-ball"][
+        "segments"
+    ]
     assert by["no-object"]["segments"] == []
     runs = {run["situation"]: run for run in s["closed_loop"]}
     assert set(runs) == {"blue-box", "ball-in-bed-room", "red-ball"}

@@ -1,4 +1,4 @@
-"""Discretisation of sensory-motor samples into PSL events (semnet_cli/events.py)."""
+"""Discretisation of sensory-motor samples into PSL events (semnet_cli/lowlevel/events.py)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from semnet_cli.errors import SemnetError
-from semnet_cli.events import (
+from semnet_cli.io.mcap_log import LogMessage
+from semnet_cli.lowlevel.events import (
     NO_SCAN,
     STOP,
     Event,
@@ -19,7 +20,6 @@ from semnet_cli.events import (
     derive_action,
     events_from_messages,
 )
-from semnet_cli.logs import LogMessage
 
 S = 1_000_000_000
 
@@ -206,7 +206,7 @@ def test_bad_rate_is_refused() -> None:
 
 
 def test_event_distance_prefers_same_action_then_gripper_then_fewest_bins() -> None:
-    from semnet_cli.events import event_distance
+    from semnet_cli.lowlevel.events import event_distance
 
     here = Event((0, 2, 3), "open", "forward")
     assert event_distance(here, here) == (0, 0, 0)
@@ -227,9 +227,9 @@ def test_event_distance_prefers_same_action_then_gripper_then_fewest_bins() -> N
     )
 )
 def test_one_event_per_activation_sample_from_each_samples_latest_messages(stamps: list[tuple[int, str]]) -> None:
-    """The same sample grid as the activation engine (semnet_cli.perception.iter_samples)."""
-    from semnet_cli.events import EventSampler
-    from semnet_cli.perception import iter_samples
+    """The same sample grid as the activation engine (semnet_cli.core.perception.iter_samples)."""
+    from semnet_cli.core.perception import iter_samples
+    from semnet_cli.lowlevel.events import EventSampler
 
     stamps.sort()
     bodies = {"/scan": lambda i: {"ranges": [0.3 * (i % 5)]}, "/cmd": lambda i: {"linear": 0.1 * (i % 2)}}
@@ -244,13 +244,15 @@ def test_one_event_per_activation_sample_from_each_samples_latest_messages(stamp
             sampler.take(m)
         assert event == sampler.event()
         latest = sample.latest
-        expected = coding.encode(latest["/scan"].msg if "/scan" in latest else None, latest["/cmd"].msg if "/cmd" in latest else None)
+        expected = coding.encode(
+            latest["/scan"].msg if "/scan" in latest else None, latest["/cmd"].msg if "/cmd" in latest else None
+        )
         assert event == expected
 
 
 def test_events_from_a_logged_run(tmp_path) -> None:
-    from semnet_cli.events import events_from_log
-    from semnet_cli.logs import LogWriter
+    from semnet_cli.io.mcap_log import LogWriter
+    from semnet_cli.lowlevel.events import events_from_log
 
     path = tmp_path / "run.mcap"
     with LogWriter(path) as log:

@@ -1,4 +1,4 @@
-"""Table 1 of the paper fed straight into the statistics layer (SPEC section 5)."""
+"""Table 1 of the paper fed straight into the statistics layer (docs/model.md §5)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from semnet_cli.learning import LearnSettings, PhaseSummary, a_max, compare_phases
+from semnet_cli.core.learning import LearnSettings, PhaseSummary, a_max, compare_phases
 
 # Table 1 of the paper (the same file the demo's report compares against).
 PAPER_CSV = Path(__file__).resolve().parent.parent / "demos" / "moving_object" / "paper_table1.csv"
@@ -19,8 +19,15 @@ def _paper_rows() -> dict[str, tuple]:
     """node -> (mu_H, sigma_H, N_H, mu_L, sigma_L, N_L, paper weight or None)."""
     rows = {}
     for r in csv.DictReader(PAPER_CSV.read_text().splitlines()):
-        rows[r["node"]] = (float(r["mu_h"]), float(r["sigma_h"]), int(r["N_h"]), float(r["mu_l"]), float(r["sigma_l"]),
-                           int(r["N_l"]), float(r["w"]) if r["w"] else None)
+        rows[r["node"]] = (
+            float(r["mu_h"]),
+            float(r["sigma_h"]),
+            int(r["N_h"]),
+            float(r["mu_l"]),
+            float(r["sigma_l"]),
+            int(r["N_l"]),
+            float(r["w"]) if r["w"] else None,
+        )
     return rows
 
 
@@ -74,7 +81,7 @@ def test_uncorrected_paper_test_keeps_sofa1_the_known_discrepancy():
 def test_uncorrected_student_test_also_keeps_table1_and_chair1():
     kept = {n for n, r in run(correction="none", test="student").items() if r.kept}
     assert {"sofa1", "table1", "chair1"} <= kept
-    assert PAPER_KEPT <= kept
+    assert kept >= PAPER_KEPT
 
 
 def test_uncorrected_welch_test_keeps_sofa1_with_welch_df():
@@ -82,7 +89,7 @@ def test_uncorrected_welch_test_keeps_sofa1_with_welch_df():
     assert rows["sofa1"].kept
     vh, vl = 0.46**2 / 40, 0.35**2 / 60
     assert rows["sofa1"].df == pytest.approx((vh + vl) ** 2 / (vh**2 / 39 + vl**2 / 59), rel=1e-12)
-    assert PAPER_KEPT <= {n for n, r in rows.items() if r.kept}
+    assert {n for n, r in rows.items() if r.kept} >= PAPER_KEPT
 
 
 def test_zero_variance_rules_of_equation_5():

@@ -11,12 +11,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from semnet_cli.activation import SparseActivation
-from semnet_cli.learning import PhaseAccumulator
-from semnet_cli.logs import LogMessage, read_jsonl
-from semnet_cli.ontology import load_ontology, ontology_from_dict
-from semnet_cli.perception import Perception, iter_samples
-from semnet_cli.yamlio import dump_yaml, parse_yaml
+from semnet_cli.core.activation import SparseActivation
+from semnet_cli.core.learning import PhaseAccumulator
+from semnet_cli.core.ontology import load_ontology, ontology_from_dict
+from semnet_cli.core.perception import Perception, iter_samples
+from semnet_cli.io.mcap_log import LogMessage, read_jsonl
+from semnet_cli.io.yamlfile import dump_yaml, parse_yaml
 
 NODE_IDS = st.from_regex(r"[a-z][a-z0-9_]{0,6}", fullmatch=True)
 
@@ -30,7 +30,7 @@ def ontologies(draw):
         if draw(st.booleans()):
             attrs["energy"] = draw(st.integers(0, 6))
         nodes[node] = attrs
-    pairs = [(a, b) for i, a in enumerate(ids) for b in ids[i + 1:]]
+    pairs = [(a, b) for i, a in enumerate(ids) for b in ids[i + 1 :]]
     chosen = draw(st.lists(st.sampled_from(pairs), unique=True, max_size=10))
     links = []
     for a, b in chosen:
@@ -40,8 +40,18 @@ def ontologies(draw):
         if directed:
             link["directed"] = True
         links.append(link if (weight != 1.0 or directed) else [a, b, link["type"]])
-    tags = {f"T{i}": draw(st.lists(st.sampled_from(ids), min_size=1, max_size=3, unique=True)) for i in range(draw(st.integers(0, 4)))}
-    return {"semnet": 1, "name": "p", "defaults": {"energy": draw(st.integers(0, 5))}, "nodes": nodes, "links": links, "tags": tags}
+    tags = {
+        f"T{i}": draw(st.lists(st.sampled_from(ids), min_size=1, max_size=3, unique=True))
+        for i in range(draw(st.integers(0, 4)))
+    }
+    return {
+        "semnet": 1,
+        "name": "p",
+        "defaults": {"energy": draw(st.integers(0, 5))},
+        "nodes": nodes,
+        "links": links,
+        "tags": tags,
+    }
 
 
 @settings(max_examples=80, deadline=None)
@@ -62,8 +72,11 @@ def test_apartment_round_trip(tmp_path):
 
 
 RECORDS = st.lists(
-    st.tuples(st.integers(0, 10_000), st.sampled_from(["/rfid", "/cmd", "/x"]),
-              st.dictionaries(st.sampled_from(["a", "tags", "v"]), st.integers(-5, 5), max_size=3)),
+    st.tuples(
+        st.integers(0, 10_000),
+        st.sampled_from(["/rfid", "/cmd", "/x"]),
+        st.dictionaries(st.sampled_from(["a", "tags", "v"]), st.integers(-5, 5), max_size=3),
+    ),
     max_size=30,
 )
 

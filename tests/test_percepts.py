@@ -11,12 +11,18 @@ from pathlib import Path
 import pytest
 
 from semnet_cli.errors import SemnetError
-from semnet_cli.events import PERCEPT_CODING, Event, EventCoding, EventSampler, events_from_messages, sensory_distance
-from semnet_cli.logs import LogMessage
-from semnet_cli.psl import PSL
-from semnet_cli.control import ContextController
-from semnet_cli.simulate import SensingTutor, Simulation, simulate, world_coding
-from semnet_cli.world import load_world
+from semnet_cli.io.mcap_log import LogMessage
+from semnet_cli.lowlevel.control import ContextController
+from semnet_cli.lowlevel.events import (
+    PERCEPT_CODING,
+    Event,
+    EventCoding,
+    EventSampler,
+    sensory_distance,
+)
+from semnet_cli.lowlevel.psl import PSL
+from semnet_cli.sim.simulate import SensingTutor, Simulation, simulate, world_coding
+from semnet_cli.sim.world import load_world
 
 ROOT = Path(__file__).resolve().parent.parent
 WORLD = ROOT / "demos" / "moving_object" / "world.yaml"
@@ -30,9 +36,22 @@ def scan(ranges: list[float], range_max: float = 8.0) -> dict:
 
 
 CODING = EventCoding(
-    n_sectors=0, range_edges=(), front_edges=(0.25, 0.6), bearing_edges=(-0.9, -0.12, 0.12, 0.9), nearest=True,
-    nearest_edges=(0.55,), gap=True, gap_min=2.5, gap_window=3, held_ignore=0.7, held_width=1.0,
-    room_tags=("R1", "R2"), fixed_tags=("F1",), object_edges=(0.6,), tag_memory=3, command_timing="before_sample",
+    n_sectors=0,
+    range_edges=(),
+    front_edges=(0.25, 0.6),
+    bearing_edges=(-0.9, -0.12, 0.12, 0.9),
+    nearest=True,
+    nearest_edges=(0.55,),
+    gap=True,
+    gap_min=2.5,
+    gap_window=3,
+    held_ignore=0.7,
+    held_width=1.0,
+    room_tags=("R1", "R2"),
+    fixed_tags=("F1",),
+    object_edges=(0.6,),
+    tag_memory=3,
+    command_timing="before_sample",
 )
 
 
@@ -80,7 +99,14 @@ def test_percept_coding_round_trips_and_old_codings_keep_their_dict() -> None:
     again = EventCoding.from_dict(CODING.to_dict())
     assert again == CODING
     assert set(EventCoding(n_sectors=3).to_dict()) == {
-        "version", "n_sectors", "range_edges", "include_gripper", "linear_threshold", "angular_threshold", "command_timing"}
+        "version",
+        "n_sectors",
+        "range_edges",
+        "include_gripper",
+        "linear_threshold",
+        "angular_threshold",
+        "command_timing",
+    }
     with pytest.raises(SemnetError, match="nearest must be true or false"):
         EventCoding.from_dict({**CODING.to_dict(), "nearest": 1})
     with pytest.raises(SemnetError, match="bearing_edges"):
@@ -137,7 +163,7 @@ def test_percept_coding_defaults() -> None:
 
 
 def test_trim_idle_keeps_the_first_stop_of_the_end() -> None:
-    from semnet_cli.lowlevel import trim_idle
+    from semnet_cli.lowlevel.model import trim_idle
 
     go, stop = Event((0,), "open", "forward"), Event((1,), "open", "stop")
     assert trim_idle([go, stop, Event((2,), "open", "stop"), stop]) == [go, stop]
@@ -157,11 +183,11 @@ def test_sensory_nearest_skips_events_that_predict_nothing() -> None:
 def test_psl_drives_the_demonstrated_task_in_closed_loop(tmp_path: Path) -> None:
     """Sensing-tutor tours and demonstrations, learned with the percept coding: PSL alone
     delivers the box from a start pose no demonstration had (bench_closedloop in small)."""
-    from semnet_cli.closedloop import run_closed_loop
-    from semnet_cli.learning import LearnSettings
-    from semnet_cli.network import learn_network, load_network
-    from semnet_cli.ontology import load_ontology
-    from semnet_cli.record import record_session
+    from semnet_cli.core.learning import LearnSettings
+    from semnet_cli.core.network import learn_network, load_network
+    from semnet_cli.core.ontology import load_ontology
+    from semnet_cli.pipelines.closedloop import run_closed_loop
+    from semnet_cli.pipelines.record import record_session
 
     ontology_path = ROOT / "ontologies" / "apartment.yaml"
     ontology = load_ontology(ontology_path)

@@ -1,4 +1,4 @@
-"""Predictive Sequence Learning (semnet_cli/psl.py): SPEC section 7's semantics, by hand and by property."""
+"""Predictive Sequence Learning (semnet_cli/lowlevel/psl.py): docs/model.md §7's semantics, by hand and by property."""
 
 from __future__ import annotations
 
@@ -13,8 +13,8 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from semnet_cli.errors import SemnetError
-from semnet_cli.events import Event
-from semnet_cli.psl import (
+from semnet_cli.lowlevel.events import Event
+from semnet_cli.lowlevel.psl import (
     PSL,
     MarkovAction,
     MostFrequentAction,
@@ -31,7 +31,7 @@ def table(model: PSL) -> dict[tuple[str, str], tuple[int, int]]:
     return {("".join(map(str, h.context)), str(h.target)): (h.hits, h.misses) for h in model.hypotheses()}
 
 
-# --------------------------------------------------------------- SPEC section 7's example
+# --------------------------------------------------------------- docs/model.md §7's example
 
 
 def test_abcc_library_checked_by_hand() -> None:
@@ -157,15 +157,13 @@ def test_predict_sequence_matches_predict_on_every_prefix() -> None:
 
 
 def oracle_fit(sequences: list[str], max_length: int) -> dict[tuple[str, str], list[int]]:
-    """SPEC section 7 written the slow, obvious way: a flat dict of hypotheses, every
+    """docs/model.md §7 written the slow, obvious way: a flat dict of hypotheses, every
     context tested against the history directly. Values are [hits, misses, serial]."""
     lib: dict[tuple[str, str], list[int]] = {}
     serial = 0
     for seq in sequences:
         for t in range(len(seq) - 1):
-            matching = [
-                (ctx, tgt) for (ctx, tgt) in lib if len(ctx) <= t + 1 and seq[t + 1 - len(ctx) : t + 1] == ctx
-            ]
+            matching = [(ctx, tgt) for (ctx, tgt) in lib if len(ctx) <= t + 1 and seq[t + 1 - len(ctx) : t + 1] == ctx]
             target = seq[t + 1]
             if not matching:
                 lib[(seq[t], target)] = [1, 0, serial]
@@ -279,7 +277,7 @@ def test_same_data_and_seed_give_identical_bytes_in_other_processes() -> None:
     """Nothing may depend on Python's per-process string hashing (set or hash order)."""
     script = (
         "import random, sys\n"
-        "from semnet_cli.psl import PSL\n"
+        "from semnet_cli.lowlevel.psl import PSL\n"
         "rng = random.Random(7)\n"
         "words = ['fwd', 'left', 'right', 'stop', 'grip']\n"
         "seqs = [[rng.choice(words) for _ in range(300)] for _ in range(3)]\n"
@@ -386,7 +384,7 @@ def test_nearest_known_event_stands_in_for_an_unseen_one() -> None:
 
 
 def test_baselines_round_trip_and_refuse_newer_versions() -> None:
-    from semnet_cli.psl import Baselines
+    from semnet_cli.lowlevel.psl import Baselines
 
     a, b = Event((0,), "open", "forward"), Event((1,), "closed", "grasp")
     baselines = Baselines.fit([[a, a, b, a], [b, b]])

@@ -11,11 +11,11 @@ import pytest
 from rawlogs import BLUE_BOX, RED_BALL, ROOM_AND_SOFA, T0_NS, write_raw_log
 
 from semnet_cli.cli import main
+from semnet_cli.core.network import load_network
+from semnet_cli.core.ontology import load_ontology, ontology_from_dict
 from semnet_cli.errors import SemnetError
-from semnet_cli.logs import ACTIVATION_TOPIC, NS_PER_S, LogWriter
-from semnet_cli.network import load_network
-from semnet_cli.ontology import load_ontology, ontology_from_dict
-from semnet_cli.show import Scene, _forest_layout, build_scene, layout, read_activation, render, to_dot
+from semnet_cli.io.mcap_log import ACTIVATION_TOPIC, NS_PER_S, LogWriter
+from semnet_cli.pipelines.show import Scene, _forest_layout, build_scene, layout, read_activation, render
 
 ONT = "ontologies/apartment.yaml"
 
@@ -28,17 +28,53 @@ def learned(tmp_path_factory) -> tuple[Path, Path]:
     write_raw_log(d / "d.mcap", ROOM_AND_SOFA + [BLUE_BOX], seconds=5.9)
     write_raw_log(d / "r.mcap", ROOM_AND_SOFA + [RED_BALL], seconds=2.0)
     assert main(["record-history", "--ontology", ONT, "--input", str(d / "h.mcap"), "--out", str(d / "H.mcap")]) == 0
-    assert main(["record-demo", "--ontology", ONT, "--behavior", "moving_object", "--input", str(d / "d.mcap"), "--out", str(d / "D.mcap")]) == 0
-    assert main(["learn", "--ontology", ONT, "--history", str(d / "H.mcap"), "--demo", str(d / "D.mcap"), "--out", str(d / "net.yaml")]) == 0
-    assert main(["perform", "--network", str(d / "net.yaml"), "--input", str(d / "r.mcap"), "--out", str(d / "P.mcap")]) == 0
+    assert (
+        main(
+            [
+                "record-demo",
+                "--ontology",
+                ONT,
+                "--behavior",
+                "moving_object",
+                "--input",
+                str(d / "d.mcap"),
+                "--out",
+                str(d / "D.mcap"),
+            ]
+        )
+        == 0
+    )
+    assert (
+        main(
+            [
+                "learn",
+                "--ontology",
+                ONT,
+                "--history",
+                str(d / "H.mcap"),
+                "--demo",
+                str(d / "D.mcap"),
+                "--out",
+                str(d / "net.yaml"),
+            ]
+        )
+        == 0
+    )
+    assert (
+        main(["perform", "--network", str(d / "net.yaml"), "--input", str(d / "r.mcap"), "--out", str(d / "P.mcap")])
+        == 0
+    )
     return d / "net.yaml", d / "P.mcap"
 
 
 def _activation_log(path: Path, samples: list[dict[str, float]], period_s: float = 1.0) -> Path:
     with LogWriter(path) as log:
         for k, values in enumerate(samples):
-            log.write(ACTIVATION_TOPIC, T0_NS + round(k * period_s * NS_PER_S),
-                      {"sample": k, "nodes": list(values), "values": list(values.values())})
+            log.write(
+                ACTIVATION_TOPIC,
+                T0_NS + round(k * period_s * NS_PER_S),
+                {"sample": k, "nodes": list(values), "values": list(values.values())},
+            )
     return path
 
 
@@ -51,7 +87,7 @@ def test_dot_of_the_ontology_has_every_node_and_typed_link(tmp_path: Path):
     assert text.startswith('graph "apartment" {') and text.rstrip().endswith("}")
     for node in o.node_ids:
         assert re.search(rf'^  "{node}" \[label="{re.escape(o.label(node))}"', text, re.M), node
-    assert text.count(' -- ') == 19 and text.count('[label="is-a"]') == 19
+    assert text.count(" -- ") == 19 and text.count('[label="is-a"]') == 19
     assert '"box1" -- "box" [label="is-a"]' in text
 
 
@@ -73,8 +109,12 @@ def test_activation_is_read_at_the_nearest_sample_and_eq6_is_shown(learned, tmp_
     scene = build_scene(net_path, perform_log, at_s=1.04)
     assert scene.sample == 10 and scene.at_s == pytest.approx(1.0)
     a = scene.activation
-    # steady reads of the red ball's tag (SPEC section 4's worked example, mirrored)
-    assert a["ball1"] == pytest.approx(1.0) and a["movable_object"] == pytest.approx(0.5) and a["box1"] == pytest.approx(0.125)
+    # steady reads of the red ball's tag (docs/model.md §4)
+    assert (
+        a["ball1"] == pytest.approx(1.0)
+        and a["movable_object"] == pytest.approx(0.5)
+        and a["box1"] == pytest.approx(0.125)
+    )
     ctx = scene.contexts[0]
     assert ctx.activation == pytest.approx(sum(w * a.get(n, 0.0) for n, w in ctx.weights.items()))
     assert 0.6 < ctx.ratio < 0.62
@@ -124,8 +164,13 @@ def test_forest_layout_puts_classes_above_instances():
 
 
 def test_graphs_that_are_not_forests_get_a_seeded_spring_layout():
-    data = {"semnet": 1, "name": "diamond", "nodes": {"a": {}, "b": {}, "c": {}, "d": {}},
-            "links": [["a", "b", "is-a"], ["a", "c", "is-a"], ["b", "d", "is-a"], ["c", "d", "is-a"]], "tags": {}}
+    data = {
+        "semnet": 1,
+        "name": "diamond",
+        "nodes": {"a": {}, "b": {}, "c": {}, "d": {}},
+        "links": [["a", "b", "is-a"], ["a", "c", "is-a"], ["b", "d", "is-a"], ["c", "d", "is-a"]],
+        "tags": {},
+    }
     o = ontology_from_dict(data)
     assert _forest_layout(o) is None
     first, second = layout(Scene("t", o)), layout(Scene("t", o))
@@ -133,7 +178,7 @@ def test_graphs_that_are_not_forests_get_a_seeded_spring_layout():
 
 
 def _render_in_fresh_process(args: list[str]) -> None:
-    code = f"from semnet_cli.show import render; render(*{args!r})"
+    code = f"from semnet_cli.pipelines.show import render; render(*{args!r})"
     subprocess.run([sys.executable, "-c", code], check=True, capture_output=True)
 
 

@@ -11,9 +11,9 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from semnet_cli.errors import SemnetError
-from semnet_cli.logs import read_messages, summarize
-from semnet_cli.simulate import ACTIONS, FOXGLOVE_SCAN_TOPIC, Simulation, cast_rays, simulate
-from semnet_cli.world import load_world, point_segment_distance, world_from_text
+from semnet_cli.io.mcap_log import read_messages, summarize
+from semnet_cli.sim.simulate import ACTIONS, FOXGLOVE_SCAN_TOPIC, Simulation, cast_rays, simulate
+from semnet_cli.sim.world import load_world, point_segment_distance, world_from_text
 
 DEMO_WORLD = Path("demos/moving_object/world.yaml")
 
@@ -168,7 +168,10 @@ def test_no_teleport_and_no_overlap(actions, seed):
         assert step <= vmax * period * 1.5  # 1.5: wheel-slip noise headroom
         assert abs(math.remainder(obs.pose.theta - prev[2], 2 * math.pi)) <= world.robot.turn_speed * period * 1.5
         box = sim.object_pose("box1")
-        assert math.hypot(box[0] - prev_box[0], box[1] - prev_box[1]) <= vmax * period * 1.5 + 1e-3 + world.robot.turn_speed * period * 1.5 * 0.6
+        assert (
+            math.hypot(box[0] - prev_box[0], box[1] - prev_box[1])
+            <= vmax * period * 1.5 + 1e-3 + world.robot.turn_speed * period * 1.5 * 0.6
+        )
         assert point_segment_distance(np.array([[obs.pose.x, obs.pose.y]]), walls).min() >= world.robot.radius - 1e-9
         assert math.hypot(box[0] - obs.pose.x, box[1] - obs.pose.y) >= world.robot.radius + 0.15 - 1e-3
         prev, prev_box = (obs.pose.x, obs.pose.y, obs.pose.theta), box
@@ -294,7 +297,14 @@ def test_no_object_run_follows_the_route_without_grasping(tmp_path: Path):
     result = simulate(DEMO_WORLD, "moving-object", out, seed=2, situation="no-object")
     assert result.script_completed and not result.task_succeeded
     assert result.final_pose["room"] == "storage_room"
-    assert {m.msg["action"] for m in read_messages(out, ["/cmd"])} <= {"forward", "forward_left", "forward_right", "left", "right", "stop"}
+    assert {m.msg["action"] for m in read_messages(out, ["/cmd"])} <= {
+        "forward",
+        "forward_left",
+        "forward_right",
+        "left",
+        "right",
+        "stop",
+    }
 
 
 def test_same_seed_same_bytes_other_seed_other_bytes(tmp_path: Path):
@@ -324,12 +334,33 @@ def test_cli_simulate_prints_json_and_bad_worlds_exit_2(tmp_path: Path, capsys):
     from semnet_cli.cli import main
 
     out = tmp_path / "run.mcap"
-    assert main(["simulate", "--world", str(DEMO_WORLD), "--script", "moving-object", "--situation", "red-ball",
-                 "--seed", "4", "--duration", "5", "--out", str(out), "--json"]) == 0
+    assert (
+        main(
+            [
+                "simulate",
+                "--world",
+                str(DEMO_WORLD),
+                "--script",
+                "moving-object",
+                "--situation",
+                "red-ball",
+                "--seed",
+                "4",
+                "--duration",
+                "5",
+                "--out",
+                str(out),
+                "--json",
+            ]
+        )
+        == 0
+    )
     doc = json.loads(capsys.readouterr().out)
     assert doc["situation"] == "red-ball" and doc["duration_s"] == pytest.approx(4.9) and out.exists()
     bad = tmp_path / "bad.yaml"
-    bad.write_text(DEMO_WORLD.read_text().replace("width: 1.0}", "width: 9.0}", 1))  # its ontology path is now wrong too
+    bad.write_text(
+        DEMO_WORLD.read_text().replace("width: 1.0}", "width: 9.0}", 1)
+    )  # its ontology path is now wrong too
     assert main(["simulate", "--world", str(bad), "--script", "explore", "--out", str(tmp_path / "no.mcap")]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith(f"semnet: error: {bad}:") and "\n" not in err

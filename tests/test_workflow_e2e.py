@@ -2,7 +2,7 @@
 
 Steady reads make every activation constant, so every number can be computed by hand:
 in the demonstration box1's tag gives box1 = box = blue = color = 1, movable_object = 1/2,
-ball = 1/4, ball1 = 1/8, red = green = 1/3 (SPEC section 4); these nodes are 0 throughout
+ball = 1/4, ball1 = 1/8, red = green = 1/3 (docs/model.md §4); these nodes are 0 throughout
 the history, so zero variance in both phases with different means keeps exactly them
 (equation 5), and w_x = a_x / S with S = sum of those nine values (equations 2-3).
 """
@@ -15,16 +15,34 @@ import pytest
 import yaml
 from rawlogs import BLUE_BOX, RED_BALL, ROOM_AND_SOFA, write_raw_log
 
-from semnet_cli.logs import read_messages, summarize
+from semnet_cli.io.mcap_log import read_messages, summarize
 
 ONT = "ontologies/apartment.yaml"
-DEMO_VALUES = {"box1": 1.0, "box": 1.0, "movable_object": 0.5, "ball": 0.25, "ball1": 0.125,
-               "blue": 1.0, "color": 1.0, "red": 1 / 3, "green": 1 / 3}
+DEMO_VALUES = {
+    "box1": 1.0,
+    "box": 1.0,
+    "movable_object": 0.5,
+    "ball": 0.25,
+    "ball1": 0.125,
+    "blue": 1.0,
+    "color": 1.0,
+    "red": 1 / 3,
+    "green": 1 / 3,
+}
 S = sum(DEMO_VALUES.values())
 A_MAX = sum(v * v for v in DEMO_VALUES.values()) / S
 # red ball read steadily: the mirror image (ball1 = ball = red = color = 1, box = 1/4, ...)
-RED_BALL_VALUES = {"ball1": 1.0, "ball": 1.0, "movable_object": 0.5, "box": 0.25, "box1": 0.125,
-                   "red": 1.0, "color": 1.0, "blue": 1 / 3, "green": 1 / 3}
+RED_BALL_VALUES = {
+    "ball1": 1.0,
+    "ball": 1.0,
+    "movable_object": 0.5,
+    "box": 0.25,
+    "box1": 0.125,
+    "red": 1.0,
+    "color": 1.0,
+    "blue": 1 / 3,
+    "green": 1 / 3,
+}
 A_RED = sum(DEMO_VALUES[n] * RED_BALL_VALUES[n] for n in DEMO_VALUES) / S
 
 
@@ -37,11 +55,33 @@ def learned(tmp_path_factory):
     write_raw_log(d / "raw_demo.mcap", ROOM_AND_SOFA + [BLUE_BOX], seconds=5.9)  # 60 samples
     write_raw_log(d / "raw_redball.mcap", ROOM_AND_SOFA + [RED_BALL], seconds=2.0)
     write_raw_log(d / "raw_empty.mcap", ROOM_AND_SOFA, seconds=2.0)
-    run_semnet("record-history", "--ontology", ONT, "--input", d / "raw_history.mcap", "--out", d / "history.mcap", check=True)
-    run_semnet("record-demo", "--ontology", ONT, "--behavior", "moving_object", "--input", d / "raw_demo.mcap",
-               "--out", d / "demo.mcap", check=True)
-    proc = run_semnet("learn", "--ontology", ONT, "--history", d / "history.mcap", "--demo", d / "demo.mcap",
-                      "--out", d / "net.yaml", check=True)
+    run_semnet(
+        "record-history", "--ontology", ONT, "--input", d / "raw_history.mcap", "--out", d / "history.mcap", check=True
+    )
+    run_semnet(
+        "record-demo",
+        "--ontology",
+        ONT,
+        "--behavior",
+        "moving_object",
+        "--input",
+        d / "raw_demo.mcap",
+        "--out",
+        d / "demo.mcap",
+        check=True,
+    )
+    proc = run_semnet(
+        "learn",
+        "--ontology",
+        ONT,
+        "--history",
+        d / "history.mcap",
+        "--demo",
+        d / "demo.mcap",
+        "--out",
+        d / "net.yaml",
+        check=True,
+    )
     return d, proc
 
 
@@ -81,8 +121,18 @@ def test_learn_keeps_the_demonstrated_nodes_with_hand_computed_weights(learned):
 
 def test_perform_red_ball_generalises_to_the_context(learned, semnet):
     d, _ = learned
-    proc = semnet("perform", "--network", d / "net.yaml", "--input", d / "raw_redball.mcap", "--json",
-                  "--expect", "moving_object", "--out", d / "perform.mcap")
+    proc = semnet(
+        "perform",
+        "--network",
+        d / "net.yaml",
+        "--input",
+        d / "raw_redball.mcap",
+        "--json",
+        "--expect",
+        "moving_object",
+        "--out",
+        d / "perform.mcap",
+    )
     assert proc.returncode == 0, proc.stderr
     report = json.loads(proc.stdout)
     assert report["samples"] == 21 and report["duration_s"] == pytest.approx(2.0)
@@ -97,7 +147,9 @@ def test_perform_red_ball_generalises_to_the_context(learned, semnet):
 
 def test_perform_without_object_does_not_trigger_and_expect_exits_1(learned, semnet):
     d, _ = learned
-    proc = semnet("perform", "--network", d / "net.yaml", "--input", d / "raw_empty.mcap", "--json", "--expect", "moving_object")
+    proc = semnet(
+        "perform", "--network", d / "net.yaml", "--input", d / "raw_empty.mcap", "--json", "--expect", "moving_object"
+    )
     assert proc.returncode == 1
     report = json.loads(proc.stdout)
     assert report["contexts"]["moving_object"]["triggered"] is False
@@ -107,7 +159,9 @@ def test_perform_without_object_does_not_trigger_and_expect_exits_1(learned, sem
 
 def test_perform_reads_live_json_lines_like_the_log(learned, semnet):
     d, _ = learned
-    lines = [json.dumps({"t": k / 10, "topic": "/rfid", "msg": {"tags": ROOM_AND_SOFA + [RED_BALL]}}) for k in range(21)]
+    lines = [
+        json.dumps({"t": k / 10, "topic": "/rfid", "msg": {"tags": ROOM_AND_SOFA + [RED_BALL]}}) for k in range(21)
+    ]
     proc = semnet("perform", "--network", d / "net.yaml", "--input", "-", "--json", input="\n".join(lines) + "\n")
     assert proc.returncode == 0, proc.stderr
     ctx = json.loads(proc.stdout)["contexts"]["moving_object"]
@@ -116,7 +170,9 @@ def test_perform_reads_live_json_lines_like_the_log(learned, semnet):
 
 def test_record_from_stdin_writes_a_valid_session(tmp_path, semnet):
     lines = [json.dumps({"t": k / 10, "topic": "/rfid", "msg": {"tags": [BLUE_BOX]}}) for k in range(5)]
-    proc = semnet("record-history", "--ontology", ONT, "--input", "-", "--out", tmp_path / "h.mcap", input="\n".join(lines))
+    proc = semnet(
+        "record-history", "--ontology", ONT, "--input", "-", "--out", tmp_path / "h.mcap", input="\n".join(lines)
+    )
     assert proc.returncode == 0, proc.stderr
     assert summarize(tmp_path / "h.mcap").metadata["semnet.session"]["samples"] == "5"
 
@@ -124,22 +180,65 @@ def test_record_from_stdin_writes_a_valid_session(tmp_path, semnet):
 def test_outputs_are_byte_identical_across_runs(learned, tmp_path, semnet):
     d, _ = learned
     for i in (1, 2):
-        semnet("record-demo", "--ontology", ONT, "--behavior", "moving_object", "--input", d / "raw_demo.mcap",
-               "--out", tmp_path / f"demo{i}.mcap", check=True)
-        semnet("learn", "--ontology", ONT, "--history", d / "history.mcap", "--demo", tmp_path / f"demo{i}.mcap",
-               "--out", tmp_path / f"net{i}.yaml", check=True)
+        semnet(
+            "record-demo",
+            "--ontology",
+            ONT,
+            "--behavior",
+            "moving_object",
+            "--input",
+            d / "raw_demo.mcap",
+            "--out",
+            tmp_path / f"demo{i}.mcap",
+            check=True,
+        )
+        semnet(
+            "learn",
+            "--ontology",
+            ONT,
+            "--history",
+            d / "history.mcap",
+            "--demo",
+            tmp_path / f"demo{i}.mcap",
+            "--out",
+            tmp_path / f"net{i}.yaml",
+            check=True,
+        )
     assert (tmp_path / "demo1.mcap").read_bytes() == (tmp_path / "demo2.mcap").read_bytes()
-    assert (tmp_path / "net1.yaml").read_bytes().replace(b"demo1", b"demoX") == (tmp_path / "net2.yaml").read_bytes().replace(b"demo2", b"demoX")
+    assert (tmp_path / "net1.yaml").read_bytes().replace(b"demo1", b"demoX") == (
+        tmp_path / "net2.yaml"
+    ).read_bytes().replace(b"demo2", b"demoX")
 
 
 def test_learn_adds_a_second_context_to_an_existing_network(learned, tmp_path, semnet):
     d, _ = learned
     write_raw_log(tmp_path / "raw_ball.mcap", ROOM_AND_SOFA + [RED_BALL], seconds=5.9)
-    semnet("record-demo", "--ontology", ONT, "--behavior", "fetch_ball", "--input", tmp_path / "raw_ball.mcap",
-           "--out", tmp_path / "ball.mcap", check=True)
+    semnet(
+        "record-demo",
+        "--ontology",
+        ONT,
+        "--behavior",
+        "fetch_ball",
+        "--input",
+        tmp_path / "raw_ball.mcap",
+        "--out",
+        tmp_path / "ball.mcap",
+        check=True,
+    )
     net = tmp_path / "net.yaml"
     net.write_bytes((d / "net.yaml").read_bytes())
-    semnet("learn", "--ontology", ONT, "--history", d / "history.mcap", "--demo", tmp_path / "ball.mcap", "--out", net, check=True)
+    semnet(
+        "learn",
+        "--ontology",
+        ONT,
+        "--history",
+        d / "history.mcap",
+        "--demo",
+        tmp_path / "ball.mcap",
+        "--out",
+        net,
+        check=True,
+    )
     contexts = yaml.safe_load(net.read_text())["contexts"]
     assert set(contexts) == {"fetch_ball", "moving_object"}
     proc = semnet("perform", "--network", net, "--input", d / "raw_redball.mcap", "--json")
@@ -152,8 +251,20 @@ def test_learn_adds_a_second_context_to_an_existing_network(learned, tmp_path, s
 
 def test_learn_with_energy_override_recomputes_from_raw_topics(learned, tmp_path, semnet):
     d, _ = learned
-    semnet("learn", "--ontology", ONT, "--history", d / "history.mcap", "--demo", d / "demo.mcap", "--energy", "1",
-           "--out", tmp_path / "net1.yaml", check=True)
+    semnet(
+        "learn",
+        "--ontology",
+        ONT,
+        "--history",
+        d / "history.mcap",
+        "--demo",
+        d / "demo.mcap",
+        "--energy",
+        "1",
+        "--out",
+        tmp_path / "net1.yaml",
+        check=True,
+    )
     net = yaml.safe_load((tmp_path / "net1.yaml").read_text())
     assert net["parameters"]["energy"] == 1
     kept = {n for n, row in net["contexts"]["moving_object"]["nodes"].items() if row["kept"]}
@@ -179,7 +290,16 @@ def test_learn_trains_a_psl_library_and_perform_proposes_actions(learned, semnet
     # 60 samples, one change: (no command yet, stop) then (open, forward) for good -> 2 events, (e0) => e1
     assert psl["events"] == 2 and psl["hypotheses"] == 1
     assert low["normal"]["events"] == 2  # the history's commands train the normal-state library
-    proc = semnet("perform", "--network", d / "net.yaml", "--input", d / "raw_redball.mcap", "--json", "--out", d / "perf_psl.mcap")
+    proc = semnet(
+        "perform",
+        "--network",
+        d / "net.yaml",
+        "--input",
+        d / "raw_redball.mcap",
+        "--json",
+        "--out",
+        d / "perf_psl.mcap",
+    )
     report = json.loads(proc.stdout)
     assert report["controller"] == "psl"
     assert report["recognition"] == [{"context": "moving_object", "from_s": 0.0, "to_s": 2.0, "samples": 21}]
@@ -198,28 +318,74 @@ def test_psl_rate_of_its_own(learned, tmp_path, semnet):
     """--psl-rate 5 with activation at 10 Hz: 11 low-level ticks (every 0.2 s) over 21 activation samples."""
     d, _ = learned
     net = tmp_path / "net5.yaml"
-    semnet("learn", "--ontology", ONT, "--history", d / "history.mcap", "--demo", d / "demo.mcap", "--psl-rate", "5",
-           "--out", net, check=True)
+    semnet(
+        "learn",
+        "--ontology",
+        ONT,
+        "--history",
+        d / "history.mcap",
+        "--demo",
+        d / "demo.mcap",
+        "--psl-rate",
+        "5",
+        "--out",
+        net,
+        check=True,
+    )
     assert yaml.safe_load(net.read_text())["low_level"]["rate"] == 5.0
-    proc = semnet("perform", "--network", net, "--input", d / "raw_redball.mcap", "--json", "--out", tmp_path / "p.mcap")
+    proc = semnet(
+        "perform", "--network", net, "--input", d / "raw_redball.mcap", "--json", "--out", tmp_path / "p.mcap"
+    )
     report = json.loads(proc.stdout)
     assert report["samples"] == 21 and report["contexts"]["moving_object"]["active_fraction"] == 1.0
     actions = list(read_messages(tmp_path / "p.mcap", ["/semnet/action"]))
     assert [m.t_ns for m in actions] == [k * 200_000_000 for k in range(11)]
     assert [m.msg["sample"] for m in actions] == list(range(0, 21, 2))  # the activation sample at the same time
     # adding a context with another PSL rate is refused (libraries must read the same events)
-    bad = semnet("learn", "--ontology", ONT, "--history", d / "history.mcap", "--demo", d / "demo.mcap", "--psl-rate", "10",
-                 "--out", net)
+    bad = semnet(
+        "learn",
+        "--ontology",
+        ONT,
+        "--history",
+        d / "history.mcap",
+        "--demo",
+        d / "demo.mcap",
+        "--psl-rate",
+        "10",
+        "--out",
+        net,
+    )
     assert bad.returncode == 2 and "5 Hz, not 10 Hz" in bad.stderr and bad.stderr.count("\n") == 1
-    zero = semnet("learn", "--ontology", ONT, "--history", d / "history.mcap", "--demo", d / "demo.mcap", "--psl-rate", "0",
-                  "--out", tmp_path / "n0.yaml")
+    zero = semnet(
+        "learn",
+        "--ontology",
+        ONT,
+        "--history",
+        d / "history.mcap",
+        "--demo",
+        d / "demo.mcap",
+        "--psl-rate",
+        "0",
+        "--out",
+        tmp_path / "n0.yaml",
+    )
     assert zero.returncode == 2 and "--psl-rate must be a positive number" in zero.stderr
 
 
 def test_several_inputs_are_pooled_one_period_apart(learned, tmp_path, semnet):
     d, _ = learned
-    semnet("record-history", "--ontology", ONT, "--input", d / "raw_empty.mcap", "--input", d / "raw_redball.mcap",
-           "--out", tmp_path / "pooled.mcap", check=True)
+    semnet(
+        "record-history",
+        "--ontology",
+        ONT,
+        "--input",
+        d / "raw_empty.mcap",
+        "--input",
+        d / "raw_redball.mcap",
+        "--out",
+        tmp_path / "pooled.mcap",
+        check=True,
+    )
     times = [m.t_ns for m in read_messages(tmp_path / "pooled.mcap", ["/semnet/activation"])]
     runs = [m.msg["run"] for m in read_messages(tmp_path / "pooled.mcap", ["/semnet/activation"])]
     assert len(times) == 42 and runs == [0] * 21 + [1] * 21
@@ -227,7 +393,16 @@ def test_several_inputs_are_pooled_one_period_apart(learned, tmp_path, semnet):
     # the second run starts afresh: its first sample holds only its own reads
     first_of_run2 = list(read_messages(tmp_path / "pooled.mcap", ["/semnet/activation"]))[21].msg
     assert "ball1" in first_of_run2["nodes"] and "box1" in first_of_run2["nodes"]
-    proc = semnet("perform", "--network", d / "net.yaml", "--input", d / "raw_empty.mcap", "--input", d / "raw_redball.mcap", "--json")
+    proc = semnet(
+        "perform",
+        "--network",
+        d / "net.yaml",
+        "--input",
+        d / "raw_empty.mcap",
+        "--input",
+        d / "raw_redball.mcap",
+        "--json",
+    )
     report = json.loads(proc.stdout)
     assert report["samples"] == 42 and report["duration_s"] == pytest.approx(4.1)
     assert report["contexts"]["moving_object"]["first_trigger_s"] == pytest.approx(2.1)

@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from semnet_cli.core.ontology import load_ontology
 from semnet_cli.errors import SemnetError
-from semnet_cli.ontology import load_ontology
-from semnet_cli.world import Rect, RfidSpec, load_world, point_segment_distance, world_from_text
+from semnet_cli.sim.world import Rect, RfidSpec, load_world, point_segment_distance, world_from_text
 
 DEMO_WORLD = Path("demos/moving_object/world.yaml")
 
@@ -45,7 +45,9 @@ def test_demo_world_has_the_papers_apartment():
     world = load_world(DEMO_WORLD)
     assert list(world.rooms) == ["bed_room", "living_room", "kitchen", "storage_room"]
     assert set(world.furniture) == {"sofa1", "table1", "chair1", "chair2", "chair3"}
-    assert {"no-object", "blue-box", "red-ball", "red-box", "blue-ball", "red-only", "ball-only"} <= set(world.situations)
+    assert {"no-object", "blue-box", "red-ball", "red-box", "blue-ball", "red-only", "ball-only"} <= set(
+        world.situations
+    )
     assert world.situations["no-object"] == ()
     assert world.task.deliver_to == "storage_room"
     # the tags are the ontology's: each object tag activates what the apartment database says
@@ -103,7 +105,11 @@ def test_minimal_world_loads():
 @pytest.mark.parametrize(
     ("edit", "line", "fragment"),
     [
-        (("  a: {rect: [0, 0, 4, 4], tag: T-A}", "  a: {rect: [0, 0, 4, 4], tag: T-A, colour: red}"), 5, "unknown key 'colour'"),
+        (
+            ("  a: {rect: [0, 0, 4, 4], tag: T-A}", "  a: {rect: [0, 0, 4, 4], tag: T-A, colour: red}"),
+            5,
+            "unknown key 'colour'",
+        ),
         (("  b: {rect: [4, 0, 8, 4], tag: T-B}", "  b: {rect: [3, 0, 8, 4], tag: T-B}"), 6, "overlaps room 'a'"),
         (("at: [4.0, 2.0]", "at: [3.0, 2.0]"), 8, "not on a wall shared"),
         (("at: [4.0, 2.0], width: 1.0", "at: [4.0, 2.0], width: 5.0"), 8, "does not fit"),
@@ -112,7 +118,6 @@ def test_minimal_world_loads():
         (("[{object: cube, at: [6.0, 2.0]}]", "[{object: cube, at: [9.0, 2.0]}]"), 15, "outside every room"),
         (("robot: {start: [2.0, 2.0, 0.0]}", "robot: {start: [1.0, 0.7, 0.0]}"), 17, "overlaps furniture 'desk'"),
         (("[{object: cube, at: [6.0, 2.0]}]", "[{object: cube, at: [2.2, 2.0]}]"), 15, "overlaps the robot's start"),
-
         (("task: {deliver_to: a,", "task: {deliver_to: c,"), 16, "unknown room 'c'"),
         (("semnet: 1", "semnet: 2"), 1, "format version"),
         (("shape: box", "shape: cone"), 12, "object shape must be one of"),
@@ -129,7 +134,8 @@ def test_bad_worlds_name_the_line(edit, line, fragment):
 
 def test_objects_of_a_situation_must_not_overlap():
     text = MINIMAL.replace("objects:\n", "objects:\n  ball: {shape: ball, size: 0.2, tag: T-E}\n").replace(
-        "[{object: cube, at: [6.0, 2.0]}]", "[{object: cube, at: [6.0, 2.0]}, {object: ball, at: [6.2, 2.0]}]")
+        "[{object: cube, at: [6.0, 2.0]}]", "[{object: cube, at: [6.0, 2.0]}, {object: ball, at: [6.2, 2.0]}]"
+    )
     err = _error(text)
     assert err.line == 16 and "object 'ball' in situation 'cube' overlaps object 'cube'" in err.message
 
@@ -154,7 +160,9 @@ def test_malformed_yaml_and_missing_file(tmp_path: Path):
 
 def test_world_tags_are_checked_against_the_ontology(tmp_path: Path):
     text = DEMO_WORLD.read_text().replace("tag: E200-2005", "tag: E200-9999")
-    text = text.replace("ontology: ../../ontologies/apartment.yaml", f"ontology: {Path('ontologies/apartment.yaml').resolve()}")
+    text = text.replace(
+        "ontology: ../../ontologies/apartment.yaml", f"ontology: {Path('ontologies/apartment.yaml').resolve()}"
+    )
     path = tmp_path / "world.yaml"
     path.write_text(text)
     with pytest.raises(SemnetError) as info:

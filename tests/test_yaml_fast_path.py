@@ -5,9 +5,11 @@ from __future__ import annotations
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from semnet_cli.yamlio import _parse_with_loader, parse_yaml
+from semnet_cli.io.yamlfile import _parse_with_loader, parse_yaml
 
-TOKENS = st.sampled_from(["a", "b_1", "yes", "no", "on", "null", "1e3", "0x1f", "12", "n.5", "~", "Off", "x-y", "true", "3.5"])
+TOKENS = st.sampled_from(
+    ["a", "b_1", "yes", "no", "on", "null", "1e3", "0x1f", "12", "n.5", "~", "Off", "x-y", "true", "3.5"]
+)
 
 
 def ontology_text(ids: list[str], types: list[str], labels: list[str | None]) -> str:
@@ -22,8 +24,11 @@ def ontology_text(ids: list[str], types: list[str], labels: list[str | None]) ->
 
 
 @settings(max_examples=25, deadline=None)
-@given(st.lists(TOKENS, min_size=1, max_size=5), st.lists(TOKENS, min_size=1, max_size=4),
-       st.lists(st.one_of(st.none(), TOKENS, st.just("Living Room")), min_size=1, max_size=3))
+@given(
+    st.lists(TOKENS, min_size=1, max_size=5),
+    st.lists(TOKENS, min_size=1, max_size=4),
+    st.lists(st.one_of(st.none(), TOKENS, st.just("Living Room")), min_size=1, max_size=3),
+)
 def test_fast_path_equals_the_safe_loader(id_pool, type_pool, label_pool):
     n = 1500
     ids = [f"{id_pool[i % len(id_pool)]}" if i < len(id_pool) else f"n{i}" for i in range(n)]
@@ -39,7 +44,7 @@ def test_fast_path_equals_the_safe_loader(id_pool, type_pool, label_pool):
 
 
 def test_fast_path_is_taken_for_canonical_large_blocks(monkeypatch):
-    import semnet_cli.yamlio as yamlio
+    import semnet_cli.io.yamlfile as yamlio
 
     ids = [f"n{i}" for i in range(2000)]
     text = ontology_text(ids, ["is-a"] * 2000, [None] * 2000) + "# " + "x" * 200_000 + "\n"

@@ -32,8 +32,22 @@ PAPER_RED_BALL_A = 0.5246
 PAPER_RED_BALL_RATIO = 0.63
 A_MAX_TOLERANCE = 0.02
 PAPER_KEPT = {"box", "box1", "blue", "movable_object", "green", "ball1", "red", "ball", "color"}
-PLACES_AND_FURNITURE = {"place", "living_room", "bed_room", "kitchen", "storage_room", "furniture", "sofa", "table",
-                        "chair", "sofa1", "table1", "chair1", "chair2", "chair3"}
+PLACES_AND_FURNITURE = {
+    "place",
+    "living_room",
+    "bed_room",
+    "kitchen",
+    "storage_room",
+    "furniture",
+    "sofa",
+    "table",
+    "chair",
+    "sofa1",
+    "table1",
+    "chair1",
+    "chair2",
+    "chair3",
+}
 N_H, N_L = 40, 60
 
 # Table 1 of the paper, in its row order: mu_H, sigma_H, N_H, mu_L, sigma_L, N_L, t, DF, CI, w ("" = removed).
@@ -85,21 +99,58 @@ def table1(network: dict[str, Any]) -> tuple[list[str], list[list[Any]]]:
     ctx = network["contexts"]["moving_object"]
     labels = {n: (a or {}).get("label", n) for n, a in network["ontology"]["nodes"].items()}
     paper = {row["node"]: row for row in csv.DictReader(PAPER_TABLE1.read_text().splitlines())}
-    header = ["node", "mu_H", "sigma_H", "N_H", "mu_L", "sigma_L", "N_L", "t", "DF", "t_crit", "kept", "w",
-              "paper mu_H", "paper sigma_H", "paper N_H", "paper mu_L", "paper sigma_L", "paper N_L", "paper t",
-              "paper DF", "paper CI", "paper w"]
+    header = [
+        "node",
+        "mu_H",
+        "sigma_H",
+        "N_H",
+        "mu_L",
+        "sigma_L",
+        "N_L",
+        "t",
+        "DF",
+        "t_crit",
+        "kept",
+        "w",
+        "paper mu_H",
+        "paper sigma_H",
+        "paper N_H",
+        "paper mu_L",
+        "paper sigma_L",
+        "paper N_L",
+        "paper t",
+        "paper DF",
+        "paper CI",
+        "paper w",
+    ]
     order = list(paper) + [n for n in ctx["nodes"] if n not in paper]
     rows = []
     for node in order:
         ours = ctx["nodes"][node]
         p = paper.get(node, {})
         t = ours.get("t") if ours.get("tested", True) else None
-        rows.append([
-            labels.get(node, node), ours["mu_h"], ours["sigma_h"], ours["N_h"], ours["mu_l"], ours["sigma_l"], ours["N_l"],
-            t, ours.get("df"), ours.get("t_crit"), bool(ours["kept"]), ours.get("weight") if ours["kept"] else None,
-            *(float(p[k]) if k in p and p[k] != "" and k not in ("N_h", "N_l", "df") else (int(p[k]) if k in p and p[k] != "" else None)
-              for k in ("mu_h", "sigma_h", "N_h", "mu_l", "sigma_l", "N_l", "t", "df", "ci", "w")),
-        ])
+        rows.append(
+            [
+                labels.get(node, node),
+                ours["mu_h"],
+                ours["sigma_h"],
+                ours["N_h"],
+                ours["mu_l"],
+                ours["sigma_l"],
+                ours["N_l"],
+                t,
+                ours.get("df"),
+                ours.get("t_crit"),
+                bool(ours["kept"]),
+                ours.get("weight") if ours["kept"] else None,
+                *(
+                    float(p[k])
+                    if k in p and p[k] != "" and k not in ("N_h", "N_l", "df")
+                    else (int(p[k]) if k in p and p[k] != "" else None)
+                    for k in ("mu_h", "sigma_h", "N_h", "mu_l", "sigma_l", "N_l", "t", "df", "ci", "w")
+                ),
+            ]
+        )
     return header, rows
 
 
@@ -115,9 +166,18 @@ def energy_plot(points: list[tuple[int, float, float, bool]], threshold: float, 
     ax.plot(energies, [p[1] for p in points], "o-", color="#b2182b", label="red ball: max A_c / A_max")
     ax.plot(energies, [p[2] for p in points], "s--", color="#2166ac", label="A_max of the learned context")
     ax.axhline(threshold, color="#555555", lw=1, ls=":", label=f"threshold {threshold:g}")
-    ax.axhline(PAPER_RED_BALL_RATIO, color="#b2182b", lw=0.8, ls="-.", alpha=0.6, label="paper: red ball 63% (energy unstated)")
+    ax.axhline(
+        PAPER_RED_BALL_RATIO, color="#b2182b", lw=0.8, ls="-.", alpha=0.6, label="paper: red ball 63% (energy unstated)"
+    )
     for e, ratio, _, trig in points:
-        ax.annotate(f"{ratio:.0%}", (e, ratio), textcoords="offset points", xytext=(0, -14 if trig else 8), ha="center", fontsize=8)
+        ax.annotate(
+            f"{ratio:.0%}",
+            (e, ratio),
+            textcoords="offset points",
+            xytext=(0, -14 if trig else 8),
+            ha="center",
+            fontsize=8,
+        )
     ax.set_xlabel("energy (link levels activation spreads)")
     ax.set_ylabel("value")
     ax.set_xticks(energies)
@@ -129,13 +189,21 @@ def energy_plot(points: list[tuple[int, float, float, bool]], threshold: float, 
     fig.savefig(path, format="png", metadata={"Software": "semnet demo"})
 
 
-def _two_behaviours(network: dict[str, Any], out: Path) -> tuple[list[dict[str, Any]], list[dict[str, Any]], dict[str, Any]]:
+def _two_behaviours(
+    network: dict[str, Any], out: Path
+) -> tuple[list[dict[str, Any]], list[dict[str, Any]], dict[str, Any]]:
     """The learned contexts, who was recognised when on each test run, and the closed-loop run."""
     contexts = []
     for name, ctx in sorted(network["contexts"].items()):
         weights = {n: float(w) for n, w in sorted(ctx.get("weights", {}).items(), key=lambda kv: -kv[1]) if w > 0}
-        contexts.append({"name": name, "a_max": float(ctx["a_max"]), "weights": weights,
-                         "hypotheses": (ctx.get("psl") or {}).get("hypotheses")})
+        contexts.append(
+            {
+                "name": name,
+                "a_max": float(ctx["a_max"]),
+                "weights": weights,
+                "hypotheses": (ctx.get("psl") or {}).get("hypotheses"),
+            }
+        )
     rows = []
     for name, *_ in SITUATIONS:
         segments = json.loads((out / "perform" / f"{name}.json").read_text()).get("recognition", [])
@@ -167,7 +235,8 @@ def main(argv: list[str] | None = None) -> int:
     header, rows = table1(network)
     (report / "table1.md").write_text(
         f"Table 1, Moving Object (ours: seed {args.seed}, {args.rate:g} Hz, n_H = {n_h}, n_L = {n_l}; "
-        f"A_max = {a_max:.4f}, paper 0.8214)\n\n" + _markdown(header, rows))
+        f"A_max = {a_max:.4f}, paper 0.8214)\n\n" + _markdown(header, rows)
+    )
     (report / "table1.csv").write_text(_csv(header, rows))
 
     situations = []
@@ -176,25 +245,60 @@ def main(argv: list[str] | None = None) -> int:
         sim = json.loads((out / "raw" / f"test-{name}.json").read_text())
         verdict = "triggers" if summary["triggered"] else "does not trigger"
         ok = None if expected is None else summary["triggered"] == expected
-        situations.append({
-            "situation": name, "tag": tag, "perceived": perceived, "max_activation": summary["max_activation"],
-            "max_ratio": summary["max_ratio"], "triggered": summary["triggered"], "first_trigger_s": summary["first_trigger_s"],
-            "active_fraction": summary["active_fraction"], "expected": expected, "verdict": verdict, "as_expected": ok,
-            "task_succeeded": sim["task_succeeded"],
-        })
-    s_header = ["situation", "tag", "perceived", "max A_c", "max A_c / A_max", "verdict", "first trigger (s)", "expected", "object delivered"]
-    s_rows = [[s["situation"], s["tag"], s["perceived"], s["max_activation"], f"{s['max_ratio']:.1%}", s["verdict"],
-               s["first_trigger_s"], {True: "trigger", False: "no trigger", None: "-"}[s["expected"]], s["task_succeeded"]]
-              for s in situations]
+        situations.append(
+            {
+                "situation": name,
+                "tag": tag,
+                "perceived": perceived,
+                "max_activation": summary["max_activation"],
+                "max_ratio": summary["max_ratio"],
+                "triggered": summary["triggered"],
+                "first_trigger_s": summary["first_trigger_s"],
+                "active_fraction": summary["active_fraction"],
+                "expected": expected,
+                "verdict": verdict,
+                "as_expected": ok,
+                "task_succeeded": sim["task_succeeded"],
+            }
+        )
+    s_header = [
+        "situation",
+        "tag",
+        "perceived",
+        "max A_c",
+        "max A_c / A_max",
+        "verdict",
+        "first trigger (s)",
+        "expected",
+        "object delivered",
+    ]
+    s_rows = [
+        [
+            s["situation"],
+            s["tag"],
+            s["perceived"],
+            s["max_activation"],
+            f"{s['max_ratio']:.1%}",
+            s["verdict"],
+            s["first_trigger_s"],
+            {True: "trigger", False: "no trigger", None: "-"}[s["expected"]],
+            s["task_succeeded"],
+        ]
+        for s in situations
+    ]
     (report / "situations.md").write_text(
-        f"Test situations (seed {args.seed + 1}), A_max = {a_max:.4f}, threshold {threshold:g}\n\n" + _markdown(s_header, s_rows))
+        f"Test situations (seed {args.seed + 1}), A_max = {a_max:.4f}, threshold {threshold:g}\n\n"
+        + _markdown(s_header, s_rows)
+    )
     (report / "situations.csv").write_text(_csv(s_header, s_rows))
 
     energy = []
     for e in range(1, 7):
         summary = json.loads((out / "energy" / f"red-ball-e{e}.json").read_text())["contexts"]["moving_object"]
         energy.append((e, float(summary["max_ratio"]), float(summary["a_max"]), bool(summary["triggered"])))
-    (report / "energy.csv").write_text(_csv(["energy", "red_ball_max_ratio", "a_max", "triggered"], [list(p) for p in energy]))
+    (report / "energy.csv").write_text(
+        _csv(["energy", "red_ball_max_ratio", "a_max", "triggered"], [list(p) for p in energy])
+    )
     energy_plot(energy, threshold, report / "energy.png")
 
     by_name = {s["situation"]: s for s in situations}
@@ -202,26 +306,60 @@ def main(argv: list[str] | None = None) -> int:
     targets = [
         ("n_H = 40 and n_L = 60 samples", n_h == N_H and n_l == N_L, f"n_H = {n_h}, n_L = {n_l}"),
         ("the context keeps exactly the paper's nine nodes", kept == PAPER_KEPT, ", ".join(sorted(kept))),
-        ("no place or furniture node is kept", not (kept & PLACES_AND_FURNITURE), ", ".join(sorted(kept & PLACES_AND_FURNITURE)) or "none"),
-        (f"A_max within {A_MAX_TOLERANCE} of {PAPER_A_MAX}", abs(a_max - PAPER_A_MAX) <= A_MAX_TOLERANCE, f"A_max = {a_max:.4f}"),
-        ("the red ball triggers Moving Object (ratio >= 0.6)", red["triggered"] and red["max_ratio"] >= threshold, f"{red['max_ratio']:.1%}"),
+        (
+            "no place or furniture node is kept",
+            not (kept & PLACES_AND_FURNITURE),
+            ", ".join(sorted(kept & PLACES_AND_FURNITURE)) or "none",
+        ),
+        (
+            f"A_max within {A_MAX_TOLERANCE} of {PAPER_A_MAX}",
+            abs(a_max - PAPER_A_MAX) <= A_MAX_TOLERANCE,
+            f"A_max = {a_max:.4f}",
+        ),
+        (
+            "the red ball triggers Moving Object (ratio >= 0.6)",
+            red["triggered"] and red["max_ratio"] >= threshold,
+            f"{red['max_ratio']:.1%}",
+        ),
         ("red alone does not trigger", not by_name["red-only"]["triggered"], f"{by_name['red-only']['max_ratio']:.1%}"),
-        ("ball alone does not trigger", not by_name["ball-only"]["triggered"], f"{by_name['ball-only']['max_ratio']:.1%}"),
-        ("no object does not trigger", not by_name["no-object"]["triggered"], f"{by_name['no-object']['max_ratio']:.1%}"),
+        (
+            "ball alone does not trigger",
+            not by_name["ball-only"]["triggered"],
+            f"{by_name['ball-only']['max_ratio']:.1%}",
+        ),
+        (
+            "no object does not trigger",
+            not by_name["no-object"]["triggered"],
+            f"{by_name['no-object']['max_ratio']:.1%}",
+        ),
     ]
     contexts_doc, recognition_rows, closed_loop = _two_behaviours(network, out)
     demo_sim = json.loads((out / "raw" / "demonstration.json").read_text())
     history_sim = json.loads((out / "raw" / "history.json").read_text())
 
     summary_doc = {
-        "seed": args.seed, "rate_hz": args.rate, "n_h": n_h, "n_l": n_l, "a_max": a_max, "paper_a_max": PAPER_A_MAX,
-        "threshold": threshold, "kept": sorted(kept), "weights": ctx.get("weights", {}),
-        "red_ball": {"max_activation": red["max_activation"], "max_ratio": red["max_ratio"],
-                     "paper_activation": PAPER_RED_BALL_A, "paper_ratio": PAPER_RED_BALL_RATIO},
-        "situations": situations, "energy": [{"energy": e, "red_ball_max_ratio": r, "a_max": a, "triggered": t} for e, r, a, t in energy],
+        "seed": args.seed,
+        "rate_hz": args.rate,
+        "n_h": n_h,
+        "n_l": n_l,
+        "a_max": a_max,
+        "paper_a_max": PAPER_A_MAX,
+        "threshold": threshold,
+        "kept": sorted(kept),
+        "weights": ctx.get("weights", {}),
+        "red_ball": {
+            "max_activation": red["max_activation"],
+            "max_ratio": red["max_ratio"],
+            "paper_activation": PAPER_RED_BALL_A,
+            "paper_ratio": PAPER_RED_BALL_RATIO,
+        },
+        "situations": situations,
+        "energy": [{"energy": e, "red_ball_max_ratio": r, "a_max": a, "triggered": t} for e, r, a, t in energy],
         "simulation": {"history": history_sim, "demonstration": demo_sim},
         "targets": [{"target": name, "passed": bool(ok), "value": value} for name, ok, value in targets],
-        "contexts": contexts_doc, "recognition": recognition_rows, "closed_loop": closed_loop,
+        "contexts": contexts_doc,
+        "recognition": recognition_rows,
+        "closed_loop": closed_loop,
     }
     (report / "summary.json").write_text(json.dumps(summary_doc, indent=2, sort_keys=True) + "\n")
 
@@ -234,34 +372,72 @@ def main(argv: list[str] | None = None) -> int:
         "## Targets\n",
         _markdown(["target", "result", "value"], [[n, "PASS" if ok else "FAIL", v] for n, ok, v in targets]),
         "## Headline numbers\n",
-        _markdown(["quantity", "ours", "paper"], [
-            ["A_max", f"{a_max:.4f}", f"{PAPER_A_MAX:.4f}"],
-            ["red ball A_c (max over the run)", f"{red['max_activation']:.4f}", f"{PAPER_RED_BALL_A:.4f}"],
-            ["red ball A_c / A_max", f"{red['max_ratio']:.1%}", "63%"],
-            ["kept nodes", str(len(kept)), "9"],
-        ]),
+        _markdown(
+            ["quantity", "ours", "paper"],
+            [
+                ["A_max", f"{a_max:.4f}", f"{PAPER_A_MAX:.4f}"],
+                ["red ball A_c (max over the run)", f"{red['max_activation']:.4f}", f"{PAPER_RED_BALL_A:.4f}"],
+                ["red ball A_c / A_max", f"{red['max_ratio']:.1%}", "63%"],
+                ["kept nodes", str(len(kept)), "9"],
+            ],
+        ),
         "## Context weights\n",
         _markdown(["node", "w"], weights_rows),
         "## Test situations\n",
         (report / "situations.md").read_text().split("\n", 2)[2],
         "## Two behaviours: contexts, recognition, closed loop\n",
-        _markdown(["context", "A_max", "kept nodes (weight)", "PSL hypotheses"],
-                  [[c["name"], f"{c['a_max']:.4f}", ", ".join(f"{n} {w:.3f}" for n, w in c["weights"].items()), c["hypotheses"]]
-                   for c in contexts_doc]),
+        _markdown(
+            ["context", "A_max", "kept nodes (weight)", "PSL hypotheses"],
+            [
+                [
+                    c["name"],
+                    f"{c['a_max']:.4f}",
+                    ", ".join(f"{n} {w:.3f}" for n, w in c["weights"].items()),
+                    c["hypotheses"],
+                ]
+                for c in contexts_doc
+            ],
+        ),
         "Which context the low-level controller recognised when, on each test run (PSL recognition among the candidates):\n",
-        _markdown(["situation", "recognised (context from-to s)"], [[r["situation"], r["spans"]] for r in recognition_rows]),
+        _markdown(
+            ["situation", "recognised (context from-to s)"], [[r["situation"], r["spans"]] for r in recognition_rows]
+        ),
         f"Closed loop (seed {args.seed + 1}, `semnet perform --sim`; PSL chooses every action; the network learned from "
         "the sensing tutor's demonstrations, see `run.sh` step 3b; success rates over 20 seeds: `make bench`):\n",
-        _markdown(["situation", "task", "result", "recognised (context from-to s)", "ticks with no context", "object ended at"],
-                  [[run["situation"], run["task"],
-                    f"succeeded after {run['success_s']:.1f} s" if run["succeeded"] else f"not achieved in {run['duration_s']:.1f} s",
-                    ", ".join(f"{seg['context']} {seg['from_s']:.0f}-{seg['to_s']:.0f}" for seg in run.get("recognition", [])) or "none",
-                    f"{run['normal_ticks']} of {run['ticks']}", run["object_at"]] for run in closed_loop]),
+        _markdown(
+            [
+                "situation",
+                "task",
+                "result",
+                "recognised (context from-to s)",
+                "ticks with no context",
+                "object ended at",
+            ],
+            [
+                [
+                    run["situation"],
+                    run["task"],
+                    f"succeeded after {run['success_s']:.1f} s"
+                    if run["succeeded"]
+                    else f"not achieved in {run['duration_s']:.1f} s",
+                    ", ".join(
+                        f"{seg['context']} {seg['from_s']:.0f}-{seg['to_s']:.0f}" for seg in run.get("recognition", [])
+                    )
+                    or "none",
+                    f"{run['normal_ticks']} of {run['ticks']}",
+                    run["object_at"],
+                ]
+                for run in closed_loop
+            ],
+        ),
         "## Table 1 next to the paper\n",
         (report / "table1.md").read_text().split("\n", 2)[2],
         "## Energy\n",
         "![red ball against energy](energy.png)\n",
-        _markdown(["energy", "red ball ratio", "A_max", "triggered"], [[e, f"{r:.1%}", f"{a:.4f}", t] for e, r, a, t in energy]),
+        _markdown(
+            ["energy", "red ball ratio", "A_max", "triggered"],
+            [[e, f"{r:.1%}", f"{a:.4f}", t] for e, r, a, t in energy],
+        ),
         "## Figures\n",
         "Figure 2, the history network (activation at its peak sample):\n\n![history](fig2-history-network.png)\n",
         "Figure 3, the learned network with its weights:\n\n![learned](fig3-learned-network.png)\n",

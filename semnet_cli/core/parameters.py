@@ -1,4 +1,4 @@
-"""The activation parameters of SPEC section 4, shared by recording, learning and performing.
+"""The activation parameters of docs/model.md §4, shared by recording, learning and performing.
 
 They live in the ontology's ``defaults`` (``energy`` may also be set per node), may be
 overridden on the command line, and are stored in every session log and network file so
@@ -16,7 +16,7 @@ COMBINE_MODES = ("sum", "max")
 
 @dataclass(frozen=True)
 class ActivationParams:
-    """Parameters of perception, spreading and decay (SPEC section 4)."""
+    """Parameters of perception, spreading and decay (docs/model.md §4)."""
 
     rate: float = 10.0  #: samples per second
     decay_delay: float = 1.0  #: seconds a perceived node stays a source after its last read
@@ -60,7 +60,9 @@ class ActivationParams:
         return asdict(self)
 
 
-PARAMETER_TYPES: dict[str, type] = {f.name: (int if f.name == "energy" else str if f.name == "combine" else float) for f in fields(ActivationParams)}
+PARAMETER_TYPES: dict[str, type] = {
+    f.name: (int if f.name == "energy" else str if f.name == "combine" else float) for f in fields(ActivationParams)
+}
 
 
 def coerce_parameter(name: str, value: Any) -> Any:

@@ -15,7 +15,7 @@ changes`` keeps one event per change of the binned state (:func:`events.drop_rep
 
 The history sessions, too, are the tutor driving the robot: their events train the
 *normal-state* library (``low_level.normal``), which drives the robot when no context is a
-candidate (see :class:`semnet_cli.control.ContextController`).
+candidate (see :class:`semnet_cli.lowlevel.control.ContextController`).
 """
 
 from __future__ import annotations
@@ -25,12 +25,12 @@ from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
-from semnet_cli.control import ContextController, LowLevelModel
+from semnet_cli.core.learning import Context
 from semnet_cli.errors import SemnetError
-from semnet_cli.events import EventCoding, EventSampler, action_of, drop_repeats, events_from_log
-from semnet_cli.learning import Context
-from semnet_cli.logs import summarize
-from semnet_cli.psl import PSL, Baselines
+from semnet_cli.io.mcap_log import summarize
+from semnet_cli.lowlevel.control import ContextController, LowLevelModel
+from semnet_cli.lowlevel.events import EventCoding, EventSampler, action_of, drop_repeats, events_from_log
+from semnet_cli.lowlevel.psl import PSL, Baselines
 
 DEFAULT_MAX_LENGTH = 10
 DEFAULT_RATE = 10.0
@@ -61,13 +61,13 @@ def _descends(ontology: Any, node: str, cls: str) -> bool:
 
 
 def ontology_coding(ontology: Any) -> EventCoding:
-    """The event coding of a new network: :data:`semnet_cli.events.PERCEPT_CODING`, with
+    """The event coding of a new network: :data:`semnet_cli.lowlevel.events.PERCEPT_CODING`, with
     the room tags (tags of nodes that are-a ``place``, sorted) and the fixed landmarks'
     tags (``furniture``) from the ontology. An ontology without a ``place`` class gets
     :data:`SECTOR_CODING` (the percept features need to know which tags are rooms)."""
     from dataclasses import replace
 
-    from semnet_cli.events import PERCEPT_CODING
+    from semnet_cli.lowlevel.events import PERCEPT_CODING
 
     if ontology is None or ROOM_CLASS not in getattr(ontology, "node_ids", ()):
         return SECTOR_CODING
@@ -95,7 +95,9 @@ def default_low_level(rate: float | None = None, ontology: Any = None) -> dict[s
 
 def check_rate(rate: float | None, what: str = "--psl-rate") -> None:
     """A low-level rate must be a positive, finite number of samples per second."""
-    if rate is not None and (isinstance(rate, bool) or not isinstance(rate, (int, float)) or not (math.isfinite(rate) and rate > 0)):
+    if rate is not None and (
+        isinstance(rate, bool) or not isinstance(rate, (int, float)) or not (math.isfinite(rate) and rate > 0)
+    ):
         raise SemnetError(f"{what} must be a positive number of samples per second, got {rate!r}")
 
 
@@ -121,7 +123,7 @@ def trim_idle(events: list[Any]) -> list[Any]:
     of ``stop`` commands (the tutor done, the log still running) are left out, so that a
     behaviour's library does not learn to stand still wherever it looks like the end of
     its task. A demonstration that never stops is kept whole."""
-    from semnet_cli.events import STOP, action_of
+    from semnet_cli.lowlevel.events import STOP, action_of
 
     end = len(events)
     while end > 1 and action_of(events[end - 1]) == STOP and action_of(events[end - 2]) == STOP:
@@ -173,7 +175,9 @@ def train_low_level(
     usable_history = [p for p in (history or []) if _has_commands(p)]
     normal = [session_events(p, rate_hz, coding, mode) for p in usable_history]
     if usable_history and settings.get("attend", False):
-        normal += _before_contexts(network, [p for ps in by_behavior.values() for p in ps if _has_commands(p)], rate_hz, coding, mode)
+        normal += _before_contexts(
+            network, [p for ps in by_behavior.values() for p in ps if _has_commands(p)], rate_hz, coding, mode
+        )
     if normal:
         settings["normal"] = _library_block(normal, max_length)
     return warnings
@@ -186,10 +190,10 @@ def _before_contexts(network: Any, demos: list[str], rate: float, coding: EventC
     triggered yet: for the demo, approaching an object whose tag has just been read), so
     these events train the normal-state library beside the history sessions. Activation
     runs over the session as ``perform`` would (same parameters and sampling)."""
-    from semnet_cli.activation import ActivationEngine
-    from semnet_cli.events import events_from_messages
-    from semnet_cli.logs import RAW_TOPICS, read_messages
-    from semnet_cli.perception import Perception, iter_samples
+    from semnet_cli.core.activation import ActivationEngine
+    from semnet_cli.core.perception import Perception, iter_samples
+    from semnet_cli.io.mcap_log import RAW_TOPICS, read_messages
+    from semnet_cli.lowlevel.events import events_from_messages
 
     arrays = [(network.weight_arrays(n), c.a_max, c.threshold) for n, c in sorted(network.contexts.items())]
     out = []
@@ -204,8 +208,10 @@ def _before_contexts(network: Any, demos: list[str], rate: float, coding: EventC
         for sample in iter_samples(iter(messages), network.params.period_ns):
             sources, stimulus = perception.sources(sample)
             engine.step(sources, stimulus)
-            if any(a_max > 0 and float(weights @ engine.activation[index]) / a_max >= threshold
-                   for (index, weights), a_max, threshold in arrays):
+            if any(
+                a_max > 0 and float(weights @ engine.activation[index]) / a_max >= threshold
+                for (index, weights), a_max, threshold in arrays
+            ):
                 start = sample.t_ns
                 break
         if start is None:
@@ -253,7 +259,9 @@ def model_from_network(network: Any) -> LowLevel | None:
     try:
         coding = EventCoding.from_dict(settings.get("coding"), network.source)
         libraries = {name: PSL.from_dict(ctx.psl["library"], network.source) for name, ctx in network.contexts.items()}
-        baselines = {name: Baselines.from_dict(ctx.psl["baselines"], network.source) for name, ctx in network.contexts.items()}
+        baselines = {
+            name: Baselines.from_dict(ctx.psl["baselines"], network.source) for name, ctx in network.contexts.items()
+        }
         normal = PSL.from_dict(settings["normal"]["library"], network.source) if "normal" in settings else None
     except (KeyError, TypeError) as exc:
         raise SemnetError(f"broken PSL block in network file ({exc})", network.source) from None
@@ -271,7 +279,9 @@ def model_from_network(network: Any) -> LowLevel | None:
         attend=1 if settings.get("attend", False) and coding.object_edges else 0,
     )
     sizes = {n: lib.size for n, lib in libraries.items()}
-    return LowLevel(coding, model.controller(), baselines, sizes, low_level_rate(settings, network.params.rate), mode == "changes")
+    return LowLevel(
+        coding, model.controller(), baselines, sizes, low_level_rate(settings, network.params.rate), mode == "changes"
+    )
 
 
 @dataclass(frozen=True)
@@ -280,14 +290,14 @@ class Tick:
 
     t_ns: int
     event: Any
-    decision: Any  #: a :class:`semnet_cli.control.Decision`
+    decision: Any  #: a :class:`semnet_cli.lowlevel.control.Decision`
     new_event: bool  #: False when the event repeated the last one (``events: changes``)
 
 
 @dataclass
 class TickGrid:
     """The low-level sample times of one run: ``t0 + k * period`` (``t0``: the run's first
-    message), as :func:`semnet_cli.events.events_from_messages` samples for training."""
+    message), as :func:`semnet_cli.lowlevel.events.events_from_messages` samples for training."""
 
     period_ns: int
     t0_ns: int | None = None

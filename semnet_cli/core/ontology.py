@@ -1,10 +1,10 @@
-"""Ontologies and tag databases (SPEC section 3): loading, validation, and the link graph.
+"""Ontologies and tag databases (docs/model.md §3): loading, validation, and the link graph.
 
 An ontology is a set of concept nodes and typed, weighted links between them, plus a tag
 database saying which nodes one read of an RFID tag activates. Loading checks everything
 and reports every problem with its file and line. The graph is kept as compressed sparse
 rows of "passing" edges (what each node passes activation along, with the share
-w_uv / W_u of SPEC section 4 precomputed), so the activation engine never touches Python
+w_uv / W_u of docs/model.md §4 precomputed), so the activation engine never touches Python
 objects per link.
 """
 
@@ -20,9 +20,9 @@ from typing import Any
 
 import numpy as np
 
+from semnet_cli.core.parameters import PARAMETER_TYPES, ActivationParams, coerce_parameter
 from semnet_cli.errors import ProblemList, SemnetError
-from semnet_cli.parameters import PARAMETER_TYPES, ActivationParams, coerce_parameter
-from semnet_cli.yamlio import YamlDocument, load_yaml
+from semnet_cli.io.yamlfile import YamlDocument, load_yaml
 
 FORMAT_VERSION = 1
 NODE_ID = re.compile(r"^[a-z][a-z0-9_]*$")
@@ -123,7 +123,7 @@ class PassingGraph:
 
     Row u lists the v that u passes to, with ``share[k] = w_uv / W_u``, where W_u is the
     sum of the weights of u's passing edges (its undirected links and its outgoing
-    directed ones), as SPEC section 4 defines.
+    directed ones), as docs/model.md §4 defines.
     """
 
     indptr: np.ndarray
@@ -143,7 +143,9 @@ class PassingGraph:
             src.append(a), dst.append(b), weight.append(link.weight)
             if not link.directed:
                 src.append(b), dst.append(a), weight.append(link.weight)
-        return PassingGraph.from_edges(n, np.array(src, dtype=np.int64), np.array(dst, dtype=np.int64), np.array(weight, dtype=np.float64))
+        return PassingGraph.from_edges(
+            n, np.array(src, dtype=np.int64), np.array(dst, dtype=np.int64), np.array(weight, dtype=np.float64)
+        )
 
     @staticmethod
     def from_edges(n: int, src: np.ndarray, dst: np.ndarray, weight: np.ndarray) -> PassingGraph:
@@ -156,7 +158,9 @@ class PassingGraph:
         np.cumsum(np.bincount(src, minlength=n), out=indptr[1:])
         max_share = np.zeros(n, dtype=np.float64)
         np.maximum.at(max_share, src, share)
-        return PassingGraph(indptr=indptr, targets=dst.astype(np.int64), share=share.astype(np.float64), max_share=max_share)
+        return PassingGraph(
+            indptr=indptr, targets=dst.astype(np.int64), share=share.astype(np.float64), max_share=max_share
+        )
 
     def degree(self, node: int) -> int:
         return int(self.indptr[node + 1] - self.indptr[node])
@@ -222,7 +226,10 @@ def _parse_nodes(doc: YamlDocument, raw: Any, problems: ProblemList, where: tupl
             problems.add(line, f"node {node!r}: attributes must be a mapping like {{label: Box}}")
             continue
         for key in sorted(set(attrs) - NODE_KEYS, key=str):
-            problems.add(doc.line(*where, node, key), f"node {node!r}: unknown key {key!r} (known: {', '.join(sorted(NODE_KEYS))})")
+            problems.add(
+                doc.line(*where, node, key),
+                f"node {node!r}: unknown key {key!r} (known: {', '.join(sorted(NODE_KEYS))})",
+            )
         label = attrs.get("label", node)
         if not isinstance(label, (str, int, float)) or isinstance(label, bool):
             problems.add(doc.line(*where, node, "label"), f"node {node!r}: label must be a string")
@@ -230,7 +237,10 @@ def _parse_nodes(doc: YamlDocument, raw: Any, problems: ProblemList, where: tupl
         if "energy" in attrs:
             value = attrs["energy"]
             if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-                problems.add(doc.line(*where, node, "energy"), f"node {node!r}: energy must be a whole number >= 0, got {value!r}")
+                problems.add(
+                    doc.line(*where, node, "energy"),
+                    f"node {node!r}: energy must be a whole number >= 0, got {value!r}",
+                )
             else:
                 energy[node] = value
         if "description" in attrs:
@@ -242,7 +252,13 @@ def _parse_nodes(doc: YamlDocument, raw: Any, problems: ProblemList, where: tupl
 
 def _parse_link(doc: YamlDocument, item: Any, where: tuple[Any, ...], problems: ProblemList) -> Link | None:
     """One link in its short ``[a, b, type]`` or long mapping form (lines looked up only on error)."""
-    if isinstance(item, list) and len(item) == 3 and all(isinstance(x, str) for x in item) and item[0] != item[1] and item[2]:
+    if (
+        isinstance(item, list)
+        and len(item) == 3
+        and all(isinstance(x, str) for x in item)
+        and item[0] != item[1]
+        and item[2]
+    ):
         return Link(item[0], item[1], item[2])  # the common short form, already valid
     if isinstance(item, list):
         if not 2 <= len(item) <= 3:
@@ -257,7 +273,9 @@ def _parse_link(doc: YamlDocument, item: Any, where: tuple[Any, ...], problems: 
             return None
         fields_ = dict(item)
     else:
-        problems.add(doc.line(*where), f"link must be a list [a, b, type] or a mapping {{a: ..., b: ...}}, got {item!r}")
+        problems.add(
+            doc.line(*where), f"link must be a list [a, b, type] or a mapping {{a: ..., b: ...}}, got {item!r}"
+        )
         return None
     a, b = fields_["a"], fields_["b"]
     link_type = fields_.get("type", DEFAULT_LINK_TYPE)
@@ -298,16 +316,25 @@ def _parse_links(doc: YamlDocument, raw: Any, known: set[str], problems: Problem
             problems.add(doc.line("links", i), f"link names unknown node {end!r}")
         if missing:
             continue
-        key = (link.a, link.b, True) if link.directed else ((link.a, link.b, False) if link.a < link.b else (link.b, link.a, False))
+        key = (
+            (link.a, link.b, True)
+            if link.directed
+            else ((link.a, link.b, False) if link.a < link.b else (link.b, link.a, False))
+        )
         if key in seen:
-            problems.add(doc.line("links", i), f"duplicate link {link.a} - {link.b} (first at line {doc.line('links', seen[key])})")
+            problems.add(
+                doc.line("links", i),
+                f"duplicate link {link.a} - {link.b} (first at line {doc.line('links', seen[key])})",
+            )
             continue
         seen[key] = i
         links.append(link)
     return links
 
 
-def parse_tags(doc: YamlDocument, raw: Any, known: set[str], problems: ProblemList, where: tuple[Any, ...] = ("tags",)) -> dict[str, tuple[str, ...]]:
+def parse_tags(
+    doc: YamlDocument, raw: Any, known: set[str], problems: ProblemList, where: tuple[Any, ...] = ("tags",)
+) -> dict[str, tuple[str, ...]]:
     """Validate a ``tags:`` mapping (tag id -> list of node ids)."""
     if raw is None:
         return {}
@@ -342,7 +369,9 @@ def ontology_from_document(doc: YamlDocument, prefix: tuple[Any, ...] = ()) -> O
     for key in prefix:
         data = data.get(key) if isinstance(data, dict) else None
     if not isinstance(data, dict):
-        raise SemnetError("not an ontology: expected a mapping with 'semnet', 'nodes', 'links', 'tags'", doc.path, doc.line(*prefix))
+        raise SemnetError(
+            "not an ontology: expected a mapping with 'semnet', 'nodes', 'links', 'tags'", doc.path, doc.line(*prefix)
+        )
     _report_duplicates(doc, problems)
     _check_version(doc, data, problems)
     for key in sorted(set(data) - TOP_KEYS, key=str):

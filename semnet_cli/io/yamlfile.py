@@ -63,7 +63,9 @@ def _walk(node: yaml.Node, prefix: YamlPath, doc: YamlDocument) -> None:
 # Lines of the two bulk blocks of an ontology in their plain canonical shapes:
 #   "  - [a, b, type]" under "links:" and "  node_id: {}" / "  node_id: {label: Word words}" under "nodes:".
 _LINK_LINE = re.compile(r"^  - \[([A-Za-z0-9_.-]+), ([A-Za-z0-9_.-]+)(?:, ([A-Za-z0-9_.-]+))?\]$")
-_NODE_LINE = re.compile(r"^  ([A-Za-z0-9_]+): \{(?:label: ([A-Za-z0-9_.][A-Za-z0-9_. ]*[A-Za-z0-9_.]|[A-Za-z0-9_.]))?\}$")
+_NODE_LINE = re.compile(
+    r"^  ([A-Za-z0-9_]+): \{(?:label: ([A-Za-z0-9_.][A-Za-z0-9_. ]*[A-Za-z0-9_.]|[A-Za-z0-9_.]))?\}$"
+)
 _STR_TAG = "tag:yaml.org,2002:str"
 
 

@@ -16,13 +16,21 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from semnet_cli import __version__
-from semnet_cli.activation import ActivationEngine, SparseActivation
+from semnet_cli._version import __version__
+from semnet_cli.core.activation import ActivationEngine, SparseActivation
+from semnet_cli.core.ontology import Ontology
+from semnet_cli.core.parameters import ActivationParams, params_from_dict
+from semnet_cli.core.perception import RFID_TOPIC, Perception, Sample, iter_samples
 from semnet_cli.errors import SemnetError
-from semnet_cli.logs import ACTIVATION_TOPIC, SESSION_METADATA, LogMessage, LogWriter, read_jsonl, read_messages, summarize
-from semnet_cli.ontology import Ontology
-from semnet_cli.parameters import ActivationParams, params_from_dict
-from semnet_cli.perception import RFID_TOPIC, Perception, Sample, iter_samples
+from semnet_cli.io.mcap_log import (
+    ACTIVATION_TOPIC,
+    SESSION_METADATA,
+    LogMessage,
+    LogWriter,
+    read_jsonl,
+    read_messages,
+    summarize,
+)
 
 SESSION_KINDS = ("history", "demonstration")
 SEMNET_TOPIC_PREFIX = "/semnet/"
@@ -196,7 +204,9 @@ def read_session(path: str) -> SessionInfo:
     summary = summarize(path)
     record = summary.metadata.get(SESSION_METADATA)
     if record is None:
-        raise SemnetError("not a session log (no semnet.session record): record it first with semnet record-history/record-demo", path)
+        raise SemnetError(
+            "not a session log (no semnet.session record): record it first with semnet record-history/record-demo", path
+        )
     try:
         params = params_from_dict(json.loads(record["parameters"]))
         info = SessionInfo(

@@ -1,4 +1,4 @@
-"""Learning a context (SPEC section 5): compare History and Learning node by node.
+"""Learning a context (docs/model.md §5): compare History and Learning node by node.
 
 Per phase and node we keep, streaming, the number of samples n, the mean and sample
 standard deviation of the node's activation (zeros included), the number N of samples in
@@ -29,12 +29,12 @@ from typing import Any
 import numpy as np
 from scipy import stats
 
-from semnet_cli.activation import SparseActivation
+from semnet_cli.core.activation import SparseActivation
+from semnet_cli.core.ontology import Ontology
+from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.errors import SemnetError
-from semnet_cli.logs import ACTIVATION_TOPIC, RAW_TOPICS, read_messages
-from semnet_cli.ontology import Ontology
-from semnet_cli.parameters import ActivationParams
-from semnet_cli.record import InputRun, RunStats, activation_stream, read_session
+from semnet_cli.io.mcap_log import ACTIVATION_TOPIC, RAW_TOPICS, read_messages
+from semnet_cli.pipelines.record import InputRun, RunStats, activation_stream, read_session
 
 TESTS = ("paper", "student", "welch")
 CORRECTIONS = ("none", "holm", "bonferroni")
@@ -167,25 +167,25 @@ def _yaml_float(value: float) -> float | str:
     return float(f"{value:.12g}")
 
 
-def _t_and_df(h: PhaseSummary, l: PhaseSummary, test: str) -> tuple[np.ndarray, np.ndarray]:
+def _t_and_df(h: PhaseSummary, d: PhaseSummary, test: str) -> tuple[np.ndarray, np.ndarray]:
     """t statistic (History minus Learning) and degrees of freedom for every node."""
     with np.errstate(divide="ignore", invalid="ignore"):
         if test == "paper":
-            t = (h.mean - l.mean) / np.sqrt(h.std**2 / h.n + l.std**2 / l.n)
-            df = np.full(len(t), float(h.n + l.n - 2))
+            t = (h.mean - d.mean) / np.sqrt(h.std**2 / h.n + d.std**2 / d.n)
+            df = np.full(len(t), float(h.n + d.n - 2))
         else:
-            result = stats.ttest_ind_from_stats(h.mean, h.std, h.n, l.mean, l.std, l.n, equal_var=(test == "student"))
+            result = stats.ttest_ind_from_stats(h.mean, h.std, h.n, d.mean, d.std, d.n, equal_var=(test == "student"))
             t = np.asarray(result.statistic, dtype=float)
             if test == "student":
-                df = np.full(len(t), float(h.n + l.n - 2))
+                df = np.full(len(t), float(h.n + d.n - 2))
             else:
-                vh, vl = h.std**2 / h.n, l.std**2 / l.n
-                df = (vh + vl) ** 2 / (vh**2 / (h.n - 1) + vl**2 / (l.n - 1))
-    degenerate = (h.std == 0) & (l.std == 0)
-    same = degenerate & (h.mean == l.mean)
+                vh, vl = h.std**2 / h.n, d.std**2 / d.n
+                df = (vh + vl) ** 2 / (vh**2 / (h.n - 1) + vl**2 / (d.n - 1))
+    degenerate = (h.std == 0) & (d.std == 0)
+    same = degenerate & (h.mean == d.mean)
     t = np.where(same, 0.0, t)
-    t = np.where(degenerate & ~same, np.where(h.mean > l.mean, np.inf, -np.inf), t)
-    df = np.where(np.isfinite(df), df, float(h.n + l.n - 2))
+    t = np.where(degenerate & ~same, np.where(h.mean > d.mean, np.inf, -np.inf), t)
+    df = np.where(np.isfinite(df), df, float(h.n + d.n - 2))
     return t, df
 
 
@@ -201,10 +201,10 @@ def _critical_alphas(p: np.ndarray, tested: np.ndarray, alpha: float, correction
     return levels
 
 
-def compare_phases(node_ids: list[str], h: PhaseSummary, l: PhaseSummary, settings: LearnSettings) -> list[NodeTest]:
+def compare_phases(node_ids: list[str], h: PhaseSummary, d: PhaseSummary, settings: LearnSettings) -> list[NodeTest]:
     """Equations 1, 4 and 5 (with the chosen test and correction), then weights 2-3."""
-    t, df = _t_and_df(h, l, settings.test)
-    tested = (h.active + l.active) > 0
+    t, df = _t_and_df(h, d, settings.test)
+    tested = (h.active + d.active) > 0
     p = np.where(np.isinf(t), 0.0, 2.0 * stats.t.sf(np.abs(t), df))
     p = np.where(tested, p, 1.0)
     levels = _critical_alphas(p, tested, settings.alpha, settings.correction)
@@ -215,9 +215,21 @@ def compare_phases(node_ids: list[str], h: PhaseSummary, l: PhaseSummary, settin
     rows = [
         NodeTest(
             node=node,
-            mu_h=float(h.mean[i]), sigma_h=float(h.std[i]), n_h=h.n, N_h=int(h.active[i]), max_h=float(h.maximum[i]),
-            mu_l=float(l.mean[i]), sigma_l=float(l.std[i]), n_l=l.n, N_l=int(l.active[i]), max_l=float(l.maximum[i]),
-            tested=bool(tested[i]), t=float(t[i]), df=float(df[i]), t_crit=float(t_crit[i]), p=float(p[i]),
+            mu_h=float(h.mean[i]),
+            sigma_h=float(h.std[i]),
+            n_h=h.n,
+            N_h=int(h.active[i]),
+            max_h=float(h.maximum[i]),
+            mu_l=float(d.mean[i]),
+            sigma_l=float(d.std[i]),
+            n_l=d.n,
+            N_l=int(d.active[i]),
+            max_l=float(d.maximum[i]),
+            tested=bool(tested[i]),
+            t=float(t[i]),
+            df=float(df[i]),
+            t_crit=float(t_crit[i]),
+            p=float(p[i]),
             kept=bool(significant[i]),
         )
         for i, node in enumerate(node_ids)
@@ -271,7 +283,12 @@ class Context:
 
 
 def fit_context(
-    name: str, node_ids: list[str], history: PhaseSummary, demo: PhaseSummary, settings: LearnSettings, sessions: dict[str, list[str]] | None = None
+    name: str,
+    node_ids: list[str],
+    history: PhaseSummary,
+    demo: PhaseSummary,
+    settings: LearnSettings,
+    sessions: dict[str, list[str]] | None = None,
 ) -> Context:
     """Learn one context from the two phases' statistics."""
     rows = compare_phases(node_ids, history, demo, settings)
@@ -298,7 +315,10 @@ class SessionSet:
 
 def check_sessions(ontology: Ontology, history: list[str], demos: list[str], overrides: dict[str, Any]) -> SessionSet:
     """Read every session record; refuse mixed ontologies, kinds or parameters."""
-    infos = [(path, read_session(path), expected) for path, expected in [(h, "history") for h in history] + [(d, "demonstration") for d in demos]]
+    infos = [
+        (path, read_session(path), expected)
+        for path, expected in [(h, "history") for h in history] + [(d, "demonstration") for d in demos]
+    ]
     by_behavior: dict[str, list[str]] = {}
     first_params: ActivationParams | None = None
     for path, info, expected in infos:
@@ -321,7 +341,9 @@ def check_sessions(ontology: Ontology, history: list[str], demos: list[str], ove
             )
         if expected == "demonstration":
             if not info.behavior:
-                raise SemnetError("demonstration session without a behaviour name (record it with --behavior NAME)", path)
+                raise SemnetError(
+                    "demonstration session without a behaviour name (record it with --behavior NAME)", path
+                )
             by_behavior.setdefault(info.behavior, []).append(path)
     assert first_params is not None
     params = first_params.with_overrides(**overrides)
@@ -337,7 +359,9 @@ def _param_diff(a: ActivationParams, b: ActivationParams) -> str:
     return ", ".join(f"{k} {da[k]} vs {db[k]}" for k in da if da[k] != db[k])
 
 
-def session_activations(ontology: Ontology, path: str, params: ActivationParams, recompute: bool) -> Iterable[SparseActivation]:
+def session_activations(
+    ontology: Ontology, path: str, params: ActivationParams, recompute: bool
+) -> Iterable[SparseActivation]:
     """A session's per-sample activations: as recorded, or re-derived from its raw topics."""
     if recompute:
         run = InputRun(path, read_messages(path, RAW_TOPICS))
@@ -368,7 +392,11 @@ def accumulate(ontology: Ontology, paths: list[str], params: ActivationParams, r
 
 
 def learn_contexts(
-    ontology: Ontology, history: list[str], demos: list[str], settings: LearnSettings, overrides: dict[str, Any] | None = None
+    ontology: Ontology,
+    history: list[str],
+    demos: list[str],
+    settings: LearnSettings,
+    overrides: dict[str, Any] | None = None,
 ) -> tuple[ActivationParams, list[Context], dict[str, list[str]]]:
     """Learn one context per demonstrated behaviour against the pooled history; also
     returns each behaviour's demonstration sessions (for the low-level learner)."""

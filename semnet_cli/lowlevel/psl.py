@@ -1,4 +1,4 @@
-"""Predictive Sequence Learning (PSL; Billing, Hellström and Janlert), as SPEC section 7 states it.
+"""Predictive Sequence Learning (PSL; Billing, Hellström and Janlert), as docs/model.md §7 states it.
 
 PSL treats control as prediction: it learns, from demonstrated sequences of events,
 *hypotheses* ``h: (e[t-k+1], ..., e[t]) => e[t+1]`` and controls by predicting the next
@@ -10,7 +10,7 @@ context (a suffix of the history) and matching a history is one walk from the ro
 node may hold several hypotheses: one per target event that has followed its context.
 Every hypothesis counts hits and misses; its confidence is ``hits / (hits + misses)``.
 
-Training, at each step ``t`` of a demonstration (SPEC section 7, with the choices it
+Training, at each step ``t`` of a demonstration (docs/model.md §7, with the choices it
 leaves open made explicit):
 
 1. Walk the trie along ``e[t], e[t-1], ...`` (at most ``max_length`` events, never before
@@ -25,7 +25,7 @@ leaves open made explicit):
    reach before the start of the demonstration, add nothing. With no ``h_c``, add
    ``(e[t]) => e[t+1]``.
 
-Why only the selected hypothesis is scored (as SPEC section 7 says): a hypothesis' score
+Why only the selected hypothesis is scored (as docs/model.md §7 says): a hypothesis' score
 then changes only when it acts, so once a demonstration is predicted without a miss, the
 selections are stable (a hit only raises the selected hypothesis' confidence) and the
 library keeps reproducing it. Scoring every matching hypothesis instead makes
@@ -34,7 +34,7 @@ that the library can end up mispredicting a sequence it predicted correctly thro
 training (the property tests found such cases).
 
 Tie-break order: with ``seed=None`` (default), the hypothesis created first wins (the
-established one: on SPEC section 7's ABCC string this is what makes PSL learn
+established one: on docs/model.md §7's ABCC string this is what makes PSL learn
 ``(C, C) => A``). With an integer seed, a fixed pseudo-random priority per hypothesis
 (SplitMix64 of the seed and the hypothesis' creation number) decides instead. Either way
 nothing depends on dict order or on Python's per-process string hashing.
@@ -56,7 +56,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from semnet_cli.errors import SemnetError
-from semnet_cli.events import STOP, Event, action_of, event_distance, sensory_distance
+from semnet_cli.lowlevel.events import STOP, Event, action_of, event_distance, sensory_distance
 
 #: Version of the serialised library written by :meth:`PSL.to_dict`; newer ones are refused.
 PSL_FORMAT_VERSION = 1
@@ -139,7 +139,9 @@ class Library:
             self.nearest, self.nearest_for = {}, len(self.events)
         key = (event, sensory)
         if key not in self.nearest:
-            known = [e for i, e in enumerate(self.events) if isinstance(e, Event) and (not sensory or self._predicts(i))]
+            known = [
+                e for i, e in enumerate(self.events) if isinstance(e, Event) and (not sensory or self._predicts(i))
+            ]
             distance = sensory_distance if sensory else event_distance
             self.nearest[key] = min(known, key=lambda e: distance(event, e)) if known else None
         return self.nearest[key]
@@ -342,7 +344,7 @@ class PSL:
     def generate(self, start: Sequence[Hashable], n: int) -> list[Any]:
         """Run the library on its own predictions: ``start`` followed by up to ``n`` events.
 
-        Stops early when nothing matches. This is how SPEC section 7's example
+        Stops early when nothing matches. This is how docs/model.md §7's example
         "regenerates the string from A".
         """
         out = list(start)
@@ -356,11 +358,11 @@ class PSL:
     def nearest_known(self, event: Hashable, sensory: bool = False) -> Any | None:
         """``event`` if the library has seen it, else the most similar event it has seen.
 
-        Similarity is :func:`semnet_cli.events.event_distance` (same action and gripper
+        Similarity is :func:`semnet_cli.lowlevel.events.event_distance` (same action and gripper
         state preferred, then the fewest laser bins apart; ties: the event seen first).
-        Only :class:`~semnet_cli.events.Event` events have a similarity: for others, and for
+        Only :class:`~semnet_cli.lowlevel.events.Event` events have a similarity: for others, and for
         an empty library, an unseen event gives None. Answers are cached until the codebook grows.
-        ``sensory``: :func:`semnet_cli.events.sensory_distance` instead (what the robot
+        ``sensory``: :func:`semnet_cli.lowlevel.events.sensory_distance` instead (what the robot
         perceives first, the action last), among the events that predict something (a
         known event that predicts nothing, e.g. a demonstration's last, is replaced too).
         """
@@ -380,7 +382,7 @@ class PSL:
     def to_dict(self) -> dict[str, Any]:
         """The parameters and library as plain JSON/YAML data, compact and versioned.
 
-        Layout: ``events`` is the codebook (an :class:`~semnet_cli.events.Event` as
+        Layout: ``events`` is the codebook (an :class:`~semnet_cli.lowlevel.events.Event` as
         ``[sectors, gripper, action]`` when ``event_kind`` is ``"event"``, else the event
         itself with tuples as lists); ``nodes`` lists the trie's contexts breadth-first as
         parallel arrays (``parent``: index of the parent node, -1 for the root; ``event``:
@@ -635,7 +637,9 @@ class Baselines:
     def fit(cls, sequences: Iterable[Sequence[Hashable]]) -> Baselines:
         sequences = [list(s) for s in sequences]
         return cls(
-            MostFrequentAction().fit(sequences), MarkovAction("event").fit(sequences), MarkovAction("action").fit(sequences)
+            MostFrequentAction().fit(sequences),
+            MarkovAction("event").fit(sequences),
+            MarkovAction("action").fit(sequences),
         )
 
     def predict_next(self, event: Hashable) -> dict[str, Any]:

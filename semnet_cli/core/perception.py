@@ -1,4 +1,4 @@
-"""Perception (SPEC section 4 step 1): from RFID reads to the sources of each sample.
+"""Perception (docs/model.md §4): from RFID reads to the sources of each sample.
 
 Time advances in samples at ``rate`` Hz. Sample k stands at t0 + k * period (t0: the
 first message of the run) and gathers the messages with times in (t_{k-1}, t_k]; the last
@@ -18,10 +18,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from semnet_cli.core.ontology import Ontology
+from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.errors import SemnetError
-from semnet_cli.logs import NS_PER_S, LogMessage
-from semnet_cli.ontology import Ontology
-from semnet_cli.parameters import ActivationParams
+from semnet_cli.io.mcap_log import NS_PER_S, LogMessage
 
 RFID_TOPIC = "/rfid"
 
@@ -107,8 +107,13 @@ class Perception:
             raise SemnetError(f'{where}: "strength" must be a list as long as "tags"', self.source_name)
         out = []
         for tag, value in zip(tags, strength):
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not (0.0 <= value <= 1.0) or math.isnan(value):
-                raise SemnetError(f'{where}: strength of {tag} must be in [0, 1], got {value!r}', self.source_name)
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float))
+                or not (0.0 <= value <= 1.0)
+                or math.isnan(value)
+            ):
+                raise SemnetError(f"{where}: strength of {tag} must be in [0, 1], got {value!r}", self.source_name)
             out.append((tag, float(value)))
         return out
 

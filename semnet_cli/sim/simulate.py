@@ -49,8 +49,8 @@ from typing import Any
 import numpy as np
 
 from semnet_cli.errors import SemnetError
-from semnet_cli.logs import NS_PER_S, LogWriter
-from semnet_cli.world import Door, Placement, World, load_world, point_segment_distance
+from semnet_cli.io.mcap_log import NS_PER_S, LogWriter
+from semnet_cli.sim.world import Door, Placement, World, load_world, point_segment_distance
 
 #: The tele-operation actions (the ``action`` field of ``/cmd``), in a fixed order.
 ACTIONS: tuple[str, ...] = ("forward", "left", "right", "stop", "grasp", "release", "forward_left", "forward_right")
@@ -72,7 +72,10 @@ FOXGLOVE_LASER_SCAN_SCHEMA: dict[str, Any] = {
         "timestamp": {
             "type": "object",
             "title": "time",
-            "properties": {"sec": {"type": "integer", "minimum": 0}, "nsec": {"type": "integer", "minimum": 0, "maximum": 999999999}},
+            "properties": {
+                "sec": {"type": "integer", "minimum": 0},
+                "nsec": {"type": "integer", "minimum": 0, "maximum": 999999999},
+            },
         },
         "frame_id": {"type": "string"},
         "pose": {
@@ -88,7 +91,10 @@ FOXGLOVE_LASER_SCAN_SCHEMA: dict[str, Any] = {
                     "type": "object",
                     "title": "foxglove.Quaternion",
                     "properties": {
-                        "x": {"type": "number"}, "y": {"type": "number"}, "z": {"type": "number"}, "w": {"type": "number"},
+                        "x": {"type": "number"},
+                        "y": {"type": "number"},
+                        "z": {"type": "number"},
+                        "w": {"type": "number"},
                     },
                 },
             },
@@ -178,7 +184,12 @@ class Command:
     action: str = "stop"
 
     def to_msg(self) -> dict[str, Any]:
-        return {"linear": round(self.linear, 4), "angular": round(self.angular, 4), "gripper": self.gripper, "action": self.action}
+        return {
+            "linear": round(self.linear, 4),
+            "angular": round(self.angular, 4),
+            "gripper": self.gripper,
+            "action": self.action,
+        }
 
 
 @dataclass(frozen=True)
@@ -210,7 +221,7 @@ class ScanReading:
     range_max: float
 
     def to_msg(self) -> dict[str, Any]:
-        """SPEC section 8's ``/scan`` message."""
+        """docs/model.md §8's ``/scan`` message."""
         return {
             "ranges": [round(float(v), 3) for v in self.ranges],
             "angle_min": round(self.angle_min, 6),
@@ -305,12 +316,16 @@ class Simulation:
     situation's first object is inside the task's room.
     """
 
-    def __init__(self, world: World, situation: str = "no-object", seed: int = 0, deliver_to: str | None = None) -> None:
+    def __init__(
+        self, world: World, situation: str = "no-object", seed: int = 0, deliver_to: str | None = None
+    ) -> None:
         if situation not in world.situations:
             known = ", ".join(sorted(world.situations)) or "none"
             raise SemnetError(f"unknown situation {situation!r} (the world has: {known})", world.source)
         if deliver_to is not None and deliver_to not in world.rooms:
-            raise SemnetError(f"no room {deliver_to!r} to deliver to (rooms: {', '.join(sorted(world.rooms))})", world.source)
+            raise SemnetError(
+                f"no room {deliver_to!r} to deliver to (rooms: {', '.join(sorted(world.rooms))})", world.source
+            )
         self.world = world
         self.situation = situation
         self.deliver_to = deliver_to or world.task.deliver_to
@@ -347,7 +362,9 @@ class Simulation:
         self.bodies: list[_Body] = []
         for p in self.world.situations[self.situation]:
             kind = self.world.objects[p.object]
-            self.bodies.append(_Body(p.object, p.x, p.y, p.theta, kind.radius, kind.shape, kind.graspable, kind.pushable))
+            self.bodies.append(
+                _Body(p.object, p.x, p.y, p.theta, kind.radius, kind.shape, kind.graspable, kind.pushable)
+            )
         self.gripper = "open"
         self.held: int | None = None
         self._held_offset = (0.0, 0.0, 0.0)
@@ -388,7 +405,9 @@ class Simulation:
         """The canonical command of a discrete action (what PSL's actions execute as)."""
         spec = self.world.robot
         if action == "forward":
-            return Command(spec.loaded_speed if self.held is not None else spec.forward_speed, 0.0, self.gripper, action)
+            return Command(
+                spec.loaded_speed if self.held is not None else spec.forward_speed, 0.0, self.gripper, action
+            )
         if action == "left":
             return Command(0.0, spec.turn_speed, self.gripper, action)
         if action == "right":
@@ -419,14 +438,18 @@ class Simulation:
             if gripper not in GRIPPER_STATES:
                 raise SemnetError(f"gripper must be 'open' or 'closed', got {gripper!r}")
             cmd = Command(
-                float(command.get("linear", base.linear)), float(command.get("angular", base.angular)), gripper,
+                float(command.get("linear", base.linear)),
+                float(command.get("angular", base.angular)),
+                gripper,
                 str(action),
             )
         spec = self.world.robot
         vmax = max(spec.forward_speed, spec.loaded_speed)
         return Command(
-            float(np.clip(cmd.linear, -vmax, vmax)), float(np.clip(cmd.angular, -spec.turn_speed, spec.turn_speed)),
-            cmd.gripper, cmd.action,
+            float(np.clip(cmd.linear, -vmax, vmax)),
+            float(np.clip(cmd.angular, -spec.turn_speed, spec.turn_speed)),
+            cmd.gripper,
+            cmd.action,
         )
 
     def step(self, command: Command | Mapping[str, Any] | str) -> Observation:
@@ -546,7 +569,9 @@ class Simulation:
                 continue
             h = b.radius
             c, s = math.cos(b.theta), math.sin(b.theta)
-            corners = np.array([[b.x + c * px - s * py, b.y + s * px + c * py] for px, py in ((h, h), (-h, h), (-h, -h), (h, -h))])
+            corners = np.array(
+                [[b.x + c * px - s * py, b.y + s * px + c * py] for px, py in ((h, h), (-h, h), (-h, -h), (h, -h))]
+            )
             segs.append(np.hstack([corners, np.roll(corners, -1, axis=0)]))
         seg_arr = np.concatenate(segs) if segs else np.zeros((0, 4))
         return seg_arr, np.array(circles, dtype=float).reshape(-1, 3)
@@ -561,10 +586,14 @@ class Simulation:
         if laser.noise > 0:
             ranges = np.where(hit, ranges + laser.noise * self._laser_rng.standard_normal(ranges.shape), ranges)
         ranges = np.clip(ranges, 0.0, laser.range_max)
-        kind_of = np.where(which < len(segments), kinds[np.clip(which, 0, max(len(segments) - 1, 0))] if len(segments) else 2, 2)
+        kind_of = np.where(
+            which < len(segments), kinds[np.clip(which, 0, max(len(segments) - 1, 0))] if len(segments) else 2, 2
+        )
         intensity_by_code = np.array([INTENSITY["wall"], INTENSITY["furniture"], INTENSITY["object"]])
         intensities = np.where(hit, intensity_by_code[kind_of], 0.0)
-        return ScanReading(self.t_ns, self.pose(), ranges, intensities, laser.angle_min, laser.angle_increment, laser.range_max)
+        return ScanReading(
+            self.t_ns, self.pose(), ranges, intensities, laser.angle_min, laser.angle_increment, laser.range_max
+        )
 
     def _read_rfid(self) -> RfidReading:
         rfid = self.world.rfid
@@ -613,8 +642,18 @@ def _door_points(door: Door, room_from: str, world: World) -> list[Step]:
     nx, ny = door.normal_from(room)
     cx, cy = door.center
     return [
-        Step("goto", cx - nx * DOOR_CLEARANCE, cy - ny * DOOR_CLEARANCE, note=f"line up with the door to {_other(door, room_from)}"),
-        Step("goto", cx + nx * DOOR_CLEARANCE, cy + ny * DOOR_CLEARANCE, note=f"through the door into {_other(door, room_from)}"),
+        Step(
+            "goto",
+            cx - nx * DOOR_CLEARANCE,
+            cy - ny * DOOR_CLEARANCE,
+            note=f"line up with the door to {_other(door, room_from)}",
+        ),
+        Step(
+            "goto",
+            cx + nx * DOOR_CLEARANCE,
+            cy + ny * DOOR_CLEARANCE,
+            note=f"through the door into {_other(door, room_from)}",
+        ),
     ]
 
 
@@ -755,7 +794,12 @@ class Tutor:
                     self.index += 1
                     continue
                 base = sim.command("forward")
-                return Command(min(base.linear, max(0.05, dist - step.stop_at) / (sim.control_period_ns / NS_PER_S)), 0.0, base.gripper, "forward")
+                return Command(
+                    min(base.linear, max(0.05, dist - step.stop_at) / (sim.control_period_ns / NS_PER_S)),
+                    0.0,
+                    base.gripper,
+                    "forward",
+                )
             if step.kind == "face":
                 if abs(err) <= self.FACE_TOLERANCE or dist < 1e-6:
                     self.index += 1
@@ -778,24 +822,27 @@ class Tutor:
 
 
 def world_coding(world: World) -> Any:
-    """The demo's percept coding (:data:`semnet_cli.events.PERCEPT_CODING`) with the world's
+    """The demo's percept coding (:data:`semnet_cli.lowlevel.events.PERCEPT_CODING`) with the world's
     room tags (in the world's order) and furniture tags."""
     from dataclasses import replace
 
-    from semnet_cli.events import PERCEPT_CODING
+    from semnet_cli.lowlevel.events import PERCEPT_CODING
 
-    return replace(PERCEPT_CODING, room_tags=tuple(r.tag for r in world.rooms.values()),
-                   fixed_tags=tuple(f.tag for f in world.furniture.values()))
+    return replace(
+        PERCEPT_CODING,
+        room_tags=tuple(r.tag for r in world.rooms.values()),
+        fixed_tags=tuple(f.tag for f in world.furniture.values()),
+    )
 
 
 class SensingTutor:
     """A tutor whose every command is a function of what the robot senses (``simulate(tutor="sensing")``).
 
-    It reads the percept features of an :class:`semnet_cli.events.EventCoding` (front
+    It reads the percept features of an :class:`semnet_cli.lowlevel.events.EventCoding` (front
     clearance, the bearing of the nearest return and of the largest far gap, the room tag
     read last, whether an object's tag is read) and the gripper state it commanded, never a
     pose, so that a learner given the same features can reproduce it (docs/closed_loop.md).
-    It reads the bins of :data:`semnet_cli.events.PERCEPT_CODING` (bearing bin 3 is
+    It reads the bins of :data:`semnet_cli.lowlevel.events.PERCEPT_CODING` (bearing bin 3 is
     straight ahead, 4/5 to the left, 1/2 to the right; its room and object features last):
 
     * with the gripper open and an object's tag read (the moving-object and fetch-ball
@@ -808,7 +855,7 @@ class SensingTutor:
     """
 
     def __init__(self, sim: Simulation, script: str, coding: Any) -> None:
-        from semnet_cli.events import EventSampler
+        from semnet_cli.lowlevel.events import EventSampler
 
         self.sim, self.script, self.coding = sim, script, coding
         self.sampler = EventSampler(coding)
@@ -817,7 +864,7 @@ class SensingTutor:
         self.goal_index = 1 + coding.room_tags.index(sim.world.rooms[sim.deliver_to].tag) if coding.room_tags else 0
 
     def features(self, obs: Observation) -> tuple[int, ...]:
-        from semnet_cli.logs import LogMessage
+        from semnet_cli.io.mcap_log import LogMessage
 
         sampler = self.sampler
         sampler.gripper = obs.gripper
@@ -826,7 +873,7 @@ class SensingTutor:
         for topic, t, body in obs.messages(foxglove=False):
             sampler.take(LogMessage(topic, t, body))
         event = sampler.coding.encode(sampler.scan, None, obs.gripper, sampler.room, sampler.reads, sampler.mask)
-        return event.sectors[self.coding.n_sectors:]
+        return event.sectors[self.coding.n_sectors :]
 
     def command(self, obs: Observation) -> Command:
         sim = self.sim
@@ -888,11 +935,20 @@ class SimulationResult:
 
     def to_dict(self) -> dict[str, Any]:
         return {
-            "out": self.out_path, "world": self.world, "script": self.script, "situation": self.situation,
-            "seed": self.seed, "duration_s": self.duration_s, "messages": self.messages,
-            "script_completed": self.script_completed, "task_succeeded": self.task_succeeded,
-            "distance_m": round(self.distance_m, 3), "blocked_steps": self.blocked_steps,
-            "tags_read": self.tags_read, "final_pose": self.final_pose, "objects": self.objects,
+            "out": self.out_path,
+            "world": self.world,
+            "script": self.script,
+            "situation": self.situation,
+            "seed": self.seed,
+            "duration_s": self.duration_s,
+            "messages": self.messages,
+            "script_completed": self.script_completed,
+            "task_succeeded": self.task_succeeded,
+            "distance_m": round(self.distance_m, 3),
+            "blocked_steps": self.blocked_steps,
+            "tags_read": self.tags_read,
+            "final_pose": self.final_pose,
+            "objects": self.objects,
         }
 
 
@@ -909,7 +965,7 @@ def simulate(
     tutor: str = "plan",
     coding: Any = None,
 ) -> SimulationResult:
-    """Run a scripted tutor in a world and write the raw MCAP log (SPEC section 8).
+    """Run a scripted tutor in a world and write the raw MCAP log (docs/model.md §8).
 
     With ``duration`` the log covers exactly [0, duration) seconds: the tutor stops when its
     plan is done and the robot idles until the end, or the run is cut when the plan takes
@@ -956,10 +1012,18 @@ def simulate(
             writer.register(FOXGLOVE_SCAN_TOPIC, FOXGLOVE_LASER_SCAN_SCHEMA, "foxglove.LaserScan")
         writer.add_metadata(
             "semnet.simulation",
-            {"world": world.name, "world_sha256": digest, "script": script, "situation": situation, "seed": seed,
-             "duration_s": "" if duration is None else duration, "physics_rate": world.physics_rate,
-             "control_rate": world.control_rate, "actions": ",".join(ACTIONS),
-             **({"tutor": tutor_kind} if tutor_kind != "plan" else {})},
+            {
+                "world": world.name,
+                "world_sha256": digest,
+                "script": script,
+                "situation": situation,
+                "seed": seed,
+                "duration_s": "" if duration is None else duration,
+                "physics_rate": world.physics_rate,
+                "control_rate": world.control_rate,
+                "actions": ",".join(ACTIONS),
+                **({"tutor": tutor_kind} if tutor_kind != "plan" else {}),
+            },
         )
         emit(writer, obs)
         idle = 0
@@ -974,9 +1038,17 @@ def simulate(
             obs = sim.step(cmd)
             emit(writer, obs)
     return SimulationResult(
-        out_path=str(out_path), world=world.name, script=script, situation=situation, seed=seed,
-        duration_s=last_ns / NS_PER_S, messages=dict(sorted(counts.items())), script_completed=tutor.done,
-        task_succeeded=sim.task_succeeded(), distance_m=sim.distance, blocked_steps=sim.blocked_steps,
+        out_path=str(out_path),
+        world=world.name,
+        script=script,
+        situation=situation,
+        seed=seed,
+        duration_s=last_ns / NS_PER_S,
+        messages=dict(sorted(counts.items())),
+        script_completed=tutor.done,
+        task_succeeded=sim.task_succeeded(),
+        distance_m=sim.distance,
+        blocked_steps=sim.blocked_steps,
         tags_read=dict(sorted(tags.items())),
         final_pose=sim.pose().to_msg(),
         objects={b.kind: [round(b.x, 3), round(b.y, 3)] for b in sim.bodies},

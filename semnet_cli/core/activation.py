@@ -1,4 +1,4 @@
-"""Spreading and decaying activation (SPEC section 4), vectorised with numpy.
+"""Spreading and decaying activation (docs/model.md §4), vectorised with numpy.
 
 What one source s with stimulus x_s gives node j is the strongest path: the maximum, over
 paths of at most ``energy(s)`` links, of x_s times the product of the shares w_uv / W_u
@@ -22,8 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from semnet_cli.ontology import Ontology, PassingGraph
-from semnet_cli.parameters import ActivationParams
+from semnet_cli.core.ontology import Ontology, PassingGraph
+from semnet_cli.core.parameters import ActivationParams
 
 EMPTY_INDEX = np.empty(0, dtype=np.int64)
 EMPTY_VALUES = np.empty(0, dtype=np.float64)
@@ -80,7 +80,7 @@ def spread(
     min_activation: float,
     combine: str = "sum",
 ) -> SparseActivation:
-    """The spread values of SPEC section 4 step 2 for the given sources.
+    """The spread values of docs/model.md §4 step 2 for the given sources.
 
     ``sources`` are distinct node positions, ``stimulus`` their values in [0, 1],
     ``hop_limit`` the energy of each source (link levels it may spread).
@@ -99,9 +99,15 @@ def spread(
     for hop in range(1, int(slot_energy.max()) + 1):
         slots = frontier_keys // n
         # an entry spreads while its source has energy left and some edge keeps it strong enough
-        may_spread = (slot_energy[slots] >= hop) & (frontier_vals * graph.max_share[frontier_keys - slots * n] >= min_activation)
+        may_spread = (slot_energy[slots] >= hop) & (
+            frontier_vals * graph.max_share[frontier_keys - slots * n] >= min_activation
+        )
         if not may_spread.all():
-            frontier_keys, frontier_vals, slots = frontier_keys[may_spread], frontier_vals[may_spread], slots[may_spread]
+            frontier_keys, frontier_vals, slots = (
+                frontier_keys[may_spread],
+                frontier_vals[may_spread],
+                slots[may_spread],
+            )
         if len(frontier_keys) == 0:
             break
         entry, edge = _expand(graph, frontier_keys - slots * n)
@@ -134,7 +140,7 @@ def spread(
 class ActivationEngine:
     """The network's activation state, advanced one sample at a time.
 
-    ``step`` takes this sample's sources (from :class:`semnet_cli.perception.Perception`)
+    ``step`` takes this sample's sources (from :class:`semnet_cli.core.perception.Perception`)
     and updates :attr:`activation` (dense, one value per node) touching only the nodes that
     are active or reached.
     """

@@ -1,6 +1,6 @@
 """Sensory-motor events: one sample's laser scan, gripper state and motor command, discretised.
 
-PSL (SPEC section 7) learns sequences of discrete *events*, so the continuous stream of a
+PSL (docs/model.md §7) learns sequences of discrete *events*, so the continuous stream of a
 robot has to be cut into samples and each sample binned. This module does both, with a
 binning that is explicit, configurable and stored in the network file (so that performing
 bins exactly as learning did).
@@ -51,7 +51,7 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 from semnet_cli.errors import SemnetError
-from semnet_cli.logs import RAW_TOPICS, LogMessage, read_messages
+from semnet_cli.io.mcap_log import RAW_TOPICS, LogMessage, read_messages
 
 SCAN_TOPIC = "/scan"
 RFID_TOPIC = "/rfid"
@@ -87,7 +87,7 @@ def action_of(event: Any) -> Any:
     """The motor part of an event.
 
     For an :class:`Event` (or a plain tuple with the same layout, as read back from a
-    file) it is the last element; any other event (e.g. the letters of SPEC section 7's
+    file) it is the last element; any other event (e.g. the letters of docs/model.md §7's
     ABCC example) is its own action.
     """
     if isinstance(event, tuple) and event:
@@ -100,12 +100,16 @@ def event_distance(a: Event, b: Event) -> tuple[int, int, int]:
     then a different gripper state, then the summed bin difference over the laser sectors.
 
     Used to stand a known event in for one never seen in training (see
-    :meth:`semnet_cli.psl.PSL.nearest_known`): keeping the action and gripper state and
+    :meth:`semnet_cli.lowlevel.psl.PSL.nearest_known`): keeping the action and gripper state and
     moving the fewest distance bins is the smallest change to what the robot did and saw.
     """
     if len(a.sectors) != len(b.sectors):
         return (int(a.action != b.action), int(a.gripper != b.gripper), 1 << 30)
-    return (int(a.action != b.action), int(a.gripper != b.gripper), sum(abs(x - y) for x, y in zip(a.sectors, b.sectors)))
+    return (
+        int(a.action != b.action),
+        int(a.gripper != b.gripper),
+        sum(abs(x - y) for x, y in zip(a.sectors, b.sectors)),
+    )
 
 
 def sensory_distance(a: Event, b: Event) -> tuple[int, int, int, int]:
@@ -179,7 +183,9 @@ class EventCoding:
     gap_fraction: float = 0.6  #: the opening around it: beams reaching this fraction of its depth (and gap_min)
     held_ignore: float = 0.0  #: metres; with the gripper closed, returns nearer than this ...
     held_width: float = 0.6  #: ... within +-held_width radians of the heading are the held object
-    room_tags: tuple[str, ...] = ()  #: the room (area) tags, in order: the room feature is 1 + the index of the last one read
+    room_tags: tuple[
+        str, ...
+    ] = ()  #: the room (area) tags, in order: the room feature is 1 + the index of the last one read
     fixed_tags: tuple[str, ...] = ()  #: landmark tags (furniture): neither a room nor an object
     object_edges: tuple[float, ...] = ()  #: RFID strength bins of the strongest object tag read lately (0: none)
     tag_memory: int = 10  #: RFID reads an object tag read is remembered for
@@ -217,9 +223,17 @@ class EventCoding:
             out.append(f"gap_window must be a whole number >= 1, got {self.gap_window!r}")
         for name in ("front_width", "nearest_width", "gap_min", "gap_fraction", "held_width"):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value > 0):
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float))
+                or not (math.isfinite(value) and value > 0)
+            ):
                 out.append(f"{name} must be a positive number, got {value!r}")
-        if isinstance(self.held_ignore, bool) or not isinstance(self.held_ignore, (int, float)) or not self.held_ignore >= 0:
+        if (
+            isinstance(self.held_ignore, bool)
+            or not isinstance(self.held_ignore, (int, float))
+            or not self.held_ignore >= 0
+        ):
             out.append(f"held_ignore must be a number >= 0, got {self.held_ignore!r}")
         if (self.nearest or self.gap) and not self.bearing_edges:
             out.append("nearest and gap need bearing_edges")
@@ -274,7 +288,9 @@ class EventCoding:
                 out[i] = r
         return out
 
-    def laser_features(self, scan: Mapping[str, Any] | None, holding: bool, mask: Mapping[int, float] | None = None) -> tuple[int, ...]:
+    def laser_features(
+        self, scan: Mapping[str, Any] | None, holding: bool, mask: Mapping[int, float] | None = None
+    ) -> tuple[int, ...]:
         """The pose-independent laser features: front clearance bin, nearest-return bearing
         bin, largest-gap bearing bin (each only when configured; ``NO_SCAN`` without a scan).
 
@@ -316,7 +332,7 @@ class EventCoding:
             w = max(1, min(self.gap_window, len(rs)))
             best, where, where_i = -1.0, None, 0
             for i in range(len(rs) - w + 1):
-                window = [r for r in rs[i:i + w] if r == r]  # the held object's beams tell nothing
+                window = [r for r in rs[i : i + w] if r == r]  # the held object's beams tell nothing
                 if 3 * len(window) < w:
                     continue
                 depth = min(window)
@@ -373,8 +389,13 @@ class EventCoding:
         return derive_action(linear, angular, self.linear_threshold, self.angular_threshold)
 
     def encode(
-        self, scan: Mapping[str, Any] | None, cmd: Mapping[str, Any] | None, gripper: str | None = None,
-        room: str | None = None, reads: Iterable[Mapping[str, Any]] = (), mask: Mapping[int, float] | None = None,
+        self,
+        scan: Mapping[str, Any] | None,
+        cmd: Mapping[str, Any] | None,
+        gripper: str | None = None,
+        room: str | None = None,
+        reads: Iterable[Mapping[str, Any]] = (),
+        mask: Mapping[int, float] | None = None,
     ) -> Event:
         """The event of one sample.
 
@@ -466,10 +487,23 @@ class EventCoding:
 #: read last, and whether an object's tag was read in the last second (strength bins at
 #: 0.6). ``room_tags`` and ``fixed_tags`` come from the ontology or the world.
 PERCEPT_CODING = EventCoding(
-    n_sectors=0, range_edges=(), command_timing="before_sample",
-    front_edges=(0.25, 0.6), front_width=0.35, bearing_edges=(-0.9, -0.12, 0.12, 0.9),
-    nearest=True, nearest_width=1.2, nearest_edges=(0.55,), gap=True, gap_min=2.5, gap_window=15, gap_fraction=0.6,
-    held_ignore=0.7, held_width=1.0, object_edges=(0.6,), tag_memory=10,
+    n_sectors=0,
+    range_edges=(),
+    command_timing="before_sample",
+    front_edges=(0.25, 0.6),
+    front_width=0.35,
+    bearing_edges=(-0.9, -0.12, 0.12, 0.9),
+    nearest=True,
+    nearest_width=1.2,
+    nearest_edges=(0.55,),
+    gap=True,
+    gap_min=2.5,
+    gap_window=15,
+    gap_fraction=0.6,
+    held_ignore=0.7,
+    held_width=1.0,
+    object_edges=(0.6,),
+    tag_memory=10,
 )
 
 
@@ -523,7 +557,12 @@ class EventSampler:
     def event(self, t_ns: int | None = None) -> Event:
         """The event of a sample taken now (at ``t_ns``: needed for ``before_sample``)."""
         cmd, gripper = self.cmd, self.gripper
-        if self.coding.command_timing == "before_sample" and t_ns is not None and self.cmd_t_ns is not None and self.cmd_t_ns >= t_ns:
+        if (
+            self.coding.command_timing == "before_sample"
+            and t_ns is not None
+            and self.cmd_t_ns is not None
+            and self.cmd_t_ns >= t_ns
+        ):
             cmd, gripper = self.before
         return self.coding.encode(self.scan, cmd, gripper, self.room, self.reads, self.mask)
 
@@ -547,11 +586,11 @@ def events_from_messages(messages: Iterable[LogMessage], rate_hz: float, coding:
     Samples fall at ``t0, t0 + T, t0 + 2T, ...`` where ``t0`` is the first message's time
     and ``T`` the period in whole nanoseconds; the last sample is the first one at or after
     the last message, as in the activation engine's sampling
-    (:func:`semnet_cli.perception.iter_samples`), so a session gives PSL exactly one event
+    (:func:`semnet_cli.core.perception.iter_samples`), so a session gives PSL exactly one event
     per activation sample. Each sample uses the latest ``/scan`` and ``/cmd`` at or before
     its time (a message stamped exactly at a sample time counts for it). Other topics only
     extend the time span. Messages must come in time order, as
-    :func:`semnet_cli.logs.read_messages` gives them.
+    :func:`semnet_cli.io.mcap_log.read_messages` gives them.
     """
     period = sample_period_ns(rate_hz)
     sampler = EventSampler(coding)
@@ -580,7 +619,7 @@ def events_from_messages(messages: Iterable[LogMessage], rate_hz: float, coding:
 def events_from_log(path: str | Path, rate_hz: float, coding: EventCoding) -> list[Event]:
     """The events of a (raw or session) MCAP log, sampled from its raw topics.
 
-    Only the raw sensor topics are read (:data:`semnet_cli.logs.RAW_TOPICS`), so ``t0`` is
+    Only the raw sensor topics are read (:data:`semnet_cli.io.mcap_log.RAW_TOPICS`), so ``t0`` is
     the first raw message, as when the session was recorded.
     """
     return events_from_messages(read_messages(path, RAW_TOPICS), rate_hz, coding)

@@ -1,6 +1,6 @@
 """How the learned contexts steer PSL: context-biased action selection and behaviour recognition.
 
-SPEC section 7: each learned context owns the PSL library of its demonstrations, and the
+docs/model.md §7: each learned context owns the PSL library of its demonstrations, and the
 active context biases action selection, so that actions uncommon in the present context
 are inhibited; among several candidate contexts, the one whose library best predicted the
 recent sensory-motor events is chosen.
@@ -9,7 +9,7 @@ recent sensory-motor events is chosen.
   With several, each candidate ``c`` whose library has a matching hypothesis votes for
   that hypothesis' action with weight ``w_c × confidence``, where ``w_c`` is the weight the
   caller gives the context (semnet passes ``ratio_c = A_c / A_max_c``, comparable across
-  contexts, SPEC section 6); the action with the largest total wins (ties: the larger
+  contexts, docs/model.md §6); the action with the largest total wins (ties: the larger
   single vote, then the action's name). Libraries of non-candidate contexts never vote.
 * :class:`BehaviourRecognizer` — the recognition. After each observed event, every library
   is scored on whether it predicted that event (the whole sensory-motor event, not just
@@ -22,14 +22,14 @@ recent sensory-motor events is chosen.
 * :class:`NextActionAccuracy` — streaming next-action accuracy of the controller and of
   the baselines against a log's own commands.
 
-Unseen events. SPEC section 7 says: with no matching hypothesis, fall back to the safe
+Unseen events. docs/model.md §7 says: with no matching hypothesis, fall back to the safe
 action (stop). That is the default (``unknown="stop"``). A robot meets sensory states its
 demonstrations never showed, though, and a stopped robot usually keeps seeing the same
 unseen state, so it stays stopped. ``unknown="nearest"`` is an extension for closed-loop
 control: each library reads the history with every event it has never seen replaced by
-the most similar one it has (:meth:`semnet_cli.psl.PSL.nearest_known`: same action and
+the most similar one it has (:meth:`semnet_cli.lowlevel.psl.PSL.nearest_known`: same action and
 gripper state first, then the fewest laser bins apart); ``unknown="nearest_sensory"``
-does the same by :func:`semnet_cli.events.sensory_distance` (the fewest percepts
+does the same by :func:`semnet_cli.lowlevel.events.sensory_distance` (the fewest percepts
 different first, the action last), which suits the percept codings. Recognition still
 scores every prediction against the event that really came.
 """
@@ -43,8 +43,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from semnet_cli.errors import SemnetError
-from semnet_cli.events import STOP, EventCoding, action_of
-from semnet_cli.psl import BASELINE_NAMES, PSL, PSL_FORMAT_VERSION, Baselines
+from semnet_cli.lowlevel.events import STOP, EventCoding, action_of
+from semnet_cli.lowlevel.psl import BASELINE_NAMES, PSL, PSL_FORMAT_VERSION, Baselines
 
 ARBITRATIONS = ("recognised", "weighted")
 UNKNOWN_POLICIES = ("stop", "nearest", "nearest_sensory")
@@ -258,7 +258,7 @@ class ContextController:
 
     def _tail(self, event: Any) -> Any:
         sectors = event[0] if isinstance(event, tuple) and event and isinstance(event[0], tuple) else None
-        return None if sectors is None else tuple(sectors[-self.attend:])
+        return None if sectors is None else tuple(sectors[-self.attend :])
 
     def step(self, event: Hashable, candidates: Mapping[str, float]) -> Decision:
         """Take this sample's event and the candidate contexts (name -> weight)."""
@@ -273,7 +273,11 @@ class ContextController:
         if not candidates:
             if not self.has_normal:
                 return Decision(None, self.fallback_action, True, None, recognition)
-            if self.attend > 0 and self.recognizer.history and self._tail(self.recognizer.history[-1]) not in self._normal_tails:
+            if (
+                self.attend > 0
+                and self.recognizer.history
+                and self._tail(self.recognizer.history[-1]) not in self._normal_tails
+            ):
                 return Decision(None, self.fallback_action, True, None, recognition)
             proposal = propose_action(self.libraries, {NORMAL: 1.0}, self.recognizer.histories, self.fallback_action)
             return Decision(None, proposal.action, proposal.fallback, proposal, recognition)
@@ -321,8 +325,14 @@ class LowLevelModel:
         return cls(coding, libraries, Baselines.fit(pooled), **settings)
 
     def controller(self) -> ContextController:
-        return ContextController(self.libraries, self.half_life, self.arbitration, unknown=self.unknown, normal=self.normal,
-                                 attend=self.attend)
+        return ContextController(
+            self.libraries,
+            self.half_life,
+            self.arbitration,
+            unknown=self.unknown,
+            normal=self.normal,
+            attend=self.attend,
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON/YAML data (libraries as :meth:`PSL.to_dict`), sorted by context name."""

@@ -15,7 +15,7 @@ makes "which room am I in" as reliable as the reader itself. Furniture and objec
 *point tags* (at the furniture's ``tag_at`` point, default its centre, and at the object's
 centre) read within the reader's range, with a strength that falls with distance.
 
-Everything is loaded with PyYAML's safe loader (through :mod:`semnet_cli.yamlio`), and every
+Everything is loaded with PyYAML's safe loader (through :mod:`semnet_cli.io.yamlfile`), and every
 problem is reported with its file and line, all of them at once.
 """
 
@@ -31,12 +31,25 @@ from typing import Any
 import numpy as np
 
 from semnet_cli.errors import ProblemList, SemnetError
-from semnet_cli.yamlio import YamlDocument, load_yaml, parse_yaml
+from semnet_cli.io.yamlfile import YamlDocument, load_yaml, parse_yaml
 
 WORLD_VERSION = 1
 TOP_KEYS = {
-    "semnet", "kind", "name", "description", "ontology", "rooms", "doors", "furniture", "objects",
-    "situations", "robot", "laser", "rfid", "task", "physics",
+    "semnet",
+    "kind",
+    "name",
+    "description",
+    "ontology",
+    "rooms",
+    "doors",
+    "furniture",
+    "objects",
+    "situations",
+    "robot",
+    "laser",
+    "rfid",
+    "task",
+    "physics",
 }
 SHAPES = ("box", "ball")
 _EPS = 1e-9
@@ -69,7 +82,12 @@ class Rect:
 
     def overlaps(self, other: Rect) -> bool:
         """Whether the interiors intersect (touching edges do not count)."""
-        return self.x0 < other.x1 - _EPS and other.x0 < self.x1 - _EPS and self.y0 < other.y1 - _EPS and other.y0 < self.y1 - _EPS
+        return (
+            self.x0 < other.x1 - _EPS
+            and other.x0 < self.x1 - _EPS
+            and self.y0 < other.y1 - _EPS
+            and other.y0 < self.y1 - _EPS
+        )
 
     def distance(self, x: float, y: float) -> float:
         """Euclidean distance from (x, y) to the rectangle (0 inside)."""
@@ -352,9 +370,13 @@ def build_walls(rooms: Iterable[Room], doors: list[Door]) -> np.ndarray:
             lo, hi = (min(ya, yb), max(ya, yb)) if vertical else (min(xa, xb), max(xa, xb))
             line = xa if vertical else ya
             gaps = sorted(
-                (d.center[1] - d.width / 2, d.center[1] + d.width / 2) if vertical else (d.center[0] - d.width / 2, d.center[0] + d.width / 2)
+                (d.center[1] - d.width / 2, d.center[1] + d.width / 2)
+                if vertical
+                else (d.center[0] - d.width / 2, d.center[0] + d.width / 2)
                 for d in doors
-                if room.id in d.rooms and d.vertical == vertical and abs((d.center[0] if vertical else d.center[1]) - line) < _EPS
+                if room.id in d.rooms
+                and d.vertical == vertical
+                and abs((d.center[0] if vertical else d.center[1]) - line) < _EPS
             )
             pieces: list[tuple[float, float]] = []
             cursor = lo
@@ -396,8 +418,17 @@ class _Reader:
                     self.add((*keys, key), f"unknown key {key!r} in {what} (known: {', '.join(sorted(allowed))})")
         return value
 
-    def number(self, value: Any, keys: tuple[Any, ...], what: str, default: float, *, minimum: float | None = None,
-               maximum: float | None = None, positive: bool = False) -> float:
+    def number(
+        self,
+        value: Any,
+        keys: tuple[Any, ...],
+        what: str,
+        default: float,
+        *,
+        minimum: float | None = None,
+        maximum: float | None = None,
+        positive: bool = False,
+    ) -> float:
         if value is None:
             return default
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
@@ -445,8 +476,10 @@ class _Reader:
         return value
 
     def numbers(self, value: Any, keys: tuple[Any, ...], what: str, lengths: tuple[int, ...]) -> list[float] | None:
-        ok = isinstance(value, list) and len(value) in lengths and all(
-            not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v) for v in value
+        ok = (
+            isinstance(value, list)
+            and len(value) in lengths
+            and all(not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v) for v in value)
         )
         if not ok:
             want = " or ".join(str(n) for n in lengths)
@@ -478,7 +511,7 @@ def _parse_rooms(r: _Reader, raw: Any) -> dict[str, Room]:
         r.add(("rooms",), "a world needs at least one room")
     ids = list(rooms)
     for i, a in enumerate(ids):
-        for b in ids[i + 1:]:
+        for b in ids[i + 1 :]:
             if rooms[a].rect.overlaps(rooms[b].rect):
                 r.add(("rooms", b), f"room {b!r} overlaps room {a!r}")
     return rooms
@@ -522,7 +555,10 @@ def _parse_doors(r: _Reader, raw: Any, rooms: dict[str, Room]) -> list[Door]:
             span_b = (b.y0, b.y1) if vertical else (b.x0, b.x1)
             lo, hi = max(span_a[0], span_b[0]), min(span_a[1], span_b[1])
             if along - width / 2 < lo - _EPS or along + width / 2 > hi + _EPS:
-                r.add((*keys, "at"), f"door between {pair[0]!r} and {pair[1]!r} does not fit in their shared wall ({lo:g}..{hi:g})")
+                r.add(
+                    (*keys, "at"),
+                    f"door between {pair[0]!r} and {pair[1]!r} does not fit in their shared wall ({lo:g}..{hi:g})",
+                )
                 break
             door = Door((pair[0], pair[1]), (x, y), width, vertical)
             break
@@ -542,7 +578,9 @@ def _parse_furniture(r: _Reader, raw: Any, rooms: dict[str, Room]) -> dict[str, 
         tag = r.string(spec.get("tag"), (*keys, "tag"), f"furniture {fid!r} tag")
         if rect is None or tag is None:
             continue
-        if not any(room.rect.contains(rect.x0, rect.y0) and room.rect.contains(rect.x1, rect.y1) for room in rooms.values()):
+        if not any(
+            room.rect.contains(rect.x0, rect.y0) and room.rect.contains(rect.x1, rect.y1) for room in rooms.values()
+        ):
             r.add((*keys, "rect"), f"furniture {fid!r} does not stand inside one room")
         tag_at = rect.center
         if spec.get("tag_at") is not None:
@@ -602,7 +640,16 @@ def _parse_situations(r: _Reader, raw: Any, objects: dict[str, ObjectKind]) -> d
 
 
 def _parse_robot(r: _Reader, raw: Any) -> RobotSpec | None:
-    allowed = {"start", "start_jitter", "radius", "forward_speed", "loaded_speed", "turn_speed", "motion_noise", "reach"}
+    allowed = {
+        "start",
+        "start_jitter",
+        "radius",
+        "forward_speed",
+        "loaded_speed",
+        "turn_speed",
+        "motion_noise",
+        "reach",
+    }
     spec = r.mapping(raw, ("robot",), "'robot'", allowed)
     if raw is None:
         r.add(("robot",), "'robot' is missing (it needs at least a start pose)")
@@ -639,26 +686,52 @@ def _parse_laser(r: _Reader, raw: Any) -> LaserSpec:
     d = LaserSpec()
     return LaserSpec(
         beams=r.integer(spec.get("beams"), ("laser", "beams"), "laser beams", d.beams, 1),
-        fov=r.number(spec.get("fov"), ("laser", "fov"), "laser fov (radians)", d.fov, positive=True, maximum=2 * math.pi),
-        range_max=r.number(spec.get("range_max"), ("laser", "range_max"), "laser range_max", d.range_max, positive=True),
+        fov=r.number(
+            spec.get("fov"), ("laser", "fov"), "laser fov (radians)", d.fov, positive=True, maximum=2 * math.pi
+        ),
+        range_max=r.number(
+            spec.get("range_max"), ("laser", "range_max"), "laser range_max", d.range_max, positive=True
+        ),
         noise=r.number(spec.get("noise"), ("laser", "noise"), "laser noise", d.noise, minimum=0.0),
         rate=r.number(spec.get("rate"), ("laser", "rate"), "laser rate", d.rate, positive=True),
     )
 
 
 def _parse_rfid(r: _Reader, raw: Any) -> RfidSpec:
-    spec = r.mapping(raw, ("rfid",), "'rfid'", {"range", "full_strength_range", "min_strength", "miss_probability", "rate"})
+    spec = r.mapping(
+        raw, ("rfid",), "'rfid'", {"range", "full_strength_range", "min_strength", "miss_probability", "rate"}
+    )
     d = RfidSpec()
     rng = r.number(spec.get("range"), ("rfid", "range"), "rfid range", d.range, positive=True)
-    full = r.number(spec.get("full_strength_range"), ("rfid", "full_strength_range"), "rfid full_strength_range", min(d.full_strength_range, rng), minimum=0.0)
+    full = r.number(
+        spec.get("full_strength_range"),
+        ("rfid", "full_strength_range"),
+        "rfid full_strength_range",
+        min(d.full_strength_range, rng),
+        minimum=0.0,
+    )
     if full > rng:
         r.add(("rfid", "full_strength_range"), f"full_strength_range ({full:g}) must not exceed range ({rng:g})")
         full = rng
     return RfidSpec(
         range=rng,
         full_strength_range=full,
-        min_strength=r.number(spec.get("min_strength"), ("rfid", "min_strength"), "rfid min_strength", d.min_strength, minimum=0.0, maximum=1.0),
-        miss_probability=r.number(spec.get("miss_probability"), ("rfid", "miss_probability"), "rfid miss_probability", d.miss_probability, minimum=0.0, maximum=0.99),
+        min_strength=r.number(
+            spec.get("min_strength"),
+            ("rfid", "min_strength"),
+            "rfid min_strength",
+            d.min_strength,
+            minimum=0.0,
+            maximum=1.0,
+        ),
+        miss_probability=r.number(
+            spec.get("miss_probability"),
+            ("rfid", "miss_probability"),
+            "rfid miss_probability",
+            d.miss_probability,
+            minimum=0.0,
+            maximum=0.99,
+        ),
         rate=r.number(spec.get("rate"), ("rfid", "rate"), "rfid rate", d.rate, positive=True),
     )
 
@@ -683,7 +756,10 @@ def _check_layout(r: _Reader, world: World) -> None:
     for door in world.doors:
         for f in world.furniture.values():
             if f.rect.distance(*door.center) < door.width / 2 + world.robot.radius:
-                r.add(("furniture", f.id, "rect"), f"furniture {f.id!r} blocks the door between {door.rooms[0]!r} and {door.rooms[1]!r}")
+                r.add(
+                    ("furniture", f.id, "rect"),
+                    f"furniture {f.id!r} blocks the door between {door.rooms[0]!r} and {door.rooms[1]!r}",
+                )
 
     def free(x: float, y: float, radius: float) -> str | None:
         room = world.room_at(x, y)
@@ -756,7 +832,9 @@ def world_from_document(doc: YamlDocument, ontology_check: Callable[[str], set[s
     rfid = _parse_rfid(r, data.get("rfid"))
     physics = r.mapping(data.get("physics"), ("physics",), "'physics'", {"rate", "control_rate"})
     physics_rate = r.number(physics.get("rate"), ("physics", "rate"), "physics rate", 20.0, positive=True)
-    control_rate = r.number(physics.get("control_rate"), ("physics", "control_rate"), "control rate", 10.0, positive=True)
+    control_rate = r.number(
+        physics.get("control_rate"), ("physics", "control_rate"), "control rate", 10.0, positive=True
+    )
     _check_rate(r, ("physics", "control_rate"), "control rate", control_rate, physics_rate)
     _check_rate(r, ("laser", "rate"), "laser rate", laser.rate, physics_rate)
     _check_rate(r, ("rfid", "rate"), "rfid rate", rfid.rate, physics_rate)
@@ -770,9 +848,20 @@ def world_from_document(doc: YamlDocument, ontology_check: Callable[[str], set[s
         r.problems.raise_if_any()
         raise SemnetError("incomplete world", doc.path)  # unreachable: each None above added a problem
     world = World(
-        name=str(name), source=doc.path, rooms=rooms, doors=doors, furniture=furniture, objects=objects,
-        situations=situations, robot=robot, laser=laser, rfid=rfid, task=TaskSpec(deliver_to, (spot[0], spot[1])),
-        physics_rate=physics_rate, control_rate=control_rate, ontology=ontology,
+        name=str(name),
+        source=doc.path,
+        rooms=rooms,
+        doors=doors,
+        furniture=furniture,
+        objects=objects,
+        situations=situations,
+        robot=robot,
+        laser=laser,
+        rfid=rfid,
+        task=TaskSpec(deliver_to, (spot[0], spot[1])),
+        physics_rate=physics_rate,
+        control_rate=control_rate,
+        ontology=ontology,
     )
     _check_layout(r, world)
     known: set[str] | None = None
@@ -782,9 +871,11 @@ def world_from_document(doc: YamlDocument, ontology_check: Callable[[str], set[s
         except SemnetError as exc:
             r.add(("ontology",), f"cannot use ontology {ontology!r}: {exc.render()}")
     if known is not None:
-        for tag, keys in [(room.tag, ("rooms", room.id, "tag")) for room in rooms.values()] + [
-            (f.tag, ("furniture", f.id, "tag")) for f in furniture.values()
-        ] + [(o.tag, ("objects", o.id, "tag")) for o in objects.values()]:
+        for tag, keys in (
+            [(room.tag, ("rooms", room.id, "tag")) for room in rooms.values()]
+            + [(f.tag, ("furniture", f.id, "tag")) for f in furniture.values()]
+            + [(o.tag, ("objects", o.id, "tag")) for o in objects.values()]
+        ):
             if tag not in known:
                 r.add(keys, f"tag {tag!r} is not in the tag database of ontology {ontology!r}")
     r.problems.raise_if_any()
@@ -802,7 +893,7 @@ def load_world(path: str | Path, check_ontology: bool = True) -> World:
     base = Path(path).parent
 
     def tags_of(rel: str) -> set[str]:
-        from semnet_cli.ontology import load_ontology
+        from semnet_cli.core.ontology import load_ontology
 
         return set(load_ontology(base / rel).tags)
 

@@ -6,11 +6,11 @@ way a recorded log is read by ``perform``:
 1. its messages feed perception and activation on the network's activation grid (the
    paper's demo: 1 Hz) and the event sampler on the low-level grid (10 Hz by default);
 2. at an activation sample, equation 6 and the thresholds give the candidate contexts;
-3. at a low-level sample, the controller (:class:`semnet_cli.control.ContextController`)
+3. at a low-level sample, the controller (:class:`semnet_cli.lowlevel.control.ContextController`)
    observes the event, recognises the behaviour among the candidates, and its library
    proposes the action; with no candidate, the normal-state library learned from the
    history sessions proposes (the robot goes about its routine until a context triggers);
-4. the action's canonical command (:meth:`semnet_cli.simulate.Simulation.command`) drives
+4. the action's canonical command (:meth:`semnet_cli.sim.simulate.Simulation.command`) drives
    the robot for the next control period (between two low-level samples it is repeated).
 
 Nothing else moves the robot: no planner, no scripted motion, and the controller sees only
@@ -30,16 +30,30 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from semnet_cli.activation import ActivationEngine
+from semnet_cli.core.activation import ActivationEngine
+from semnet_cli.core.network import Network
+from semnet_cli.core.perception import RFID_TOPIC, Perception, Sample
 from semnet_cli.errors import SemnetError
-from semnet_cli.logs import ACTION_TOPIC, ACTIVATION_TOPIC, CONTEXTS_TOPIC, NS_PER_S, LogMessage, LogWriter
-from semnet_cli.lowlevel import LowLevelDriver, Tick
-from semnet_cli.network import Network
-from semnet_cli.perception import RFID_TOPIC, Perception, Sample
-from semnet_cli.perform import ContextRecognizer, ContextReport, Segment, extend_recognition, update_reports, contexts_message
-from semnet_cli.record import SampleActivation, activation_message
-from semnet_cli.simulate import ACTIONS, FOXGLOVE_LASER_SCAN_SCHEMA, FOXGLOVE_SCAN_TOPIC, SCRIPT_GOALS, SCRIPTS, Simulation
-from semnet_cli.world import World, load_world
+from semnet_cli.io.mcap_log import ACTION_TOPIC, ACTIVATION_TOPIC, CONTEXTS_TOPIC, NS_PER_S, LogMessage, LogWriter
+from semnet_cli.lowlevel.model import LowLevelDriver, Tick
+from semnet_cli.pipelines.perform import (
+    ContextRecognizer,
+    ContextReport,
+    Segment,
+    contexts_message,
+    extend_recognition,
+    update_reports,
+)
+from semnet_cli.pipelines.record import SampleActivation, activation_message
+from semnet_cli.sim.simulate import (
+    ACTIONS,
+    FOXGLOVE_LASER_SCAN_SCHEMA,
+    FOXGLOVE_SCAN_TOPIC,
+    SCRIPT_GOALS,
+    SCRIPTS,
+    Simulation,
+)
+from semnet_cli.sim.world import World, load_world
 
 DEFAULT_MAX_DURATION = 120.0
 CLOSED_LOOP_METADATA = "semnet.closed_loop"
@@ -82,16 +96,27 @@ class ClosedLoopResult:
 
     def to_json(self) -> dict[str, Any]:
         return {
-            "world": self.world, "situation": self.situation, "task": self.task, "deliver_to": self.deliver_to,
-            "seed": self.seed, "succeeded": self.succeeded,
+            "world": self.world,
+            "situation": self.situation,
+            "task": self.task,
+            "deliver_to": self.deliver_to,
+            "seed": self.seed,
+            "succeeded": self.succeeded,
             "success_s": None if self.success_s is None else round(self.success_s, 9),
-            "samples": self.samples, "duration_s": round(self.duration_s, 9), "ticks": self.ticks,
+            "samples": self.samples,
+            "duration_s": round(self.duration_s, 9),
+            "ticks": self.ticks,
             "contexts": {name: report.to_json() for name, report in self.contexts.items()},
             "controller": "psl",
             "recognition": [segment.to_json() for segment in self.recognition],
-            "actions": dict(sorted(self.actions.items())), "fallbacks": self.fallbacks, "normal_ticks": self.normal_ticks,
-            "distance_m": round(self.distance_m, 3), "blocked_steps": self.blocked_steps, "holding": self.holding,
-            "object_at": self.object_at, "out": self.out,
+            "actions": dict(sorted(self.actions.items())),
+            "fallbacks": self.fallbacks,
+            "normal_ticks": self.normal_ticks,
+            "distance_m": round(self.distance_m, 3),
+            "blocked_steps": self.blocked_steps,
+            "holding": self.holding,
+            "object_at": self.object_at,
+            "out": self.out,
         }
 
 
@@ -111,17 +136,25 @@ class ClosedLoop:
     def __init__(self, network: Network, world: World, situation: str, seed: int, task: str | None = None) -> None:
         low = network.controller_model()
         if low is None:
-            raise SemnetError("the network has no PSL library for every context: learn it from demonstrations with /cmd", network.source)
+            raise SemnetError(
+                "the network has no PSL library for every context: learn it from demonstrations with /cmd",
+                network.source,
+            )
         self.task = task or task_of(situation)
         if self.task not in SCRIPT_GOALS or self.task == "explore":
             raise SemnetError(f"unknown task {self.task!r} (known: {', '.join(s for s in SCRIPTS if s != 'explore')})")
         self.network, self.world, self.low, self.seed = network, world, low, seed
         self.sim = Simulation(world, situation, seed, SCRIPT_GOALS[self.task])
         control_ns = self.sim.control_period_ns
-        self.activation_every = _grid_steps(network.params.period_ns, control_ns, "activation", network.params.rate, world.control_rate)
+        self.activation_every = _grid_steps(
+            network.params.period_ns, control_ns, "activation", network.params.rate, world.control_rate
+        )
         self.psl_every = _grid_steps(low.period_ns, control_ns, "PSL", low.rate, world.control_rate)
         self.recognizer = ContextRecognizer(network)
-        self.reports = {n: ContextReport(a_max=network.contexts[n].a_max, threshold=network.contexts[n].threshold) for n in self.recognizer.names}
+        self.reports = {
+            n: ContextReport(a_max=network.contexts[n].a_max, threshold=network.contexts[n].threshold)
+            for n in self.recognizer.names
+        }
         self.segments: list[Segment] = []
         self.perception = Perception(network.ontology, network.params, "<simulation>")
         self.engine = ActivationEngine(network.ontology, network.params)
@@ -165,10 +198,18 @@ class ClosedLoop:
             if states is not None:
                 self._report(states, candidates, tick, t_ns, item, writer)
             if tick is not None and writer is not None:
-                writer.write(ACTION_TOPIC, t_ns, {
-                    "tick": self.ticks - 1, "sample": self.samples - 1, "context": tick.decision.selected,
-                    "action": action, "fallback": tick.decision.fallback, "new_event": tick.new_event,
-                })
+                writer.write(
+                    ACTION_TOPIC,
+                    t_ns,
+                    {
+                        "tick": self.ticks - 1,
+                        "sample": self.samples - 1,
+                        "context": tick.decision.selected,
+                        "action": action,
+                        "fallback": tick.decision.fallback,
+                        "new_event": tick.new_event,
+                    },
+                )
             if self.sim.task_succeeded():
                 success_ns = t_ns
                 break
@@ -181,7 +222,9 @@ class ClosedLoop:
             obs = self.sim.step(command)
         return self._result(success_ns, obs.t_ns)
 
-    def _activation(self, t_ns: int, window: list[LogMessage], latest: dict[str, LogMessage]) -> tuple[Any, dict[str, float], SampleActivation]:
+    def _activation(
+        self, t_ns: int, window: list[LogMessage], latest: dict[str, LogMessage]
+    ) -> tuple[Any, dict[str, float], SampleActivation]:
         sample = Sample(self.samples, t_ns, [m for m in window if m.topic == RFID_TOPIC], dict(latest), window)
         sources, stimulus = self.perception.sources(sample)
         activation = self.engine.step(sources, stimulus)
@@ -198,8 +241,15 @@ class ClosedLoop:
         self.normal_ticks += tick.decision.selected is None
         return tick
 
-    def _report(self, states: Any, candidates: dict[str, float], tick: Tick | None, t_ns: int, item: SampleActivation,
-                writer: LogWriter | None) -> None:
+    def _report(
+        self,
+        states: Any,
+        candidates: dict[str, float],
+        tick: Tick | None,
+        t_ns: int,
+        item: SampleActivation,
+        writer: LogWriter | None,
+    ) -> None:
         if tick is not None:
             selected = tick.decision.selected
         else:
@@ -215,11 +265,24 @@ class ClosedLoop:
         sim = self.sim
         body = sim.bodies[0] if sim.bodies else None
         return ClosedLoopResult(
-            world=self.world.name, situation=sim.situation, task=self.task, deliver_to=sim.deliver_to, seed=self.seed,
-            succeeded=success_ns is not None, success_s=None if success_ns is None else success_ns / NS_PER_S,
-            duration_s=end_ns / NS_PER_S, samples=self.samples, ticks=self.ticks, contexts=self.reports,
-            recognition=self.segments, actions=dict(self.actions), fallbacks=self.fallbacks, normal_ticks=self.normal_ticks,
-            distance_m=sim.distance, blocked_steps=sim.blocked_steps, holding=sim.holding,
+            world=self.world.name,
+            situation=sim.situation,
+            task=self.task,
+            deliver_to=sim.deliver_to,
+            seed=self.seed,
+            succeeded=success_ns is not None,
+            success_s=None if success_ns is None else success_ns / NS_PER_S,
+            duration_s=end_ns / NS_PER_S,
+            samples=self.samples,
+            ticks=self.ticks,
+            contexts=self.reports,
+            recognition=self.segments,
+            actions=dict(self.actions),
+            fallbacks=self.fallbacks,
+            normal_ticks=self.normal_ticks,
+            distance_m=sim.distance,
+            blocked_steps=sim.blocked_steps,
+            holding=sim.holding,
             object_at=None if body is None else [round(body.x, 3), round(body.y, 3)],
         )
 
@@ -247,12 +310,20 @@ def run_closed_loop(
         for topic in (ACTIVATION_TOPIC, CONTEXTS_TOPIC, ACTION_TOPIC):
             writer.register(topic)
         result = loop.run(max_duration, writer)
-        writer.add_metadata(CLOSED_LOOP_METADATA, {
-            "world": world.name, "world_sha256": hashlib.sha256(Path(world_path).read_bytes()).hexdigest(),
-            "network_sha256": _network_digest(network), "situation": situation, "task": result.task,
-            "seed": str(seed), "max_duration_s": repr(float(max_duration)), "succeeded": str(result.succeeded).lower(),
-            "success_s": "" if result.success_s is None else repr(result.success_s),
-        })
+        writer.add_metadata(
+            CLOSED_LOOP_METADATA,
+            {
+                "world": world.name,
+                "world_sha256": hashlib.sha256(Path(world_path).read_bytes()).hexdigest(),
+                "network_sha256": _network_digest(network),
+                "situation": situation,
+                "task": result.task,
+                "seed": str(seed),
+                "max_duration_s": repr(float(max_duration)),
+                "succeeded": str(result.succeeded).lower(),
+                "success_s": "" if result.success_s is None else repr(result.success_s),
+            },
+        )
     except BaseException:
         writer.abort()
         raise
@@ -264,4 +335,3 @@ def run_closed_loop(
 def _network_digest(network: Network) -> str:
     source = Path(network.source)
     return hashlib.sha256(source.read_bytes()).hexdigest() if source.is_file() else ""
-

@@ -1,4 +1,4 @@
-"""Performing (SPEC section 6): recognise learned contexts in a sensor stream.
+"""Performing (docs/model.md §6): recognise learned contexts in a sensor stream.
 
 Every sample goes through the same perception and activation as when learning (the
 network file stores the parameters, sampling rate included); then, for each context c,
@@ -17,10 +17,17 @@ from typing import Any
 
 import numpy as np
 
-from semnet_cli.logs import ACTION_TOPIC, ACTIVATION_TOPIC, CONTEXTS_TOPIC, NS_PER_S, LogWriter
-from semnet_cli.lowlevel import ActionAccuracy, LowLevel, LowLevelDriver, Tick, TickGrid
-from semnet_cli.network import Network
-from semnet_cli.record import SEMNET_TOPIC_PREFIX, InputRun, RunStats, activation_message, activation_stream, open_input
+from semnet_cli.core.network import Network
+from semnet_cli.io.mcap_log import ACTION_TOPIC, ACTIVATION_TOPIC, CONTEXTS_TOPIC, NS_PER_S, LogWriter
+from semnet_cli.lowlevel.model import ActionAccuracy, LowLevel, LowLevelDriver, Tick, TickGrid
+from semnet_cli.pipelines.record import (
+    SEMNET_TOPIC_PREFIX,
+    InputRun,
+    RunStats,
+    activation_message,
+    activation_stream,
+    open_input,
+)
 
 
 @dataclass(frozen=True)
@@ -68,7 +75,12 @@ class Segment:
     samples: int = 1
 
     def to_json(self) -> dict[str, Any]:
-        return {"context": self.context, "from_s": round(self.from_s, 9), "to_s": round(self.to_s, 9), "samples": self.samples}
+        return {
+            "context": self.context,
+            "from_s": round(self.from_s, 9),
+            "to_s": round(self.to_s, 9),
+            "samples": self.samples,
+        }
 
 
 @dataclass
@@ -139,7 +151,7 @@ class LowLevelPass:
     which need not be the activation grid (the paper's demo samples activation at 1 Hz).
     Between two activation samples a tick uses the candidate contexts of the latest
     activation sample at or before it. A tick at time t is taken once every message up to
-    t has been read, exactly as :func:`semnet_cli.events.events_from_messages` sampled the
+    t has been read, exactly as :func:`semnet_cli.lowlevel.events.events_from_messages` sampled the
     demonstrations for training; the run's last tick is the first at or after its last
     message.
     """
@@ -211,12 +223,24 @@ class LowLevelPass:
         decision = tick.decision
         selected = decision.selected
         if tick.new_event and self.commands_seen:
-            self.accuracy.observe(tick.event, decision.action if selected else None,
-                                  self.low.baselines.get(selected) if selected else None)
-        self.pending.append((t_ns + self.offset_ns, {
-            "tick": self.ticks, "sample": sample_no, "context": selected, "action": _json_action(decision.action),
-            "fallback": decision.fallback, "new_event": tick.new_event,
-        }))
+            self.accuracy.observe(
+                tick.event,
+                decision.action if selected else None,
+                self.low.baselines.get(selected) if selected else None,
+            )
+        self.pending.append(
+            (
+                t_ns + self.offset_ns,
+                {
+                    "tick": self.ticks,
+                    "sample": sample_no,
+                    "context": selected,
+                    "action": _json_action(decision.action),
+                    "fallback": decision.fallback,
+                    "new_event": tick.new_event,
+                },
+            )
+        )
         self.ticks += 1
         self.last_tick = tick
 
@@ -235,7 +259,8 @@ def perform_log(
     the low-level controller at its own rate; optionally log it all."""
     recognizer = ContextRecognizer(network)
     reports = {
-        name: ContextReport(a_max=network.contexts[name].a_max, threshold=network.contexts[name].threshold) for name in recognizer.names
+        name: ContextReport(a_max=network.contexts[name].a_max, threshold=network.contexts[name].threshold)
+        for name in recognizer.names
     }
     stats = RunStats()
     runs: Iterable[InputRun] = (open_input(name) for name in inputs)
@@ -263,12 +288,22 @@ def perform_log(
             if lowpass is None:
                 selected = recognizer.select_by_ratio(states)
             else:
-                selected = lowpass.sample(item.sample, stats.samples - 1, {st.name: st.ratio for st in states if st.candidate})
+                selected = lowpass.sample(
+                    item.sample, stats.samples - 1, {st.name: st.ratio for st in states if st.candidate}
+                )
             update_reports(reports, states, selected, sample_ns)
             extend_recognition(segments, selected, sample_ns / NS_PER_S, period_s)
             if writer is not None:
-                _write_sample(writer, network, item, states, selected, sample_ns, stats.samples - 1,
-                              lowpass.take_pending() if lowpass is not None else [])
+                _write_sample(
+                    writer,
+                    network,
+                    item,
+                    states,
+                    selected,
+                    sample_ns,
+                    stats.samples - 1,
+                    lowpass.take_pending() if lowpass is not None else [],
+                )
         if lowpass is not None:
             lowpass.end_run()
             if writer is not None:
@@ -281,7 +316,9 @@ def perform_log(
     if writer is not None:
         writer.close()
     actions = lowpass.accuracy.summary() if (lowpass is not None and lowpass.commands_seen) else None
-    return PerformSummary(stats.samples, sample_ns / NS_PER_S, reports, stats.warnings, segments, actions, low is not None)
+    return PerformSummary(
+        stats.samples, sample_ns / NS_PER_S, reports, stats.warnings, segments, actions, low is not None
+    )
 
 
 def _json_action(action: Any) -> Any:
@@ -289,7 +326,9 @@ def _json_action(action: Any) -> Any:
     return action if action is None or isinstance(action, (str, int, float, bool)) else str(action)
 
 
-def update_reports(reports: dict[str, ContextReport], states: list[ContextState], selected: str | None, sample_ns: int) -> None:
+def update_reports(
+    reports: dict[str, ContextReport], states: list[ContextState], selected: str | None, sample_ns: int
+) -> None:
     for state in states:
         report = reports[state.name]
         report.samples += 1
@@ -308,18 +347,33 @@ def contexts_message(states: list[ContextState], selected: str | None, sample_no
         "sample": sample_no,
         "selected": selected,
         "contexts": {
-            s.name: {"activation": round(s.activation, 12), "ratio": round(s.ratio, 12), "candidate": s.candidate, "selected": s.name == selected}
+            s.name: {
+                "activation": round(s.activation, 12),
+                "ratio": round(s.ratio, 12),
+                "candidate": s.candidate,
+                "selected": s.name == selected,
+            }
             for s in states
         },
     }
 
 
-def _write_sample(writer: LogWriter, network: Network, item: Any, states: list[ContextState], selected: str | None, sample_ns: int,
-                  sample_no: int, actions: list[tuple[int, dict[str, Any]]]) -> None:
+def _write_sample(
+    writer: LogWriter,
+    network: Network,
+    item: Any,
+    states: list[ContextState],
+    selected: str | None,
+    sample_ns: int,
+    sample_no: int,
+    actions: list[tuple[int, dict[str, Any]]],
+) -> None:
     """The sample's raw messages and the actions of its ticks, merged in time order, then
     its activation and contexts."""
     offset = sample_ns - item.sample.t_ns
-    raw = [(m.t_ns + offset, 0, i) for i, m in enumerate(item.sample.window) if not m.topic.startswith(SEMNET_TOPIC_PREFIX)]
+    raw = [
+        (m.t_ns + offset, 0, i) for i, m in enumerate(item.sample.window) if not m.topic.startswith(SEMNET_TOPIC_PREFIX)
+    ]
     ticks = [(t, 1, i) for i, (t, _) in enumerate(actions)]
     for t_ns, kind, i in sorted(raw + ticks):
         if kind == 0:

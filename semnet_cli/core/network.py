@@ -30,11 +30,11 @@ from typing import Any
 
 import numpy as np
 
+from semnet_cli.core.learning import Context, LearnSettings, NodeTest
+from semnet_cli.core.ontology import FORMAT_VERSION, Ontology, ontology_from_document
+from semnet_cli.core.parameters import ActivationParams, params_from_dict
 from semnet_cli.errors import ProblemList, SemnetError
-from semnet_cli.learning import Context, LearnSettings, NodeTest
-from semnet_cli.ontology import FORMAT_VERSION, Ontology, ontology_from_document
-from semnet_cli.parameters import ActivationParams, params_from_dict
-from semnet_cli.yamlio import YamlDocument, dump_yaml, load_yaml
+from semnet_cli.io.yamlfile import YamlDocument, dump_yaml, load_yaml
 
 NETWORK_KIND = "network"
 NETWORK_KEYS = {"semnet", "kind", "ontology", "parameters", "low_level", "contexts"}
@@ -53,7 +53,7 @@ class Network:
 
     def controller_model(self):
         """The low-level controller (one PSL library per context), or None when any context has none."""
-        from semnet_cli.lowlevel import model_from_network
+        from semnet_cli.lowlevel.model import model_from_network
 
         return model_from_network(self)
 
@@ -143,7 +143,9 @@ def _row_from_dict(node: str, data: Any) -> NodeTest:
     return NodeTest(**values)
 
 
-def _context_from_dict(doc: YamlDocument, name: str, data: Any, ontology: Ontology, problems: ProblemList) -> Context | None:
+def _context_from_dict(
+    doc: YamlDocument, name: str, data: Any, ontology: Ontology, problems: ProblemList
+) -> Context | None:
     where = ("contexts", name)
     if not isinstance(data, dict):
         problems.add(doc.line(*where), f"context {name!r}: expected a mapping")
@@ -182,7 +184,9 @@ def _context_from_dict(doc: YamlDocument, name: str, data: Any, ontology: Ontolo
         by_node = {r.node: r for r in rows}
         for node, w in weights.items():
             if node not in by_node:
-                problems.add(doc.line(*where, "weights", node), f"context {name!r}: weight for unknown or missing node {node!r}")
+                problems.add(
+                    doc.line(*where, "weights", node), f"context {name!r}: weight for unknown or missing node {node!r}"
+                )
                 continue
             by_node[node].weight = _float(w)
         sessions = data.get("sessions") or {}
@@ -200,7 +204,9 @@ def load_network(path: str | Path) -> Network:
     doc = load_yaml(path)
     data = doc.data
     if not isinstance(data, dict) or data.get("kind") != NETWORK_KIND:
-        raise SemnetError("not a network file (no 'kind: network'); learn one with semnet learn", doc.path, doc.line("kind"))
+        raise SemnetError(
+            "not a network file (no 'kind: network'); learn one with semnet learn", doc.path, doc.line("kind")
+        )
     version = data.get("semnet")
     if isinstance(version, int) and not isinstance(version, bool) and version > FORMAT_VERSION:
         raise SemnetError(
@@ -268,8 +274,8 @@ def learn_network(
     same name is replaced (with a warning). ``psl_rate`` is the low-level (PSL) sampling
     rate of a new network (default 10 Hz); an existing network keeps its own.
     """
-    from semnet_cli.learning import learn_contexts
-    from semnet_cli.ontology import load_ontology
+    from semnet_cli.core.learning import learn_contexts
+    from semnet_cli.core.ontology import load_ontology
 
     if not history:
         raise SemnetError("give at least one --history session")
@@ -280,21 +286,27 @@ def learn_network(
     existing = None
     if out_path.exists() and not replace:  # checked before the work of learning, not after
         if out_path.is_dir() or out_path.suffix.lower() not in (".yaml", ".yml") or not is_network_file(out_path):
-            raise SemnetError("exists and is not a network file; use --replace to overwrite it, or another --out", out_path)
+            raise SemnetError(
+                "exists and is not a network file; use --replace to overwrite it, or another --out", out_path
+            )
         existing = load_network(out_path)
         if existing.ontology.digest != ontology.digest:
-            raise SemnetError("exists with a different ontology; use --replace to overwrite it or another --out", out_path)
+            raise SemnetError(
+                "exists with a different ontology; use --replace to overwrite it or another --out", out_path
+            )
     params, contexts, demos_by_behavior = learn_contexts(ontology, history, demos, settings, overrides)
     warnings: list[str] = []
     if existing is not None and existing.params != params:
-        raise SemnetError("exists with other activation parameters; use --replace to overwrite it or another --out", out_path)
+        raise SemnetError(
+            "exists with other activation parameters; use --replace to overwrite it or another --out", out_path
+        )
     network = existing if existing is not None else Network(ontology, params)
     for context in contexts:
         if context.name in network.contexts:
             warnings.append(f"replaced the existing context '{context.name}' in {out_path}")
         network.contexts[context.name] = context
     network.contexts = dict(sorted(network.contexts.items()))
-    from semnet_cli.lowlevel import train_low_level
+    from semnet_cli.lowlevel.model import train_low_level
 
     warnings += train_low_level(network, contexts, demos_by_behavior, history, psl_rate)
     network.save(out_path)

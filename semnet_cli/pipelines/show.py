@@ -27,9 +27,9 @@ from pathlib import Path
 
 import numpy as np
 
+from semnet_cli.core.ontology import Ontology
 from semnet_cli.errors import SemnetError
-from semnet_cli.logs import ACTIVATION_TOPIC, NS_PER_S, read_messages, summarize
-from semnet_cli.ontology import Ontology
+from semnet_cli.io.mcap_log import ACTIVATION_TOPIC, NS_PER_S, read_messages, summarize
 
 FORMATS = (".dot", ".svg", ".png")
 MAX_DRAWN_NODES = 400  #: beyond this a picture is unreadable; DOT has no limit
@@ -89,8 +89,8 @@ class ShowResult:
 
 # ------------------------------------------------------------------------------ inputs
 def _load(path_in: str | Path) -> tuple[Ontology, list[ContextView]]:
-    from semnet_cli.network import is_network_file, load_network
-    from semnet_cli.ontology import load_ontology
+    from semnet_cli.core.network import is_network_file, load_network
+    from semnet_cli.core.ontology import load_ontology
 
     if is_network_file(path_in):
         network = load_network(path_in)
@@ -118,11 +118,17 @@ def read_activation(
         msg = message.msg
         nodes, values = msg.get("nodes"), msg.get("values")
         if not isinstance(nodes, list) or not isinstance(values, list) or len(nodes) != len(values):
-            raise SemnetError(f"{ACTIVATION_TOPIC} at {(message.t_ns - start_ns) / NS_PER_S:.3f} s: 'nodes' and 'values' must be lists of equal length", log)
+            raise SemnetError(
+                f"{ACTIVATION_TOPIC} at {(message.t_ns - start_ns) / NS_PER_S:.3f} s: 'nodes' and 'values' must be lists of equal length",
+                log,
+            )
         unknown = [n for n in nodes if n not in known]
         if unknown:
-            raise SemnetError(f"activation of node {unknown[0]!r}, which the ontology {ontology.name!r} does not have: "
-                              "was the log recorded with another ontology?", log)
+            raise SemnetError(
+                f"activation of node {unknown[0]!r}, which the ontology {ontology.name!r} does not have: "
+                "was the log recorded with another ontology?",
+                log,
+            )
         t_s = (message.t_ns - start_ns) / NS_PER_S
         if at_s is not None:
             score = -abs(t_s - at_s)
@@ -133,8 +139,11 @@ def read_activation(
         if best is None or score > best[0]:
             best = (score, message.t_ns, int(msg.get("sample", 0)), {n: float(v) for n, v in zip(nodes, values)})
     if not found or best is None:
-        raise SemnetError(f"no {ACTIVATION_TOPIC} messages: give a session log (record-history, record-demo) "
-                          "or a log written by perform --out", log)
+        raise SemnetError(
+            f"no {ACTIVATION_TOPIC} messages: give a session log (record-history, record-demo) "
+            "or a log written by perform --out",
+            log,
+        )
     return best[3], (best[1] - start_ns) / NS_PER_S, best[2]
 
 
@@ -252,20 +261,24 @@ def _dot_escape(text: str) -> str:
 def to_dot(scene: Scene) -> str:
     """The scene as Graphviz DOT text (undirected graph; directed links carry an arrow)."""
     o = scene.ontology
-    lines = [f'graph "{_dot_escape(o.name)}" {{',
-             f'  graph [label="{_dot_escape(scene.title)}", labelloc=t, fontname="Helvetica", rankdir=BT];',
-             '  node [shape=ellipse, style=filled, fillcolor="#ffffff", fontname="Helvetica"];',
-             '  edge [fontname="Helvetica", fontsize=9, color="#777777"];']
+    lines = [
+        f'graph "{_dot_escape(o.name)}" {{',
+        f'  graph [label="{_dot_escape(scene.title)}", labelloc=t, fontname="Helvetica", rankdir=BT];',
+        '  node [shape=ellipse, style=filled, fillcolor="#ffffff", fontname="Helvetica"];',
+        '  edge [fontname="Helvetica", fontsize=9, color="#777777"];',
+    ]
     for node in o.node_ids:
         label = o.label(node)
         value = scene.activation.get(node, 0.0) if scene.activation is not None else None
         if value is not None:
             label += f"\\n{value:.3f}"
-        lines.append(f'  "{_dot_escape(node)}" [label="{_dot_escape(label).replace(chr(92) * 2 + "n", chr(92) + "n")}", fillcolor="{_color(value)}"];')
+        lines.append(
+            f'  "{_dot_escape(node)}" [label="{_dot_escape(label).replace(chr(92) * 2 + "n", chr(92) + "n")}", fillcolor="{_color(value)}"];'
+        )
     for link in o.links:
         attrs = [f'label="{_dot_escape(link.type)}"']
         if link.weight != 1.0:
-            attrs.append(f'penwidth={max(0.5, min(5.0, link.weight)):.2f}')
+            attrs.append(f"penwidth={max(0.5, min(5.0, link.weight)):.2f}")
             attrs[0] = f'label="{_dot_escape(link.type)} ({link.weight:g})"'
         if link.directed:
             attrs.append("dir=forward")
@@ -277,8 +290,10 @@ def to_dot(scene: Scene) -> str:
         fill = _color(ctx.ratio) if ctx.ratio is not None else "#dde8f5"
         lines.append(f'  "{_dot_escape(ctx.node_id)}" [label="{label}", shape=box, fillcolor="{fill}", penwidth=2];')
         for node, weight in ctx.weights.items():
-            lines.append(f'  "{_dot_escape(ctx.node_id)}" -- "{_dot_escape(node)}" '
-                         f'[label="{weight:.4f}", style=dashed, color="#1f4e9a", penwidth={0.6 + 8 * weight:.2f}];')
+            lines.append(
+                f'  "{_dot_escape(ctx.node_id)}" -- "{_dot_escape(node)}" '
+                f'[label="{weight:.4f}", style=dashed, color="#1f4e9a", penwidth={0.6 + 8 * weight:.2f}];'
+            )
     lines.append("}")
     return "\n".join(lines) + "\n"
 
@@ -288,8 +303,8 @@ def _draw(scene: Scene, out: Path, suffix: str) -> None:
     import matplotlib
     from matplotlib import colormaps
     from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.colors import Normalize
     from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
     from matplotlib.figure import Figure
 
     o = scene.ontology
@@ -308,12 +323,28 @@ def _draw(scene: Scene, out: Path, suffix: str) -> None:
         ax.set_ylim(min(ys) - 0.8, max(ys) + 0.6)
         for link in o.links:
             (xa, ya), (xb, yb) = pos[link.a], pos[link.b]
-            ax.annotate("", xy=(xb, yb), xytext=(xa, ya),
-                        arrowprops={"arrowstyle": "-|>" if link.directed else "-", "color": "#888888",
-                                    "lw": 0.8 + 0.7 * min(4.0, link.weight), "shrinkA": 14, "shrinkB": 14})
-            ax.text((xa + xb) / 2, (ya + yb) / 2, link.type if link.weight == 1.0 else f"{link.type} ({link.weight:g})",
-                    fontsize=6, color="#777777", ha="center", va="center",
-                    bbox={"boxstyle": "round,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.8})
+            ax.annotate(
+                "",
+                xy=(xb, yb),
+                xytext=(xa, ya),
+                arrowprops={
+                    "arrowstyle": "-|>" if link.directed else "-",
+                    "color": "#888888",
+                    "lw": 0.8 + 0.7 * min(4.0, link.weight),
+                    "shrinkA": 14,
+                    "shrinkB": 14,
+                },
+            )
+            ax.text(
+                (xa + xb) / 2,
+                (ya + yb) / 2,
+                link.type if link.weight == 1.0 else f"{link.type} ({link.weight:g})",
+                fontsize=6,
+                color="#777777",
+                ha="center",
+                va="center",
+                bbox={"boxstyle": "round,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.8},
+            )
         for ctx in scene.contexts:
             cx, cy = pos[ctx.node_id]
             for node, weight in ctx.weights.items():
@@ -321,20 +352,47 @@ def _draw(scene: Scene, out: Path, suffix: str) -> None:
                 ax.plot([cx, nx_], [cy, ny_], color="#1f4e9a", lw=0.6 + 10 * weight, ls="--", alpha=0.7, zorder=1)
                 length = math.hypot(cx - nx_, cy - ny_) or 1.0
                 lx, ly = nx_ + 0.45 * (cx - nx_) / length, ny_ + 0.45 * (cy - ny_) / length  # just outside the node
-                ax.text(lx, ly, f"{weight:.3f}", fontsize=7, color="#1f4e9a", ha="center", va="center", zorder=4,
-                        bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "#1f4e9a", "lw": 0.5})
+                ax.text(
+                    lx,
+                    ly,
+                    f"{weight:.3f}",
+                    fontsize=7,
+                    color="#1f4e9a",
+                    ha="center",
+                    va="center",
+                    zorder=4,
+                    bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "#1f4e9a", "lw": 0.5},
+                )
         for node in o.node_ids:
             x, y = pos[node]
             value = scene.activation.get(node, 0.0) if scene.activation is not None else None
             ax.scatter([x], [y], s=1700, c=[_color(value)], edgecolors="#333333", linewidths=1.0, zorder=2)
             text = _wrap(o.label(node)) + (f"\n{value:.2f}" if value else "")
-            ax.text(x, y, text, fontsize=7, ha="center", va="center", zorder=3, color="white" if (value or 0) > 0.55 else "black")
+            ax.text(
+                x,
+                y,
+                text,
+                fontsize=7,
+                ha="center",
+                va="center",
+                zorder=3,
+                color="white" if (value or 0) > 0.55 else "black",
+            )
         for ctx in scene.contexts:
             x, y = pos[ctx.node_id]
             ratio = ctx.ratio
             fill = _color(ratio) if ratio is not None else "#dde8f5"
             triggered = ratio is not None and ratio >= ctx.threshold
-            ax.scatter([x], [y], s=4200, marker="s", c=[fill], edgecolors="#1f4e9a", linewidths=3.0 if triggered else 1.5, zorder=2)
+            ax.scatter(
+                [x],
+                [y],
+                s=4200,
+                marker="s",
+                c=[fill],
+                edgecolors="#1f4e9a",
+                linewidths=3.0 if triggered else 1.5,
+                zorder=2,
+            )
             text = f"{ctx.label}\nA_max {ctx.a_max:.4f}"
             if ctx.activation is not None and ratio is not None:
                 text += f"\nA {ctx.activation:.4f} ({ratio:.0%})"
@@ -378,7 +436,18 @@ def render(
         _write_atomic(out, lambda p: p.write_text(text, encoding="utf-8"))
     else:
         if scene.ontology.size > MAX_DRAWN_NODES:
-            raise SemnetError(f"{scene.ontology.size} nodes are too many to draw legibly (at most {MAX_DRAWN_NODES}); "
-                              "write .dot and use a graph viewer", path_in)
+            raise SemnetError(
+                f"{scene.ontology.size} nodes are too many to draw legibly (at most {MAX_DRAWN_NODES}); "
+                "write .dot and use a graph viewer",
+                path_in,
+            )
         _write_atomic(out, lambda p: _draw(scene, p, suffix))
-    return ShowResult(str(out), suffix[1:], scene.ontology.size, len(scene.ontology.links), len(scene.contexts), scene.at_s, scene.sample)
+    return ShowResult(
+        str(out),
+        suffix[1:],
+        scene.ontology.size,
+        len(scene.ontology.links),
+        len(scene.contexts),
+        scene.at_s,
+        scene.sample,
+    )

@@ -122,10 +122,16 @@ class LogMessage:
     kept in :attr:`data`, so copying a /scan message into a session log costs no JSON work.
     """
 
-    __slots__ = ("topic", "t_ns", "_data", "_msg", "origin")
+    __slots__ = ("_data", "_msg", "origin", "t_ns", "topic")
 
     def __init__(
-        self, topic: str, t_ns: int, msg: dict[str, Any] | None = None, *, data: bytes | None = None, origin: str = "<input>"
+        self,
+        topic: str,
+        t_ns: int,
+        msg: dict[str, Any] | None = None,
+        *,
+        data: bytes | None = None,
+        origin: str = "<input>",
     ) -> None:
         if msg is None and data is None:
             raise ValueError("a LogMessage needs msg or data")
@@ -151,7 +157,11 @@ class LogMessage:
         return f"LogMessage({self.topic!r}, {self.t_ns}, {self.msg!r})"
 
     def __eq__(self, other: object) -> bool:
-        return isinstance(other, LogMessage) and (self.topic, self.t_ns, self.msg) == (other.topic, other.t_ns, other.msg)
+        return isinstance(other, LogMessage) and (self.topic, self.t_ns, self.msg) == (
+            other.topic,
+            other.t_ns,
+            other.msg,
+        )
 
 
 def encode_json(msg: Any) -> bytes:
