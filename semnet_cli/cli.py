@@ -62,19 +62,13 @@ TagsOpt = Annotated[
 InputOpt = Annotated[
     list[str], typer.Option("--input", "-i", help="Raw log (MCAP) or - for JSON lines on stdin; repeat to pool runs.")
 ]
-RateOpt = Annotated[
-    float | None, typer.Option("--rate", help="Samples per second (default: the ontology's, else 10).")
-]
+RateOpt = Annotated[float | None, typer.Option("--rate", help="Samples per second (default: the ontology's, else 10).")]
 EnergyOpt = Annotated[
     int | None, typer.Option("--energy", help="Link levels activation spreads (overrides the ontology default).")
 ]
 DelayOpt = Annotated[float | None, typer.Option("--decay-delay", help="Seconds a read node stays a source.")]
-HalfLifeOpt = Annotated[
-    float | None, typer.Option("--half-life", help="Seconds for unstimulated activation to halve.")
-]
-CombineOpt = Annotated[
-    str | None, typer.Option("--combine", help=f"How sources combine: {' | '.join(COMBINE_MODES)}.")
-]
+HalfLifeOpt = Annotated[float | None, typer.Option("--half-life", help="Seconds for unstimulated activation to halve.")]
+CombineOpt = Annotated[str | None, typer.Option("--combine", help=f"How sources combine: {' | '.join(COMBINE_MODES)}.")]
 
 
 def _overrides(

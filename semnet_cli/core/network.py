@@ -22,8 +22,6 @@ It is written atomically (temporary file, then rename) and read with the safe lo
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -34,6 +32,7 @@ from semnet_cli.core.learning import Context, LearnSettings, NodeTest
 from semnet_cli.core.ontology import FORMAT_VERSION, Ontology, ontology_from_document
 from semnet_cli.core.parameters import ActivationParams, params_from_dict
 from semnet_cli.errors import ProblemList, SemnetError
+from semnet_cli.io.atomic import write_text_atomic
 from semnet_cli.io.yamlfile import YamlDocument, dump_yaml, load_yaml
 
 NETWORK_KIND = "network"
@@ -94,20 +93,6 @@ def _context_to_dict(ctx: Context) -> dict[str, Any]:
     if ctx.psl is not None:
         out["psl"] = ctx.psl
     return out
-
-
-def write_text_atomic(path: str | Path, text: str) -> None:
-    """Write a text file by temporary file and rename: never a half-written file."""
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".part", dir=target.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def _float(value: Any) -> float:

@@ -10,9 +10,7 @@ file, while an interrupted recording that is closed normally is still a valid lo
 from __future__ import annotations
 
 import json
-import os
 import sys
-import tempfile
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,6 +21,7 @@ from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
 
 from semnet_cli.errors import SemnetError, existing_file
+from semnet_cli.io.atomic import AtomicFile
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 SESSION_METADATA = "semnet.session"
@@ -169,13 +168,6 @@ def encode_json(msg: Any) -> bytes:
     return json.dumps(msg, separators=(",", ":"), sort_keys=True, allow_nan=False).encode()
 
 
-def _atomic_temp(path: Path) -> tuple[IO[bytes], Path]:
-    """Open a temporary file in the target's folder (so the final rename is atomic)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
-    return os.fdopen(fd, "wb"), Path(tmp)
-
-
 class LogWriter:
     """Writes an MCAP log of JSON messages atomically.
 
@@ -186,7 +178,8 @@ class LogWriter:
 
     def __init__(self, path: str | Path, *, profile: str = "", library: str = "semnet") -> None:
         self.path = Path(path)
-        self._stream, self._tmp = _atomic_temp(self.path)
+        self._file = AtomicFile(self.path)
+        self._stream = self._file.open_binary()
         self._writer = Writer(self._stream, compression=CompressionType.ZSTD)
         self._writer.start(profile=profile, library=library)
         self._channels: dict[str, int] = {}
@@ -233,7 +226,7 @@ class LogWriter:
             self._closed = True
             self._writer.finish()
             self._stream.close()
-            os.replace(self._tmp, self.path)
+            self._file.commit()
         return self.path
 
     def abort(self) -> None:
@@ -241,7 +234,7 @@ class LogWriter:
         if not self._closed:
             self._closed = True
             self._stream.close()
-            self._tmp.unlink(missing_ok=True)
+            self._file.abort()
 
     def __enter__(self) -> LogWriter:
         return self

@@ -20,8 +20,6 @@ embedded, so the same inputs give byte-identical files.
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -29,6 +27,7 @@ import numpy as np
 
 from semnet_cli.core.ontology import Ontology
 from semnet_cli.errors import SemnetError
+from semnet_cli.io.atomic import write_atomic, write_text_atomic
 from semnet_cli.io.mcap_log import ACTIVATION_TOPIC, NS_PER_S, read_messages, summarize
 
 FORMATS = (".dot", ".svg", ".png")
@@ -409,19 +408,6 @@ def _draw(scene: Scene, out: Path, suffix: str) -> None:
             fig.savefig(out, format="png", metadata={"Software": "semnet"})
 
 
-def _write_atomic(out: Path, write) -> None:
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".part" + out.suffix, dir=out.parent)
-    os.close(fd)
-    tmp_path = Path(tmp)
-    try:
-        write(tmp_path)
-        os.replace(tmp_path, out)
-    except BaseException:
-        tmp_path.unlink(missing_ok=True)
-        raise
-
-
 def render(
     path_in: str | Path, out_path: str | Path, activation_log: str | Path | None = None, at_s: float | None = None
 ) -> ShowResult:
@@ -433,7 +419,7 @@ def render(
     scene = build_scene(path_in, activation_log, at_s)
     if suffix == ".dot":
         text = to_dot(scene)
-        _write_atomic(out, lambda p: p.write_text(text, encoding="utf-8"))
+        write_text_atomic(out, text)
     else:
         if scene.ontology.size > MAX_DRAWN_NODES:
             raise SemnetError(
@@ -441,7 +427,7 @@ def render(
                 "write .dot and use a graph viewer",
                 path_in,
             )
-        _write_atomic(out, lambda p: _draw(scene, p, suffix))
+        write_atomic(out, lambda p: _draw(scene, p, suffix), keep_suffix=True)
     return ShowResult(
         str(out),
         suffix[1:],
