@@ -23,26 +23,26 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import sys
 import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
+from semnet_cli.core.network import Network
+from semnet_cli.core.network_file import load_network
+from semnet_cli.core.ontology import load_ontology
+from semnet_cli.core.statistics import LearnSettings
+from semnet_cli.lowlevel.control import ContextController
+from semnet_cli.lowlevel.events import EventCoding, action_of
+from semnet_cli.lowlevel.model import session_events
+from semnet_cli.lowlevel.psl import PSL, evaluate_actions
+from semnet_cli.pipelines.closedloop import run_closed_loop
+from semnet_cli.pipelines.learn import learn_network
+from semnet_cli.pipelines.record import record_session
+from semnet_cli.sim.simulate import simulate
 
-from semnet_cli.core.learning import LearnSettings  # noqa: E402
-from semnet_cli.core.network import Network, learn_network, load_network  # noqa: E402
-from semnet_cli.core.ontology import load_ontology  # noqa: E402
-from semnet_cli.lowlevel.control import ContextController  # noqa: E402
-from semnet_cli.lowlevel.events import EventCoding, action_of  # noqa: E402
-from semnet_cli.lowlevel.model import session_events  # noqa: E402
-from semnet_cli.lowlevel.psl import PSL, evaluate_actions  # noqa: E402
-from semnet_cli.pipelines.closedloop import run_closed_loop  # noqa: E402
-from semnet_cli.pipelines.record import record_session  # noqa: E402
-from semnet_cli.sim.simulate import simulate  # noqa: E402
+ROOT = Path(__file__).resolve().parent.parent
 
 WORLD = ROOT / "demos" / "moving_object" / "world.yaml"
 ONTOLOGY = ROOT / "ontologies" / "apartment.yaml"

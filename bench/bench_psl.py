@@ -14,10 +14,7 @@ import random
 import sys
 import time
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any
-
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from semnet_cli.lowlevel.control import ContextController
 from semnet_cli.lowlevel.events import Event

@@ -6,7 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from semnet_cli.io.mcap_log import NS_PER_S, LogWriter
+from semnet_cli.io.mcap_log import LogWriter
+from semnet_cli.io.messages import NS_PER_S
 
 
 def large_ontology_yaml(

@@ -120,7 +120,7 @@ def _check_output(out: Path, *inputs: str | Path) -> None:
 @app.command()
 def validate(path: Annotated[Path, typer.Argument(help="Ontology or network YAML.")], tags: TagsOpt = None) -> None:
     """Check an ontology or network file; report every problem with its line."""
-    from semnet_cli.core.network import is_network_file, load_network
+    from semnet_cli.core.network_file import is_network_file, load_network
     from semnet_cli.core.ontology import load_ontology
 
     if is_network_file(path):
@@ -259,8 +259,8 @@ def learn(
     combine: CombineOpt = None,
 ) -> None:
     """Compare history and demonstration node by node; write the learned contexts."""
-    from semnet_cli.core.learning import LearnSettings
-    from semnet_cli.core.network import learn_network
+    from semnet_cli.core.statistics import LearnSettings
+    from semnet_cli.pipelines.learn import learn_network
 
     settings = LearnSettings(alpha=alpha, test=test, correction=correction, threshold=threshold)
     overrides = _overrides(rate, energy, decay_delay, half_life, combine)
@@ -312,7 +312,7 @@ def perform(
 ) -> None:
     """Stream a sensor log through activation, context recognition and PSL, or (--sim) run
     the simulated robot in closed loop under the network's control."""
-    from semnet_cli.core.network import load_network
+    from semnet_cli.core.network_file import load_network
 
     if sim is None and (script is not None or task is not None):
         raise SemnetError("--script and --task go with --sim WORLD.yaml (the closed loop)")

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from semnet_cli.io.mcap_log import NS_PER_S, LogWriter
+from semnet_cli.io.mcap_log import LogWriter
+from semnet_cli.io.messages import NS_PER_S
 
 T0_NS = 1_700_000_000 * NS_PER_S  # an arbitrary absolute start, as a robot clock would give
 

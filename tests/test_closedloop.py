@@ -14,13 +14,15 @@ from pathlib import Path
 import pytest
 import yaml
 
-from semnet_cli.core.learning import LearnSettings
-from semnet_cli.core.network import learn_network, load_network
+from semnet_cli.core.network_file import load_network
 from semnet_cli.core.ontology import load_ontology
+from semnet_cli.core.statistics import LearnSettings
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.mcap_log import LogMessage, read_messages, summarize
+from semnet_cli.io.mcap_log import read_messages, summarize
+from semnet_cli.io.messages import LogMessage
 from semnet_cli.lowlevel.events import EventCoding, EventSampler, drop_repeats, events_from_log, events_from_messages
 from semnet_cli.pipelines.closedloop import run_closed_loop, task_of
+from semnet_cli.pipelines.learn import learn_network
 from semnet_cli.pipelines.perform import perform_log
 from semnet_cli.pipelines.record import record_session
 from semnet_cli.sim.simulate import SCRIPT_GOALS, Simulation, simulate

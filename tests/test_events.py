@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.mcap_log import LogMessage
+from semnet_cli.io.messages import LogMessage
 from semnet_cli.lowlevel.events import (
     NO_SCAN,
     STOP,

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from semnet_cli.core.learning import LearnSettings, PhaseSummary, a_max, compare_phases
+from semnet_cli.core.statistics import LearnSettings, PhaseSummary, a_max, compare_phases
 
 # Table 1 of the paper (the same file the demo's report compares against).
 PAPER_CSV = Path(__file__).resolve().parent.parent / "demos" / "moving_object" / "paper_table1.csv"

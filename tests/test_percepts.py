@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.mcap_log import LogMessage
+from semnet_cli.io.messages import LogMessage
 from semnet_cli.lowlevel.control import ContextController
 from semnet_cli.lowlevel.events import (
     PERCEPT_CODING,
@@ -183,10 +183,11 @@ def test_sensory_nearest_skips_events_that_predict_nothing() -> None:
 def test_psl_drives_the_demonstrated_task_in_closed_loop(tmp_path: Path) -> None:
     """Sensing-tutor tours and demonstrations, learned with the percept coding: PSL alone
     delivers the box from a start pose no demonstration had (bench_closedloop in small)."""
-    from semnet_cli.core.learning import LearnSettings
-    from semnet_cli.core.network import learn_network, load_network
+    from semnet_cli.core.network_file import load_network
     from semnet_cli.core.ontology import load_ontology
+    from semnet_cli.core.statistics import LearnSettings
     from semnet_cli.pipelines.closedloop import run_closed_loop
+    from semnet_cli.pipelines.learn import learn_network
     from semnet_cli.pipelines.record import record_session
 
     ontology_path = ROOT / "ontologies" / "apartment.yaml"

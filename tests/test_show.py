@@ -11,10 +11,11 @@ import pytest
 from rawlogs import BLUE_BOX, RED_BALL, ROOM_AND_SOFA, T0_NS, write_raw_log
 
 from semnet_cli.cli import main
-from semnet_cli.core.network import load_network
+from semnet_cli.core.network_file import load_network
 from semnet_cli.core.ontology import load_ontology, ontology_from_dict
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.mcap_log import ACTIVATION_TOPIC, NS_PER_S, LogWriter
+from semnet_cli.io.mcap_log import ACTIVATION_TOPIC, LogWriter
+from semnet_cli.io.messages import NS_PER_S
 from semnet_cli.pipelines.show import Scene, _forest_layout, build_scene, layout, read_activation, render
 
 ONT = "ontologies/apartment.yaml"

@@ -21,7 +21,7 @@ import numpy as np
 from semnet_cli.core.ontology import Ontology
 from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.mcap_log import NS_PER_S, LogMessage
+from semnet_cli.io.messages import NS_PER_S, LogMessage
 
 RFID_TOPIC = "/rfid"
 

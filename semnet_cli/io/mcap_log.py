@@ -1,4 +1,4 @@
-"""Reading and writing semnet's logs: MCAP files with JSON messages, and JSON-lines streams.
+"""MCAP logs: semnet's reader, writer and summary of MCAP files with JSON messages.
 
 Every log is an MCAP file whose messages are JSON objects described by ``jsonschema``
 schemas (so Foxglove shows them), in zstd-compressed chunks, with times as integer
@@ -10,11 +10,10 @@ file, while an interrupted recording that is closed normally is still a valid lo
 from __future__ import annotations
 
 import json
-import sys
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import IO, Any
+from typing import Any
 
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
@@ -22,10 +21,10 @@ from mcap.writer import CompressionType, Writer
 
 from semnet_cli.errors import SemnetError, existing_file
 from semnet_cli.io.atomic import AtomicFile
+from semnet_cli.io.messages import NS_PER_S, LogMessage, encode_json
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 SESSION_METADATA = "semnet.session"
-NS_PER_S = 1_000_000_000
 
 RAW_TOPICS = ("/rfid", "/cmd", "/scan", "/pose")
 ACTIVATION_TOPIC = "/semnet/activation"
@@ -112,60 +111,6 @@ TOPIC_SCHEMAS: dict[str, dict[str, Any]] = {
         },
     },
 }
-
-
-class LogMessage:
-    """One message of a log: its topic, its time in nanoseconds and its JSON body.
-
-    The body is decoded only when :attr:`msg` is first read, and the original bytes are
-    kept in :attr:`data`, so copying a /scan message into a session log costs no JSON work.
-    """
-
-    __slots__ = ("_data", "_msg", "origin", "t_ns", "topic")
-
-    def __init__(
-        self,
-        topic: str,
-        t_ns: int,
-        msg: dict[str, Any] | None = None,
-        *,
-        data: bytes | None = None,
-        origin: str = "<input>",
-    ) -> None:
-        if msg is None and data is None:
-            raise ValueError("a LogMessage needs msg or data")
-        self.topic = topic
-        self.t_ns = t_ns
-        self._msg = msg
-        self._data = data
-        self.origin = origin
-
-    @property
-    def msg(self) -> dict[str, Any]:
-        if self._msg is None:
-            self._msg = _decode(self.origin, self.topic, self.t_ns, self._data or b"")
-        return self._msg
-
-    @property
-    def data(self) -> bytes:
-        if self._data is None:
-            self._data = encode_json(self._msg)
-        return self._data
-
-    def __repr__(self) -> str:
-        return f"LogMessage({self.topic!r}, {self.t_ns}, {self.msg!r})"
-
-    def __eq__(self, other: object) -> bool:
-        return isinstance(other, LogMessage) and (self.topic, self.t_ns, self.msg) == (
-            other.topic,
-            other.t_ns,
-            other.msg,
-        )
-
-
-def encode_json(msg: Any) -> bytes:
-    """Compact, key-sorted JSON: the one encoding of every message semnet writes."""
-    return json.dumps(msg, separators=(",", ":"), sort_keys=True, allow_nan=False).encode()
 
 
 class LogWriter:
@@ -263,16 +208,6 @@ def check_mcap_file(path: str | Path) -> Path:
     return p
 
 
-def _decode(path: str | Path, topic: str, t_ns: int, data: bytes) -> dict[str, Any]:
-    try:
-        msg = json.loads(data)
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise SemnetError(f"{topic} at {t_ns / NS_PER_S:.3f} s: message is not JSON ({exc})", path) from None
-    if not isinstance(msg, dict):
-        raise SemnetError(f"{topic} at {t_ns / NS_PER_S:.3f} s: message is not a JSON object", path)
-    return msg
-
-
 def read_messages(path: str | Path, topics: Iterable[str] | None = None) -> Iterator[LogMessage]:
     """Stream a log's messages in log-time order, optionally only some topics.
 
@@ -342,48 +277,3 @@ def summarize(path: str | Path) -> LogSummary:
         end_ns=stats.message_end_time,
         metadata=metadata,
     )
-
-
-def read_session_info(path: str | Path) -> dict[str, str] | None:
-    """The ``semnet.session`` metadata record of a session log, or None for a raw log."""
-    return summarize(path).metadata.get(SESSION_METADATA)
-
-
-def read_jsonl(stream: IO[str], name: str = "<stdin>") -> Iterator[LogMessage]:
-    """Stream live input: one ``{"t": seconds, "topic": ..., "msg": {...}}`` per line.
-
-    Blank lines are skipped; times must not go backwards (a live source is in time order).
-    """
-    last_ns: int | None = None
-    for line_no, line in enumerate(stream, start=1):
-        if not line.strip():
-            continue
-        try:
-            record = json.loads(line)
-        except json.JSONDecodeError as exc:
-            raise SemnetError(f"not a JSON line ({exc.msg})", name, line_no) from None
-        if not isinstance(record, dict):
-            raise SemnetError('expected an object {"t": ..., "topic": ..., "msg": {...}}', name, line_no)
-        t, topic, msg = record.get("t"), record.get("topic"), record.get("msg")
-        if isinstance(t, bool) or not isinstance(t, (int, float)):
-            raise SemnetError('"t" must be a number of seconds', name, line_no)
-        if not isinstance(topic, str) or not topic:
-            raise SemnetError('"topic" must be a non-empty string', name, line_no)
-        if not isinstance(msg, dict):
-            raise SemnetError('"msg" must be a JSON object', name, line_no)
-        t_ns = round(t * NS_PER_S)
-        if last_ns is not None and t_ns < last_ns:
-            raise SemnetError(f'"t" goes backwards ({t} s after {last_ns / NS_PER_S} s)', name, line_no)
-        last_ns = t_ns
-        yield LogMessage(topic, t_ns, msg, origin=name)
-
-
-def merge_inputs(inputs: list[str], topics: Iterable[str] | None = None) -> Iterator[Iterator[LogMessage]]:
-    """One message stream per ``--input`` (``-`` is standard input as JSON lines)."""
-    wanted = set(topics) if topics is not None else None
-    for item in inputs:
-        if item == "-":
-            stream = read_jsonl(sys.stdin)
-            yield (m for m in stream if wanted is None or m.topic in wanted)
-        else:
-            yield read_messages(item, wanted)

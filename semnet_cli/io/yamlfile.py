@@ -7,6 +7,7 @@ and list item, and reports duplicate mapping keys (which PyYAML would silently m
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -194,3 +195,14 @@ def dump_yaml(data: Any) -> str:
 
     # allow_unicode=False: PyYAML writes some characters (U+0085) raw that it then cannot read back.
     return yaml.dump(data, Dumper=_NoAliasDumper, sort_keys=False, allow_unicode=False, width=120)
+
+
+def file_float(value: float) -> float | str:
+    """A float as semnet's YAML files store it: 12 significant digits (enough for every
+    printed figure, and stable across platforms); infinities and NaN as the strings
+    ``inf``, ``-inf`` and ``nan``, which every reader of the format accepts."""
+    if math.isinf(value):
+        return "inf" if value > 0 else "-inf"
+    if math.isnan(value):
+        return "nan"
+    return float(f"{value:.12g}")

@@ -51,7 +51,8 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.mcap_log import RAW_TOPICS, LogMessage, read_messages
+from semnet_cli.io.mcap_log import RAW_TOPICS, read_messages
+from semnet_cli.io.messages import LogMessage
 
 SCAN_TOPIC = "/scan"
 RFID_TOPIC = "/rfid"

@@ -25,7 +25,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
-from semnet_cli.core.learning import Context
+from semnet_cli.core.context import Context
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import summarize
 from semnet_cli.lowlevel.control import ContextController, LowLevelModel

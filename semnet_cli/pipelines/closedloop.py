@@ -34,8 +34,9 @@ from semnet_cli.core.activation import ActivationEngine
 from semnet_cli.core.network import Network
 from semnet_cli.core.perception import RFID_TOPIC, Perception, Sample
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.mcap_log import ACTION_TOPIC, ACTIVATION_TOPIC, CONTEXTS_TOPIC, NS_PER_S, LogMessage, LogWriter
-from semnet_cli.lowlevel.model import LowLevelDriver, Tick
+from semnet_cli.io.mcap_log import ACTION_TOPIC, ACTIVATION_TOPIC, CONTEXTS_TOPIC, LogWriter
+from semnet_cli.io.messages import NS_PER_S, LogMessage
+from semnet_cli.lowlevel.model import LowLevelDriver, Tick, model_from_network
 from semnet_cli.pipelines.perform import (
     ContextRecognizer,
     ContextReport,
@@ -134,7 +135,7 @@ class ClosedLoop:
     """One closed-loop run; :meth:`run` steps it to the end (see the module docstring)."""
 
     def __init__(self, network: Network, world: World, situation: str, seed: int, task: str | None = None) -> None:
-        low = network.controller_model()
+        low = model_from_network(network)
         if low is None:
             raise SemnetError(
                 "the network has no PSL library for every context: learn it from demonstrations with /cmd",

@@ -18,8 +18,9 @@ from typing import Any
 import numpy as np
 
 from semnet_cli.core.network import Network
-from semnet_cli.io.mcap_log import ACTION_TOPIC, ACTIVATION_TOPIC, CONTEXTS_TOPIC, NS_PER_S, LogWriter
-from semnet_cli.lowlevel.model import ActionAccuracy, LowLevel, LowLevelDriver, Tick, TickGrid
+from semnet_cli.io.mcap_log import ACTION_TOPIC, ACTIVATION_TOPIC, CONTEXTS_TOPIC, LogWriter
+from semnet_cli.io.messages import NS_PER_S
+from semnet_cli.lowlevel.model import ActionAccuracy, LowLevel, LowLevelDriver, Tick, TickGrid, model_from_network
 from semnet_cli.pipelines.record import (
     SEMNET_TOPIC_PREFIX,
     InputRun,
@@ -265,7 +266,7 @@ def perform_log(
     stats = RunStats()
     runs: Iterable[InputRun] = (open_input(name) for name in inputs)
     writer = LogWriter(out) if out else None
-    low = network.controller_model()
+    low = model_from_network(network)
     lowpass = LowLevelPass(low) if low is not None else None
     segments: list[Segment] = []
     period_s = network.params.period_ns / NS_PER_S

@@ -22,15 +22,9 @@ from semnet_cli.core.ontology import Ontology
 from semnet_cli.core.parameters import ActivationParams, params_from_dict
 from semnet_cli.core.perception import RFID_TOPIC, Perception, Sample, iter_samples
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.mcap_log import (
-    ACTIVATION_TOPIC,
-    SESSION_METADATA,
-    LogMessage,
-    LogWriter,
-    read_jsonl,
-    read_messages,
-    summarize,
-)
+from semnet_cli.io.jsonl import read_jsonl
+from semnet_cli.io.mcap_log import ACTIVATION_TOPIC, SESSION_METADATA, LogWriter, read_messages, summarize
+from semnet_cli.io.messages import LogMessage
 
 SESSION_KINDS = ("history", "demonstration")
 SEMNET_TOPIC_PREFIX = "/semnet/"

@@ -28,7 +28,8 @@ import numpy as np
 from semnet_cli.core.ontology import Ontology
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.atomic import write_atomic, write_text_atomic
-from semnet_cli.io.mcap_log import ACTIVATION_TOPIC, NS_PER_S, read_messages, summarize
+from semnet_cli.io.mcap_log import ACTIVATION_TOPIC, read_messages, summarize
+from semnet_cli.io.messages import NS_PER_S
 
 FORMATS = (".dot", ".svg", ".png")
 MAX_DRAWN_NODES = 400  #: beyond this a picture is unreadable; DOT has no limit
@@ -88,7 +89,7 @@ class ShowResult:
 
 # ------------------------------------------------------------------------------ inputs
 def _load(path_in: str | Path) -> tuple[Ontology, list[ContextView]]:
-    from semnet_cli.core.network import is_network_file, load_network
+    from semnet_cli.core.network_file import is_network_file, load_network
     from semnet_cli.core.ontology import load_ontology
 
     if is_network_file(path_in):

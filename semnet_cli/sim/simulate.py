@@ -49,7 +49,8 @@ from typing import Any
 import numpy as np
 
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.mcap_log import NS_PER_S, LogWriter
+from semnet_cli.io.mcap_log import LogWriter
+from semnet_cli.io.messages import NS_PER_S
 from semnet_cli.sim.world import Door, Placement, World, load_world, point_segment_distance
 
 #: The tele-operation actions (the ``action`` field of ``/cmd``), in a fixed order.
@@ -864,7 +865,7 @@ class SensingTutor:
         self.goal_index = 1 + coding.room_tags.index(sim.world.rooms[sim.deliver_to].tag) if coding.room_tags else 0
 
     def features(self, obs: Observation) -> tuple[int, ...]:
-        from semnet_cli.io.mcap_log import LogMessage
+        from semnet_cli.io.messages import LogMessage
 
         sampler = self.sampler
         sampler.gripper = obs.gripper

@@ -1,8 +1,8 @@
-"""Learning a context (docs/model.md §5): compare History and Learning node by node.
+"""The statistics of learning a context (docs/model.md §5): compare History and Learning node by node.
 
 Per phase and node we keep, streaming, the number of samples n, the mean and sample
 standard deviation of the node's activation (zeros included), the number N of samples in
-which it was above 0, and its largest value. Then, per node:
+which it was above 0, and its largest value. Then, per node (the paper's equation numbers):
 
 - (1) t = (mu_H - mu_L) / sqrt(s_H^2 / n_H + s_L^2 / n_L)
 - (4) DF = n_H + n_L - 2, t_crit = two-sided Student t critical value at ``alpha``
@@ -20,21 +20,15 @@ number, ``none`` applies equation 5 literally.
 
 from __future__ import annotations
 
-import math
-from collections.abc import Iterable
-from dataclasses import asdict, dataclass, field
-from pathlib import Path
+from collections.abc import Iterable, Sequence
+from dataclasses import asdict, dataclass, replace
 from typing import Any
 
 import numpy as np
 from scipy import stats
 
 from semnet_cli.core.activation import SparseActivation
-from semnet_cli.core.ontology import Ontology
-from semnet_cli.core.parameters import ActivationParams
-from semnet_cli.errors import SemnetError
-from semnet_cli.io.mcap_log import ACTIVATION_TOPIC, RAW_TOPICS, read_messages
-from semnet_cli.pipelines.record import InputRun, RunStats, activation_stream, read_session
+from semnet_cli.io.yamlfile import file_float
 
 TESTS = ("paper", "student", "welch")
 CORRECTIONS = ("none", "holm", "bonferroni")
@@ -126,7 +120,7 @@ class LearnSettings:
         return out
 
 
-@dataclass
+@dataclass(frozen=True)
 class NodeTest:
     """One row of Table 1: a node's statistics in both phases and the test's verdict."""
 
@@ -154,17 +148,8 @@ class NodeTest:
         del out["node"]
         for key, value in out.items():
             if isinstance(value, float):
-                out[key] = _yaml_float(value)
+                out[key] = file_float(value)
         return out
-
-
-def _yaml_float(value: float) -> float | str:
-    """Floats rounded for the network file (12 significant digits); infinities as strings."""
-    if math.isinf(value):
-        return "inf" if value > 0 else "-inf"
-    if math.isnan(value):
-        return "nan"
-    return float(f"{value:.12g}")
 
 
 def _t_and_df(h: PhaseSummary, d: PhaseSummary, test: str) -> tuple[np.ndarray, np.ndarray]:
@@ -234,8 +219,7 @@ def compare_phases(node_ids: list[str], h: PhaseSummary, d: PhaseSummary, settin
         )
         for i, node in enumerate(node_ids)
     ]
-    assign_weights(rows)
-    return rows
+    return [replace(row, weight=w) for row, w in zip(rows, weights(rows))]
 
 
 def _holm_step_down(p: np.ndarray, tested: np.ndarray, significant: np.ndarray) -> np.ndarray:
@@ -249,176 +233,13 @@ def _holm_step_down(p: np.ndarray, tested: np.ndarray, significant: np.ndarray) 
     return kept
 
 
-def assign_weights(rows: list[NodeTest]) -> float:
-    """Equations 2-3: w_x = mu_Lx N_Lx / P over the kept nodes; returns P."""
+def weights(rows: Sequence[NodeTest]) -> list[float]:
+    """Equations 2-3: w_x = mu_Lx N_Lx / P for each kept node (0 for the others), with
+    P = the sum of mu_Ly N_Ly over the kept nodes y."""
     total = sum(r.mu_l * r.N_l for r in rows if r.kept)
-    for r in rows:
-        r.weight = (r.mu_l * r.N_l / total) if (r.kept and total > 0) else 0.0
-    return total
+    return [(r.mu_l * r.N_l / total) if (r.kept and total > 0) else 0.0 for r in rows]
 
 
 def a_max(rows: Iterable[NodeTest]) -> float:
     """Equation 6 with each kept node at its largest Learning activation."""
     return float(sum(r.weight * r.max_l for r in rows if r.kept))
-
-
-@dataclass
-class Context:
-    """A learned context node: its weighted links to the kept nodes, A_max and threshold."""
-
-    name: str
-    threshold: float
-    a_max: float
-    settings: LearnSettings
-    rows: list[NodeTest]
-    sessions: dict[str, list[str]] = field(default_factory=dict)
-    psl: dict[str, Any] | None = None
-
-    @property
-    def weights(self) -> dict[str, float]:
-        return {r.node: r.weight for r in self.rows if r.kept and r.weight > 0}
-
-    def kept_nodes(self) -> list[str]:
-        return [r.node for r in self.rows if r.kept]
-
-
-def fit_context(
-    name: str,
-    node_ids: list[str],
-    history: PhaseSummary,
-    demo: PhaseSummary,
-    settings: LearnSettings,
-    sessions: dict[str, list[str]] | None = None,
-) -> Context:
-    """Learn one context from the two phases' statistics."""
-    rows = compare_phases(node_ids, history, demo, settings)
-    return Context(name, settings.threshold, a_max(rows), settings, rows, sessions or {})
-
-
-def context_activation(weights_index: np.ndarray, weights: np.ndarray, activation: np.ndarray) -> float:
-    """Equation 6: A_c = sum of w_x a_x over the context's kept nodes."""
-    return float(np.dot(weights, activation[weights_index]))
-
-
-# ----------------------------------------------------------------------------- from sessions
-
-
-@dataclass
-class SessionSet:
-    """The sessions ``learn`` was given, checked against the ontology and each other."""
-
-    history: list[str]
-    demos: dict[str, list[str]]  #: behaviour name -> its demonstration sessions
-    params: ActivationParams
-    recompute: bool  #: activations must be re-derived from raw topics (parameters overridden)
-
-
-def check_sessions(ontology: Ontology, history: list[str], demos: list[str], overrides: dict[str, Any]) -> SessionSet:
-    """Read every session record; refuse mixed ontologies, kinds or parameters."""
-    infos = [
-        (path, read_session(path), expected)
-        for path, expected in [(h, "history") for h in history] + [(d, "demonstration") for d in demos]
-    ]
-    by_behavior: dict[str, list[str]] = {}
-    first_params: ActivationParams | None = None
-    for path, info, expected in infos:
-        if info.kind != expected:
-            option = "--history" if expected == "history" else "--demo"
-            raise SemnetError(f"this is a {info.kind} session, but it was given to {option}", path)
-        if info.ontology_digest != ontology.digest:
-            raise SemnetError(
-                f"recorded with a different ontology ({info.ontology_digest[:19]}…, this one is {ontology.digest[:19]}…); "
-                "record it again with this ontology",
-                path,
-            )
-        if first_params is None:
-            first_params = info.params
-        elif info.params != first_params and not overrides:
-            raise SemnetError(
-                f"recorded with other activation parameters than {infos[0][0]} ({_param_diff(first_params, info.params)}); "
-                "record the sessions alike, or override the parameters on the command line",
-                path,
-            )
-        if expected == "demonstration":
-            if not info.behavior:
-                raise SemnetError(
-                    "demonstration session without a behaviour name (record it with --behavior NAME)", path
-                )
-            by_behavior.setdefault(info.behavior, []).append(path)
-    assert first_params is not None
-    params = first_params.with_overrides(**overrides)
-    bad = params.problems()
-    if bad:
-        raise SemnetError(f"--{bad[0][0].replace('_', '-')} {bad[0][1]}")
-    recompute = any(info.params != params for _, info, _ in infos)
-    return SessionSet(history, by_behavior, params, recompute)
-
-
-def _param_diff(a: ActivationParams, b: ActivationParams) -> str:
-    da, db = a.to_dict(), b.to_dict()
-    return ", ".join(f"{k} {da[k]} vs {db[k]}" for k in da if da[k] != db[k])
-
-
-def session_activations(
-    ontology: Ontology, path: str, params: ActivationParams, recompute: bool
-) -> Iterable[SparseActivation]:
-    """A session's per-sample activations: as recorded, or re-derived from its raw topics."""
-    if recompute:
-        run = InputRun(path, read_messages(path, RAW_TOPICS))
-        for item in activation_stream(ontology, params, [run], RunStats()):
-            yield item.activation
-        return
-    index = ontology.index
-    for message in read_messages(path, [ACTIVATION_TOPIC]):
-        msg = message.msg
-        try:
-            positions = np.array([index[n] for n in msg["nodes"]], dtype=np.int64)
-            values = np.array(msg["values"], dtype=np.float64)
-        except (KeyError, TypeError, ValueError) as exc:
-            raise SemnetError(f"{ACTIVATION_TOPIC} sample {msg.get('sample')}: bad message ({exc})", path) from None
-        if len(positions) != len(values):
-            raise SemnetError(f"{ACTIVATION_TOPIC} sample {msg.get('sample')}: nodes and values differ in length", path)
-        order = np.argsort(positions, kind="stable")
-        yield SparseActivation(positions[order], values[order])
-
-
-def accumulate(ontology: Ontology, paths: list[str], params: ActivationParams, recompute: bool) -> PhaseSummary:
-    """Pool the per-node statistics of several sessions (one phase)."""
-    acc = PhaseAccumulator(ontology.size)
-    for path in paths:
-        for activation in session_activations(ontology, path, params, recompute):
-            acc.add(activation)
-    return acc.summary()
-
-
-def learn_contexts(
-    ontology: Ontology,
-    history: list[str],
-    demos: list[str],
-    settings: LearnSettings,
-    overrides: dict[str, Any] | None = None,
-) -> tuple[ActivationParams, list[Context], dict[str, list[str]]]:
-    """Learn one context per demonstrated behaviour against the pooled history; also
-    returns each behaviour's demonstration sessions (for the low-level learner)."""
-    bad = settings.problems()
-    if bad:
-        raise SemnetError(bad[0])
-    sessions = check_sessions(ontology, history, demos, overrides or {})
-    history_stats = accumulate(ontology, history, sessions.params, sessions.recompute)
-    if history_stats.n < 2:
-        raise SemnetError(f"the history has {history_stats.n} sample(s); the t-test needs at least 2", history[0])
-    contexts = []
-    for behavior, paths in sessions.demos.items():
-        demo_stats = accumulate(ontology, paths, sessions.params, sessions.recompute)
-        if demo_stats.n < 2:
-            raise SemnetError(f"the demonstration has {demo_stats.n} sample(s); the t-test needs at least 2", paths[0])
-        record = {"history": [Path(p).name for p in history], "demonstration": [Path(p).name for p in paths]}
-        context = fit_context(behavior, ontology.node_ids, history_stats, demo_stats, settings, record)
-        if context.a_max <= 0:
-            raise SemnetError(
-                f"behaviour {behavior!r}: no node became significantly more active during the demonstration "
-                "than in the history, so there is no context to learn",
-                paths[0],
-            )
-        contexts.append(context)
-    return sessions.params, contexts, sessions.demos

@@ -1,0 +1,160 @@
+"""Reading and validating network files (docs/model.md §8), with every problem located by line.
+
+The format is written by :meth:`semnet_cli.core.network.Network.to_dict`; a file of a newer
+format version is refused with a message saying so.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+from semnet_cli.core.context import Context
+from semnet_cli.core.network import NETWORK_KIND, Network
+from semnet_cli.core.ontology import FORMAT_VERSION, Ontology, ontology_from_document
+from semnet_cli.core.parameters import params_from_dict
+from semnet_cli.core.statistics import LearnSettings, NodeTest
+from semnet_cli.errors import ProblemList, SemnetError
+from semnet_cli.io.yamlfile import YamlDocument, load_yaml
+
+NETWORK_KEYS = {"semnet", "kind", "ontology", "parameters", "low_level", "contexts"}
+CONTEXT_KEYS = {"threshold", "a_max", "learning", "sessions", "weights", "nodes", "psl"}
+
+
+def _float(value: Any) -> float:
+    if isinstance(value, str) and value in ("inf", "-inf", "nan"):
+        return float(value)
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(f"expected a number, got {value!r}")
+    return float(value)
+
+
+def _row_from_dict(node: str, data: Any) -> NodeTest:
+    if not isinstance(data, dict):
+        raise ValueError(f"node {node!r}: expected a mapping of Table-1 columns")
+    ints = {"n_h", "N_h", "n_l", "N_l"}
+    bools = {"tested", "kept"}
+    values: dict[str, Any] = {"node": node}
+    for name in NodeTest.__dataclass_fields__:
+        if name == "node":
+            continue
+        if name not in data:
+            raise ValueError(f"node {node!r}: missing column {name!r}")
+        raw = data[name]
+        if name in ints:
+            if isinstance(raw, bool) or not isinstance(raw, int):
+                raise ValueError(f"node {node!r}: {name} must be a whole number")
+            values[name] = raw
+        elif name in bools:
+            if not isinstance(raw, bool):
+                raise ValueError(f"node {node!r}: {name} must be true or false")
+            values[name] = raw
+        else:
+            values[name] = _float(raw)
+    return NodeTest(**values)
+
+
+def _context_from_dict(
+    doc: YamlDocument, name: str, data: Any, ontology: Ontology, problems: ProblemList
+) -> Context | None:
+    where = ("contexts", name)
+    if not isinstance(data, dict):
+        problems.add(doc.line(*where), f"context {name!r}: expected a mapping")
+        return None
+    for key in sorted(set(data) - CONTEXT_KEYS, key=str):
+        problems.add(doc.line(*where, key), f"context {name!r}: unknown key {key!r}")
+    try:
+        threshold = _float(data.get("threshold"))
+        if not 0 < threshold <= 1:
+            raise ValueError(f"threshold must be in (0, 1], got {threshold}")
+        amax = _float(data.get("a_max"))
+        if not (amax > 0 and math.isfinite(amax)):
+            raise ValueError(f"a_max must be positive, got {amax}")
+        learning = data.get("learning") or {}
+        settings = LearnSettings(
+            alpha=_float(learning.get("alpha", 0.05)),
+            test=str(learning.get("test", "paper")),
+            correction=str(learning.get("correction", "holm")),
+            threshold=threshold,
+        )
+        bad = settings.problems()
+        if bad:
+            raise ValueError(bad[0])
+        nodes = data.get("nodes")
+        if not isinstance(nodes, dict) or not nodes:
+            raise ValueError("'nodes' must map node ids to their Table-1 columns")
+        rows = []
+        for node, row in nodes.items():
+            if node not in ontology.index:
+                problems.add(doc.line(*where, "nodes", node), f"context {name!r} names unknown node {node!r}")
+                continue
+            rows.append(_row_from_dict(node, row))
+        weights = data.get("weights") or {}
+        if not isinstance(weights, dict):
+            raise ValueError("'weights' must map node ids to weights")
+        by_node = {r.node: r for r in rows}
+        for node, w in weights.items():
+            if node not in by_node:
+                problems.add(
+                    doc.line(*where, "weights", node), f"context {name!r}: weight for unknown or missing node {node!r}"
+                )
+                continue
+            by_node[node] = replace(by_node[node], weight=_float(w))
+        sessions = data.get("sessions") or {}
+        psl = data.get("psl")
+        if psl is not None and not isinstance(psl, dict):
+            raise ValueError("'psl' must be a mapping")
+    except ValueError as exc:
+        problems.add(doc.line(*where), f"context {name!r}: {exc}")
+        return None
+    return Context(name, threshold, amax, settings, tuple(by_node.values()), sessions, psl)
+
+
+def load_network(path: str | Path) -> Network:
+    """Read and validate a network file (a newer format version is refused)."""
+    doc = load_yaml(path)
+    data = doc.data
+    if not isinstance(data, dict) or data.get("kind") != NETWORK_KIND:
+        raise SemnetError(
+            "not a network file (no 'kind: network'); learn one with semnet learn", doc.path, doc.line("kind")
+        )
+    version = data.get("semnet")
+    if isinstance(version, int) and not isinstance(version, bool) and version > FORMAT_VERSION:
+        raise SemnetError(
+            f"network format version {version} is newer than this semnet supports ({FORMAT_VERSION}); upgrade semnet",
+            doc.path,
+            doc.line("semnet"),
+        )
+    if version != FORMAT_VERSION:
+        raise SemnetError(f"unknown network format version {version!r}", doc.path, doc.line("semnet"))
+    problems = ProblemList(doc.path)
+    for key in sorted(set(data) - NETWORK_KEYS, key=str):
+        problems.add(doc.line(key), f"unknown key {key!r}")
+    ontology = ontology_from_document(doc, ("ontology",))
+    try:
+        params = params_from_dict(data.get("parameters") or {})
+    except ValueError as exc:
+        raise SemnetError(f"parameters: {exc}", doc.path, doc.line("parameters")) from None
+    contexts_raw = data.get("contexts") or {}
+    contexts: dict[str, Context] = {}
+    if not isinstance(contexts_raw, dict):
+        problems.add(doc.line("contexts"), "'contexts' must be a mapping of behaviour name -> context")
+    else:
+        for name, raw in contexts_raw.items():
+            ctx = _context_from_dict(doc, str(name), raw, ontology, problems)
+            if ctx is not None:
+                contexts[str(name)] = ctx
+    low_level = data.get("low_level")
+    if low_level is not None and not isinstance(low_level, dict):
+        problems.add(doc.line("low_level"), "'low_level' must be a mapping")
+        low_level = None
+    problems.raise_if_any()
+    return Network(ontology, params, contexts, doc.path, low_level)
+
+
+def is_network_file(path: str | Path) -> bool:
+    """Whether a YAML file says ``kind: network`` (cheap check used by ``validate``/``show``)."""
+    doc = load_yaml(path)
+    return isinstance(doc.data, dict) and doc.data.get("kind") == NETWORK_KIND

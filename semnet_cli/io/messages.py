@@ -1,0 +1,80 @@
+"""One message of a log, and the one JSON encoding of every message semnet writes.
+
+A message is a topic, a time in integer nanoseconds and a JSON object (docs/model.md §8).
+Its body is decoded lazily: copying a message from one log to another costs no JSON work.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from semnet_cli.errors import SemnetError
+
+NS_PER_S = 1_000_000_000
+
+
+class LogMessage:
+    """One message of a log: its topic, its time in nanoseconds and its JSON body.
+
+    The body is decoded only when :attr:`msg` is first read, and the original bytes are
+    kept in :attr:`data`, so copying a /scan message into a session log costs no JSON work.
+    """
+
+    __slots__ = ("_data", "_msg", "origin", "t_ns", "topic")
+
+    def __init__(
+        self,
+        topic: str,
+        t_ns: int,
+        msg: dict[str, Any] | None = None,
+        *,
+        data: bytes | None = None,
+        origin: str = "<input>",
+    ) -> None:
+        if msg is None and data is None:
+            raise ValueError("a LogMessage needs msg or data")
+        self.topic = topic
+        self.t_ns = t_ns
+        self._msg = msg
+        self._data = data
+        self.origin = origin
+
+    @property
+    def msg(self) -> dict[str, Any]:
+        if self._msg is None:
+            self._msg = decode_json_message(self.origin, self.topic, self.t_ns, self._data or b"")
+        return self._msg
+
+    @property
+    def data(self) -> bytes:
+        if self._data is None:
+            self._data = encode_json(self._msg)
+        return self._data
+
+    def __repr__(self) -> str:
+        return f"LogMessage({self.topic!r}, {self.t_ns}, {self.msg!r})"
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, LogMessage) and (self.topic, self.t_ns, self.msg) == (
+            other.topic,
+            other.t_ns,
+            other.msg,
+        )
+
+
+def encode_json(msg: Any) -> bytes:
+    """Compact, key-sorted JSON: the one encoding of every message semnet writes."""
+    return json.dumps(msg, separators=(",", ":"), sort_keys=True, allow_nan=False).encode()
+
+
+def decode_json_message(path: str | Path, topic: str, t_ns: int, data: bytes) -> dict[str, Any]:
+    """A message body as a JSON object, or a one-line error naming the log, topic and time."""
+    try:
+        msg = json.loads(data)
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise SemnetError(f"{topic} at {t_ns / NS_PER_S:.3f} s: message is not JSON ({exc})", path) from None
+    if not isinstance(msg, dict):
+        raise SemnetError(f"{topic} at {t_ns / NS_PER_S:.3f} s: message is not a JSON object", path)
+    return msg
