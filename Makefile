@@ -3,8 +3,10 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
+# Test workers: the suite runs in parallel processes (pytest-xdist), one per core.
+JOBS   ?= auto
 
-.PHONY: install test demo bench clean
+.PHONY: install lint format test demo bench clean
 
 install: $(STAMP)
 
@@ -14,8 +16,17 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
-test: $(STAMP)
-	$(BIN)/python -m pytest
+lint: $(STAMP)
+	$(BIN)/ruff check semnet_cli tests bench demos
+	$(BIN)/ruff format --check semnet_cli tests bench demos
+	$(BIN)/mypy
+
+format: $(STAMP)
+	$(BIN)/ruff check --fix semnet_cli tests bench demos
+	$(BIN)/ruff format semnet_cli tests bench demos
+
+test: lint
+	$(BIN)/python -m pytest -n $(JOBS)
 
 demo: $(STAMP)
 	PATH="$(CURDIR)/$(BIN):$$PATH" bash demos/moving_object/run.sh
