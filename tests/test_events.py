@@ -228,7 +228,7 @@ def test_event_distance_prefers_same_action_then_gripper_then_fewest_bins() -> N
 )
 def test_one_event_per_activation_sample_from_each_samples_latest_messages(stamps: list[tuple[int, str]]) -> None:
     """The same sample grid as the activation engine (semnet_cli.core.perception.iter_samples)."""
-    from semnet_cli.core.perception import iter_samples
+    from semnet_cli.io.sampling import iter_samples
     from semnet_cli.lowlevel.events import EventSampler
 
     stamps.sort()

@@ -13,10 +13,11 @@ from hypothesis import strategies as st
 
 from semnet_cli.core.activation import SparseActivation
 from semnet_cli.core.ontology import load_ontology, ontology_from_dict
-from semnet_cli.core.perception import Perception, iter_samples
+from semnet_cli.core.perception import Perception
 from semnet_cli.core.statistics import PhaseAccumulator
 from semnet_cli.io.jsonl import read_jsonl
 from semnet_cli.io.messages import LogMessage
+from semnet_cli.io.sampling import iter_samples
 from semnet_cli.io.yamlfile import dump_yaml, parse_yaml
 
 NODE_IDS = st.from_regex(r"[a-z][a-z0-9_]{0,6}", fullmatch=True)

@@ -7,6 +7,7 @@ A_c / A_max is what the threshold is held to when performing.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -48,6 +49,53 @@ def fit_context(
     return Context(name, settings.threshold, a_max(rows), settings, tuple(rows), sessions or {})
 
 
+def weight_arrays(context: Context, node_index: Mapping[str, int]) -> tuple[np.ndarray, np.ndarray]:
+    """A context's kept nodes as (node positions, weights): the operands of equation 6."""
+    weights = context.weights
+    index = np.array([node_index[n] for n in weights], dtype=np.int64)
+    return index, np.array(list(weights.values()), dtype=np.float64)
+
+
 def context_activation(weights_index: np.ndarray, weights: np.ndarray, activation: np.ndarray) -> float:
     """Equation 6: A_c = sum of w_x a_x over the context's kept nodes."""
     return float(np.dot(weights, activation[weights_index]))
+
+
+@dataclass(frozen=True)
+class ContextState:
+    """One context in one sample."""
+
+    name: str
+    activation: float
+    ratio: float
+    candidate: bool
+
+
+class ContextRecognizer:
+    """Equation 6 and the threshold test for every context of a network, per sample.
+
+    ``node_index`` maps node ids to their positions in the activation vectors given to
+    :meth:`evaluate` (the ontology's index)."""
+
+    def __init__(self, contexts: Mapping[str, Context], node_index: Mapping[str, int]) -> None:
+        self.names = sorted(contexts)
+        self.arrays = [weight_arrays(contexts[name], node_index) for name in self.names]
+        self.a_max = [contexts[name].a_max for name in self.names]
+        self.threshold = [contexts[name].threshold for name in self.names]
+
+    def evaluate(self, activation: np.ndarray) -> list[ContextState]:
+        """Each context's A_c, ratio and candidacy for a dense activation vector."""
+        states = []
+        for name, (index, weights), amax, threshold in zip(self.names, self.arrays, self.a_max, self.threshold):
+            a_c = context_activation(index, weights, activation)
+            ratio = a_c / amax
+            states.append(ContextState(name, a_c, ratio, ratio >= threshold))
+        return states
+
+    @staticmethod
+    def select_by_ratio(states: list[ContextState]) -> str | None:
+        """Without a low-level controller: the candidate with the highest ratio."""
+        candidates = [s for s in states if s.candidate]
+        if not candidates:
+            return None
+        return min(candidates, key=lambda s: (-s.ratio, s.name)).name

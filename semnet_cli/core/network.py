@@ -29,9 +29,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from semnet_cli.core.context import Context
+from semnet_cli.core.context import Context, ContextRecognizer
 from semnet_cli.core.ontology import FORMAT_VERSION, Ontology
 from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.io.atomic import write_text_atomic
@@ -62,11 +60,9 @@ class Network:
             low_level=self.low_level if low_level is None else low_level,
         )
 
-    def weight_arrays(self, name: str) -> tuple[np.ndarray, np.ndarray]:
-        """A context's kept nodes as (node positions, weights), for equation 6."""
-        weights = self.contexts[name].weights
-        index = np.array([self.ontology.index[n] for n in weights], dtype=np.int64)
-        return index, np.array(list(weights.values()), dtype=np.float64)
+    def recognizer(self) -> ContextRecognizer:
+        """Equation 6 and the thresholds of every context, over this network's activation vectors."""
+        return ContextRecognizer(self.contexts, self.ontology.index)
 
     def to_dict(self) -> dict[str, Any]:
         """The network file's document."""

@@ -11,6 +11,8 @@ import math
 from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
+from semnet_cli.io.sampling import period_ns
+
 COMBINE_MODES = ("sum", "max")
 
 
@@ -45,7 +47,7 @@ class ActivationParams:
     @property
     def period_ns(self) -> int:
         """The sampling period in integer nanoseconds (all sample times are integers)."""
-        return max(1, round(1e9 / self.rate))
+        return period_ns(self.rate)
 
     @property
     def decay_factor(self) -> float:

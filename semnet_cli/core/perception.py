@@ -1,8 +1,7 @@
 """Perception (docs/model.md §4): from RFID reads to the sources of each sample.
 
-Time advances in samples at ``rate`` Hz. Sample k stands at t0 + k * period (t0: the
-first message of the run) and gathers the messages with times in (t_{k-1}, t_k]; the last
-sample is the first one at or after the last message. A tag read maps, through the tag
+Time advances in samples at ``rate`` Hz, on the grid of :mod:`semnet_cli.io.sampling`.
+A tag read maps, through the tag
 database, to nodes; a node stays a source while it was read in this sample's window or its
 last read lies at most ``decay_delay`` seconds before the sample, so one missed read does
 not switch it off. A source's stimulus is the largest strength among its reads in the
@@ -13,7 +12,6 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -22,45 +20,7 @@ from semnet_cli.core.ontology import Ontology
 from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.messages import NS_PER_S, LogMessage
-
-RFID_TOPIC = "/rfid"
-
-
-@dataclass
-class Sample:
-    """One sample: its number, time, the RFID scans of its window, and the latest other messages."""
-
-    index: int
-    t_ns: int
-    scans: list[LogMessage]
-    latest: dict[str, LogMessage]
-    window: list[LogMessage] = field(default_factory=list)
-
-
-def iter_samples(messages: Iterable[LogMessage], period_ns: int) -> Iterator[Sample]:
-    """Group a time-ordered message stream into samples (see the module docstring).
-
-    ``latest`` holds, per topic, the newest message at or before the sample time (so the
-    low-level learner sees the current /scan and /cmd); ``window`` all messages of the
-    sample's window in order.
-    """
-    latest: dict[str, LogMessage] = {}
-    window: list[LogMessage] = []
-    k = 0
-    t0: int | None = None
-    t_k = 0
-    for message in messages:
-        if t0 is None:
-            t0 = t_k = message.t_ns
-        while message.t_ns > t_k:
-            yield Sample(k, t_k, [m for m in window if m.topic == RFID_TOPIC], dict(latest), window)
-            window = []
-            k += 1
-            t_k = t0 + k * period_ns
-        window.append(message)
-        latest[message.topic] = message
-    if t0 is not None:
-        yield Sample(k, t_k, [m for m in window if m.topic == RFID_TOPIC], dict(latest), window)
+from semnet_cli.io.sampling import RFID_TOPIC, Sample
 
 
 @dataclass

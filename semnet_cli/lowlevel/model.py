@@ -191,11 +191,12 @@ def _before_contexts(network: Any, demos: list[str], rate: float, coding: EventC
     these events train the normal-state library beside the history sessions. Activation
     runs over the session as ``perform`` would (same parameters and sampling)."""
     from semnet_cli.core.activation import ActivationEngine
-    from semnet_cli.core.perception import Perception, iter_samples
+    from semnet_cli.core.perception import Perception
     from semnet_cli.io.mcap_log import RAW_TOPICS, read_messages
+    from semnet_cli.io.sampling import iter_samples
     from semnet_cli.lowlevel.events import events_from_messages
 
-    arrays = [(network.weight_arrays(n), c.a_max, c.threshold) for n, c in sorted(network.contexts.items())]
+    recognizer = network.recognizer()
     out = []
     for path in sorted(demos):
         messages = list(read_messages(path, RAW_TOPICS))
@@ -208,10 +209,7 @@ def _before_contexts(network: Any, demos: list[str], rate: float, coding: EventC
         for sample in iter_samples(iter(messages), network.params.period_ns):
             sources, stimulus = perception.sources(sample)
             engine.step(sources, stimulus)
-            if any(
-                a_max > 0 and float(weights @ engine.activation[index]) / a_max >= threshold
-                for (index, weights), a_max, threshold in arrays
-            ):
+            if any(state.candidate for state in recognizer.evaluate(engine.activation)):
                 start = sample.t_ns
                 break
         if start is None:

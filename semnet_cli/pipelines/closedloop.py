@@ -32,20 +32,14 @@ from typing import Any
 
 from semnet_cli.core.activation import ActivationEngine
 from semnet_cli.core.network import Network
-from semnet_cli.core.perception import RFID_TOPIC, Perception, Sample
+from semnet_cli.core.perception import Perception
+from semnet_cli.core.report import ContextReport, Segment, contexts_message, extend_recognition, update_reports
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import ACTION_TOPIC, ACTIVATION_TOPIC, CONTEXTS_TOPIC, LogWriter
 from semnet_cli.io.messages import NS_PER_S, LogMessage
+from semnet_cli.io.sampling import RFID_TOPIC, Sample
 from semnet_cli.lowlevel.model import LowLevelDriver, Tick, model_from_network
-from semnet_cli.pipelines.perform import (
-    ContextRecognizer,
-    ContextReport,
-    Segment,
-    contexts_message,
-    extend_recognition,
-    update_reports,
-)
-from semnet_cli.pipelines.record import SampleActivation, activation_message
+from semnet_cli.pipelines.stream import SampleActivation, activation_message
 from semnet_cli.sim.simulate import (
     ACTIONS,
     FOXGLOVE_LASER_SCAN_SCHEMA,
@@ -151,7 +145,7 @@ class ClosedLoop:
             network.params.period_ns, control_ns, "activation", network.params.rate, world.control_rate
         )
         self.psl_every = _grid_steps(low.period_ns, control_ns, "PSL", low.rate, world.control_rate)
-        self.recognizer = ContextRecognizer(network)
+        self.recognizer = network.recognizer()
         self.reports = {
             n: ContextReport(a_max=network.contexts[n].a_max, threshold=network.contexts[n].threshold)
             for n in self.recognizer.names

@@ -25,7 +25,9 @@ from semnet_cli.core.statistics import LearnSettings, PhaseAccumulator, PhaseSum
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import ACTIVATION_TOPIC, RAW_TOPICS, read_messages
 from semnet_cli.lowlevel.model import train_low_level
-from semnet_cli.pipelines.record import InputRun, RunStats, activation_stream, read_session
+from semnet_cli.pipelines.inputs import InputRun
+from semnet_cli.pipelines.sessions import read_session
+from semnet_cli.pipelines.stream import RunStats, activation_stream
 
 
 @dataclass

@@ -15,73 +15,14 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
-
+from semnet_cli.core.context import ContextState
 from semnet_cli.core.network import Network
+from semnet_cli.core.report import ContextReport, Segment, contexts_message, extend_recognition, update_reports
 from semnet_cli.io.mcap_log import ACTION_TOPIC, ACTIVATION_TOPIC, CONTEXTS_TOPIC, LogWriter
-from semnet_cli.io.messages import NS_PER_S
+from semnet_cli.io.messages import NS_PER_S, LogMessage
 from semnet_cli.lowlevel.model import ActionAccuracy, LowLevel, LowLevelDriver, Tick, TickGrid, model_from_network
-from semnet_cli.pipelines.record import (
-    SEMNET_TOPIC_PREFIX,
-    InputRun,
-    RunStats,
-    activation_message,
-    activation_stream,
-    open_input,
-)
-
-
-@dataclass(frozen=True)
-class ContextState:
-    """One context in one sample."""
-
-    name: str
-    activation: float
-    ratio: float
-    candidate: bool
-
-
-@dataclass
-class ContextReport:
-    """A context's summary over a run: the fields of ``perform --json``."""
-
-    a_max: float
-    threshold: float
-    max_activation: float = 0.0
-    max_ratio: float = 0.0
-    triggered: bool = False
-    first_trigger_s: float | None = None
-    selected_samples: int = 0
-    samples: int = 0
-
-    def to_json(self) -> dict[str, Any]:
-        return {
-            "a_max": self.a_max,
-            "threshold": self.threshold,
-            "max_activation": round(self.max_activation, 12),
-            "max_ratio": round(self.max_ratio, 12),
-            "triggered": self.triggered,
-            "first_trigger_s": None if self.first_trigger_s is None else round(self.first_trigger_s, 9),
-            "active_fraction": round(self.selected_samples / self.samples, 12) if self.samples else 0.0,
-        }
-
-
-@dataclass
-class Segment:
-    """A stretch of samples during which one context was selected (recognised)."""
-
-    context: str
-    from_s: float
-    to_s: float
-    samples: int = 1
-
-    def to_json(self) -> dict[str, Any]:
-        return {
-            "context": self.context,
-            "from_s": round(self.from_s, 9),
-            "to_s": round(self.to_s, 9),
-            "samples": self.samples,
-        }
+from semnet_cli.pipelines.inputs import InputRun, open_input
+from semnet_cli.pipelines.stream import SEMNET_TOPIC_PREFIX, RunStats, activation_message, activation_stream
 
 
 @dataclass
@@ -105,44 +46,6 @@ class PerformSummary:
             "recognition": [segment.to_json() for segment in self.recognition],
             "actions": self.actions,
         }
-
-
-def extend_recognition(segments: list[Segment], selected: str | None, sample_s: float, period_s: float) -> None:
-    if selected is None:
-        return
-    last = segments[-1] if segments else None
-    if last is not None and last.context == selected and abs(sample_s - last.to_s - period_s) < period_s / 2:
-        last.to_s = sample_s
-        last.samples += 1
-    else:
-        segments.append(Segment(selected, sample_s, sample_s))
-
-
-class ContextRecognizer:
-    """Equation 6 and the threshold test for every context of a network, per sample."""
-
-    def __init__(self, network: Network) -> None:
-        self.names = sorted(network.contexts)
-        self.arrays = [network.weight_arrays(name) for name in self.names]
-        self.a_max = [network.contexts[name].a_max for name in self.names]
-        self.threshold = [network.contexts[name].threshold for name in self.names]
-
-    def evaluate(self, activation: np.ndarray) -> list[ContextState]:
-        """Each context's A_c, ratio and candidacy for a dense activation vector."""
-        states = []
-        for name, (index, weights), amax, threshold in zip(self.names, self.arrays, self.a_max, self.threshold):
-            a_c = float(np.dot(weights, activation[index]))
-            ratio = a_c / amax
-            states.append(ContextState(name, a_c, ratio, ratio >= threshold))
-        return states
-
-    @staticmethod
-    def select_by_ratio(states: list[ContextState]) -> str | None:
-        """Without a low-level controller: the candidate with the highest ratio."""
-        candidates = [s for s in states if s.candidate]
-        if not candidates:
-            return None
-        return min(candidates, key=lambda s: (-s.ratio, s.name)).name
 
 
 class LowLevelPass:
@@ -250,22 +153,20 @@ class LowLevelPass:
         return out
 
 
-def perform_log(
+def perform_runs(
     network: Network,
-    inputs: list[str],
-    out: str | None = None,
+    runs: Iterable[InputRun],
+    writer: LogWriter | None = None,
     on_sample: Callable[[int, int, int | None], None] | None = None,
 ) -> PerformSummary:
-    """Stream the inputs through activation, context recognition and (with PSL libraries)
-    the low-level controller at its own rate; optionally log it all."""
-    recognizer = ContextRecognizer(network)
+    """Stream runs through activation, context recognition and (with PSL libraries) the
+    low-level controller at its own rate; optionally log every sample to ``writer``."""
+    recognizer = network.recognizer()
     reports = {
         name: ContextReport(a_max=network.contexts[name].a_max, threshold=network.contexts[name].threshold)
         for name in recognizer.names
     }
     stats = RunStats()
-    runs: Iterable[InputRun] = (open_input(name) for name in inputs)
-    writer = LogWriter(out) if out else None
     low = model_from_network(network)
     lowpass = LowLevelPass(low) if low is not None else None
     segments: list[Segment] = []
@@ -274,89 +175,76 @@ def perform_log(
     origin_ns: int | None = None  # perform's times count from the start of the pooled input
     shift_ns = 0
     sample_ns = 0
-    try:
-        for item in activation_stream(network.ontology, network.params, runs, stats, on_sample):
-            if origin_ns is None:
-                origin_ns = item.pooled_ns
-            if item.run != current_run:
-                shift_ns = item.offset_ns - origin_ns
-                if lowpass is not None:
-                    lowpass.end_run()
-                    lowpass.start_run(shift_ns)
-                current_run = item.run
-            sample_ns = item.sample.t_ns + shift_ns
-            states = recognizer.evaluate(item.dense)
-            if lowpass is None:
-                selected = recognizer.select_by_ratio(states)
-            else:
-                selected = lowpass.sample(
-                    item.sample, stats.samples - 1, {st.name: st.ratio for st in states if st.candidate}
-                )
-            update_reports(reports, states, selected, sample_ns)
-            extend_recognition(segments, selected, sample_ns / NS_PER_S, period_s)
-            if writer is not None:
-                _write_sample(
-                    writer,
-                    network,
-                    item,
-                    states,
-                    selected,
-                    sample_ns,
-                    stats.samples - 1,
-                    lowpass.take_pending() if lowpass is not None else [],
-                )
-        if lowpass is not None:
-            lowpass.end_run()
-            if writer is not None:
-                for t_ns, action in lowpass.take_pending():
-                    writer.write(ACTION_TOPIC, t_ns, action)
-    except BaseException:
+    for item in activation_stream(network.ontology, network.params, runs, stats, on_sample):
+        if origin_ns is None:
+            origin_ns = item.pooled_ns
+        if item.run != current_run:
+            shift_ns = item.offset_ns - origin_ns
+            if lowpass is not None:
+                lowpass.end_run()
+                lowpass.start_run(shift_ns)
+            current_run = item.run
+        sample_ns = item.sample.t_ns + shift_ns
+        states = recognizer.evaluate(item.dense)
+        if lowpass is None:
+            selected = recognizer.select_by_ratio(states)
+        else:
+            selected = lowpass.sample(
+                item.sample, stats.samples - 1, {st.name: st.ratio for st in states if st.candidate}
+            )
+        update_reports(reports, states, selected, sample_ns)
+        extend_recognition(segments, selected, sample_ns / NS_PER_S, period_s)
+        pending = lowpass.take_pending() if lowpass is not None else []  # drained every sample: bounded memory
         if writer is not None:
-            writer.abort()
-        raise
-    if writer is not None:
-        writer.close()
+            _write_sample(
+                writer,
+                network,
+                item,
+                states,
+                selected,
+                sample_ns,
+                stats.samples - 1,
+                pending,
+            )
+    if lowpass is not None:
+        lowpass.end_run()
+        if writer is not None:
+            for t_ns, action in lowpass.take_pending():
+                writer.write(ACTION_TOPIC, t_ns, action)
     actions = lowpass.accuracy.summary() if (lowpass is not None and lowpass.commands_seen) else None
     return PerformSummary(
         stats.samples, sample_ns / NS_PER_S, reports, stats.warnings, segments, actions, low is not None
     )
 
 
+def perform_messages(network: Network, messages: Iterable[LogMessage]) -> PerformSummary:
+    """Perform one run given as time-ordered messages (the Python API; nothing is written)."""
+    return perform_runs(network, [InputRun("<messages>", iter(messages))])
+
+
+def perform_log(
+    network: Network,
+    inputs: list[str],
+    out: str | None = None,
+    on_sample: Callable[[int, int, int | None], None] | None = None,
+) -> PerformSummary:
+    """Perform the ``--input``s (pooled); with ``out``, log every sample there (atomically)."""
+    runs = (open_input(name) for name in inputs)
+    if out is None:
+        return perform_runs(network, runs, None, on_sample)
+    writer = LogWriter(out)
+    try:
+        summary = perform_runs(network, runs, writer, on_sample)
+    except BaseException:
+        writer.abort()
+        raise
+    writer.close()
+    return summary
+
+
 def _json_action(action: Any) -> Any:
     """Actions are strings in the standard coding; anything else is written as its text."""
     return action if action is None or isinstance(action, (str, int, float, bool)) else str(action)
-
-
-def update_reports(
-    reports: dict[str, ContextReport], states: list[ContextState], selected: str | None, sample_ns: int
-) -> None:
-    for state in states:
-        report = reports[state.name]
-        report.samples += 1
-        report.max_activation = max(report.max_activation, state.activation)
-        report.max_ratio = max(report.max_ratio, state.ratio)
-        if state.candidate and not report.triggered:
-            report.triggered = True
-            report.first_trigger_s = sample_ns / NS_PER_S
-        if state.name == selected:
-            report.selected_samples += 1
-
-
-def contexts_message(states: list[ContextState], selected: str | None, sample_no: int) -> dict[str, Any]:
-    """The /semnet/contexts message of one activation sample."""
-    return {
-        "sample": sample_no,
-        "selected": selected,
-        "contexts": {
-            s.name: {
-                "activation": round(s.activation, 12),
-                "ratio": round(s.ratio, 12),
-                "candidate": s.candidate,
-                "selected": s.name == selected,
-            }
-            for s in states
-        },
-    }
 
 
 def _write_sample(

@@ -1,0 +1,33 @@
+"""Opening the ``--input``s of a command: MCAP logs, or ``-`` for JSON lines on stdin."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+from semnet_cli.errors import SemnetError
+from semnet_cli.io.jsonl import read_jsonl
+from semnet_cli.io.mcap_log import read_messages, summarize
+from semnet_cli.io.messages import LogMessage
+from semnet_cli.io.sampling import RFID_TOPIC
+
+
+@dataclass
+class InputRun:
+    """One ``--input``: its name, its message stream and (for files) its time span."""
+
+    name: str
+    messages: Iterator[LogMessage]
+    span_ns: int | None = None
+
+
+def open_input(name: str) -> InputRun:
+    """Open one ``--input``: an MCAP file (checked to hold /rfid) or ``-`` for JSON lines."""
+    if name == "-":
+        return InputRun("<stdin>", read_jsonl(sys.stdin))
+    summary = summarize(name)
+    if not any(t.topic == RFID_TOPIC and t.count > 0 for t in summary.topics):
+        topics = ", ".join(t.topic for t in summary.topics) or "none"
+        raise SemnetError(f"no {RFID_TOPIC} messages in this log (topics: {topics}): nothing to perceive", name)
+    return InputRun(name, read_messages(name), summary.end_ns - summary.start_ns)
