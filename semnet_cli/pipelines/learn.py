@@ -8,20 +8,21 @@ trains the low-level libraries from the same sessions, and writes the network fi
 
 from __future__ import annotations
 
-from collections.abc import Iterable
-from dataclasses import dataclass, field
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from semnet_cli.core.activation import SparseActivation
-from semnet_cli.core.context import Context, fit_context
+from semnet_cli.core.context import Context
+from semnet_cli.core.learner import ContextLearner, FitError
 from semnet_cli.core.network import Network
 from semnet_cli.core.network_file import is_network_file, load_network
 from semnet_cli.core.ontology import Ontology, load_ontology
 from semnet_cli.core.parameters import ActivationParams
-from semnet_cli.core.statistics import LearnSettings, PhaseAccumulator, PhaseSummary
+from semnet_cli.core.statistics import LearnSettings
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import ACTIVATION_TOPIC, RAW_TOPICS, read_messages
 from semnet_cli.lowlevel.model import train_low_level
@@ -109,13 +110,12 @@ def session_activations(
         yield SparseActivation(positions[order], values[order])
 
 
-def accumulate(ontology: Ontology, paths: list[str], params: ActivationParams, recompute: bool) -> PhaseSummary:
-    """Pool the per-node statistics of several sessions (one phase)."""
-    acc = PhaseAccumulator(ontology.size)
+def phase_activations(
+    ontology: Ontology, paths: list[str], params: ActivationParams, recompute: bool
+) -> Iterator[SparseActivation]:
+    """The activation samples of one phase: its sessions' samples, one session after another."""
     for path in paths:
-        for activation in session_activations(ontology, path, params, recompute):
-            acc.add(activation)
-    return acc.summary()
+        yield from session_activations(ontology, path, params, recompute)
 
 
 def learn_contexts(
@@ -125,29 +125,41 @@ def learn_contexts(
     settings: LearnSettings,
     overrides: dict[str, Any] | None = None,
 ) -> tuple[ActivationParams, list[Context], dict[str, list[str]]]:
-    """Learn one context per demonstrated behaviour against the pooled history; also
-    returns each behaviour's demonstration sessions (for the low-level learner)."""
+    """Learn one context per demonstrated behaviour against the pooled history (through
+    :class:`ContextLearner`); also returns each behaviour's demonstration sessions (for the
+    low-level learner)."""
     bad = settings.problems()
     if bad:
         raise SemnetError(bad[0])
     sessions = check_sessions(ontology, history, demos, overrides or {})
-    history_stats = accumulate(ontology, history, sessions.params, sessions.recompute)
-    if history_stats.n < 2:
-        raise SemnetError(f"the history has {history_stats.n} sample(s); the t-test needs at least 2", history[0])
-    contexts = []
-    for behavior, paths in sessions.demos.items():
-        demo_stats = accumulate(ontology, paths, sessions.params, sessions.recompute)
-        if demo_stats.n < 2:
-            raise SemnetError(f"the demonstration has {demo_stats.n} sample(s); the t-test needs at least 2", paths[0])
-        record = {"history": [Path(p).name for p in history], "demonstration": [Path(p).name for p in paths]}
-        context = fit_context(behavior, ontology.node_ids, history_stats, demo_stats, settings, record)
-        if context.a_max <= 0:
-            raise SemnetError(
-                f"behaviour {behavior!r}: no node became significantly more active during the demonstration "
-                "than in the history, so there is no context to learn",
-                paths[0],
-            )
-        contexts.append(context)
+    learner = ContextLearner(
+        ontology,
+        alpha=settings.alpha,
+        test=settings.test,
+        correction=settings.correction,
+        threshold=settings.threshold,
+        params=sessions.params,
+    )
+    phases = {
+        behavior: phase_activations(ontology, paths, sessions.params, sessions.recompute)
+        for behavior, paths in sessions.demos.items()
+    }
+    try:
+        learner.fit(phase_activations(ontology, history, sessions.params, sessions.recompute), phases)
+    except FitError as exc:
+        raise SemnetError(
+            exc.message, history[0] if exc.behavior is None else sessions.demos[exc.behavior][0]
+        ) from None
+    contexts = [
+        replace(
+            context,
+            sessions={
+                "history": [Path(p).name for p in history],
+                "demonstration": [Path(p).name for p in sessions.demos[context.name]],
+            },
+        )
+        for context in learner.contexts_.values()
+    ]
     return sessions.params, contexts, sessions.demos
 
 
