@@ -17,6 +17,7 @@ from semnet_cli.core.ontology import Ontology
 from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.core.perception import Perception
 from semnet_cli.errors import SemnetError
+from semnet_cli.io.messages import LogMessage
 from semnet_cli.io.sampling import RFID_TOPIC, Sample, iter_samples
 from semnet_cli.pipelines.inputs import InputRun
 
@@ -101,3 +102,13 @@ def activation_message(ontology: Ontology, item: SampleActivation, sample_no: in
         "values": [round(v, 12) for v in item.activation.values.tolist()],
         "sources": [ids[i] for i in item.sources.tolist()],
     }
+
+
+def activations(
+    ontology: Ontology, messages: Iterable[LogMessage], params: ActivationParams | None = None
+) -> Iterator[SparseActivation]:
+    """The activation of each sample of one run of messages (time order), as ``record-*``
+    would record it: the samples :class:`semnet_cli.core.learner.ContextLearner` learns from."""
+    run = InputRun("<messages>", iter(messages))
+    for item in activation_stream(ontology, params or ontology.params(), [run], RunStats()):
+        yield item.activation
