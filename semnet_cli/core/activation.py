@@ -129,7 +129,7 @@ def spread(
     nodes = best_keys % n
     index, inverse = np.unique(nodes, return_inverse=True)
     if combine == "max":
-        values = np.zeros(len(index), dtype=np.float64)
+        values: np.ndarray = np.zeros(len(index), dtype=np.float64)
         np.maximum.at(values, inverse, best_vals)
     else:
         values = np.bincount(inverse, weights=best_vals, minlength=len(index))

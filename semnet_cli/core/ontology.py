@@ -140,9 +140,13 @@ class PassingGraph:
         weight: list[float] = []
         for link in ontology.links:
             a, b = index[link.a], index[link.b]
-            src.append(a), dst.append(b), weight.append(link.weight)
+            src.append(a)
+            dst.append(b)
+            weight.append(link.weight)
             if not link.directed:
-                src.append(b), dst.append(a), weight.append(link.weight)
+                src.append(b)
+                dst.append(a)
+                weight.append(link.weight)
         return PassingGraph.from_edges(
             n, np.array(src, dtype=np.int64), np.array(dst, dtype=np.int64), np.array(weight, dtype=np.float64)
         )
@@ -208,7 +212,9 @@ def _parse_defaults(doc: YamlDocument, raw: Any, problems: ProblemList, where: t
     return defaults
 
 
-def _parse_nodes(doc: YamlDocument, raw: Any, problems: ProblemList, where: tuple[Any, ...]):
+def _parse_nodes(
+    doc: YamlDocument, raw: Any, problems: ProblemList, where: tuple[Any, ...]
+) -> tuple[list[str], list[str], dict[str, int], dict[str, str]]:
     node_ids: list[str] = []
     labels: list[str] = []
     energy: dict[str, int] = {}

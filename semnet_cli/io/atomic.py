@@ -74,4 +74,8 @@ def write_atomic(target: str | Path, write: Callable[[Path], None], *, keep_suff
 
 def write_text_atomic(target: str | Path, text: str) -> Path:
     """Write a UTF-8 text file atomically."""
-    return write_atomic(target, lambda path: path.write_text(text, encoding="utf-8"))
+
+    def write(path: Path) -> None:
+        path.write_text(text, encoding="utf-8")
+
+    return write_atomic(target, write)

@@ -169,7 +169,7 @@ class LogWriter:
         """Finish the MCAP file and move it into place; returns its path."""
         if not self._closed:
             self._closed = True
-            self._writer.finish()
+            self._writer.finish()  # type: ignore[no-untyped-call]
             self._stream.close()
             self._file.commit()
         return self.path

@@ -75,7 +75,10 @@ def _plain_strings(tokens: set[str]) -> bool:
     resolve = yaml.SafeLoader.resolve
     loader = yaml.SafeLoader("")
     try:
-        return all(resolve(loader, yaml.ScalarNode, token, (True, False)) == _STR_TAG for token in tokens)
+        return all(
+            resolve(loader, yaml.ScalarNode, token, (True, False)) == _STR_TAG  # type: ignore[no-untyped-call]
+            for token in tokens
+        )
     finally:
         loader.dispose()
 
@@ -110,7 +113,10 @@ def _fast_blocks(text: str) -> tuple[str, dict[str, tuple[Any, dict[YamlPath, in
     return "\n".join(lines), taken
 
 
-def _parse_block(name: str, block: list[str], first_line: int):
+_Block = tuple[Any, dict[YamlPath, int], list[tuple[YamlPath, int]]]
+
+
+def _parse_block(name: str, block: list[str], first_line: int) -> _Block | None:
     pattern = _LINK_LINE if name == "links" else _NODE_LINE
     matches = []
     tokens: set[str] = set()
@@ -128,17 +134,17 @@ def _parse_block(name: str, block: list[str], first_line: int):
     duplicates: list[tuple[YamlPath, int]] = []
     if name == "links":
         data: Any = []
-        for index, (line, (a, b, link_type)) in enumerate(matches):
+        for index, (line_no, (a, b, link_type)) in enumerate(matches):
             data.append([a, b] if link_type is None else [a, b, link_type])
-            lines[(name, index)] = line
+            lines[(name, index)] = line_no
         return data, lines, duplicates
     data = {}
-    for line, (node, label) in matches:
+    for line_no, (node, label) in matches:
         if node in data:
-            duplicates.append(((name, node), line))
+            duplicates.append(((name, node), line_no))
             continue
         data[node] = {} if label is None else {"label": label}
-        lines[(name, node)] = line
+        lines[(name, node)] = line_no
     return data, lines, duplicates
 
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -92,7 +93,7 @@ def activation_stream(
             stats.warnings.append(warning)
 
 
-def activation_message(ontology: Ontology, item: SampleActivation, sample_no: int) -> dict:
+def activation_message(ontology: Ontology, item: SampleActivation, sample_no: int) -> dict[str, Any]:
     """The /semnet/activation message of one sample."""
     ids = ontology.node_ids
     return {
