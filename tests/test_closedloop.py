@@ -24,7 +24,7 @@ from semnet_cli.pipelines.closedloop import run_closed_loop, task_of
 from semnet_cli.pipelines.perform import perform_log
 from semnet_cli.pipelines.record import record_session
 from semnet_cli.sim.simulate import SCRIPT_GOALS, Simulation, simulate
-from semnet_cli.sim.world import load_world
+from semnet_cli.sim.world_file import load_world
 
 ROOT = Path(__file__).resolve().parent.parent
 WORLD = ROOT / "demos" / "moving_object" / "world.yaml"

@@ -22,7 +22,7 @@ from semnet_cli.lowlevel.events import (
 )
 from semnet_cli.lowlevel.psl import PSL
 from semnet_cli.sim.simulate import SensingTutor, Simulation, simulate, world_coding
-from semnet_cli.sim.world import load_world
+from semnet_cli.sim.world_file import load_world
 
 ROOT = Path(__file__).resolve().parent.parent
 WORLD = ROOT / "demos" / "moving_object" / "world.yaml"

@@ -10,7 +10,9 @@ import pytest
 
 from semnet_cli.core.ontology import load_ontology
 from semnet_cli.errors import SemnetError
-from semnet_cli.sim.world import Rect, RfidSpec, load_world, point_segment_distance, world_from_text
+from semnet_cli.sim.geometry import Rect, point_segment_distance
+from semnet_cli.sim.world import RfidSpec
+from semnet_cli.sim.world_file import load_world, world_from_text
 
 DEMO_WORLD = Path("demos/moving_object/world.yaml")
 

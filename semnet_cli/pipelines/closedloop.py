@@ -53,7 +53,8 @@ from semnet_cli.sim.simulate import (
     SCRIPTS,
     Simulation,
 )
-from semnet_cli.sim.world import World, load_world
+from semnet_cli.sim.world import World
+from semnet_cli.sim.world_file import load_world
 
 DEFAULT_MAX_DURATION = 120.0
 CLOSED_LOOP_METADATA = "semnet.closed_loop"

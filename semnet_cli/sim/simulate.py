@@ -50,7 +50,9 @@ import numpy as np
 
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import NS_PER_S, LogWriter
-from semnet_cli.sim.world import Door, Placement, World, load_world, point_segment_distance
+from semnet_cli.sim.geometry import point_segment_distance, wrap_angle
+from semnet_cli.sim.world import Door, Placement, World
+from semnet_cli.sim.world_file import load_world
 
 #: The tele-operation actions (the ``action`` field of ``/cmd``), in a fixed order.
 ACTIONS: tuple[str, ...] = ("forward", "left", "right", "stop", "grasp", "release", "forward_left", "forward_right")
@@ -109,11 +111,6 @@ FOXGLOVE_LASER_SCAN_SCHEMA: dict[str, Any] = {
 #: Laser return intensity by kind of surface (0 means no return within range_max).
 INTENSITY = {"wall": 1.0, "furniture": 2.0, "object": 3.0}
 _KIND_CODE = {"wall": 0, "furniture": 1, "object": 2}
-
-
-def wrap_angle(a: float) -> float:
-    """Angle in [-pi, pi)."""
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
 # ------------------------------------------------------------------------------ ray casting
