@@ -42,7 +42,7 @@ from semnet_cli.lowlevel.model import session_events  # noqa: E402
 from semnet_cli.lowlevel.psl import PSL, evaluate_actions  # noqa: E402
 from semnet_cli.pipelines.closedloop import run_closed_loop  # noqa: E402
 from semnet_cli.pipelines.record import record_session  # noqa: E402
-from semnet_cli.sim.simulate import simulate  # noqa: E402
+from semnet_cli.pipelines.simulate import simulate  # noqa: E402
 
 WORLD = ROOT / "demos" / "moving_object" / "world.yaml"
 ONTOLOGY = ROOT / "ontologies" / "apartment.yaml"

@@ -501,7 +501,7 @@ def simulate(
     json_output: Annotated[bool, typer.Option("--json", help="Print the run's summary as JSON on stdout.")] = False,
 ) -> None:
     """Run a scripted tele-operator in the simulated apartment; write a raw sensor log."""
-    from semnet_cli.sim.simulate import simulate as run_simulation
+    from semnet_cli.pipelines.simulate import simulate as run_simulation
 
     result = run_simulation(world, script, out, seed=seed, duration=duration, situation=situation, tutor=tutor)
     if json_output:

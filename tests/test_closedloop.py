@@ -23,7 +23,9 @@ from semnet_cli.lowlevel.events import EventCoding, EventSampler, drop_repeats, 
 from semnet_cli.pipelines.closedloop import run_closed_loop, task_of
 from semnet_cli.pipelines.perform import perform_log
 from semnet_cli.pipelines.record import record_session
-from semnet_cli.sim.simulate import SCRIPT_GOALS, Simulation, simulate
+from semnet_cli.pipelines.simulate import simulate
+from semnet_cli.sim.simulation import Simulation
+from semnet_cli.sim.tutors import SCRIPT_GOALS
 from semnet_cli.sim.world_file import load_world
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -21,7 +21,9 @@ from semnet_cli.lowlevel.events import (
     sensory_distance,
 )
 from semnet_cli.lowlevel.psl import PSL
-from semnet_cli.sim.simulate import SensingTutor, Simulation, simulate, world_coding
+from semnet_cli.pipelines.simulate import simulate
+from semnet_cli.sim.simulation import Simulation
+from semnet_cli.sim.tutors import SensingTutor, world_coding
 from semnet_cli.sim.world_file import load_world
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -12,8 +12,11 @@ from hypothesis import strategies as st
 
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import read_messages, summarize
+from semnet_cli.pipelines.simulate import simulate
+from semnet_cli.sim.foxglove import FOXGLOVE_SCAN_TOPIC
 from semnet_cli.sim.geometry import point_segment_distance
-from semnet_cli.sim.simulate import ACTIONS, FOXGLOVE_SCAN_TOPIC, Simulation, cast_rays, simulate
+from semnet_cli.sim.raycast import cast_rays
+from semnet_cli.sim.simulation import ACTIONS, Simulation
 from semnet_cli.sim.world_file import load_world, world_from_text
 
 DEMO_WORLD = Path("demos/moving_object/world.yaml")

@@ -10,7 +10,7 @@ way a recorded log is read by ``perform``:
    observes the event, recognises the behaviour among the candidates, and its library
    proposes the action; with no candidate, the normal-state library learned from the
    history sessions proposes (the robot goes about its routine until a context triggers);
-4. the action's canonical command (:meth:`semnet_cli.sim.simulate.Simulation.command`) drives
+4. the action's canonical command (:meth:`semnet_cli.sim.simulation.Simulation.command`) drives
    the robot for the next control period (between two low-level samples it is repeated).
 
 Nothing else moves the robot: no planner, no scripted motion, and the controller sees only
@@ -45,14 +45,9 @@ from semnet_cli.pipelines.perform import (
     update_reports,
 )
 from semnet_cli.pipelines.record import SampleActivation, activation_message
-from semnet_cli.sim.simulate import (
-    ACTIONS,
-    FOXGLOVE_LASER_SCAN_SCHEMA,
-    FOXGLOVE_SCAN_TOPIC,
-    SCRIPT_GOALS,
-    SCRIPTS,
-    Simulation,
-)
+from semnet_cli.sim.foxglove import FOXGLOVE_LASER_SCAN_SCHEMA, FOXGLOVE_SCAN_TOPIC
+from semnet_cli.sim.simulation import ACTIONS, Simulation
+from semnet_cli.sim.tutors import SCRIPT_GOALS, SCRIPTS
 from semnet_cli.sim.world import World
 from semnet_cli.sim.world_file import load_world
 

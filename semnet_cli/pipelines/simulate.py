@@ -1,0 +1,165 @@
+"""``semnet simulate``: a tutor drives the simulated robot, and the raw MCAP log is written.
+
+This is where the simulator (:mod:`semnet_cli.sim`) meets a file: the world file is loaded,
+a tutor script runs in it, and every sensor message and command goes to a raw log with the
+topics of docs/model.md §8 (plus ``/scan/foxglove``) and a ``semnet.simulation`` metadata
+record (docs/simulator.md, "The log"). The same world, script, situation, seed and duration
+give a byte-identical file.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from semnet_cli.errors import SemnetError
+from semnet_cli.io.mcap_log import NS_PER_S, LogWriter
+from semnet_cli.sim.foxglove import FOXGLOVE_LASER_SCAN_SCHEMA, FOXGLOVE_SCAN_TOPIC
+from semnet_cli.sim.sensors import Observation
+from semnet_cli.sim.simulation import ACTIONS, Simulation
+from semnet_cli.sim.tutors import SCRIPT_GOALS, SCRIPTS, SensingTutor, Tutor, make_plan, world_coding
+from semnet_cli.sim.world_file import load_world
+
+
+@dataclass
+class SimulationResult:
+    """What one simulated run did, for the CLI's summary and the demo's checks."""
+
+    out_path: str
+    world: str
+    script: str
+    situation: str
+    seed: int
+    duration_s: float
+    messages: dict[str, int]
+    script_completed: bool
+    task_succeeded: bool
+    distance_m: float
+    blocked_steps: int
+    tags_read: dict[str, int]
+    final_pose: dict[str, Any]
+    objects: dict[str, list[float]] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "out": self.out_path,
+            "world": self.world,
+            "script": self.script,
+            "situation": self.situation,
+            "seed": self.seed,
+            "duration_s": self.duration_s,
+            "messages": self.messages,
+            "script_completed": self.script_completed,
+            "task_succeeded": self.task_succeeded,
+            "distance_m": round(self.distance_m, 3),
+            "blocked_steps": self.blocked_steps,
+            "tags_read": self.tags_read,
+            "final_pose": self.final_pose,
+            "objects": self.objects,
+        }
+
+
+def simulate(
+    world_path: str | Path,
+    script: str,
+    out_path: str | Path,
+    seed: int = 0,
+    duration: float | None = None,
+    situation: str | None = None,
+    foxglove: bool = True,
+    max_duration: float = 600.0,
+    idle_after: float = 1.0,
+    tutor: str = "plan",
+    coding: Any = None,
+) -> SimulationResult:
+    """Run a scripted tutor in a world and write the raw MCAP log (docs/model.md §8).
+
+    With ``duration`` the log covers exactly [0, duration) seconds: the tutor stops when its
+    plan is done and the robot idles until the end, or the run is cut when the plan takes
+    longer. Without it the run ends ``idle_after`` seconds after the plan is done (at most
+    ``max_duration``).
+    """
+    if script not in SCRIPTS:
+        raise SemnetError(f"unknown script {script!r} (known: {', '.join(SCRIPTS)})")
+    if duration is not None and not (math.isfinite(duration) and duration > 0):
+        raise SemnetError(f"--duration must be a positive number of seconds, got {duration}")
+    world = load_world(world_path)
+    situation = situation or SCRIPTS[script]
+    sim = Simulation(world, situation, seed, SCRIPT_GOALS[script])
+    obs = sim.reset(seed)
+    teacher: Tutor | SensingTutor
+    if tutor == "sensing":
+        teacher = SensingTutor(sim, script, coding if coding is not None else world_coding(world))
+    elif tutor == "plan":
+        teacher = Tutor(sim, make_plan(script, sim))
+    else:
+        raise SemnetError(f"unknown tutor {tutor!r} (known: plan, sensing)")
+    period = sim.control_period_ns
+    end_ns = round(duration * NS_PER_S) if duration is not None else round(max_duration * NS_PER_S)
+    idle_steps = max(0, round(idle_after * NS_PER_S / period))
+    counts: dict[str, int] = {}
+    tags: dict[str, int] = {}
+    digest = hashlib.sha256(Path(world_path).read_bytes()).hexdigest()
+    last_ns = 0
+
+    def emit(writer: LogWriter, o: Observation) -> None:
+        nonlocal last_ns
+        for topic, t_ns, msg in o.messages(foxglove):
+            writer.write(topic, t_ns, msg)
+            counts[topic] = counts.get(topic, 0) + 1
+            last_ns = max(last_ns, t_ns)
+        for reading in o.rfid:
+            for tag in reading.tags:
+                tags[tag] = tags.get(tag, 0) + 1
+
+    with LogWriter(out_path) as writer:
+        for topic in ("/rfid", "/cmd", "/scan", "/pose"):
+            writer.register(topic)
+        if foxglove:
+            writer.register(FOXGLOVE_SCAN_TOPIC, FOXGLOVE_LASER_SCAN_SCHEMA, "foxglove.LaserScan")
+        writer.add_metadata(
+            "semnet.simulation",
+            {
+                "world": world.name,
+                "world_sha256": digest,
+                "script": script,
+                "situation": situation,
+                "seed": str(seed),
+                "duration_s": "" if duration is None else str(duration),
+                "physics_rate": str(world.physics_rate),
+                "control_rate": str(world.control_rate),
+                "actions": ",".join(ACTIONS),
+                **({"tutor": tutor} if tutor != "plan" else {}),
+            },
+        )
+        emit(writer, obs)
+        idle = 0
+        while sim.t_ns + period < end_ns:
+            cmd = teacher.command(obs)
+            if teacher.done:
+                if duration is None and idle >= idle_steps:
+                    break
+                idle += 1
+            writer.write("/cmd", sim.t_ns, cmd.to_msg())
+            counts["/cmd"] = counts.get("/cmd", 0) + 1
+            obs = sim.step(cmd)
+            emit(writer, obs)
+    return SimulationResult(
+        out_path=str(out_path),
+        world=world.name,
+        script=script,
+        situation=situation,
+        seed=seed,
+        duration_s=last_ns / NS_PER_S,
+        messages=dict(sorted(counts.items())),
+        script_completed=teacher.done,
+        task_succeeded=sim.task_succeeded(),
+        distance_m=sim.distance,
+        blocked_steps=sim.blocked_steps,
+        tags_read=dict(sorted(tags.items())),
+        final_pose=sim.pose().to_msg(),
+        objects={b.kind: [round(b.x, 3), round(b.y, 3)] for b in sim.bodies},
+    )

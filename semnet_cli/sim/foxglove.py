@@ -1,0 +1,88 @@
+"""Foxglove's view of the laser: the ``foxglove.LaserScan`` JSON schema, its topic, and the message.
+
+Besides the raw ``/scan`` of docs/model.md §8, simulated logs carry every scan on
+:data:`FOXGLOVE_SCAN_TOPIC` as a ``foxglove.LaserScan`` placed at the robot's pose in the
+world frame, so that Foxglove's 3D panel draws the scans in the apartment without a
+transform tree (docs/simulator.md, "The log"). Everything Foxglove-specific is here.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from semnet_cli.io.mcap_log import NS_PER_S
+
+FOXGLOVE_SCAN_TOPIC = "/scan/foxglove"
+#: The frame every scan is placed in: the world's (the scan's pose is the robot's).
+FRAME_ID = "world"
+
+FOXGLOVE_LASER_SCAN_SCHEMA: dict[str, Any] = {
+    "title": "foxglove.LaserScan",
+    "description": "A single scan from a planar laser range-finder",
+    "type": "object",
+    "properties": {
+        "timestamp": {
+            "type": "object",
+            "title": "time",
+            "properties": {
+                "sec": {"type": "integer", "minimum": 0},
+                "nsec": {"type": "integer", "minimum": 0, "maximum": 999999999},
+            },
+        },
+        "frame_id": {"type": "string"},
+        "pose": {
+            "type": "object",
+            "title": "foxglove.Pose",
+            "properties": {
+                "position": {
+                    "type": "object",
+                    "title": "foxglove.Vector3",
+                    "properties": {"x": {"type": "number"}, "y": {"type": "number"}, "z": {"type": "number"}},
+                },
+                "orientation": {
+                    "type": "object",
+                    "title": "foxglove.Quaternion",
+                    "properties": {
+                        "x": {"type": "number"},
+                        "y": {"type": "number"},
+                        "z": {"type": "number"},
+                        "w": {"type": "number"},
+                    },
+                },
+            },
+        },
+        "start_angle": {"type": "number"},
+        "end_angle": {"type": "number"},
+        "ranges": {"type": "array", "items": {"type": "number"}},
+        "intensities": {"type": "array", "items": {"type": "number"}},
+    },
+}
+
+
+def laser_scan_message(
+    t_ns: int,
+    pose: tuple[float, float, float],
+    ranges: np.ndarray,
+    intensities: np.ndarray,
+    angle_min: float,
+    angle_increment: float,
+) -> dict[str, Any]:
+    """A scan taken at ``t_ns`` from ``pose`` (x, y, theta) as a ``foxglove.LaserScan`` message."""
+    x, y, theta = pose
+    half = theta / 2.0
+    n = len(ranges)
+    return {
+        "timestamp": {"sec": t_ns // NS_PER_S, "nsec": t_ns % NS_PER_S},
+        "frame_id": FRAME_ID,
+        "pose": {
+            "position": {"x": round(x, 4), "y": round(y, 4), "z": 0.0},
+            "orientation": {"x": 0.0, "y": 0.0, "z": round(math.sin(half), 6), "w": round(math.cos(half), 6)},
+        },
+        "start_angle": round(angle_min, 6),
+        "end_angle": round(angle_min + angle_increment * (n - 1), 6),
+        "ranges": [round(float(v), 3) for v in ranges],
+        "intensities": [float(v) for v in intensities],
+    }

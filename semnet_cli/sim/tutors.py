@@ -1,0 +1,331 @@
+"""Scripted tele-operators: the plans they follow and the two tutors that drive the robot.
+
+Scripts (``--script``): ``explore`` tours every room in depth-first order over the room
+graph (the history; by default in the situation ``no-object``); ``moving-object`` drives to
+the situation's object, grasps it and pushes it into the task's room (by default in the
+situation ``blue-box``, the demonstration). ``--situation`` picks any situation of the
+world file for either script (``red-ball``, ``red-box``, ``blue-ball``, ``red-only``,
+``ball-only``, ``no-object``, ``blue-box`` in the demo world); with no object placed the
+tutor drives the same route through the task's spot without grasping. ``fetch-ball`` is the
+demo world's second behaviour: the same kind of plan, but the object is delivered to the
+kitchen (:data:`SCRIPT_GOALS`), by default in the situation ``ball-in-bed-room``.
+
+The waypoint :class:`Tutor` follows such a plan on the robot's pose; the
+:class:`SensingTutor` runs the same scripts from percepts alone, so that a learner can
+reproduce it (docs/simulator.md, "Scripts and situations"; docs/closed_loop.md). Both send
+only the canonical commands of the discrete actions (:meth:`Simulation.command`), except
+that the waypoint tutor's ``close_in`` slows ``forward`` down to stop at the object.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from semnet_cli.errors import SemnetError
+from semnet_cli.io.mcap_log import NS_PER_S
+from semnet_cli.sim.geometry import wrap_angle
+from semnet_cli.sim.sensors import Observation
+from semnet_cli.sim.simulation import Command, Simulation
+from semnet_cli.sim.world import Door, Placement, World
+
+#: The scripts ``semnet simulate --script`` knows, with their default situation.
+SCRIPTS: dict[str, str] = {"explore": "no-object", "moving-object": "blue-box", "fetch-ball": "ball-in-bed-room"}
+#: Where a script delivers the object (None: the world's ``task.deliver_to``).
+SCRIPT_GOALS: dict[str, str | None] = {"explore": None, "moving-object": None, "fetch-ball": "kitchen"}
+
+
+@dataclass(frozen=True)
+class Step:
+    """One step of a tutor's plan: ``goto``/``face``/``close_in`` a point, ``grasp``, ``release``, ``wait``.
+
+    ``close_in`` drives straight at the point until the robot's centre is ``stop_at`` metres
+    from it, as a tutor inches up to an object; ``wait`` stops for ``seconds``.
+    """
+
+    kind: str
+    x: float = 0.0
+    y: float = 0.0
+    seconds: float = 0.0
+    stop_at: float = 0.0
+    note: str = ""
+
+
+DOOR_CLEARANCE = 0.8  #: how far before and after a doorway the tutor lines up (metres)
+
+
+def _door_points(door: Door, room_from: str, world: World) -> list[Step]:
+    room = world.rooms[room_from]
+    nx, ny = door.normal_from(room)
+    cx, cy = door.center
+    return [
+        Step(
+            "goto",
+            cx - nx * DOOR_CLEARANCE,
+            cy - ny * DOOR_CLEARANCE,
+            note=f"line up with the door to {_other(door, room_from)}",
+        ),
+        Step(
+            "goto",
+            cx + nx * DOOR_CLEARANCE,
+            cy + ny * DOOR_CLEARANCE,
+            note=f"through the door into {_other(door, room_from)}",
+        ),
+    ]
+
+
+def _other(door: Door, room: str) -> str:
+    return door.rooms[1] if door.rooms[0] == room else door.rooms[0]
+
+
+def _route(world: World, start_room: str, goal_room: str, visit_centres: bool) -> list[Step]:
+    """Waypoints from inside ``start_room`` to inside ``goal_room`` along the room graph.
+
+    The tutor lines up before each doorway and drives straight through it; with
+    ``visit_centres`` it also crosses the middle of every room it enters (a tour), otherwise
+    it cuts from door to door.
+    """
+    steps: list[Step] = []
+    path = world.room_path(start_room, goal_room)
+    for (prev, _), (room, door) in zip(path, path[1:]):
+        assert door is not None
+        steps += _door_points(door, prev, world)
+        if visit_centres or room == goal_room:
+            cx, cy = world.rooms[room].rect.center
+            steps.append(Step("goto", cx, cy, note=f"middle of {room}"))
+    return steps
+
+
+def explore_plan(world: World, start: tuple[float, float]) -> list[Step]:
+    """A tour of every room (depth first over the room graph), crossing each room's middle."""
+    start_room = world.room_at(*start)
+    if start_room is None:
+        raise SemnetError("the robot starts outside every room", world.source)
+    order = world.tour(start_room)
+    cx, cy = world.rooms[start_room].rect.center
+    steps = [Step("goto", cx, cy, note=f"middle of {start_room}")]
+    for a, b in zip(order, order[1:]):
+        steps += _route(world, a, b, visit_centres=True)
+    steps.append(Step("wait", seconds=0.0, note="tour done"))
+    return steps
+
+
+def moving_object_plan(
+    world: World, start: tuple[float, float], placed: tuple[Placement, ...], deliver_to: str | None = None
+) -> list[Step]:
+    """Drive to the object (or the task's spot), grasp it, push it into the delivery room
+    (``deliver_to``, by default the task's room; fetch-ball gives the kitchen)."""
+    goal = deliver_to or world.task.deliver_to
+    start_room = world.room_at(*start)
+    if start_room is None:
+        raise SemnetError("the robot starts outside every room", world.source)
+    if placed:
+        target = placed[0]
+        tx, ty, radius = target.x, target.y, world.objects[target.object].radius
+    else:
+        tx, ty = world.task.spot
+        radius = max((o.radius for o in world.objects.values()), default=0.15)
+    target_room = world.room_at(tx, ty)
+    assert target_room is not None  # world_file.py checked that the spot is in a room
+    steps = _route(world, start_room, target_room, visit_centres=True)
+    if steps and steps[-1].note == f"middle of {target_room}":
+        steps.pop()  # the object stands in the way: approach it instead
+    last = (steps[-1].x, steps[-1].y) if steps else start
+    dx, dy = tx - last[0], ty - last[1]
+    norm = math.hypot(dx, dy) or 1.0
+    stand_off = world.robot.radius + radius + 0.03
+    steps.append(Step("goto", tx - dx / norm * stand_off, ty - dy / norm * stand_off, note="approach the object"))
+    steps.append(Step("face", tx, ty, note="face the object"))
+    contact = world.robot.radius + radius + world.robot.reach / 2
+    steps.append(Step("close_in", tx, ty, stop_at=contact, note="inch forward until the gripper is at the object"))
+    if placed:
+        steps.append(Step("grasp", note="grasp"))
+    steps += _route(world, target_room, goal, visit_centres=True)
+    if placed:
+        steps.append(Step("release", note=f"release in {goal}"))
+    steps.append(Step("wait", seconds=0.0, note="task done"))
+    return steps
+
+
+class Tutor:
+    """A scripted tele-operator: follows its plan with joystick-like discrete commands.
+
+    Far off the bearing to the next waypoint it turns on the spot (``left``/``right``) until
+    nearly aligned (hysteresis: turn above 0.35 rad, stop turning below 0.06 rad); otherwise
+    it drives ``forward``, or ``forward_left`` / ``forward_right`` (a gentle arc) when more
+    than ``STEER_DEADBAND`` off the bearing. Steering is discrete, like a joystick pushed
+    slightly sideways, so that every command the tutor gives is an action a learner can
+    reproduce: a steering correction hidden in a ``forward`` would be lost to PSL. A waypoint is reached within
+    ``tolerance`` metres (or when it is close and already behind the robot).
+    """
+
+    TURN_START = 0.35
+    TURN_STOP = 0.06
+    STEER_DEADBAND = 0.05
+    FACE_TOLERANCE = 0.05
+
+    def __init__(self, sim: Simulation, plan: list[Step], tolerance: float = 0.1) -> None:
+        self.sim = sim
+        self.plan = list(plan)
+        self.index = 0
+        self.tolerance = tolerance
+        self._turning = False
+        self._wait_left = 0
+        self._waiting = False
+
+    @property
+    def done(self) -> bool:
+        return self.index >= len(self.plan)
+
+    @property
+    def current(self) -> Step | None:
+        return self.plan[self.index] if not self.done else None
+
+    def command(self, obs: Observation) -> Command:
+        """The tutor's command for the coming control period, given what it sees now."""
+        sim = self.sim
+        while not self.done:
+            step = self.plan[self.index]
+            if step.kind == "grasp":
+                self.index += 1
+                return sim.command("grasp")
+            if step.kind == "release":
+                self.index += 1
+                return sim.command("release")
+            if step.kind == "wait":
+                if not self._waiting:
+                    self._waiting = True
+                    self._wait_left = round(step.seconds * NS_PER_S / sim.control_period_ns)
+                if self._wait_left > 0:
+                    self._wait_left -= 1
+                    return sim.command("stop")
+                self._waiting = False
+                self.index += 1
+                continue
+            pose = obs.pose
+            dx, dy = step.x - pose.x, step.y - pose.y
+            dist = math.hypot(dx, dy)
+            err = wrap_angle(math.atan2(dy, dx) - pose.theta)
+            if step.kind == "close_in":
+                if dist <= step.stop_at or abs(err) > math.pi / 2:
+                    self.index += 1
+                    continue
+                base = sim.command("forward")
+                return Command(
+                    min(base.linear, max(0.05, dist - step.stop_at) / (sim.control_period_ns / NS_PER_S)),
+                    0.0,
+                    base.gripper,
+                    "forward",
+                )
+            if step.kind == "face":
+                if abs(err) <= self.FACE_TOLERANCE or dist < 1e-6:
+                    self.index += 1
+                    continue
+                return sim.command("left" if err > 0 else "right")
+            if dist < self.tolerance or (dist < 0.3 and abs(err) > math.pi / 2):
+                self.index += 1
+                self._turning = False
+                continue
+            if self._turning and abs(err) < self.TURN_STOP:
+                self._turning = False
+            elif not self._turning and abs(err) > self.TURN_START:
+                self._turning = True
+            if self._turning:
+                return sim.command("left" if err > 0 else "right")
+            if abs(err) <= self.STEER_DEADBAND:
+                return sim.command("forward")
+            return sim.command("forward_left" if err > 0 else "forward_right")
+        return sim.command("stop")
+
+
+def world_coding(world: World) -> Any:
+    """The demo's percept coding (:data:`semnet_cli.lowlevel.events.PERCEPT_CODING`) with the world's
+    room tags (in the world's order) and furniture tags."""
+    from dataclasses import replace
+
+    from semnet_cli.lowlevel.events import PERCEPT_CODING
+
+    return replace(
+        PERCEPT_CODING,
+        room_tags=tuple(r.tag for r in world.rooms.values()),
+        fixed_tags=tuple(f.tag for f in world.furniture.values()),
+    )
+
+
+class SensingTutor:
+    """A tutor whose every command is a function of what the robot senses (``simulate(tutor="sensing")``).
+
+    It reads the percept features of an :class:`semnet_cli.lowlevel.events.EventCoding` (front
+    clearance, the bearing of the nearest return and of the largest far gap, the room tag
+    read last, whether an object's tag is read) and the gripper state it commanded, never a
+    pose, so that a learner given the same features can reproduce it (docs/closed_loop.md).
+    It reads the bins of :data:`semnet_cli.lowlevel.events.PERCEPT_CODING` (bearing bin 3 is
+    straight ahead, 4/5 to the left, 1/2 to the right; its room and object features last):
+
+    * with the gripper open and an object's tag read (the moving-object and fetch-ball
+      scripts): turn towards the nearest return, drive at it, grasp when it is in front
+      and nearer than the first front edge;
+    * holding: release as soon as the delivery room's tag is read;
+    * otherwise (and always for ``explore``): follow the largest far gap, a doorway
+      seen from inside a room, turning on the spot when it is far to a side, arcing
+      when it is a little off, and turning towards it when something is right in front.
+    """
+
+    def __init__(self, sim: Simulation, script: str, coding: Any) -> None:
+        from semnet_cli.lowlevel.events import EventSampler
+
+        self.sim, self.script, self.coding = sim, script, coding
+        self.sampler = EventSampler(coding)
+        self.done = False
+        self.last_gap = 0
+        self.goal_index = 1 + coding.room_tags.index(sim.world.rooms[sim.deliver_to].tag) if coding.room_tags else 0
+
+    def features(self, obs: Observation) -> tuple[int, ...]:
+        from semnet_cli.io.mcap_log import LogMessage
+
+        sampler = self.sampler
+        sampler.gripper = obs.gripper
+        if obs.gripper != "closed":
+            sampler.mask = None
+        for topic, t, body in obs.messages(foxglove=False):
+            sampler.take(LogMessage(topic, t, body))
+        event = sampler.coding.encode(sampler.scan, None, obs.gripper, sampler.room, sampler.reads, sampler.mask)
+        return event.sectors[self.coding.n_sectors :]
+
+    def command(self, obs: Observation) -> Command:
+        sim = self.sim
+        if self.done:
+            return sim.command("stop")
+        front, nearest, near, gap, room, seen = self.features(obs)
+        if obs.gripper == "closed":
+            if room == self.goal_index:
+                self.done = True
+                return sim.command("release")
+        elif self.script != "explore" and seen > 0:
+            if nearest == 3:
+                if front == 0:
+                    self.last_gap = 0
+                    return sim.command("grasp")
+                return sim.command("forward")
+            return sim.command("left" if nearest in (4, 5, 0) else "right")
+        seen_gap, self.last_gap = self.last_gap, gap or self.last_gap
+        if gap == 0 and obs.gripper == "closed" and seen_gap in (2, 3, 4) and front > 0:
+            return sim.command("forward")  # the doorway is behind the held object: keep going
+        if front == 0:
+            return sim.command("right" if gap in (1, 2) else "left")
+        if near == 0 and nearest in (4, 5) and gap in (2, 3, 4):
+            return sim.command("forward_right")
+        if near == 0 and nearest in (1, 2) and gap in (2, 3, 4):
+            return sim.command("forward_left")
+        return sim.command({0: "left", 1: "right", 2: "forward_right", 3: "forward", 4: "forward_left", 5: "left"}[gap])
+
+
+def make_plan(script: str, sim: Simulation) -> list[Step]:
+    """The plan of a named script for the simulation's situation and start pose."""
+    start = (sim.x, sim.y)
+    if script == "explore":
+        return explore_plan(sim.world, start)
+    if script in ("moving-object", "fetch-ball"):
+        return moving_object_plan(sim.world, start, sim.world.situations[sim.situation], sim.deliver_to)
+    raise SemnetError(f"unknown script {script!r} (known: {', '.join(SCRIPTS)})")
