@@ -21,9 +21,8 @@ from semnet_cli.lowlevel.events import (
     sensory_distance,
 )
 from semnet_cli.lowlevel.psl import PSL
-from semnet_cli.pipelines.simulate import simulate
+from semnet_cli.pipelines.simulate import sensing_tutor, simulate, world_coding
 from semnet_cli.sim.simulation import Simulation
-from semnet_cli.sim.tutors import SensingTutor, world_coding
 from semnet_cli.sim.world_file import load_world
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -142,7 +141,7 @@ def test_sensing_tutor_delivers_the_box_from_percepts_alone() -> None:
     world = load_world(WORLD)
     sim = Simulation(world, "blue-box", 3)
     obs = sim.reset(3)
-    tutor = SensingTutor(sim, "moving-object", world_coding(world))
+    tutor = sensing_tutor(sim, "moving-object", world_coding(world))
     while obs.t < 60 and not tutor.done:
         obs = sim.step(tutor.command(obs))
     assert sim.task_succeeded() and sim.holding is None  # released in the storage room

@@ -11,17 +11,49 @@ from __future__ import annotations
 
 import hashlib
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.mcap_log import NS_PER_S, LogWriter
+from semnet_cli.io.mcap_log import NS_PER_S, LogMessage, LogWriter
+from semnet_cli.lowlevel.events import PERCEPT_CODING, EventCoding, EventSampler
 from semnet_cli.sim.foxglove import FOXGLOVE_LASER_SCAN_SCHEMA, FOXGLOVE_SCAN_TOPIC
 from semnet_cli.sim.sensors import Observation
 from semnet_cli.sim.simulation import ACTIONS, Simulation
-from semnet_cli.sim.tutors import SCRIPT_GOALS, SCRIPTS, SensingTutor, Tutor, make_plan, world_coding
+from semnet_cli.sim.tutors import SCRIPT_GOALS, SCRIPTS, Percepts, SensingTutor, Tutor, make_plan
+from semnet_cli.sim.world import World
 from semnet_cli.sim.world_file import load_world
+
+
+def world_coding(world: World) -> EventCoding:
+    """The demo's percept coding (:data:`semnet_cli.lowlevel.events.PERCEPT_CODING`) with the world's
+    room tags (in the world's order) and furniture tags."""
+    return replace(
+        PERCEPT_CODING,
+        room_tags=tuple(r.tag for r in world.rooms.values()),
+        fixed_tags=tuple(f.tag for f in world.furniture.values()),
+    )
+
+
+def sensing_tutor(sim: Simulation, script: str, coding: EventCoding) -> SensingTutor:
+    """A :class:`SensingTutor` that perceives as the learner does: each observation's messages
+    go to an event sampler, and its percepts are the features ``coding`` gives them (the
+    bins of :data:`semnet_cli.lowlevel.events.PERCEPT_CODING`, with no distance sectors)."""
+    sampler = EventSampler(coding)
+
+    def percepts(obs: Observation) -> Percepts:
+        sampler.gripper = obs.gripper  # the gripper state the tutor commanded
+        if obs.gripper != "closed":
+            sampler.mask = None
+        for topic, t, body in obs.messages(foxglove=False):
+            sampler.take(LogMessage(topic, t, body))
+        event = coding.encode(sampler.scan, None, obs.gripper, sampler.room, sampler.reads, sampler.mask)
+        return Percepts(*event.sectors[coding.n_sectors :])
+
+    goal_tag = sim.world.rooms[sim.deliver_to].tag
+    goal_room = 1 + coding.room_tags.index(goal_tag) if coding.room_tags else 0
+    return SensingTutor(sim, script, percepts, goal_room)
 
 
 @dataclass
@@ -73,7 +105,7 @@ def simulate(
     max_duration: float = 600.0,
     idle_after: float = 1.0,
     tutor: str = "plan",
-    coding: Any = None,
+    coding: EventCoding | None = None,
 ) -> SimulationResult:
     """Run a scripted tutor in a world and write the raw MCAP log (docs/model.md §8).
 
@@ -92,7 +124,7 @@ def simulate(
     obs = sim.reset(seed)
     teacher: Tutor | SensingTutor
     if tutor == "sensing":
-        teacher = SensingTutor(sim, script, coding if coding is not None else world_coding(world))
+        teacher = sensing_tutor(sim, script, coding if coding is not None else world_coding(world))
     elif tutor == "plan":
         teacher = Tutor(sim, make_plan(script, sim))
     else:

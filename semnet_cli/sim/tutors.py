@@ -20,8 +20,9 @@ that the waypoint tutor's ``close_in`` slows ``forward`` down to stop at the obj
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import NamedTuple
 
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import NS_PER_S
@@ -239,29 +240,29 @@ class Tutor:
         return sim.command("stop")
 
 
-def world_coding(world: World) -> Any:
-    """The demo's percept coding (:data:`semnet_cli.lowlevel.events.PERCEPT_CODING`) with the world's
-    room tags (in the world's order) and furniture tags."""
-    from dataclasses import replace
+class Percepts(NamedTuple):
+    """The percept bins the sensing tutor acts on: the learner's percept features
+    (docs/closed_loop.md), which the tutor's caller reads with the learner's own coding.
 
-    from semnet_cli.lowlevel.events import PERCEPT_CODING
+    Bearing bins are 0 for none, 1/2 to the right, 3 straight ahead, 4/5 to the left.
+    """
 
-    return replace(
-        PERCEPT_CODING,
-        room_tags=tuple(r.tag for r in world.rooms.values()),
-        fixed_tags=tuple(f.tag for f in world.furniture.values()),
-    )
+    front: int  #: front clearance: 0 nearer than the first edge (within grasping), then farther
+    nearest: int  #: bearing bin of the nearest return
+    near: int  #: whether the nearest return is near (0) or not
+    gap: int  #: bearing bin of the largest far gap (a doorway seen from inside a room)
+    room: int  #: the room whose tag was read last (0: none yet)
+    seen: int  #: whether an object's tag was read lately (0: not)
 
 
 class SensingTutor:
     """A tutor whose every command is a function of what the robot senses (``simulate(tutor="sensing")``).
 
-    It reads the percept features of an :class:`semnet_cli.lowlevel.events.EventCoding` (front
-    clearance, the bearing of the nearest return and of the largest far gap, the room tag
-    read last, whether an object's tag is read) and the gripper state it commanded, never a
-    pose, so that a learner given the same features can reproduce it (docs/closed_loop.md).
-    It reads the bins of :data:`semnet_cli.lowlevel.events.PERCEPT_CODING` (bearing bin 3 is
-    straight ahead, 4/5 to the left, 1/2 to the right; its room and object features last):
+    It acts on :class:`Percepts` (front clearance, the bearing of the nearest return and of
+    the largest far gap, the room tag read last, whether an object's tag is read), which
+    ``percepts`` gives for each observation, and on the gripper state it commanded, never
+    on a pose, so that a learner given the same percepts can reproduce it
+    (docs/closed_loop.md). ``goal_room`` is the ``room`` bin of the delivery room.
 
     * with the gripper open and an object's tag read (the moving-object and fetch-ball
       scripts): turn towards the nearest return, drive at it, grasp when it is in front
@@ -272,34 +273,20 @@ class SensingTutor:
       when it is a little off, and turning towards it when something is right in front.
     """
 
-    def __init__(self, sim: Simulation, script: str, coding: Any) -> None:
-        from semnet_cli.lowlevel.events import EventSampler
-
-        self.sim, self.script, self.coding = sim, script, coding
-        self.sampler = EventSampler(coding)
+    def __init__(
+        self, sim: Simulation, script: str, percepts: Callable[[Observation], Percepts], goal_room: int
+    ) -> None:
+        self.sim, self.script, self.percepts, self.goal_room = sim, script, percepts, goal_room
         self.done = False
         self.last_gap = 0
-        self.goal_index = 1 + coding.room_tags.index(sim.world.rooms[sim.deliver_to].tag) if coding.room_tags else 0
-
-    def features(self, obs: Observation) -> tuple[int, ...]:
-        from semnet_cli.io.mcap_log import LogMessage
-
-        sampler = self.sampler
-        sampler.gripper = obs.gripper
-        if obs.gripper != "closed":
-            sampler.mask = None
-        for topic, t, body in obs.messages(foxglove=False):
-            sampler.take(LogMessage(topic, t, body))
-        event = sampler.coding.encode(sampler.scan, None, obs.gripper, sampler.room, sampler.reads, sampler.mask)
-        return event.sectors[self.coding.n_sectors :]
 
     def command(self, obs: Observation) -> Command:
         sim = self.sim
         if self.done:
             return sim.command("stop")
-        front, nearest, near, gap, room, seen = self.features(obs)
+        front, nearest, near, gap, room, seen = self.percepts(obs)
         if obs.gripper == "closed":
-            if room == self.goal_index:
+            if room == self.goal_room:
                 self.done = True
                 return sim.command("release")
         elif self.script != "explore" and seen > 0:
