@@ -10,6 +10,7 @@ import pytest
 
 from semnet_cli.core.ontology import load_ontology
 from semnet_cli.errors import SemnetError
+from semnet_cli.pipelines.simulate import load_checked_world
 from semnet_cli.sim.geometry import Rect, point_segment_distance
 from semnet_cli.sim.world import RfidSpec
 from semnet_cli.sim.world_file import load_world, world_from_text
@@ -168,11 +169,11 @@ def test_world_tags_are_checked_against_the_ontology(tmp_path: Path):
     path = tmp_path / "world.yaml"
     path.write_text(text)
     with pytest.raises(SemnetError) as info:
-        load_world(path)
+        load_checked_world(path)
     assert "E200-9999" in info.value.message and "tag database" in info.value.message
     line = next(i for i, l in enumerate(text.splitlines(), 1) if "E200-9999" in l)
     assert info.value.line == line
-    assert load_world(path, check_ontology=False).furniture["chair3"].tag == "E200-9999"
+    assert load_world(path).furniture["chair3"].tag == "E200-9999"
 
 
 def test_door_normal_points_out_of_the_room():

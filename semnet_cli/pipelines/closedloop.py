@@ -45,11 +45,11 @@ from semnet_cli.pipelines.perform import (
     update_reports,
 )
 from semnet_cli.pipelines.record import SampleActivation, activation_message
+from semnet_cli.pipelines.simulate import load_checked_world
 from semnet_cli.sim.foxglove import FOXGLOVE_LASER_SCAN_SCHEMA, FOXGLOVE_SCAN_TOPIC
 from semnet_cli.sim.simulation import ACTIONS, Simulation
 from semnet_cli.sim.tutors import SCRIPT_GOALS, SCRIPTS
 from semnet_cli.sim.world import World
-from semnet_cli.sim.world_file import load_world
 
 DEFAULT_MAX_DURATION = 120.0
 CLOSED_LOOP_METADATA = "semnet.closed_loop"
@@ -294,7 +294,7 @@ def run_closed_loop(
 ) -> ClosedLoopResult:
     """Run the simulated robot under the network's control; optionally write the MCAP log
     (atomically: on any error nothing is left at ``out``)."""
-    world = load_world(world_path)
+    world = load_checked_world(world_path)
     loop = ClosedLoop(network, world, situation, seed, task)
     if out is None:
         return loop.run(max_duration, None)

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+from semnet_cli.core.ontology import load_ontology
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import NS_PER_S, LogMessage, LogWriter
 from semnet_cli.lowlevel.events import PERCEPT_CODING, EventCoding, EventSampler
@@ -24,6 +25,12 @@ from semnet_cli.sim.simulation import ACTIONS, Simulation
 from semnet_cli.sim.tutors import SCRIPT_GOALS, SCRIPTS, Percepts, SensingTutor, Tutor, make_plan
 from semnet_cli.sim.world import World
 from semnet_cli.sim.world_file import load_world
+
+
+def load_checked_world(path: str | Path) -> World:
+    """Load a world file, its tags checked against the tag database of the ontology it names
+    (docs/simulator.md, "World file"): the world ``semnet simulate`` and ``perform --sim`` run in."""
+    return load_world(path, lambda ontology: set(load_ontology(ontology).tags))
 
 
 def world_coding(world: World) -> EventCoding:
@@ -118,7 +125,7 @@ def simulate(
         raise SemnetError(f"unknown script {script!r} (known: {', '.join(SCRIPTS)})")
     if duration is not None and not (math.isfinite(duration) and duration > 0):
         raise SemnetError(f"--duration must be a positive number of seconds, got {duration}")
-    world = load_world(world_path)
+    world = load_checked_world(world_path)
     situation = situation or SCRIPTS[script]
     sim = Simulation(world, situation, seed, SCRIPT_GOALS[script])
     obs = sim.reset(seed)

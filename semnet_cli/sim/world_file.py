@@ -527,22 +527,23 @@ def world_from_document(doc: YamlDocument, ontology_check: Callable[[str], set[s
     return world
 
 
-def load_world(path: str | Path, check_ontology: bool = True) -> World:
+def load_world(path: str | Path, ontology_tags: Callable[[Path], set[str]] | None = None) -> World:
     """Load and validate a world file.
 
     When the world names an ``ontology`` (a path relative to the world file) and
-    ``check_ontology`` is set, every tag of the world must be in that ontology's tag
+    ``ontology_tags`` is given (it reads an ontology file's tag database: ontologies are the
+    learner's, so the caller supplies the reading), every tag of the world must be in that
     database, so a simulated log never carries a tag the learner cannot map.
     """
     doc = load_yaml(path)
+    if ontology_tags is None:
+        return world_from_document(doc)
     base = Path(path).parent
 
     def tags_of(rel: str) -> set[str]:
-        from semnet_cli.core.ontology import load_ontology
+        return ontology_tags(base / rel)
 
-        return set(load_ontology(base / rel).tags)
-
-    return world_from_document(doc, tags_of if check_ontology else None)
+    return world_from_document(doc, tags_of)
 
 
 def world_from_text(text: str, source: str = "<string>") -> World:
