@@ -119,7 +119,8 @@ def simulate(
     With ``duration`` the log covers exactly [0, duration) seconds: the tutor stops when its
     plan is done and the robot idles until the end, or the run is cut when the plan takes
     longer. Without it the run ends ``idle_after`` seconds after the plan is done (at most
-    ``max_duration``).
+    ``max_duration``). ``tutor`` is ``plan`` (the waypoint :class:`Tutor`) or ``sensing``
+    (:func:`sensing_tutor`, perceiving with ``coding``, by default :func:`world_coding`).
     """
     if script not in SCRIPTS:
         raise SemnetError(f"unknown script {script!r} (known: {', '.join(SCRIPTS)})")

@@ -49,6 +49,7 @@ from semnet_cli.sim.world import World
 ACTIONS: tuple[str, ...] = ("forward", "left", "right", "stop", "grasp", "release", "forward_left", "forward_right")
 #: Angular speed of ``forward_left`` / ``forward_right``, as a fraction of the turn speed.
 STEER_FRACTION = 0.3
+#: What the ``gripper`` field of a command may say.
 GRIPPER_STATES = ("open", "closed")
 
 
@@ -87,9 +88,9 @@ class _Body:
 class Simulation:
     """The steppable simulator: ``reset(seed)``, then ``step(command)`` per control period.
 
-    An external controller (the tutor scripts here, PSL's closed loop later) reads the
-    :class:`Observation` and answers with a command; ``task_succeeded`` says whether the
-    situation's first object is inside the task's room.
+    An external controller (a tutor, PSL's closed loop) reads the :class:`Observation` and
+    answers with a command; ``task_succeeded`` says whether the situation's first object is
+    inside the delivery room.
     """
 
     def __init__(

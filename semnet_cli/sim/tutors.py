@@ -80,21 +80,19 @@ def _other(door: Door, room: str) -> str:
     return door.rooms[1] if door.rooms[0] == room else door.rooms[0]
 
 
-def _route(world: World, start_room: str, goal_room: str, visit_centres: bool) -> list[Step]:
+def _route(world: World, start_room: str, goal_room: str) -> list[Step]:
     """Waypoints from inside ``start_room`` to inside ``goal_room`` along the room graph.
 
-    The tutor lines up before each doorway and drives straight through it; with
-    ``visit_centres`` it also crosses the middle of every room it enters (a tour), otherwise
-    it cuts from door to door.
+    The tutor lines up before each doorway, drives straight through it and crosses the
+    middle of every room it enters.
     """
     steps: list[Step] = []
     path = world.room_path(start_room, goal_room)
     for (prev, _), (room, door) in zip(path, path[1:]):
         assert door is not None
         steps += _door_points(door, prev, world)
-        if visit_centres or room == goal_room:
-            cx, cy = world.rooms[room].rect.center
-            steps.append(Step("goto", cx, cy, note=f"middle of {room}"))
+        cx, cy = world.rooms[room].rect.center
+        steps.append(Step("goto", cx, cy, note=f"middle of {room}"))
     return steps
 
 
@@ -107,7 +105,7 @@ def explore_plan(world: World, start: tuple[float, float]) -> list[Step]:
     cx, cy = world.rooms[start_room].rect.center
     steps = [Step("goto", cx, cy, note=f"middle of {start_room}")]
     for a, b in zip(order, order[1:]):
-        steps += _route(world, a, b, visit_centres=True)
+        steps += _route(world, a, b)
     steps.append(Step("wait", seconds=0.0, note="tour done"))
     return steps
 
@@ -129,7 +127,7 @@ def moving_object_plan(
         radius = max((o.radius for o in world.objects.values()), default=0.15)
     target_room = world.room_at(tx, ty)
     assert target_room is not None  # world_file.py checked that the spot is in a room
-    steps = _route(world, start_room, target_room, visit_centres=True)
+    steps = _route(world, start_room, target_room)
     if steps and steps[-1].note == f"middle of {target_room}":
         steps.pop()  # the object stands in the way: approach it instead
     last = (steps[-1].x, steps[-1].y) if steps else start
@@ -142,11 +140,21 @@ def moving_object_plan(
     steps.append(Step("close_in", tx, ty, stop_at=contact, note="inch forward until the gripper is at the object"))
     if placed:
         steps.append(Step("grasp", note="grasp"))
-    steps += _route(world, target_room, goal, visit_centres=True)
+    steps += _route(world, target_room, goal)
     if placed:
         steps.append(Step("release", note=f"release in {goal}"))
     steps.append(Step("wait", seconds=0.0, note="task done"))
     return steps
+
+
+def make_plan(script: str, sim: Simulation) -> list[Step]:
+    """The plan of a named script for the simulation's situation and start pose."""
+    start = (sim.x, sim.y)
+    if script == "explore":
+        return explore_plan(sim.world, start)
+    if script in ("moving-object", "fetch-ball"):
+        return moving_object_plan(sim.world, start, sim.world.situations[sim.situation], sim.deliver_to)
+    raise SemnetError(f"unknown script {script!r} (known: {', '.join(SCRIPTS)})")
 
 
 class Tutor:
@@ -157,8 +165,9 @@ class Tutor:
     it drives ``forward``, or ``forward_left`` / ``forward_right`` (a gentle arc) when more
     than ``STEER_DEADBAND`` off the bearing. Steering is discrete, like a joystick pushed
     slightly sideways, so that every command the tutor gives is an action a learner can
-    reproduce: a steering correction hidden in a ``forward`` would be lost to PSL. A waypoint is reached within
-    ``tolerance`` metres (or when it is close and already behind the robot).
+    reproduce: a steering correction hidden in a ``forward`` would be lost to PSL. A
+    waypoint is reached within ``tolerance`` metres (or when it is close and already behind
+    the robot).
     """
 
     TURN_START = 0.35
@@ -178,10 +187,6 @@ class Tutor:
     @property
     def done(self) -> bool:
         return self.index >= len(self.plan)
-
-    @property
-    def current(self) -> Step | None:
-        return self.plan[self.index] if not self.done else None
 
     def command(self, obs: Observation) -> Command:
         """The tutor's command for the coming control period, given what it sees now."""
@@ -281,6 +286,7 @@ class SensingTutor:
         self.last_gap = 0
 
     def command(self, obs: Observation) -> Command:
+        """The tutor's command for the coming control period, given what it senses now."""
         sim = self.sim
         if self.done:
             return sim.command("stop")
@@ -306,13 +312,3 @@ class SensingTutor:
         if near == 0 and nearest in (1, 2) and gap in (2, 3, 4):
             return sim.command("forward_left")
         return sim.command({0: "left", 1: "right", 2: "forward_right", 3: "forward", 4: "forward_left", 5: "left"}[gap])
-
-
-def make_plan(script: str, sim: Simulation) -> list[Step]:
-    """The plan of a named script for the simulation's situation and start pose."""
-    start = (sim.x, sim.y)
-    if script == "explore":
-        return explore_plan(sim.world, start)
-    if script in ("moving-object", "fetch-ball"):
-        return moving_object_plan(sim.world, start, sim.world.situations[sim.situation], sim.deliver_to)
-    raise SemnetError(f"unknown script {script!r} (known: {', '.join(SCRIPTS)})")
