@@ -40,7 +40,7 @@ from semnet_cli.lowlevel.psl import PSL, evaluate_actions
 from semnet_cli.pipelines.closedloop import run_closed_loop
 from semnet_cli.pipelines.learn import learn_network
 from semnet_cli.pipelines.record import record_session
-from semnet_cli.sim.simulate import simulate
+from semnet_cli.pipelines.simulate import simulate
 
 ROOT = Path(__file__).resolve().parent.parent
 

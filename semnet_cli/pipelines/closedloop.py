@@ -10,7 +10,7 @@ way a recorded log is read by ``perform``:
    observes the event, recognises the behaviour among the candidates, and its library
    proposes the action; with no candidate, the normal-state library learned from the
    history sessions proposes (the robot goes about its routine until a context triggers);
-4. the action's canonical command (:meth:`semnet_cli.sim.simulate.Simulation.command`) drives
+4. the action's canonical command (:meth:`semnet_cli.sim.simulation.Simulation.command`) drives
    the robot for the next control period (between two low-level samples it is repeated).
 
 Nothing else moves the robot: no planner, no scripted motion, and the controller sees only
@@ -39,16 +39,12 @@ from semnet_cli.io.mcap_log import ACTION_TOPIC, ACTIVATION_TOPIC, CONTEXTS_TOPI
 from semnet_cli.io.messages import NS_PER_S, LogMessage
 from semnet_cli.io.sampling import RFID_TOPIC, Sample
 from semnet_cli.lowlevel.model import LowLevelDriver, Tick, model_from_network
+from semnet_cli.pipelines.simulate import load_checked_world
 from semnet_cli.pipelines.stream import SampleActivation, activation_message
-from semnet_cli.sim.simulate import (
-    ACTIONS,
-    FOXGLOVE_LASER_SCAN_SCHEMA,
-    FOXGLOVE_SCAN_TOPIC,
-    SCRIPT_GOALS,
-    SCRIPTS,
-    Simulation,
-)
-from semnet_cli.sim.world import World, load_world
+from semnet_cli.sim.foxglove import FOXGLOVE_LASER_SCAN_SCHEMA, FOXGLOVE_SCAN_TOPIC
+from semnet_cli.sim.simulation import ACTIONS, Simulation
+from semnet_cli.sim.tutors import SCRIPT_GOALS, SCRIPTS
+from semnet_cli.sim.world import World
 
 DEFAULT_MAX_DURATION = 120.0
 CLOSED_LOOP_METADATA = "semnet.closed_loop"
@@ -293,7 +289,7 @@ def run_closed_loop(
 ) -> ClosedLoopResult:
     """Run the simulated robot under the network's control; optionally write the MCAP log
     (atomically: on any error nothing is left at ``out``)."""
-    world = load_world(world_path)
+    world = load_checked_world(world_path)
     loop = ClosedLoop(network, world, situation, seed, task)
     if out is None:
         return loop.run(max_duration, None)
