@@ -149,8 +149,8 @@ def test_low_level_model_trains_one_library_per_context_and_round_trips() -> Non
     import json
 
     from semnet_cli.errors import SemnetError
+    from semnet_cli.lowlevel.coding import EventCoding
     from semnet_cli.lowlevel.control import LowLevelModel
-    from semnet_cli.lowlevel.events import EventCoding
 
     coding = EventCoding(n_sectors=2)
     model = LowLevelModel.train(

@@ -1,4 +1,4 @@
-"""Discretisation of sensory-motor samples into PSL events (semnet_cli/lowlevel/events.py)."""
+"""Discretisation of sensory-motor samples into PSL events (semnet_cli/lowlevel/: events, coding, sampler)."""
 
 from __future__ import annotations
 
@@ -11,15 +11,9 @@ from hypothesis import strategies as st
 
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import LogMessage
-from semnet_cli.lowlevel.events import (
-    NO_SCAN,
-    STOP,
-    Event,
-    EventCoding,
-    action_of,
-    derive_action,
-    events_from_messages,
-)
+from semnet_cli.lowlevel.coding import EventCoding
+from semnet_cli.lowlevel.events import NO_SCAN, STOP, Event, action_of, derive_action
+from semnet_cli.lowlevel.sampler import events_from_messages
 
 S = 1_000_000_000
 
@@ -229,7 +223,7 @@ def test_event_distance_prefers_same_action_then_gripper_then_fewest_bins() -> N
 def test_one_event_per_activation_sample_from_each_samples_latest_messages(stamps: list[tuple[int, str]]) -> None:
     """The same sample grid as the activation engine (semnet_cli.core.perception.iter_samples)."""
     from semnet_cli.core.perception import iter_samples
-    from semnet_cli.lowlevel.events import EventSampler
+    from semnet_cli.lowlevel.sampler import EventSampler
 
     stamps.sort()
     bodies = {"/scan": lambda i: {"ranges": [0.3 * (i % 5)]}, "/cmd": lambda i: {"linear": 0.1 * (i % 2)}}
@@ -252,7 +246,7 @@ def test_one_event_per_activation_sample_from_each_samples_latest_messages(stamp
 
 def test_events_from_a_logged_run(tmp_path) -> None:
     from semnet_cli.io.mcap_log import LogWriter
-    from semnet_cli.lowlevel.events import events_from_log
+    from semnet_cli.lowlevel.sampler import events_from_log
 
     path = tmp_path / "run.mcap"
     with LogWriter(path) as log:

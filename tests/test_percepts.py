@@ -1,6 +1,7 @@
-"""The percept features of the event coding (events.py), the sensing tutor (simulate.py),
-the sensory nearest-event policy and the normal state's attention (control.py), and the
-normal-state library's demonstration prefixes (lowlevel.py)."""
+"""The percept features of the event coding (lowlevel/coding.py, lowlevel/percepts.py), the
+sensing tutor (simulate.py), the sensory nearest-event policy and the normal state's
+attention (lowlevel/control.py), and the normal-state library's demonstration prefixes
+(pipelines/train_lowlevel.py)."""
 
 from __future__ import annotations
 
@@ -12,15 +13,11 @@ import pytest
 
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import LogMessage
+from semnet_cli.lowlevel.coding import PERCEPT_CODING, EventCoding
 from semnet_cli.lowlevel.control import ContextController
-from semnet_cli.lowlevel.events import (
-    PERCEPT_CODING,
-    Event,
-    EventCoding,
-    EventSampler,
-    sensory_distance,
-)
+from semnet_cli.lowlevel.events import Event, sensory_distance
 from semnet_cli.lowlevel.psl import PSL
+from semnet_cli.lowlevel.sampler import EventSampler
 from semnet_cli.sim.simulate import SensingTutor, Simulation, simulate, world_coding
 from semnet_cli.sim.world import load_world
 
@@ -163,7 +160,7 @@ def test_percept_coding_defaults() -> None:
 
 
 def test_trim_idle_keeps_the_first_stop_of_the_end() -> None:
-    from semnet_cli.lowlevel.model import trim_idle
+    from semnet_cli.lowlevel.events import trim_idle
 
     go, stop = Event((0,), "open", "forward"), Event((1,), "open", "stop")
     assert trim_idle([go, stop, Event((2,), "open", "stop"), stop]) == [go, stop]

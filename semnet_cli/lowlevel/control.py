@@ -43,7 +43,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from semnet_cli.errors import SemnetError
-from semnet_cli.lowlevel.events import STOP, EventCoding, action_of
+from semnet_cli.lowlevel.coding import EventCoding
+from semnet_cli.lowlevel.events import STOP, action_of
 from semnet_cli.lowlevel.psl import BASELINE_NAMES, PSL, PSL_FORMAT_VERSION, Baselines
 
 ARBITRATIONS = ("recognised", "weighted")

@@ -28,18 +28,16 @@ from typing import Any
 from semnet_cli.core.learning import Context
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import summarize
+from semnet_cli.lowlevel.coding import PERCEPT_CODING, SECTOR_CODING, EventCoding
 from semnet_cli.lowlevel.control import ContextController, LowLevelModel
-from semnet_cli.lowlevel.events import EventCoding, EventSampler, action_of, drop_repeats, events_from_log
+from semnet_cli.lowlevel.events import action_of, drop_repeats, trim_idle
 from semnet_cli.lowlevel.psl import PSL, Baselines
+from semnet_cli.lowlevel.sampler import EventSampler, events_from_log, events_from_messages
 
 DEFAULT_MAX_LENGTH = 10
 DEFAULT_RATE = 10.0
 LOW_LEVEL_VERSION = 1
 EVENT_MODES = ("changes", "samples")
-#: The event coding of networks learned before the percept features: 7 laser sectors
-#: (about 26 degrees each) binned at 0.3 / 0.6 / 1.0 / 1.5 / 2.5 m, and the command in
-#: force before each sample (docs/closed_loop.md gives the measurements behind these choices).
-SECTOR_CODING = EventCoding(n_sectors=7, range_edges=(0.3, 0.6, 1.0, 1.5, 2.5), command_timing="before_sample")
 #: The ontology classes whose tags are rooms and fixed landmarks for :func:`ontology_coding`.
 ROOM_CLASS, FIXED_CLASS = "place", "furniture"
 
@@ -61,13 +59,11 @@ def _descends(ontology: Any, node: str, cls: str) -> bool:
 
 
 def ontology_coding(ontology: Any) -> EventCoding:
-    """The event coding of a new network: :data:`semnet_cli.lowlevel.events.PERCEPT_CODING`, with
+    """The event coding of a new network: :data:`semnet_cli.lowlevel.coding.PERCEPT_CODING`, with
     the room tags (tags of nodes that are-a ``place``, sorted) and the fixed landmarks'
     tags (``furniture``) from the ontology. An ontology without a ``place`` class gets
     :data:`SECTOR_CODING` (the percept features need to know which tags are rooms)."""
     from dataclasses import replace
-
-    from semnet_cli.lowlevel.events import PERCEPT_CODING
 
     if ontology is None or ROOM_CLASS not in getattr(ontology, "node_ids", ()):
         return SECTOR_CODING
@@ -116,19 +112,6 @@ def session_events(path: str, rate: float, coding: EventCoding, mode: str) -> li
     """The low-level events of one session log, as PSL is trained on them."""
     events = events_from_log(path, rate, coding)
     return drop_repeats(events) if mode == "changes" else events
-
-
-def trim_idle(events: list[Any]) -> list[Any]:
-    """A demonstration without its idle end: the events after the first of the final run
-    of ``stop`` commands (the tutor done, the log still running) are left out, so that a
-    behaviour's library does not learn to stand still wherever it looks like the end of
-    its task. A demonstration that never stops is kept whole."""
-    from semnet_cli.lowlevel.events import STOP, action_of
-
-    end = len(events)
-    while end > 1 and action_of(events[end - 1]) == STOP and action_of(events[end - 2]) == STOP:
-        end -= 1
-    return list(events[:end])
 
 
 def _settings(network: Any, rate: float | None) -> dict[str, Any]:
@@ -193,7 +176,6 @@ def _before_contexts(network: Any, demos: list[str], rate: float, coding: EventC
     from semnet_cli.core.activation import ActivationEngine
     from semnet_cli.core.perception import Perception, iter_samples
     from semnet_cli.io.mcap_log import RAW_TOPICS, read_messages
-    from semnet_cli.lowlevel.events import events_from_messages
 
     arrays = [(network.weight_arrays(n), c.a_max, c.threshold) for n, c in sorted(network.contexts.items())]
     out = []
@@ -297,7 +279,7 @@ class Tick:
 @dataclass
 class TickGrid:
     """The low-level sample times of one run: ``t0 + k * period`` (``t0``: the run's first
-    message), as :func:`semnet_cli.lowlevel.events.events_from_messages` samples for training."""
+    message), as :func:`semnet_cli.lowlevel.sampler.events_from_messages` samples for training."""
 
     period_ns: int
     t0_ns: int | None = None

@@ -826,7 +826,7 @@ def world_coding(world: World) -> Any:
     room tags (in the world's order) and furniture tags."""
     from dataclasses import replace
 
-    from semnet_cli.lowlevel.events import PERCEPT_CODING
+    from semnet_cli.lowlevel.coding import PERCEPT_CODING
 
     return replace(
         PERCEPT_CODING,
@@ -855,7 +855,7 @@ class SensingTutor:
     """
 
     def __init__(self, sim: Simulation, script: str, coding: Any) -> None:
-        from semnet_cli.lowlevel.events import EventSampler
+        from semnet_cli.lowlevel.sampler import EventSampler
 
         self.sim, self.script, self.coding = sim, script, coding
         self.sampler = EventSampler(coding)

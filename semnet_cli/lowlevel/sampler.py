@@ -1,0 +1,140 @@
+"""Sampling a message stream into events, as learning and performing both do (docs/model.md §7).
+
+:class:`EventSampler` keeps the latest ``/scan``, ``/cmd``, gripper state and RFID reads of
+a stream, and encodes them (with an :class:`~semnet_cli.lowlevel.coding.EventCoding`) at
+any sample time; :func:`events_from_messages` samples a whole stream on the low-level grid.
+A streaming caller (``perform``, the closed loop) feeds a sampler message by message and
+so samples exactly as training did (docs/psl.md, docs/closed_loop.md).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from semnet_cli.errors import SemnetError
+from semnet_cli.io.mcap_log import LogMessage, read_messages
+from semnet_cli.io.topics import CMD_TOPIC, RAW_TOPICS, RFID_TOPIC, SCAN_TOPIC
+from semnet_cli.lowlevel.coding import EventCoding
+from semnet_cli.lowlevel.events import GRIPPER_STATES, Event
+
+
+@dataclass
+class EventSampler:
+    """The latest ``/scan``, ``/cmd`` and gripper state of a stream, encodable at any time.
+
+    Feed it every message in time order with :meth:`take`; at each sample time,
+    :meth:`event` is that sample's event. This is how a streaming caller (``perform``, the
+    closed loop) samples exactly as :func:`events_from_messages` does. For
+    ``command_timing="before_sample"`` it also remembers the command state in force before
+    the latest command's time stamp.
+    """
+
+    coding: EventCoding
+    scan: Mapping[str, Any] | None = None
+    cmd: Mapping[str, Any] | None = None
+    gripper: str | None = None
+    cmd_t_ns: int | None = None  #: time of the latest /cmd
+    before: tuple[Mapping[str, Any] | None, str | None] = (None, None)  #: (cmd, gripper) before cmd_t_ns
+    room: str | None = None  #: the last room tag read (``coding.room_tags``)
+    reads: list[Mapping[str, Any]] = field(default_factory=list)  #: the last ``coding.tag_memory`` /rfid reads
+    mask: dict[int, float] | None = None  #: the held object's beams (None: not taken since the gripper closed)
+
+    def take(self, message: LogMessage) -> None:
+        """Remember a message if it is a ``/scan``, a ``/cmd`` or (for the tag features) an
+        ``/rfid`` read; others are ignored."""
+        if message.topic == RFID_TOPIC:
+            if self.coding.uses_tags:
+                tags = message.msg.get("tags")
+                if isinstance(tags, list):
+                    for tag in tags:
+                        if tag in self.coding.room_tags:
+                            self.room = tag
+                self.reads.append(message.msg)
+                del self.reads[: -self.coding.tag_memory]
+        elif message.topic == SCAN_TOPIC:
+            self.scan = message.msg
+            if self.gripper == "closed" and self.mask is None and self.coding.held_ignore:
+                self.mask = self.coding.held_mask(message.msg)
+        elif message.topic == CMD_TOPIC:
+            if self.cmd_t_ns is not None and self.cmd_t_ns < message.t_ns:
+                self.before = (self.cmd, self.gripper)
+            self.cmd_t_ns = message.t_ns
+            self.cmd = message.msg
+            if message.msg.get("gripper") in GRIPPER_STATES:
+                self.gripper = message.msg["gripper"]
+                if self.gripper != "closed":
+                    self.mask = None
+
+    def event(self, t_ns: int | None = None) -> Event:
+        """The event of a sample taken now (at ``t_ns``: needed for ``before_sample``)."""
+        cmd, gripper = self.cmd, self.gripper
+        if (
+            self.coding.command_timing == "before_sample"
+            and t_ns is not None
+            and self.cmd_t_ns is not None
+            and self.cmd_t_ns >= t_ns
+        ):
+            cmd, gripper = self.before
+        return self.coding.encode(self.scan, cmd, gripper, self.room, self.reads, self.mask)
+
+    def reset(self) -> None:
+        """Forget everything (a new run starts)."""
+        self.scan = self.cmd = self.gripper = self.cmd_t_ns = self.room = self.mask = None
+        self.reads = []
+        self.before = (None, None)
+
+
+def sample_period_ns(rate_hz: float) -> int:
+    """The sampling period in integer nanoseconds, rounded as the activation engine does."""
+    if not (math.isfinite(rate_hz) and rate_hz > 0):
+        raise ValueError(f"rate must be a positive number of samples per second, got {rate_hz}")
+    return max(1, round(1e9 / rate_hz))
+
+
+def events_from_messages(messages: Iterable[LogMessage], rate_hz: float, coding: EventCoding) -> list[Event]:
+    """Resample a raw message stream at ``rate_hz`` and encode one event per sample.
+
+    Samples fall at ``t0, t0 + T, t0 + 2T, ...`` where ``t0`` is the first message's time
+    and ``T`` the period in whole nanoseconds; the last sample is the first one at or after
+    the last message, as in the activation engine's sampling
+    (:func:`semnet_cli.core.perception.iter_samples`), so a session gives PSL exactly one event
+    per activation sample. Each sample uses the latest ``/scan`` and ``/cmd`` at or before
+    its time (a message stamped exactly at a sample time counts for it). Other topics only
+    extend the time span. Messages must come in time order, as
+    :func:`semnet_cli.io.mcap_log.read_messages` gives them.
+    """
+    period = sample_period_ns(rate_hz)
+    sampler = EventSampler(coding)
+    events: list[Event] = []
+    t0: int | None = None
+    next_sample = 0
+    last_t: int | None = None
+    for message in messages:
+        if last_t is not None and message.t_ns < last_t:
+            raise SemnetError(
+                f"{message.topic} at {message.t_ns / 1e9:.3f} s comes before a message at {last_t / 1e9:.3f} s; "
+                "the stream must be in time order"
+            )
+        last_t = message.t_ns
+        if t0 is None:
+            t0 = next_sample = message.t_ns
+        while next_sample < message.t_ns:
+            events.append(sampler.event(next_sample))
+            next_sample = t0 + len(events) * period
+        sampler.take(message)
+    if t0 is not None:  # every sample before the last message is out: add the first one at or after it
+        events.append(sampler.event(next_sample))
+    return events
+
+
+def events_from_log(path: str | Path, rate_hz: float, coding: EventCoding) -> list[Event]:
+    """The events of a (raw or session) MCAP log, sampled from its raw topics.
+
+    Only the raw sensor topics are read (:data:`semnet_cli.io.topics.RAW_TOPICS`), so ``t0`` is
+    the first raw message, as when the session was recorded.
+    """
+    return events_from_messages(read_messages(path, RAW_TOPICS), rate_hz, coding)
