@@ -38,9 +38,10 @@ from semnet_cli.core.network import Network, learn_network, load_network  # noqa
 from semnet_cli.core.ontology import load_ontology  # noqa: E402
 from semnet_cli.lowlevel.coding import EventCoding  # noqa: E402
 from semnet_cli.lowlevel.control import ContextController  # noqa: E402
+from semnet_cli.lowlevel.evaluation import evaluate_actions  # noqa: E402
 from semnet_cli.lowlevel.events import action_of  # noqa: E402
 from semnet_cli.lowlevel.model import session_events  # noqa: E402
-from semnet_cli.lowlevel.psl import PSL, evaluate_actions  # noqa: E402
+from semnet_cli.lowlevel.psl import PSL  # noqa: E402
 from semnet_cli.pipelines.closedloop import run_closed_loop  # noqa: E402
 from semnet_cli.pipelines.record import record_session  # noqa: E402
 from semnet_cli.sim.simulate import simulate  # noqa: E402

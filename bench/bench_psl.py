@@ -19,9 +19,11 @@ from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
+from semnet_cli.lowlevel import psl_format
 from semnet_cli.lowlevel.control import ContextController
+from semnet_cli.lowlevel.evaluation import evaluate_actions
 from semnet_cli.lowlevel.events import Event
-from semnet_cli.lowlevel.psl import PSL, evaluate_actions
+from semnet_cli.lowlevel.psl import PSL
 
 TARGET_EVENTS_PER_S = 50_000
 N_EVENTS = 100_000
@@ -87,7 +89,7 @@ def measure(name: str, events: list[Any], max_length: int, repeats: int = 3) -> 
         "predict_events_per_s": len(events) / predict_s,
         "hypotheses": model.size,
         "codebook": len(model.library_.events),
-        "stored_bytes": len(model.dumps()),
+        "stored_bytes": len(psl_format.dumps(model)),
     }
 
 

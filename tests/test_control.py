@@ -173,8 +173,8 @@ def test_low_level_model_trains_one_library_per_context_and_round_trips() -> Non
 
 
 def test_next_action_accuracy_scores_each_proposal_against_the_next_command() -> None:
+    from semnet_cli.lowlevel.baselines import Baselines
     from semnet_cli.lowlevel.control import NextActionAccuracy
-    from semnet_cli.lowlevel.psl import Baselines
 
     train = [ev(FAR, "forward"), ev(FAR, "forward"), ev(NEAR, "left"), ev(FAR, "forward")]
     baselines = Baselines.fit([train])  # most frequent: forward; Markov: FAR,forward -> forward, NEAR,left -> forward

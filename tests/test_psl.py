@@ -1,4 +1,5 @@
-"""Predictive Sequence Learning (semnet_cli/lowlevel/psl.py): docs/model.md §7's semantics, by hand and by property."""
+"""Predictive Sequence Learning (semnet_cli/lowlevel/: psl, psl_format, baselines, evaluation): docs/model.md §7's
+semantics, by hand and by property."""
 
 from __future__ import annotations
 
@@ -13,15 +14,11 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from semnet_cli.errors import SemnetError
+from semnet_cli.lowlevel import psl_format
+from semnet_cli.lowlevel.baselines import Baselines, MarkovAction, MostFrequentAction
+from semnet_cli.lowlevel.evaluation import action_accuracy, evaluate_actions, psl_actions
 from semnet_cli.lowlevel.events import Event
-from semnet_cli.lowlevel.psl import (
-    PSL,
-    MarkovAction,
-    MostFrequentAction,
-    action_accuracy,
-    evaluate_actions,
-    psl_actions,
-)
+from semnet_cli.lowlevel.psl import PSL
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -70,7 +67,7 @@ def test_abcc_regenerates_whatever_the_tie_break_seed(seed: int) -> None:
 
 
 def test_the_seed_decides_ties() -> None:
-    libraries = {json.dumps(PSL(seed=s).fit(["ABCC" * 6]).to_dict()["hypotheses"]) for s in range(12)}
+    libraries = {json.dumps(psl_format.to_dict(PSL(seed=s).fit(["ABCC" * 6]))["hypotheses"]) for s in range(12)}
     assert len(libraries) > 1  # the t7 tie of the ABCC example goes both ways over seeds
 
 
@@ -134,15 +131,32 @@ def test_unfitted_model_says_so() -> None:
 
 
 @pytest.mark.parametrize("kwargs", [{"max_length": 0}, {"max_length": 2.5}, {"seed": "one"}, {"seed": True}])
-def test_bad_parameters_are_refused(kwargs: dict) -> None:
-    with pytest.raises(ValueError):
-        PSL(**kwargs)
+def test_bad_parameters_are_refused_by_fit(kwargs: dict) -> None:
+    model = PSL(**kwargs)  # __init__ only stores the parameters
+    assert model.get_params() == {**PSL().get_params(), **kwargs}
+    name = next(iter(kwargs))
+    with pytest.raises(ValueError, match=name):
+        model.fit(["AB"])
+    with pytest.raises(ValueError, match=name):
+        model.partial_fit("AB")
+
+
+def test_params_are_read_and_set_like_a_scikit_learn_estimator() -> None:
+    model = PSL()
+    assert model.get_params() == {"max_length": 10, "seed": None, "fallback_action": "stop"}
+    assert model.set_params(max_length=2, seed=3) is model
+    assert model.get_params() == {"max_length": 2, "seed": 3, "fallback_action": "stop"}
+    assert not hasattr(model, "library_")  # nothing is learned before fit
+    assert model.fit(["ABCCABCC"]).size > 0 and hasattr(model, "library_")
+    assert all(h.length <= 2 for h in model.hypotheses())
+    with pytest.raises(ValueError, match="no parameter 'depth'"):
+        model.set_params(depth=3)
 
 
 def test_partial_fit_continues_where_fit_left_off() -> None:
     one = PSL().fit(["ABCAB", "CABBA"])
     two = PSL().partial_fit("ABCAB").partial_fit("CABBA")
-    assert one.dumps() == two.dumps()
+    assert psl_format.dumps(one) == psl_format.dumps(two)
     refit = PSL().fit(["ABCAB", "CABBA"]).fit(["XY"])
     assert table(refit) == {("X", "Y"): (1, 0)}  # fit starts afresh
 
@@ -256,19 +270,19 @@ events_strategy = st.one_of(
 )
 def test_serialisation_round_trip(first: list[list], more: list, max_length: int, seed: int | None) -> None:
     model = PSL(max_length=max_length, seed=seed).fit(first)
-    data = json.loads(json.dumps(model.to_dict()))
-    again = PSL.from_dict(data)
-    assert again.to_dict() == model.to_dict()
+    data = json.loads(json.dumps(psl_format.to_dict(model)))
+    again = psl_format.from_dict(data)
+    assert psl_format.to_dict(again) == psl_format.to_dict(model)
     assert again.get_params() == model.get_params()
     query = [e for seq in first for e in seq] + more
     assert again.predict_sequence(query) == model.predict_sequence(query)
     # a loaded library keeps learning exactly as the original (creation order is kept)
-    assert again.partial_fit(more).dumps() == model.partial_fit(more).dumps()
+    assert psl_format.dumps(again.partial_fit(more)) == psl_format.dumps(model.partial_fit(more))
 
 
 def test_loaded_events_are_events_again() -> None:
     a, b = Event((0, 1), "open", "forward"), Event((0, 0), "closed", "grasp")
-    again = PSL.loads(PSL().fit([[a, b, a, b]]).dumps())
+    again = psl_format.loads(psl_format.dumps(PSL().fit([[a, b, a, b]])))
     predicted = again.predict([a])
     assert isinstance(predicted, Event) and predicted.action == "grasp"
 
@@ -278,11 +292,12 @@ def test_same_data_and_seed_give_identical_bytes_in_other_processes() -> None:
     script = (
         "import random, sys\n"
         "from semnet_cli.lowlevel.psl import PSL\n"
+        "from semnet_cli.lowlevel.psl_format import dumps\n"
         "rng = random.Random(7)\n"
         "words = ['fwd', 'left', 'right', 'stop', 'grip']\n"
         "seqs = [[rng.choice(words) for _ in range(300)] for _ in range(3)]\n"
         "for seed in (None, 5):\n"
-        "    sys.stdout.write(PSL(max_length=6, seed=seed).fit(seqs).dumps().decode() + '\\n')\n"
+        "    sys.stdout.write(dumps(PSL(max_length=6, seed=seed).fit(seqs)).decode() + '\\n')\n"
     )
     outputs = set()
     for hash_seed in ("1", "2", "3"):
@@ -311,17 +326,17 @@ def test_same_data_and_seed_give_identical_bytes_in_other_processes() -> None:
     ],
 )
 def test_bad_library_data_is_a_one_line_error(mutate, message: str) -> None:
-    data = PSL(max_length=2).fit(["ABCCABCCA"]).to_dict()
+    data = psl_format.to_dict(PSL(max_length=2).fit(["ABCCABCCA"]))
     mutate(data)
     with pytest.raises(SemnetError, match=message) as info:
-        PSL.from_dict(data, source="net.yaml")
+        psl_format.from_dict(data, source="net.yaml")
     assert str(info.value).startswith("net.yaml: PSL library: ")
     assert "\n" not in str(info.value)
 
 
 def test_loads_refuses_non_json() -> None:
     with pytest.raises(SemnetError, match="not JSON"):
-        PSL.loads(b"\x00garbage", source="side.psl")
+        psl_format.loads(b"\x00garbage", source="side.psl")
 
 
 # --------------------------------------------------------------- evaluation and baselines
@@ -347,8 +362,8 @@ def test_markov_on_actions_ignores_the_sensory_part() -> None:
     query = [Event(near, "", "forward")]  # an event never seen whole
     assert on_event.predict_actions(query) == ["forward"]  # falls back to the most frequent
     assert on_action.predict_actions(query) == ["left"]  # forward was first followed by left
-    with pytest.raises(ValueError):
-        MarkovAction("sensors")
+    with pytest.raises(ValueError, match="on must be"):
+        MarkovAction("sensors").fit(train)
 
 
 def test_psl_beats_both_baselines_where_history_matters() -> None:
@@ -384,8 +399,6 @@ def test_nearest_known_event_stands_in_for_an_unseen_one() -> None:
 
 
 def test_baselines_round_trip_and_refuse_newer_versions() -> None:
-    from semnet_cli.lowlevel.psl import Baselines
-
     a, b = Event((0,), "open", "forward"), Event((1,), "closed", "grasp")
     baselines = Baselines.fit([[a, a, b, a], [b, b]])
     again = Baselines.from_dict(json.loads(json.dumps(baselines.to_dict())))

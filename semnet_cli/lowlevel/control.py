@@ -43,9 +43,12 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from semnet_cli.errors import SemnetError
+from semnet_cli.lowlevel import psl_format
+from semnet_cli.lowlevel.baselines import BASELINE_NAMES, Baselines
 from semnet_cli.lowlevel.coding import EventCoding
 from semnet_cli.lowlevel.events import STOP, action_of
-from semnet_cli.lowlevel.psl import BASELINE_NAMES, PSL, PSL_FORMAT_VERSION, Baselines
+from semnet_cli.lowlevel.psl import PSL
+from semnet_cli.lowlevel.psl_format import PSL_FORMAT_VERSION
 
 ARBITRATIONS = ("recognised", "weighted")
 UNKNOWN_POLICIES = ("stop", "nearest", "nearest_sensory")
@@ -255,7 +258,7 @@ class ContextController:
         self.attend = attend
         self._normal_tails: set[Any] = set()
         if normal is not None and attend > 0:
-            self._normal_tails = {self._tail(e) for e in normal._library().events}
+            self._normal_tails = {self._tail(e) for e in normal.fitted_library().events}
 
     def _tail(self, event: Any) -> Any:
         sectors = event[0] if isinstance(event, tuple) and event and isinstance(event[0], tuple) else None
@@ -343,7 +346,7 @@ class LowLevelModel:
             "half_life": self.half_life,
             "arbitration": self.arbitration,
             "unknown": self.unknown,
-            "libraries": {name: self.libraries[name].to_dict() for name in sorted(self.libraries)},
+            "libraries": {name: psl_format.to_dict(self.libraries[name]) for name in sorted(self.libraries)},
             "baselines": self.baselines.to_dict(),
         }
 
@@ -371,7 +374,7 @@ class LowLevelModel:
                 raise SemnetError(f"low-level controller: {key} must be one of {', '.join(allowed)}", source)
         return cls(
             coding=EventCoding.from_dict(data.get("coding"), source),
-            libraries={str(name): PSL.from_dict(lib, source) for name, lib in libraries.items()},
+            libraries={str(name): psl_format.from_dict(lib, source) for name, lib in libraries.items()},
             baselines=Baselines.from_dict(data.get("baselines"), source),
             half_life=float(half_life),
             arbitration=data.get("arbitration", ARBITRATIONS[0]),

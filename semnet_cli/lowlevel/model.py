@@ -28,10 +28,12 @@ from typing import Any
 from semnet_cli.core.learning import Context
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import summarize
+from semnet_cli.lowlevel import psl_format
+from semnet_cli.lowlevel.baselines import Baselines
 from semnet_cli.lowlevel.coding import PERCEPT_CODING, SECTOR_CODING, EventCoding
 from semnet_cli.lowlevel.control import ContextController, LowLevelModel
-from semnet_cli.lowlevel.events import action_of, drop_repeats, trim_idle
-from semnet_cli.lowlevel.psl import PSL, Baselines
+from semnet_cli.lowlevel.events import drop_repeats, trim_idle
+from semnet_cli.lowlevel.psl import PSL
 from semnet_cli.lowlevel.sampler import EventSampler, events_from_log, events_from_messages
 
 DEFAULT_MAX_LENGTH = 10
@@ -208,7 +210,7 @@ def _before_contexts(network: Any, demos: list[str], rate: float, coding: EventC
 def _library_block(sequences: list[list[Any]], max_length: int) -> dict[str, Any]:
     library = PSL(max_length=max_length).fit(sequences)
     return {
-        "library": library.to_dict(),
+        "library": psl_format.to_dict(library),
         "baselines": Baselines.fit(sequences).to_dict(),
         "events": sum(len(s) for s in sequences),
         "hypotheses": library.size,
@@ -240,11 +242,13 @@ def model_from_network(network: Any) -> LowLevel | None:
     settings = network.low_level
     try:
         coding = EventCoding.from_dict(settings.get("coding"), network.source)
-        libraries = {name: PSL.from_dict(ctx.psl["library"], network.source) for name, ctx in network.contexts.items()}
+        libraries = {
+            name: psl_format.from_dict(ctx.psl["library"], network.source) for name, ctx in network.contexts.items()
+        }
         baselines = {
             name: Baselines.from_dict(ctx.psl["baselines"], network.source) for name, ctx in network.contexts.items()
         }
-        normal = PSL.from_dict(settings["normal"]["library"], network.source) if "normal" in settings else None
+        normal = psl_format.from_dict(settings["normal"]["library"], network.source) if "normal" in settings else None
     except (KeyError, TypeError) as exc:
         raise SemnetError(f"broken PSL block in network file ({exc})", network.source) from None
     mode = settings.get("events", "samples")
@@ -349,35 +353,3 @@ class LowLevelDriver:
             self._decision = self.low.controller.decide(candidates)
         self._last_event, self._last_candidates = event, names
         return Tick(t_ns, event, self._decision, new)
-
-
-class ActionAccuracy:
-    """Next-action accuracy against the tutor's commands, beside the two baselines.
-
-    At each sample where a context is in control, its PSL proposal and the baselines of
-    the same context (fitted on the same demonstrations) predict the action of the next
-    sample's event; that event's action is the tutor's command.
-    """
-
-    NAMES = ("psl", "most_frequent", "markov_event", "markov_action")
-
-    def __init__(self) -> None:
-        self.n = 0
-        self.correct = dict.fromkeys(self.NAMES, 0)
-        self._pending: dict[str, Any] | None = None
-
-    def observe(self, event: Any, proposed: Any, baselines: Baselines | None) -> None:
-        actual = action_of(event)
-        if self._pending is not None:
-            self.n += 1
-            for name, predicted in self._pending.items():
-                self.correct[name] += predicted == actual
-        self._pending = None if baselines is None else {"psl": proposed, **baselines.predict_next(event)}
-
-    def reset(self) -> None:
-        self._pending = None
-
-    def summary(self) -> dict[str, Any]:
-        out: dict[str, Any] = {"predictions": self.n}
-        out.update({name: round(self.correct[name] / self.n, 12) if self.n else None for name in self.NAMES})
-        return out

@@ -19,7 +19,8 @@ import numpy as np
 
 from semnet_cli.core.network import Network
 from semnet_cli.io.mcap_log import ACTION_TOPIC, ACTIVATION_TOPIC, CONTEXTS_TOPIC, NS_PER_S, LogWriter
-from semnet_cli.lowlevel.model import ActionAccuracy, LowLevel, LowLevelDriver, Tick, TickGrid
+from semnet_cli.lowlevel.evaluation import ActionAccuracy
+from semnet_cli.lowlevel.model import LowLevel, LowLevelDriver, Tick, TickGrid
 from semnet_cli.pipelines.record import (
     SEMNET_TOPIC_PREFIX,
     InputRun,
