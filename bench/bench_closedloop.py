@@ -36,14 +36,14 @@ sys.path.insert(0, str(ROOT))
 from semnet_cli.core.learning import LearnSettings  # noqa: E402
 from semnet_cli.core.network import Network, learn_network, load_network  # noqa: E402
 from semnet_cli.core.ontology import load_ontology  # noqa: E402
-from semnet_cli.lowlevel.coding import EventCoding  # noqa: E402
 from semnet_cli.lowlevel.control import ContextController  # noqa: E402
 from semnet_cli.lowlevel.evaluation import evaluate_actions  # noqa: E402
 from semnet_cli.lowlevel.events import action_of  # noqa: E402
-from semnet_cli.lowlevel.model import session_events  # noqa: E402
+from semnet_cli.lowlevel.model import LowLevelSettings  # noqa: E402
 from semnet_cli.lowlevel.psl import PSL  # noqa: E402
 from semnet_cli.pipelines.closedloop import run_closed_loop  # noqa: E402
 from semnet_cli.pipelines.record import record_session  # noqa: E402
+from semnet_cli.pipelines.train_lowlevel import session_events  # noqa: E402
 from semnet_cli.sim.simulate import simulate  # noqa: E402
 
 WORLD = ROOT / "demos" / "moving_object" / "world.yaml"
@@ -109,19 +109,18 @@ def controller_accuracy(library: PSL, test: list[Any], unknown: str) -> float:
 
 def held_out_accuracy(tmp: Path, network: Network, demos: int) -> dict[str, dict[str, Any]]:
     """Each behaviour's library on a demonstration it was not trained on."""
-    low = network.low_level or {}
-    coding = EventCoding.from_dict(low["coding"])
-    rate, mode = float(low["rate"]), str(low.get("events", "samples"))
+    settings = LowLevelSettings.from_dict(network.low_level, network.params.rate, network.source)
+    coding, rate, mode = settings.coding, settings.rate, settings.events
     out: dict[str, dict[str, Any]] = {}
     for behaviour, (script, situation, seconds) in BEHAVIOURS.items():
         raw = tmp / f"held_out_{behaviour}.mcap"
         simulate(WORLD, script, raw, seed=HELD_OUT_SEED, duration=seconds, situation=situation, tutor=TUTOR)
         test = session_events(str(raw), rate, coding, mode)
         train = [session_events(str(tmp / f"raw_{behaviour}_{s}.mcap"), rate, coding, mode) for s in range(demos)]
-        library = PSL(max_length=int(low["max_length"])).fit(train)
+        library = PSL(max_length=settings.max_length).fit(train)
         plain = evaluate_actions(library, train, test).to_dict()
         plain["psl_plain"] = plain.pop("psl")
-        plain["psl"] = controller_accuracy(library, test, str(low.get("unknown", "stop")))
+        plain["psl"] = controller_accuracy(library, test, settings.unknown)
         plain["above_baselines"] = plain["psl"] > max(
             plain["most_frequent"], plain["markov_event"], plain["markov_action"]
         )

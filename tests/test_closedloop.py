@@ -21,10 +21,11 @@ from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import LogMessage, read_messages, summarize
 from semnet_cli.lowlevel.coding import EventCoding
 from semnet_cli.lowlevel.events import drop_repeats
-from semnet_cli.lowlevel.sampler import EventSampler, events_from_log, events_from_messages
+from semnet_cli.lowlevel.sampler import EventSampler, events_from_messages
 from semnet_cli.pipelines.closedloop import run_closed_loop, task_of
 from semnet_cli.pipelines.perform import perform_log
 from semnet_cli.pipelines.record import record_session
+from semnet_cli.pipelines.train_lowlevel import events_from_log
 from semnet_cli.sim.simulate import SCRIPT_GOALS, Simulation, simulate
 from semnet_cli.sim.world import load_world
 

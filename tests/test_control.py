@@ -130,7 +130,7 @@ def test_controller_without_candidates_stops(libraries: dict[str, PSL]) -> None:
 
 def test_nearest_policy_keeps_an_unseen_state_from_stopping_the_robot(libraries: dict[str, PSL]) -> None:
     almost_far = ev((3, 2), "forward")  # one bin off anything go_right saw
-    stopping = ContextController(libraries)
+    stopping = ContextController(libraries, unknown="stop")
     nearest = ContextController(libraries, unknown="nearest")
     for controller in (stopping, nearest):
         controller.step(ev(NEAR, "right"), {"go_right": 1.0})
@@ -150,44 +150,83 @@ def test_low_level_model_trains_one_library_per_context_and_round_trips() -> Non
 
     from semnet_cli.errors import SemnetError
     from semnet_cli.lowlevel.coding import EventCoding
-    from semnet_cli.lowlevel.control import LowLevelModel
+    from semnet_cli.lowlevel.model import LowLevelModel, LowLevelSettings
 
     coding = EventCoding(n_sectors=2)
-    model = LowLevelModel.train(
-        coding, {"go_right": [AVOID_RIGHT], "go_left": [AVOID_LEFT, AVOID_LEFT]}, unknown="nearest"
-    )
-    assert sorted(model.libraries) == ["go_left", "go_right"]
-    assert model.libraries["go_left"].predict_action([ev(FAR, "forward")]) == "left"
+    settings = LowLevelSettings(coding, unknown="nearest")
+    model = LowLevelModel.fit(settings, {"go_right": [AVOID_RIGHT], "go_left": [AVOID_LEFT, AVOID_LEFT]})
+    assert sorted(model.libraries) == ["go_left", "go_right"] and model.normal is None
+    assert model.libraries["go_left"].psl.predict_action([ev(FAR, "forward")]) == "left"
+    assert model.libraries["go_left"].events == 2 * len(AVOID_LEFT)
     data = json.loads(json.dumps(model.to_dict()))
-    again = LowLevelModel.from_dict(data)
+    assert set(data) == {"low_level", "psl"} and "normal" not in data["low_level"]
+    assert set(data["psl"]["go_left"]) == {"library", "baselines", "events", "hypotheses"}
+    again = LowLevelModel.from_dict(data, activation_rate=1.0)
     assert again.to_dict() == model.to_dict()
-    assert (again.coding, again.unknown, again.arbitration) == (coding, "nearest", "recognised")
+    assert (again.coding, again.settings.unknown, again.settings.arbitration) == (coding, "nearest", "recognised")
     assert again.controller().step(ev(NEAR, "left"), {"go_left": 1.0}).action == "forward"
-    data["version"] = 99
+    with_normal = LowLevelModel.fit(settings, {}, [AVOID_RIGHT])
+    assert with_normal.to_dict()["low_level"]["normal"]["hypotheses"] == with_normal.normal.psl.size > 0
+    data["low_level"]["version"] = 99
     with pytest.raises(SemnetError, match="newer"):
-        LowLevelModel.from_dict(data, source="net.yaml")
-    data["version"] = 1
-    data["libraries"]["go_left"]["version"] = 99
+        LowLevelModel.from_dict(data, 1.0, source="net.yaml")
+    data["low_level"]["version"] = 1
+    data["psl"]["go_left"]["library"]["version"] = 99
     with pytest.raises(SemnetError, match="newer"):
-        LowLevelModel.from_dict(data, source="net.yaml")
+        LowLevelModel.from_dict(data, 1.0, source="net.yaml")
 
 
-def test_next_action_accuracy_scores_each_proposal_against_the_next_command() -> None:
+def test_low_level_settings_of_an_older_block_and_the_one_unknown_default() -> None:
+    from semnet_cli.errors import SemnetError
+    from semnet_cli.lowlevel.coding import EventCoding
+    from semnet_cli.lowlevel.control import DEFAULT_UNKNOWN, BehaviourRecognizer
+    from semnet_cli.lowlevel.model import LowLevelSettings
+
+    coding = EventCoding(n_sectors=2)
+    new = LowLevelSettings(coding)
+    assert (new.rate, new.events, new.unknown, new.attend) == (10.0, "changes", DEFAULT_UNKNOWN, True)
+    old = LowLevelSettings.from_dict({"coding": coding.to_dict(), "max_length": 4}, activation_rate=2.0)
+    assert (old.rate, old.events, old.unknown, old.attend, old.max_length) == (
+        2.0,
+        "samples",
+        DEFAULT_UNKNOWN,
+        False,
+        4,
+    )
+    assert LowLevelSettings.from_dict(new.to_dict(), 1.0) == new
+    assert ContextController({}).recognizer.unknown == BehaviourRecognizer({}).unknown == DEFAULT_UNKNOWN
+    for bad, message in (
+        ({"unknown": "guess"}, "unknown must be one of"),
+        ({"events": "all"}, "events must be one of"),
+        ({"rate": 0}, "rate must be a positive number"),
+        ({"attend": "yes"}, "attend must be true or false"),
+        ({"colour": "red"}, "unknown key"),
+    ):
+        with pytest.raises(SemnetError, match=message):
+            LowLevelSettings.from_dict({**new.to_dict(), **bad}, 1.0, source="net.yaml")
+
+
+def test_action_accuracy_scores_each_proposal_against_the_next_command() -> None:
     from semnet_cli.lowlevel.baselines import Baselines
-    from semnet_cli.lowlevel.control import NextActionAccuracy
+    from semnet_cli.lowlevel.evaluation import ActionAccuracy
 
     train = [ev(FAR, "forward"), ev(FAR, "forward"), ev(NEAR, "left"), ev(FAR, "forward")]
     baselines = Baselines.fit([train])  # most frequent: forward; Markov: FAR,forward -> forward, NEAR,left -> forward
-    tracker = NextActionAccuracy(baselines)
+    tracker = ActionAccuracy()
     log = [ev(FAR, "forward"), ev(NEAR, "left"), ev(NEAR, "left"), ev(FAR, "forward")]
     proposals = ["left", "left", "forward", "stop"]  # the last one is never scored
     for event, proposed in zip(log, proposals):
-        tracker.observe(event, proposed)
+        tracker.observe(event, proposed, baselines)
     summary = tracker.summary()
-    assert summary["n_predictions"] == 3
+    assert summary["predictions"] == 3
     assert summary["psl"] == pytest.approx(3 / 3)
     assert summary["most_frequent"] == pytest.approx(1 / 3)
     assert summary["markov_event"] == pytest.approx(1 / 3)  # FAR->forward (miss), NEAR->forward (miss), (hit)
     # on the action alone: forward was followed once by forward, once by left (tie: first seen) -> forward
     assert summary["markov_action"] == pytest.approx(1 / 3)
-    assert NextActionAccuracy(baselines).summary()["psl"] == 0.0
+    assert ActionAccuracy().summary()["psl"] is None  # nothing scored yet
+    # no context in control (no baselines): nothing is predicted for the next sample
+    tracker = ActionAccuracy()
+    tracker.observe(log[0], "left", None)
+    tracker.observe(log[1], "left", baselines)
+    assert tracker.summary()["predictions"] == 0

@@ -246,7 +246,7 @@ def test_one_event_per_activation_sample_from_each_samples_latest_messages(stamp
 
 def test_events_from_a_logged_run(tmp_path) -> None:
     from semnet_cli.io.mcap_log import LogWriter
-    from semnet_cli.lowlevel.sampler import events_from_log
+    from semnet_cli.pipelines.train_lowlevel import events_from_log
 
     path = tmp_path / "run.mcap"
     with LogWriter(path) as log:

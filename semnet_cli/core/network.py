@@ -50,12 +50,6 @@ class Network:
     source: str = "<memory>"
     low_level: dict[str, Any] | None = None  #: PSL settings shared by the contexts' libraries (event coding, ...)
 
-    def controller_model(self):
-        """The low-level controller (one PSL library per context), or None when any context has none."""
-        from semnet_cli.lowlevel.model import model_from_network
-
-        return model_from_network(self)
-
     def weight_arrays(self, name: str) -> tuple[np.ndarray, np.ndarray]:
         """A context's kept nodes as (node positions, weights), for equation 6."""
         weights = self.contexts[name].weights
@@ -291,8 +285,12 @@ def learn_network(
             warnings.append(f"replaced the existing context '{context.name}' in {out_path}")
         network.contexts[context.name] = context
     network.contexts = dict(sorted(network.contexts.items()))
-    from semnet_cli.lowlevel.model import train_low_level
+    from semnet_cli.pipelines.train_lowlevel import train_low_level
 
-    warnings += train_low_level(network, contexts, demos_by_behavior, history, psl_rate)
+    trained = train_low_level(network, contexts, demos_by_behavior, history, psl_rate)
+    network.low_level = trained.low_level
+    for context in contexts:
+        context.psl = trained.psl[context.name]
+    warnings += trained.warnings
     network.save(out_path)
     return LearnResult(network, contexts, warnings)

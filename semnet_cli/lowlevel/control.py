@@ -17,21 +17,22 @@ recent sensory-motor events is chosen.
   ``score = Σ λ^(age) hit / Σ λ^(age)`` with ``λ = 2^(-1/half_life)``, ``half_life`` in
   samples; normalising by the weight sum keeps a young score unbiased.
 * :class:`ContextController` — both together, one call per sample, as ``perform`` needs.
-* :class:`LowLevelModel` — what a network file stores for the low-level controller: the
-  event coding, one library per context, the baselines, and the controller's settings.
-* :class:`NextActionAccuracy` — streaming next-action accuracy of the controller and of
-  the baselines against a log's own commands.
 
-Unseen events. docs/model.md §7 says: with no matching hypothesis, fall back to the safe
-action (stop). That is the default (``unknown="stop"``). A robot meets sensory states its
+What a network file stores for the controller (the event coding, one library per context,
+the baselines, the settings) is :class:`semnet_cli.lowlevel.model.LowLevelModel`; the
+next-action accuracy is :mod:`semnet_cli.lowlevel.evaluation`.
+
+Unseen events (``unknown``). docs/model.md §7 says: with no matching hypothesis, fall back
+to the safe action (stop): that is ``unknown="stop"``. A robot meets sensory states its
 demonstrations never showed, though, and a stopped robot usually keeps seeing the same
 unseen state, so it stays stopped. ``unknown="nearest"`` is an extension for closed-loop
 control: each library reads the history with every event it has never seen replaced by
 the most similar one it has (:meth:`semnet_cli.lowlevel.psl.PSL.nearest_known`: same action and
 gripper state first, then the fewest laser bins apart); ``unknown="nearest_sensory"``
 does the same by :func:`semnet_cli.lowlevel.events.sensory_distance` (the fewest percepts
-different first, the action last), which suits the percept codings. Recognition still
-scores every prediction against the event that really came.
+different first, the action last), which suits the percept codings. It is the default,
+:data:`DEFAULT_UNKNOWN` (docs/psl.md, docs/closed_loop.md). Recognition still scores every
+prediction against the event that really came.
 """
 
 from __future__ import annotations
@@ -42,16 +43,14 @@ from collections.abc import Hashable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from semnet_cli.errors import SemnetError
-from semnet_cli.lowlevel import psl_format
-from semnet_cli.lowlevel.baselines import BASELINE_NAMES, Baselines
-from semnet_cli.lowlevel.coding import EventCoding
 from semnet_cli.lowlevel.events import STOP, action_of
 from semnet_cli.lowlevel.psl import PSL
-from semnet_cli.lowlevel.psl_format import PSL_FORMAT_VERSION
 
 ARBITRATIONS = ("recognised", "weighted")
 UNKNOWN_POLICIES = ("stop", "nearest", "nearest_sensory")
+#: The one default of the ``unknown`` policy: of the controller here, of a network's
+#: ``low_level`` block when new, and when a block does not say (module docstring).
+DEFAULT_UNKNOWN = "nearest_sensory"
 #: The key of the normal-state library (learned from the history sessions) among the
 #: recognizer's libraries. Behaviour names cannot contain parentheses, so it never clashes.
 NORMAL = "(normal)"
@@ -141,7 +140,7 @@ class BehaviourRecognizer:
     event in place of every event it has never seen.
     """
 
-    def __init__(self, libraries: Mapping[str, PSL], half_life: float = 10.0, unknown: str = "stop") -> None:
+    def __init__(self, libraries: Mapping[str, PSL], half_life: float = 10.0, unknown: str = DEFAULT_UNKNOWN) -> None:
         if not (math.isfinite(half_life) and half_life > 0):
             raise ValueError(f"half_life must be a positive number of samples, got {half_life}")
         if unknown not in UNKNOWN_POLICIES:
@@ -238,7 +237,7 @@ class ContextController:
         half_life: float = 10.0,
         arbitration: str = "recognised",
         fallback_action: Any = STOP,
-        unknown: str = "stop",
+        unknown: str = DEFAULT_UNKNOWN,
         normal: PSL | None = None,
         attend: int = 0,
     ) -> None:
@@ -286,132 +285,10 @@ class ContextController:
             proposal = propose_action(self.libraries, {NORMAL: 1.0}, self.recognizer.histories, self.fallback_action)
             return Decision(None, proposal.action, proposal.fallback, proposal, recognition)
         selected = self.recognizer.recognise(candidates)
+        assert selected is not None  # there are candidates
         voters = candidates if self.arbitration == "weighted" else {selected: candidates[selected]}
         proposal = propose_action(self.libraries, voters, self.recognizer.histories, self.fallback_action)
         return Decision(selected, proposal.action, proposal.fallback, proposal, recognition)
 
     def reset(self) -> None:
         self.recognizer.reset()
-
-
-@dataclass
-class LowLevelModel:
-    """The low-level controller as learned: one PSL library per context, and how to use them.
-
-    All contexts share one :class:`EventCoding`, so their libraries read the same events and
-    can be compared by recognition. ``baselines`` are fitted on all demonstrations pooled,
-    for :class:`NextActionAccuracy`.
-    """
-
-    coding: EventCoding
-    libraries: dict[str, PSL]
-    baselines: Baselines
-    half_life: float = 10.0
-    arbitration: str = "recognised"
-    unknown: str = "stop"
-    normal: PSL | None = None  #: the normal-state library (see :class:`ContextController`)
-    attend: int = 0  #: see :class:`ContextController`
-
-    @classmethod
-    def train(
-        cls,
-        coding: EventCoding,
-        demonstrations: Mapping[str, Iterable[Sequence[Hashable]]],
-        max_length: int = 10,
-        seed: int | None = None,
-        **settings: Any,
-    ) -> LowLevelModel:
-        """One library per context from that context's demonstrations (event sequences);
-        ``settings`` are ``half_life``, ``arbitration`` and ``unknown``."""
-        demos = {name: [list(s) for s in seqs] for name, seqs in demonstrations.items()}
-        libraries = {name: PSL(max_length=max_length, seed=seed).fit(seqs) for name, seqs in sorted(demos.items())}
-        pooled = [s for name in sorted(demos) for s in demos[name]]
-        return cls(coding, libraries, Baselines.fit(pooled), **settings)
-
-    def controller(self) -> ContextController:
-        return ContextController(
-            self.libraries,
-            self.half_life,
-            self.arbitration,
-            unknown=self.unknown,
-            normal=self.normal,
-            attend=self.attend,
-        )
-
-    def to_dict(self) -> dict[str, Any]:
-        """Plain JSON/YAML data (libraries as :meth:`PSL.to_dict`), sorted by context name."""
-        return {
-            "version": PSL_FORMAT_VERSION,
-            "coding": self.coding.to_dict(),
-            "half_life": self.half_life,
-            "arbitration": self.arbitration,
-            "unknown": self.unknown,
-            "libraries": {name: psl_format.to_dict(self.libraries[name]) for name in sorted(self.libraries)},
-            "baselines": self.baselines.to_dict(),
-        }
-
-    @classmethod
-    def from_dict(cls, data: Any, source: str | None = None) -> LowLevelModel:
-        """Read :meth:`to_dict`'s data back; bad or newer data is a one-line SemnetError."""
-        if not isinstance(data, Mapping):
-            raise SemnetError("low-level controller (psl) must be a mapping", source)
-        version = data.get("version")
-        if isinstance(version, bool) or not isinstance(version, int) or version < 1:
-            raise SemnetError(f"low-level controller: version must be a whole number >= 1, got {version!r}", source)
-        if version > PSL_FORMAT_VERSION:
-            raise SemnetError(
-                f"low-level controller: version {version} is newer than this semnet reads ({PSL_FORMAT_VERSION})",
-                source,
-            )
-        libraries = data.get("libraries")
-        if not isinstance(libraries, Mapping):
-            raise SemnetError("low-level controller: libraries must map context names to PSL libraries", source)
-        half_life = data.get("half_life", 10.0)
-        if isinstance(half_life, bool) or not isinstance(half_life, (int, float)) or not half_life > 0:
-            raise SemnetError(f"low-level controller: half_life must be a positive number, got {half_life!r}", source)
-        for key, allowed in (("arbitration", ARBITRATIONS), ("unknown", UNKNOWN_POLICIES)):
-            if data.get(key, allowed[0]) not in allowed:
-                raise SemnetError(f"low-level controller: {key} must be one of {', '.join(allowed)}", source)
-        return cls(
-            coding=EventCoding.from_dict(data.get("coding"), source),
-            libraries={str(name): psl_format.from_dict(lib, source) for name, lib in libraries.items()},
-            baselines=Baselines.from_dict(data.get("baselines"), source),
-            half_life=float(half_life),
-            arbitration=data.get("arbitration", ARBITRATIONS[0]),
-            unknown=data.get("unknown", UNKNOWN_POLICIES[0]),
-        )
-
-
-class NextActionAccuracy:
-    """Streaming next-action accuracy of the controller and the baselines on one log.
-
-    Call :meth:`observe` once per sample with the sample's event (whose action is the
-    tutor's command) and the action the controller proposed for the next sample. Each
-    proposal is scored against the action of the following event; the baselines predict
-    from the same event. Only counters are kept, so a log of any length fits in memory.
-    """
-
-    def __init__(self, baselines: Baselines) -> None:
-        self.baselines = baselines
-        self.n = 0
-        self.correct = {name: 0 for name in ("psl", *BASELINE_NAMES)}
-        self._pending: dict[str, Any] | None = None
-
-    def observe(self, event: Hashable, proposed: Any) -> None:
-        actual = action_of(event)
-        if self._pending is not None:
-            self.n += 1
-            for name, predicted in self._pending.items():
-                self.correct[name] += predicted == actual
-        self._pending = {"psl": proposed, **self.baselines.predict_next(event)}
-
-    def reset(self) -> None:
-        """Forget the pending predictions (call between two runs; the counts are kept)."""
-        self._pending = None
-
-    def summary(self) -> dict[str, Any]:
-        """``{"n_predictions": n, "psl": acc, "most_frequent": acc, "markov_event": acc,
-        "markov_action": acc}``, accuracies in [0, 1] (0 with no prediction scored)."""
-        out: dict[str, Any] = {"n_predictions": self.n}
-        out.update({name: (c / self.n if self.n else 0.0) for name, c in self.correct.items()})
-        return out

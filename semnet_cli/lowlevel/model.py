@@ -1,355 +1,305 @@
-"""Connecting the low-level learner (PSL) to learning and performing.
+"""The low-level model as a network file stores it: the settings, one PSL library per
+context, and the normal-state library (docs/model.md §7, docs/psl.md, docs/closed_loop.md).
 
-``learn`` trains one PSL library per context from that context's demonstration sessions
-(their /scan and /cmd, resampled at the low-level rate) and stores it in the context, with
-the baselines fitted on the same events; the event coding and the controller's settings
-are stored once, in the network's ``low_level`` block, since all libraries must read the
-same events to be compared by behaviour recognition.
+A network file holds it in two places. The ``low_level`` block holds what every library
+shares: all contexts' libraries must read the same events to be compared by behaviour
+recognition, so the event coding is stored once, with the controller's settings:
 
-The low-level block has a sampling ``rate`` of its own (default 10 Hz), apart from the
-activation rate: the high-level contexts change over seconds (the paper's demo samples them
-at 1 Hz), sensory-motor control needs a tenth of a second. A block without ``rate`` (an
-older network file) samples at the activation rate, as it was learned. ``events:
-changes`` keeps one event per change of the binned state (:func:`events.drop_repeats`);
-``samples`` keeps one per sample.
+``version``
+    of the block (:data:`LOW_LEVEL_VERSION`); newer ones are refused.
+``rate``
+    samples per second of the low-level events (default 10 Hz), apart from the activation
+    rate: the high-level contexts change over seconds (the paper's demo samples them at
+    1 Hz), sensory-motor control needs a tenth of a second.
+``events``
+    ``changes`` keeps one event per change of the binned state
+    (:func:`semnet_cli.lowlevel.events.drop_repeats`); ``samples`` keeps one per sample.
+``coding``
+    the :class:`~semnet_cli.lowlevel.coding.EventCoding`.
+``max_length``, ``half_life``, ``arbitration``, ``unknown``, ``attend``
+    PSL's longest context, and the :class:`~semnet_cli.lowlevel.control.ContextController`'s
+    settings.
+``normal``
+    the normal-state library, learned from the history sessions (where the tutor drove
+    the robot with no task's object about): it drives the robot when no context is a
+    candidate.
 
-The history sessions, too, are the tutor driving the robot: their events train the
-*normal-state* library (``low_level.normal``), which drives the robot when no context is a
-candidate (see :class:`semnet_cli.lowlevel.control.ContextController`).
+Each context's ``psl`` block holds its own library (:class:`TrainedLibrary`: ``library``,
+``baselines`` fitted on the same events, and the counts ``events`` and ``hypotheses``).
+
+:class:`LowLevelModel` is both, typed: :meth:`LowLevelModel.to_dict` gives
+``{"low_level": block, "psl": {context: block}}`` and :meth:`LowLevelModel.from_dict`
+reads it back. New blocks get the defaults of :class:`LowLevelSettings`; a block from an
+older file that lacks a key reads as it was learned: without ``rate``, the activation
+rate; without ``events``, ``samples``; without ``attend``, false. Without ``unknown``
+(any file) it is :data:`~semnet_cli.lowlevel.control.DEFAULT_UNKNOWN`, the one default.
+
+Fitting (:meth:`TrainedLibrary.fit`, :meth:`LowLevelModel.fit`) works on event sequences
+and returns new objects; reading sessions is :mod:`semnet_cli.pipelines.train_lowlevel`'s.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
-from dataclasses import dataclass, field
+from collections.abc import Hashable, Mapping, Sequence
+from dataclasses import dataclass, field, fields
 from typing import Any
 
-from semnet_cli.core.learning import Context
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.mcap_log import summarize
 from semnet_cli.lowlevel import psl_format
 from semnet_cli.lowlevel.baselines import Baselines
-from semnet_cli.lowlevel.coding import PERCEPT_CODING, SECTOR_CODING, EventCoding
-from semnet_cli.lowlevel.control import ContextController, LowLevelModel
-from semnet_cli.lowlevel.events import drop_repeats, trim_idle
+from semnet_cli.lowlevel.coding import EventCoding
+from semnet_cli.lowlevel.control import ARBITRATIONS, DEFAULT_UNKNOWN, UNKNOWN_POLICIES, ContextController
 from semnet_cli.lowlevel.psl import PSL
-from semnet_cli.lowlevel.sampler import EventSampler, events_from_log, events_from_messages
+from semnet_cli.lowlevel.sampler import sample_period_ns
 
-DEFAULT_MAX_LENGTH = 10
-DEFAULT_RATE = 10.0
 LOW_LEVEL_VERSION = 1
+DEFAULT_RATE = 10.0
+DEFAULT_MAX_LENGTH = 10
+DEFAULT_HALF_LIFE = 10.0
 EVENT_MODES = ("changes", "samples")
-#: The ontology classes whose tags are rooms and fixed landmarks for :func:`ontology_coding`.
-ROOM_CLASS, FIXED_CLASS = "place", "furniture"
+#: The key of the normal-state library in the ``low_level`` block.
+NORMAL_KEY = "normal"
 
 
-def _descends(ontology: Any, node: str, cls: str) -> bool:
-    parents: dict[str, list[str]] = {}
-    for link in ontology.links:
-        if link.type == "is-a":
-            parents.setdefault(link.a, []).append(link.b)
-    seen, todo = set(), [node]
-    while todo:
-        n = todo.pop()
-        if n == cls:
-            return True
-        if n not in seen:
-            seen.add(n)
-            todo += parents.get(n, [])
-    return False
+def _is_number(value: Any) -> bool:
+    return not isinstance(value, bool) and isinstance(value, (int, float))
 
 
-def ontology_coding(ontology: Any) -> EventCoding:
-    """The event coding of a new network: :data:`semnet_cli.lowlevel.coding.PERCEPT_CODING`, with
-    the room tags (tags of nodes that are-a ``place``, sorted) and the fixed landmarks'
-    tags (``furniture``) from the ontology. An ontology without a ``place`` class gets
-    :data:`SECTOR_CODING` (the percept features need to know which tags are rooms)."""
-    from dataclasses import replace
-
-    if ontology is None or ROOM_CLASS not in getattr(ontology, "node_ids", ()):
-        return SECTOR_CODING
-    rooms = sorted(t for t, nodes in ontology.tags.items() if any(_descends(ontology, n, ROOM_CLASS) for n in nodes))
-    fixed = sorted(t for t, nodes in ontology.tags.items() if any(_descends(ontology, n, FIXED_CLASS) for n in nodes))
-    if not rooms:
-        return SECTOR_CODING
-    return replace(PERCEPT_CODING, room_tags=tuple(rooms), fixed_tags=tuple(fixed))
-
-
-def default_low_level(rate: float | None = None, ontology: Any = None) -> dict[str, Any]:
-    """The shared low-level settings of a new network."""
-    return {
-        "version": LOW_LEVEL_VERSION,
-        "rate": float(DEFAULT_RATE if rate is None else rate),
-        "events": "changes",
-        "coding": ontology_coding(ontology).to_dict(),
-        "max_length": DEFAULT_MAX_LENGTH,
-        "half_life": 10.0,
-        "arbitration": "recognised",
-        "unknown": "nearest_sensory",
-        "attend": True,
-    }
-
-
-def check_rate(rate: float | None, what: str = "--psl-rate") -> None:
-    """A low-level rate must be a positive, finite number of samples per second."""
-    if rate is not None and (
-        isinstance(rate, bool) or not isinstance(rate, (int, float)) or not (math.isfinite(rate) and rate > 0)
-    ):
+def check_rate(rate: Any, what: str) -> None:
+    """A low-level rate must be a positive, finite number of samples per second (``what``
+    names it in the SemnetError)."""
+    if rate is not None and not (_is_number(rate) and math.isfinite(rate) and rate > 0):
         raise SemnetError(f"{what} must be a positive number of samples per second, got {rate!r}")
 
 
-def low_level_rate(settings: dict[str, Any], activation_rate: float) -> float:
-    """The rate a low-level block samples at (an older block without one: the activation rate)."""
-    rate = settings.get("rate", activation_rate)
-    check_rate(rate, "low_level rate")
-    return float(rate)
-
-
-def _has_commands(path: str) -> bool:
-    return any(t.topic == "/cmd" and t.count > 0 for t in summarize(path).topics)
-
-
-def session_events(path: str, rate: float, coding: EventCoding, mode: str) -> list[Any]:
-    """The low-level events of one session log, as PSL is trained on them."""
-    events = events_from_log(path, rate, coding)
-    return drop_repeats(events) if mode == "changes" else events
-
-
-def _settings(network: Any, rate: float | None) -> dict[str, Any]:
-    check_rate(rate)
-    if network.low_level is None:
-        network.low_level = default_low_level(rate, getattr(network, "ontology", None))
-        return network.low_level
-    settings = network.low_level
-    current = low_level_rate(settings, network.params.rate)
-    if rate is not None and float(rate) != current:
-        raise SemnetError(
-            f"the network's PSL libraries sample at {current:g} Hz, not {float(rate):g} Hz; "
-            "use --replace to learn a new network, or the same --psl-rate"
-        )
-    settings.setdefault("rate", current)
-    if settings.get("events", "samples") not in EVENT_MODES:
-        raise SemnetError(f"low_level events must be one of {', '.join(EVENT_MODES)}", network.source)
-    return settings
-
-
-def train_low_level(
-    network: Any,
-    contexts: list[Context],
-    by_behavior: dict[str, list[str]],
-    history: list[str] | None = None,
-    rate: float | None = None,
-) -> list[str]:
-    """Train the PSL library of each newly learned context from its demonstration sessions
-    (``by_behavior``: behaviour -> session paths), and the normal-state library from the
-    history sessions, at the low-level rate; returns warnings."""
-    warnings: list[str] = []
-    settings = _settings(network, rate)
-    rate_hz = float(settings["rate"])
-    mode = str(settings.get("events", "samples"))
-    coding = EventCoding.from_dict(settings["coding"], network.source)
-    max_length = int(settings["max_length"])
-    for context in contexts:
-        usable = [p for p in by_behavior.get(context.name, []) if _has_commands(p)]
-        if not usable:
-            warnings.append(f"context '{context.name}': its demonstrations hold no /cmd, so it has no PSL library")
-            context.psl = None
-            continue
-        context.psl = _library_block([trim_idle(session_events(p, rate_hz, coding, mode)) for p in usable], max_length)
-    usable_history = [p for p in (history or []) if _has_commands(p)]
-    normal = [session_events(p, rate_hz, coding, mode) for p in usable_history]
-    if usable_history and settings.get("attend", False):
-        normal += _before_contexts(
-            network, [p for ps in by_behavior.values() for p in ps if _has_commands(p)], rate_hz, coding, mode
-        )
-    if normal:
-        settings["normal"] = _library_block(normal, max_length)
-    return warnings
-
-
-def _before_contexts(network: Any, demos: list[str], rate: float, coding: EventCoding, mode: str) -> list[list[Any]]:
-    """The part of each demonstration before any context of the network was a candidate.
-
-    The tutor was then acting in what the robot would see as the normal state (no context
-    triggered yet: for the demo, approaching an object whose tag has just been read), so
-    these events train the normal-state library beside the history sessions. Activation
-    runs over the session as ``perform`` would (same parameters and sampling)."""
-    from semnet_cli.core.activation import ActivationEngine
-    from semnet_cli.core.perception import Perception, iter_samples
-    from semnet_cli.io.mcap_log import RAW_TOPICS, read_messages
-
-    arrays = [(network.weight_arrays(n), c.a_max, c.threshold) for n, c in sorted(network.contexts.items())]
-    out = []
-    for path in sorted(demos):
-        messages = list(read_messages(path, RAW_TOPICS))
-        if not messages:
-            continue
-        perception = Perception(network.ontology, network.params, path)
-        engine = ActivationEngine(network.ontology, network.params)
-        engine.reset()
-        start = None
-        for sample in iter_samples(iter(messages), network.params.period_ns):
-            sources, stimulus = perception.sources(sample)
-            engine.step(sources, stimulus)
-            if any(
-                a_max > 0 and float(weights @ engine.activation[index]) / a_max >= threshold
-                for (index, weights), a_max, threshold in arrays
-            ):
-                start = sample.t_ns
-                break
-        if start is None:
-            continue
-        prefix = [m for m in messages if m.t_ns < start]
-        if prefix:
-            events = events_from_messages(prefix, rate, coding)
-            out.append(drop_repeats(events) if mode == "changes" else events)
-    return out
-
-
-def _library_block(sequences: list[list[Any]], max_length: int) -> dict[str, Any]:
-    library = PSL(max_length=max_length).fit(sequences)
-    return {
-        "library": psl_format.to_dict(library),
-        "baselines": Baselines.fit(sequences).to_dict(),
-        "events": sum(len(s) for s in sequences),
-        "hypotheses": library.size,
-    }
-
-
-@dataclass
-class LowLevel:
-    """What ``perform`` and the closed loop need of the low-level controller."""
+@dataclass(frozen=True)
+class LowLevelSettings:
+    """What every library of a network shares: the ``low_level`` block without ``normal``
+    (module docstring). The defaults are those of a new network."""
 
     coding: EventCoding
-    controller: ContextController
-    baselines: dict[str, Baselines]
-    sizes: dict[str, int] = field(default_factory=dict)
     rate: float = DEFAULT_RATE  #: samples per second of the low-level events
-    changes_only: bool = False  #: True: the controller steps only when the event changes
+    events: str = "changes"  #: ``changes`` or ``samples`` (module docstring)
+    max_length: int = DEFAULT_MAX_LENGTH  #: PSL's longest context
+    half_life: float = DEFAULT_HALF_LIFE  #: of behaviour recognition, in controller steps
+    arbitration: str = ARBITRATIONS[0]  #: see :class:`~semnet_cli.lowlevel.control.ContextController`
+    unknown: str = DEFAULT_UNKNOWN  #: what an unseen event does (:mod:`semnet_cli.lowlevel.control`)
+    attend: bool = True  #: the normal state stops at an object percept it never saw
+    version: int = field(default=LOW_LEVEL_VERSION, repr=False)
+
+    def __post_init__(self) -> None:
+        problems = self.problems()
+        if problems:
+            raise ValueError("; ".join(problems))
+
+    def problems(self) -> list[str]:
+        """Every invalid setting, as short sentences."""
+        out = []
+        if not (_is_number(self.rate) and math.isfinite(self.rate) and self.rate > 0):
+            out.append(f"rate must be a positive number of samples per second, got {self.rate!r}")
+        if self.events not in EVENT_MODES:
+            out.append(f"events must be one of {', '.join(EVENT_MODES)}, got {self.events!r}")
+        if isinstance(self.max_length, bool) or not isinstance(self.max_length, int) or self.max_length < 1:
+            out.append(f"max_length must be a whole number >= 1, got {self.max_length!r}")
+        if not (_is_number(self.half_life) and math.isfinite(self.half_life) and self.half_life > 0):
+            out.append(f"half_life must be a positive number of samples, got {self.half_life!r}")
+        if self.arbitration not in ARBITRATIONS:
+            out.append(f"arbitration must be one of {', '.join(ARBITRATIONS)}, got {self.arbitration!r}")
+        if self.unknown not in UNKNOWN_POLICIES:
+            out.append(f"unknown must be one of {', '.join(UNKNOWN_POLICIES)}, got {self.unknown!r}")
+        if isinstance(self.version, bool) or not isinstance(self.version, int) or self.version < 1:
+            out.append(f"version must be a whole number >= 1, got {self.version!r}")
+        return out
 
     @property
     def period_ns(self) -> int:
-        return max(1, round(1e9 / self.rate))
+        """The low-level sampling period in whole nanoseconds."""
+        return sample_period_ns(self.rate)
 
+    @property
+    def changes_only(self) -> bool:
+        """True: one event per change, so the controller steps only when the event changes."""
+        return self.events == "changes"
 
-def model_from_network(network: Any) -> LowLevel | None:
-    """The controller of a network whose every context has a PSL library, else None."""
-    if network.low_level is None or not network.contexts:
-        return None
-    if any(ctx.psl is None for ctx in network.contexts.values()):
-        return None
-    settings = network.low_level
-    try:
-        coding = EventCoding.from_dict(settings.get("coding"), network.source)
-        libraries = {
-            name: psl_format.from_dict(ctx.psl["library"], network.source) for name, ctx in network.contexts.items()
+    def to_dict(self) -> dict[str, Any]:
+        """The ``low_level`` block's settings, in the order of the network file."""
+        return {
+            "version": self.version,
+            "rate": float(self.rate),
+            "events": self.events,
+            "coding": self.coding.to_dict(),
+            "max_length": self.max_length,
+            "half_life": float(self.half_life),
+            "arbitration": self.arbitration,
+            "unknown": self.unknown,
+            "attend": self.attend,
         }
-        baselines = {
-            name: Baselines.from_dict(ctx.psl["baselines"], network.source) for name, ctx in network.contexts.items()
-        }
-        normal = psl_format.from_dict(settings["normal"]["library"], network.source) if "normal" in settings else None
-    except (KeyError, TypeError) as exc:
-        raise SemnetError(f"broken PSL block in network file ({exc})", network.source) from None
-    mode = settings.get("events", "samples")
-    if mode not in EVENT_MODES:
-        raise SemnetError(f"low_level events must be one of {', '.join(EVENT_MODES)}, got {mode!r}", network.source)
-    model = LowLevelModel(
-        coding,
-        libraries,
-        next(iter(baselines.values())),
-        half_life=float(settings.get("half_life", 10.0)),
-        arbitration=str(settings.get("arbitration", "recognised")),
-        unknown=str(settings.get("unknown", "nearest")),
-        normal=normal,
-        attend=1 if settings.get("attend", False) and coding.object_edges else 0,
-    )
-    sizes = {n: lib.size for n, lib in libraries.items()}
-    return LowLevel(
-        coding, model.controller(), baselines, sizes, low_level_rate(settings, network.params.rate), mode == "changes"
-    )
+
+    @classmethod
+    def from_dict(cls, data: Any, activation_rate: float, source: str | None = None) -> LowLevelSettings:
+        """Read :meth:`to_dict`'s data back (a key missing from an older file reads as the
+        module docstring says; ``activation_rate`` is the rate of a block without one); bad
+        data is a one-line SemnetError. A ``normal`` key is left to :class:`LowLevelModel`."""
+        if not isinstance(data, Mapping):
+            raise SemnetError("low_level must be a mapping", source)
+        known = {f.name for f in fields(cls)} | {NORMAL_KEY}
+        unknown = sorted(str(k) for k in data if k not in known)
+        if unknown:
+            raise SemnetError(f"low_level: unknown key(s) {', '.join(unknown)}", source)
+        version = data.get("version", LOW_LEVEL_VERSION)
+        if isinstance(version, int) and not isinstance(version, bool) and version > LOW_LEVEL_VERSION:
+            raise SemnetError(
+                f"low_level: version {version} is newer than this semnet reads ({LOW_LEVEL_VERSION}); upgrade semnet",
+                source,
+            )
+        if "coding" not in data:
+            raise SemnetError("low_level: the event coding (coding) is missing", source)
+        coding = EventCoding.from_dict(data["coding"], source)
+        rate = data.get("rate", activation_rate)
+        check_rate(rate, "low_level rate")
+        if "half_life" in data and not _is_number(data["half_life"]):
+            raise SemnetError(f"low_level: half_life must be a number, got {data['half_life']!r}", source)
+        if not isinstance(data.get("attend", False), bool):
+            raise SemnetError(f"low_level: attend must be true or false, got {data['attend']!r}", source)
+        try:
+            return cls(
+                coding=coding,
+                rate=float(rate),
+                events=data.get("events", "samples"),
+                max_length=data.get("max_length", DEFAULT_MAX_LENGTH),
+                half_life=float(data.get("half_life", DEFAULT_HALF_LIFE)),
+                arbitration=data.get("arbitration", ARBITRATIONS[0]),
+                unknown=data.get("unknown", DEFAULT_UNKNOWN),
+                attend=data.get("attend", False),
+                version=version,
+            )
+        except ValueError as exc:
+            raise SemnetError(f"low_level: {exc}", source) from None
 
 
 @dataclass(frozen=True)
-class Tick:
-    """One low-level sample: its event, the controller's decision, and whether it stepped."""
+class TrainedLibrary:
+    """One PSL library with the baselines fitted on the same events: a context's ``psl``
+    block, or the ``low_level`` block's ``normal``."""
 
-    t_ns: int
-    event: Any
-    decision: Any  #: a :class:`semnet_cli.lowlevel.control.Decision`
-    new_event: bool  #: False when the event repeated the last one (``events: changes``)
+    psl: PSL
+    baselines: Baselines
+    events: int  #: how many events it was trained on
 
-
-@dataclass
-class TickGrid:
-    """The low-level sample times of one run: ``t0 + k * period`` (``t0``: the run's first
-    message), as :func:`semnet_cli.lowlevel.sampler.events_from_messages` samples for training."""
-
-    period_ns: int
-    t0_ns: int | None = None
-    count: int = 0
-    last_emitted_ns: int | None = None
+    @classmethod
+    def fit(cls, sequences: Sequence[Sequence[Hashable]], max_length: int) -> TrainedLibrary:
+        """PSL and the baselines fitted on the same event sequences (one per demonstration)."""
+        library = PSL(max_length=max_length).fit(sequences)
+        return cls(library, Baselines.fit(sequences), sum(len(s) for s in sequences))
 
     @property
-    def next_ns(self) -> int:
-        assert self.t0_ns is not None
-        return self.t0_ns + self.count * self.period_ns
+    def hypotheses(self) -> int:
+        return self.psl.size
 
-    def start(self, t0_ns: int) -> None:
-        self.t0_ns, self.count, self.last_emitted_ns = t0_ns, 0, None
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "library": psl_format.to_dict(self.psl),
+            "baselines": self.baselines.to_dict(),
+            "events": self.events,
+            "hypotheses": self.hypotheses,
+        }
 
-    def due(self, t_ns: int, inclusive: bool) -> Iterator[int]:
-        """The sample times before ``t_ns`` (or at it, when ``inclusive``) not yet given out."""
-        if self.t0_ns is None:
-            return
-        while self.next_ns < t_ns or (inclusive and self.next_ns == t_ns):
-            self.last_emitted_ns = self.next_ns
-            self.count += 1
-            yield self.last_emitted_ns
+    @classmethod
+    def from_dict(cls, data: Any, source: str | None = None, where: str = "psl") -> TrainedLibrary:
+        """Read :meth:`to_dict`'s data back (``hypotheses`` is the library's size, so it is
+        not read); bad data is a one-line SemnetError naming ``where``."""
+        if not isinstance(data, Mapping):
+            raise SemnetError(f"broken PSL block in network file ({where} must be a mapping)", source)
+        for key in ("library", "baselines"):
+            if key not in data:
+                raise SemnetError(f"broken PSL block in network file ({where} has no {key!r})", source)
+        events = data.get("events", 0)
+        if isinstance(events, bool) or not isinstance(events, int) or events < 0:
+            raise SemnetError(f"broken PSL block in network file ({where}: events must be a count)", source)
+        return cls(
+            psl_format.from_dict(data["library"], source), Baselines.from_dict(data["baselines"], source), events
+        )
 
-    def final(self, last_message_ns: int) -> int | None:
-        """The closing sample (the first at or after the run's last message), when still due."""
-        if self.t0_ns is None or (self.last_emitted_ns is not None and self.last_emitted_ns >= last_message_ns):
-            return None
-        self.last_emitted_ns = self.next_ns
-        self.count += 1
-        return self.last_emitted_ns
 
+@dataclass(frozen=True)
+class LowLevelModel:
+    """The low-level controller as learned (module docstring): the shared settings, the
+    library of each context that has one, and the normal-state library."""
 
-class LowLevelDriver:
-    """Runs a :class:`LowLevel` controller tick by tick, as ``learn`` sampled its events.
+    settings: LowLevelSettings
+    libraries: Mapping[str, TrainedLibrary] = field(default_factory=dict)  #: context name -> its library
+    normal: TrainedLibrary | None = None
 
-    Feed every message with :meth:`take` (time order); at each low-level sample call
-    :meth:`tick` with the candidate contexts of the latest activation sample. With one
-    event per change, a repeated event does not step the controller: the last decision
-    stands, unless the candidate contexts changed (then it is taken again on the same
-    events), so a context that triggers while the robot's state stays the same still
-    takes over at once.
-    """
+    @classmethod
+    def fit(
+        cls,
+        settings: LowLevelSettings,
+        demonstrations: Mapping[str, Sequence[Sequence[Hashable]]],
+        normal: Sequence[Sequence[Hashable]] = (),
+    ) -> LowLevelModel:
+        """One library per context from that context's demonstrations (event sequences),
+        and the normal-state library from ``normal`` (none when it is empty)."""
+        libraries = {name: TrainedLibrary.fit(seqs, settings.max_length) for name, seqs in demonstrations.items()}
+        return cls(settings, libraries, TrainedLibrary.fit(normal, settings.max_length) if normal else None)
 
-    def __init__(self, low: LowLevel) -> None:
-        self.low = low
-        self.sampler = EventSampler(low.coding)
-        self._last_event: Any = None
-        self._last_candidates: tuple[str, ...] | None = None
-        self._decision: Any = None
+    @property
+    def period_ns(self) -> int:
+        return self.settings.period_ns
 
-    def reset(self) -> None:
-        """A new run: forget the stream and the controller's history."""
-        self.sampler.reset()
-        self.low.controller.reset()
-        self._last_event = self._decision = self._last_candidates = None
+    @property
+    def rate(self) -> float:
+        return self.settings.rate
 
-    def take(self, message: Any) -> None:
-        self.sampler.take(message)
+    @property
+    def changes_only(self) -> bool:
+        return self.settings.changes_only
 
-    def tick(self, t_ns: int, candidates: dict[str, float]) -> Tick:
-        event = self.sampler.event(t_ns)
-        names = tuple(sorted(candidates))
-        new = self._decision is None or not self.low.changes_only or event != self._last_event
-        if new:
-            self._decision = self.low.controller.step(event, candidates)
-        elif names != self._last_candidates:
-            self._decision = self.low.controller.decide(candidates)
-        self._last_event, self._last_candidates = event, names
-        return Tick(t_ns, event, self._decision, new)
+    @property
+    def coding(self) -> EventCoding:
+        return self.settings.coding
+
+    def baselines(self, context: str) -> Baselines | None:
+        """The baselines fitted beside ``context``'s library (None without one)."""
+        library = self.libraries.get(context)
+        return None if library is None else library.baselines
+
+    def controller(self) -> ContextController:
+        """A fresh controller over the libraries (``attend`` needs the coding's object
+        percept: it is the last sensory value the normal state must know)."""
+        settings = self.settings
+        return ContextController(
+            {name: library.psl for name, library in self.libraries.items()},
+            settings.half_life,
+            settings.arbitration,
+            unknown=settings.unknown,
+            normal=None if self.normal is None else self.normal.psl,
+            attend=1 if settings.attend and settings.coding.object_edges else 0,
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """``{"low_level": the network's low_level block, "psl": {context: its psl block}}``."""
+        low_level = self.settings.to_dict()
+        if self.normal is not None:
+            low_level[NORMAL_KEY] = self.normal.to_dict()
+        return {"low_level": low_level, "psl": {name: library.to_dict() for name, library in self.libraries.items()}}
+
+    @classmethod
+    def from_dict(cls, data: Any, activation_rate: float, source: str | None = None) -> LowLevelModel:
+        """Read :meth:`to_dict`'s data back; ``psl`` may hold only some contexts (or none).
+        ``activation_rate`` is the rate of an older block without one. Bad data is a
+        one-line SemnetError."""
+        if not isinstance(data, Mapping) or not isinstance(data.get("psl", {}), Mapping):
+            raise SemnetError("low-level model: expected {low_level: ..., psl: {context: ...}}", source)
+        low_level = data.get("low_level")
+        settings = LowLevelSettings.from_dict(low_level, activation_rate, source)
+        assert isinstance(low_level, Mapping)
+        normal = low_level.get(NORMAL_KEY)
+        return cls(
+            settings,
+            {
+                str(name): TrainedLibrary.from_dict(block, source, f"contexts.{name}.psl")
+                for name, block in data.get("psl", {}).items()
+            },
+            None if normal is None else TrainedLibrary.from_dict(normal, source, "low_level.normal"),
+        )

@@ -12,12 +12,11 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.mcap_log import LogMessage, read_messages
-from semnet_cli.io.topics import CMD_TOPIC, RAW_TOPICS, RFID_TOPIC, SCAN_TOPIC
+from semnet_cli.io.mcap_log import LogMessage
+from semnet_cli.io.topics import CMD_TOPIC, RFID_TOPIC, SCAN_TOPIC
 from semnet_cli.lowlevel.coding import EventCoding
 from semnet_cli.lowlevel.events import GRIPPER_STATES, Event
 
@@ -129,12 +128,3 @@ def events_from_messages(messages: Iterable[LogMessage], rate_hz: float, coding:
     if t0 is not None:  # every sample before the last message is out: add the first one at or after it
         events.append(sampler.event(next_sample))
     return events
-
-
-def events_from_log(path: str | Path, rate_hz: float, coding: EventCoding) -> list[Event]:
-    """The events of a (raw or session) MCAP log, sampled from its raw topics.
-
-    Only the raw sensor topics are read (:data:`semnet_cli.io.topics.RAW_TOPICS`), so ``t0`` is
-    the first raw message, as when the session was recorded.
-    """
-    return events_from_messages(read_messages(path, RAW_TOPICS), rate_hz, coding)

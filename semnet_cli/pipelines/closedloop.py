@@ -35,7 +35,8 @@ from semnet_cli.core.network import Network
 from semnet_cli.core.perception import RFID_TOPIC, Perception, Sample
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import ACTION_TOPIC, ACTIVATION_TOPIC, CONTEXTS_TOPIC, NS_PER_S, LogMessage, LogWriter
-from semnet_cli.lowlevel.model import LowLevelDriver, Tick
+from semnet_cli.lowlevel.driver import LowLevelDriver, Tick
+from semnet_cli.pipelines.lowlevel_model import network_low_level
 from semnet_cli.pipelines.perform import (
     ContextRecognizer,
     ContextReport,
@@ -134,7 +135,7 @@ class ClosedLoop:
     """One closed-loop run; :meth:`run` steps it to the end (see the module docstring)."""
 
     def __init__(self, network: Network, world: World, situation: str, seed: int, task: str | None = None) -> None:
-        low = network.controller_model()
+        low = network_low_level(network)
         if low is None:
             raise SemnetError(
                 "the network has no PSL library for every context: learn it from demonstrations with /cmd",
@@ -250,10 +251,7 @@ class ClosedLoop:
         item: SampleActivation,
         writer: LogWriter | None,
     ) -> None:
-        if tick is not None:
-            selected = tick.decision.selected
-        else:
-            selected = self.low.controller.recognizer.recognise(candidates) if candidates else None
+        selected = tick.decision.selected if tick is not None else self.driver.recognise(candidates)
         update_reports(self.reports, states, selected, t_ns)
         period_s = self.network.params.period_ns / NS_PER_S
         extend_recognition(self.segments, selected, t_ns / NS_PER_S, period_s)

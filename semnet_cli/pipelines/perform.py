@@ -19,8 +19,10 @@ import numpy as np
 
 from semnet_cli.core.network import Network
 from semnet_cli.io.mcap_log import ACTION_TOPIC, ACTIVATION_TOPIC, CONTEXTS_TOPIC, NS_PER_S, LogWriter
+from semnet_cli.lowlevel.driver import LowLevelDriver, Tick, TickGrid
 from semnet_cli.lowlevel.evaluation import ActionAccuracy
-from semnet_cli.lowlevel.model import LowLevel, LowLevelDriver, Tick, TickGrid
+from semnet_cli.lowlevel.model import LowLevelModel
+from semnet_cli.pipelines.lowlevel_model import network_low_level
 from semnet_cli.pipelines.record import (
     SEMNET_TOPIC_PREFIX,
     InputRun,
@@ -152,12 +154,12 @@ class LowLevelPass:
     which need not be the activation grid (the paper's demo samples activation at 1 Hz).
     Between two activation samples a tick uses the candidate contexts of the latest
     activation sample at or before it. A tick at time t is taken once every message up to
-    t has been read, exactly as :func:`semnet_cli.lowlevel.events.events_from_messages` sampled the
+    t has been read, exactly as :func:`semnet_cli.lowlevel.sampler.events_from_messages` sampled the
     demonstrations for training; the run's last tick is the first at or after its last
     message.
     """
 
-    def __init__(self, low: LowLevel) -> None:
+    def __init__(self, low: LowLevelModel) -> None:
         self.low = low
         self.driver = LowLevelDriver(low)
         self.grid = TickGrid(low.period_ns)
@@ -210,7 +212,7 @@ class LowLevelPass:
                 self._tick(t)
         if self.last_tick is not None and self.last_tick.t_ns == sample.t_ns:
             return self.last_tick.decision.selected
-        return self.low.controller.recognizer.recognise(candidates) if candidates else None
+        return self.driver.recognise(candidates)
 
     def _candidates_at(self, t_ns: int) -> tuple[int, dict[str, float]]:
         for t, no, candidates in reversed(self.samples):
@@ -227,7 +229,7 @@ class LowLevelPass:
             self.accuracy.observe(
                 tick.event,
                 decision.action if selected else None,
-                self.low.baselines.get(selected) if selected else None,
+                self.low.baselines(selected) if selected else None,
             )
         self.pending.append(
             (
@@ -266,7 +268,7 @@ def perform_log(
     stats = RunStats()
     runs: Iterable[InputRun] = (open_input(name) for name in inputs)
     writer = LogWriter(out) if out else None
-    low = network.controller_model()
+    low = network_low_level(network)
     lowpass = LowLevelPass(low) if low is not None else None
     segments: list[Segment] = []
     period_s = network.params.period_ns / NS_PER_S

@@ -1,0 +1,110 @@
+"""Stepping the low-level controller tick by tick over a message stream (docs/model.md §7,
+docs/closed_loop.md).
+
+``perform`` and the closed loop read messages in time order; at each low-level sample
+time (:class:`TickGrid`) the :class:`LowLevelDriver` encodes the sample's event exactly as
+training sampled it and lets the controller decide (:class:`Tick`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+from semnet_cli.io.mcap_log import LogMessage
+from semnet_cli.lowlevel.control import Decision
+from semnet_cli.lowlevel.events import Event
+from semnet_cli.lowlevel.model import LowLevelModel
+from semnet_cli.lowlevel.sampler import EventSampler
+
+
+@dataclass(frozen=True)
+class Tick:
+    """One low-level sample: its event, the controller's decision, and whether it stepped."""
+
+    t_ns: int
+    event: Event
+    decision: Decision
+    new_event: bool  #: False when the event repeated the last one (``events: changes``)
+
+
+@dataclass
+class TickGrid:
+    """The low-level sample times of one run: ``t0 + k * period`` (``t0``: the run's first
+    message), as :func:`semnet_cli.lowlevel.sampler.events_from_messages` samples for training."""
+
+    period_ns: int
+    t0_ns: int | None = None
+    count: int = 0
+    last_emitted_ns: int | None = None
+
+    @property
+    def next_ns(self) -> int:
+        assert self.t0_ns is not None
+        return self.t0_ns + self.count * self.period_ns
+
+    def start(self, t0_ns: int) -> None:
+        self.t0_ns, self.count, self.last_emitted_ns = t0_ns, 0, None
+
+    def due(self, t_ns: int, inclusive: bool) -> Iterator[int]:
+        """The sample times before ``t_ns`` (or at it, when ``inclusive``) not yet given out."""
+        if self.t0_ns is None:
+            return
+        while self.next_ns < t_ns or (inclusive and self.next_ns == t_ns):
+            self.last_emitted_ns = self.next_ns
+            self.count += 1
+            yield self.last_emitted_ns
+
+    def final(self, last_message_ns: int) -> int | None:
+        """The closing sample (the first at or after the run's last message), when still due."""
+        if self.t0_ns is None or (self.last_emitted_ns is not None and self.last_emitted_ns >= last_message_ns):
+            return None
+        self.last_emitted_ns = self.next_ns
+        self.count += 1
+        return self.last_emitted_ns
+
+
+class LowLevelDriver:
+    """Runs the controller of a :class:`~semnet_cli.lowlevel.model.LowLevelModel` tick by
+    tick, as ``learn`` sampled its events.
+
+    Feed every message with :meth:`take` (time order); at each low-level sample call
+    :meth:`tick` with the candidate contexts of the latest activation sample. With one
+    event per change, a repeated event does not step the controller: the last decision
+    stands, unless the candidate contexts changed (then it is taken again on the same
+    events), so a context that triggers while the robot's state stays the same still
+    takes over at once.
+    """
+
+    def __init__(self, model: LowLevelModel) -> None:
+        self.model = model
+        self.controller = model.controller()
+        self.sampler = EventSampler(model.coding)
+        self._last_event: Event | None = None
+        self._last_candidates: tuple[str, ...] | None = None
+        self._decision: Decision | None = None
+
+    def reset(self) -> None:
+        """A new run: forget the stream and the controller's history."""
+        self.sampler.reset()
+        self.controller.reset()
+        self._last_event = self._decision = self._last_candidates = None
+
+    def take(self, message: LogMessage) -> None:
+        self.sampler.take(message)
+
+    def tick(self, t_ns: int, candidates: dict[str, float]) -> Tick:
+        event = self.sampler.event(t_ns)
+        names = tuple(sorted(candidates))
+        new = self._decision is None or not self.model.changes_only or event != self._last_event
+        if new:
+            self._decision = self.controller.step(event, candidates)
+        elif names != self._last_candidates:
+            self._decision = self.controller.decide(candidates)
+        assert self._decision is not None
+        self._last_event, self._last_candidates = event, names
+        return Tick(t_ns, event, self._decision, new)
+
+    def recognise(self, candidates: dict[str, float]) -> str | None:
+        """The candidate whose library predicted best so far (None without candidates)."""
+        return self.controller.recognizer.recognise(candidates) if candidates else None
