@@ -41,11 +41,6 @@ class Event(NamedTuple):
     gripper: str
     action: str
 
-    @property
-    def sensory(self) -> tuple[tuple[int, ...], str]:
-        """The sensory part: what the robot perceived (laser sectors and gripper state)."""
-        return (self.sectors, self.gripper)
-
 
 def action_of(event: Any) -> Any:
     """The motor part of an event.
