@@ -314,6 +314,27 @@ def test_learn_trains_a_psl_library_and_perform_proposes_actions(learned, semnet
     assert [a["new_event"] for a in actions[:3]] == [True, True, False]
 
 
+def test_training_the_low_level_returns_new_blocks_and_changes_nothing(learned):
+    """pipelines.train_lowlevel gives learn the blocks it stores; the network and its
+    contexts are left as they were (learn assigns the returned blocks itself)."""
+    import copy
+
+    from semnet_cli.core.network import load_network
+    from semnet_cli.pipelines.lowlevel_model import network_low_level
+    from semnet_cli.pipelines.train_lowlevel import train_low_level
+
+    d, _ = learned
+    network = load_network(d / "net.yaml")
+    before = copy.deepcopy(network.to_dict())
+    demos = {"moving_object": [str(d / "demo.mcap")]}
+    trained = train_low_level(network, list(network.contexts.values()), demos, [str(d / "history.mcap")])
+    assert network.to_dict() == before
+    assert trained.low_level == before["low_level"] and trained.warnings == []
+    assert trained.psl == {"moving_object": before["contexts"]["moving_object"]["psl"]}
+    model = network_low_level(network)
+    assert model is not None and model.to_dict() == {"low_level": before["low_level"], "psl": trained.psl}
+
+
 def test_psl_rate_of_its_own(learned, tmp_path, semnet):
     """--psl-rate 5 with activation at 10 Hz: 11 low-level ticks (every 0.2 s) over 21 activation samples."""
     d, _ = learned
