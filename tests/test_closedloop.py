@@ -20,12 +20,15 @@ from semnet_cli.core.statistics import LearnSettings
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import read_messages, summarize
 from semnet_cli.io.messages import LogMessage
-from semnet_cli.lowlevel.events import EventCoding, EventSampler, drop_repeats, events_from_log, events_from_messages
+from semnet_cli.lowlevel.coding import EventCoding
+from semnet_cli.lowlevel.events import drop_repeats
+from semnet_cli.lowlevel.sampler import EventSampler, events_from_messages
 from semnet_cli.pipelines.closedloop import run_closed_loop, task_of
 from semnet_cli.pipelines.learn import learn_network
 from semnet_cli.pipelines.perform import perform_log
 from semnet_cli.pipelines.record import record_session
 from semnet_cli.pipelines.simulate import simulate
+from semnet_cli.pipelines.train_lowlevel import events_from_log
 from semnet_cli.sim.simulation import Simulation
 from semnet_cli.sim.tutors import SCRIPT_GOALS
 from semnet_cli.sim.world_file import load_world

@@ -38,7 +38,8 @@ from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import ACTION_TOPIC, ACTIVATION_TOPIC, CONTEXTS_TOPIC, LogWriter
 from semnet_cli.io.messages import NS_PER_S, LogMessage
 from semnet_cli.io.sampling import RFID_TOPIC, Sample
-from semnet_cli.lowlevel.model import LowLevelDriver, Tick, model_from_network
+from semnet_cli.lowlevel.driver import LowLevelDriver, Tick
+from semnet_cli.pipelines.lowlevel_model import network_low_level
 from semnet_cli.pipelines.simulate import load_checked_world
 from semnet_cli.pipelines.stream import SampleActivation, activation_message
 from semnet_cli.sim.foxglove import FOXGLOVE_LASER_SCAN_SCHEMA, FOXGLOVE_SCAN_TOPIC
@@ -125,7 +126,7 @@ class ClosedLoop:
     """One closed-loop run; :meth:`run` steps it to the end (see the module docstring)."""
 
     def __init__(self, network: Network, world: World, situation: str, seed: int, task: str | None = None) -> None:
-        low = model_from_network(network)
+        low = network_low_level(network)
         if low is None:
             raise SemnetError(
                 "the network has no PSL library for every context: learn it from demonstrations with /cmd",
@@ -241,10 +242,7 @@ class ClosedLoop:
         item: SampleActivation,
         writer: LogWriter | None,
     ) -> None:
-        if tick is not None:
-            selected = tick.decision.selected
-        else:
-            selected = self.low.controller.recognizer.recognise(candidates) if candidates else None
+        selected = tick.decision.selected if tick is not None else self.driver.recognise(candidates)
         update_reports(self.reports, states, selected, t_ns)
         period_s = self.network.params.period_ns / NS_PER_S
         extend_recognition(self.segments, selected, t_ns / NS_PER_S, period_s)

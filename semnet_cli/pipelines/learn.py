@@ -8,8 +8,9 @@ trains the low-level libraries from the same sessions, and writes the network fi
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Iterable, Iterator
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -25,10 +26,10 @@ from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.core.statistics import LearnSettings
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import ACTIVATION_TOPIC, RAW_TOPICS, read_messages
-from semnet_cli.lowlevel.model import train_low_level
 from semnet_cli.pipelines.inputs import InputRun
 from semnet_cli.pipelines.sessions import read_session
 from semnet_cli.pipelines.stream import RunStats, activation_stream
+from semnet_cli.pipelines.train_lowlevel import train_low_level
 
 
 @dataclass
@@ -151,7 +152,7 @@ def learn_contexts(
             exc.message, history[0] if exc.behavior is None else sessions.demos[exc.behavior][0]
         ) from None
     contexts = [
-        replace(
+        dataclasses.replace(
             context,
             sessions={
                 "history": [Path(p).name for p in history],
@@ -215,7 +216,8 @@ def learn_network(
         )
     base = existing if existing is not None else Network(ontology, params)
     warnings += [f"replaced the existing context '{c.name}' in {out_path}" for c in contexts if c.name in base.contexts]
-    network = base.with_contexts(contexts)
-    warnings += train_low_level(network, contexts, demos_by_behavior, history, psl_rate)
+    trained = train_low_level(base.with_contexts(contexts), contexts, demos_by_behavior, history, psl_rate)
+    contexts = [dataclasses.replace(context, psl=trained.psl[context.name]) for context in contexts]
+    network = base.with_contexts(contexts, low_level=trained.low_level)
     network.save(out_path)
-    return LearnResult(network, contexts, warnings)
+    return LearnResult(network, contexts, warnings + trained.warnings)

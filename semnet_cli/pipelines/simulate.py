@@ -17,8 +17,10 @@ from typing import Any
 
 from semnet_cli.core.ontology import load_ontology
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.mcap_log import NS_PER_S, LogMessage, LogWriter
-from semnet_cli.lowlevel.events import PERCEPT_CODING, EventCoding, EventSampler
+from semnet_cli.io.mcap_log import LogWriter
+from semnet_cli.io.messages import NS_PER_S, LogMessage
+from semnet_cli.lowlevel.coding import PERCEPT_CODING, EventCoding
+from semnet_cli.lowlevel.sampler import EventSampler
 from semnet_cli.sim.foxglove import FOXGLOVE_LASER_SCAN_SCHEMA, FOXGLOVE_SCAN_TOPIC
 from semnet_cli.sim.sensors import Observation
 from semnet_cli.sim.simulation import ACTIONS, Simulation
@@ -34,7 +36,7 @@ def load_checked_world(path: str | Path) -> World:
 
 
 def world_coding(world: World) -> EventCoding:
-    """The demo's percept coding (:data:`semnet_cli.lowlevel.events.PERCEPT_CODING`) with the world's
+    """The demo's percept coding (:data:`semnet_cli.lowlevel.coding.PERCEPT_CODING`) with the world's
     room tags (in the world's order) and furniture tags."""
     return replace(
         PERCEPT_CODING,
@@ -46,7 +48,7 @@ def world_coding(world: World) -> EventCoding:
 def sensing_tutor(sim: Simulation, script: str, coding: EventCoding) -> SensingTutor:
     """A :class:`SensingTutor` that perceives as the learner does: each observation's messages
     go to an event sampler, and its percepts are the features ``coding`` gives them (the
-    bins of :data:`semnet_cli.lowlevel.events.PERCEPT_CODING`, with no distance sectors)."""
+    bins of :data:`semnet_cli.lowlevel.coding.PERCEPT_CODING`, with no distance sectors)."""
     sampler = EventSampler(coding)
 
     def percepts(obs: Observation) -> Percepts:

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from semnet_cli.io.mcap_log import NS_PER_S
+from semnet_cli.io.messages import NS_PER_S
 
 FOXGLOVE_SCAN_TOPIC = "/scan/foxglove"
 #: The frame every scan is placed in: the world's (the scan's pose is the robot's).

@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from semnet_cli.io.mcap_log import NS_PER_S
+from semnet_cli.io.messages import NS_PER_S
 from semnet_cli.sim.foxglove import FOXGLOVE_SCAN_TOPIC, laser_scan_message
 from semnet_cli.sim.raycast import cast_rays
 from semnet_cli.sim.world import LaserSpec, World

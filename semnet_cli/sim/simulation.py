@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.mcap_log import NS_PER_S
+from semnet_cli.io.messages import NS_PER_S
 from semnet_cli.sim.geometry import point_segment_distance, wrap_angle
 from semnet_cli.sim.sensors import (
     FURNITURE,

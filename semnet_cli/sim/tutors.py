@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.mcap_log import NS_PER_S
+from semnet_cli.io.messages import NS_PER_S
 from semnet_cli.sim.geometry import wrap_angle
 from semnet_cli.sim.sensors import Observation
 from semnet_cli.sim.simulation import Command, Simulation
