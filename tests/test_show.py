@@ -14,8 +14,9 @@ from semnet_cli.cli import main
 from semnet_cli.core.network_file import load_network
 from semnet_cli.core.ontology import load_ontology, ontology_from_dict
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.mcap_log import ACTIVATION_TOPIC, LogWriter
+from semnet_cli.io.mcap_log import LogWriter
 from semnet_cli.io.messages import NS_PER_S
+from semnet_cli.io.topics import ACTIVATION_TOPIC
 from semnet_cli.pipelines.show import Scene, _forest_layout, build_scene, layout, read_activation, render
 
 ONT = "ontologies/apartment.yaml"

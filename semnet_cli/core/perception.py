@@ -20,7 +20,8 @@ from semnet_cli.core.ontology import Ontology
 from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.messages import NS_PER_S, LogMessage
-from semnet_cli.io.sampling import RFID_TOPIC, Sample
+from semnet_cli.io.sampling import Sample
+from semnet_cli.io.topics import RFID_TOPIC
 
 
 @dataclass

@@ -22,14 +22,19 @@ from mcap.writer import CompressionType, Writer
 from semnet_cli.errors import SemnetError, existing_file
 from semnet_cli.io.atomic import AtomicFile
 from semnet_cli.io.messages import NS_PER_S, LogMessage, encode_json
+from semnet_cli.io.topics import (
+    ACTION_TOPIC,
+    ACTIVATION_TOPIC,
+    CMD_TOPIC,
+    CONTEXTS_TOPIC,
+    POSE_TOPIC,
+    RFID_TOPIC,
+    SCAN_TOPIC,
+)
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 SESSION_METADATA = "semnet.session"
 
-RAW_TOPICS = ("/rfid", "/cmd", "/scan", "/pose")
-ACTIVATION_TOPIC = "/semnet/activation"
-CONTEXTS_TOPIC = "/semnet/contexts"
-ACTION_TOPIC = "/semnet/action"
 
 _NUMBER = {"type": "number"}
 _NUMBERS = {"type": "array", "items": _NUMBER}
@@ -37,13 +42,13 @@ _STRINGS = {"type": "array", "items": {"type": "string"}}
 
 #: JSON schemas of the topics semnet knows; other topics are written with an open schema.
 TOPIC_SCHEMAS: dict[str, dict[str, Any]] = {
-    "/rfid": {
+    RFID_TOPIC: {
         "title": "semnet.RfidScan",
         "type": "object",
         "properties": {"tags": _STRINGS, "strength": _NUMBERS},
         "required": ["tags"],
     },
-    "/cmd": {
+    CMD_TOPIC: {
         "title": "semnet.Command",
         "type": "object",
         "properties": {
@@ -53,7 +58,7 @@ TOPIC_SCHEMAS: dict[str, dict[str, Any]] = {
             "action": {"type": "string"},
         },
     },
-    "/scan": {
+    SCAN_TOPIC: {
         "title": "semnet.Scan",
         "type": "object",
         "properties": {
@@ -64,7 +69,7 @@ TOPIC_SCHEMAS: dict[str, dict[str, Any]] = {
         },
         "required": ["ranges"],
     },
-    "/pose": {
+    POSE_TOPIC: {
         "title": "semnet.Pose",
         "type": "object",
         "properties": {"x": _NUMBER, "y": _NUMBER, "theta": _NUMBER, "room": {"type": "string"}},

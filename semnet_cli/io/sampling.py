@@ -15,8 +15,7 @@ from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 
 from semnet_cli.io.messages import NS_PER_S, LogMessage
-
-RFID_TOPIC = "/rfid"
+from semnet_cli.io.topics import RFID_TOPIC
 
 
 def period_ns(rate_hz: float) -> int:

@@ -2,13 +2,12 @@
 docs/closed_loop.md).
 
 ``perform`` and the closed loop read messages in time order; at each low-level sample
-time (:class:`TickGrid`) the :class:`LowLevelDriver` encodes the sample's event exactly as
+time (:class:`semnet_cli.io.sampling.SampleGrid`) the :class:`LowLevelDriver` encodes the sample's event exactly as
 training sampled it and lets the controller decide (:class:`Tick`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator
 from dataclasses import dataclass
 
 from semnet_cli.io.messages import LogMessage
@@ -26,42 +25,6 @@ class Tick:
     event: Event
     decision: Decision
     new_event: bool  #: False when the event repeated the last one (``events: changes``)
-
-
-@dataclass
-class TickGrid:
-    """The low-level sample times of one run: ``t0 + k * period`` (``t0``: the run's first
-    message), as :func:`semnet_cli.lowlevel.sampler.events_from_messages` samples for training."""
-
-    period_ns: int
-    t0_ns: int | None = None
-    count: int = 0
-    last_emitted_ns: int | None = None
-
-    @property
-    def next_ns(self) -> int:
-        assert self.t0_ns is not None
-        return self.t0_ns + self.count * self.period_ns
-
-    def start(self, t0_ns: int) -> None:
-        self.t0_ns, self.count, self.last_emitted_ns = t0_ns, 0, None
-
-    def due(self, t_ns: int, inclusive: bool) -> Iterator[int]:
-        """The sample times before ``t_ns`` (or at it, when ``inclusive``) not yet given out."""
-        if self.t0_ns is None:
-            return
-        while self.next_ns < t_ns or (inclusive and self.next_ns == t_ns):
-            self.last_emitted_ns = self.next_ns
-            self.count += 1
-            yield self.last_emitted_ns
-
-    def final(self, last_message_ns: int) -> int | None:
-        """The closing sample (the first at or after the run's last message), when still due."""
-        if self.t0_ns is None or (self.last_emitted_ns is not None and self.last_emitted_ns >= last_message_ns):
-            return None
-        self.last_emitted_ns = self.next_ns
-        self.count += 1
-        return self.last_emitted_ns
 
 
 class LowLevelDriver:

@@ -46,12 +46,12 @@ from dataclasses import dataclass, field, fields
 from typing import Any
 
 from semnet_cli.errors import SemnetError
+from semnet_cli.io.sampling import period_ns
 from semnet_cli.lowlevel import psl_format
 from semnet_cli.lowlevel.baselines import Baselines
 from semnet_cli.lowlevel.coding import EventCoding
 from semnet_cli.lowlevel.control import ARBITRATIONS, DEFAULT_UNKNOWN, UNKNOWN_POLICIES, ContextController
 from semnet_cli.lowlevel.psl import PSL
-from semnet_cli.lowlevel.sampler import sample_period_ns
 
 LOW_LEVEL_VERSION = 1
 DEFAULT_RATE = 10.0
@@ -115,7 +115,7 @@ class LowLevelSettings:
     @property
     def period_ns(self) -> int:
         """The low-level sampling period in whole nanoseconds."""
-        return sample_period_ns(self.rate)
+        return period_ns(self.rate)
 
     @property
     def changes_only(self) -> bool:

@@ -9,13 +9,13 @@ so samples exactly as training did (docs/psl.md, docs/closed_loop.md).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.messages import LogMessage
+from semnet_cli.io.sampling import SampleGrid, period_ns
 from semnet_cli.io.topics import CMD_TOPIC, RFID_TOPIC, SCAN_TOPIC
 from semnet_cli.lowlevel.coding import EventCoding
 from semnet_cli.lowlevel.events import GRIPPER_STATES, Event
@@ -87,30 +87,21 @@ class EventSampler:
         self.before = (None, None)
 
 
-def sample_period_ns(rate_hz: float) -> int:
-    """The sampling period in integer nanoseconds, rounded as the activation engine does."""
-    if not (math.isfinite(rate_hz) and rate_hz > 0):
-        raise ValueError(f"rate must be a positive number of samples per second, got {rate_hz}")
-    return max(1, round(1e9 / rate_hz))
-
-
 def events_from_messages(messages: Iterable[LogMessage], rate_hz: float, coding: EventCoding) -> list[Event]:
     """Resample a raw message stream at ``rate_hz`` and encode one event per sample.
 
     Samples fall at ``t0, t0 + T, t0 + 2T, ...`` where ``t0`` is the first message's time
     and ``T`` the period in whole nanoseconds; the last sample is the first one at or after
     the last message, as in the activation engine's sampling
-    (:func:`semnet_cli.core.perception.iter_samples`), so a session gives PSL exactly one event
+    (:class:`semnet_cli.io.sampling.SampleGrid`), so a session gives PSL exactly one event
     per activation sample. Each sample uses the latest ``/scan`` and ``/cmd`` at or before
     its time (a message stamped exactly at a sample time counts for it). Other topics only
     extend the time span. Messages must come in time order, as
     :func:`semnet_cli.io.mcap_log.read_messages` gives them.
     """
-    period = sample_period_ns(rate_hz)
+    grid = SampleGrid(period_ns(rate_hz))
     sampler = EventSampler(coding)
     events: list[Event] = []
-    t0: int | None = None
-    next_sample = 0
     last_t: int | None = None
     for message in messages:
         if last_t is not None and message.t_ns < last_t:
@@ -119,12 +110,11 @@ def events_from_messages(messages: Iterable[LogMessage], rate_hz: float, coding:
                 "the stream must be in time order"
             )
         last_t = message.t_ns
-        if t0 is None:
-            t0 = next_sample = message.t_ns
-        while next_sample < message.t_ns:
-            events.append(sampler.event(next_sample))
-            next_sample = t0 + len(events) * period
+        if not grid.started:
+            grid.start(message.t_ns)
+        events.extend(sampler.event(t_ns) for t_ns in grid.due(message.t_ns))
         sampler.take(message)
-    if t0 is not None:  # every sample before the last message is out: add the first one at or after it
-        events.append(sampler.event(next_sample))
+    closing = None if last_t is None else grid.final(last_t)
+    if closing is not None:  # every sample before the last message is out: add the first one at or after it
+        events.append(sampler.event(closing))
     return events

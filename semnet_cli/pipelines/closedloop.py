@@ -35,9 +35,10 @@ from semnet_cli.core.network import Network
 from semnet_cli.core.perception import Perception
 from semnet_cli.core.report import ContextReport, Segment, contexts_message, extend_recognition, update_reports
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.mcap_log import ACTION_TOPIC, ACTIVATION_TOPIC, CONTEXTS_TOPIC, LogWriter
+from semnet_cli.io.mcap_log import LogWriter
 from semnet_cli.io.messages import NS_PER_S, LogMessage
-from semnet_cli.io.sampling import RFID_TOPIC, Sample
+from semnet_cli.io.sampling import Sample, SampleGrid
+from semnet_cli.io.topics import ACTION_TOPIC, ACTIVATION_TOPIC, CMD_TOPIC, CONTEXTS_TOPIC, RAW_TOPICS, RFID_TOPIC
 from semnet_cli.lowlevel.driver import LowLevelDriver, Tick
 from semnet_cli.pipelines.lowlevel_model import network_low_level
 from semnet_cli.pipelines.simulate import load_checked_world
@@ -112,14 +113,24 @@ class ClosedLoopResult:
         }
 
 
-def _grid_steps(period_ns: int, control_ns: int, what: str, rate: float, control_rate: float) -> int:
-    """How many control periods one sample period spans (it must be a whole number)."""
-    steps = period_ns / control_ns
-    if steps < 1 - 1e-9 or abs(steps - round(steps)) > 1e-6:
+def _check_rate(period_ns: int, control_ns: int, what: str, rate: float, control_rate: float) -> None:
+    """A grid may not be finer than the control period: the robot's state changes once per control step."""
+    if period_ns < control_ns:
         raise SemnetError(
-            f"the network's {what} rate ({rate:g} Hz) must divide the simulator's control rate ({control_rate:g} Hz)"
+            f"the network's {what} rate ({rate:g} Hz) must not exceed the simulator's control rate ({control_rate:g} Hz)"
         )
-    return round(steps)
+
+
+def _due(grid: SampleGrid, t_ns: int, control_ns: int) -> int | None:
+    """The grid's sample time within this control step, [t_ns, t_ns + control_ns), if one falls in it.
+
+    A sample at time g holds what was observed up to g; in a control step nothing changes
+    between t_ns and the next step, so the sample is taken with this step's observation,
+    exactly as ``perform`` would sample the run's log."""
+    if not grid.started:
+        grid.start(t_ns)
+    due = list(grid.due(t_ns + control_ns))
+    return due[-1] if due else None
 
 
 class ClosedLoop:
@@ -138,10 +149,8 @@ class ClosedLoop:
         self.network, self.world, self.low, self.seed = network, world, low, seed
         self.sim = Simulation(world, situation, seed, SCRIPT_GOALS[self.task])
         control_ns = self.sim.control_period_ns
-        self.activation_every = _grid_steps(
-            network.params.period_ns, control_ns, "activation", network.params.rate, world.control_rate
-        )
-        self.psl_every = _grid_steps(low.period_ns, control_ns, "PSL", low.rate, world.control_rate)
+        _check_rate(network.params.period_ns, control_ns, "activation", network.params.rate, world.control_rate)
+        _check_rate(low.period_ns, control_ns, "PSL", low.rate, world.control_rate)
         self.recognizer = network.recognizer()
         self.reports = {
             n: ContextReport(a_max=network.contexts[n].a_max, threshold=network.contexts[n].threshold)
@@ -169,7 +178,9 @@ class ClosedLoop:
         candidates: dict[str, float] = {}
         action = "stop"
         success_ns: int | None = None
-        for step in range(end_ns // self.sim.control_period_ns + 1):
+        control_ns = self.sim.control_period_ns
+        activation_grid, psl_grid = SampleGrid(self.network.params.period_ns), SampleGrid(self.low.period_ns)
+        for _ in range(end_ns // control_ns + 1):
             t_ns = obs.t_ns
             for topic, t, body in obs.messages(foxglove=writer is not None):
                 if writer is not None:
@@ -181,18 +192,20 @@ class ClosedLoop:
                 latest[topic] = message
                 self.driver.take(message)
             states = None
-            if step % self.activation_every == 0:
-                states, candidates, item = self._activation(t_ns, window, latest)
+            sample_ns = _due(activation_grid, t_ns, control_ns)
+            if sample_ns is not None:
+                states, candidates, item = self._activation(sample_ns, window, latest)
                 window = []
-            tick = self._tick(t_ns, candidates) if step % self.psl_every == 0 else None
+            tick_ns = _due(psl_grid, t_ns, control_ns)
+            tick = None if tick_ns is None else self._tick(tick_ns, candidates)
             if tick is not None:
                 action = tick.decision.action if tick.decision.action in ACTIONS else "stop"
             if states is not None:
-                self._report(states, candidates, tick, t_ns, item, writer)
+                self._report(states, candidates, tick, item.sample.t_ns, item, writer)
             if tick is not None and writer is not None:
                 writer.write(
                     ACTION_TOPIC,
-                    t_ns,
+                    tick.t_ns,
                     {
                         "tick": self.ticks - 1,
                         "sample": self.samples - 1,
@@ -205,12 +218,12 @@ class ClosedLoop:
             if self.sim.task_succeeded():
                 success_ns = t_ns
                 break
-            if t_ns + self.sim.control_period_ns > end_ns:
+            if t_ns + control_ns > end_ns:
                 break
             command = self.sim.command(action)
-            self.driver.take(LogMessage("/cmd", t_ns, command.to_msg()))  # the events carry the robot's own commands
+            self.driver.take(LogMessage(CMD_TOPIC, t_ns, command.to_msg()))  # the events carry the robot's own commands
             if writer is not None:
-                writer.write("/cmd", t_ns, command.to_msg())
+                writer.write(CMD_TOPIC, t_ns, command.to_msg())
             obs = self.sim.step(command)
         return self._result(success_ns, obs.t_ns)
 
@@ -293,7 +306,7 @@ def run_closed_loop(
         return loop.run(max_duration, None)
     writer = LogWriter(out)
     try:
-        for topic in ("/rfid", "/cmd", "/scan", "/pose"):
+        for topic in RAW_TOPICS:
             writer.register(topic)
         writer.register(FOXGLOVE_SCAN_TOPIC, FOXGLOVE_LASER_SCAN_SCHEMA, "foxglove.LaserScan")
         for topic in (ACTIVATION_TOPIC, CONTEXTS_TOPIC, ACTION_TOPIC):

@@ -10,7 +10,7 @@ from semnet_cli.errors import SemnetError
 from semnet_cli.io.jsonl import read_jsonl
 from semnet_cli.io.mcap_log import read_messages, summarize
 from semnet_cli.io.messages import LogMessage
-from semnet_cli.io.sampling import RFID_TOPIC
+from semnet_cli.io.topics import RFID_TOPIC
 
 
 @dataclass

@@ -25,7 +25,8 @@ from semnet_cli.core.ontology import Ontology, load_ontology
 from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.core.statistics import LearnSettings
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.mcap_log import ACTIVATION_TOPIC, RAW_TOPICS, read_messages
+from semnet_cli.io.mcap_log import read_messages
+from semnet_cli.io.topics import ACTIVATION_TOPIC, RAW_TOPICS
 from semnet_cli.pipelines.inputs import InputRun
 from semnet_cli.pipelines.sessions import read_session
 from semnet_cli.pipelines.stream import RunStats, activation_stream

@@ -18,9 +18,11 @@ from typing import Any
 from semnet_cli.core.context import ContextState
 from semnet_cli.core.network import Network
 from semnet_cli.core.report import ContextReport, Segment, contexts_message, extend_recognition, update_reports
-from semnet_cli.io.mcap_log import ACTION_TOPIC, ACTIVATION_TOPIC, CONTEXTS_TOPIC, LogWriter
+from semnet_cli.io.mcap_log import LogWriter
 from semnet_cli.io.messages import NS_PER_S, LogMessage
-from semnet_cli.lowlevel.driver import LowLevelDriver, Tick, TickGrid
+from semnet_cli.io.sampling import SampleGrid
+from semnet_cli.io.topics import ACTION_TOPIC, ACTIVATION_TOPIC, CMD_TOPIC, CONTEXTS_TOPIC
+from semnet_cli.lowlevel.driver import LowLevelDriver, Tick
 from semnet_cli.lowlevel.evaluation import ActionAccuracy
 from semnet_cli.lowlevel.model import LowLevelModel
 from semnet_cli.pipelines.inputs import InputRun, open_input
@@ -66,7 +68,7 @@ class LowLevelPass:
     def __init__(self, low: LowLevelModel) -> None:
         self.low = low
         self.driver = LowLevelDriver(low)
-        self.grid = TickGrid(low.period_ns)
+        self.grid = SampleGrid(low.period_ns)
         self.accuracy = ActionAccuracy()
         self.commands_seen = False
         self.ticks = 0
@@ -80,7 +82,7 @@ class LowLevelPass:
         """A new run: fresh controller history, grid and pending prediction (counts are kept)."""
         self.driver.reset()
         self.accuracy.reset()
-        self.grid = TickGrid(self.low.period_ns)
+        self.grid = SampleGrid(self.low.period_ns)
         self.offset_ns = offset_ns
         self.last_message_ns = None
         self.samples.clear()
@@ -98,12 +100,12 @@ class LowLevelPass:
         the context selected at the sample (the decision of a tick at the same time, else
         the candidate whose library predicted best so far)."""
         for message in sample.window:
-            if self.grid.t0_ns is None:
+            if not self.grid.started:
                 self.grid.start(message.t_ns)
             for t in self.grid.due(message.t_ns, inclusive=False):
                 self._tick(t)
             self.driver.take(message)
-            self.commands_seen = self.commands_seen or message.topic == "/cmd"
+            self.commands_seen = self.commands_seen or message.topic == CMD_TOPIC
             self.last_message_ns = message.t_ns
         if self.last_message_ns is None:
             return None

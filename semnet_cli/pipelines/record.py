@@ -16,7 +16,8 @@ from semnet_cli._version import __version__
 from semnet_cli.core.ontology import Ontology
 from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.mcap_log import ACTIVATION_TOPIC, SESSION_METADATA, LogWriter
+from semnet_cli.io.mcap_log import SESSION_METADATA, LogWriter
+from semnet_cli.io.topics import ACTIVATION_TOPIC
 from semnet_cli.pipelines.inputs import open_input
 from semnet_cli.pipelines.sessions import SESSION_KINDS
 from semnet_cli.pipelines.stream import SEMNET_TOPIC_PREFIX, RunStats, activation_message, activation_stream

@@ -28,8 +28,9 @@ import numpy as np
 from semnet_cli.core.ontology import Ontology
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.atomic import write_atomic, write_text_atomic
-from semnet_cli.io.mcap_log import ACTIVATION_TOPIC, read_messages, summarize
+from semnet_cli.io.mcap_log import read_messages, summarize
 from semnet_cli.io.messages import NS_PER_S
+from semnet_cli.io.topics import ACTIVATION_TOPIC
 
 FORMATS = (".dot", ".svg", ".png")
 MAX_DRAWN_NODES = 400  #: beyond this a picture is unreadable; DOT has no limit

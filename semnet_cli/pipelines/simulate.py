@@ -19,6 +19,7 @@ from semnet_cli.core.ontology import load_ontology
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import LogWriter
 from semnet_cli.io.messages import NS_PER_S, LogMessage
+from semnet_cli.io.topics import CMD_TOPIC, RAW_TOPICS
 from semnet_cli.lowlevel.coding import PERCEPT_CODING, EventCoding
 from semnet_cli.lowlevel.sampler import EventSampler
 from semnet_cli.sim.foxglove import FOXGLOVE_LASER_SCAN_SCHEMA, FOXGLOVE_SCAN_TOPIC
@@ -158,7 +159,7 @@ def simulate(
                 tags[tag] = tags.get(tag, 0) + 1
 
     with LogWriter(out_path) as writer:
-        for topic in ("/rfid", "/cmd", "/scan", "/pose"):
+        for topic in RAW_TOPICS:
             writer.register(topic)
         if foxglove:
             writer.register(FOXGLOVE_SCAN_TOPIC, FOXGLOVE_LASER_SCAN_SCHEMA, "foxglove.LaserScan")
@@ -185,8 +186,8 @@ def simulate(
                 if duration is None and idle >= idle_steps:
                     break
                 idle += 1
-            writer.write("/cmd", sim.t_ns, cmd.to_msg())
-            counts["/cmd"] = counts.get("/cmd", 0) + 1
+            writer.write(CMD_TOPIC, sim.t_ns, cmd.to_msg())
+            counts[CMD_TOPIC] = counts.get(CMD_TOPIC, 0) + 1
             obs = sim.step(cmd)
             emit(writer, obs)
     return SimulationResult(

@@ -19,7 +19,8 @@ from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.core.perception import Perception
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.messages import LogMessage
-from semnet_cli.io.sampling import RFID_TOPIC, Sample, iter_samples
+from semnet_cli.io.sampling import Sample, iter_samples
+from semnet_cli.io.topics import RFID_TOPIC
 from semnet_cli.pipelines.inputs import InputRun
 
 SEMNET_TOPIC_PREFIX = "/semnet/"  #: topics semnet derives; never copied from an input into an output

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from semnet_cli.io.messages import NS_PER_S
+from semnet_cli.io.topics import POSE_TOPIC, RFID_TOPIC, SCAN_TOPIC
 from semnet_cli.sim.foxglove import FOXGLOVE_SCAN_TOPIC, laser_scan_message
 from semnet_cli.sim.raycast import cast_rays
 from semnet_cli.sim.world import LaserSpec, World
@@ -114,12 +115,12 @@ class Observation:
         """The raw-log messages (topic, t_ns, body) of this period, in time order."""
         out: list[tuple[str, int, dict[str, Any]]] = []
         for r in self.rfid:
-            out.append(("/rfid", r.t_ns, r.to_msg()))
+            out.append((RFID_TOPIC, r.t_ns, r.to_msg()))
         for s in self.scans:
-            out.append(("/scan", s.t_ns, s.to_msg()))
+            out.append((SCAN_TOPIC, s.t_ns, s.to_msg()))
             if foxglove:
                 out.append((FOXGLOVE_SCAN_TOPIC, s.t_ns, s.to_foxglove()))
-        out.append(("/pose", self.t_ns, self.pose.to_msg()))
+        out.append((POSE_TOPIC, self.t_ns, self.pose.to_msg()))
         out.sort(key=lambda m: m[1])
         return out
 
