@@ -16,7 +16,7 @@ import numpy as np
 from semnet_cli.core.statistics import LearnSettings, NodeTest, PhaseSummary, a_max, compare_phases
 
 
-@dataclass
+@dataclass(frozen=True)
 class Context:
     """A learned context node: its weighted links to the kept nodes, A_max and threshold."""
 

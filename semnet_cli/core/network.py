@@ -38,7 +38,7 @@ from semnet_cli.io.yamlfile import dump_yaml, file_float
 NETWORK_KIND = "network"
 
 
-@dataclass
+@dataclass(frozen=True)
 class Network:
     """An ontology with learned contexts, ready to perform."""
 
