@@ -17,7 +17,9 @@ from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import LogWriter
 from semnet_cli.io.messages import NS_PER_S
 from semnet_cli.io.topics import ACTIVATION_TOPIC
-from semnet_cli.pipelines.show import Scene, _forest_layout, build_scene, layout, read_activation, render
+from semnet_cli.pipelines.show import build_scene, read_activation, render
+from semnet_cli.viz.layout import _forest_layout, layout
+from semnet_cli.viz.scene import Scene
 
 ONT = "ontologies/apartment.yaml"
 
@@ -204,3 +206,21 @@ def test_cli_show_writes_the_figure(learned, tmp_path: Path, capsys):
     assert main(["show", str(net_path), "--activation", str(perform_log), "--at", "1.5", "--out", str(out)]) == 0
     assert out.exists()
     assert "activation at 1.5 s (sample 15)" in capsys.readouterr().err
+
+
+def test_without_the_plot_extra_show_says_what_to_install(monkeypatch, tmp_path):
+    import builtins
+
+    real_import = builtins.__import__
+
+    def no_matplotlib(name, *args, **kwargs):
+        if name.split(".")[0] in ("matplotlib", "networkx"):
+            raise ImportError(f"No module named {name!r}")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_matplotlib)
+    monkeypatch.delitem(__import__("sys").modules, "matplotlib", raising=False)
+    monkeypatch.delitem(__import__("sys").modules, "matplotlib.colors", raising=False)
+    with pytest.raises(SemnetError, match=r"needs matplotlib, part of the plot extra: pip install 'semnet\[plot\]'"):
+        render(ONT, tmp_path / "o.png")
+    assert not list(tmp_path.iterdir())  # nothing half-written

@@ -168,7 +168,7 @@ def before_contexts(network: Network, demos: list[str], settings: LowLevelSettin
         start = _first_candidate_ns(network, recognizer, path)
         if start is None:
             continue
-        prefix = takewhile(lambda m: m.t_ns < start, read_messages(path, RAW_TOPICS))
+        prefix = takewhile(lambda m, end=start: m.t_ns < end, read_messages(path, RAW_TOPICS))
         events = events_from_messages(prefix, settings.rate, settings.coding)
         if events:
             out.append(drop_repeats(events) if settings.changes_only else events)
