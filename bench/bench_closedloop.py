@@ -191,7 +191,8 @@ def run(print_fn: Callable[[str], Any] = print, seeds: int = SEEDS, demos: int =
     ok_success = all(r["success_rate"] >= TARGET_SUCCESS for r in demonstrated)
     ok_accuracy = all(a["above_baselines"] for a in accuracy.values())
     print_fn(
-        f"  target: success >= {TARGET_SUCCESS:.0%} in the demonstrated situations: {'met' if ok_success else 'MISSED'}; "
+        f"  target: success >= {TARGET_SUCCESS:.0%} in the demonstrated situations: "
+        f"{'met' if ok_success else 'MISSED'}; "
         f"accuracy above both baselines: {'met' if ok_accuracy else 'MISSED'} ({time.perf_counter() - started:.0f} s)"
     )
     return {

@@ -5,7 +5,8 @@ The Python API (docs/model.md; README's "Use from Python")::
     from semnet_cli import ContextLearner, activations, load_ontology, perform
 
     ontology = load_ontology("ontologies/apartment.yaml")
-    learner = ContextLearner(ontology).fit(activations(ontology, history), {"moving_object": activations(ontology, demo)})
+    learner = ContextLearner(ontology)
+    learner.fit(activations(ontology, history), {"moving_object": activations(ontology, demo)})
     summary = perform(learner.network_, test_messages)
 
 Names are imported on first use, so that ``import semnet_cli`` (and the CLI) stays quick.

@@ -10,18 +10,24 @@ from __future__ import annotations
 
 import json
 import sys
+from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 from rich.console import Console
-from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+from rich.progress import BarColumn, Progress, TaskID, TextColumn, TimeRemainingColumn
 from rich.table import Table
 
 from semnet_cli._version import __version__
 from semnet_cli.core.parameters import COMBINE_MODES
 from semnet_cli.errors import CheckFailed, SemnetError
 from semnet_cli.io.mcap_log import summarize
+
+if TYPE_CHECKING:
+    from semnet_cli.core.context import Context
+    from semnet_cli.core.network import Network
+    from semnet_cli.core.report import ContextReport, Segment
 
 app = typer.Typer(
     name="semnet",
@@ -73,7 +79,7 @@ CombineOpt = Annotated[str | None, typer.Option("--combine", help=f"How sources 
 
 def _overrides(
     rate: float | None, energy: int | None, decay_delay: float | None, half_life: float | None, combine: str | None
-) -> dict:
+) -> dict[str, Any]:
     given = {"rate": rate, "energy": energy, "decay_delay": decay_delay, "half_life": half_life, "combine": combine}
     return {k: v for k, v in given.items() if v is not None}
 
@@ -90,7 +96,7 @@ def _progress() -> Progress:
     )
 
 
-def _progress_callback(progress: Progress, task_id: int, rate: float):
+def _progress_callback(progress: Progress, task_id: TaskID, rate: float) -> Callable[[int, int, int | None], None]:
     """Advance the bar by log time; called once per sample (cheap when disabled)."""
     count = [0]
 
@@ -140,7 +146,13 @@ def validate(path: Annotated[Path, typer.Argument(help="Ontology or network YAML
 
 
 def _record(
-    kind: str, ontology: Path, inputs: list[str], out: Path, behavior: str | None, tags: Path | None, overrides: dict
+    kind: str,
+    ontology: Path,
+    inputs: list[str],
+    out: Path,
+    behavior: str | None,
+    tags: Path | None,
+    overrides: dict[str, Any],
 ) -> None:
     from semnet_cli.core.ontology import load_ontology
     from semnet_cli.pipelines.record import record_session
@@ -204,7 +216,7 @@ def record_demo(
     )
 
 
-def _table1(context, labels: dict[str, str]) -> Table:
+def _table1(context: Context, labels: dict[str, str]) -> Table:
     """Table 1 of the paper for one learned context (nodes by their labels)."""
     table = Table(
         title=f"context '{context.name}': A_max = {context.a_max:.4f}, threshold = {context.threshold:g}",
@@ -339,7 +351,7 @@ def perform(
         raise CheckFailed(f"expected context(s) not triggered: {', '.join(missed)}")
 
 
-def _contexts_table(title: str, contexts: dict) -> Table:
+def _contexts_table(title: str, contexts: Mapping[str, ContextReport]) -> Table:
     table = Table(title=title, title_justify="left")
     for header in ("context", "A_max", "threshold", "max A_c", "max ratio", "triggered", "first at (s)", "selected"):
         table.add_column(header, justify="left" if header == "context" else "right")
@@ -359,14 +371,14 @@ def _contexts_table(title: str, contexts: dict) -> Table:
     return table
 
 
-def _print_recognition(segments: list, low_level: bool) -> None:
+def _print_recognition(segments: list[Segment], low_level: bool) -> None:
     if segments:
         spans = ", ".join(f"{seg.context} {seg.from_s:.1f}–{seg.to_s:.1f} s" for seg in segments[:12])
         more = f" (+{len(segments) - 12} more)" if len(segments) > 12 else ""
         stdout.print(f"recognised ({'PSL' if low_level else 'highest ratio'}): {spans}{more}", highlight=False)
 
 
-def _perform_log(net, network: Path, input: list[str], out: Path | None, json_output: bool) -> dict[str, bool]:
+def _perform_log(net: Network, network: Path, input: list[str], out: Path | None, json_output: bool) -> dict[str, bool]:
     from semnet_cli.pipelines.perform import perform_log
 
     with _progress() as progress:
@@ -394,7 +406,7 @@ def _perform_log(net, network: Path, input: list[str], out: Path | None, json_ou
 
 
 def _perform_closed_loop(
-    net,
+    net: Network,
     world: Path,
     situation: str,
     task: str | None,
@@ -495,7 +507,8 @@ def simulate(
         str,
         typer.Option(
             "--tutor",
-            help="plan: waypoints on the pose | sensing: every command a function of what the robot senses (learnable by PSL).",
+            help="plan: waypoints on the pose | sensing: every command a function of what the robot senses "
+            "(learnable by PSL).",
         ),
     ] = "plan",
     json_output: Annotated[bool, typer.Option("--json", help="Print the run's summary as JSON on stdout.")] = False,

@@ -162,14 +162,14 @@ def brute_force(n, links, sources, strengths, energies, min_act, combine):
     for s, x, energy in zip(sources, strengths, energies):
         best = [0.0] * n
 
-        def walk(u, value, left):
+        def walk(u, value, left, best=best):
             if value < min_act:
                 return
             best[u] = max(best[u], value)
             if left == 0:
                 return
             for v, w in out_edges[u]:
-                walk(v, value * w / total[u], left - 1)
+                walk(v, value * w / total[u], left - 1, best)
 
         walk(s, x, energy)
         for j in range(n):

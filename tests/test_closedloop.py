@@ -104,7 +104,8 @@ def test_perform_recognises_one_behaviour_at_a_time_at_its_own_rate(two_behaviou
     # activation at 1 Hz, PSL at 10 Hz: one action per 10 Hz sample, exactly the samples learning takes
     ticks = len(events_from_log(d / "raw_red_ball.mcap", 10.0, EventCoding()))
     assert counts["/semnet/action"] == ticks and ticks > 9 * counts["/semnet/activation"]
-    assert report["actions"]["predictions"] > 0
+    # one prediction per new 10 Hz event while a context is in control (the first has no previous one)
+    assert report["actions"]["predictions"] == 111
 
 
 def test_closed_loop_runs_the_robot_and_writes_a_deterministic_log(two_behaviours, tmp_path):
@@ -120,8 +121,12 @@ def test_closed_loop_runs_the_robot_and_writes_a_deterministic_log(two_behaviour
     assert result["ticks"] == 121 and result["samples"] == 13 and result["duration_s"] == pytest.approx(12.0)
     assert not result["succeeded"] and result["success_s"] is None
     counts = {t.topic: t.count for t in summarize(tmp_path / "run1.mcap").topics}
-    for topic in ("/rfid", "/scan", "/pose", "/cmd", "/semnet/activation", "/semnet/contexts", "/semnet/action"):
-        assert counts[topic] > 0, topic
+    # 12 s at the 10 Hz control rate: 121 observations (t = 0 .. 12 s), a command after each but the last,
+    # activation at 1 Hz (13 samples) and one PSL tick per observation
+    assert counts == {
+        "/rfid": 121, "/scan": 121, "/scan/foxglove": 121, "/pose": 121, "/cmd": 120,
+        "/semnet/activation": 13, "/semnet/contexts": 13, "/semnet/action": 121,
+    }  # fmt: skip
     # every command the robot got is what the controller proposed at that tick
     proposed = {m.t_ns: m.msg["action"] for m in read_messages(tmp_path / "run1.mcap", ["/semnet/action"])}
     commanded = {m.t_ns: m.msg["action"] for m in read_messages(tmp_path / "run1.mcap", ["/cmd"])}

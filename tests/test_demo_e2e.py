@@ -132,6 +132,7 @@ def test_report_has_both_behaviours_their_recognition_and_the_closed_loop(demo):
     runs = {run["situation"]: run for run in s["closed_loop"]}
     assert set(runs) == {"blue-box", "ball-in-bed-room", "red-ball"}
     assert runs["blue-box"]["task"] == "moving-object" and runs["ball-in-bed-room"]["task"] == "fetch-ball"
-    for run in runs.values():
-        assert run["ticks"] > 0 and isinstance(run["succeeded"], bool) and run["duration_s"] > 0
+    # seed 0: all three succeed; PSL ticks at 10 Hz from t = 0 to the success, both included
+    done = {name: (run["succeeded"], run["success_s"], run["ticks"]) for name, run in runs.items()}
+    assert done == {"blue-box": (True, 31.3, 314), "ball-in-bed-room": (True, 24.1, 242), "red-ball": (True, 33.2, 333)}
     assert "Closed loop (seed" in (report / "report.md").read_text()

@@ -40,13 +40,13 @@ def phases() -> tuple[list[str], PhaseSummary, PhaseSummary]:
     nodes = list(TABLE1)
     col = lambda k: np.array([TABLE1[n][k] for n in nodes], dtype=float)  # noqa: E731
     h = PhaseSummary(N_H, col(0), col(1), col(2).astype(int), col(0) * 2)
-    l = PhaseSummary(N_L, col(3), col(4), col(5).astype(int), col(3) * 2)
-    return nodes, h, l
+    d = PhaseSummary(N_L, col(3), col(4), col(5).astype(int), col(3) * 2)
+    return nodes, h, d
 
 
 def run(**settings) -> dict[str, object]:
-    nodes, h, l = phases()
-    return {r.node: r for r in compare_phases(nodes, h, l, LearnSettings(**settings))}
+    nodes, h, d = phases()
+    return {r.node: r for r in compare_phases(nodes, h, d, LearnSettings(**settings))}
 
 
 def test_holm_keeps_exactly_the_papers_nine_nodes():
@@ -95,8 +95,8 @@ def test_uncorrected_welch_test_keeps_sofa1_with_welch_df():
 def test_zero_variance_rules_of_equation_5():
     nodes = ["same", "different"]
     h = PhaseSummary(10, np.array([0.5, 0.0]), np.zeros(2), np.array([10, 0]), np.array([0.5, 0.0]))
-    l = PhaseSummary(10, np.array([0.5, 1.0]), np.zeros(2), np.array([10, 10]), np.array([0.5, 1.0]))
-    rows = {r.node: r for r in compare_phases(nodes, h, l, LearnSettings(correction="none"))}
+    d = PhaseSummary(10, np.array([0.5, 1.0]), np.zeros(2), np.array([10, 10]), np.array([0.5, 1.0]))
+    rows = {r.node: r for r in compare_phases(nodes, h, d, LearnSettings(correction="none"))}
     assert not rows["same"].kept and rows["different"].kept
     assert rows["different"].weight == 1.0
     assert a_max(rows.values()) == 1.0
@@ -105,8 +105,8 @@ def test_zero_variance_rules_of_equation_5():
 def test_never_active_nodes_are_not_tested_and_do_not_count_for_holm():
     nodes = ["x", "never"]
     h = PhaseSummary(40, np.array([0.0, 0.0]), np.zeros(2), np.array([0, 0]), np.zeros(2))
-    l = PhaseSummary(60, np.array([0.5, 0.0]), np.array([0.5, 0.0]), np.array([30, 0]), np.array([1.0, 0.0]))
-    rows = {r.node: r for r in compare_phases(nodes, h, l, LearnSettings())}
+    d = PhaseSummary(60, np.array([0.5, 0.0]), np.array([0.5, 0.0]), np.array([30, 0]), np.array([1.0, 0.0]))
+    rows = {r.node: r for r in compare_phases(nodes, h, d, LearnSettings())}
     assert not rows["never"].tested and not rows["never"].kept
     # one tested node: Holm's level equals alpha itself
     assert rows["x"].t_crit == pytest.approx(stats.t.isf(0.025, 98))

@@ -74,7 +74,7 @@ def test_held_object_returns_are_left_out_by_the_mask_taken_after_closing() -> N
     ranges[8:11] = [0.3, 0.28, 0.3]  # the held object, right in front
     mask = CODING.held_mask(scan(ranges))
     assert sorted(mask) == [8, 9, 10]
-    front, nearest, near, _ = CODING.laser_features(scan(ranges), holding=True, mask=mask)
+    front, _nearest, near, _ = CODING.laser_features(scan(ranges), holding=True, mask=mask)
     assert front == 2 and near == 1  # nothing in front but the held object
     ranges[4] = 0.4  # a door jamb at the right is not the held object
     assert CODING.laser_features(scan(ranges), holding=True, mask=mask)[1:3] == (2, 0)

@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from rawlogs import BLUE_BOX, RED_BALL, ROOM_AND_SOFA, T0_NS, write_raw_log
+from rawlogs import T0_NS
 
 from semnet_cli.cli import main
 from semnet_cli.core.network_file import load_network
@@ -17,6 +17,7 @@ from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import LogWriter
 from semnet_cli.io.messages import NS_PER_S
 from semnet_cli.io.topics import ACTIVATION_TOPIC
+from semnet_cli.pipelines.perform import perform_log
 from semnet_cli.pipelines.show import build_scene, read_activation, render
 from semnet_cli.viz.layout import _forest_layout, layout
 from semnet_cli.viz.scene import Scene
@@ -25,50 +26,12 @@ ONT = "ontologies/apartment.yaml"
 
 
 @pytest.fixture(scope="module")
-def learned(tmp_path_factory) -> tuple[Path, Path]:
-    """A network learned through the real CLI from steady reads, and a perform log of the red ball."""
-    d = tmp_path_factory.mktemp("show")
-    write_raw_log(d / "h.mcap", ROOM_AND_SOFA, seconds=3.9)
-    write_raw_log(d / "d.mcap", ROOM_AND_SOFA + [BLUE_BOX], seconds=5.9)
-    write_raw_log(d / "r.mcap", ROOM_AND_SOFA + [RED_BALL], seconds=2.0)
-    assert main(["record-history", "--ontology", ONT, "--input", str(d / "h.mcap"), "--out", str(d / "H.mcap")]) == 0
-    assert (
-        main(
-            [
-                "record-demo",
-                "--ontology",
-                ONT,
-                "--behavior",
-                "moving_object",
-                "--input",
-                str(d / "d.mcap"),
-                "--out",
-                str(d / "D.mcap"),
-            ]
-        )
-        == 0
-    )
-    assert (
-        main(
-            [
-                "learn",
-                "--ontology",
-                ONT,
-                "--history",
-                str(d / "H.mcap"),
-                "--demo",
-                str(d / "D.mcap"),
-                "--out",
-                str(d / "net.yaml"),
-            ]
-        )
-        == 0
-    )
-    assert (
-        main(["perform", "--network", str(d / "net.yaml"), "--input", str(d / "r.mcap"), "--out", str(d / "P.mcap")])
-        == 0
-    )
-    return d / "net.yaml", d / "P.mcap"
+def learned(steady_workflow, tmp_path_factory) -> tuple[Path, Path]:
+    """The steady-read network (conftest) and a perform log of the red ball."""
+    out = tmp_path_factory.mktemp("show") / "P.mcap"
+    network = load_network(steady_workflow.network)
+    perform_log(network, [str(steady_workflow.raw_red_ball)], str(out))
+    return steady_workflow.network, out
 
 
 def _activation_log(path: Path, samples: list[dict[str, float]], period_s: float = 1.0) -> Path:

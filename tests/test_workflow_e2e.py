@@ -47,14 +47,12 @@ A_RED = sum(DEMO_VALUES[n] * RED_BALL_VALUES[n] for n in DEMO_VALUES) / S
 
 
 @pytest.fixture(scope="module")
-def learned(tmp_path_factory):
+def learned(steady_workflow, tmp_path_factory):
     from conftest import run_semnet
 
     d = tmp_path_factory.mktemp("workflow")
-    write_raw_log(d / "raw_history.mcap", ROOM_AND_SOFA, seconds=3.9)  # 40 samples
-    write_raw_log(d / "raw_demo.mcap", ROOM_AND_SOFA + [BLUE_BOX], seconds=5.9)  # 60 samples
-    write_raw_log(d / "raw_redball.mcap", ROOM_AND_SOFA + [RED_BALL], seconds=2.0)
-    write_raw_log(d / "raw_empty.mcap", ROOM_AND_SOFA, seconds=2.0)
+    for raw in ("raw_history", "raw_demo", "raw_redball", "raw_empty"):  # the shared steady-read logs
+        (d / f"{raw}.mcap").symlink_to(steady_workflow.folder / f"{raw}.mcap")
     run_semnet(
         "record-history", "--ontology", ONT, "--input", d / "raw_history.mcap", "--out", d / "history.mcap", check=True
     )
@@ -83,6 +81,11 @@ def learned(tmp_path_factory):
         check=True,
     )
     return d, proc
+
+
+def test_the_cli_learns_the_network_the_api_learns(learned, steady_workflow):
+    d, _ = learned
+    assert (d / "net.yaml").read_bytes() == steady_workflow.network.read_bytes()
 
 
 def test_sessions_hold_raw_topics_activation_and_record(learned):

@@ -171,7 +171,7 @@ def test_world_tags_are_checked_against_the_ontology(tmp_path: Path):
     with pytest.raises(SemnetError) as info:
         load_checked_world(path)
     assert "E200-9999" in info.value.message and "tag database" in info.value.message
-    line = next(i for i, l in enumerate(text.splitlines(), 1) if "E200-9999" in l)
+    line = next(i for i, row in enumerate(text.splitlines(), 1) if "E200-9999" in row)
     assert info.value.line == line
     assert load_world(path).furniture["chair3"].tag == "E200-9999"
 

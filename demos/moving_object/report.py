@@ -368,7 +368,8 @@ def main(argv: list[str] | None = None) -> int:
         "# Moving Object: the paper's experiment, reproduced by `make demo`\n",
         f"Seed {args.seed} (test situations: seed {args.seed + 1}); sessions sampled at {args.rate:g} Hz; "
         f"n_H = {n_h}, n_L = {n_l}. History: explore tour, {history_sim['distance_m']:.1f} m driven. "
-        f"Demonstration: {demo_sim['distance_m']:.1f} m, box delivered: {'yes' if demo_sim['task_succeeded'] else 'no'}.\n",
+        f"Demonstration: {demo_sim['distance_m']:.1f} m, "
+        f"box delivered: {'yes' if demo_sim['task_succeeded'] else 'no'}.\n",
         "## Targets\n",
         _markdown(["target", "result", "value"], [[n, "PASS" if ok else "FAIL", v] for n, ok, v in targets]),
         "## Headline numbers\n",
@@ -398,11 +399,13 @@ def main(argv: list[str] | None = None) -> int:
                 for c in contexts_doc
             ],
         ),
-        "Which context the low-level controller recognised when, on each test run (PSL recognition among the candidates):\n",
+        "Which context the low-level controller recognised when, on each test run "
+        "(PSL recognition among the candidates):\n",
         _markdown(
             ["situation", "recognised (context from-to s)"], [[r["situation"], r["spans"]] for r in recognition_rows]
         ),
-        f"Closed loop (seed {args.seed + 1}, `semnet perform --sim`; PSL chooses every action; the network learned from "
+        f"Closed loop (seed {args.seed + 1}, `semnet perform --sim`; PSL chooses every action; "
+        "the network learned from "
         "the sensing tutor's demonstrations, see `run.sh` step 3b; success rates over 20 seeds: `make bench`):\n",
         _markdown(
             [
@@ -441,7 +444,8 @@ def main(argv: list[str] | None = None) -> int:
         "## Figures\n",
         "Figure 2, the history network (activation at its peak sample):\n\n![history](fig2-history-network.png)\n",
         "Figure 3, the learned network with its weights:\n\n![learned](fig3-learned-network.png)\n",
-        "Figure 4, performing on the red ball (activation at the context's peak):\n\n![performing](fig4-performing-red-ball.png)\n",
+        "Figure 4, performing on the red ball (activation at the context's peak):\n\n"
+        "![performing](fig4-performing-red-ball.png)\n",
     ]
     (report / "report.md").write_text("\n".join(page))
 

@@ -140,11 +140,11 @@ def _parse_block(name: str, block: list[str], first_line: int) -> _Block | None:
         return data, lines, duplicates
     data = {}
     for line_no, (node, label) in matches:
-        if node in data:
+        if node in data:  # reported as a duplicate at its line; its value wins, as with the safe loader
             duplicates.append(((name, node), line_no))
-            continue
+        else:
+            lines[(name, node)] = line_no
         data[node] = {} if label is None else {"label": label}
-        lines[(name, node)] = line_no
     return data, lines, duplicates
 
 

@@ -117,7 +117,8 @@ def _check_rate(period_ns: int, control_ns: int, what: str, rate: float, control
     """A grid may not be finer than the control period: the robot's state changes once per control step."""
     if period_ns < control_ns:
         raise SemnetError(
-            f"the network's {what} rate ({rate:g} Hz) must not exceed the simulator's control rate ({control_rate:g} Hz)"
+            f"the network's {what} rate ({rate:g} Hz) must not exceed "
+            f"the simulator's control rate ({control_rate:g} Hz)"
         )
 
 

@@ -57,7 +57,8 @@ def check_sessions(ontology: Ontology, history: list[str], demos: list[str], ove
             raise SemnetError(f"this is a {info.kind} session, but it was given to {option}", path)
         if info.ontology_digest != ontology.digest:
             raise SemnetError(
-                f"recorded with a different ontology ({info.ontology_digest[:19]}…, this one is {ontology.digest[:19]}…); "
+                f"recorded with a different ontology ({info.ontology_digest[:19]}…, "
+                f"this one is {ontology.digest[:19]}…); "
                 "record it again with this ontology",
                 path,
             )
@@ -65,7 +66,8 @@ def check_sessions(ontology: Ontology, history: list[str], demos: list[str], ove
             first_params = info.params
         elif info.params != first_params and not overrides:
             raise SemnetError(
-                f"recorded with other activation parameters than {infos[0][0]} ({_param_diff(first_params, info.params)}); "
+                f"recorded with other activation parameters than {infos[0][0]} "
+                f"({_param_diff(first_params, info.params)}); "
                 "record the sessions alike, or override the parameters on the command line",
                 path,
             )

@@ -80,7 +80,8 @@ def read_activation(
         nodes, values = msg.get("nodes"), msg.get("values")
         if not isinstance(nodes, list) or not isinstance(values, list) or len(nodes) != len(values):
             raise SemnetError(
-                f"{ACTIVATION_TOPIC} at {(message.t_ns - start_ns) / NS_PER_S:.3f} s: 'nodes' and 'values' must be lists of equal length",
+                f"{ACTIVATION_TOPIC} at {(message.t_ns - start_ns) / NS_PER_S:.3f} s: "
+                "'nodes' and 'values' must be lists of equal length",
                 log,
             )
         unknown = [n for n in nodes if n not in known]

@@ -17,7 +17,7 @@ given: :func:`train_low_level` returns the network's new ``low_level`` block and
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from itertools import takewhile
 from pathlib import Path
@@ -28,6 +28,7 @@ from semnet_cli.core.network import Network
 from semnet_cli.core.ontology import Ontology
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import read_messages, summarize
+from semnet_cli.io.messages import LogMessage
 from semnet_cli.io.topics import CMD_TOPIC, RAW_TOPICS
 from semnet_cli.lowlevel.coding import PERCEPT_CODING, SECTOR_CODING, EventCoding
 from semnet_cli.lowlevel.events import Event, drop_repeats, trim_idle
@@ -168,11 +169,16 @@ def before_contexts(network: Network, demos: list[str], settings: LowLevelSettin
         start = _first_candidate_ns(network, recognizer, path)
         if start is None:
             continue
-        prefix = takewhile(lambda m, end=start: m.t_ns < end, read_messages(path, RAW_TOPICS))
+        prefix = takewhile(_before(start), read_messages(path, RAW_TOPICS))
         events = events_from_messages(prefix, settings.rate, settings.coding)
         if events:
             out.append(drop_repeats(events) if settings.changes_only else events)
     return out
+
+
+def _before(end_ns: int) -> Callable[[LogMessage], bool]:
+    """Whether a message comes before ``end_ns``."""
+    return lambda message: message.t_ns < end_ns
 
 
 def _first_candidate_ns(network: Network, recognizer: ContextRecognizer, path: str) -> int | None:

@@ -25,7 +25,8 @@ def to_dot(scene: Scene) -> str:
         if value is not None:
             label += f"\\n{value:.3f}"
         lines.append(
-            f'  "{_dot_escape(node)}" [label="{_dot_escape(label).replace(chr(92) * 2 + "n", chr(92) + "n")}", fillcolor="{fill_color(value)}"];'
+            f'  "{_dot_escape(node)}" [label="{_dot_escape(label).replace(chr(92) * 2 + "n", chr(92) + "n")}", '
+            f'fillcolor="{fill_color(value)}"];'
         )
     for link in o.links:
         attrs = [f'label="{_dot_escape(link.type)}"']

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Any
 
 from semnet_cli.viz.layout import layout
 from semnet_cli.viz.scene import Scene
@@ -30,8 +31,13 @@ def draw_figure(scene: Scene, out: Path, suffix: str) -> None:
     ys = [p[1] for p in pos.values()]
     width = max(6.0, (max(xs) - min(xs) + 2) * 0.95)
     height = max(3.5, (max(ys) - min(ys) + 2) * 1.15)
-    rc = {"svg.hashsalt": "semnet", "svg.fonttype": "path", "font.family": "DejaVu Sans", "path.simplify": False}
-    with matplotlib.rc_context(rc):
+    rc: dict[str, Any] = {
+        "svg.hashsalt": "semnet",
+        "svg.fonttype": "path",
+        "font.family": "DejaVu Sans",
+        "path.simplify": False,
+    }
+    with matplotlib.rc_context(rc):  # type: ignore[arg-type]
         fig = Figure(figsize=(width, height), dpi=100)
         FigureCanvasAgg(fig)
         ax = fig.add_axes((0.01, 0.01, 0.98 if scene.activation is None else 0.92, 0.9))
