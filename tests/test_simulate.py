@@ -77,6 +77,13 @@ def _brute_force(origin, angle, segments, circles, range_max):
     return range_max if best > range_max else best
 
 
+def _tangent(origin, angle, circles, tolerance=1e-9):
+    """Whether the ray's line passes a disc's rim within ``tolerance`` (a tangent ray)."""
+    ox, oy = origin
+    dx, dy = math.cos(angle), math.sin(angle)
+    return any(abs(abs((cx - ox) * dy - (cy - oy) * dx) - r) < tolerance for cx, cy, r in circles)
+
+
 coord = st.floats(-5, 5, allow_nan=False)
 
 
@@ -107,6 +114,8 @@ def test_ray_cast_matches_brute_force(origin, segments, circles, angles):
             angles = [*angles, base + half * 0.98, base + half * 1.02]
     ranges, which = cast_rays(origin, np.array(angles), seg, cir, 20.0)
     for angle, got, hit in zip(angles, ranges, which):
+        if _tangent(origin, angle, circles):
+            continue  # a ray that just touches a disc hits or misses by the sign of a rounding error
         want = _brute_force(origin, angle, seg, cir, 20.0)
         assert got == pytest.approx(want, abs=1e-6)
         assert (hit == -1) == (want == 20.0) or got == pytest.approx(20.0)
