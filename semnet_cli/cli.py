@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.console import Console
@@ -21,7 +21,9 @@ from rich.table import Table
 from semnet_cli._version import __version__
 from semnet_cli.core.parameters import COMBINE_MODES
 from semnet_cli.errors import CheckFailed, SemnetError
-from semnet_cli.io.mcap_log import summarize
+
+if TYPE_CHECKING:
+    from semnet_cli.io.topic_map import TopicMap
 
 app = typer.Typer(
     name="semnet",
@@ -60,7 +62,21 @@ TagsOpt = Annotated[
     Path | None, typer.Option("--tags", help="Separate tag database (a YAML file with a tags: mapping).")
 ]
 InputOpt = Annotated[
-    list[str], typer.Option("--input", "-i", help="Raw log (MCAP) or - for JSON lines on stdin; repeat to pool runs.")
+    list[str],
+    typer.Option(
+        "--input",
+        "-i",
+        help="Raw log: MCAP, rosbag2 folder, .db3 or ROS 1 .bag (or - for JSON lines on stdin); repeat to pool runs.",
+    ),
+]
+TopicOpt = Annotated[
+    list[str],
+    typer.Option(
+        "--topic", help="ROLE=TOPIC: read a role (rfid, cmd, scan, pose, gripper) from this topic; repeatable."
+    ),
+]
+TopicsOpt = Annotated[
+    Path | None, typer.Option("--topics", help="Topic map YAML: roles to topics, custom types field by field.")
 ]
 RateOpt = Annotated[float | None, typer.Option("--rate", help="Samples per second (default: the ontology's, else 10).")]
 EnergyOpt = Annotated[
@@ -76,6 +92,13 @@ def _overrides(
 ) -> dict:
     given = {"rate": rate, "energy": energy, "decay_delay": decay_delay, "half_life": half_life, "combine": combine}
     return {k: v for k, v in given.items() if v is not None}
+
+
+def _topic_map(topic: list[str], topics: Path | None) -> TopicMap:
+    """The topic map of a command that reads raw logs (docs/model.md §8)."""
+    from semnet_cli.io.topic_map import build_topic_map
+
+    return build_topic_map(topic, topics)
 
 
 def _progress() -> Progress:
@@ -140,13 +163,20 @@ def validate(path: Annotated[Path, typer.Argument(help="Ontology or network YAML
 
 
 def _record(
-    kind: str, ontology: Path, inputs: list[str], out: Path, behavior: str | None, tags: Path | None, overrides: dict
+    kind: str,
+    ontology: Path,
+    inputs: list[str],
+    out: Path,
+    behavior: str | None,
+    tags: Path | None,
+    overrides: dict,
+    topic_map: TopicMap | None = None,
 ) -> None:
     from semnet_cli.core.ontology import load_ontology
     from semnet_cli.pipelines.record import record_session
 
     if not inputs:
-        raise SemnetError("give at least one --input (an MCAP log, or - for JSON lines on stdin)")
+        raise SemnetError("give at least one --input (an MCAP log or a ROS bag, or - for JSON lines on stdin)")
     _check_output(out, *inputs)
     o = load_ontology(ontology, tags)
     params = o.params(**overrides)
@@ -156,7 +186,7 @@ def _record(
     with _progress() as progress:
         task = progress.add_task(f"recording {kind}", total=None, samples=0)
         stats = record_session(
-            o, params, inputs, str(out), kind, behavior, _progress_callback(progress, task, params.rate)
+            o, params, inputs, str(out), kind, behavior, _progress_callback(progress, task, params.rate), topic_map
         )
     _warn(stats.warnings)
     what = f"{kind} of '{behavior}'" if behavior else kind
@@ -178,9 +208,13 @@ def record_history(
     decay_delay: DelayOpt = None,
     half_life: HalfLifeOpt = None,
     combine: CombineOpt = None,
+    topic: TopicOpt = [],
+    topics: TopicsOpt = None,
 ) -> None:
     """Sample the high-level sensors in the world's normal state: a history session."""
-    _record("history", ontology, input, out, None, tags, _overrides(rate, energy, decay_delay, half_life, combine))
+    topic_map = _topic_map(topic, topics)
+    overrides = _overrides(rate, energy, decay_delay, half_life, combine)
+    _record("history", ontology, input, out, None, tags, overrides, topic_map)
 
 
 @app.command("record-demo")
@@ -195,13 +229,15 @@ def record_demo(
     decay_delay: DelayOpt = None,
     half_life: HalfLifeOpt = None,
     combine: CombineOpt = None,
+    topic: TopicOpt = [],
+    topics: TopicsOpt = None,
 ) -> None:
     """Sample the sensors while the tutor demonstrates a behaviour: a demonstration session."""
     if not behavior.strip() or not behavior.replace("_", "").replace("-", "").isalnum():
         raise SemnetError(f"--behavior must be a name of letters, digits, _ or -, got {behavior!r}")
-    _record(
-        "demonstration", ontology, input, out, behavior, tags, _overrides(rate, energy, decay_delay, half_life, combine)
-    )
+    topic_map = _topic_map(topic, topics)
+    overrides = _overrides(rate, energy, decay_delay, half_life, combine)
+    _record("demonstration", ontology, input, out, behavior, tags, overrides, topic_map)
 
 
 def _table1(context, labels: dict[str, str]) -> Table:
@@ -309,6 +345,8 @@ def perform(
     max_duration: Annotated[
         float, typer.Option("--max-duration", help="Closed loop: give up after this many seconds.")
     ] = 120.0,
+    topic: TopicOpt = [],
+    topics: TopicsOpt = None,
 ) -> None:
     """Stream a sensor log through activation, context recognition and PSL, or (--sim) run
     the simulated robot in closed loop under the network's control."""
@@ -322,6 +360,9 @@ def perform(
         raise SemnetError("give at least one --input (an MCAP log, or - for JSON lines on stdin), or --sim WORLD.yaml")
     if sim is not None and script is None:
         raise SemnetError("--sim needs --script SITUATION (e.g. red-ball)")
+    if sim is not None and (topic or topics is not None):
+        raise SemnetError("--topic and --topics go with --input (a log); the closed loop has no topics to map")
+    topic_map = _topic_map(topic, topics)
     net = load_network(network)
     unknown = [name for name in expect if name not in net.contexts]
     if unknown:
@@ -333,7 +374,7 @@ def perform(
     if sim is not None:
         triggered = _perform_closed_loop(net, sim, script or "", task, seed, max_duration, out, json_output)
     else:
-        triggered = _perform_log(net, network, input, out, json_output)
+        triggered = _perform_log(net, network, input, out, json_output, topic_map)
     missed = [name for name in expect if not triggered[name]]
     if missed:
         raise CheckFailed(f"expected context(s) not triggered: {', '.join(missed)}")
@@ -366,13 +407,15 @@ def _print_recognition(segments: list, low_level: bool) -> None:
         stdout.print(f"recognised ({'PSL' if low_level else 'highest ratio'}): {spans}{more}", highlight=False)
 
 
-def _perform_log(net, network: Path, input: list[str], out: Path | None, json_output: bool) -> dict[str, bool]:
+def _perform_log(
+    net, network: Path, input: list[str], out: Path | None, json_output: bool, topic_map: TopicMap | None = None
+) -> dict[str, bool]:
     from semnet_cli.pipelines.perform import perform_log
 
     with _progress() as progress:
         task = progress.add_task("performing", total=None, samples=0)
         summary = perform_log(
-            net, input, str(out) if out else None, _progress_callback(progress, task, net.params.rate)
+            net, input, str(out) if out else None, _progress_callback(progress, task, net.params.rate), topic_map
         )
     _warn(summary.warnings)
     if json_output:
@@ -434,36 +477,28 @@ def _perform_closed_loop(
 
 @app.command()
 def inspect(
-    log: Annotated[Path, typer.Argument(help="An MCAP log.")],
+    log: Annotated[Path, typer.Argument(help="An MCAP log, a rosbag2 folder, a .db3 file or a ROS 1 .bag.")],
     json_output: Annotated[bool, typer.Option("--json", help="Print JSON instead of a table.")] = False,
+    topic: TopicOpt = [],
+    topics: TopicsOpt = None,
 ) -> None:
-    """What a log holds: topics, message counts, duration and session information."""
-    summary = summarize(log)
+    """What a log holds: topics, types, encodings, message counts, the role each topic feeds
+    under the topic map, duration and session information."""
+    from semnet_cli.pipelines.inputs import describe_input
+
+    summary = describe_input(str(log), _topic_map(topic, topics))
     if json_output:
-        print(
-            json.dumps(
-                {
-                    "path": summary.path,
-                    "messages": summary.message_count,
-                    "duration_s": summary.duration_s,
-                    "topics": {t.topic: {"schema": t.schema, "count": t.count} for t in summary.topics},
-                    "metadata": summary.metadata,
-                },
-                indent=2,
-                sort_keys=True,
-            )
-        )
+        print(json.dumps(summary.to_json(), indent=2, sort_keys=True))
         return
     table = Table(
-        title=f"{log}: {summary.message_count} messages over {summary.duration_s:.2f} s", title_justify="left"
+        title=f"{log} ({summary.kind}): {summary.message_count} messages over {summary.duration_s:.2f} s",
+        title_justify="left",
     )
-    table.add_column("topic")
-    table.add_column("schema")
-    table.add_column("messages", justify="right")
-    table.add_column("rate (Hz)", justify="right")
+    for header in ("topic", "type", "encoding", "messages", "rate (Hz)", "role"):
+        table.add_column(header, justify="right" if header in ("messages", "rate (Hz)") else "left")
     for t in summary.topics:
-        rate = t.count / summary.duration_s if summary.duration_s > 0 else 0.0
-        table.add_row(t.topic, t.schema, str(t.count), f"{rate:.1f}")
+        rate = t["count"] / summary.duration_s if summary.duration_s > 0 else 0.0
+        table.add_row(t["topic"], t["type"], t["encoding"], str(t["count"]), f"{rate:.1f}", t["role"] or "-")
     stdout.print(table)
     for name, record in summary.metadata.items():
         meta = Table(title=f"metadata {name}", title_justify="left", show_header=False)
@@ -480,7 +515,7 @@ def simulate(
         Path, typer.Option("--world", "-w", help="World YAML (rooms, doors, furniture, objects, situations).")
     ],
     script: Annotated[str, typer.Option("--script", "-s", help="Tutor script: explore | moving-object | fetch-ball.")],
-    out: Annotated[Path, typer.Option("--out", help="Raw log to write (MCAP).")],
+    out: Annotated[Path, typer.Option("--out", help="Raw log to write (MCAP, or a bag folder with --format ros2).")],
     seed: Annotated[int, typer.Option("--seed", help="Start-pose jitter, wheel slip and sensor noise.")] = 0,
     duration: Annotated[
         float | None, typer.Option("--duration", help="Seconds to log (default: until the script is done).")
@@ -495,15 +530,23 @@ def simulate(
         str,
         typer.Option(
             "--tutor",
-            help="plan: waypoints on the pose | sensing: every command a function of what the robot senses (learnable by PSL).",
+            help="plan: waypoints on the pose | sensing: every command a function of what the robot senses "
+            "(learnable by PSL).",
         ),
     ] = "plan",
     json_output: Annotated[bool, typer.Option("--json", help="Print the run's summary as JSON on stdout.")] = False,
+    fmt: Annotated[
+        str,
+        typer.Option(
+            "--format",
+            help="mcap: semnet's JSON log | ros2: a rosbag2 folder (MCAP storage, CDR, standard ROS 2 types).",
+        ),
+    ] = "mcap",
 ) -> None:
     """Run a scripted tele-operator in the simulated apartment; write a raw sensor log."""
     from semnet_cli.pipelines.simulate import simulate as run_simulation
 
-    result = run_simulation(world, script, out, seed=seed, duration=duration, situation=situation, tutor=tutor)
+    result = run_simulation(world, script, out, seed=seed, duration=duration, situation=situation, tutor=tutor, fmt=fmt)
     if json_output:
         print(json.dumps(result.to_dict(), indent=2))
         return

@@ -151,7 +151,18 @@ class LogWriter:
         self.write_data(topic, t_ns, encode_json(msg))
 
     def write_data(self, topic: str, t_ns: int, data: bytes) -> None:
-        """Write one already-encoded JSON message (used to copy messages unchanged)."""
+        """Write one already-encoded JSON message (used to copy messages unchanged).
+
+        Every channel of a semnet log is ``json``: a payload that is not a JSON object (a CDR
+        message copied by mistake begins with its encapsulation header, never ``{``) is
+        refused rather than written into a channel that declares another encoding.
+        """
+        if data[:1] != b"{" and data.lstrip()[:1] != b"{":
+            raise SemnetError(
+                f"{topic} at {t_ns / NS_PER_S:.3f} s: refusing to write a payload that is not a JSON object "
+                f"into a json channel (it begins {bytes(data[:8])!r})",
+                self.path,
+            )
         channel_id = self._channels.get(topic)
         if channel_id is None:
             channel_id = self.register(topic)
@@ -211,15 +222,27 @@ def check_mcap_file(path: str | Path) -> Path:
 def read_messages(path: str | Path, topics: Iterable[str] | None = None) -> Iterator[LogMessage]:
     """Stream a log's messages in log-time order, optionally only some topics.
 
-    Chunks are decompressed one at a time as the reader reaches them, so memory stays
-    bounded however long the log is.
+    This reads semnet's own logs: every channel read must declare the ``json`` message
+    encoding (docs/model.md §8), so a CDR payload is never parsed as JSON (raw logs and bags
+    are read through :mod:`semnet_cli.io.bags`). Chunks are decompressed one at a time as
+    the reader reaches them, so memory stays bounded however long the log is.
     """
     p = check_mcap_file(path)
     wanted = list(topics) if topics is not None else None
     with p.open("rb") as f:
         try:
             reader = make_reader(f)
-            for _schema, channel, message in reader.iter_messages(topics=wanted, log_time_order=True):
+            checked: set[int] = set()
+            for schema, channel, message in reader.iter_messages(topics=wanted, log_time_order=True):
+                if channel.id not in checked:
+                    if channel.message_encoding != "json":
+                        name = schema.name if schema is not None else "no schema"
+                        raise SemnetError(
+                            f"{channel.topic} ({name}) has message encoding {channel.message_encoding!r}, not json: "
+                            "not a semnet log (read raw logs and bags with record-history, record-demo or perform)",
+                            p,
+                        )
+                    checked.add(channel.id)
                 yield LogMessage(channel.topic, message.log_time, data=message.data, origin=str(p))
         except (McapError, EOFError, ValueError, KeyError) as exc:
             raise SemnetError(f"corrupt MCAP file ({type(exc).__name__}: {exc})", p) from None

@@ -1,16 +1,24 @@
-"""Opening the ``--input``s of a command: MCAP logs, or ``-`` for JSON lines on stdin."""
+"""Opening the ``--input``s of a command: any raw log or bag, or ``-`` for JSON lines on stdin.
+
+An input is auto-detected (docs/model.md §8, :mod:`semnet_cli.io.bags`): an MCAP file
+(semnet's JSON logs, or a ROS 2 recording with ``cdr`` channels), a rosbag2 folder, a
+sqlite3 ``.db3`` file or a ROS 1 ``.bag``. The topic map binds semnet's roles to its
+topics before any message is read, so a bad input fails at once with one line, and the
+messages come out as semnet's own JSON messages.
+"""
 
 from __future__ import annotations
 
 import sys
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
-from semnet_cli.errors import SemnetError
+from semnet_cli.io.bags import KIND_NAMES, describe, open_log
 from semnet_cli.io.jsonl import read_jsonl
-from semnet_cli.io.mcap_log import read_messages, summarize
 from semnet_cli.io.messages import LogMessage
-from semnet_cli.io.sampling import RFID_TOPIC
+from semnet_cli.io.normalize import try_bind_roles
+from semnet_cli.io.topic_map import TopicMap, default_map
 
 
 @dataclass
@@ -20,14 +28,66 @@ class InputRun:
     name: str
     messages: Iterator[LogMessage]
     span_ns: int | None = None
+    kind: str = "jsonl"
+    topics: dict[str, Any] = field(default_factory=dict)  #: role -> the topic, type and encoding read
+    warnings: list[str] = field(default_factory=list)
 
 
-def open_input(name: str) -> InputRun:
-    """Open one ``--input``: an MCAP file (checked to hold /rfid) or ``-`` for JSON lines."""
+def open_input(name: str, topic_map: TopicMap | None = None) -> InputRun:
+    """Open one ``--input`` with the topic map (default: the built-in one); ``-`` reads JSON
+    lines of semnet's messages from stdin (the map does not apply to them)."""
     if name == "-":
         return InputRun("<stdin>", read_jsonl(sys.stdin))
-    summary = summarize(name)
-    if not any(t.topic == RFID_TOPIC and t.count > 0 for t in summary.topics):
-        topics = ", ".join(t.topic for t in summary.topics) or "none"
-        raise SemnetError(f"no {RFID_TOPIC} messages in this log (topics: {topics}): nothing to perceive", name)
-    return InputRun(name, read_messages(name), summary.end_ns - summary.start_ns)
+    opened = open_log(name, topic_map or default_map())
+    warning = opened.ignored_warning()
+    return InputRun(
+        name,
+        opened.messages(),
+        opened.info.end_ns - opened.info.start_ns,
+        opened.info.kind,
+        opened.bindings.to_json(),
+        [warning] if warning else [],
+    )
+
+
+@dataclass
+class InputDescription:
+    """What ``semnet inspect`` reports: a log's kind, topics (type, encoding, count, role)."""
+
+    path: str
+    kind: str
+    message_count: int
+    duration_s: float
+    topics: list[dict[str, Any]]
+    metadata: dict[str, dict[str, str]]
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "path": self.path,
+            "kind": self.kind,
+            "messages": self.message_count,
+            "duration_s": self.duration_s,
+            "topics": {t["topic"]: {k: v for k, v in t.items() if k != "topic"} for t in self.topics},
+            "metadata": self.metadata,
+        }
+
+
+def describe_input(name: str, topic_map: TopicMap | None = None) -> InputDescription:
+    """A log's topics with their types, encodings, counts and the role each feeds under
+    ``topic_map`` (or why it cannot); nothing is decoded, and a problem is shown, not raised."""
+    info, types = describe(name)
+    roles = try_bind_roles(topic_map or default_map(), info.channels, types)
+    topics = [
+        {
+            "topic": c.topic,
+            "type": c.msgtype,
+            "schema": c.msgtype,
+            "encoding": c.encoding,
+            "count": c.count,
+            "role": roles.get(c.topic, ""),
+        }
+        for c in info.channels
+    ]
+    return InputDescription(
+        info.path, KIND_NAMES[info.kind], info.message_count, info.duration_s, topics, info.metadata
+    )

@@ -20,6 +20,7 @@ from semnet_cli.core.network import Network
 from semnet_cli.core.report import ContextReport, Segment, contexts_message, extend_recognition, update_reports
 from semnet_cli.io.mcap_log import ACTION_TOPIC, ACTIVATION_TOPIC, CONTEXTS_TOPIC, LogWriter
 from semnet_cli.io.messages import NS_PER_S, LogMessage
+from semnet_cli.io.topic_map import TopicMap
 from semnet_cli.lowlevel.model import ActionAccuracy, LowLevel, LowLevelDriver, Tick, TickGrid, model_from_network
 from semnet_cli.pipelines.inputs import InputRun, open_input
 from semnet_cli.pipelines.stream import SEMNET_TOPIC_PREFIX, RunStats, activation_message, activation_stream
@@ -227,9 +228,11 @@ def perform_log(
     inputs: list[str],
     out: str | None = None,
     on_sample: Callable[[int, int, int | None], None] | None = None,
+    topic_map: TopicMap | None = None,
 ) -> PerformSummary:
-    """Perform the ``--input``s (pooled); with ``out``, log every sample there (atomically)."""
-    runs = (open_input(name) for name in inputs)
+    """Perform the ``--input``s (pooled; any raw log or bag, read with ``topic_map``); with
+    ``out``, log every sample there (atomically), its raw topics as semnet's JSON messages."""
+    runs = (open_input(name, topic_map) for name in inputs)
     if out is None:
         return perform_runs(network, runs, None, on_sample)
     writer = LogWriter(out)

@@ -17,16 +17,26 @@ from semnet_cli.core.ontology import Ontology
 from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import ACTIVATION_TOPIC, SESSION_METADATA, LogWriter
+from semnet_cli.io.topic_map import TopicMap, default_map
 from semnet_cli.pipelines.inputs import open_input
 from semnet_cli.pipelines.sessions import SESSION_KINDS
 from semnet_cli.pipelines.stream import SEMNET_TOPIC_PREFIX, RunStats, activation_message, activation_stream
 
 
 def session_record(
-    ontology: Ontology, params: ActivationParams, kind: str, behavior: str | None, inputs: list[str], stats: RunStats
+    ontology: Ontology,
+    params: ActivationParams,
+    kind: str,
+    behavior: str | None,
+    inputs: list[str],
+    stats: RunStats,
+    topic_map: TopicMap | None = None,
 ) -> dict[str, str]:
-    """The ``semnet.session`` metadata record (strings only, as MCAP metadata requires)."""
+    """The ``semnet.session`` metadata record (strings only, as MCAP metadata requires);
+    ``topic_map`` is the map the inputs were read with, ``topics`` what it bound in each."""
     return {
+        "topic_map": (topic_map or default_map()).to_record(),
+        "topics": json.dumps(stats.topics, sort_keys=True),
         "kind": kind,
         "behavior": behavior or "",
         "ontology": ontology.name,
@@ -48,16 +58,19 @@ def record_session(
     kind: str,
     behavior: str | None = None,
     on_sample: Callable[[int, int, int | None], None] | None = None,
+    topic_map: TopicMap | None = None,
 ) -> RunStats:
     """Record a session log from raw inputs; returns its counts.
 
-    Runs are laid one after the other in time (see :func:`activation_stream`). On bad input nothing is
+    Inputs are read with ``topic_map`` (any raw log or bag, :mod:`semnet_cli.pipelines.inputs`),
+    and the session holds semnet's JSON topics made from them (docs/model.md §8). Runs are
+    laid one after the other in time (see :func:`activation_stream`). On bad input nothing is
     left at ``out``; on Ctrl-C or end of stdin the samples so far are kept, as a valid log.
     """
     if kind not in SESSION_KINDS:
         raise ValueError(f"unknown session kind {kind!r}")
     stats = RunStats()
-    runs = (open_input(name) for name in inputs)
+    runs = (open_input(name, topic_map) for name in inputs)
     with LogWriter(out) as writer:
         try:
             for item in activation_stream(ontology, params, runs, stats, on_sample):
@@ -69,5 +82,7 @@ def record_session(
             stats.warnings.append(f"interrupted: kept the {stats.samples} sample(s) recorded so far")
         if stats.samples == 0:
             raise SemnetError("no samples: the input holds no messages", inputs[0] if inputs else None)
-        writer.add_metadata(SESSION_METADATA, session_record(ontology, params, kind, behavior, inputs, stats))
+        writer.add_metadata(
+            SESSION_METADATA, session_record(ontology, params, kind, behavior, inputs, stats, topic_map)
+        )
     return stats

@@ -17,7 +17,9 @@ from typing import Any
 
 from semnet_cli.core.ontology import load_ontology
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.mcap_log import NS_PER_S, LogMessage, LogWriter
+from semnet_cli.io.mcap_log import LogWriter
+from semnet_cli.io.messages import NS_PER_S, LogMessage
+from semnet_cli.io.ros2_bag import Ros2BagWriter
 from semnet_cli.lowlevel.events import PERCEPT_CODING, EventCoding, EventSampler
 from semnet_cli.sim.foxglove import FOXGLOVE_LASER_SCAN_SCHEMA, FOXGLOVE_SCAN_TOPIC
 from semnet_cli.sim.sensors import Observation
@@ -61,6 +63,9 @@ def sensing_tutor(sim: Simulation, script: str, coding: EventCoding) -> SensingT
     goal_tag = sim.world.rooms[sim.deliver_to].tag
     goal_room = 1 + coding.room_tags.index(goal_tag) if coding.room_tags else 0
     return SensingTutor(sim, script, percepts, goal_room)
+
+
+SIM_FORMATS = ("mcap", "ros2")
 
 
 @dataclass
@@ -113,6 +118,7 @@ def simulate(
     idle_after: float = 1.0,
     tutor: str = "plan",
     coding: EventCoding | None = None,
+    fmt: str = "mcap",
 ) -> SimulationResult:
     """Run a scripted tutor in a world and write the raw MCAP log (docs/model.md §8).
 
@@ -121,7 +127,11 @@ def simulate(
     longer. Without it the run ends ``idle_after`` seconds after the plan is done (at most
     ``max_duration``). ``tutor`` is ``plan`` (the waypoint :class:`Tutor`) or ``sensing``
     (:func:`sensing_tutor`, perceiving with ``coding``, by default :func:`world_coding`).
+    ``fmt`` is ``mcap`` (semnet's JSON log) or ``ros2`` (a rosbag2 folder of standard ROS 2
+    messages, :mod:`semnet_cli.io.ros2_bag`, as a robot would have recorded the run).
     """
+    if fmt not in SIM_FORMATS:
+        raise SemnetError(f"unknown --format {fmt!r} (known: {', '.join(SIM_FORMATS)})")
     if script not in SCRIPTS:
         raise SemnetError(f"unknown script {script!r} (known: {', '.join(SCRIPTS)})")
     if duration is not None and not (math.isfinite(duration) and duration > 0):
@@ -145,9 +155,9 @@ def simulate(
     digest = hashlib.sha256(Path(world_path).read_bytes()).hexdigest()
     last_ns = 0
 
-    def emit(writer: LogWriter, o: Observation) -> None:
+    def emit(writer: LogWriter | Ros2BagWriter, o: Observation) -> None:
         nonlocal last_ns
-        for topic, t_ns, msg in o.messages(foxglove):
+        for topic, t_ns, msg in o.messages(foxglove and fmt == "mcap"):
             writer.write(topic, t_ns, msg)
             counts[topic] = counts.get(topic, 0) + 1
             last_ns = max(last_ns, t_ns)
@@ -155,10 +165,11 @@ def simulate(
             for tag in reading.tags:
                 tags[tag] = tags.get(tag, 0) + 1
 
-    with LogWriter(out_path) as writer:
+    writer: LogWriter | Ros2BagWriter
+    with LogWriter(out_path) if fmt == "mcap" else Ros2BagWriter(out_path) as writer:
         for topic in ("/rfid", "/cmd", "/scan", "/pose"):
             writer.register(topic)
-        if foxglove:
+        if foxglove and isinstance(writer, LogWriter):
             writer.register(FOXGLOVE_SCAN_TOPIC, FOXGLOVE_LASER_SCAN_SCHEMA, "foxglove.LaserScan")
         writer.add_metadata(
             "semnet.simulation",

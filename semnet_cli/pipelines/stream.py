@@ -50,6 +50,7 @@ class RunStats:
     runs: int = 0
     rfid_scans: int = 0
     warnings: list[str] = field(default_factory=list)
+    topics: list[dict[str, Any]] = field(default_factory=list)  #: per run: role -> the topic read
 
 
 def activation_stream(
@@ -88,6 +89,8 @@ def activation_stream(
         if not seen_rfid:
             raise SemnetError(f"no {RFID_TOPIC} messages in this input: nothing to perceive", run.name)
         stats.rfid_scans += perception.scans_seen
+        stats.topics.append(run.topics)
+        stats.warnings.extend(run.warnings)
         warning = perception.unknown.warning(run.name)
         if warning:
             stats.warnings.append(warning)
