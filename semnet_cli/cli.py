@@ -564,16 +564,22 @@ def show(
     path: Annotated[Path, typer.Argument(help="Ontology or network YAML.")],
     out: Annotated[Path, typer.Option("--out", help="Figure to write: .dot, .svg or .png.")],
     activation: Annotated[
-        Path | None, typer.Option("--activation", help="Session or perform log whose activation fills the nodes.")
+        Path | None,
+        typer.Option(
+            "--activation", help="Session or perform log (or a raw log or bag) whose activation fills the nodes."
+        ),
     ] = None,
     at: Annotated[
         float | None, typer.Option("--at", help="Seconds from the log's start (default: the peak of the context).")
     ] = None,
+    topic: TopicOpt = [],
+    topics: TopicsOpt = None,
 ) -> None:
-    """Draw an ontology or network: nodes, typed links, context weights, activation levels."""
+    """Draw an ontology or network: nodes, typed links, context weights, activation levels
+    (from a session or perform log, or derived from a raw log or bag)."""
     from semnet_cli.pipelines.show import render
 
-    result = render(path, out, activation, at)
+    result = render(path, out, activation, at, _topic_map(topic, topics))
     when = f", activation at {result.at_s:.1f} s (sample {result.sample})" if result.at_s is not None else ""
     stderr.print(
         f"wrote {out}: {result.nodes} nodes, {result.links} links, {result.contexts} context(s){when}", highlight=False

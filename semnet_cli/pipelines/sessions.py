@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 from semnet_cli.core.parameters import ActivationParams, params_from_dict
 from semnet_cli.errors import SemnetError
+from semnet_cli.io.bags import KIND_NAMES, MCAP, detect_kind
 from semnet_cli.io.mcap_log import SESSION_METADATA, summarize
 
 SESSION_KINDS = ("history", "demonstration")
@@ -25,7 +26,14 @@ class SessionInfo:
 
 
 def read_session(path: str) -> SessionInfo:
-    """Read and check a session log's record; a raw log or a broken record is an error."""
+    """Read and check a session log's record; a raw log, a bag or a broken record is an error."""
+    kind = detect_kind(path)
+    if kind != MCAP:
+        raise SemnetError(
+            f"is a {KIND_NAMES[kind]}, not a session log: record it first with "
+            "semnet record-history/record-demo --input (docs/model.md §8)",
+            path,
+        )
     summary = summarize(path)
     record = summary.metadata.get(SESSION_METADATA)
     if record is None:

@@ -20,16 +20,23 @@ embedded, so the same inputs give byte-identical files.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from semnet_cli.core.ontology import Ontology
+from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.atomic import write_atomic, write_text_atomic
+from semnet_cli.io.bags import MCAP, detect_kind
 from semnet_cli.io.mcap_log import ACTIVATION_TOPIC, read_messages, summarize
 from semnet_cli.io.messages import NS_PER_S
+from semnet_cli.io.topic_map import TopicMap
+from semnet_cli.pipelines.inputs import open_input
+from semnet_cli.pipelines.stream import RunStats, activation_stream
 
 FORMATS = (".dot", ".svg", ".png")
 MAX_DRAWN_NODES = 400  #: beyond this a picture is unreadable; DOT has no limit
@@ -88,38 +95,77 @@ class ShowResult:
 
 
 # ------------------------------------------------------------------------------ inputs
-def _load(path_in: str | Path) -> tuple[Ontology, list[ContextView]]:
+def _load(path_in: str | Path) -> tuple[Ontology, list[ContextView], ActivationParams]:
     from semnet_cli.core.network_file import is_network_file, load_network
     from semnet_cli.core.ontology import load_ontology
 
     if is_network_file(path_in):
         network = load_network(path_in)
         views = [ContextView(name, dict(c.weights), c.a_max, c.threshold) for name, c in network.contexts.items()]
-        return network.ontology, views
-    return load_ontology(path_in), []
+        return network.ontology, views, network.params
+    ontology = load_ontology(path_in)
+    return ontology, [], ontology.params()
+
+
+def _is_session_log(log: str | Path) -> bool:
+    """Whether ``log`` is a semnet log with recorded activation (else: a raw log or bag)."""
+    if detect_kind(log) != MCAP:
+        return False
+    return any(t.topic == ACTIVATION_TOPIC for t in summarize(log).topics)
+
+
+def _activation_samples(
+    log: str | Path, ontology: Ontology, params: ActivationParams | None, topic_map: TopicMap | None
+) -> tuple[int, Iterator[tuple[int, int, Any, Any]]]:
+    """The log's start and its activation samples (t_ns, sample, nodes, values): recorded in a
+    session or perform log, or derived from a raw log or bag (docs/model.md §8) with ``params``."""
+    if params is None or _is_session_log(log):
+
+        def recorded() -> Iterator[tuple[int, int, Any, Any]]:
+            for message in read_messages(log, [ACTIVATION_TOPIC]):
+                msg = message.msg
+                yield message.t_ns, int(msg.get("sample", 0)), msg.get("nodes"), msg.get("values")
+
+        return summarize(log).start_ns, recorded()
+    run = open_input(str(log), topic_map)
+    ids = ontology.node_ids
+
+    def derived() -> Iterator[tuple[int, int, Any, Any]]:
+        for item in activation_stream(ontology, params, [run], RunStats()):
+            a = item.activation
+            yield item.sample.t_ns, item.sample.index, [ids[i] for i in a.index.tolist()], a.values.tolist()
+
+    return -1, derived()
 
 
 def read_activation(
-    log: str | Path, ontology: Ontology, contexts: list[ContextView], at_s: float | None
+    log: str | Path,
+    ontology: Ontology,
+    contexts: list[ContextView],
+    at_s: float | None,
+    params: ActivationParams | None = None,
+    topic_map: TopicMap | None = None,
 ) -> tuple[dict[str, float], float, int]:
     """The activation sample of ``log`` nearest to ``at_s`` seconds from the log's start.
 
     Returns (node -> activation, the sample's time from the start, its sample number). With
     ``at_s`` None, the sample where the first context (or, without contexts, the total
-    activation) peaks. Streams the log: memory stays bounded.
+    activation) peaks. Streams the log: memory stays bounded. With ``params``, a raw log or
+    bag is read too: its activation is derived as ``record-history`` would record it.
     """
-    start_ns = summarize(log).start_ns
+    start_ns, samples = _activation_samples(log, ontology, params, topic_map)
     known = ontology.index
     weights = contexts[0].weights if contexts else None
     best: tuple[float, int, int, dict[str, float]] | None = None  # (score, t_ns, sample, values)
     found = False
-    for message in read_messages(log, [ACTIVATION_TOPIC]):
+    for t_ns, sample_no, nodes, values in samples:
+        if start_ns < 0:
+            start_ns = t_ns
         found = True
-        msg = message.msg
-        nodes, values = msg.get("nodes"), msg.get("values")
         if not isinstance(nodes, list) or not isinstance(values, list) or len(nodes) != len(values):
             raise SemnetError(
-                f"{ACTIVATION_TOPIC} at {(message.t_ns - start_ns) / NS_PER_S:.3f} s: 'nodes' and 'values' must be lists of equal length",
+                f"{ACTIVATION_TOPIC} at {(t_ns - start_ns) / NS_PER_S:.3f} s: "
+                "'nodes' and 'values' must be lists of equal length",
                 log,
             )
         unknown = [n for n in nodes if n not in known]
@@ -129,7 +175,7 @@ def read_activation(
                 "was the log recorded with another ontology?",
                 log,
             )
-        t_s = (message.t_ns - start_ns) / NS_PER_S
+        t_s = (t_ns - start_ns) / NS_PER_S
         if at_s is not None:
             score = -abs(t_s - at_s)
         elif weights is not None:
@@ -137,7 +183,7 @@ def read_activation(
         else:
             score = float(sum(float(v) for v in values))
         if best is None or score > best[0]:
-            best = (score, message.t_ns, int(msg.get("sample", 0)), {n: float(v) for n, v in zip(nodes, values)})
+            best = (score, t_ns, sample_no, {n: float(v) for n, v in zip(nodes, values)})
     if not found or best is None:
         raise SemnetError(
             f"no {ACTIVATION_TOPIC} messages: give a session log (record-history, record-demo) "
@@ -147,17 +193,22 @@ def read_activation(
     return best[3], (best[1] - start_ns) / NS_PER_S, best[2]
 
 
-def build_scene(path_in: str | Path, activation_log: str | Path | None = None, at_s: float | None = None) -> Scene:
+def build_scene(
+    path_in: str | Path,
+    activation_log: str | Path | None = None,
+    at_s: float | None = None,
+    topic_map: TopicMap | None = None,
+) -> Scene:
     """Load what ``render`` draws: the ontology, its contexts, and optionally one activation sample."""
     if at_s is not None and activation_log is None:
         raise SemnetError("--at needs --activation LOG.mcap (the log whose activation to show)")
     if at_s is not None and (not math.isfinite(at_s) or at_s < 0):
         raise SemnetError(f"--at must be a time in seconds from the log's start, got {at_s}")
-    ontology, contexts = _load(path_in)
+    ontology, contexts, params = _load(path_in)
     title = f"{'network' if contexts else 'ontology'} {ontology.name!r}"
     scene = Scene(title, ontology, contexts)
     if activation_log is not None:
-        values, t_s, sample = read_activation(activation_log, ontology, contexts, at_s)
+        values, t_s, sample = read_activation(activation_log, ontology, contexts, at_s, params, topic_map)
         scene.activation, scene.at_s, scene.sample = values, t_s, sample
         for ctx in contexts:
             ctx.activation = sum(w * values.get(n, 0.0) for n, w in ctx.weights.items())
@@ -220,7 +271,7 @@ def layout(scene: Scene) -> dict[str, tuple[float, float]]:
     if pos is None:
         graph = nx.Graph()
         graph.add_nodes_from(ontology.node_ids)
-        graph.add_edges_from((l.a, l.b) for l in ontology.links)
+        graph.add_edges_from((link.a, link.b) for link in ontology.links)
         raw = nx.spring_layout(graph, seed=7, k=1.5 / math.sqrt(max(1, len(ontology.node_ids))))
         scale = math.sqrt(len(ontology.node_ids))
         pos = {n: (float(p[0]) * scale * 2, float(p[1]) * scale * 2) for n, p in raw.items()}
@@ -272,9 +323,8 @@ def to_dot(scene: Scene) -> str:
         value = scene.activation.get(node, 0.0) if scene.activation is not None else None
         if value is not None:
             label += f"\\n{value:.3f}"
-        lines.append(
-            f'  "{_dot_escape(node)}" [label="{_dot_escape(label).replace(chr(92) * 2 + "n", chr(92) + "n")}", fillcolor="{_color(value)}"];'
-        )
+        escaped = _dot_escape(label).replace(chr(92) * 2 + "n", chr(92) + "n")
+        lines.append(f'  "{_dot_escape(node)}" [label="{escaped}", fillcolor="{_color(value)}"];')
     for link in o.links:
         attrs = [f'label="{_dot_escape(link.type)}"']
         if link.weight != 1.0:
@@ -410,14 +460,18 @@ def _draw(scene: Scene, out: Path, suffix: str) -> None:
 
 
 def render(
-    path_in: str | Path, out_path: str | Path, activation_log: str | Path | None = None, at_s: float | None = None
+    path_in: str | Path,
+    out_path: str | Path,
+    activation_log: str | Path | None = None,
+    at_s: float | None = None,
+    topic_map: TopicMap | None = None,
 ) -> ShowResult:
     """Draw an ontology or network file to ``out_path`` (.dot, .svg or .png); see the module doc."""
     out = Path(out_path)
     suffix = out.suffix.lower()
     if suffix not in FORMATS:
         raise SemnetError(f"--out must end in {', '.join(FORMATS)} (the format is taken from the extension)", out)
-    scene = build_scene(path_in, activation_log, at_s)
+    scene = build_scene(path_in, activation_log, at_s, topic_map)
     if suffix == ".dot":
         text = to_dot(scene)
         write_text_atomic(out, text)
