@@ -141,8 +141,8 @@ def test_bad_requests_are_one_line_errors_and_leave_no_file(tmp_path: Path):
         render(ONT, tmp_path / "a.svg", o_log, 0.0)
     empty = tmp_path / "empty.mcap"
     with LogWriter(empty) as log:
-        log.write("/rfid", 0, {"tags": []})
-    with pytest.raises(SemnetError, match="no /semnet/activation"):
+        log.write("/cmd", 0, {"action": "stop"})
+    with pytest.raises(SemnetError, match="no /rfid messages"):  # a raw log: its activation is derived
         render(ONT, tmp_path / "b.dot", empty)
     with pytest.raises(SemnetError, match="--at needs --activation"):
         render(ONT, tmp_path / "c.dot", None, 3.0)
