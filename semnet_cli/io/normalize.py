@@ -346,7 +346,7 @@ def _bind_role(spec: RoleMap, channel: ChannelInfo, types: InputTypes) -> Bindin
             if channel.encoding != JSON:
                 base, reason = types.field_type(channel.msgtype, fspec.path)
                 if base is None:
-                    raise SemnetError(f"{where}: {role}.{name}: {reason}", spec.path, spec.line)
+                    raise SemnetError(f"{where}: {role}.{name}: {reason}", spec.path, fspec.line or spec.line)
                 is_f32 = base == "float32"
             checked[name] = (fspec, is_f32)
         return Binding(role, channel, decode, _custom(role, checked), "field map")

@@ -67,9 +67,13 @@ class Ros2BagWriter:
         self.path = Path(path)
         if self.path.exists() and not (self.path.is_dir() and (self.path / "metadata.yaml").is_file()):
             raise SemnetError("exists and is not a rosbag2 folder; choose another --out", self.path)
-        self._tmp = self.path.with_name(f".{self.path.name}.tmp-{os.getpid()}")
-        if self._tmp.exists():
-            shutil.rmtree(self._tmp)
+        # written as <folder>/.NAME.tmp-PID/NAME: rosbag2 names its files after the bag
+        # (and keeps the names inside them), so the bag has its final name from the start
+        self._tmp_dir = self.path.with_name(f".{self.path.name}.tmp-{os.getpid()}")
+        if self._tmp_dir.exists():
+            shutil.rmtree(self._tmp_dir)
+        self._tmp_dir.mkdir(parents=True)
+        self._tmp = self._tmp_dir / self.path.name
         self.offset_ns = stamp_offset_ns
         self.store = get_typestore(Stores.ROS2_HUMBLE)
         self._types = self.store.types
@@ -168,17 +172,12 @@ class Ros2BagWriter:
             try:
                 self._writer.close()
             except WriterError as exc:
-                shutil.rmtree(self._tmp, ignore_errors=True)
+                shutil.rmtree(self._tmp_dir, ignore_errors=True)
                 raise SemnetError(f"cannot write the bag ({exc})", self.path) from None
             if self.path.exists():
                 shutil.rmtree(self.path)
-            # rosbag2 names its storage file after the folder: rename it with the folder
-            for item in self._tmp.iterdir():
-                if item.name.startswith(self._tmp.name):
-                    item.rename(self._tmp / (self.path.name + item.name[len(self._tmp.name) :]))
-            meta = self._tmp / "metadata.yaml"
-            meta.write_text(meta.read_text().replace(self._tmp.name, self.path.name))
             self._tmp.rename(self.path)
+            self._tmp_dir.rmdir()
         return self.path
 
     def abort(self) -> None:
@@ -187,7 +186,7 @@ class Ros2BagWriter:
             self._closed = True
             with contextlib.suppress(Exception):
                 self._writer.abort()
-            shutil.rmtree(self._tmp, ignore_errors=True)
+            shutil.rmtree(self._tmp_dir, ignore_errors=True)
 
     def __enter__(self) -> Ros2BagWriter:
         return self

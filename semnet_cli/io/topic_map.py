@@ -81,6 +81,7 @@ class FieldSpec:
 
     path: tuple[str, ...]
     scale: tuple[float, float] | None = None
+    line: int | None = None  #: its line in the map file
 
     def to_json(self) -> Any:
         dotted = ".".join(self.path)
@@ -195,7 +196,7 @@ def _field_spec(value: Any, role: str, name: str, problems: ProblemList, line: i
     if not isinstance(value, str) or not value.strip() or any(not part for part in value.strip().split(".")):
         problems.add(line, f"{where}: give the message field as a dotted name (e.g. ids, pose.position.x)")
         return None
-    return FieldSpec(tuple(value.strip().split(".")), scale)
+    return FieldSpec(tuple(value.strip().split(".")), scale, line)
 
 
 def load_topic_map(path: str | Path, base: TopicMap | None = None) -> TopicMap:

@@ -1,0 +1,156 @@
+"""Small ROS bags for the tests, written with rosbags' own writers (not semnet's).
+
+A scenario is a list of semnet raw messages (topic, t_ns, body); :func:`write_json_log`
+writes it as semnet's JSON MCAP log and :func:`write_bag` as a ROS bag of standard types
+(ROS 2 with MCAP or sqlite3 storage, or ROS 1), so the two can be compared.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from rosbags.rosbag1 import Writer as Ros1Writer
+from rosbags.rosbag2 import StoragePlugin
+from rosbags.rosbag2 import Writer as Ros2Writer
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+from semnet_cli.io.mcap_log import LogWriter
+from semnet_cli.io.messages import NS_PER_S
+
+T0_NS = 1_718_000_000 * NS_PER_S
+Message = tuple[str, int, dict[str, Any]]
+
+TAG_READS = "acme_msgs/msg/TagReads"
+TAG_READS_DEF = "string[] ids\nfloat32[] rssi\n"
+
+
+def scenario(tags: list[str], seconds: float, hz: float = 10.0, start_ns: int = T0_NS) -> list[Message]:
+    """Steady reads of ``tags`` with commands, scans and poses (no strengths: a String has none)."""
+    period = round(NS_PER_S / hz)
+    out: list[Message] = []
+    for k in range(round(seconds * hz) + 1):
+        t = start_ns + k * period
+        out.append(("/rfid", t, {"tags": list(tags)}))
+        gripper = "closed" if k >= 5 else "open"
+        out.append(("/cmd", t, {"linear": 0.2, "angular": 0.1 * (k % 3), "gripper": gripper}))
+        ranges = [1.0, 2.5, 0.999, None, 7.25]
+        out.append(("/scan", t, {"ranges": ranges, "angle_min": -1.0, "angle_increment": 0.5, "range_max": 8.0}))
+        out.append(("/pose", t, {"x": 0.1 * k, "y": 0.5, "theta": 0.25}))
+    return out
+
+
+def write_json_log(path: Path, messages: list[Message]) -> Path:
+    with LogWriter(path) as log:
+        for topic, t, body in messages:
+            log.write(topic, t, body)
+    return path
+
+
+def _store(ros1: bool) -> Any:
+    store = get_typestore(Stores.ROS1_NOETIC if ros1 else Stores.ROS2_HUMBLE)
+    store.register(get_types_from_msg(TAG_READS_DEF, TAG_READS))
+    return store
+
+
+def ros_messages(
+    messages: list[Message],
+    ros1: bool = False,
+    rfid_style: str = "cycle",
+    topics: dict[str, str] | None = None,
+    custom_rfid: bool = False,
+    bool_gripper: bool = False,
+) -> tuple[Any, list[tuple[str, str, int, Any]]]:
+    """The ROS messages (topic, type, t_ns, message object) of a scenario, and their typestore.
+
+    ``rfid_style``: ``cycle`` (one String per read cycle, comma-joined), ``per_tag`` (one
+    String per tag, at the same time) or ``spaces`` (one per cycle, whitespace-separated).
+    """
+    store = _store(ros1)
+    t = store.types
+    names = {"rfid": "/rfid", "cmd": "/cmd_vel", "scan": "/scan", "pose": "/odom", "gripper": "/gripper"}
+    names.update(topics or {})
+    out: list[tuple[str, str, int, Any]] = []
+    gripper_state: str | None = None
+
+    def header(t_ns: int, frame: str) -> Any:
+        stamp = t["builtin_interfaces/msg/Time"](sec=t_ns // NS_PER_S, nanosec=t_ns % NS_PER_S)
+        if ros1:
+            return t["std_msgs/msg/Header"](seq=0, stamp=stamp, frame_id=frame)
+        return t["std_msgs/msg/Header"](stamp=stamp, frame_id=frame)
+
+    for topic, t_ns, body in messages:
+        if topic == "/rfid":
+            tags = body["tags"]
+            if custom_rfid:
+                rssi = np.array([-40.0] * len(tags), dtype=np.float32)
+                out.append((names["rfid"], TAG_READS, t_ns, t[TAG_READS](ids=list(tags), rssi=rssi)))
+            elif rfid_style == "per_tag":
+                for tag in tags:
+                    out.append((names["rfid"], "std_msgs/msg/String", t_ns, t["std_msgs/msg/String"](data=tag)))
+            else:
+                sep = ", " if rfid_style == "cycle" else " \t "
+                out.append((names["rfid"], "std_msgs/msg/String", t_ns, t["std_msgs/msg/String"](data=sep.join(tags))))
+        elif topic == "/cmd":
+            v = t["geometry_msgs/msg/Vector3"]
+            twist = t["geometry_msgs/msg/Twist"](
+                linear=v(x=body["linear"], y=0.0, z=0.0), angular=v(x=0.0, y=0.0, z=body["angular"])
+            )
+            out.append((names["cmd"], "geometry_msgs/msg/Twist", t_ns, twist))
+            if body.get("gripper") != gripper_state:
+                gripper_state = body["gripper"]
+                if bool_gripper:
+                    msg = t["std_msgs/msg/Bool"](data=gripper_state == "closed")
+                    out.append((names["gripper"], "std_msgs/msg/Bool", t_ns, msg))
+                else:
+                    msg = t["std_msgs/msg/String"](data=gripper_state)
+                    out.append((names["gripper"], "std_msgs/msg/String", t_ns, msg))
+        elif topic == "/scan":
+            ranges = np.array([math.inf if r is None else r for r in body["ranges"]], dtype=np.float32)
+            scan = t["sensor_msgs/msg/LaserScan"](
+                header=header(t_ns, "laser"),
+                angle_min=body["angle_min"],
+                angle_max=body["angle_min"] + body["angle_increment"] * (len(ranges) - 1),
+                angle_increment=body["angle_increment"],
+                time_increment=0.0,
+                scan_time=0.1,
+                range_min=0.05,
+                range_max=body["range_max"],
+                ranges=ranges,
+                intensities=np.zeros(0, dtype=np.float32),
+            )
+            out.append((names["scan"], "sensor_msgs/msg/LaserScan", t_ns, scan))
+        elif topic == "/pose":
+            th = body["theta"]
+            pose = t["geometry_msgs/msg/Pose"](
+                position=t["geometry_msgs/msg/Point"](x=body["x"], y=body["y"], z=0.0),
+                orientation=t["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=math.sin(th / 2), w=math.cos(th / 2)),
+            )
+            ps = t["geometry_msgs/msg/PoseStamped"](header=header(t_ns, "map"), pose=pose)
+            out.append((names["pose"], "geometry_msgs/msg/PoseStamped", t_ns, ps))
+    return store, out
+
+
+def write_bag(path: Path, messages: list[Message], storage: str = "mcap", **kwargs: Any) -> Path:
+    """The scenario as a ROS bag: ``storage`` mcap or sqlite3 (a rosbag2 folder), or ros1 (a .bag file)."""
+    ros1 = storage == "ros1"
+    store, ros = ros_messages(messages, ros1=ros1, **kwargs)
+    if ros1:
+        writer1 = Ros1Writer(path)
+        with writer1:
+            conns: dict[str, Any] = {}
+            for topic, msgtype, t_ns, msg in ros:
+                if topic not in conns:
+                    conns[topic] = writer1.add_connection(topic, msgtype, typestore=store)
+                writer1.write(conns[topic], t_ns, store.serialize_ros1(msg, msgtype))
+        return path
+    plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
+    with Ros2Writer(path, version=9, storage_plugin=plugin) as writer2:
+        conns = {}
+        for topic, msgtype, t_ns, msg in ros:
+            if topic not in conns:
+                conns[topic] = writer2.add_connection(topic, msgtype, typestore=store)
+            writer2.write(conns[topic], t_ns, store.serialize_cdr(msg, msgtype))
+    return path
