@@ -217,7 +217,7 @@ def test_a_bag_mixing_json_rfid_with_cdr_topics_writes_no_cdr_into_json_channels
     assert "/chatter (20)" in capsys.readouterr().err  # ignored and counted
     for message in read_messages(out):  # every channel json, every payload a JSON object
         assert isinstance(json.loads(message.data), dict)
-    assert [m.msg for m in read_messages(out, ["/cmd"])][0] == {"linear": 0.0, "angular": 0.0}
+    assert next(m.msg for m in read_messages(out, ["/cmd"])) == {"linear": 0.0, "angular": 0.0}
     with pytest.raises(SemnetError, match="encoding 'cdr', not json"):
         list(read_messages(log))  # semnet's JSON reader never parses CDR
     with LogWriter(tmp_path / "w.mcap") as writer, pytest.raises(SemnetError, match="not a JSON object"):
