@@ -4,7 +4,8 @@ Prints: the activation step on the apartment and on a generated 100,000-node /
 500,000-link ontology (10 sources, energy 4), fresh and with unchanged sources, beside a
 plain networkx implementation of the same model; the ontology's load time; record, learn
 and perform throughput in samples/s on a 100,000-sample log through the real CLI; peak
-memory of record-history for 10^5 and 10^6 samples; and PSL's figures (bench_psl.py).
+memory of record-history for 10^5 and 10^6 samples; PSL's figures (bench_psl.py), the
+closed loop's (bench_closedloop.py), and reading ROS 2 bags (bench_bags.py).
 
 Run ``python bench/bench.py --quick`` to skip the 10^6-sample run.
 """
@@ -214,6 +215,10 @@ def main() -> None:
 
     print("\nclosed loop (PSL drives the simulated robot)")
     bench_closedloop.run(print)
+    import bench_bags
+
+    print("\nROS 2 bags (record-history beside rosbags' own reading)")
+    bench_bags.run(print, million=not args.quick)
 
 
 if __name__ == "__main__":

@@ -105,18 +105,20 @@ def f32(value: float) -> float:
 
 
 def f32_list(values: np.ndarray) -> list[float | None]:
-    """A float32 array as JSON numbers: 7 significant digits; inf and nan as None (REP 117)."""
-    a = values.astype(np.float64)
-    finite = np.isfinite(a)
-    magnitude = np.abs(a)
-    nonzero = finite & (magnitude > 0)
-    exponent = np.floor(np.log10(np.where(nonzero, magnitude, 1.0)))
-    scale = 10.0 ** (6.0 - exponent)
-    rounded = np.where(nonzero, np.round(a * scale) / scale, np.where(finite, a, 0.0))
+    """A float32 array as JSON numbers: 7 significant digits; inf and nan as None (REP 117).
+
+    One pass of whole-array operations (a scan's few hundred beams cost microseconds); zero
+    and the non-finite values, whose logarithm is not finite, are fixed up afterwards.
+    """
+    x = values.astype(np.float64)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        scale = 10.0 ** (6.0 - np.floor(np.log10(np.abs(x))))
+        rounded = np.round(x * scale) / scale
     out: list[float | None] = rounded.tolist()
-    if not finite.all():
-        for i in np.flatnonzero(~finite).tolist():
-            out[i] = None
+    bad = np.flatnonzero(~np.isfinite(rounded))
+    if bad.size:
+        for i in bad.tolist():
+            out[i] = 0.0 if x[i] == 0 else None
     return out
 
 
