@@ -213,6 +213,32 @@ def _two_behaviours(
     return contexts, rows, closed_loop
 
 
+def _without_sessions(network: dict[str, Any]) -> dict[str, Any]:
+    """A network file's data without the session file names (they differ by construction)."""
+    out = json.loads(json.dumps(network))
+    for context in out.get("contexts", {}).values():
+        context.pop("sessions", None)
+    return out
+
+
+def ros2_leg(out: Path) -> dict[str, Any] | None:
+    """run.sh step 2c: the networks learned from the ROS 2 bags and from the same runs' JSON
+    logs (read with tags-only.yaml), compared context by context and whole."""
+    bag_path, json_path = out / "ros2" / "network.yaml", out / "ros2" / "network-json.yaml"
+    if not bag_path.exists() or not json_path.exists():
+        return None
+    from_bags = _without_sessions(yaml.safe_load(bag_path.read_text()))
+    from_json = _without_sessions(yaml.safe_load(json_path.read_text()))
+    ctx = from_bags["contexts"]["moving_object"]
+    return {
+        "contexts_equal": {n: {k: v for k, v in c.items() if k != "psl"} for n, c in from_bags["contexts"].items()}
+        == {n: {k: v for k, v in c.items() if k != "psl"} for n, c in from_json["contexts"].items()},
+        "network_equal": from_bags == from_json,
+        "kept": sorted(n for n, row in ctx["nodes"].items() if row["kept"]),
+        "a_max": float(ctx["a_max"]),
+    }
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, required=True, help="run.sh's folder of intermediate files")
@@ -333,6 +359,16 @@ def main(argv: list[str] | None = None) -> int:
             f"{by_name['no-object']['max_ratio']:.1%}",
         ),
     ]
+    ros2 = ros2_leg(out)
+    if ros2 is not None:
+        targets.append(
+            (
+                "the context learned from ROS 2 bags equals the one from the JSON logs",
+                ros2["contexts_equal"],
+                f"kept {', '.join(ros2['kept'])}; A_max {ros2['a_max']:.4f}; "
+                f"whole network equal: {'yes' if ros2['network_equal'] else 'no'}",
+            )
+        )
     contexts_doc, recognition_rows, closed_loop = _two_behaviours(network, out)
     demo_sim = json.loads((out / "raw" / "demonstration.json").read_text())
     history_sim = json.loads((out / "raw" / "history.json").read_text())
@@ -356,6 +392,7 @@ def main(argv: list[str] | None = None) -> int:
         "situations": situations,
         "energy": [{"energy": e, "red_ball_max_ratio": r, "a_max": a, "triggered": t} for e, r, a, t in energy],
         "simulation": {"history": history_sim, "demonstration": demo_sim},
+        "ros2": ros2,
         "targets": [{"target": name, "passed": bool(ok), "value": value} for name, ok, value in targets],
         "contexts": contexts_doc,
         "recognition": recognition_rows,

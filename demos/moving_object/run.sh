@@ -6,6 +6,8 @@
 #      (drive to the blue box, grasp it, push it into the storage room);
 #   2. record both as sessions and learn the Moving Object context; then the second behaviour,
 #      fetch_ball (the red ball from the bed room to the kitchen), into the same network;
+#      and the same two runs as ROS 2 bags (simulate --format ros2): learned from the bags,
+#      the context equals the one learned from the JSON logs;
 #   3. simulate and perform the test situations (blue box, red box, blue ball, red ball,
 #      red alone, ball alone, no object) with a different seed than the demonstration;
 #      and run the red ball in closed loop (semnet perform --sim: PSL drives the robot);
@@ -60,6 +62,32 @@ $SEMNET record-demo --ontology "$ONT" --rate "$RATE" --behavior moving_object \
 $SEMNET learn --ontology "$ONT" --history "$OUT/history.mcap" --demo "$OUT/demonstration.mcap" \
     --out "$OUT/network.yaml" --replace > "$OUT/learn.txt"
 cat "$OUT/learn.txt" >&2
+
+step "2c. the same runs as ROS 2 bags (rosbag2, MCAP storage, standard types): record and learn from them"
+# The bags hold what a ROS 2 robot publishes: /rfid std_msgs/String (tags, no strengths),
+# /cmd_vel Twist, /gripper String, /scan LaserScan, /odom Odometry. The context learned from
+# them must equal the one learned from the JSON logs of the same runs, read with a topic map
+# that leaves the strengths out (a String has none): report.py checks it.
+mkdir -p "$OUT/ros2"
+$SEMNET simulate --world "$WORLD" --script explore --seed "$SEED" --duration "$HISTORY_S" \
+    --format ros2 --out "$OUT/ros2/history-bag" > /dev/null
+$SEMNET simulate --world "$WORLD" --script moving-object --situation blue-box --seed "$SEED" --duration "$DEMO_S" \
+    --format ros2 --out "$OUT/ros2/demonstration-bag" > /dev/null
+$SEMNET inspect "$OUT/ros2/demonstration-bag" >&2
+$SEMNET record-history --ontology "$ONT" --rate "$RATE" --input "$OUT/ros2/history-bag" --out "$OUT/ros2/history.mcap"
+$SEMNET record-demo --ontology "$ONT" --rate "$RATE" --behavior moving_object \
+    --input "$OUT/ros2/demonstration-bag" --out "$OUT/ros2/demonstration.mcap"
+$SEMNET learn --ontology "$ONT" --history "$OUT/ros2/history.mcap" --demo "$OUT/ros2/demonstration.mcap" \
+    --out "$OUT/ros2/network.yaml" --replace > /dev/null
+MAP=demos/moving_object/tags-only.yaml
+$SEMNET record-history --ontology "$ONT" --rate "$RATE" --topics "$MAP" --input "$OUT/raw/history.mcap" \
+    --out "$OUT/ros2/history-json.mcap" 2> /dev/null
+$SEMNET record-demo --ontology "$ONT" --rate "$RATE" --topics "$MAP" --behavior moving_object \
+    --input "$OUT/raw/demonstration.mcap" --out "$OUT/ros2/demonstration-json.mcap" 2> /dev/null
+$SEMNET learn --ontology "$ONT" --history "$OUT/ros2/history-json.mcap" --demo "$OUT/ros2/demonstration-json.mcap" \
+    --out "$OUT/ros2/network-json.yaml" --replace > /dev/null
+$SEMNET perform --network "$OUT/ros2/network.yaml" --input "$OUT/ros2/demonstration-bag" --json \
+    > "$OUT/ros2/perform-demonstration.json"
 
 step "2b. the second behaviour: fetch the red ball from the bed room to the kitchen (seed $SEED)"
 $SEMNET simulate --world "$WORLD" --script fetch-ball --situation ball-in-bed-room --seed "$SEED" --duration "$FETCH_S" \
