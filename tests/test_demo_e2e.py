@@ -50,7 +50,9 @@ def test_demo_runs_and_every_target_passes(demo):
     assert proc.returncode == 0, proc.stderr[-3000:]
     summary = _summary(report)
     assert all(t["passed"] for t in summary["targets"]), summary["targets"]
-    assert len(summary["targets"]) == 8
+    assert len(summary["targets"]) == 9
+    ros2 = next(t for t in summary["targets"] if "ROS 2 bags" in t["target"])  # run.sh step 2c
+    assert ros2["passed"] and summary["ros2"]["network_equal"]
 
 
 def test_learned_context_is_the_papers(demo):
