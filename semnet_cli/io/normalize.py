@@ -50,6 +50,7 @@ import numpy as np
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.messages import NS_PER_S, LogMessage
 from semnet_cli.io.topic_map import ROLE_TOPICS, ROLES, FieldSpec, RoleMap, TopicMap
+from semnet_cli.io.topics import CMD_TOPIC
 
 JSON = "json"
 GRIPPER_STATES = ("open", "closed")
@@ -468,7 +469,7 @@ class Normalizer:
             cmd = {**self.velocities, "gripper": self.gripper}
             if previous is not None and previous != self.gripper:
                 cmd["action"] = GRASP if self.gripper == "closed" else RELEASE
-            return LogMessage("/cmd", t_ns, cmd, origin=self.source)
+            return LogMessage(CMD_TOPIC, t_ns, cmd, origin=self.source)
         if b.role == "cmd" and self.merge_gripper:
             self.velocities = {k: msg[k] for k in ("linear", "angular") if k in msg}
             if self.gripper is not None:

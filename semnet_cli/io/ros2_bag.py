@@ -37,6 +37,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.messages import NS_PER_S
+from semnet_cli.io.topics import CMD_TOPIC, POSE_TOPIC, RFID_TOPIC, SCAN_TOPIC
 
 #: The wall clock of the simulated robot: 2024-06-10 06:13:20 UTC, plus the simulated time.
 WALL_CLOCK_BASE_NS = 1_718_000_000 * NS_PER_S
@@ -48,10 +49,10 @@ ODOMETRY = "nav_msgs/msg/Odometry"
 
 #: semnet topic -> the bag topics (and types) it is written to
 BAG_TOPICS: dict[str, tuple[tuple[str, str], ...]] = {
-    "/rfid": (("/rfid", STRING),),
-    "/cmd": (("/cmd_vel", TWIST), ("/gripper", STRING)),
-    "/scan": (("/scan", LASER_SCAN),),
-    "/pose": (("/odom", ODOMETRY),),
+    RFID_TOPIC: (("/rfid", STRING),),
+    CMD_TOPIC: (("/cmd_vel", TWIST), ("/gripper", STRING)),
+    SCAN_TOPIC: (("/scan", LASER_SCAN),),
+    POSE_TOPIC: (("/odom", ODOMETRY),),
 }
 
 
@@ -111,9 +112,9 @@ class Ros2BagWriter:
         """Write one semnet raw message as the standard ROS 2 message(s) of the module docstring."""
         t = self._types
         stamp_ns = t_ns + self.offset_ns
-        if topic == "/rfid":
+        if topic == RFID_TOPIC:
             self._put("/rfid", STRING, stamp_ns, t[STRING](data=",".join(msg.get("tags", []))))
-        elif topic == "/cmd":
+        elif topic == CMD_TOPIC:
             vector = t["geometry_msgs/msg/Vector3"]
             twist = t[TWIST](
                 linear=vector(x=float(msg.get("linear", 0.0)), y=0.0, z=0.0),

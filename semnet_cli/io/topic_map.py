@@ -36,6 +36,7 @@ from pathlib import Path
 from typing import Any
 
 from semnet_cli.errors import ProblemList, SemnetError
+from semnet_cli.io.topics import CMD_TOPIC, POSE_TOPIC, RFID_TOPIC, SCAN_TOPIC
 from semnet_cli.io.yamlfile import load_yaml
 
 #: semnet's inputs, in the order they are listed.
@@ -43,7 +44,7 @@ ROLES = ("rfid", "cmd", "scan", "pose", "gripper")
 
 #: The semnet topic each role's messages are written to (docs/model.md §8). The gripper
 #: state is not a topic of its own in semnet's logs: it is the ``gripper`` field of /cmd.
-ROLE_TOPICS = {"rfid": "/rfid", "cmd": "/cmd", "scan": "/scan", "pose": "/pose", "gripper": "/cmd"}
+ROLE_TOPICS = {"rfid": RFID_TOPIC, "cmd": CMD_TOPIC, "scan": SCAN_TOPIC, "pose": POSE_TOPIC, "gripper": CMD_TOPIC}
 
 #: Built-in topics of each role, tried in order (the first the input has is used): semnet's
 #: own names first, then the ROS conventions (/cmd_vel for Twist, /odom for Odometry).
