@@ -49,108 +49,154 @@ mkdir -p "$OUT/raw" "$OUT/perform" "$OUT/energy" "$REPORT"
 
 step() { printf '\n== %s\n' "$*" >&2; }
 
-step "1. simulate the history and the demonstration (seed $SEED)"
-$SEMNET simulate --world "$WORLD" --script explore --seed "$SEED" --duration "$HISTORY_S" \
-    --out "$OUT/raw/history.mcap" --json > "$OUT/raw/history.json"
-$SEMNET simulate --world "$WORLD" --script moving-object --situation blue-box --seed "$SEED" --duration "$DEMO_S" \
-    --out "$OUT/raw/demonstration.mcap" --json > "$OUT/raw/demonstration.json"
+# Independent runs go in parallel, JOBS at a time (default: one per core); the outputs do
+# not depend on the order, so they are byte-identical to a run with JOBS=1.
+JOBS="${JOBS:-$(nproc 2>/dev/null || echo 1)}"
+running=0
+spawn() {  # run "$@" in the background; a failure stops the demo (set -e on wait)
+    while ((running >= JOBS)); do
+        wait -n
+        running=$((running - 1))
+    done
+    "$@" &
+    running=$((running + 1))
+}
+join() {
+    while ((running > 0)); do
+        wait -n
+        running=$((running - 1))
+    done
+}
 
-step "2. record the sessions at $RATE Hz and learn"
-$SEMNET record-history --ontology "$ONT" --rate "$RATE" --input "$OUT/raw/history.mcap" --out "$OUT/history.mcap"
-$SEMNET record-demo --ontology "$ONT" --rate "$RATE" --behavior moving_object \
-    --input "$OUT/raw/demonstration.mcap" --out "$OUT/demonstration.mcap"
-$SEMNET learn --ontology "$ONT" --history "$OUT/history.mcap" --demo "$OUT/demonstration.mcap" \
-    --out "$OUT/network.yaml" --replace > "$OUT/learn.txt"
-cat "$OUT/learn.txt" >&2
+paper_sessions() {
+    step "1. simulate the history and the demonstration (seed $SEED)"
+    $SEMNET simulate --world "$WORLD" --script explore --seed "$SEED" --duration "$HISTORY_S" \
+        --out "$OUT/raw/history.mcap" --json > "$OUT/raw/history.json"
+    $SEMNET simulate --world "$WORLD" --script moving-object --situation blue-box --seed "$SEED" --duration "$DEMO_S" \
+        --out "$OUT/raw/demonstration.mcap" --json > "$OUT/raw/demonstration.json"
 
-step "2c. the same runs as ROS 2 bags (rosbag2, MCAP storage, standard types): record and learn from them"
-# The bags hold what a ROS 2 robot publishes: /rfid std_msgs/String (tags, no strengths),
-# /cmd_vel Twist, /gripper String, /scan LaserScan, /odom Odometry. The context learned from
-# them must equal the one learned from the JSON logs of the same runs, read with a topic map
-# that leaves the strengths out (a String has none): report.py checks it.
-mkdir -p "$OUT/ros2"
-$SEMNET simulate --world "$WORLD" --script explore --seed "$SEED" --duration "$HISTORY_S" \
-    --format ros2 --out "$OUT/ros2/history-bag" > /dev/null
-$SEMNET simulate --world "$WORLD" --script moving-object --situation blue-box --seed "$SEED" --duration "$DEMO_S" \
-    --format ros2 --out "$OUT/ros2/demonstration-bag" > /dev/null
-$SEMNET inspect "$OUT/ros2/demonstration-bag" >&2
-$SEMNET record-history --ontology "$ONT" --rate "$RATE" --input "$OUT/ros2/history-bag" --out "$OUT/ros2/history.mcap"
-$SEMNET record-demo --ontology "$ONT" --rate "$RATE" --behavior moving_object \
-    --input "$OUT/ros2/demonstration-bag" --out "$OUT/ros2/demonstration.mcap"
-$SEMNET learn --ontology "$ONT" --history "$OUT/ros2/history.mcap" --demo "$OUT/ros2/demonstration.mcap" \
-    --out "$OUT/ros2/network.yaml" --replace > /dev/null
-MAP=demos/moving_object/tags-only.yaml
-$SEMNET record-history --ontology "$ONT" --rate "$RATE" --topics "$MAP" --input "$OUT/raw/history.mcap" \
-    --out "$OUT/ros2/history-json.mcap" 2> /dev/null
-$SEMNET record-demo --ontology "$ONT" --rate "$RATE" --topics "$MAP" --behavior moving_object \
-    --input "$OUT/raw/demonstration.mcap" --out "$OUT/ros2/demonstration-json.mcap" 2> /dev/null
-$SEMNET learn --ontology "$ONT" --history "$OUT/ros2/history-json.mcap" --demo "$OUT/ros2/demonstration-json.mcap" \
-    --out "$OUT/ros2/network-json.yaml" --replace > /dev/null
-$SEMNET perform --network "$OUT/ros2/network.yaml" --input "$OUT/ros2/demonstration-bag" --json \
-    > "$OUT/ros2/perform-demonstration.json"
+    step "2. record the sessions at $RATE Hz and learn"
+    $SEMNET record-history --ontology "$ONT" --rate "$RATE" --input "$OUT/raw/history.mcap" --out "$OUT/history.mcap"
+    $SEMNET record-demo --ontology "$ONT" --rate "$RATE" --behavior moving_object \
+        --input "$OUT/raw/demonstration.mcap" --out "$OUT/demonstration.mcap"
+    $SEMNET learn --ontology "$ONT" --history "$OUT/history.mcap" --demo "$OUT/demonstration.mcap" \
+        --out "$OUT/network.yaml" --replace > "$OUT/learn.txt"
+    cat "$OUT/learn.txt" >&2
 
-step "2b. the second behaviour: fetch the red ball from the bed room to the kitchen (seed $SEED)"
-$SEMNET simulate --world "$WORLD" --script fetch-ball --situation ball-in-bed-room --seed "$SEED" --duration "$FETCH_S" \
-    --out "$OUT/raw/fetch-ball.mcap" --json > "$OUT/raw/fetch-ball.json"
-$SEMNET record-demo --ontology "$ONT" --rate "$RATE" --behavior fetch_ball \
-    --input "$OUT/raw/fetch-ball.mcap" --out "$OUT/fetch-ball.mcap"
-$SEMNET learn --ontology "$ONT" --history "$OUT/history.mcap" --demo "$OUT/fetch-ball.mcap" \
-    --out "$OUT/network.yaml" > "$OUT/learn-fetch-ball.txt"
+    step "2b. the second behaviour: fetch the red ball from the bed room to the kitchen (seed $SEED)"
+    $SEMNET simulate --world "$WORLD" --script fetch-ball --situation ball-in-bed-room --seed "$SEED" \
+        --duration "$FETCH_S" --out "$OUT/raw/fetch-ball.mcap" --json > "$OUT/raw/fetch-ball.json"
+    $SEMNET record-demo --ontology "$ONT" --rate "$RATE" --behavior fetch_ball \
+        --input "$OUT/raw/fetch-ball.mcap" --out "$OUT/fetch-ball.mcap"
+    $SEMNET learn --ontology "$ONT" --history "$OUT/history.mcap" --demo "$OUT/fetch-ball.mcap" \
+        --out "$OUT/network.yaml" > "$OUT/learn-fetch-ball.txt"
+}
 
-step "3. test situations (seed $TEST_SEED)"
-for sit in "${SITUATIONS[@]}"; do
-    $SEMNET simulate --world "$WORLD" --script moving-object --situation "$sit" --seed "$TEST_SEED" \
-        --out "$OUT/raw/test-$sit.mcap" --json > "$OUT/raw/test-$sit.json"
-    $SEMNET perform --network "$OUT/network.yaml" --input "$OUT/raw/test-$sit.mcap" \
-        --out "$OUT/perform/$sit.mcap" --json > "$OUT/perform/$sit.json"
-done
+ros2_leg() {
+    step "2c. the same runs as ROS 2 bags (rosbag2, MCAP storage, standard types): record and learn from them"
+    # The bags hold what a ROS 2 robot publishes: /rfid std_msgs/String (tags, no strengths),
+    # /cmd_vel Twist, /gripper String, /scan LaserScan, /odom Odometry. The context learned from
+    # them must equal the one learned from the JSON logs of the same runs, read with a topic map
+    # that leaves the strengths out (a String has none): report.py checks it.
+    mkdir -p "$OUT/ros2"
+    $SEMNET simulate --world "$WORLD" --script explore --seed "$SEED" --duration "$HISTORY_S" \
+        --format ros2 --out "$OUT/ros2/history-bag" > /dev/null
+    $SEMNET simulate --world "$WORLD" --script moving-object --situation blue-box --seed "$SEED" --duration "$DEMO_S" \
+        --format ros2 --out "$OUT/ros2/demonstration-bag" > /dev/null
+    $SEMNET inspect "$OUT/ros2/demonstration-bag" >&2
+    $SEMNET record-history --ontology "$ONT" --rate "$RATE" --input "$OUT/ros2/history-bag" \
+        --out "$OUT/ros2/history.mcap"
+    $SEMNET record-demo --ontology "$ONT" --rate "$RATE" --behavior moving_object \
+        --input "$OUT/ros2/demonstration-bag" --out "$OUT/ros2/demonstration.mcap"
+    $SEMNET learn --ontology "$ONT" --history "$OUT/ros2/history.mcap" --demo "$OUT/ros2/demonstration.mcap" \
+        --out "$OUT/ros2/network.yaml" --replace > /dev/null
+    MAP=demos/moving_object/tags-only.yaml
+    $SEMNET record-history --ontology "$ONT" --rate "$RATE" --topics "$MAP" --input "$OUT/raw/history.mcap" \
+        --out "$OUT/ros2/history-json.mcap" 2> /dev/null
+    $SEMNET record-demo --ontology "$ONT" --rate "$RATE" --topics "$MAP" --behavior moving_object \
+        --input "$OUT/raw/demonstration.mcap" --out "$OUT/ros2/demonstration-json.mcap" 2> /dev/null
+    $SEMNET learn --ontology "$ONT" --history "$OUT/ros2/history-json.mcap" \
+        --demo "$OUT/ros2/demonstration-json.mcap" --out "$OUT/ros2/network-json.yaml" --replace > /dev/null
+    $SEMNET perform --network "$OUT/ros2/network.yaml" --input "$OUT/ros2/demonstration-bag" --json \
+        > "$OUT/ros2/perform-demonstration.json"
+}
 
-step "3b. closed loop: PSL drives the robot (sensing tutor, $CL_DEMOS demonstrations per behaviour, seed $TEST_SEED)"
-# The paper's sessions above come from the waypoint tutor, whose steering depends on the
-# pose, which PSL cannot see. For the closed loop the tutor is the sensing one (every
-# command a function of what the robot senses), with several demonstrations per
-# behaviour from jittered start poses, as bench/bench_closedloop.py measures over 20 seeds.
-mkdir -p "$OUT/closed_loop"
-cl_hist=() cl_demo=()
-for ((s = 0; s < CL_DEMOS; s++)); do
+test_run() {  # one test situation, simulated with the test seed
+    $SEMNET simulate --world "$WORLD" --script moving-object --situation "$1" --seed "$TEST_SEED" \
+        --out "$OUT/raw/test-$1.mcap" --json > "$OUT/raw/test-$1.json"
+}
+
+perform_test() {
+    $SEMNET perform --network "$OUT/network.yaml" --input "$OUT/raw/test-$1.mcap" \
+        --out "$OUT/perform/$1.mcap" --json > "$OUT/perform/$1.json"
+}
+
+closed_loop_sessions() {  # the sensing tutor's history tour and both demonstrations from seed $1
+    local s=$1 behavior script situation seconds
     $SEMNET simulate --world "$WORLD" --script explore --tutor sensing --seed "$s" --duration "$HISTORY_S" \
         --out "$OUT/closed_loop/raw-history-$s.mcap" --json > /dev/null
     $SEMNET record-history --ontology "$ONT" --rate "$RATE" --input "$OUT/closed_loop/raw-history-$s.mcap" \
         --out "$OUT/closed_loop/history-$s.mcap" 2> /dev/null
-    cl_hist+=(--history "$OUT/closed_loop/history-$s.mcap")
     for spec in "moving_object moving-object blue-box $DEMO_S" "fetch_ball fetch-ball ball-in-bed-room $FETCH_S"; do
         read -r behavior script situation seconds <<< "$spec"
         $SEMNET simulate --world "$WORLD" --script "$script" --situation "$situation" --tutor sensing --seed "$s" \
             --duration "$seconds" --out "$OUT/closed_loop/raw-$behavior-$s.mcap" --json > /dev/null
         $SEMNET record-demo --ontology "$ONT" --rate "$RATE" --behavior "$behavior" \
             --input "$OUT/closed_loop/raw-$behavior-$s.mcap" --out "$OUT/closed_loop/$behavior-$s.mcap" 2> /dev/null
-        cl_demo+=(--demo "$OUT/closed_loop/$behavior-$s.mcap")
     done
-done
-$SEMNET learn --ontology "$ONT" "${cl_hist[@]}" "${cl_demo[@]}" --out "$OUT/closed_loop/network.yaml" --replace \
-    > "$OUT/closed_loop/learn.txt"
-for spec in "blue-box moving-object" "ball-in-bed-room fetch-ball" "red-ball moving-object"; do
-    read -r situation task <<< "$spec"
-    $SEMNET perform --network "$OUT/closed_loop/network.yaml" --sim "$WORLD" --script "$situation" --task "$task" \
-        --seed "$TEST_SEED" --out "$OUT/perform/closed-loop-$situation.mcap" --json > "$OUT/perform/closed-loop-$situation.json"
-done
+}
 
-step "4. energy 1..6: re-learn, perform the red ball"
-for energy in 1 2 3 4 5 6; do
+closed_loop_runs() {  # learn from every seed's sessions, then PSL drives the robot in three situations
+    local cl_sessions=() s situation task
+    for ((s = 0; s < CL_DEMOS; s++)); do
+        cl_sessions+=(--history "$OUT/closed_loop/history-$s.mcap")
+    done
+    for ((s = 0; s < CL_DEMOS; s++)); do
+        cl_sessions+=(--demo "$OUT/closed_loop/moving_object-$s.mcap" --demo "$OUT/closed_loop/fetch_ball-$s.mcap")
+    done
+    $SEMNET learn --ontology "$ONT" "${cl_sessions[@]}" --out "$OUT/closed_loop/network.yaml" --replace \
+        > "$OUT/closed_loop/learn.txt"
+    for spec in "blue-box moving-object" "ball-in-bed-room fetch-ball" "red-ball moving-object"; do
+        read -r situation task <<< "$spec"
+        $SEMNET perform --network "$OUT/closed_loop/network.yaml" --sim "$WORLD" --script "$situation" --task "$task" \
+            --seed "$TEST_SEED" --out "$OUT/perform/closed-loop-$situation.mcap" --json \
+            > "$OUT/perform/closed-loop-$situation.json"
+    done
+}
+
+energy_run() {  # re-learn with energy $1, perform the red ball
     $SEMNET learn --ontology "$ONT" --history "$OUT/history.mcap" --demo "$OUT/demonstration.mcap" \
-        --energy "$energy" --out "$OUT/energy/network-e$energy.yaml" --replace > /dev/null
-    $SEMNET perform --network "$OUT/energy/network-e$energy.yaml" --input "$OUT/raw/test-red-ball.mcap" \
-        --json > "$OUT/energy/red-ball-e$energy.json"
-done
+        --energy "$1" --out "$OUT/energy/network-e$1.yaml" --replace > /dev/null
+    $SEMNET perform --network "$OUT/energy/network-e$1.yaml" --input "$OUT/raw/test-red-ball.mcap" \
+        --json > "$OUT/energy/red-ball-e$1.json"
+}
+
+mkdir -p "$OUT/closed_loop"
+spawn paper_sessions
+for sit in "${SITUATIONS[@]}"; do spawn test_run "$sit"; done
+# The paper's sessions above come from the waypoint tutor, whose steering depends on the
+# pose, which PSL cannot see. For the closed loop the tutor is the sensing one (every
+# command a function of what the robot senses), with several demonstrations per
+# behaviour from jittered start poses, as bench/bench_closedloop.py measures over 20 seeds.
+for ((s = 0; s < CL_DEMOS; s++)); do spawn closed_loop_sessions "$s"; done
+join
+
+step "2c, 3, 3b, 4: the ROS 2 leg; test situations (seed $TEST_SEED); closed loop ($CL_DEMOS demonstrations per behaviour); energy 1..6"
+spawn ros2_leg
+for sit in "${SITUATIONS[@]}"; do spawn perform_test "$sit"; done
+spawn closed_loop_runs
+for energy in 1 2 3 4 5 6; do spawn energy_run "$energy"; done
+join
 
 step "5. figures 2-4"
-$SEMNET show "$ONT" --activation "$OUT/history.mcap" --out "$REPORT/fig2-history-network.png"
-$SEMNET show "$ONT" --activation "$OUT/history.mcap" --out "$REPORT/fig2-history-network.svg"
-$SEMNET show "$OUT/network.yaml" --out "$REPORT/fig3-learned-network.png"
-$SEMNET show "$OUT/network.yaml" --out "$REPORT/fig3-learned-network.svg"
-$SEMNET show "$OUT/network.yaml" --out "$REPORT/fig3-learned-network.dot"
-$SEMNET show "$OUT/network.yaml" --activation "$OUT/perform/red-ball.mcap" --out "$REPORT/fig4-performing-red-ball.png"
-$SEMNET show "$OUT/network.yaml" --activation "$OUT/perform/red-ball.mcap" --out "$REPORT/fig4-performing-red-ball.svg"
+spawn $SEMNET show "$ONT" --activation "$OUT/history.mcap" --out "$REPORT/fig2-history-network.png"
+spawn $SEMNET show "$ONT" --activation "$OUT/history.mcap" --out "$REPORT/fig2-history-network.svg"
+spawn $SEMNET show "$OUT/network.yaml" --out "$REPORT/fig3-learned-network.png"
+spawn $SEMNET show "$OUT/network.yaml" --out "$REPORT/fig3-learned-network.svg"
+spawn $SEMNET show "$OUT/network.yaml" --out "$REPORT/fig3-learned-network.dot"
+spawn $SEMNET show "$OUT/network.yaml" --activation "$OUT/perform/red-ball.mcap" --out "$REPORT/fig4-performing-red-ball.png"
+spawn $SEMNET show "$OUT/network.yaml" --activation "$OUT/perform/red-ball.mcap" --out "$REPORT/fig4-performing-red-ball.svg"
+join
 
 step "6. report and targets"
 $PYTHON "$here/report.py" --out "$OUT" --report "$REPORT" --seed "$SEED" --rate "$RATE"
