@@ -3,6 +3,13 @@
 PyYAML's safe loader is the only loader used anywhere in semnet: nothing a file contains
 is ever executed. Besides the plain data, :func:`load_yaml` returns the line of every key
 and list item, and reports duplicate mapping keys (which PyYAML would silently merge).
+
+Three guards make sure no file of a few hundred bytes can exhaust time or memory
+(docs/model.md §8): aliases may add at most :data:`MAX_ALIAS_EXPANSION` nodes to a
+document ("billion laughs"), an alias may not refer to a node that contains it (a
+recursive alias), and collections nest at most :data:`MAX_DEPTH` levels; each is a
+one-line error naming the line. And a number written ``1.0e12`` is a number, as YAML 1.2
+says, not the string PyYAML's YAML 1.1 rules make of it (they want ``1.0e+12``).
 """
 
 from __future__ import annotations
@@ -21,6 +28,30 @@ YamlPath = tuple[Any, ...]
 
 #: libyaml's safe loader when PyYAML was built with it (much faster on large ontologies).
 _SafeLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+#: How many nodes aliases may add to a document beyond the nodes it spells out.
+MAX_ALIAS_EXPANSION = 100_000
+#: How deep collections may nest (semnet's own files nest about ten levels).
+MAX_DEPTH = 100
+
+_FLOAT_TAG = "tag:yaml.org,2002:float"
+#: YAML 1.2 floats with an exponent that YAML 1.1 (PyYAML) reads as strings: 1e12, 1.0e12, .5E-3.
+_EXPONENT_FLOAT = re.compile(r"^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$")
+
+
+class _Loader(_SafeLoader):  # type: ignore[misc,valid-type]
+    """The safe loader, reading ``1.0e12`` as a number (module docstring)."""
+
+
+class _Dumper(yaml.SafeDumper):
+    """The safe dumper without aliases, quoting strings the loader would read as numbers."""
+
+    def ignore_aliases(self, data: Any) -> bool:
+        return True
+
+
+for _cls in (_Loader, _Dumper):
+    _cls.add_implicit_resolver(_FLOAT_TAG, _EXPONENT_FLOAT, list("-+0123456789."))
 
 
 @dataclass
@@ -72,13 +103,9 @@ _STR_TAG = "tag:yaml.org,2002:str"
 
 def _plain_strings(tokens: set[str]) -> bool:
     """Whether YAML reads every token as a plain string (not a bool, null, number, ...)."""
-    resolve = yaml.SafeLoader.resolve
-    loader = yaml.SafeLoader("")
+    loader = _Loader("")
     try:
-        return all(
-            resolve(loader, yaml.ScalarNode, token, (True, False)) == _STR_TAG  # type: ignore[no-untyped-call]
-            for token in tokens
-        )
+        return all(loader.resolve(yaml.ScalarNode, token, (True, False)) == _STR_TAG for token in tokens)
     finally:
         loader.dispose()
 
@@ -161,10 +188,63 @@ def parse_yaml(text: str, path: str = "<string>") -> YamlDocument:
     return doc
 
 
+def _children(node: yaml.Node) -> list[yaml.Node]:
+    if isinstance(node, yaml.MappingNode):
+        return [item for pair in node.value for item in pair]
+    if isinstance(node, yaml.SequenceNode):
+        return list(node.value)
+    return []
+
+
+def _check_structure(root: yaml.Node, path: str) -> None:
+    """Refuse recursive aliases, aliases expanding beyond :data:`MAX_ALIAS_EXPANSION` extra
+    nodes, and nesting deeper than :data:`MAX_DEPTH`, naming the line (module docstring).
+
+    An alias is the very node its anchor names, so the composed document is a graph; one
+    depth-first pass computes every node's size with aliases expanded (memoised, so an
+    alias-free document costs one visit per node), and a node met again while it is still
+    being visited is a cycle.
+    """
+    expanded: dict[int, int] = {}  # id(node) -> its size with aliases expanded
+    visiting = {id(root)}
+    stack = [(root, iter(_children(root)))]
+    spelled = 0  # distinct nodes finished so far
+    while stack:
+        node, pending = stack[-1]
+        child = next(pending, None)
+        if child is None:
+            stack.pop()
+            visiting.discard(id(node))
+            spelled += 1
+            size = expanded[id(node)] = 1 + sum(expanded[id(c)] for c in _children(node))
+            if size > spelled + MAX_ALIAS_EXPANSION:
+                raise SemnetError(
+                    f"aliases expand this to {size:,} nodes, more than {MAX_ALIAS_EXPANSION:,} beyond "
+                    "what the file spells out (a YAML alias bomb?)",
+                    path,
+                    node.start_mark.line + 1,
+                )
+            continue
+        if id(child) in visiting:
+            raise SemnetError(
+                f"recursive alias: the node anchored at line {child.start_mark.line + 1} contains itself",
+                path,
+                node.start_mark.line + 1,
+            )
+        if id(child) in expanded:
+            continue  # an alias of a node already measured
+        if len(stack) >= MAX_DEPTH:
+            raise SemnetError(f"nested more than {MAX_DEPTH} levels deep", path, child.start_mark.line + 1)
+        visiting.add(id(child))
+        stack.append((child, iter(_children(child))))
+
+
 def _parse_with_loader(text: str, path: str) -> YamlDocument:
-    loader = _SafeLoader(text)
+    loader = _Loader(text)
     try:
         node = loader.get_single_node()
+        if node is not None:
+            _check_structure(node, path)
         data = loader.construct_document(node) if node is not None else None
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
@@ -172,6 +252,8 @@ def _parse_with_loader(text: str, path: str) -> YamlDocument:
         raise SemnetError(f"malformed YAML: {exc.problem or exc.context}", path, line) from None
     except yaml.YAMLError as exc:
         raise SemnetError(f"malformed YAML: {exc}", path) from None
+    except RecursionError:  # the pure-Python composer, without libyaml, recurses per level
+        raise SemnetError(f"malformed YAML: nested more than {MAX_DEPTH} levels deep", path) from None
     finally:
         loader.dispose()
     doc = YamlDocument(path=path, data=data)
@@ -195,12 +277,8 @@ def load_yaml(path: str | Path) -> YamlDocument:
 def dump_yaml(data: Any) -> str:
     """Deterministic YAML text (keys in insertion order, no aliases, plain Python types)."""
 
-    class _NoAliasDumper(yaml.SafeDumper):
-        def ignore_aliases(self, data: Any) -> bool:
-            return True
-
     # allow_unicode=False: PyYAML writes some characters (U+0085) raw that it then cannot read back.
-    return yaml.dump(data, Dumper=_NoAliasDumper, sort_keys=False, allow_unicode=False, width=120)
+    return yaml.dump(data, Dumper=_Dumper, sort_keys=False, allow_unicode=False, width=120)
 
 
 def file_float(value: float) -> float | str:
