@@ -32,12 +32,17 @@ def _run_from_repo_root(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(ROOT)
 
 
-def run_semnet(*args: object, input: str | None = None, check: bool = False) -> subprocess.CompletedProcess[str]:
+def run_semnet(
+    *args: object, input: str | bytes | None = None, check: bool = False
+) -> subprocess.CompletedProcess[str]:
     """Run the CLI in this process (``semnet_cli.cli.main``, as the console script does),
-    with its own stdin, stdout and stderr; the result looks like a finished process."""
+    with its own stdin (bytes, when given, as a real stdin's ``buffer``), stdout and stderr;
+    the result looks like a finished process."""
     argv = [str(a) for a in args]
     out, err = io.StringIO(), io.StringIO()
-    stdin = io.StringIO(input or "")
+    stdin = (
+        io.TextIOWrapper(io.BytesIO(input), encoding="utf-8") if isinstance(input, bytes) else io.StringIO(input or "")
+    )
     saved_stdin = sys.stdin
     sys.stdin = stdin
     try:

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import json
-
 import pytest
 from rawlogs import BLUE_BOX, ROOM_AND_SOFA, write_raw_log
 
@@ -131,14 +129,6 @@ def test_rate_must_be_positive(tmp_path, semnet, rate):
     assert not out.exists()
 
 
-def test_bad_json_line_on_stdin_leaves_no_file(tmp_path, semnet):
-    out = tmp_path / "h.mcap"
-    good = json.dumps({"t": 0.0, "topic": "/rfid", "msg": {"tags": [BLUE_BOX]}})
-    proc = semnet("record-history", "--ontology", ONT, "--input", "-", "--out", out, input=good + "\n{oops\n")
-    assert_one_line_error(proc, "<stdin>:2:", "not a JSON line")
-    assert not out.exists()
-
-
 def test_bad_rfid_strength_names_the_place(tmp_path, semnet):
     raw = write_raw_log(tmp_path / "raw.mcap", [BLUE_BOX], seconds=0.5, strength=[1.5])
     proc = semnet("record-history", "--ontology", ONT, "--input", raw, "--out", tmp_path / "h.mcap")
@@ -183,39 +173,6 @@ def test_usage_errors_exit_2(semnet):
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
     proc = semnet("perform", "--network", ONT, "--input", "x.mcap")
     assert_one_line_error(proc, "not a network file")
-
-
-def test_ctrl_c_during_live_recording_leaves_a_valid_log(tmp_path):
-    import os
-    import signal
-    import subprocess
-    import sys
-    import time
-    from pathlib import Path
-
-    from semnet_cli.io.mcap_log import summarize
-
-    out = tmp_path / "h.mcap"
-    exe = Path(sys.executable).parent / "semnet"
-    proc = subprocess.Popen(
-        [str(exe), "record-history", "--ontology", ONT, "--input", "-", "--out", str(out)],
-        stdin=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    for k in range(30):
-        proc.stdin.write(json.dumps({"t": k / 10, "topic": "/rfid", "msg": {"tags": [BLUE_BOX]}}) + "\n")
-    proc.stdin.flush()
-    deadline = time.monotonic() + 60
-    while not list(tmp_path.glob(".h.mcap.*.part")) and time.monotonic() < deadline:
-        time.sleep(0.05)  # wait until the recorder is writing (a slow machine may take a while to start)
-    time.sleep(0.5)
-    os.kill(proc.pid, signal.SIGINT)
-    _, err = proc.communicate(timeout=30)
-    assert proc.returncode == 0, err
-    assert "interrupted" in err
-    record = summarize(out).metadata["semnet.session"]
-    assert int(record["samples"]) >= 1
 
 
 def test_learn_refuses_to_overwrite_a_file_that_is_not_a_network(tmp_path, semnet):

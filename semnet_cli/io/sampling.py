@@ -6,6 +6,13 @@ gathers the messages with times in (t_{k-1}, t_k]. Recording, learning, performi
 activation grid) and the low-level controller (its own grid, at its own rate) all sample
 through :class:`SampleGrid`, so a session gives PSL exactly the events that ``perform``
 will see.
+
+Bounds (docs/model.md §4, "Sampling grid"), so that no input makes a run endless: a rate
+lies in [:data:`MIN_RATE_HZ`, :data:`MAX_RATE_HZ`]; a message time may not exceed
+:data:`MAX_TIME_NS`; and a silence longer than :data:`MAX_GAP_NS` (no message on any
+topic) ends the run and starts a new one at the next message (:attr:`Sample.segment`
+counts them), instead of one sample per period through the gap: a clock jump from 0 to
+1.7e9 s (seconds since the epoch) costs two samples, not seventeen billion.
 """
 
 from __future__ import annotations
@@ -14,15 +21,46 @@ import math
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 
+from semnet_cli.errors import SemnetError
 from semnet_cli.io.messages import NS_PER_S, LogMessage
+from semnet_cli.io.stop import stop_requested
 from semnet_cli.io.topics import RFID_TOPIC
+
+#: Sampling rates semnet accepts, in samples per second: the sensors run at about 10 Hz.
+MIN_RATE_HZ = 0.001
+MAX_RATE_HZ = 1000.0
+#: The longest silence within one run; a longer one starts a new run (module docstring).
+MAX_GAP_NS = 600 * NS_PER_S
+#: The latest message time semnet handles (2^62 ns, about 146 years after time 0).
+MAX_TIME_NS = 2**62
+
+
+def rate_problem(rate_hz: object) -> str | None:
+    """What is wrong with a sampling rate (None: nothing), as the end of a sentence."""
+    if isinstance(rate_hz, bool) or not isinstance(rate_hz, (int, float)) or not math.isfinite(rate_hz):
+        return f"must be a number of samples per second, got {rate_hz!r}"
+    if not MIN_RATE_HZ <= rate_hz <= MAX_RATE_HZ:
+        what = "positive number" if rate_hz <= 0 else "number"
+        return f"must be a {what} of samples per second from {MIN_RATE_HZ:g} to {MAX_RATE_HZ:g}, got {rate_hz:g}"
+    return None
 
 
 def period_ns(rate_hz: float) -> int:
-    """The sampling period of ``rate_hz`` in whole nanoseconds (at least 1)."""
-    if not (math.isfinite(rate_hz) and rate_hz > 0):
-        raise ValueError(f"rate must be a positive number of samples per second, got {rate_hz}")
+    """The sampling period of ``rate_hz`` in whole nanoseconds (rates out of bounds: ValueError)."""
+    problem = rate_problem(rate_hz)
+    if problem is not None:
+        raise ValueError(f"rate {problem}")
     return max(1, round(NS_PER_S / rate_hz))
+
+
+def check_time(message: LogMessage) -> None:
+    """Refuse a message time beyond :data:`MAX_TIME_NS` (a one-line error naming the input)."""
+    if message.t_ns > MAX_TIME_NS:
+        raise SemnetError(
+            f"{message.topic} at {message.t_ns / NS_PER_S:.6g} s: a time beyond the latest semnet handles "
+            f"({MAX_TIME_NS / NS_PER_S:.6g} s after time 0)",
+            message.origin,
+        )
 
 
 @dataclass
@@ -76,32 +114,49 @@ class Sample:
     scans: list[LogMessage]
     latest: dict[str, LogMessage]
     window: list[LogMessage] = field(default_factory=list)
+    segment: int = 0  #: which stretch of the input between gaps longer than MAX_GAP_NS (module docstring)
+    gap_ns: int = 0  #: on a segment's first sample, the silence before it
 
 
-def iter_samples(messages: Iterable[LogMessage], period: int) -> Iterator[Sample]:
+def iter_samples(messages: Iterable[LogMessage], period: int, max_gap_ns: int = MAX_GAP_NS) -> Iterator[Sample]:
     """Group a time-ordered message stream into the samples of the grid (module docstring).
 
     ``latest`` holds, per topic, the newest message at or before the sample time (so the
     low-level learner sees the current /scan and /cmd); ``window`` all messages of the
-    sample's window in order.
+    sample's window in order. A silence longer than ``max_gap_ns`` closes the segment
+    (its closing sample) and starts the next one, on a fresh grid, at the next message.
+    The stream ends early when a stop is requested (:mod:`semnet_cli.io.stop`).
     """
     grid = SampleGrid(period)
     latest: dict[str, LogMessage] = {}
     window: list[LogMessage] = []
     last_ns = 0
+    segment, gap_ns = 0, 0
     for message in messages:
+        check_time(message)
         if not grid.started:
             grid.start(message.t_ns)
+        elif message.t_ns - last_ns > max_gap_ns:
+            closing = grid.final(last_ns)
+            if closing is not None:
+                yield _sample(grid.count - 1, closing, window, latest, segment, gap_ns)
+            window, latest = [], {}
+            segment, gap_ns = segment + 1, message.t_ns - last_ns
+            grid.start(message.t_ns)
         for t_ns in grid.due(message.t_ns):
-            yield _sample(grid.count - 1, t_ns, window, latest)
-            window = []
+            yield _sample(grid.count - 1, t_ns, window, latest, segment, gap_ns)
+            window, gap_ns = [], 0
         window.append(message)
         latest[message.topic] = message
         last_ns = message.t_ns
+        if stop_requested():
+            break
     closing = grid.final(last_ns)
     if closing is not None:
-        yield _sample(grid.count - 1, closing, window, latest)
+        yield _sample(grid.count - 1, closing, window, latest, segment, gap_ns)
 
 
-def _sample(index: int, t_ns: int, window: list[LogMessage], latest: dict[str, LogMessage]) -> Sample:
-    return Sample(index, t_ns, [m for m in window if m.topic == RFID_TOPIC], dict(latest), window)
+def _sample(
+    index: int, t_ns: int, window: list[LogMessage], latest: dict[str, LogMessage], segment: int, gap_ns: int
+) -> Sample:
+    return Sample(index, t_ns, [m for m in window if m.topic == RFID_TOPIC], dict(latest), window, segment, gap_ns)

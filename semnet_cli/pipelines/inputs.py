@@ -7,7 +7,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.jsonl import read_jsonl
+from semnet_cli.io.jsonl import LineFaults, read_jsonl
 from semnet_cli.io.mcap_log import read_messages, summarize
 from semnet_cli.io.messages import LogMessage
 from semnet_cli.io.topics import RFID_TOPIC
@@ -20,12 +20,15 @@ class InputRun:
     name: str
     messages: Iterator[LogMessage]
     span_ns: int | None = None
+    faults: LineFaults | None = None  #: a live stream's malformed lines, skipped (docs/model.md §8)
 
 
 def open_input(name: str) -> InputRun:
-    """Open one ``--input``: an MCAP file (checked to hold /rfid) or ``-`` for JSON lines."""
+    """Open one ``--input``: an MCAP file (checked to hold /rfid) or ``-`` for JSON lines
+    (read as bytes, so that a line that is not UTF-8 spoils only itself)."""
     if name == "-":
-        return InputRun("<stdin>", read_jsonl(sys.stdin))
+        faults = LineFaults("<stdin>")
+        return InputRun("<stdin>", read_jsonl(getattr(sys.stdin, "buffer", sys.stdin), "<stdin>", faults), None, faults)
     summary = summarize(name)
     if not any(t.topic == RFID_TOPIC and t.count > 0 for t in summary.topics):
         topics = ", ".join(t.topic for t in summary.topics) or "none"

@@ -21,6 +21,7 @@ from semnet_cli.core.report import ContextReport, Segment, contexts_message, ext
 from semnet_cli.io.mcap_log import LogWriter
 from semnet_cli.io.messages import NS_PER_S, LogMessage
 from semnet_cli.io.sampling import SampleGrid
+from semnet_cli.io.stop import stop_input_on_signals, stop_requested
 from semnet_cli.io.topics import ACTION_TOPIC, ACTIVATION_TOPIC, CMD_TOPIC, CONTEXTS_TOPIC
 from semnet_cli.lowlevel.driver import LowLevelDriver, Tick
 from semnet_cli.lowlevel.evaluation import ActionAccuracy
@@ -233,17 +234,18 @@ def perform_log(
     out: str | None = None,
     on_sample: Callable[[int, int, int | None], None] | None = None,
 ) -> PerformSummary:
-    """Perform the ``--input``s (pooled); with ``out``, log every sample there (atomically)."""
+    """Perform the ``--input``s (pooled); with ``out``, log every sample there (atomically;
+    ``out`` may be neither an input nor the network file). A signal ends the input as its
+    end would (:mod:`semnet_cli.io.stop`): what was performed is kept, and summarised."""
     runs = (open_input(name) for name in inputs)
-    if out is None:
-        return perform_runs(network, runs, None, on_sample)
-    writer = LogWriter(out)
-    try:
-        summary = perform_runs(network, runs, writer, on_sample)
-    except BaseException:
-        writer.abort()
-        raise
-    writer.close()
+    with stop_input_on_signals():
+        if out is None:
+            summary = perform_runs(network, runs, None, on_sample)
+        else:
+            with LogWriter(out, inputs=[network.source, *inputs], keep_on_interrupt=True) as writer:
+                summary = perform_runs(network, runs, writer, on_sample)
+        if stop_requested():
+            summary.warnings.append(f"interrupted ({stop_requested()}): performed the {summary.samples} sample(s) read")
     return summary
 
 

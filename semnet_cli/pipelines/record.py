@@ -5,6 +5,10 @@ A session log holds the raw topics it was made from, unchanged, plus one
 ``semnet.session`` metadata record saying what it is and with which ontology and
 parameters it was made. Several inputs are pooled into one session: each is a run of its
 own (perception and activation start afresh), laid one after the other in time.
+
+Ctrl-C, SIGTERM and SIGHUP end a recording as the end of its input does
+(:mod:`semnet_cli.io.stop`): the run's closing sample is taken and the log is finished,
+valid and complete up to there, with its session record; nothing else is left behind.
 """
 
 from __future__ import annotations
@@ -17,6 +21,7 @@ from semnet_cli.core.ontology import Ontology
 from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import SESSION_METADATA, LogWriter
+from semnet_cli.io.stop import stop_input_on_signals, stop_requested
 from semnet_cli.io.topics import ACTIVATION_TOPIC
 from semnet_cli.pipelines.inputs import open_input
 from semnet_cli.pipelines.sessions import SESSION_KINDS
@@ -52,22 +57,30 @@ def record_session(
 ) -> RunStats:
     """Record a session log from raw inputs; returns its counts.
 
-    Runs are laid one after the other in time (see :func:`activation_stream`). On bad input nothing is
-    left at ``out``; on Ctrl-C or end of stdin the samples so far are kept, as a valid log.
+    Runs are laid one after the other in time (see :func:`activation_stream`). On bad input
+    nothing is left at ``out``; on a signal or the end of stdin the samples so far are kept,
+    as a valid log (module docstring). ``inputs`` other than ``-`` (and the ontology's files)
+    are never overwritten: ``out`` may not be any of them.
     """
     if kind not in SESSION_KINDS:
         raise ValueError(f"unknown session kind {kind!r}")
     stats = RunStats()
     runs = (open_input(name) for name in inputs)
-    with LogWriter(out) as writer:
+    protected = [*ontology.files, *(name for name in inputs if name != "-")]
+    with stop_input_on_signals(), LogWriter(out, inputs=protected, keep_on_interrupt=True) as writer:
         try:
             for item in activation_stream(ontology, params, runs, stats, on_sample):
                 for message in item.sample.window:
                     if not message.topic.startswith(SEMNET_TOPIC_PREFIX):
                         writer.write_data(message.topic, message.t_ns + item.offset_ns, message.data)
                 writer.write(ACTIVATION_TOPIC, item.pooled_ns, activation_message(ontology, item, stats.samples - 1))
-        except KeyboardInterrupt:
-            stats.warnings.append(f"interrupted: kept the {stats.samples} sample(s) recorded so far")
+        except KeyboardInterrupt as exc:  # a second signal, or one the readers did not see
+            stats.warnings.append(f"interrupted ({exc}): kept the {stats.samples} sample(s) recorded so far")
+        else:
+            if stop_requested():
+                stats.warnings.append(
+                    f"interrupted ({stop_requested()}): kept the {stats.samples} sample(s) recorded so far"
+                )
         if stats.samples == 0:
             raise SemnetError("no samples: the input holds no messages", inputs[0] if inputs else None)
         writer.add_metadata(SESSION_METADATA, session_record(ontology, params, kind, behavior, inputs, stats))

@@ -2,7 +2,9 @@
 
 Recording, learning (when it re-derives activation) and performing all stream their inputs
 through :func:`activation_stream`: several inputs are pooled, each a run of its own
-(perception and activation start afresh), laid one after the other in time.
+(perception and activation start afresh), laid one after the other in time. A silence
+longer than :data:`semnet_cli.io.sampling.MAX_GAP_NS` within one input is a run boundary
+too (with a warning naming the time), so a clock jump never fills the gap with samples.
 """
 
 from __future__ import annotations
@@ -18,8 +20,9 @@ from semnet_cli.core.ontology import Ontology
 from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.core.perception import Perception
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.messages import LogMessage
-from semnet_cli.io.sampling import Sample, iter_samples
+from semnet_cli.io.messages import NS_PER_S, LogMessage
+from semnet_cli.io.sampling import MAX_GAP_NS, MAX_TIME_NS, Sample, iter_samples
+from semnet_cli.io.stop import stop_requested
 from semnet_cli.io.topics import RFID_TOPIC
 from semnet_cli.pipelines.inputs import InputRun
 
@@ -63,35 +66,59 @@ def activation_stream(
     """Perception and activation over every run, sample by sample (streaming).
 
     Runs after the first are shifted in time (``offset_ns``) to start one sample period
-    after the previous run's last sample, so pooled times only go forward.
+    after the previous run's last sample, so pooled times only go forward; a gap within an
+    input (module docstring) starts a new run the same way. Counts go into ``stats`` as
+    the samples pass, so an interrupted stream reports what it read; a requested stop
+    (:mod:`semnet_cli.io.stop`) opens no further input.
     """
     engine = ActivationEngine(ontology, params)
     last_pooled_ns: int | None = None
-    for run_no, run in enumerate(runs):
+    run_no = -1
+    for run in runs:
         perception = Perception(ontology, params, run.name)
-        engine.reset()
-        stats.runs += 1
         seen_rfid = False
-        first_ns: int | None = None
-        offset_ns = 0
-        for sample in iter_samples(run.messages, params.period_ns):
-            if first_ns is None:
+        first_ns = offset_ns = 0
+        segment = -1
+        for sample in iter_samples(run.messages, params.period_ns, MAX_GAP_NS):
+            if sample.segment != segment:  # a new run: an input's start, or after a gap
+                if segment >= 0:
+                    stats.warnings.append(
+                        f"{run.name}: no message for {sample.gap_ns / NS_PER_S:.6g} s before "
+                        f"{sample.t_ns / NS_PER_S:.6g} s (more than {MAX_GAP_NS / NS_PER_S:g} s): "
+                        "a new run starts there"
+                    )
+                segment = sample.segment
+                perception.reset()
+                engine.reset()
+                run_no += 1
+                stats.runs += 1
                 first_ns = sample.t_ns
                 offset_ns = 0 if last_pooled_ns is None else last_pooled_ns + params.period_ns - first_ns
             seen_rfid = seen_rfid or bool(sample.scans)
+            stats.rfid_scans += len(sample.scans)
             sources, stimulus = perception.sources(sample)
             activation = engine.step(sources, stimulus)
             stats.samples += 1
             if on_sample is not None:
                 on_sample(run_no, sample.t_ns - first_ns, run.span_ns)
             last_pooled_ns = sample.t_ns + offset_ns
+            if last_pooled_ns > MAX_TIME_NS:
+                raise SemnetError(
+                    f"the pooled inputs reach beyond the latest time semnet handles ({MAX_TIME_NS / NS_PER_S:.6g} s)",
+                    run.name,
+                )
             yield SampleActivation(run_no, sample, sources, activation, engine.activation, offset_ns)
-        if not seen_rfid:
+        if run.faults is not None:
+            if not seen_rfid and run.faults.count:
+                raise run.faults.error(f"no valid {RFID_TOPIC} message to perceive")
+            stats.warnings += run.faults.warnings()
+        if not seen_rfid and not stop_requested():
             raise SemnetError(f"no {RFID_TOPIC} messages in this input: nothing to perceive", run.name)
-        stats.rfid_scans += perception.scans_seen
         warning = perception.unknown.warning(run.name)
         if warning:
             stats.warnings.append(warning)
+        if stop_requested():
+            break
 
 
 def activation_message(ontology: Ontology, item: SampleActivation, sample_no: int) -> dict[str, Any]:

@@ -1,0 +1,104 @@
+"""Ending input early on a signal (docs/model.md §8, "Live input").
+
+Ctrl-C (SIGINT), SIGTERM and SIGHUP end a recording, or a ``perform``, the way the end of
+its input does: the sample being read is finished, the run's closing sample is taken, the
+log is closed as a valid MCAP file and renamed into place, and the command reports what it
+kept. Anywhere else the same signals abort the command, and every temporary ``.part``
+file is removed on the way out (:class:`Interrupted` is a KeyboardInterrupt, so every
+``with`` block cleans up as for Ctrl-C).
+
+How: :func:`handle_signals` (the CLI installs it) turns the three signals into a call of
+:func:`_on_signal`. Inside :func:`stop_input_on_signals` (the pipelines that read input
+open it) a first signal only *requests* a stop: the readers check :func:`stop_requested`
+between messages, and a reader blocked waiting for input (a quiet stdin) is woken by
+:class:`InputStopped`, which it catches and turns into the end of its stream. A second
+signal aborts, for a user who does not want to wait.
+"""
+
+from __future__ import annotations
+
+import signal
+from collections.abc import Iterator
+from contextlib import contextmanager
+from types import FrameType
+from typing import Any
+
+SIGNALS = tuple(s for s in (signal.SIGINT, signal.SIGTERM, getattr(signal, "SIGHUP", None)) if s is not None)
+
+
+class Interrupted(KeyboardInterrupt):
+    """A signal aborted the command (``signum``: which one)."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+class InputStopped(Interrupted):
+    """Raised into a blocking read when a stop is requested; the reader ends its stream."""
+
+
+_state: dict[str, Any] = {"armed": 0, "requested": None, "blocking": False, "aborted": None}
+
+
+def stop_requested() -> str | None:
+    """The name of the signal that asked input to stop (None: no stop requested)."""
+    requested: int | None = _state["requested"]
+    return None if requested is None else signal.Signals(requested).name
+
+
+def _on_signal(signum: int, frame: FrameType | None) -> None:
+    if _state["armed"] and _state["requested"] is None:
+        _state["requested"] = signum
+        if _state["blocking"]:
+            raise InputStopped(signum)
+        return
+    _state["aborted"] = signum
+    raise Interrupted(signum)
+
+
+def last_abort() -> int | None:
+    """The signal that last aborted a command (None: none did), for its exit code."""
+    aborted: int | None = _state["aborted"]
+    return aborted
+
+
+@contextmanager
+def handle_signals() -> Iterator[None]:
+    """Route SIGINT, SIGTERM and SIGHUP through this module while the block runs (the
+    main thread only; elsewhere, or where a signal is missing, nothing changes)."""
+    previous: dict[int, Any] = {}
+    _state.update(armed=0, requested=None, blocking=False, aborted=None)
+    try:
+        for signum in SIGNALS:
+            try:
+                previous[signum] = signal.signal(signum, _on_signal)
+            except (ValueError, OSError):  # not the main thread
+                break
+        yield
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+        _state.update(armed=0, requested=None, blocking=False)  # "aborted" stays, for the exit code
+
+
+@contextmanager
+def stop_input_on_signals() -> Iterator[None]:
+    """Within the block a first signal ends the input instead of aborting (module docstring)."""
+    _state["armed"] += 1
+    try:
+        yield
+    finally:
+        _state["armed"] -= 1
+
+
+@contextmanager
+def blocking_read() -> Iterator[None]:
+    """Mark a read that may wait for input: a stop request raises :class:`InputStopped` into it."""
+    _state["blocking"] = True
+    try:
+        if _state["requested"] is not None and _state["armed"]:  # the signal came just before the read
+            raise InputStopped(_state["requested"])
+        yield
+    finally:
+        _state["blocking"] = False
