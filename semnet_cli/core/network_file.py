@@ -1,7 +1,9 @@
 """Reading and validating network files (docs/model.md §8), with every problem located by line.
 
 The format is written by :meth:`semnet_cli.core.network.Network.to_dict`; a file of a newer
-format version is refused with a message saying so.
+format version is refused with a message saying so. A context's weights must be numbers
+from 0 to :data:`MAX_CONTEXT_WEIGHT` (equations 2-3 make them sum to 1): a NaN, an
+infinity or a negative weight is refused, never silently dropped from equation 6.
 """
 
 from __future__ import annotations
@@ -21,6 +23,8 @@ from semnet_cli.io.yamlfile import YamlDocument, load_yaml
 
 NETWORK_KEYS = {"semnet", "kind", "ontology", "parameters", "low_level", "contexts"}
 CONTEXT_KEYS = {"threshold", "a_max", "learning", "sessions", "weights", "nodes", "psl"}
+#: The largest context weight (docs/model.md §5: w_x = μ_Lx N_Lx / P, so the weights sum to 1).
+MAX_CONTEXT_WEIGHT = 1.0
 
 
 def _float(value: Any) -> float:
@@ -29,6 +33,16 @@ def _float(value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ValueError(f"expected a number, got {value!r}")
     return float(value)
+
+
+def _weight(value: Any) -> float:
+    w = _float(value)
+    if not (0.0 <= w <= MAX_CONTEXT_WEIGHT + 1e-9):  # NaN fails too
+        raise ValueError(
+            f"weight must be a number from 0 to {MAX_CONTEXT_WEIGHT:g} (equations 2-3 make a context's weights "
+            f"sum to 1), got {value!r}"
+        )
+    return w
 
 
 def _row_from_dict(node: str, data: Any) -> NodeTest:
@@ -51,6 +65,8 @@ def _row_from_dict(node: str, data: Any) -> NodeTest:
             if not isinstance(raw, bool):
                 raise ValueError(f"node {node!r}: {name} must be true or false")
             values[name] = raw
+        elif name == "weight":
+            values[name] = _weight(raw)
         else:
             values[name] = _float(raw)
     return NodeTest(**values)
@@ -90,7 +106,10 @@ def _context_from_dict(
             if node not in ontology.index:
                 problems.add(doc.line(*where, "nodes", node), f"context {name!r} names unknown node {node!r}")
                 continue
-            rows.append(_row_from_dict(node, row))
+            try:
+                rows.append(_row_from_dict(node, row))
+            except ValueError as exc:
+                problems.add(doc.line(*where, "nodes", node), f"context {name!r}: {exc}")
         weights = data.get("weights") or {}
         if not isinstance(weights, dict):
             raise ValueError("'weights' must map node ids to weights")
@@ -101,7 +120,10 @@ def _context_from_dict(
                     doc.line(*where, "weights", node), f"context {name!r}: weight for unknown or missing node {node!r}"
                 )
                 continue
-            by_node[node] = replace(by_node[node], weight=_float(w))
+            try:
+                by_node[node] = replace(by_node[node], weight=_weight(w))
+            except ValueError as exc:
+                problems.add(doc.line(*where, "weights", node), f"context {name!r}: node {node!r}: {exc}")
         sessions = data.get("sessions") or {}
         psl = data.get("psl")
         if psl is not None and not isinstance(psl, dict):
@@ -114,7 +136,11 @@ def _context_from_dict(
 
 def load_network(path: str | Path) -> Network:
     """Read and validate a network file (a newer format version is refused)."""
-    doc = load_yaml(path)
+    return network_from_document(load_yaml(path))
+
+
+def network_from_document(doc: YamlDocument) -> Network:
+    """Validate a parsed network file (read once, so a pipe can be given too)."""
     data = doc.data
     if not isinstance(data, dict) or data.get("kind") != NETWORK_KIND:
         raise SemnetError(
@@ -155,6 +181,11 @@ def load_network(path: str | Path) -> Network:
 
 
 def is_network_file(path: str | Path) -> bool:
-    """Whether a YAML file says ``kind: network`` (cheap check used by ``validate``/``show``)."""
-    doc = load_yaml(path)
+    """Whether a YAML file says ``kind: network`` (reads the file: :func:`is_network_document`
+    on a document already read does not)."""
+    return is_network_document(load_yaml(path))
+
+
+def is_network_document(doc: YamlDocument) -> bool:
+    """Whether a parsed YAML document says ``kind: network``."""
     return isinstance(doc.data, dict) and doc.data.get("kind") == NETWORK_KIND

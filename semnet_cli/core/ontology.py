@@ -30,6 +30,9 @@ TOP_KEYS = {"semnet", "name", "defaults", "nodes", "links", "tags", "description
 NODE_KEYS = {"label", "energy", "description"}
 LINK_KEYS = {"a", "b", "type", "weight", "directed"}
 DEFAULT_LINK_TYPE = "related-to"
+#: The largest link weight (docs/model.md §3): shares w_uv / W_u stay exact far beyond any
+#: weight a hand-made ontology needs, where two weights of 1e308 would overflow W_u.
+MAX_LINK_WEIGHT = 1e6
 
 
 @dataclass(frozen=True, slots=True)
@@ -65,6 +68,7 @@ class Ontology:
     tags: dict[str, tuple[str, ...]]
     source: str = "<memory>"
     descriptions: dict[str, str] = field(default_factory=dict)
+    files: tuple[str, ...] = ()  #: the files it was read from (its own, a --tags file): no output may overwrite them
 
     @cached_property
     def index(self) -> dict[str, int]:
@@ -294,8 +298,8 @@ def _parse_link(doc: YamlDocument, item: Any, where: tuple[Any, ...], problems: 
         errors.append(f"link type must be a non-empty string, got {link_type!r}")
     if isinstance(weight, bool) or not isinstance(weight, (int, float)):
         errors.append(f"link weight must be a number, got {weight!r}")
-    elif not weight > 0 or weight != weight or weight == float("inf"):
-        errors.append(f"link weight must be positive and finite, got {weight!r}")
+    elif not 0 < weight <= MAX_LINK_WEIGHT:  # NaN fails too
+        errors.append(f"link weight must be positive and finite, at most {MAX_LINK_WEIGHT:g}, got {weight!r}")
     if not isinstance(directed, bool):
         errors.append(f"link 'directed' must be true or false, got {directed!r}")
     if not errors and a == b:
@@ -433,11 +437,20 @@ def load_tag_file(path: str | Path, ontology: Ontology) -> dict[str, tuple[str, 
 
 def load_ontology(path: str | Path, tags_path: str | Path | None = None) -> Ontology:
     """Load and validate an ontology file; ``tags_path`` adds (and overrides) tags."""
-    doc = load_yaml(path)
-    if isinstance(doc.data, dict) and doc.data.get("kind") == "network":
-        raise SemnetError("this is a network file, not an ontology (give it to --network)", doc.path, doc.line("kind"))
+    return ontology_from_file(load_yaml(path), tags_path)
+
+
+def ontology_from_file(doc: YamlDocument, tags_path: str | Path | None = None) -> Ontology:
+    """:func:`load_ontology` on a file already read (once, so that a pipe can be given too)."""
+    if isinstance(doc.data, dict) and doc.data.get("kind") in ("network", "world"):
+        option = "--network" if doc.data["kind"] == "network" else "--world or --sim"
+        raise SemnetError(
+            f"this is a {doc.data['kind']} file, not an ontology (give it to {option})", doc.path, doc.line("kind")
+        )
     ontology = ontology_from_document(doc)
+    ontology.files = (doc.path,)
     if tags_path is not None:
+        ontology.files += (str(tags_path),)
         ontology.tags = {**ontology.tags, **load_tag_file(tags_path, ontology)}
         ontology.__dict__.pop("tag_nodes", None)
         ontology.__dict__.pop("digest", None)

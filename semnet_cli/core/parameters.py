@@ -11,9 +11,11 @@ import math
 from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
-from semnet_cli.io.sampling import period_ns
+from semnet_cli.io.sampling import period_ns, rate_problem
 
 COMBINE_MODES = ("sum", "max")
+#: The longest ``decay_delay``, in seconds (docs/model.md §4): a source outliving an hour of silence means nothing.
+MAX_DECAY_DELAY_S = 3600.0
 
 
 @dataclass(frozen=True)
@@ -30,10 +32,11 @@ class ActivationParams:
     def problems(self) -> list[tuple[str, str]]:
         """(parameter, what is wrong) for every invalid value."""
         out: list[tuple[str, str]] = []
-        if not (math.isfinite(self.rate) and self.rate > 0):
-            out.append(("rate", f"must be a positive number of samples per second, got {self.rate}"))
-        if not (math.isfinite(self.decay_delay) and self.decay_delay >= 0):
-            out.append(("decay_delay", f"must be >= 0 seconds, got {self.decay_delay}"))
+        rate = rate_problem(self.rate)  # the sampling grid's bounds (docs/model.md §4)
+        if rate is not None:
+            out.append(("rate", rate))
+        if not (math.isfinite(self.decay_delay) and 0 <= self.decay_delay <= MAX_DECAY_DELAY_S):
+            out.append(("decay_delay", f"must be from 0 to {MAX_DECAY_DELAY_S:g} seconds, got {self.decay_delay}"))
         if self.energy < 0:
             out.append(("energy", f"must be a whole number >= 0, got {self.energy}"))
         if self.combine not in COMBINE_MODES:

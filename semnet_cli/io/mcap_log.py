@@ -5,22 +5,30 @@ schemas (so Foxglove shows them), in zstd-compressed chunks, with times as integ
 nanoseconds. Writers are atomic: they write to a temporary file beside the target and
 rename it into place on :meth:`LogWriter.close`, so bad input never leaves a half-written
 file, while an interrupted recording that is closed normally is still a valid log.
+
+Reading (docs/model.md §8) needs a regular file: a log is read twice (its summary, then
+its messages), which a pipe cannot give, so a FIFO is refused at once instead of hanging.
+Chunk CRCs are checked, so a flipped bit in a compressed chunk is found; that and anything
+else the MCAP library trips over (a bad record) is one line, "corrupt MCAP file". A log
+written without a statistics record, or without a summary at all, is counted message by
+message; a log without a chunk index is read in
+file order (its messages must then be in time order), never loaded whole to sort it.
 """
 
 from __future__ import annotations
 
 import json
+import stat
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from mcap.exceptions import McapError
 from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
 
 from semnet_cli.errors import SemnetError, existing_file
-from semnet_cli.io.atomic import AtomicFile
+from semnet_cli.io.atomic import AtomicFile, os_error
 from semnet_cli.io.messages import NS_PER_S, LogMessage, encode_json
 from semnet_cli.io.topics import (
     ACTION_TOPIC,
@@ -119,16 +127,27 @@ TOPIC_SCHEMAS: dict[str, dict[str, Any]] = {
 
 
 class LogWriter:
-    """Writes an MCAP log of JSON messages atomically.
+    """Writes an MCAP log of JSON messages atomically (:class:`~semnet_cli.io.atomic.AtomicFile`:
+    ``inputs`` are the files the writing command reads, which ``path`` may not be).
 
-    Use as a context manager: on normal exit (and on KeyboardInterrupt, so that an
-    interrupted recording is kept) the file is finished and renamed into place; on any
-    other exception the temporary file is removed and nothing is left behind.
+    Use as a context manager: on normal exit (and, with ``keep_on_interrupt``, on
+    KeyboardInterrupt, so that an interrupted recording is kept) the file is finished and
+    renamed into place; on any other exception the temporary file is removed and nothing
+    is left behind.
     """
 
-    def __init__(self, path: str | Path, *, profile: str = "", library: str = "semnet") -> None:
+    def __init__(
+        self,
+        path: str | Path,
+        *,
+        inputs: Iterable[str | Path] = (),
+        keep_on_interrupt: bool = False,
+        profile: str = "",
+        library: str = "semnet",
+    ) -> None:
         self.path = Path(path)
-        self._file = AtomicFile(self.path)
+        self.keep_on_interrupt = keep_on_interrupt
+        self._file = AtomicFile(self.path, inputs=inputs)
         self._stream = self._file.open_binary()
         self._writer = Writer(self._stream, compression=CompressionType.ZSTD)
         self._writer.start(profile=profile, library=library)
@@ -173,9 +192,16 @@ class LogWriter:
     def close(self) -> Path:
         """Finish the MCAP file and move it into place; returns its path."""
         if not self._closed:
+            try:
+                self._writer.finish()  # type: ignore[no-untyped-call]
+                self._stream.close()
+            except OSError as exc:
+                self.abort()
+                raise os_error(exc, self.path) from None
+            except BaseException:
+                self.abort()
+                raise
             self._closed = True
-            self._writer.finish()  # type: ignore[no-untyped-call]
-            self._stream.close()
             self._file.commit()
         return self.path
 
@@ -190,16 +216,25 @@ class LogWriter:
         return self
 
     def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: Any) -> None:
-        if exc_type is None or issubclass(exc_type, KeyboardInterrupt):
+        if exc_type is None or (self.keep_on_interrupt and issubclass(exc_type, KeyboardInterrupt)):
             self.close()
         else:
             self.abort()
+            if isinstance(exc, OSError):  # a full disk, say: one line naming the log
+                raise os_error(exc, self.path) from None
 
 
 def check_mcap_file(path: str | Path) -> Path:
     """Fail with a one-line error unless ``path`` is an existing, non-empty MCAP file."""
     p = existing_file(path, "an MCAP log")
-    size = p.stat().st_size
+    info = p.stat()
+    if not stat.S_ISREG(info.st_mode):
+        raise SemnetError(
+            "not a regular file (a pipe or a device): an MCAP log is read twice, its summary and then its "
+            "messages; save the stream to a file first, or pipe JSON lines to --input -",
+            p,
+        )
+    size = info.st_size
     if size == 0:
         raise SemnetError("empty file, not an MCAP log", p)
     with p.open("rb") as f:
@@ -223,11 +258,30 @@ def read_messages(path: str | Path, topics: Iterable[str] | None = None) -> Iter
     wanted = list(topics) if topics is not None else None
     with p.open("rb") as f:
         try:
-            reader = make_reader(f)
-            for _schema, channel, message in reader.iter_messages(topics=wanted, log_time_order=True):
+            reader = make_reader(f, validate_crcs=True)
+            summary = reader.get_summary()
+            indexed = summary is not None and len(summary.chunk_indexes) > 0
+            last_ns = 0
+            for _schema, channel, message in reader.iter_messages(topics=wanted, log_time_order=indexed):
+                if message.log_time < last_ns:
+                    raise SemnetError(
+                        f"{channel.topic} at {message.log_time / NS_PER_S:.3f} s comes after a message at "
+                        f"{last_ns / NS_PER_S:.3f} s, in a log without a chunk index: re-index it (mcap recover)",
+                        p,
+                    )
+                last_ns = message.log_time
                 yield LogMessage(channel.topic, message.log_time, data=message.data, origin=str(p))
-        except (McapError, EOFError, ValueError, KeyError) as exc:
-            raise SemnetError(f"corrupt MCAP file ({type(exc).__name__}: {exc})", p) from None
+        except SemnetError:
+            raise
+        except OSError as exc:
+            raise SemnetError(f"cannot read: {exc.strerror or exc}", p) from None
+        except Exception as exc:  # whatever the MCAP library trips over (module docstring)
+            raise _corrupt(exc, p) from None
+
+
+def _corrupt(exc: Exception, path: Path) -> SemnetError:
+    text = str(exc).splitlines()[0][:200] if str(exc) else ""
+    return SemnetError(f"corrupt MCAP file ({type(exc).__name__}{': ' + text if text else ''})", path)
 
 
 @dataclass
@@ -263,10 +317,13 @@ def summarize(path: str | Path) -> LogSummary:
             reader = make_reader(f)
             summary = reader.get_summary()
             metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
-        except (McapError, EOFError, ValueError, KeyError) as exc:
-            raise SemnetError(f"corrupt MCAP file ({type(exc).__name__}: {exc})", p) from None
-    if summary is None or summary.statistics is None:
-        raise SemnetError("MCAP file has no summary section (not written by a finished recorder)", p)
+            if summary is None or summary.statistics is None:
+                f.seek(0)
+                return _count_messages(make_reader(f, validate_crcs=True), p, metadata)
+        except OSError as exc:
+            raise SemnetError(f"cannot read: {exc.strerror or exc}", p) from None
+        except Exception as exc:  # whatever the MCAP library trips over (module docstring)
+            raise _corrupt(exc, p) from None
     stats = summary.statistics
     topics = []
     for channel_id, channel in sorted(summary.channels.items(), key=lambda kv: kv[1].topic):
@@ -282,3 +339,18 @@ def summarize(path: str | Path) -> LogSummary:
         end_ns=stats.message_end_time,
         metadata=metadata,
     )
+
+
+def _count_messages(reader: Any, path: Path, metadata: dict[str, dict[str, str]]) -> LogSummary:
+    """The summary of a log without a statistics record: one pass over its messages."""
+    counts: dict[str, int] = {}
+    schemas: dict[str, str] = {}
+    start_ns, end_ns = 0, 0
+    for schema, channel, message in reader.iter_messages(log_time_order=False):
+        if not counts and not schemas:
+            start_ns = end_ns = message.log_time
+        counts[channel.topic] = counts.get(channel.topic, 0) + 1
+        schemas.setdefault(channel.topic, schema.name if schema else "")
+        start_ns, end_ns = min(start_ns, message.log_time), max(end_ns, message.log_time)
+    topics = [TopicInfo(topic, schemas[topic], counts[topic]) for topic in sorted(counts)]
+    return LogSummary(str(path), topics, sum(counts.values()), start_ns, end_ns, metadata)

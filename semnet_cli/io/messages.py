@@ -73,7 +73,9 @@ def decode_json_message(path: str | Path, topic: str, t_ns: int, data: bytes) ->
     """A message body as a JSON object, or a one-line error naming the log, topic and time."""
     try:
         msg = json.loads(data)
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+    except RecursionError:  # deeply nested JSON: the decoder's recursion limit
+        raise SemnetError(f"{topic} at {t_ns / NS_PER_S:.3f} s: message is nested too deeply", path) from None
+    except ValueError as exc:  # JSONDecodeError and UnicodeDecodeError among them, and over-long integers
         raise SemnetError(f"{topic} at {t_ns / NS_PER_S:.3f} s: message is not JSON ({exc})", path) from None
     if not isinstance(msg, dict):
         raise SemnetError(f"{topic} at {t_ns / NS_PER_S:.3f} s: message is not a JSON object", path)

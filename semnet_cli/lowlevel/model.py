@@ -46,7 +46,7 @@ from dataclasses import dataclass, field, fields
 from typing import Any
 
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.sampling import period_ns
+from semnet_cli.io.sampling import period_ns, rate_problem
 from semnet_cli.lowlevel import psl_format
 from semnet_cli.lowlevel.baselines import Baselines
 from semnet_cli.lowlevel.coding import EventCoding
@@ -67,10 +67,11 @@ def _is_number(value: Any) -> bool:
 
 
 def check_rate(rate: Any, what: str) -> None:
-    """A low-level rate must be a positive, finite number of samples per second (``what``
-    names it in the SemnetError)."""
-    if rate is not None and not (_is_number(rate) and math.isfinite(rate) and rate > 0):
-        raise SemnetError(f"{what} must be a positive number of samples per second, got {rate!r}")
+    """A low-level rate must lie within the sampling grid's bounds (docs/model.md §4;
+    ``what`` names it in the SemnetError)."""
+    problem = None if rate is None else rate_problem(rate)
+    if problem is not None:
+        raise SemnetError(f"{what} {problem}")
 
 
 @dataclass(frozen=True)
@@ -96,8 +97,9 @@ class LowLevelSettings:
     def problems(self) -> list[str]:
         """Every invalid setting, as short sentences."""
         out = []
-        if not (_is_number(self.rate) and math.isfinite(self.rate) and self.rate > 0):
-            out.append(f"rate must be a positive number of samples per second, got {self.rate!r}")
+        rate = rate_problem(self.rate)
+        if rate is not None:
+            out.append(f"rate {rate}")
         if self.events not in EVENT_MODES:
             out.append(f"events must be one of {', '.join(EVENT_MODES)}, got {self.events!r}")
         if isinstance(self.max_length, bool) or not isinstance(self.max_length, int) or self.max_length < 1:

@@ -6,6 +6,10 @@ problem is reported with its file and line, all of them at once: unknown keys, w
 overlapping rooms, doors off a shared wall, tags carried twice, furniture blocking a door,
 objects or the robot on no free floor, rates that do not divide the physics rate, and tags
 missing from the ontology the world names.
+
+Bounds keep every world cheap to check and to simulate (docs/simulator.md, "World file"):
+at most :data:`MAX_BEAMS` laser beams, a physics rate of at most :data:`MAX_PHYSICS_RATE`
+Hz, and at most :data:`MAX_ITEMS` rooms, doors, pieces of furniture, objects or situations.
 """
 
 from __future__ import annotations
@@ -35,6 +39,12 @@ from semnet_cli.sim.world import (
 )
 
 WORLD_VERSION = 1
+#: The most laser beams per scan (real scanners have a few hundred to about a thousand).
+MAX_BEAMS = 2048
+#: The fastest physics step, in steps per second (the demo world steps at 20 Hz).
+MAX_PHYSICS_RATE = 1000.0
+#: The most rooms, doors, furniture, objects or situations a world may list (the layout checks compare pairs).
+MAX_ITEMS = 1000
 TOP_KEYS = {
     "semnet",
     "kind",
@@ -104,7 +114,9 @@ class _Reader:
             return default
         return v
 
-    def integer(self, value: Any, keys: tuple[Any, ...], what: str, default: int, minimum: int) -> int:
+    def integer(
+        self, value: Any, keys: tuple[Any, ...], what: str, default: int, minimum: int, maximum: int | None = None
+    ) -> int:
         if value is None:
             return default
         if isinstance(value, bool) or not isinstance(value, int):
@@ -112,6 +124,9 @@ class _Reader:
             return default
         if value < minimum:
             self.add(keys, f"{what} must be >= {minimum}, got {value!r}")
+            return default
+        if maximum is not None and value > maximum:
+            self.add(keys, f"{what} must be <= {maximum}, got {value!r}")
             return default
         return value
 
@@ -343,7 +358,7 @@ def _parse_laser(r: _Reader, raw: Any) -> LaserSpec:
     spec = r.mapping(raw, ("laser",), "'laser'", {"beams", "fov", "range_max", "noise", "rate"})
     d = LaserSpec()
     return LaserSpec(
-        beams=r.integer(spec.get("beams"), ("laser", "beams"), "laser beams", d.beams, 1),
+        beams=r.integer(spec.get("beams"), ("laser", "beams"), "laser beams", d.beams, 1, MAX_BEAMS),
         fov=r.number(
             spec.get("fov"), ("laser", "fov"), "laser fov (radians)", d.fov, positive=True, maximum=2 * math.pi
         ),
@@ -467,6 +482,10 @@ def world_from_document(doc: YamlDocument, ontology_check: Callable[[str], set[s
     if data.get("kind") != "world":
         r.add(("kind",), f"'kind' must be 'world', got {data.get('kind')!r}")
     name = r.string(data.get("name"), ("name",), "'name'", Path(doc.path).stem)
+    for section in ("rooms", "doors", "furniture", "objects", "situations"):
+        if isinstance(data.get(section), (dict, list)) and len(data[section]) > MAX_ITEMS:
+            r.add((section,), f"'{section}' lists {len(data[section])} items, more than the {MAX_ITEMS} allowed")
+            r.problems.raise_if_any()
     rooms = _parse_rooms(r, data.get("rooms"))
     doors = _parse_doors(r, data.get("doors"), rooms)
     furniture = _parse_furniture(r, data.get("furniture"), rooms)
@@ -476,7 +495,9 @@ def world_from_document(doc: YamlDocument, ontology_check: Callable[[str], set[s
     laser = _parse_laser(r, data.get("laser"))
     rfid = _parse_rfid(r, data.get("rfid"))
     physics = r.mapping(data.get("physics"), ("physics",), "'physics'", {"rate", "control_rate"})
-    physics_rate = r.number(physics.get("rate"), ("physics", "rate"), "physics rate", 20.0, positive=True)
+    physics_rate = r.number(
+        physics.get("rate"), ("physics", "rate"), "physics rate", 20.0, positive=True, maximum=MAX_PHYSICS_RATE
+    )
     control_rate = r.number(
         physics.get("control_rate"), ("physics", "control_rate"), "control rate", 10.0, positive=True
     )
@@ -535,10 +556,14 @@ def load_world(path: str | Path, ontology_tags: Callable[[Path], set[str]] | Non
     learner's, so the caller supplies the reading), every tag of the world must be in that
     database, so a simulated log never carries a tag the learner cannot map.
     """
-    doc = load_yaml(path)
+    return world_from_file(load_yaml(path), ontology_tags)
+
+
+def world_from_file(doc: YamlDocument, ontology_tags: Callable[[Path], set[str]] | None = None) -> World:
+    """:func:`load_world` on a file already read (once, so that a pipe can be given too)."""
     if ontology_tags is None:
         return world_from_document(doc)
-    base = Path(path).parent
+    base = Path(doc.path).parent
 
     def tags_of(rel: str) -> set[str]:
         return ontology_tags(base / rel)
