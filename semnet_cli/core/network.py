@@ -75,9 +75,9 @@ class Network:
             "contexts": {name: context_to_dict(ctx) for name, ctx in self.contexts.items()},
         }
 
-    def save(self, path: str | Path) -> None:
-        """Write the network file atomically."""
-        write_text_atomic(path, dump_yaml(self.to_dict()))
+    def save(self, path: str | Path, inputs: Iterable[str | Path] = ()) -> None:
+        """Write the network file atomically (never over one of ``inputs``, the files read to learn it)."""
+        write_text_atomic(path, dump_yaml(self.to_dict()), inputs=inputs)
 
 
 def context_to_dict(ctx: Context) -> dict[str, Any]:

@@ -3,37 +3,124 @@
 A rename within one folder is atomic, so a reader (or a crash) sees either the old file or
 the whole new one, never a half-written file (docs/model.md §8). Every writer of the
 package (session and perform logs, network files, figures) goes through
-:class:`AtomicFile`.
+:class:`AtomicFile`, and so through the checks that belong to every output:
+
+- **an output never overwrites an input**: each writer names the files its command reads
+  (``inputs``), and a target that is the same file as one of them (any spelling of its
+  path, a symbolic or hard link: compared by device and inode, or by resolved path while
+  it does not exist) is refused, whatever ``--replace`` says (:func:`refuse_inputs`);
+- **the umask is respected**: the file gets mode 0666 less the umask, as any tool gives
+  (``tempfile.mkstemp`` alone would leave it 0600);
+- **file-system trouble is a one-line error naming the target**: a folder given as the
+  output, a missing or read-only folder, a full disk; the temporary file is removed.
+
+A target that is a symbolic link is written through: the link keeps pointing at the new
+file. :func:`locked` serialises read-modify-write updates of one file (``learn`` adding
+contexts to a network), and :func:`stamp` tells whether a file changed meanwhile.
 """
 
 from __future__ import annotations
 
+import errno
+import fcntl
 import os
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from types import TracebackType
 from typing import IO, Literal
 
+from semnet_cli.errors import SemnetError
+
 TEMP_SUFFIX = ".part"
+
+
+def _identity(path: str | Path) -> tuple[int, int] | None:
+    try:
+        st = os.stat(path)  # follows symbolic links
+    except (OSError, ValueError):
+        return None
+    return st.st_dev, st.st_ino
+
+
+def same_file(a: str | Path, b: str | Path) -> bool:
+    """Whether two paths name one file: the same device and inode, or (when either does not
+    exist) the same path once every symbolic link is resolved."""
+    ia, ib = _identity(a), _identity(b)
+    if ia is not None and ib is not None:
+        return ia == ib
+    return os.path.realpath(a) == os.path.realpath(b)
+
+
+def refuse_inputs(target: str | Path, inputs: Iterable[str | Path]) -> None:
+    """A one-line error if ``target`` is the same file as any of ``inputs`` (module docstring)."""
+    for item in inputs:
+        if str(item) != "-" and same_file(target, item):
+            shown = f" ({item})" if os.path.normpath(item) != os.path.normpath(target) else ""
+            raise SemnetError(f"this output is an input of the command{shown}; choose another output file", target)
+
+
+def stamp(path: str | Path) -> tuple[int, int, int, int] | None:
+    """What changes when a file is rewritten (device, inode, size, modification time), or None."""
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None
+    return st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns
+
+
+def file_mode() -> int:
+    """The mode a new file gets here: 0666 less the process's umask."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+def os_error(exc: OSError, target: str | Path) -> SemnetError:
+    """A file-system error while writing ``target`` as a one-line error."""
+    reasons = {
+        errno.EISDIR: "is a folder; give a file name",
+        errno.ENOTDIR: "a part of this path is a file, not a folder",
+        errno.EROFS: "cannot write here: read-only file system",
+        errno.EACCES: "cannot write here: permission denied",
+        errno.EPERM: "cannot write here: operation not permitted",
+        errno.ENOSPC: "cannot write: no space left on the device",
+        errno.EDQUOT: "cannot write: disk quota exceeded",
+        errno.ENAMETOOLONG: "file name too long",
+    }
+    return SemnetError(reasons.get(exc.errno or 0, f"cannot write: {exc.strerror or exc}"), target)
 
 
 class AtomicFile:
     """A file being written to ``target``; :meth:`commit` moves it into place, :meth:`abort` drops it.
 
+    ``inputs`` are the files the writing command reads: ``target`` may be none of them.
     ``keep_suffix`` ends the temporary name with the target's own suffix (``.part.png``),
     for writers that choose a format by file name. As a context manager it commits on a
-    normal exit and aborts on an exception.
+    normal exit and aborts on an exception; an OSError while writing becomes a one-line
+    SemnetError.
     """
 
-    def __init__(self, target: str | Path, *, keep_suffix: bool = False) -> None:
+    def __init__(self, target: str | Path, *, inputs: Iterable[str | Path] = (), keep_suffix: bool = False) -> None:
         self.target = Path(target)
-        self.target.parent.mkdir(parents=True, exist_ok=True)
+        self.inputs = [Path(p) for p in inputs if str(p) != "-"]
+        refuse_inputs(self.target, self.inputs)
+        if self.target.is_dir():
+            raise SemnetError("is a folder; give a file name", self.target)
+        self._real = Path(os.path.realpath(self.target))  # write through a symbolic link
         suffix = TEMP_SUFFIX + (self.target.suffix if keep_suffix else "")
-        fd, temp = tempfile.mkstemp(prefix=f".{self.target.name}.", suffix=suffix, dir=self.target.parent)
-        os.close(fd)
+        try:
+            self._real.parent.mkdir(parents=True, exist_ok=True)
+            fd, temp = tempfile.mkstemp(prefix=f".{self._real.name}.", suffix=suffix, dir=self._real.parent)
+        except OSError as exc:
+            raise os_error(exc, self.target) from None
         self.temp_path = Path(temp)
         self.done = False
+        try:
+            os.fchmod(fd, file_mode())
+        finally:
+            os.close(fd)
 
     def open_binary(self) -> IO[bytes]:
         """The temporary file, opened for writing bytes."""
@@ -42,8 +129,16 @@ class AtomicFile:
     def commit(self) -> Path:
         """Move the finished temporary file into place; returns the target."""
         if not self.done:
+            try:
+                refuse_inputs(self.target, self.inputs)  # still true now that every input was read
+                os.replace(self.temp_path, self._real)
+            except OSError as exc:
+                self.abort()
+                raise os_error(exc, self.target) from None
+            except BaseException:
+                self.abort()
+                raise
             self.done = True
-            os.replace(self.temp_path, self.target)
         return self.target
 
     def abort(self) -> None:
@@ -60,22 +155,61 @@ class AtomicFile:
     ) -> Literal[False]:
         if exc_type is None:
             self.commit()
-        else:
-            self.abort()
+            return False
+        self.abort()
+        if isinstance(exc, OSError):
+            raise os_error(exc, self.target) from None
         return False
 
 
-def write_atomic(target: str | Path, write: Callable[[Path], None], *, keep_suffix: bool = False) -> Path:
+def write_atomic(
+    target: str | Path,
+    write: Callable[[Path], None],
+    *,
+    inputs: Iterable[str | Path] = (),
+    keep_suffix: bool = False,
+) -> Path:
     """Call ``write(temporary_path)``, then rename the result to ``target`` (removed on any error)."""
-    with AtomicFile(target, keep_suffix=keep_suffix) as file:
+    with AtomicFile(target, inputs=inputs, keep_suffix=keep_suffix) as file:
         write(file.temp_path)
     return file.target
 
 
-def write_text_atomic(target: str | Path, text: str) -> Path:
+def write_text_atomic(target: str | Path, text: str, *, inputs: Iterable[str | Path] = ()) -> Path:
     """Write a UTF-8 text file atomically."""
 
     def write(path: Path) -> None:
         path.write_text(text, encoding="utf-8")
 
-    return write_atomic(target, write)
+    return write_atomic(target, write, inputs=inputs)
+
+
+@contextmanager
+def locked(target: str | Path) -> Iterator[bool]:
+    """Hold an exclusive lock for updating ``target`` while the block runs; yields whether
+    the file system could lock at all (some network file systems cannot).
+
+    The lock is ``fcntl.flock`` on the folder that holds (or will hold) the target: the
+    target itself is replaced by a rename, so it cannot carry the lock, and a lock file
+    beside it would be left behind. A second process waits until the first is done, then
+    reads what the first wrote. Updates of different files in one folder wait for each
+    other too, which costs a ``learn`` at most.
+    """
+    folder = Path(os.path.realpath(target)).parent
+    while not folder.is_dir() and folder != folder.parent:
+        folder = folder.parent  # the nearest folder that exists: nothing is created here
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError as exc:
+        raise os_error(exc, target) from None
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX)
+        except OSError as exc:
+            if exc.errno not in (errno.ENOLCK, errno.EOPNOTSUPP, errno.EBADF, errno.EINVAL):
+                raise SemnetError(f"cannot lock its folder ({exc.strerror})", target) from None
+            yield False
+            return
+        yield True
+    finally:
+        os.close(fd)  # releases the lock

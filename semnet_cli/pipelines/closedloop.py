@@ -24,7 +24,6 @@ the same network, world, situation and seed give a byte-identical file.
 from __future__ import annotations
 
 import hashlib
-import math
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -35,13 +34,14 @@ from semnet_cli.core.network import Network
 from semnet_cli.core.perception import Perception
 from semnet_cli.core.report import ContextReport, Segment, contexts_message, extend_recognition, update_reports
 from semnet_cli.errors import SemnetError
+from semnet_cli.io.atomic import refuse_inputs
 from semnet_cli.io.mcap_log import LogWriter
 from semnet_cli.io.messages import NS_PER_S, LogMessage
 from semnet_cli.io.sampling import Sample, SampleGrid
 from semnet_cli.io.topics import ACTION_TOPIC, ACTIVATION_TOPIC, CMD_TOPIC, CONTEXTS_TOPIC, RAW_TOPICS, RFID_TOPIC
 from semnet_cli.lowlevel.driver import LowLevelDriver, Tick
 from semnet_cli.pipelines.lowlevel_model import network_low_level
-from semnet_cli.pipelines.simulate import load_checked_world
+from semnet_cli.pipelines.simulate import check_run_length, check_seed, load_checked_world, world_files
 from semnet_cli.pipelines.stream import SampleActivation, activation_message
 from semnet_cli.sim.foxglove import FOXGLOVE_LASER_SCAN_SCHEMA, FOXGLOVE_SCAN_TOPIC
 from semnet_cli.sim.simulation import ACTIONS, Simulation
@@ -168,8 +168,7 @@ class ClosedLoop:
         self.ticks = 0
 
     def run(self, max_duration: float, writer: LogWriter | None) -> ClosedLoopResult:
-        if not (math.isfinite(max_duration) and max_duration > 0):
-            raise SemnetError(f"--max-duration must be a positive number of seconds, got {max_duration}")
+        check_run_length(max_duration, "--max-duration")
         end_ns = round(max_duration * NS_PER_S)
         self.engine.reset()
         self.driver.reset()
@@ -300,12 +299,18 @@ def run_closed_loop(
     task: str | None = None,
 ) -> ClosedLoopResult:
     """Run the simulated robot under the network's control; optionally write the MCAP log
-    (atomically: on any error nothing is left at ``out``)."""
+    (atomically: on any error nothing is left at ``out``, which may be none of the files
+    read: the network's, the world's and its ontology's)."""
+    check_seed(seed)
+    check_run_length(max_duration, "--max-duration")
     world = load_checked_world(world_path)
+    inputs: list[str | Path] = [network.source, *world_files(world_path, world)]
+    if out is not None:
+        refuse_inputs(out, inputs)  # before the run, not after it
     loop = ClosedLoop(network, world, situation, seed, task)
     if out is None:
         return loop.run(max_duration, None)
-    writer = LogWriter(out)
+    writer = LogWriter(out, inputs=inputs)
     try:
         for topic in RAW_TOPICS:
             writer.register(topic)

@@ -25,6 +25,7 @@ from semnet_cli.core.ontology import Ontology, load_ontology
 from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.core.statistics import LearnSettings
 from semnet_cli.errors import SemnetError
+from semnet_cli.io.atomic import locked, refuse_inputs, stamp
 from semnet_cli.io.mcap_log import read_messages
 from semnet_cli.io.topics import ACTIVATION_TOPIC, RAW_TOPICS
 from semnet_cli.pipelines.inputs import InputRun
@@ -193,6 +194,12 @@ def learn_network(
     added to it; it must then have the same ontology and parameters, and a context of the
     same name is replaced (with a warning). ``psl_rate`` is the low-level (PSL) sampling
     rate of a new network (default 10 Hz); an existing network keeps its own.
+
+    ``out`` may be none of the files read (ontology, tags, sessions), whatever ``replace``
+    says. The update holds a lock (:func:`semnet_cli.io.atomic.locked`) from reading
+    ``out`` to writing it, so two ``learn`` runs adding contexts to one network file both
+    land: the second waits, then adds to what the first wrote. Where the file system
+    cannot lock, a network changed by someone else meanwhile is refused, never overwritten.
     """
     if not history:
         raise SemnetError("give at least one --history session")
@@ -200,6 +207,33 @@ def learn_network(
         raise SemnetError("give at least one --demo session")
     ontology = load_ontology(ontology_path, tags_path)
     out_path = Path(out)
+    inputs = [*ontology.files, *history, *demos]
+    refuse_inputs(out_path, inputs)  # before the work of learning, not after
+    with locked(out_path):
+        return _learn_into(ontology, history, demos, out_path, inputs, settings, overrides, replace, psl_rate)
+
+
+def _save_unless_changed(network: Network, out_path: Path, inputs: list[str], before: object) -> None:
+    if stamp(out_path) != before:
+        raise SemnetError(
+            "changed while this learn ran (another semnet learn?); nothing written: run it again", out_path
+        )
+    network.save(out_path, inputs)
+
+
+def _learn_into(
+    ontology: Ontology,
+    history: list[str],
+    demos: list[str],
+    out_path: Path,
+    inputs: list[str],
+    settings: LearnSettings,
+    overrides: dict[str, Any] | None,
+    replace: bool,
+    psl_rate: float | None,
+) -> LearnResult:
+    """:func:`learn_network`'s work, with the lock on ``out_path`` held."""
+    before = stamp(out_path)
     existing = None
     if out_path.exists() and not replace:  # checked before the work of learning, not after
         if out_path.is_dir() or out_path.suffix.lower() not in (".yaml", ".yml") or not is_network_file(out_path):
@@ -222,5 +256,5 @@ def learn_network(
     trained = train_low_level(base.with_contexts(contexts), contexts, demos_by_behavior, history, psl_rate)
     contexts = [dataclasses.replace(context, psl=trained.psl[context.name]) for context in contexts]
     network = base.with_contexts(contexts, low_level=trained.low_level)
-    network.save(out_path)
+    _save_unless_changed(network, out_path, inputs, before)
     return LearnResult(network, contexts, warnings + trained.warnings)

@@ -23,13 +23,14 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from semnet_cli.core.network_file import is_network_file, load_network
-from semnet_cli.core.ontology import Ontology, load_ontology
+from semnet_cli.core.network_file import is_network_document, network_from_document
+from semnet_cli.core.ontology import Ontology, ontology_from_file
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.atomic import write_atomic, write_text_atomic
+from semnet_cli.io.atomic import refuse_inputs, write_atomic, write_text_atomic
 from semnet_cli.io.mcap_log import read_messages, summarize
 from semnet_cli.io.messages import NS_PER_S
 from semnet_cli.io.topics import ACTIVATION_TOPIC
+from semnet_cli.io.yamlfile import load_yaml
 from semnet_cli.viz.dot import to_dot
 from semnet_cli.viz.figure import draw_figure
 from semnet_cli.viz.scene import ContextView, Scene
@@ -52,12 +53,13 @@ class ShowResult:
 
 
 def _load(path_in: str | Path) -> tuple[Ontology, list[ContextView]]:
-
-    if is_network_file(path_in):
-        network = load_network(path_in)
+    """The ontology and contexts of an ontology or network file, read once."""
+    doc = load_yaml(path_in)
+    if is_network_document(doc):
+        network = network_from_document(doc)
         views = [ContextView(name, dict(c.weights), c.a_max, c.threshold) for name, c in network.contexts.items()]
         return network.ontology, views
-    return load_ontology(path_in), []
+    return ontology_from_file(doc), []
 
 
 def read_activation(
@@ -130,15 +132,18 @@ def build_scene(path_in: str | Path, activation_log: str | Path | None = None, a
 def render(
     path_in: str | Path, out_path: str | Path, activation_log: str | Path | None = None, at_s: float | None = None
 ) -> ShowResult:
-    """Draw an ontology or network file to ``out_path`` (.dot, .svg or .png); see the module doc."""
+    """Draw an ontology or network file to ``out_path`` (.dot, .svg or .png); see the module doc.
+    ``out_path`` may be neither of the files read."""
     out = Path(out_path)
     suffix = out.suffix.lower()
+    inputs = [path_in, *([activation_log] if activation_log is not None else [])]
+    refuse_inputs(out, inputs)
     if suffix not in FORMATS:
         raise SemnetError(f"--out must end in {', '.join(FORMATS)} (the format is taken from the extension)", out)
     scene = build_scene(path_in, activation_log, at_s)
     if suffix == ".dot":
         text = to_dot(scene)
-        write_text_atomic(out, text)
+        write_text_atomic(out, text, inputs=inputs)
     else:
         if scene.ontology.size > MAX_DRAWN_NODES:
             raise SemnetError(
@@ -146,7 +151,7 @@ def render(
                 "write .dot and use a graph viewer",
                 path_in,
             )
-        write_atomic(out, lambda p: draw_figure(scene, p, suffix), keep_suffix=True)
+        write_atomic(out, lambda p: draw_figure(scene, p, suffix), inputs=inputs, keep_suffix=True)
     return ShowResult(
         str(out),
         suffix[1:],

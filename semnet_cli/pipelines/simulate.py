@@ -20,6 +20,7 @@ from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import LogWriter
 from semnet_cli.io.messages import NS_PER_S, LogMessage
 from semnet_cli.io.topics import CMD_TOPIC, RAW_TOPICS
+from semnet_cli.io.yamlfile import YamlDocument
 from semnet_cli.lowlevel.coding import PERCEPT_CODING, EventCoding
 from semnet_cli.lowlevel.sampler import EventSampler
 from semnet_cli.sim.foxglove import FOXGLOVE_LASER_SCAN_SCHEMA, FOXGLOVE_SCAN_TOPIC
@@ -27,13 +28,44 @@ from semnet_cli.sim.sensors import Observation
 from semnet_cli.sim.simulation import ACTIONS, Simulation
 from semnet_cli.sim.tutors import SCRIPT_GOALS, SCRIPTS, Percepts, SensingTutor, Tutor, make_plan
 from semnet_cli.sim.world import World
-from semnet_cli.sim.world_file import load_world
+from semnet_cli.sim.world_file import load_world, world_from_file
+
+#: The longest simulated run, in seconds (an hour of the demo world takes about 40 s and 17 MB).
+MAX_SIM_DURATION_S = 3600.0
+
+
+def _ontology_tags(path: Path) -> set[str]:
+    return set(load_ontology(path).tags)
 
 
 def load_checked_world(path: str | Path) -> World:
     """Load a world file, its tags checked against the tag database of the ontology it names
     (docs/simulator.md, "World file"): the world ``semnet simulate`` and ``perform --sim`` run in."""
-    return load_world(path, lambda ontology: set(load_ontology(ontology).tags))
+    return load_world(path, _ontology_tags)
+
+
+def checked_world_from_file(doc: YamlDocument) -> World:
+    """:func:`load_checked_world` on a world file already read (``semnet validate``)."""
+    return world_from_file(doc, _ontology_tags)
+
+
+def world_files(path: str | Path, world: World) -> list[Path]:
+    """The files a world reads: its own and the ontology it names (no output may overwrite them)."""
+    return [Path(path), *([Path(path).parent / world.ontology] if world.ontology else [])]
+
+
+def check_run_length(seconds: float, option: str) -> None:
+    """A simulated run lasts a positive number of seconds up to :data:`MAX_SIM_DURATION_S`."""
+    if not (math.isfinite(seconds) and 0 < seconds <= MAX_SIM_DURATION_S):
+        raise SemnetError(
+            f"{option} must be a positive number of seconds up to {MAX_SIM_DURATION_S:g}, got {seconds:g}"
+        )
+
+
+def check_seed(seed: int, option: str = "--seed") -> None:
+    """Seeds are whole numbers from 0 (numpy's generators take no negative seed)."""
+    if seed < 0:
+        raise SemnetError(f"{option} must be a whole number >= 0, got {seed}")
 
 
 def world_coding(world: World) -> EventCoding:
@@ -85,6 +117,11 @@ class SimulationResult:
     final_pose: dict[str, Any]
     objects: dict[str, list[float]] = field(default_factory=dict)
 
+    @property
+    def has_task(self) -> bool:
+        """Whether the script has a task to judge (``explore`` only tours the rooms)."""
+        return self.script != "explore"
+
     def to_dict(self) -> dict[str, Any]:
         return {
             "out": self.out_path,
@@ -127,8 +164,9 @@ def simulate(
     """
     if script not in SCRIPTS:
         raise SemnetError(f"unknown script {script!r} (known: {', '.join(SCRIPTS)})")
-    if duration is not None and not (math.isfinite(duration) and duration > 0):
-        raise SemnetError(f"--duration must be a positive number of seconds, got {duration}")
+    if duration is not None:
+        check_run_length(duration, "--duration")
+    check_seed(seed)
     world = load_checked_world(world_path)
     situation = situation or SCRIPTS[script]
     sim = Simulation(world, situation, seed, SCRIPT_GOALS[script])
@@ -158,7 +196,7 @@ def simulate(
             for tag in reading.tags:
                 tags[tag] = tags.get(tag, 0) + 1
 
-    with LogWriter(out_path) as writer:
+    with LogWriter(out_path, inputs=world_files(world_path, world)) as writer:
         for topic in RAW_TOPICS:
             writer.register(topic)
         if foxglove:
