@@ -1,14 +1,21 @@
 """The ``semnet`` command line: parse, call the module that does the work, print.
 
 Errors in the user's input are one line on stderr (``semnet: error: FILE:LINE: ...``)
-with exit code 2, never a traceback unless ``--debug``. Human output (tables, progress
-bars) goes to stderr when a command's stdout carries data (``--json``), and progress
-bars only appear on a terminal.
+with exit code 2, never a traceback unless ``--debug``; usage errors too (``semnet:
+error: ... (see 'semnet learn --help')``), and file-system errors. Human output (tables,
+progress bars) goes to stderr when a command's stdout carries data (``--json``), and
+progress bars only appear on a terminal. SIGINT, SIGTERM and SIGHUP end a recording or a
+``perform`` as the end of its input does, and abort any other command with every
+temporary file removed (:mod:`semnet_cli.io.stop`; exit 128 + the signal's number).
+``--out`` (``-o``) is the output of every command (docs/model.md §2).
 """
 
 from __future__ import annotations
 
+import errno
 import json
+import os
+import signal
 import sys
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -23,6 +30,7 @@ from semnet_cli._version import __version__
 from semnet_cli.core.parameters import COMBINE_MODES
 from semnet_cli.errors import CheckFailed, SemnetError
 from semnet_cli.io.mcap_log import summarize
+from semnet_cli.io.stop import handle_signals, last_abort
 
 if TYPE_CHECKING:
     from semnet_cli.core.context import Context
@@ -35,7 +43,7 @@ app = typer.Typer(
     add_completion=False,
     no_args_is_help=True,
     pretty_exceptions_enable=False,
-    rich_markup_mode="rich",
+    rich_markup_mode=None,  # plain help: no boxes, no <bool> on flags
 )
 # Wide when piped, so that tables written to files and CI logs are never cut.
 stdout = Console(soft_wrap=True, width=None if sys.stdout.isatty() else 200)
@@ -61,12 +69,18 @@ def _root(
 
 # ----------------------------------------------------------------------------- shared options
 
-OntologyOpt = Annotated[Path, typer.Option("--ontology", "-o", help="Ontology YAML (nodes, links, tags).")]
+OntologyOpt = Annotated[Path, typer.Option("--ontology", help="Ontology YAML (nodes, links, tags).")]
 TagsOpt = Annotated[
     Path | None, typer.Option("--tags", help="Separate tag database (a YAML file with a tags: mapping).")
 ]
 InputOpt = Annotated[
-    list[str], typer.Option("--input", "-i", help="Raw log (MCAP) or - for JSON lines on stdin; repeat to pool runs.")
+    list[str],
+    typer.Option(
+        "--input",
+        "-i",
+        metavar="LOG|-",
+        help="Raw log (MCAP) or - for JSON lines on stdin; repeat to pool runs.",
+    ),
 ]
 RateOpt = Annotated[float | None, typer.Option("--rate", help="Samples per second (default: the ontology's, else 10).")]
 EnergyOpt = Annotated[
@@ -113,36 +127,18 @@ def _warn(warnings: list[str]) -> None:
         stderr.print(f"[yellow]semnet: warning:[/yellow] {warning}", highlight=False)
 
 
-def _check_output(out: Path, *inputs: str | Path) -> None:
-    """Refuse to overwrite an input with an output."""
-    for item in inputs:
-        if item != "-" and Path(item).exists() and out.exists() and out.resolve() == Path(item).resolve():
-            raise SemnetError("output would overwrite an input; choose another --out", out)
-
-
 # ----------------------------------------------------------------------------- commands
 
 
 @app.command()
-def validate(path: Annotated[Path, typer.Argument(help="Ontology or network YAML.")], tags: TagsOpt = None) -> None:
-    """Check an ontology or network file; report every problem with its line."""
-    from semnet_cli.core.network_file import is_network_file, load_network
-    from semnet_cli.core.ontology import load_ontology
+def validate(
+    path: Annotated[Path, typer.Argument(help="Ontology, network or world YAML.")], tags: TagsOpt = None
+) -> None:
+    """Check an ontology, network or world file as its reader would; report every problem with its line."""
+    from semnet_cli.pipelines.validate import validate_file
 
-    if is_network_file(path):
-        network = load_network(path)
-        o = network.ontology
-        stdout.print(
-            f"{path}: network '{o.name}': {o.size} nodes, {len(o.links)} links, {len(o.tags)} tags, "
-            f"{len(network.contexts)} context(s): {', '.join(network.contexts) or 'none'}",
-            highlight=False,
-        )
-    else:
-        o = load_ontology(path, tags)
-        stdout.print(
-            f"{path}: ontology '{o.name}': {o.size} nodes, {len(o.links)} links, {len(o.tags)} tags — valid",
-            highlight=False,
-        )
+    result = validate_file(path, tags)
+    stdout.print(f"{path}: {result.description}", highlight=False)
 
 
 def _record(
@@ -159,7 +155,6 @@ def _record(
 
     if not inputs:
         raise SemnetError("give at least one --input (an MCAP log, or - for JSON lines on stdin)")
-    _check_output(out, *inputs)
     o = load_ontology(ontology, tags)
     params = o.params(**overrides)
     bad = params.problems()
@@ -183,7 +178,7 @@ def _record(
 def record_history(
     ontology: OntologyOpt,
     input: InputOpt = [],
-    out: Annotated[Path, typer.Option("--out", help="Session log to write (MCAP).")] = Path("history.mcap"),
+    out: Annotated[Path, typer.Option("--out", "-o", help="Session log to write (MCAP).")] = Path("history.mcap"),
     tags: TagsOpt = None,
     rate: RateOpt = None,
     energy: EnergyOpt = None,
@@ -200,7 +195,7 @@ def record_demo(
     ontology: OntologyOpt,
     behavior: Annotated[str, typer.Option("--behavior", "-b", help="Name of the demonstrated behaviour.")],
     input: InputOpt = [],
-    out: Annotated[Path, typer.Option("--out", help="Session log to write (MCAP).")] = Path("demo.mcap"),
+    out: Annotated[Path, typer.Option("--out", "-o", help="Session log to write (MCAP).")] = Path("demo.mcap"),
     tags: TagsOpt = None,
     rate: RateOpt = None,
     energy: EnergyOpt = None,
@@ -247,12 +242,14 @@ def _table1(context: Context, labels: dict[str, str]) -> Table:
 @app.command()
 def learn(
     ontology: OntologyOpt,
-    history: Annotated[list[Path], typer.Option("--history", help="History session log(s).")],
+    history: Annotated[list[Path], typer.Option("--history", metavar="LOG", help="History session log(s).")],
     demo: Annotated[
-        list[Path], typer.Option("--demo", help="Demonstration session log(s); one context per behaviour.")
+        list[Path],
+        typer.Option("--demo", metavar="LOG", help="Demonstration session log(s); one context per behaviour."),
     ],
     out: Annotated[
-        Path, typer.Option("--out", help="Network file to write; an existing one gets the new contexts added.")
+        Path,
+        typer.Option("--out", "-o", help="Network file to write; an existing one gets the new contexts added."),
     ],
     alpha: Annotated[float, typer.Option("--alpha", help="Significance level of the t-test.")] = 0.05,
     test: Annotated[str, typer.Option("--test", help="paper (eq. 1 with DF = n_H+n_L-2) | student | welch.")] = "paper",
@@ -293,22 +290,24 @@ def perform(
     network: Annotated[Path, typer.Option("--network", "-n", help="Network file written by semnet learn.")],
     input: InputOpt = [],
     out: Annotated[
-        Path | None, typer.Option("--out", help="Write per-sample contexts (and actions) to this MCAP log.")
+        Path | None, typer.Option("--out", "-o", help="Write per-sample contexts (and actions) to this MCAP log.")
     ] = None,
     json_output: Annotated[
         bool, typer.Option("--json", help="Print one JSON summary on stdout and nothing else.")
     ] = False,
     expect: Annotated[
-        list[str], typer.Option("--expect", help="Exit 1 unless this context is triggered; repeatable.")
+        list[str],
+        typer.Option("--expect", metavar="NAME", help="Exit 1 unless this context is triggered; repeatable."),
     ] = [],
     sim: Annotated[
         Path | None,
         typer.Option("--sim", help="Closed loop: run the simulated robot in this world under the network's control."),
     ] = None,
-    script: Annotated[
+    situation: Annotated[
         str | None,
-        typer.Option("--script", help="Closed loop: the situation to run (objects placed), e.g. red-ball."),
+        typer.Option("--situation", help="Closed loop: the situation to run (objects placed), e.g. red-ball."),
     ] = None,
+    old_script: Annotated[str | None, typer.Option("--script", hidden=True)] = None,
     task: Annotated[
         str | None,
         typer.Option(
@@ -324,26 +323,29 @@ def perform(
 ) -> None:
     """Stream a sensor log through activation, context recognition and PSL, or (--sim) run
     the simulated robot in closed loop under the network's control."""
-    from semnet_cli.core.network_file import load_network
+    from semnet_cli.pipelines.lowlevel_model import load_network_checked
 
-    if sim is None and (script is not None or task is not None):
-        raise SemnetError("--script and --task go with --sim WORLD.yaml (the closed loop)")
+    if old_script is not None:
+        raise SemnetError(
+            f"perform --script is now --situation (--situation {old_script}: the objects placed for the closed "
+            "loop); --script names a tutor script, in semnet simulate"
+        )
+    if sim is None and (situation is not None or task is not None):
+        raise SemnetError("--situation and --task go with --sim WORLD.yaml (the closed loop)")
     if sim is not None and input:
         raise SemnetError("give either --input (a log) or --sim (the closed loop), not both")
     if sim is None and not input:
         raise SemnetError("give at least one --input (an MCAP log, or - for JSON lines on stdin), or --sim WORLD.yaml")
-    if sim is not None and script is None:
-        raise SemnetError("--sim needs --script SITUATION (e.g. red-ball)")
-    net = load_network(network)
+    if sim is not None and situation is None:
+        raise SemnetError("--sim needs --situation NAME (e.g. red-ball)")
+    net = load_network_checked(network)
     unknown = [name for name in expect if name not in net.contexts]
     if unknown:
         raise SemnetError(
             f"--expect {unknown[0]}: no such context (known: {', '.join(net.contexts) or 'none'})", network
         )
-    if out is not None:
-        _check_output(out, *input, network, *([sim] if sim is not None else []))
     if sim is not None:
-        triggered = _perform_closed_loop(net, sim, script or "", task, seed, max_duration, out, json_output)
+        triggered = _perform_closed_loop(net, sim, situation or "", task, seed, max_duration, out, json_output)
     else:
         triggered = _perform_log(net, network, input, out, json_output)
     missed = [name for name in expect if not triggered[name]]
@@ -492,7 +494,7 @@ def simulate(
         Path, typer.Option("--world", "-w", help="World YAML (rooms, doors, furniture, objects, situations).")
     ],
     script: Annotated[str, typer.Option("--script", "-s", help="Tutor script: explore | moving-object | fetch-ball.")],
-    out: Annotated[Path, typer.Option("--out", help="Raw log to write (MCAP).")],
+    out: Annotated[Path, typer.Option("--out", "-o", help="Raw log to write (MCAP).")],
     seed: Annotated[int, typer.Option("--seed", help="Start-pose jitter, wheel slip and sensor noise.")] = 0,
     duration: Annotated[
         float | None, typer.Option("--duration", help="Seconds to log (default: until the script is done).")
@@ -520,11 +522,15 @@ def simulate(
     if json_output:
         print(json.dumps(result.to_dict(), indent=2))
         return
+    task = (
+        "no task to judge (explore tours the rooms)"
+        if not result.has_task
+        else f"task {'succeeded' if result.task_succeeded else 'not achieved'}"
+    )
     stderr.print(
         f"wrote {out}: {result.script} in situation {result.situation!r}, seed {result.seed}, "
         f"{result.duration_s:.1f} s, {result.distance_m:.1f} m driven, script "
-        f"{'completed' if result.script_completed else 'cut short'}, task "
-        f"{'succeeded' if result.task_succeeded else 'not achieved'}",
+        f"{'completed' if result.script_completed else 'cut short'}, {task}",
         highlight=False,
     )
 
@@ -532,7 +538,7 @@ def simulate(
 @app.command()
 def show(
     path: Annotated[Path, typer.Argument(help="Ontology or network YAML.")],
-    out: Annotated[Path, typer.Option("--out", help="Figure to write: .dot, .svg or .png.")],
+    out: Annotated[Path, typer.Option("--out", "-o", help="Figure to write: .dot, .svg or .png.")],
     activation: Annotated[
         Path | None, typer.Option("--activation", help="Session or perform log whose activation fills the nodes.")
     ] = None,
@@ -554,22 +560,58 @@ def show(
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the CLI; returns the exit code (0 ok, 1 a requested check failed, 2 bad input)."""
-    args = sys.argv[1:] if argv is None else argv
+    """Run the CLI; returns the exit code (0 ok, 1 a requested check failed, 2 bad usage or
+    input, 128 + N when signal N aborted the command).
+
+    The option parser runs here, not in typer's standalone mode, so that every error,
+    usage errors included, is one line (module docstring)."""
+    args = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in args
-    try:
-        app(args=args, prog_name="semnet")  # standalone: usage errors print and exit 2 themselves
-    except SemnetError as exc:
-        if debug:
-            raise
-        stderr.print(f"semnet: error: {exc.render()}", highlight=False, markup=False, soft_wrap=True)
-        return 2
-    except CheckFailed as exc:
-        stderr.print(f"semnet: {exc}", highlight=False, markup=False)
-        return 1
-    except SystemExit as exc:
-        return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
+    command = typer.main.get_command(app)
+    with handle_signals():
+        try:
+            with command.make_context("semnet", args or ["--help"]) as ctx:
+                command.invoke(ctx)
+        except SemnetError as exc:
+            if debug:
+                raise
+            return _error(exc.render())
+        except CheckFailed as exc:
+            stderr.print(f"semnet: {exc}", highlight=False, markup=False)
+            return 1
+        except typer.Exit as exc:
+            return exc.exit_code
+        except typer.TyperException as exc:  # the option parser's errors: one line, with where to look
+            if debug:
+                raise
+            context = getattr(exc, "ctx", None)
+            where = f" (see '{context.command_path} --help')" if context is not None else ""
+            message = " ".join(exc.format_message().split()).rstrip(".")
+            return _error(f"{message}{where}", getattr(exc, "exit_code", 2))
+        except KeyboardInterrupt as exc:
+            if debug:
+                raise
+            signum = getattr(exc, "signum", last_abort() or signal.SIGINT)
+            stderr.print(
+                f"semnet: interrupted ({signal.Signals(signum).name}); nothing half-written was left",
+                highlight=False,
+                markup=False,
+            )
+            return 128 + signum
+        except BrokenPipeError:  # stdout closed early (| head): quietly, as other tools do
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            return 128 + signal.SIGPIPE
+        except OSError as exc:  # a file-system error not met where the file is named
+            if debug:
+                raise
+            where = f"{exc.filename}: " if exc.filename else ""
+            return _error(f"{where}{exc.strerror or errno.errorcode.get(exc.errno or 0, str(exc))}")
     return 0
+
+
+def _error(message: str, code: int = 2) -> int:
+    stderr.print(f"semnet: error: {message}", highlight=False, markup=False, soft_wrap=True)
+    return code
 
 
 if __name__ == "__main__":

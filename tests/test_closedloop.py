@@ -143,7 +143,7 @@ def test_closed_loop_cli(two_behaviours, tmp_path, semnet):
         net_path,
         "--sim",
         WORLD,
-        "--script",
+        "--situation",
         "ball-in-bed-room",
         "--seed",
         "1",
@@ -158,19 +158,20 @@ def test_closed_loop_cli(two_behaviours, tmp_path, semnet):
     assert report["task"] == "fetch-ball" and report["deliver_to"] == "kitchen" and report["controller"] == "psl"
     assert set(report["contexts"]) == {"fetch_ball", "moving_object"} and report["samples"] == 6
     assert summarize(tmp_path / "cl.mcap").metadata["semnet.closed_loop"]["situation"] == "ball-in-bed-room"
-    human = semnet("perform", "--network", net_path, "--sim", WORLD, "--script", "red-ball", "--max-duration", "1")
+    human = semnet("perform", "--network", net_path, "--sim", WORLD, "--situation", "red-ball", "--max-duration", "1")
     assert human.returncode == 0 and "task moving-object" in human.stdout
 
 
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--script", "red-ball"], "--script and --task go with --sim"),
-        (["--sim", str(WORLD)], "--sim needs --script"),
-        (["--sim", str(WORLD), "--script", "nowhere"], "unknown situation 'nowhere'"),
-        (["--sim", str(WORLD), "--script", "red-ball", "--task", "explore"], "unknown task 'explore'"),
-        (["--sim", str(WORLD), "--script", "red-ball", "--max-duration", "0"], "--max-duration must be a positive"),
-        (["--sim", str(WORLD), "--script", "red-ball", "--input", "x.mcap"], "either --input"),
+        (["--situation", "red-ball"], "--situation and --task go with --sim"),
+        (["--sim", str(WORLD), "--script", "red-ball"], "perform --script is now --situation"),
+        (["--sim", str(WORLD)], "--sim needs --situation"),
+        (["--sim", str(WORLD), "--situation", "nowhere"], "unknown situation 'nowhere'"),
+        (["--sim", str(WORLD), "--situation", "red-ball", "--task", "explore"], "unknown task 'explore'"),
+        (["--sim", str(WORLD), "--situation", "red-ball", "--max-duration", "0"], "--max-duration must be a positive"),
+        (["--sim", str(WORLD), "--situation", "red-ball", "--input", "x.mcap"], "either --input"),
     ],
 )
 def test_closed_loop_bad_usage_is_one_line_exit_2(two_behaviours, semnet, args, message, tmp_path):

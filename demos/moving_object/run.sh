@@ -103,7 +103,7 @@ $SEMNET learn --ontology "$ONT" "${cl_hist[@]}" "${cl_demo[@]}" --out "$OUT/clos
     > "$OUT/closed_loop/learn.txt"
 for spec in "blue-box moving-object" "ball-in-bed-room fetch-ball" "red-ball moving-object"; do
     read -r situation task <<< "$spec"
-    $SEMNET perform --network "$OUT/closed_loop/network.yaml" --sim "$WORLD" --script "$situation" --task "$task" \
+    $SEMNET perform --network "$OUT/closed_loop/network.yaml" --sim "$WORLD" --situation "$situation" --task "$task" \
         --seed "$TEST_SEED" --out "$OUT/perform/closed-loop-$situation.mcap" --json > "$OUT/perform/closed-loop-$situation.json"
 done
 
