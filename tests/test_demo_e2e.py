@@ -17,6 +17,7 @@ import sys
 from pathlib import Path
 
 import pytest
+import yaml
 
 ROOT = Path(__file__).resolve().parent.parent
 RUN = ROOT / "demos" / "moving_object" / "run.sh"
@@ -91,6 +92,11 @@ def test_report_files(demo):
     assert (report / "fig3-learned-network.dot").read_text().count('"context:moving_object" --') == 9
     rows = list(csv.DictReader((report / "table1.csv").open()))
     assert len(rows) == 23 and rows[0]["node"] == "Living Room" and rows[0]["paper mu_H"] == "1.51"
+    paper = [r["node"] for r in csv.DictReader((ROOT / "demos" / "moving_object" / "paper_table1.csv").open())]
+    labels = yaml.safe_load((ROOT / "ontologies" / "apartment.yaml").read_text())["nodes"]
+    assert [r["node"] for r in rows] == [labels[n].get("label", n) for n in paper]  # the paper's order
+    assert {r["DF"] for r in rows} == {"98"}  # a whole number, as the paper prints it
+    assert "| 98 |" in (report / "table1.md").read_text() and "98.000" not in (report / "table1.md").read_text()
     kept = {r["node"] for r in rows if r["kept"] == "True"}
     assert kept == {"Box", "Box1", "Blue", "Movable Obj.", "Green", "Ball1", "Red", "Ball", "Color"}
 

@@ -94,8 +94,16 @@ def _csv(header: list[str], rows: list[list[Any]]) -> str:
     return buf.getvalue()
 
 
+def _df(value: Any) -> Any:
+    """Degrees of freedom as the paper prints them: a whole number (Welch's may be fractional)."""
+    if value is None or value == "":
+        return None
+    return int(value) if float(value).is_integer() else round(float(value), 1)
+
+
 def table1(network: dict[str, Any]) -> tuple[list[str], list[list[Any]]]:
-    """Our Table 1 (from the network file's per-node columns) beside the paper's, in its order."""
+    """Our Table 1 (from the network file's per-node columns) beside the paper's, row by row in
+    the paper's own order (paper_table1.csv), then any node the paper does not list."""
     ctx = network["contexts"]["moving_object"]
     labels = {n: (a or {}).get("label", n) for n, a in network["ontology"]["nodes"].items()}
     paper = {row["node"]: row for row in csv.DictReader(PAPER_TABLE1.read_text().splitlines())}
@@ -139,7 +147,7 @@ def table1(network: dict[str, Any]) -> tuple[list[str], list[list[Any]]]:
                 ours["sigma_l"],
                 ours["N_l"],
                 t,
-                ours.get("df"),
+                _df(ours.get("df")),
                 ours.get("t_crit"),
                 bool(ours["kept"]),
                 ours.get("weight") if ours["kept"] else None,
@@ -235,7 +243,7 @@ def main(argv: list[str] | None = None) -> int:
     header, rows = table1(network)
     (report / "table1.md").write_text(
         f"Table 1, Moving Object (ours: seed {args.seed}, {args.rate:g} Hz, n_H = {n_h}, n_L = {n_l}; "
-        f"A_max = {a_max:.4f}, paper 0.8214)\n\n" + _markdown(header, rows)
+        f"A_max = {a_max:.4f}, paper 0.8214); rows in the paper's order\n\n" + _markdown(header, rows)
     )
     (report / "table1.csv").write_text(_csv(header, rows))
 
