@@ -187,3 +187,29 @@ def test_without_the_plot_extra_show_says_what_to_install(monkeypatch, tmp_path)
     with pytest.raises(SemnetError, match=r"needs matplotlib, part of the plot extra: pip install 'semnet\[plot\]'"):
         render(ONT, tmp_path / "o.png")
     assert not list(tmp_path.iterdir())  # nothing half-written
+
+
+def test_the_demo_figures_are_readable():
+    """Figures 3 and 4 of make demo (its two contexts' weights): no context link through an
+    unrelated node, no weight label over a node, a link-type label or another weight label,
+    a colour bar up to the largest value drawn, and light text on dark fills."""
+    from semnet_cli.viz.figure import render_scene
+    from semnet_cli.viz.scene import ContextView
+    from semnet_cli.viz.style import fill_color, text_color
+
+    ontology = load_ontology(ONT)
+    fetch = {"storage_room": 0.045, "movable_object": 0.086, "box": 0.043, "ball": 0.172, "box1": 0.022}
+    fetch |= {"ball1": 0.172, "color": 0.172, "blue": 0.057, "red": 0.172, "green": 0.057}
+    moving = {"movable_object": 0.09, "box": 0.18, "ball": 0.045, "box1": 0.18, "ball1": 0.023}
+    moving |= {"color": 0.18, "blue": 0.18, "red": 0.06, "green": 0.06}
+    contexts = [
+        ContextView("fetch_ball", fetch, 0.8066, 0.6, 0.8405),
+        ContextView("moving_object", moving, 0.8211, 0.6),
+    ]
+    for activation in (None, {"place": 2.0, "red": 1.0, "ball1": 1.0}):  # Figure 3, Figure 4
+        drawn = render_scene(Scene("t", ontology, contexts, activation=activation))
+        assert len(drawn.clearances) == len(fetch) + len(moving)
+        assert min(drawn.clearances) > 0  # every link clears every other node and context
+        assert drawn.label_overlaps == [0.0] * len(drawn.clearances)
+    assert drawn.vmax == 2.0 and drawn.figure.axes[-1].get_ylim() == (0.0, 2.0)  # the colour bar's range
+    assert text_color(fill_color(1.04, 1.04)) == "white" and text_color(fill_color(0.3)) == "black"
