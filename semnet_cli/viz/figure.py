@@ -262,6 +262,6 @@ def render_scene(scene: Scene) -> Drawn:
         if scene.activation is not None:
             cax = fig.add_axes((0.94, 0.15, 0.015, 0.6))
             bar = fig.colorbar(ScalarMappable(norm=Normalize(0.0, vmax), cmap=activation_colormap()), cax=cax)
-            bar.set_label("activation (a context: A_c / A_max)", fontsize=8)
+            bar.set_label("activation" + (" (a context: A_c / A_max)" if scene.contexts else ""), fontsize=8)
             bar.ax.tick_params(labelsize=7)
     return drawn
