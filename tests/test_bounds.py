@@ -287,3 +287,18 @@ def test_a_pipe_is_refused_as_a_log_and_read_once_as_yaml(tmp_path):
     proc = run("validate", fifo)
     writer.join(timeout=60)
     assert proc.returncode == 0 and "23 nodes" in proc.stdout, proc.stderr
+
+
+def test_a_topic_name_that_is_not_utf8_is_one_line(tmp_path, semnet):
+    raw = tmp_path / "raw.mcap"
+    with raw.open("wb") as f:
+        writer = Writer(f)
+        writer.start()
+        channel = writer.register_channel("/rfidX", "json", writer.register_schema("s", "jsonschema", b"{}"))
+        writer.add_message(channel, 0, b'{"tags": []}', 0)
+        writer.finish()
+    raw.write_bytes(raw.read_bytes().replace(b"/rfidX", b"/rfid\xff"))
+    assert_one_line_error(semnet("inspect", raw), str(raw), "corrupt MCAP file (UnicodeDecodeError")
+    out = tmp_path / "h.mcap"
+    assert_one_line_error(semnet("record-history", "--ontology", ONT, "-i", raw, "-o", out), "corrupt MCAP file")
+    assert not out.exists()
