@@ -87,3 +87,11 @@ def test_explore_judges_no_task(tmp_path, semnet):
         "simulate", "--world", WORLD, "--script", "moving-object", "--duration", "1", "-o", tmp_path / "m.mcap"
     )
     assert proc.returncode == 0 and "task not achieved" in proc.stderr
+
+
+def test_a_world_or_network_given_as_the_ontology_is_named(tmp_path, semnet, steady_workflow):
+    raw = steady_workflow.raw_history
+    for wrong, kind in ((WORLD, "world"), (steady_workflow.network, "network")):
+        proc = semnet("record-history", "--ontology", wrong, "-i", raw, "-o", tmp_path / "h.mcap")
+        one_line_error(proc, f"this is a {kind} file, not an ontology")
+    assert not (tmp_path / "h.mcap").exists()

@@ -75,6 +75,8 @@ def activation_stream(
     last_pooled_ns: int | None = None
     run_no = -1
     for run in runs:
+        if stop_requested():  # the signal came while this input was being opened
+            break
         perception = Perception(ontology, params, run.name)
         seen_rfid = False
         first_ns = offset_ns = 0
