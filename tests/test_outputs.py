@@ -157,13 +157,22 @@ def test_outputs_respect_the_umask(files, tmp_path, semnet, umask):
     ],
     ids=lambda a: a[0],
 )
-@pytest.mark.parametrize("trouble", ["folder", "read-only", "full disk"])
+@pytest.mark.parametrize("trouble", ["folder", "device", "read-only", "full disk"])
 def test_an_unwritable_output_is_one_line_and_leaves_nothing(files, tmp_path, semnet, monkeypatch, args, trouble):
     args = [a.format(**{k: str(v) for k, v in files.items()}) for a in args]
     out = tmp_path / "out" / ("fig.dot" if args[0] == "show" else "x.mcap")
-    expected = {"folder": "is a folder", "read-only": "read-only file system", "full disk": "no space left"}[trouble]
+    expected = {
+        "folder": "is a folder",
+        "device": "is not a regular file",
+        "read-only": "read-only file system",
+        "full disk": "no space left",
+    }[trouble]
     if trouble == "folder":
         out.mkdir(parents=True)
+    elif trouble == "device":
+        out = out.parent / f"null{out.suffix}"
+        out.parent.mkdir()
+        out.symlink_to("/dev/null")
     elif trouble == "read-only":  # as root, a chmod would not stop the write: fail where the OS would
         real = tempfile.mkstemp
 
@@ -183,7 +192,8 @@ def test_an_unwritable_output_is_one_line_and_leaves_nothing(files, tmp_path, se
     proc = semnet(*args, "--out", out)
     assert_one_line_error(proc, str(out), expected)
     assert not [p for p in tmp_path.rglob("*.part*")]
-    assert trouble == "folder" or not out.exists()
+    assert trouble in ("folder", "device") or not out.exists()
+    assert Path("/dev/null").is_char_device()
 
 
 def test_two_learn_runs_into_one_network_keep_both_contexts(files, tmp_path, semnet):

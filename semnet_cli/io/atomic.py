@@ -11,8 +11,8 @@ package (session and perform logs, network files, figures) goes through
   it does not exist) is refused, whatever ``--replace`` says (:func:`refuse_inputs`);
 - **the umask is respected**: the file gets mode 0666 less the umask, as any tool gives
   (``tempfile.mkstemp`` alone would leave it 0600);
-- **file-system trouble is a one-line error naming the target**: a folder given as the
-  output, a missing or read-only folder, a full disk; the temporary file is removed.
+- **file-system trouble is a one-line error naming the target**: a folder, a device or a
+  pipe given as the output, a read-only folder, a full disk; the temporary file is removed.
 
 A target that is a symbolic link is written through: the link keeps pointing at the new
 file. :func:`locked` serialises read-modify-write updates of one file (``learn`` adding
@@ -126,6 +126,8 @@ class AtomicFile:
         refuse_inputs(self.target, self.inputs)
         if self.target.is_dir():
             raise SemnetError("is a folder; give a file name", self.target)
+        if self.target.exists() and not self.target.is_file():  # renaming over /dev/full, say, as root
+            raise SemnetError("is not a regular file (a device or a pipe); give a file name", self.target)
         self._real = Path(os.path.realpath(self.target))  # write through a symbolic link
         suffix = TEMP_SUFFIX + (self.target.suffix if keep_suffix else "")
         try:
