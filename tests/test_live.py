@@ -206,3 +206,10 @@ def test_a_signal_aborts_any_other_command_leaving_nothing(tmp_path):
     assert proc.returncode == 128 + signal.SIGTERM, err
     assert err.strip() == "semnet: interrupted (SIGTERM); nothing half-written was left"
     assert list(tmp_path.iterdir()) == []
+
+
+def test_stdin_given_twice_is_refused_before_anything_is_read(tmp_path, semnet):
+    out = tmp_path / "h.mcap"
+    proc = semnet("record-history", "--ontology", ONT, "-i", "-", "-i", "-", "-o", out, input=good(0) + good(1))
+    assert_one_line_error(proc, "--input - (stdin) can be given once")
+    assert not out.exists()

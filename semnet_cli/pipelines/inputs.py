@@ -23,6 +23,12 @@ class InputRun:
     faults: LineFaults | None = None  #: a live stream's malformed lines, skipped (docs/model.md §8)
 
 
+def check_input_names(names: list[str]) -> None:
+    """Stdin can be read once: ``-`` given twice would make the second run empty."""
+    if names.count("-") > 1:
+        raise SemnetError("--input - (stdin) can be given once; it is read to its end the first time")
+
+
 def open_input(name: str) -> InputRun:
     """Open one ``--input``: an MCAP file (checked to hold /rfid) or ``-`` for JSON lines
     (read as bytes, so that a line that is not UTF-8 spoils only itself)."""

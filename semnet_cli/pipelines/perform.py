@@ -26,7 +26,7 @@ from semnet_cli.io.topics import ACTION_TOPIC, ACTIVATION_TOPIC, CMD_TOPIC, CONT
 from semnet_cli.lowlevel.driver import LowLevelDriver, Tick
 from semnet_cli.lowlevel.evaluation import ActionAccuracy
 from semnet_cli.lowlevel.model import LowLevelModel
-from semnet_cli.pipelines.inputs import InputRun, open_input
+from semnet_cli.pipelines.inputs import InputRun, check_input_names, open_input
 from semnet_cli.pipelines.lowlevel_model import network_low_level
 from semnet_cli.pipelines.stream import SEMNET_TOPIC_PREFIX, RunStats, activation_message, activation_stream
 
@@ -237,6 +237,7 @@ def perform_log(
     """Perform the ``--input``s (pooled); with ``out``, log every sample there (atomically;
     ``out`` may be neither an input nor the network file). A signal ends the input as its
     end would (:mod:`semnet_cli.io.stop`): what was performed is kept, and summarised."""
+    check_input_names(inputs)
     runs = (open_input(name) for name in inputs)
     with stop_input_on_signals():
         if out is None:

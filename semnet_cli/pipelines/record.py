@@ -23,7 +23,7 @@ from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import SESSION_METADATA, LogWriter
 from semnet_cli.io.stop import stop_input_on_signals, stop_requested
 from semnet_cli.io.topics import ACTIVATION_TOPIC
-from semnet_cli.pipelines.inputs import open_input
+from semnet_cli.pipelines.inputs import check_input_names, open_input
 from semnet_cli.pipelines.sessions import SESSION_KINDS
 from semnet_cli.pipelines.stream import SEMNET_TOPIC_PREFIX, RunStats, activation_message, activation_stream
 
@@ -64,6 +64,7 @@ def record_session(
     """
     if kind not in SESSION_KINDS:
         raise ValueError(f"unknown session kind {kind!r}")
+    check_input_names(inputs)
     stats = RunStats()
     runs = (open_input(name) for name in inputs)
     protected = [*ontology.files, *(name for name in inputs if name != "-")]
