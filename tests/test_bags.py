@@ -47,9 +47,11 @@ def one_line_error(capsys: pytest.CaptureFixture[str], code: int, *fragments: st
 
 def learn(d: Path, history: Path, demo: Path, name: str, *extra: object) -> dict:
     hs, ds, net = d / f"{name}-h.mcap", d / f"{name}-d.mcap", d / f"{name}.yaml"
-    assert run("record-history", "-o", ONT, "--rate", 2, "-i", history, "--out", hs, *extra) == 0
-    assert run("record-demo", "-o", ONT, "--rate", 2, "-b", "moving_object", "-i", demo, "--out", ds, *extra) == 0
-    assert run("learn", "-o", ONT, "--history", hs, "--demo", ds, "--out", net, "--replace") == 0
+    assert run("record-history", "--ontology", ONT, "--rate", 2, "-i", history, "--out", hs, *extra) == 0
+    assert (
+        run("record-demo", "--ontology", ONT, "--rate", 2, "-b", "moving_object", "-i", demo, "--out", ds, *extra) == 0
+    )
+    assert run("learn", "--ontology", ONT, "--history", hs, "--demo", ds, "--out", net, "--replace") == 0
     contexts = yaml.safe_load(net.read_text())["contexts"]
     for context in contexts.values():
         context.pop("sessions", None)
@@ -97,7 +99,7 @@ def test_renamed_topics_with_topic_options_and_perform(tmp_path, json_contexts, 
 def test_session_logs_from_bags_are_semnet_json_and_store_the_map(tmp_path):
     bag = write_bag(tmp_path / "d", DEMO, bool_gripper=True)
     out = tmp_path / "s.mcap"
-    assert run("record-demo", "-o", ONT, "-b", "moving_object", "-i", bag, "--out", out) == 0
+    assert run("record-demo", "--ontology", ONT, "-b", "moving_object", "-i", bag, "--out", out) == 0
     from mcap.reader import make_reader
 
     with out.open("rb") as f:
@@ -127,7 +129,7 @@ def test_custom_message_with_a_map_file(tmp_path, capsys):
         "  fields:\n    tags: ids\n    strength: {field: rssi, range: [-80, -30]}\n"
     )
     out = tmp_path / "s.mcap"
-    assert run("record-demo", "-o", ONT, "-b", "moving_object", "-i", bag, "--topics", good, "--out", out) == 0
+    assert run("record-demo", "--ontology", ONT, "-b", "moving_object", "-i", bag, "--topics", good, "--out", out) == 0
     reads = [m.msg for m in read_messages(out, ["/rfid"])]
     assert reads[0]["tags"] == [*ROOM_AND_SOFA, BLUE_BOX] and reads[0]["strength"] == [0.8, 0.8, 0.8]
     record = json.loads(next(iter(read_messages(out, ["/rfid"]))).data)  # semnet's own JSON
@@ -136,32 +138,34 @@ def test_custom_message_with_a_map_file(tmp_path, capsys):
     capsys.readouterr()
     bad = tmp_path / "bad.yaml"
     bad.write_text("rfid:\n  topic: /reader/reads\n  fields:\n    tags: names\n")
-    code = run("record-demo", "-o", ONT, "-b", "x", "-i", bag, "--topics", bad, "--out", tmp_path / "x.mcap")
+    code = run("record-demo", "--ontology", ONT, "-b", "x", "-i", bag, "--topics", bad, "--out", tmp_path / "x.mcap")
     one_line_error(capsys, code, f"{bad}:4", "/reader/reads", TAG_READS, "cdr", "no field 'names'", "ids, rssi")
     assert not (tmp_path / "x.mcap").exists()
 
     broken = tmp_path / "broken.yaml"
     broken.write_text("rfid:\n  topic: /reader/reads\n  fields:\n    strength: rssi\nlaser: /scan\n")
-    code = run("record-demo", "-o", ONT, "-b", "x", "-i", bag, "--topics", broken, "--out", tmp_path / "x.mcap")
+    code = run("record-demo", "--ontology", ONT, "-b", "x", "-i", bag, "--topics", broken, "--out", tmp_path / "x.mcap")
     one_line_error(capsys, code, f"{broken}:", "unknown role 'laser'", "fields must name tags")
 
 
 def test_a_role_mapped_to_a_missing_topic_or_an_unsupported_type(tmp_path, capsys):
     bag = write_bag(tmp_path / "h", HISTORY)
     out = tmp_path / "s.mcap"
-    code = run("record-history", "-o", ONT, "-i", bag, "--topic", "rfid=/reader/tags", "--out", out)
+    code = run("record-history", "--ontology", ONT, "-i", bag, "--topic", "rfid=/reader/tags", "--out", out)
     one_line_error(capsys, code, str(bag), "rfid is mapped to /reader/tags", "does not have", "/cmd_vel, /gripper")
-    code = run("record-history", "-o", ONT, "-i", bag, "--topic", "scan=/cmd_vel", "--out", out)
+    code = run("record-history", "--ontology", ONT, "-i", bag, "--topic", "scan=/cmd_vel", "--out", out)
     one_line_error(capsys, code, "scan and cmd are both mapped to /cmd_vel")
-    code = run("record-history", "-o", ONT, "-i", bag, "--topic", "scan=/cmd_vel", "--topic", "cmd=", "--out", out)
+    code = run(
+        "record-history", "--ontology", ONT, "-i", bag, "--topic", "scan=/cmd_vel", "--topic", "cmd=", "--out", out
+    )
     one_line_error(
         capsys, code, "/cmd_vel (geometry_msgs/msg/Twist, encoding cdr)", "not supported for scan", "LaserScan"
     )
-    code = run("record-history", "-o", ONT, "-i", bag, "--topic", "laser=/scan", "--out", out)
+    code = run("record-history", "--ontology", ONT, "-i", bag, "--topic", "laser=/scan", "--out", out)
     one_line_error(capsys, code, "unknown role 'laser'")
     assert not out.exists()
     # a role switched off is not read (and its topic is ignored and counted)
-    assert run("record-history", "-o", ONT, "-i", bag, "--topic", "scan=", "--out", out) == 0
+    assert run("record-history", "--ontology", ONT, "-i", bag, "--topic", "scan=", "--out", out) == 0
     assert "/scan (41)" in capsys.readouterr().err
     assert not list(read_messages(out, ["/scan"]))
 
@@ -191,7 +195,7 @@ def _cdr(msgtype: str, message: object) -> tuple[bytes, bytes]:
 
 def test_undecodable_encoding_is_one_line(tmp_path, capsys):
     log = _mcap_with(tmp_path / "p.mcap", [("/rfid", "protobuf", "acme.Tags", "protobuf", b"\x00", [b"\x0a\x01x"])])
-    code = run("record-history", "-o", ONT, "-i", log, "--out", tmp_path / "s.mcap")
+    code = run("record-history", "--ontology", ONT, "-i", log, "--out", tmp_path / "s.mcap")
     one_line_error(capsys, code, str(log), "/rfid (acme.Tags, encoding protobuf)", "cannot decode", "json, cdr")
     assert run("inspect", log, "--json") == 0
     info = json.loads(capsys.readouterr().out)
@@ -213,7 +217,7 @@ def test_a_bag_mixing_json_rfid_with_cdr_topics_writes_no_cdr_into_json_channels
         ],
     )
     out = tmp_path / "s.mcap"
-    assert run("record-history", "-o", ONT, "-i", log, "--out", out) == 0
+    assert run("record-history", "--ontology", ONT, "-i", log, "--out", out) == 0
     assert "/chatter (20)" in capsys.readouterr().err  # ignored and counted
     for message in read_messages(out):  # every channel json, every payload a JSON object
         assert isinstance(json.loads(message.data), dict)
@@ -244,10 +248,10 @@ def test_inspect_lists_types_encodings_counts_and_roles(tmp_path, capsys):
 def test_bad_inputs_are_named(tmp_path, capsys):
     folder = tmp_path / "not-a-bag"
     folder.mkdir()
-    code = run("record-history", "-o", ONT, "-i", folder, "--out", tmp_path / "s.mcap")
+    code = run("record-history", "--ontology", ONT, "-i", folder, "--out", tmp_path / "s.mcap")
     one_line_error(capsys, code, str(folder), "without metadata.yaml")
     bag = write_bag(tmp_path / "h.bag", HISTORY, "ros1")
-    code = run("learn", "-o", ONT, "--history", bag, "--demo", bag, "--out", tmp_path / "n.yaml")
+    code = run("learn", "--ontology", ONT, "--history", bag, "--demo", bag, "--out", tmp_path / "n.yaml")
     one_line_error(capsys, code, "is a ROS 1 bag, not a session log", "record-history")
 
 

@@ -158,7 +158,7 @@ closed_loop_runs() {  # learn from every seed's sessions, then PSL drives the ro
         > "$OUT/closed_loop/learn.txt"
     for spec in "blue-box moving-object" "ball-in-bed-room fetch-ball" "red-ball moving-object"; do
         read -r situation task <<< "$spec"
-        $SEMNET perform --network "$OUT/closed_loop/network.yaml" --sim "$WORLD" --script "$situation" --task "$task" \
+        $SEMNET perform --network "$OUT/closed_loop/network.yaml" --sim "$WORLD" --situation "$situation" --task "$task" \
             --seed "$TEST_SEED" --out "$OUT/perform/closed-loop-$situation.mcap" --json \
             > "$OUT/perform/closed-loop-$situation.json"
     done

@@ -23,8 +23,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, cast
 
-from mcap.exceptions import McapError
-from mcap.reader import make_reader
 from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.interfaces import Connection, Nodetype
 from rosbags.rosbag1 import ReaderError as Ros1ReaderError
@@ -34,7 +32,7 @@ from rosbags.typesys import Stores, TypesysError, get_types_from_idl, get_types_
 from rosbags.typesys.store import Typestore
 
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.mcap_log import MCAP_MAGIC, check_mcap_file
+from semnet_cli.io.mcap_log import MCAP_MAGIC, iter_records, read_contents, require_regular_file
 from semnet_cli.io.messages import NS_PER_S, LogMessage
 from semnet_cli.io.normalize import JSON, Bindings, ChannelInfo, Decoder, InputTypes, Normalizer, bind
 from semnet_cli.io.topic_map import TopicMap, default_map
@@ -65,6 +63,7 @@ def detect_kind(path: str | Path) -> str:
         if (p / "metadata.yaml").is_file():
             return ROSBAG2
         raise SemnetError(f"is a folder without metadata.yaml, not a rosbag2 bag (give {SUPPORTED})", p)
+    require_regular_file(p)
     with p.open("rb") as f:
         head = f.read(16)
     if head.startswith(MCAP_MAGIC) or p.suffix == ".mcap":
@@ -184,37 +183,26 @@ class _Types(InputTypes):
 
 
 def _mcap_info(path: Path) -> tuple[LogInfo, _Types]:
-    check_mcap_file(path)
-    with path.open("rb") as f:
-        try:
-            reader = make_reader(f)
-            summary = reader.get_summary()
-            metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
-        except (McapError, EOFError, ValueError, KeyError) as exc:
-            raise SemnetError(f"corrupt MCAP file ({type(exc).__name__}: {exc})", path) from None
-    if summary is None or summary.statistics is None:
-        raise SemnetError("MCAP file has no summary section (not written by a finished recorder)", path)
-    stats = summary.statistics
+    contents = read_contents(path)  # the one reading of MCAP summaries (io/mcap_log.py)
     store = get_typestore(Stores.EMPTY)
     unknown: dict[str, str] = {}
     per_topic: dict[str, list[tuple[str, str, int]]] = {}
-    for channel_id, channel in sorted(summary.channels.items()):
-        schema = summary.schemas.get(channel.schema_id)
-        msgtype = schema.name if schema is not None else ""
-        if channel.message_encoding in ("cdr", ROS1) and schema is not None and msgtype not in store.fielddefs:
-            why = _register_definition(store, msgtype, schema.encoding, schema.data.decode("utf-8", "replace"))
+    for channel in contents.channels:
+        msgtype = channel.schema_name
+        if channel.encoding in ("cdr", ROS1) and channel.schema_data and msgtype not in store.fielddefs:
+            data = channel.schema_data.decode("utf-8", "replace")
+            why = _register_definition(store, msgtype, channel.schema_encoding, data)
             if why is not None:
                 unknown[msgtype] = why
-        count = stats.channel_message_counts.get(channel_id, 0)
-        per_topic.setdefault(channel.topic, []).append((msgtype, channel.message_encoding, count))
+        per_topic.setdefault(channel.topic, []).append((msgtype, channel.encoding, channel.count))
     info = LogInfo(
         str(path),
         MCAP,
         _channels(per_topic),
-        stats.message_count,
-        stats.message_start_time,
-        stats.message_end_time,
-        metadata,
+        contents.message_count,
+        contents.start_ns,
+        contents.end_ns,
+        contents.metadata,
     )
     return info, _Types(store, str(path), unknown)
 
@@ -231,13 +219,8 @@ def _channels(per_topic: dict[str, list[tuple[str, str, int]]]) -> list[ChannelI
 
 
 def _mcap_messages(path: Path, topics: list[str]) -> Iterator[tuple[str, int, bytes]]:
-    with path.open("rb") as f:
-        try:
-            reader = make_reader(f)
-            for _schema, channel, message in reader.iter_messages(topics=topics, log_time_order=True):
-                yield channel.topic, message.log_time, message.data
-        except (McapError, EOFError, ValueError, KeyError) as exc:
-            raise SemnetError(f"corrupt MCAP file ({type(exc).__name__}: {exc})", path) from None
+    for _schema, channel, message in iter_records(path, topics):  # the one MCAP reading loop
+        yield channel.topic, message.log_time, message.data
 
 
 # ----------------------------------------------------------------------------- ROS bags (rosbags)

@@ -5,22 +5,31 @@ schemas (so Foxglove shows them), in zstd-compressed chunks, with times as integ
 nanoseconds. Writers are atomic: they write to a temporary file beside the target and
 rename it into place on :meth:`LogWriter.close`, so bad input never leaves a half-written
 file, while an interrupted recording that is closed normally is still a valid log.
+
+Reading (docs/model.md §8) needs a regular file: a log is read twice (its summary, then
+its messages), which a pipe cannot give, so a FIFO is refused at once instead of hanging.
+Chunk CRCs are checked, so a flipped bit in a compressed chunk is found; that and anything
+else the MCAP library trips over (a bad record) is one line, "corrupt MCAP file". A log
+written without a statistics record, or without a summary at all, is counted message by
+message; a log without a chunk index is read in
+file order (its messages must then be in time order), never loaded whole to sort it.
 """
 
 from __future__ import annotations
 
 import json
+import os
+import stat
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from mcap.exceptions import McapError
 from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
 
 from semnet_cli.errors import SemnetError, existing_file
-from semnet_cli.io.atomic import AtomicFile
+from semnet_cli.io.atomic import AtomicFile, os_error
 from semnet_cli.io.messages import NS_PER_S, LogMessage, encode_json
 from semnet_cli.io.topics import (
     ACTION_TOPIC,
@@ -119,16 +128,27 @@ TOPIC_SCHEMAS: dict[str, dict[str, Any]] = {
 
 
 class LogWriter:
-    """Writes an MCAP log of JSON messages atomically.
+    """Writes an MCAP log of JSON messages atomically (:class:`~semnet_cli.io.atomic.AtomicFile`:
+    ``inputs`` are the files the writing command reads, which ``path`` may not be).
 
-    Use as a context manager: on normal exit (and on KeyboardInterrupt, so that an
-    interrupted recording is kept) the file is finished and renamed into place; on any
-    other exception the temporary file is removed and nothing is left behind.
+    Use as a context manager: on normal exit (and, with ``keep_on_interrupt``, on
+    KeyboardInterrupt, so that an interrupted recording is kept) the file is finished and
+    renamed into place; on any other exception the temporary file is removed and nothing
+    is left behind.
     """
 
-    def __init__(self, path: str | Path, *, profile: str = "", library: str = "semnet") -> None:
+    def __init__(
+        self,
+        path: str | Path,
+        *,
+        inputs: Iterable[str | Path] = (),
+        keep_on_interrupt: bool = False,
+        profile: str = "",
+        library: str = "semnet",
+    ) -> None:
         self.path = Path(path)
-        self._file = AtomicFile(self.path)
+        self.keep_on_interrupt = keep_on_interrupt
+        self._file = AtomicFile(self.path, inputs=inputs)
         self._stream = self._file.open_binary()
         self._writer = Writer(self._stream, compression=CompressionType.ZSTD)
         self._writer.start(profile=profile, library=library)
@@ -184,9 +204,16 @@ class LogWriter:
     def close(self) -> Path:
         """Finish the MCAP file and move it into place; returns its path."""
         if not self._closed:
+            try:
+                self._writer.finish()  # type: ignore[no-untyped-call]
+                self._stream.close()
+            except OSError as exc:
+                self.abort()
+                raise os_error(exc, self.path) from None
+            except BaseException:
+                self.abort()
+                raise
             self._closed = True
-            self._writer.finish()  # type: ignore[no-untyped-call]
-            self._stream.close()
             self._file.commit()
         return self.path
 
@@ -201,16 +228,31 @@ class LogWriter:
         return self
 
     def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: Any) -> None:
-        if exc_type is None or issubclass(exc_type, KeyboardInterrupt):
+        if exc_type is None or (self.keep_on_interrupt and issubclass(exc_type, KeyboardInterrupt)):
             self.close()
         else:
             self.abort()
+            if isinstance(exc, OSError):  # a full disk, say: one line naming the log
+                raise os_error(exc, self.path) from None
+
+
+def require_regular_file(path: Path) -> os.stat_result:
+    """A log's status, unless it is a pipe or a device: a log is read twice (its summary,
+    then its messages), and reading a pipe would hang or lose what the first read took."""
+    info = path.stat()
+    if not stat.S_ISREG(info.st_mode):
+        raise SemnetError(
+            "not a regular file (a pipe or a device): a log is read twice, its summary and then its "
+            "messages; save the stream to a file first, or pipe JSON lines to --input -",
+            path,
+        )
+    return info
 
 
 def check_mcap_file(path: str | Path) -> Path:
     """Fail with a one-line error unless ``path`` is an existing, non-empty MCAP file."""
     p = existing_file(path, "an MCAP log")
-    size = p.stat().st_size
+    size = require_regular_file(p).st_size
     if size == 0:
         raise SemnetError("empty file, not an MCAP log", p)
     with p.open("rb") as f:
@@ -224,6 +266,42 @@ def check_mcap_file(path: str | Path) -> Path:
     return p
 
 
+def iter_records(
+    path: str | Path, topics: Iterable[str] | None = None, *, in_time_order: bool = True
+) -> Iterator[tuple[Any, Any, Any]]:
+    """Every (schema, channel, message) record of an MCAP file in log-time order, streaming.
+
+    The one MCAP reading loop, shared by semnet's own logs (:func:`read_messages`) and ROS
+    bags in MCAP storage (:mod:`semnet_cli.io.bags`): chunk CRCs are checked; a log without
+    a chunk index is read in file order and must then be in time order (unless
+    ``in_time_order`` is off, for a count); whatever the MCAP library trips over is one line
+    naming the file.
+    """
+    p = check_mcap_file(path)
+    wanted = list(topics) if topics is not None else None
+    with p.open("rb") as f:
+        try:
+            reader = make_reader(f, validate_crcs=True)
+            summary = reader.get_summary()
+            indexed = summary is not None and len(summary.chunk_indexes) > 0
+            last_ns = 0
+            for schema, channel, message in reader.iter_messages(topics=wanted, log_time_order=indexed):
+                if in_time_order and message.log_time < last_ns:
+                    raise SemnetError(
+                        f"{channel.topic} at {message.log_time / NS_PER_S:.3f} s comes after a message at "
+                        f"{last_ns / NS_PER_S:.3f} s, in a log without a chunk index: re-index it (mcap recover)",
+                        p,
+                    )
+                last_ns = max(last_ns, message.log_time)
+                yield schema, channel, message
+        except SemnetError:
+            raise
+        except OSError as exc:
+            raise SemnetError(f"cannot read: {exc.strerror or exc}", p) from None
+        except Exception as exc:  # whatever the MCAP library trips over (module docstring)
+            raise _corrupt(exc, p) from None
+
+
 def read_messages(path: str | Path, topics: Iterable[str] | None = None) -> Iterator[LogMessage]:
     """Stream a log's messages in log-time order, optionally only some topics.
 
@@ -232,25 +310,24 @@ def read_messages(path: str | Path, topics: Iterable[str] | None = None) -> Iter
     are read through :mod:`semnet_cli.io.bags`). Chunks are decompressed one at a time as
     the reader reaches them, so memory stays bounded however long the log is.
     """
-    p = check_mcap_file(path)
-    wanted = list(topics) if topics is not None else None
-    with p.open("rb") as f:
-        try:
-            reader = make_reader(f)
-            checked: set[int] = set()
-            for schema, channel, message in reader.iter_messages(topics=wanted, log_time_order=True):
-                if channel.id not in checked:
-                    if channel.message_encoding != "json":
-                        name = schema.name if schema is not None else "no schema"
-                        raise SemnetError(
-                            f"{channel.topic} ({name}) has message encoding {channel.message_encoding!r}, not json: "
-                            "not a semnet log (read raw logs and bags with record-history, record-demo or perform)",
-                            p,
-                        )
-                    checked.add(channel.id)
-                yield LogMessage(channel.topic, message.log_time, data=message.data, origin=str(p))
-        except (McapError, EOFError, ValueError, KeyError) as exc:
-            raise SemnetError(f"corrupt MCAP file ({type(exc).__name__}: {exc})", p) from None
+    checked: set[int] = set()
+    origin = str(path)
+    for schema, channel, message in iter_records(path, topics):
+        if channel.id not in checked:
+            if channel.message_encoding != "json":
+                name = schema.name if schema is not None else "no schema"
+                raise SemnetError(
+                    f"{channel.topic} ({name}) has message encoding {channel.message_encoding!r}, not json: "
+                    "not a semnet log (read raw logs and bags with record-history, record-demo or perform)",
+                    path,
+                )
+            checked.add(channel.id)
+        yield LogMessage(channel.topic, message.log_time, data=message.data, origin=origin)
+
+
+def _corrupt(exc: Exception, path: Path) -> SemnetError:
+    text = str(exc).splitlines()[0][:200] if str(exc) else ""
+    return SemnetError(f"corrupt MCAP file ({type(exc).__name__}{': ' + text if text else ''})", path)
 
 
 @dataclass
@@ -278,30 +355,94 @@ class LogSummary:
         return (self.end_ns - self.start_ns) / NS_PER_S if self.message_count else 0.0
 
 
-def summarize(path: str | Path) -> LogSummary:
-    """Topics, counts, time span and metadata records of a log, from its summary section."""
+@dataclass(frozen=True)
+class ChannelRecord:
+    """One channel of an MCAP file: its topic, message encoding, schema and message count."""
+
+    id: int
+    topic: str
+    encoding: str
+    schema_name: str
+    schema_encoding: str
+    schema_data: bytes
+    count: int
+
+
+@dataclass(frozen=True)
+class McapContents:
+    """What an MCAP file holds, from its summary section (or one pass when it has none)."""
+
+    channels: list[ChannelRecord]
+    message_count: int
+    start_ns: int
+    end_ns: int
+    metadata: dict[str, dict[str, str]]
+
+
+def read_contents(path: str | Path) -> McapContents:
+    """The channels, counts, time span and metadata of an MCAP file.
+
+    The one reading of MCAP summaries, shared by semnet's logs and ROS bags in MCAP
+    storage. A log without a statistics record or summary section is counted message by
+    message (CRCs checked), so an unfinished recorder's file is still read."""
     p = check_mcap_file(path)
     with p.open("rb") as f:
         try:
             reader = make_reader(f)
             summary = reader.get_summary()
             metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
-        except (McapError, EOFError, ValueError, KeyError) as exc:
-            raise SemnetError(f"corrupt MCAP file ({type(exc).__name__}: {exc})", p) from None
+        except OSError as exc:
+            raise SemnetError(f"cannot read: {exc.strerror or exc}", p) from None
+        except Exception as exc:  # whatever the MCAP library trips over (module docstring)
+            raise _corrupt(exc, p) from None
     if summary is None or summary.statistics is None:
-        raise SemnetError("MCAP file has no summary section (not written by a finished recorder)", p)
+        return _count_messages(p, metadata)
     stats = summary.statistics
-    topics = []
-    for channel_id, channel in sorted(summary.channels.items(), key=lambda kv: kv[1].topic):
-        schema = summary.schemas.get(channel.schema_id)
-        topics.append(
-            TopicInfo(channel.topic, schema.name if schema else "", stats.channel_message_counts.get(channel_id, 0))
-        )
+    channels = [
+        _channel_record(channel, summary.schemas.get(channel.schema_id), stats.channel_message_counts.get(cid, 0))
+        for cid, channel in sorted(summary.channels.items())
+    ]
+    return McapContents(channels, stats.message_count, stats.message_start_time, stats.message_end_time, metadata)
+
+
+def _channel_record(channel: Any, schema: Any, count: int) -> ChannelRecord:
+    return ChannelRecord(
+        channel.id,
+        channel.topic,
+        channel.message_encoding,
+        schema.name if schema is not None else "",
+        schema.encoding if schema is not None else "",
+        schema.data if schema is not None else b"",
+        count,
+    )
+
+
+def _count_messages(path: Path, metadata: dict[str, dict[str, str]]) -> McapContents:
+    """The contents of a log without a statistics record: one pass over its messages."""
+    counts: dict[int, int] = {}
+    found: dict[int, tuple[Any, Any]] = {}
+    start_ns: int | None = None
+    end_ns: int | None = None
+    for schema, channel, message in iter_records(path, in_time_order=False):
+        counts[channel.id] = counts.get(channel.id, 0) + 1
+        found.setdefault(channel.id, (channel, schema))
+        start_ns = message.log_time if start_ns is None else min(start_ns, message.log_time)
+        end_ns = message.log_time if end_ns is None else max(end_ns, message.log_time)
+    channels = [_channel_record(found[i][0], found[i][1], counts[i]) for i in sorted(found)]
+    return McapContents(channels, sum(counts.values()), start_ns or 0, end_ns or 0, metadata)
+
+
+def summarize(path: str | Path) -> LogSummary:
+    """Topics, counts, time span and metadata records of a log (:func:`read_contents`)."""
+    contents = read_contents(path)
+    topics = [
+        TopicInfo(c.topic, c.schema_name, c.count) for c in sorted(contents.channels, key=lambda c: (c.topic, c.id))
+    ]
     return LogSummary(
-        path=str(p),
+        path=str(path),
         topics=topics,
-        message_count=stats.message_count,
-        start_ns=stats.message_start_time,
-        end_ns=stats.message_end_time,
-        metadata=metadata,
+        message_count=contents.message_count,
+        start_ns=contents.start_ns,
+        end_ns=contents.end_ns,
+        metadata=contents.metadata,
     )

@@ -14,8 +14,9 @@ from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
+from semnet_cli.errors import SemnetError
 from semnet_cli.io.bags import KIND_NAMES, describe, open_log
-from semnet_cli.io.jsonl import read_jsonl
+from semnet_cli.io.jsonl import LineFaults, read_jsonl
 from semnet_cli.io.messages import LogMessage
 from semnet_cli.io.normalize import try_bind_roles
 from semnet_cli.io.topic_map import TopicMap, default_map
@@ -31,13 +32,23 @@ class InputRun:
     kind: str = "jsonl"
     topics: dict[str, Any] = field(default_factory=dict)  #: role -> the topic, type and encoding read
     warnings: list[str] = field(default_factory=list)
+    faults: LineFaults | None = None  #: a live stream's malformed lines, skipped (docs/model.md §8)
+
+
+def check_input_names(names: list[str]) -> None:
+    """Stdin can be read once: ``-`` given twice would make the second run empty."""
+    if names.count("-") > 1:
+        raise SemnetError("--input - (stdin) can be given once; it is read to its end the first time")
 
 
 def open_input(name: str, topic_map: TopicMap | None = None) -> InputRun:
     """Open one ``--input`` with the topic map (default: the built-in one); ``-`` reads JSON
-    lines of semnet's messages from stdin (the map does not apply to them)."""
+    lines of semnet's messages from stdin (the map does not apply to them), as bytes, so that
+    a line that is not UTF-8 spoils only itself."""
     if name == "-":
-        return InputRun("<stdin>", read_jsonl(sys.stdin))
+        faults = LineFaults("<stdin>")
+        stream = read_jsonl(getattr(sys.stdin, "buffer", sys.stdin), "<stdin>", faults)
+        return InputRun("<stdin>", stream, faults=faults)
     opened = open_log(name, topic_map or default_map())
     warning = opened.ignored_warning()
     return InputRun(

@@ -25,16 +25,17 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from semnet_cli.core.network_file import is_network_file, load_network
-from semnet_cli.core.ontology import Ontology, load_ontology
+from semnet_cli.core.network_file import is_network_document, network_from_document
+from semnet_cli.core.ontology import Ontology, ontology_from_file
 from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.atomic import write_atomic, write_text_atomic
+from semnet_cli.io.atomic import refuse_inputs, write_atomic, write_text_atomic
 from semnet_cli.io.bags import MCAP, detect_kind
 from semnet_cli.io.mcap_log import read_messages, summarize
 from semnet_cli.io.messages import NS_PER_S
 from semnet_cli.io.topic_map import TopicMap
 from semnet_cli.io.topics import ACTIVATION_TOPIC
+from semnet_cli.io.yamlfile import load_yaml
 from semnet_cli.pipelines.inputs import open_input
 from semnet_cli.pipelines.stream import RunStats, activation_stream
 from semnet_cli.viz.dot import to_dot
@@ -59,11 +60,13 @@ class ShowResult:
 
 
 def _load(path_in: str | Path) -> tuple[Ontology, list[ContextView], ActivationParams]:
-    if is_network_file(path_in):
-        network = load_network(path_in)
+    """The ontology, contexts and activation parameters of an ontology or network file, read once."""
+    doc = load_yaml(path_in)
+    if is_network_document(doc):
+        network = network_from_document(doc)
         views = [ContextView(name, dict(c.weights), c.a_max, c.threshold) for name, c in network.contexts.items()]
         return network.ontology, views, network.params
-    ontology = load_ontology(path_in)
+    ontology = ontology_from_file(doc)
     return ontology, [], ontology.params()
 
 
@@ -183,15 +186,18 @@ def render(
     at_s: float | None = None,
     topic_map: TopicMap | None = None,
 ) -> ShowResult:
-    """Draw an ontology or network file to ``out_path`` (.dot, .svg or .png); see the module doc."""
+    """Draw an ontology or network file to ``out_path`` (.dot, .svg or .png); see the module doc.
+    ``out_path`` may be neither of the files read."""
     out = Path(out_path)
     suffix = out.suffix.lower()
+    inputs = [path_in, *([activation_log] if activation_log is not None else [])]
+    refuse_inputs(out, inputs)
     if suffix not in FORMATS:
         raise SemnetError(f"--out must end in {', '.join(FORMATS)} (the format is taken from the extension)", out)
     scene = build_scene(path_in, activation_log, at_s, topic_map)
     if suffix == ".dot":
         text = to_dot(scene)
-        write_text_atomic(out, text)
+        write_text_atomic(out, text, inputs=inputs)
     else:
         if scene.ontology.size > MAX_DRAWN_NODES:
             raise SemnetError(
@@ -199,7 +205,7 @@ def render(
                 "write .dot and use a graph viewer",
                 path_in,
             )
-        write_atomic(out, lambda p: draw_figure(scene, p, suffix), keep_suffix=True)
+        write_atomic(out, lambda p: draw_figure(scene, p, suffix), inputs=inputs, keep_suffix=True)
     return ShowResult(
         str(out),
         suffix[1:],
