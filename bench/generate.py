@@ -66,3 +66,64 @@ def long_raw_log(path: Path, samples: int, rate_hz: float = 10.0, seed: int = 0)
             seen = [room] + [t for t in APARTMENT_TAGS[4:] if rng.random() < 0.3]
             log.write("/rfid", k * period, {"tags": seen})
     return path
+
+
+ACTIONS = ["forward", "forward_left", "forward_right", "left", "right", "stop", "backward"]
+ROOM_TAGS, FURNITURE_TAGS, OBJECT_TAGS = APARTMENT_TAGS[:4], APARTMENT_TAGS[4:9], APARTMENT_TAGS[9:]
+
+
+def robot_raw_log(path: Path, messages: int, seed: int = 0, objects: float = 0.0, beams: int = 360) -> Path:
+    """A raw log at a real robot's rates: ``/scan`` (``beams`` beams) and ``/cmd`` and ``/pose``
+    at 10 Hz, ``/rfid`` at 5 Hz with varying strengths, ``messages`` messages in all.
+
+    The scan is a room's walls seen from a moving pose with noise, some returns missing
+    (0 or beyond ``range_max``); the tutor's command changes every few seconds, and the
+    gripper closes now and then (so the held-object mask is exercised). ``objects`` is how
+    often an object's tag is among the RFID reads (0 for a history, larger for a
+    demonstration).
+    """
+    rng = np.random.default_rng(seed)
+    period = NS_PER_S // 10
+    angles = -np.pi + (2 * np.pi / beams) * np.arange(beams)
+    written = 0
+    action, gripper, until = "stop", "open", 0
+    x = y = theta = 0.0
+    with LogWriter(path) as log:
+        k = 0
+        while written < messages:
+            t = k * period
+            if k >= until:
+                action = ACTIONS[int(rng.integers(len(ACTIONS)))]
+                until = k + int(rng.integers(5, 60))
+                if rng.random() < 0.2:
+                    gripper = "closed" if gripper == "open" else "open"
+            theta += 0.05 * rng.standard_normal()
+            x, y = x + 0.02 * np.cos(theta), y + 0.02 * np.sin(theta)
+            walls = 1.0 + 3.0 * np.abs(np.sin(angles * 2 + theta)) + 0.5 * np.cos(angles * 5 + x)
+            ranges = np.round(walls + 0.02 * rng.standard_normal(beams), 3)
+            if gripper == "closed":
+                ranges[np.abs(angles) < 0.3] = 0.25
+            ranges[rng.random(beams) < 0.02] = 0.0
+            ranges[rng.random(beams) < 0.02] = 9.5
+            scan = {
+                "angle_min": -np.pi,
+                "angle_increment": 2 * np.pi / beams,
+                "range_max": 8.0,
+                "ranges": ranges.tolist(),
+            }
+            batch = [
+                ("/scan", t, scan),
+                ("/cmd", t + 1_000_000, {"action": action, "gripper": gripper, "linear": 0.3, "angular": 0.0}),
+                ("/pose", t + 2_000_000, {"x": round(x, 4), "y": round(y, 4), "theta": round(theta, 4)}),
+            ]
+            if k % 2 == 0:
+                tags = [ROOM_TAGS[(k // 300) % 4]] + [f for f in FURNITURE_TAGS if rng.random() < 0.3]
+                if rng.random() < objects:
+                    tags.append(OBJECT_TAGS[int(rng.integers(len(OBJECT_TAGS)))])
+                strength = [round(float(s), 2) for s in 0.4 + 0.6 * rng.random(len(tags))]
+                batch.append(("/rfid", t + 3_000_000, {"tags": tags, "strength": strength}))
+            for topic, t_ns, msg in batch[: messages - written]:
+                log.write(topic, t_ns, msg)
+            written += min(len(batch), messages - written)
+            k += 1
+    return path

@@ -10,6 +10,11 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
+import numpy as np
+
+#: The element types a JSON array of plain numbers holds (``bool`` is an ``int`` but no number here).
+_NUMBER_TYPES = frozenset((float, int))
+
 
 def number(value: Any, default: float) -> float:
     """A JSON number as float, or ``default`` for anything else (missing fields are allowed)."""
@@ -23,3 +28,16 @@ def ranges_and_max(scan: Mapping[str, Any]) -> tuple[list[Any], float]:
     ranges = scan.get("ranges")
     far = number(scan.get("range_max"), math.inf)
     return (ranges if isinstance(ranges, list) else []), (far if far > 0 else math.inf)
+
+
+def number_array(values: list[Any], default: float) -> np.ndarray:
+    """A JSON array as float64, each element as :func:`number` reads it (``default`` for a
+    non-number), in one numpy conversion when every element is a plain number: the event
+    coding reads every beam of every scan, so the per-element Python work is what it costs
+    (docs/performance.md)."""
+    if set(map(type, values)) <= _NUMBER_TYPES:
+        try:
+            return np.array(values, dtype=np.float64)
+        except OverflowError:  # an integer too large for numpy's conversion: read it as float() does
+            pass
+    return np.array([number(v, default) for v in values], dtype=np.float64)

@@ -9,31 +9,54 @@ bin ``len(edges)`` is at or beyond the last). A return that is missing, not fini
 non-positive or beyond ``range_max`` means "nothing seen" and counts as ``range_max`` (or
 as infinitely far when the scan gives no ``range_max``). With no scan at all yet, every
 sector is ``NO_SCAN`` (-1). See docs/psl.md, "Events".
+
+The whole scan is one numpy pass (a masked minimum per sector by ``np.minimum.reduceat``):
+coding every scan of a long log is what learning and performing spend most on
+(docs/performance.md).
 """
 
 from __future__ import annotations
 
-from bisect import bisect_right
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+import numpy as np
+
 from semnet_cli.lowlevel.events import NO_SCAN
-from semnet_cli.lowlevel.fields import number, ranges_and_max
+from semnet_cli.lowlevel.fields import number_array, ranges_and_max
+
+
+def clamped_ranges(scan: Mapping[str, Any]) -> tuple[np.ndarray, float]:
+    """A scan's returns as float64 with every one that sees nothing (missing, not a number,
+    NaN, non-positive, at or beyond ``range_max``) set to ``range_max``; and ``range_max``."""
+    ranges, far = ranges_and_max(scan)
+    rs = number_array(ranges, far)
+    with np.errstate(invalid="ignore"):
+        seen = (rs > 0) & (rs < far)
+    return np.where(seen, rs, far), far
+
+
+def sector_minima(rs: np.ndarray, n_sectors: int, far: float) -> np.ndarray:
+    """The smallest value of each of ``n_sectors`` equal beam shares of ``rs`` (``far`` for
+    an empty share: fewer beams than sectors)."""
+    n = len(rs)
+    lo = (np.arange(n_sectors, dtype=np.int64) * n) // n_sectors
+    hi = (np.arange(1, n_sectors + 1, dtype=np.int64) * n) // n_sectors
+    out = np.full(n_sectors, far, dtype=np.float64)
+    filled = hi > lo
+    if filled.any():
+        out[filled] = np.minimum.reduceat(rs, lo[filled]) if n else far
+        # reduceat runs each share up to the next start; a share is [lo, hi), and the next
+        # non-empty share starts at its hi, so the two agree
+    return out
 
 
 def laser_sectors(scan: Mapping[str, Any] | None, n_sectors: int, range_edges: Sequence[float]) -> tuple[int, ...]:
     """The binned nearest return of each sector (``NO_SCAN`` everywhere without a scan)."""
     if scan is None:
         return (NO_SCAN,) * n_sectors
-    ranges, far = ranges_and_max(scan)
-    n = len(ranges)
-    out = []
-    for s in range(n_sectors):
-        lo, hi = (s * n) // n_sectors, ((s + 1) * n) // n_sectors
-        nearest = far
-        for r in ranges[lo:hi]:
-            r = number(r, far)
-            if 0 < r < nearest:
-                nearest = r
-        out.append(bisect_right(range_edges, nearest))
-    return tuple(out)
+    if n_sectors == 0:
+        return ()
+    rs, far = clamped_ranges(scan)
+    nearest = sector_minima(rs, n_sectors, far)
+    return tuple(np.searchsorted(np.asarray(range_edges, dtype=np.float64), nearest, side="right").tolist())

@@ -32,7 +32,10 @@ from bisect import bisect_right
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
-from semnet_cli.lowlevel.fields import number, ranges_and_max
+import numpy as np
+
+from semnet_cli.lowlevel.fields import number
+from semnet_cli.lowlevel.laser_sectors import clamped_ranges
 
 #: metres: a masked beam whose range moved less than this still sees the held object
 HELD_TOLERANCE = 0.05
@@ -59,57 +62,56 @@ def held_mask(scan: Mapping[str, Any] | None, held_ignore: float, held_width: fl
 
 def beams(
     scan: Mapping[str, Any], holding: bool, mask: Mapping[int, float] | None
-) -> tuple[list[float], list[float], float]:
+) -> tuple[np.ndarray, np.ndarray, float]:
     """The scan's ranges (a missing or out-of-range return as ``range_max``, a beam of the
-    held object as NaN), each beam's bearing, and ``range_max``."""
-    ranges, far = ranges_and_max(scan)
+    held object as NaN), each beam's bearing, and ``range_max``, as float64 arrays."""
+    rs, far = clamped_ranges(scan)
     a0 = number(scan.get("angle_min"), 0.0)
     inc = number(scan.get("angle_increment"), 0.0)
-    rs: list[float] = []
-    angles: list[float] = []
-    for i, r in enumerate(ranges):
-        r = number(r, far)
-        if not (0 < r < far):
-            r = far
-        angle = a0 + i * inc
-        if holding and mask is not None and i in mask and abs(r - mask[i]) <= HELD_TOLERANCE:
-            r = math.nan  # the held object: no information
-        rs.append(r)
-        angles.append(angle)
+    with np.errstate(over="ignore", invalid="ignore"):  # a huge or infinite increment: inf and NaN, as Python gives
+        angles = a0 + np.arange(len(rs), dtype=np.float64) * inc
+    if holding and mask:
+        index = np.fromiter(mask.keys(), dtype=np.int64, count=len(mask))
+        held = np.fromiter(mask.values(), dtype=np.float64, count=len(mask))
+        inside = index < len(rs)
+        index, held = index[inside], held[inside]
+        still = np.abs(rs[index] - held) <= HELD_TOLERANCE
+        rs[index[still]] = np.nan  # the held object: no information
     return rs, angles, far
 
 
-def front_clearance(
-    rs: Sequence[float], angles: Sequence[float], far: float, edges: Sequence[float], width: float
-) -> int:
+def front_clearance(rs: np.ndarray, angles: np.ndarray, far: float, edges: Sequence[float], width: float) -> int:
     """The bin of the nearest return within +-``width`` of the heading."""
-    front = min((r for r, a in zip(rs, angles) if abs(a) <= width and r == r), default=far)
-    return bisect_right(edges, front)
+    front = rs[(np.abs(angles) <= width) & ~np.isnan(rs)]
+    return bisect_right(edges, float(front.min()) if len(front) else far)
 
 
 def nearest_return(
-    rs: Sequence[float],
-    angles: Sequence[float],
+    rs: np.ndarray,
+    angles: np.ndarray,
     far: float,
     bearing_edges: Sequence[float],
     width: float,
     range_edges: Sequence[float],
 ) -> list[int]:
     """The bearing bin of the nearest return within +-``width`` (0: none), then, when
-    ``range_edges`` are given, the bin of its range."""
-    best, where = math.inf, None
-    for r, a in zip(rs, angles):
-        if r == r and abs(a) <= width and r < best:
-            best, where = r, a
-    out = [0 if where is None or best >= far else 1 + bisect_right(bearing_edges, where)]
+    ``range_edges`` are given, the bin of its range (the first such beam when several tie)."""
+    eligible = np.flatnonzero((np.abs(angles) <= width) & (rs < math.inf))
+    if len(eligible):
+        k = int(eligible[np.argmin(rs[eligible])])
+        best, where = float(rs[k]), float(angles[k])
+        out = [0 if best >= far else 1 + bisect_right(bearing_edges, where)]
+    else:
+        best = math.inf
+        out = [0]
     if range_edges:
         out.append(bisect_right(range_edges, best))
     return out
 
 
 def largest_gap(
-    rs: Sequence[float],
-    angles: Sequence[float],
+    rs: np.ndarray,
+    angles: np.ndarray,
     bearing_edges: Sequence[float],
     gap_min: float,
     window_beams: int,
@@ -117,27 +119,33 @@ def largest_gap(
 ) -> int:
     """The bearing bin of the largest far gap (0: none reaches ``gap_min``): the window of
     ``window_beams`` beams whose nearest return is farthest, widened to the whole opening
-    around it (the beams reaching ``fraction`` of its depth, and ``gap_min``)."""
-    w = max(1, min(window_beams, len(rs)))
-    best, where, where_i = -1.0, None, 0
-    for i in range(len(rs) - w + 1):
-        window = [r for r in rs[i : i + w] if r == r]  # the held object's beams tell nothing
-        if 3 * len(window) < w:
-            continue
-        depth = min(window)
-        if depth > best:
-            best, where_i = depth, i
-            where = 0.0
-    if where is not None and best >= gap_min:  # widen it to the whole opening around that window
-        edge = max(gap_min, fraction * best)
-        inside = [k for k in range(where_i, where_i + w) if rs[k] == rs[k]]
-        lo, hi = inside[0], inside[-1]
-        while lo > 0 and rs[lo - 1] >= edge:  # (a held object's beam, NaN, ends it too)
-            lo -= 1
-        while hi < len(rs) - 1 and rs[hi + 1] >= edge:
-            hi += 1
-        where = (angles[lo] + angles[hi]) / 2
-    return 0 if where is None or best < gap_min else 1 + bisect_right(bearing_edges, where)
+    around it (the beams reaching ``fraction`` of its depth, and ``gap_min``). A window
+    counts when at least a third of its beams tell something (the held object's, NaN, do not);
+    the first of equally deep windows wins."""
+    n = len(rs)
+    w = max(1, min(window_beams, n))
+    if n == 0:
+        return 0
+    known = ~np.isnan(rs)
+    counts = np.convolve(known, np.ones(w, dtype=np.int64), mode="valid") if w > 1 else known.astype(np.int64)
+    depths = np.lib.stride_tricks.sliding_window_view(np.where(known, rs, math.inf), w).min(axis=1)
+    usable = np.flatnonzero(3 * counts >= w)
+    if len(usable) == 0:
+        return 0
+    where_i = int(usable[np.argmax(depths[usable])])
+    best = float(depths[where_i])
+    if best < gap_min:
+        return 0
+    edge = max(gap_min, fraction * best)  # widen it to the whole opening around that window
+    inside = np.flatnonzero(known[where_i : where_i + w]) + where_i
+    lo, hi = int(inside[0]), int(inside[-1])
+    with np.errstate(invalid="ignore"):
+        short = ~(rs >= edge)  # (a held object's beam, NaN, ends it too)
+    before = np.flatnonzero(short[:lo])
+    lo = int(before[-1]) + 1 if len(before) else 0
+    after = np.flatnonzero(short[hi + 1 :])
+    hi = hi + int(after[0]) if len(after) else n - 1
+    return 1 + bisect_right(bearing_edges, (float(angles[lo]) + float(angles[hi])) / 2)
 
 
 def tag_features(

@@ -1,0 +1,241 @@
+"""The vectorised event coding (lowlevel/laser_sectors.py, lowlevel/percepts.py) gives exactly
+the events of the per-beam code it replaced, kept here as the reference: on random scans
+(inf, nan, negative, beyond range_max, non-numbers, held-object masks) and on simulated logs."""
+
+from __future__ import annotations
+
+import math
+from bisect import bisect_right
+from collections.abc import Mapping, Sequence
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from semnet_cli.io.mcap_log import read_messages
+from semnet_cli.io.topics import RAW_TOPICS
+from semnet_cli.lowlevel import percepts
+from semnet_cli.lowlevel.coding import PERCEPT_CODING, SECTOR_CODING, EventCoding
+from semnet_cli.lowlevel.laser_sectors import laser_sectors
+from semnet_cli.lowlevel.sampler import EventSampler, events_from_messages
+from semnet_cli.pipelines.simulate import simulate, world_coding
+from semnet_cli.sim.world_file import load_world
+
+WORLD = "demos/moving_object/world.yaml"
+
+# ------------------------------------------------------------------ the per-beam reference
+
+
+def ref_number(value: Any, default: float) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return default
+    return float(value)
+
+
+def ref_ranges_and_max(scan: Mapping[str, Any]) -> tuple[list[Any], float]:
+    ranges = scan.get("ranges")
+    far = ref_number(scan.get("range_max"), math.inf)
+    return (ranges if isinstance(ranges, list) else []), (far if far > 0 else math.inf)
+
+
+def ref_laser_sectors(scan: Mapping[str, Any] | None, n_sectors: int, range_edges: Sequence[float]) -> tuple[int, ...]:
+    if scan is None:
+        return (-1,) * n_sectors
+    ranges, far = ref_ranges_and_max(scan)
+    n = len(ranges)
+    out = []
+    for s in range(n_sectors):
+        lo, hi = (s * n) // n_sectors, ((s + 1) * n) // n_sectors
+        nearest = far
+        for r in ranges[lo:hi]:
+            r = ref_number(r, far)
+            if 0 < r < nearest:
+                nearest = r
+        out.append(bisect_right(range_edges, nearest))
+    return tuple(out)
+
+
+def ref_beams(
+    scan: Mapping[str, Any], holding: bool, mask: Mapping[int, float] | None
+) -> tuple[list[float], list[float], float]:
+    ranges, far = ref_ranges_and_max(scan)
+    a0 = ref_number(scan.get("angle_min"), 0.0)
+    inc = ref_number(scan.get("angle_increment"), 0.0)
+    rs: list[float] = []
+    angles: list[float] = []
+    for i, r in enumerate(ranges):
+        r = ref_number(r, far)
+        if not (0 < r < far):
+            r = far
+        angle = a0 + i * inc
+        if holding and mask is not None and i in mask and abs(r - mask[i]) <= percepts.HELD_TOLERANCE:
+            r = math.nan
+        rs.append(r)
+        angles.append(angle)
+    return rs, angles, far
+
+
+def ref_front(rs: list[float], angles: list[float], far: float, edges: Sequence[float], width: float) -> int:
+    front = min((r for r, a in zip(rs, angles) if abs(a) <= width and r == r), default=far)
+    return bisect_right(edges, front)
+
+
+def ref_nearest(
+    rs: list[float], angles: list[float], far: float, bearing_edges: Sequence[float], width: float, range_edges: Any
+) -> list[int]:
+    best, where = math.inf, None
+    for r, a in zip(rs, angles):
+        if r == r and abs(a) <= width and r < best:
+            best, where = r, a
+    out = [0 if where is None or best >= far else 1 + bisect_right(bearing_edges, where)]
+    if range_edges:
+        out.append(bisect_right(range_edges, best))
+    return out
+
+
+def ref_gap(
+    rs: list[float], angles: list[float], bearing_edges: Sequence[float], gap_min: float, window: int, fraction: float
+) -> int:
+    w = max(1, min(window, len(rs)))
+    best, where, where_i = -1.0, None, 0
+    for i in range(len(rs) - w + 1):
+        values = [r for r in rs[i : i + w] if r == r]
+        if 3 * len(values) < w:
+            continue
+        depth = min(values)
+        if depth > best:
+            best, where_i = depth, i
+            where = 0.0
+    if where is not None and best >= gap_min:
+        edge = max(gap_min, fraction * best)
+        inside = [k for k in range(where_i, where_i + w) if rs[k] == rs[k]]
+        lo, hi = inside[0], inside[-1]
+        while lo > 0 and rs[lo - 1] >= edge:
+            lo -= 1
+        while hi < len(rs) - 1 and rs[hi + 1] >= edge:
+            hi += 1
+        where = (angles[lo] + angles[hi]) / 2
+    return 0 if where is None or best < gap_min else 1 + bisect_right(bearing_edges, where)
+
+
+def ref_laser_features(coding: EventCoding, scan: Any, holding: bool, mask: Any) -> tuple[int, ...]:
+    count = (
+        (1 if coding.front_edges else 0) + int(coding.nearest) * (2 if coding.nearest_edges else 1) + int(coding.gap)
+    )
+    if scan is None:
+        return (-1,) * count
+    rs, angles, far = ref_beams(scan, holding, mask)
+    out: list[int] = []
+    if coding.front_edges:
+        out.append(ref_front(rs, angles, far, coding.front_edges, coding.front_width))
+    if coding.nearest:
+        out += ref_nearest(rs, angles, far, coding.bearing_edges, coding.nearest_width, coding.nearest_edges)
+    if coding.gap:
+        out.append(ref_gap(rs, angles, coding.bearing_edges, coding.gap_min, coding.gap_window, coding.gap_fraction))
+    return tuple(out)
+
+
+# ------------------------------------------------------------------ random scans
+
+special = st.sampled_from([math.inf, -math.inf, math.nan, 0.0, -0.0, -1.0, 2.5, 8.0, 1e300])
+beam = st.one_of(
+    st.floats(min_value=-1.0, max_value=12.0),
+    special,
+    st.integers(min_value=-3, max_value=12),
+    st.sampled_from([None, True, False, "x", [1.0]]),
+)
+regular = st.floats(min_value=0.05, max_value=10.0).map(lambda r: round(r, 2))
+ranges = st.one_of(st.lists(beam, max_size=60), st.lists(st.one_of(regular, special), min_size=20, max_size=400))
+number_or_junk = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-5, 10), st.none(), st.just("8"))
+scans = st.fixed_dictionaries(
+    {"ranges": st.one_of(ranges, st.none(), st.just("bad"))},
+    optional={
+        "range_max": st.one_of(st.sampled_from([8.0, 5.0, 3.0, 0.0, -1.0, math.inf]), number_or_junk),
+        "angle_min": st.one_of(st.floats(-4.0, 0.0), number_or_junk),
+        "angle_increment": st.one_of(st.floats(0.0, 0.2), number_or_junk),
+    },
+)
+edges = st.lists(st.floats(0.1, 9.0), max_size=5, unique=True).map(lambda e: tuple(sorted(e)))
+bearings = st.lists(st.floats(-1.6, 1.6), min_size=1, max_size=5, unique=True).map(lambda e: tuple(sorted(e)))
+codings = st.builds(
+    lambda n, r, f, b, ne, gw, gm, gf, fw, nw: EventCoding(
+        n_sectors=n,
+        range_edges=r,
+        front_edges=f,
+        bearing_edges=b,
+        nearest=True,
+        nearest_edges=ne,
+        gap=True,
+        gap_window=gw,
+        gap_min=gm,
+        gap_fraction=gf,
+        front_width=fw,
+        nearest_width=nw,
+    ),
+    st.integers(0, 9),
+    edges.filter(lambda e: all(x > 0 for x in e)),
+    edges,
+    bearings,
+    edges,
+    st.integers(1, 40),
+    st.floats(0.1, 6.0),
+    st.floats(0.1, 1.0),
+    st.floats(0.05, 2.0),
+    st.floats(0.05, 3.2),
+)
+masks = st.dictionaries(st.integers(0, 420), st.floats(0.0, 1.0), max_size=30)
+
+
+@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(scans, codings, st.booleans(), st.one_of(st.none(), masks))
+def test_vectorised_laser_coding_equals_the_per_beam_code(
+    scan: dict[str, Any], coding: EventCoding, holding: bool, mask: dict[int, float] | None
+) -> None:
+    assert laser_sectors(scan, coding.n_sectors, coding.range_edges) == ref_laser_sectors(
+        scan, coding.n_sectors, coding.range_edges
+    )
+    assert coding.laser_features(scan, holding, mask) == ref_laser_features(coding, scan, holding, mask)
+    assert coding.laser_features(None, holding, mask) == ref_laser_features(coding, None, holding, mask)
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.one_of(regular, special), min_size=30, max_size=200), st.floats(0.3, 1.0), st.floats(0.5, 1.2))
+def test_held_masks_leave_out_the_same_beams(values: list[float], ignore: float, width: float) -> None:
+    scan = {"ranges": values, "angle_min": -1.5, "angle_increment": 3.0 / len(values), "range_max": 8.0}
+    mask = percepts.held_mask(scan, ignore, width)
+    moved = {
+        "ranges": [v + 0.03 if i % 3 else v for i, v in enumerate(values)],
+        **{k: scan[k] for k in scan if k != "ranges"},
+    }
+    assert PERCEPT_CODING.laser_features(moved, True, mask) == ref_laser_features(PERCEPT_CODING, moved, True, mask)
+
+
+# ------------------------------------------------------------------ simulated logs
+
+
+def _reference_events(messages: list[Any], coding: EventCoding) -> list[Any]:
+    """The events of the new coding's sampler, with the features swapped for the reference's."""
+    original = (EventCoding.sectors, EventCoding.laser_features)
+    try:
+        EventCoding.sectors = lambda self, scan: ref_laser_sectors(scan, self.n_sectors, self.range_edges)  # type: ignore[method-assign]
+        EventCoding.laser_features = lambda self, scan, holding, mask=None: ref_laser_features(
+            self, scan, holding, mask
+        )  # type: ignore[method-assign]
+        return events_from_messages(iter(messages), 10.0, coding)
+    finally:
+        EventCoding.sectors, EventCoding.laser_features = original  # type: ignore[method-assign]
+
+
+def test_simulated_logs_give_the_same_events(tmp_path: Path) -> None:
+    coding = world_coding(load_world(WORLD))
+    for script, situation, tutor in [("moving-object", "blue-box", "sensing"), ("fetch-ball", None, "plan")]:
+        path = tmp_path / f"{script}.mcap"
+        simulate(WORLD, script, path, seed=1, duration=25.0, situation=situation, tutor=tutor)
+        messages = list(read_messages(path, RAW_TOPICS))
+        for c in (coding, SECTOR_CODING, replace(coding, n_sectors=5, range_edges=(0.5, 1.0, 2.0))):
+            new = events_from_messages(iter(messages), 10.0, c)
+            assert new == _reference_events(messages, c)
+            assert len({e.sectors for e in new}) > 3  # the log exercises the coding
+    assert isinstance(EventSampler(coding).event(), tuple)
