@@ -109,6 +109,19 @@ def nearest_return(
     return out
 
 
+def sliding_min(values: np.ndarray, w: int) -> np.ndarray:
+    """``out[i] = min(values[i : i + w])`` for every full window, by doubling: the minima of
+    windows of 1, 2, 4, ... beams, then two overlapping windows of the largest power of two
+    (a handful of numpy calls, whatever ``w``)."""
+    m, p = values, 1
+    while 2 * p <= w:
+        m = np.minimum(m[:-p], m[p:])
+        p *= 2
+    count = len(values) - w + 1
+    out: np.ndarray = np.minimum(m[:count], m[w - p : w - p + count])
+    return out
+
+
 def largest_gap(
     rs: np.ndarray,
     angles: np.ndarray,
@@ -123,28 +136,27 @@ def largest_gap(
     counts when at least a third of its beams tell something (the held object's, NaN, do not);
     the first of equally deep windows wins."""
     n = len(rs)
-    w = max(1, min(window_beams, n))
     if n == 0:
         return 0
-    known = ~np.isnan(rs)
-    counts = np.convolve(known, np.ones(w, dtype=np.int64), mode="valid") if w > 1 else known.astype(np.int64)
-    depths = np.lib.stride_tricks.sliding_window_view(np.where(known, rs, math.inf), w).min(axis=1)
-    usable = np.flatnonzero(3 * counts >= w)
-    if len(usable) == 0:
-        return 0
-    where_i = int(usable[np.argmax(depths[usable])])
+    w = max(1, min(window_beams, n))
+    known = rs == rs
+    seen = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(known, out=seen[1:])
+    usable = 3 * (seen[w:] - seen[:-w]) >= w
+    depths = np.where(usable, sliding_min(np.where(known, rs, math.inf), w), -math.inf)
+    where_i = int(np.argmax(depths))
     best = float(depths[where_i])
-    if best < gap_min:
+    if best < gap_min:  # (no usable window at all: -inf)
         return 0
     edge = max(gap_min, fraction * best)  # widen it to the whole opening around that window
-    inside = np.flatnonzero(known[where_i : where_i + w]) + where_i
-    lo, hi = int(inside[0]), int(inside[-1])
+    inside = known[where_i : where_i + w]
+    lo, hi = where_i + int(np.argmax(inside)), where_i + w - 1 - int(np.argmax(inside[::-1]))
     with np.errstate(invalid="ignore"):
         short = ~(rs >= edge)  # (a held object's beam, NaN, ends it too)
-    before = np.flatnonzero(short[:lo])
-    lo = int(before[-1]) + 1 if len(before) else 0
-    after = np.flatnonzero(short[hi + 1 :])
-    hi = hi + int(after[0]) if len(after) else n - 1
+    before = short[:lo]
+    lo = lo - int(np.argmax(before[::-1])) if before.any() else 0
+    after = short[hi + 1 :]
+    hi = hi + int(np.argmax(after)) if after.any() else n - 1
     return 1 + bisect_right(bearing_edges, (float(angles[lo]) + float(angles[hi])) / 2)
 
 

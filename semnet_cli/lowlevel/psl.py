@@ -56,7 +56,9 @@ from collections.abc import Hashable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from semnet_cli.lowlevel.events import STOP, Event, action_of, event_distance, sensory_distance
+import numpy as np
+
+from semnet_cli.lowlevel.events import STOP, Event, action_of
 
 _MASK64 = (1 << 64) - 1
 
@@ -115,6 +117,9 @@ class Library:
     size: int = 0  #: number of hypotheses (also the next creation number)
     nearest: dict[Any, Any] = field(default_factory=dict, repr=False)  #: cache of nearest_known
     nearest_for: int = field(default=0, repr=False)  #: codebook size the cache is valid for
+    _candidate_cache: dict[bool, tuple[tuple[int, int, bool], _Candidates]] = field(
+        default_factory=dict, repr=False, compare=False
+    )
 
     def intern(self, event: Any) -> int:
         """The id of ``event``, adding it to the codebook when new."""
@@ -135,12 +140,20 @@ class Library:
             self.nearest, self.nearest_for = {}, len(self.events)
         key = (event, sensory)
         if key not in self.nearest:
+            self.nearest[key] = self._candidates(sensory).nearest(event, sensory)
+        return self.nearest[key]
+
+    def _candidates(self, sensory: bool) -> _Candidates:
+        """The known events :meth:`nearest_known` chooses among, as arrays (rebuilt when the
+        codebook or the hypotheses grow)."""
+        stamp = (len(self.events), self.size, sensory)
+        cached = self._candidate_cache.get(sensory)
+        if cached is None or cached[0] != stamp:
             known = [
                 e for i, e in enumerate(self.events) if isinstance(e, Event) and (not sensory or self._predicts(i))
             ]
-            distance = sensory_distance if sensory else event_distance
-            self.nearest[key] = min(known, key=lambda e: distance(event, e)) if known else None
-        return self.nearest[key]
+            cached = self._candidate_cache[sensory] = (stamp, _Candidates(known))
+        return cached[1]
 
     def _predicts(self, i: int) -> bool:
         """Whether event ``i`` ends the context of some hypothesis (a last event of a
@@ -200,6 +213,54 @@ class Library:
             context = tuple(self.events[i] for i in reversed(rev_ctx))
             for target, (hits, misses, _serial) in node.targets.items():
                 yield Hypothesis(context, self.events[target], hits, misses)
+
+
+class _Candidates:
+    """Known events as arrays, so that the nearest one to an unseen event is a few numpy
+    operations instead of a Python distance per known event: performing meets unseen
+    events often, and each one used to cost a pass over the whole codebook
+    (docs/performance.md). The choice is exactly ``min(known, key=distance)``: the
+    smallest key of :func:`~semnet_cli.lowlevel.events.event_distance` (or
+    :func:`~semnet_cli.lowlevel.events.sensory_distance`), the first known event on ties."""
+
+    FAR = 1 << 30  #: the distances' stand-in for sensory parts of another length
+
+    def __init__(self, known: list[Event]) -> None:
+        self.events = known
+        self.action_code: dict[Any, int] = {}
+        self.gripper_code: dict[Any, int] = {}
+        self.actions = np.array([self.action_code.setdefault(e.action, len(self.action_code)) for e in known])
+        self.grippers = np.array([self.gripper_code.setdefault(e.gripper, len(self.gripper_code)) for e in known])
+        rows: dict[int, list[int]] = {}
+        for i, e in enumerate(known):
+            rows.setdefault(len(e.sectors), []).append(i)
+        self.by_length = {
+            d: (np.array(r, dtype=np.int64), np.array([known[i].sectors for i in r], dtype=np.int64).reshape(len(r), d))
+            for d, r in rows.items()
+        }
+
+    def nearest(self, event: Event, sensory: bool) -> Event | None:
+        k = len(self.events)
+        if k == 0:
+            return None
+        action = (self.actions != self.action_code.get(event.action, -1)).astype(np.int64)
+        gripper = (self.grippers != self.gripper_code.get(event.gripper, -1)).astype(np.int64)
+        total = np.full(k, self.FAR, dtype=np.int64)
+        differing = np.full(k, self.FAR, dtype=np.int64)
+        same = self.by_length.get(len(event.sectors))
+        if same is not None:
+            rows, matrix = same
+            diff = np.abs(matrix - np.array(event.sectors, dtype=np.int64).reshape(1, -1))
+            total[rows] = diff.sum(axis=1)
+            differing[rows] = (diff != 0).sum(axis=1)
+        keys = (gripper, differing, total, action) if sensory else (action, gripper, total)
+        chosen = np.arange(k)
+        for key in keys:
+            values = key[chosen]
+            chosen = chosen[values == values.min()]
+            if len(chosen) == 1:
+                break
+        return self.events[int(chosen[0])]
 
 
 class PSL:

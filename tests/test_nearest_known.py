@@ -1,0 +1,33 @@
+"""PSL's nearest known event (lowlevel/psl.py), now chosen with numpy, is exactly the
+``min(known, key=distance)`` it replaced (first known event on ties)."""
+
+from __future__ import annotations
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from semnet_cli.lowlevel.events import Event, event_distance, sensory_distance
+from semnet_cli.lowlevel.psl import PSL
+
+events = st.builds(
+    Event,
+    st.one_of(st.tuples(*[st.integers(-1, 3)] * 4), st.tuples(*[st.integers(-1, 3)] * 3)),
+    st.sampled_from(["open", "closed", "unknown", ""]),
+    st.sampled_from(["stop", "forward", "left", "right"]),
+)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.lists(events, min_size=2, max_size=30), min_size=1, max_size=3), st.lists(events, max_size=10))
+def test_nearest_known_is_the_first_closest_known_event(demos: list[list[Event]], queries: list[Event]) -> None:
+    psl = PSL(max_length=3).fit(demos)
+    lib = psl.library_
+    for sensory in (False, True):
+        known = [e for i, e in enumerate(lib.events) if not sensory or lib._predicts(i)]
+        distance = sensory_distance if sensory else event_distance
+        for event in queries:
+            if event in lib.index and (not sensory or lib._predicts(lib.index[event])):
+                expected = event
+            else:
+                expected = min(known, key=lambda e: distance(event, e)) if known else None
+            assert psl.nearest_known(event, sensory) == expected
