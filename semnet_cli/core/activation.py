@@ -72,29 +72,30 @@ def _best_per_key(keys: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.
     return keys[starts], np.maximum.reduceat(values, starts)
 
 
-def spread(
+def spread_parts(
     graph: PassingGraph,
     sources: np.ndarray,
     stimulus: np.ndarray,
     hop_limit: np.ndarray,
     min_activation: float,
-    combine: str = "sum",
-) -> SparseActivation:
-    """The spread values of docs/model.md §4 step 2 for the given sources.
+) -> list[SparseActivation]:
+    """What each source alone spreads (docs/model.md §4 step 2), one part per source in the
+    given order (empty for a source whose stimulus is below ``min_activation``).
 
-    ``sources`` are distinct node positions, ``stimulus`` their values in [0, 1],
-    ``hop_limit`` the energy of each source (link levels it may spread).
+    All sources run at once, but the search never mixes them (its keys are (source slot,
+    node) pairs), so a part is exactly what that source spreads on its own: a part can be
+    reused whenever its source comes back with the same stimulus and energy.
     """
     n = len(graph.indptr) - 1
     sources = np.asarray(sources, dtype=np.int64)
     stimulus = np.asarray(stimulus, dtype=np.float64)
     hop_limit = np.asarray(hop_limit, dtype=np.int64)
-    live = stimulus >= min_activation
-    sources, stimulus, hop_limit = sources[live], stimulus[live], hop_limit[live]
-    if len(sources) == 0:
-        return SparseActivation.empty()
-    slot_energy = hop_limit
-    best_keys, best_vals = _best_per_key(np.arange(len(sources), dtype=np.int64) * n + sources, stimulus)
+    live = np.flatnonzero(stimulus >= min_activation)
+    parts = [SparseActivation.empty()] * len(sources)
+    if len(live) == 0:
+        return parts
+    slot_energy = hop_limit[live]
+    best_keys, best_vals = _best_per_key(np.arange(len(live), dtype=np.int64) * n + sources[live], stimulus[live])
     frontier_keys, frontier_vals = best_keys, best_vals
     for hop in range(1, int(slot_energy.max()) + 1):
         slots = frontier_keys // n
@@ -126,24 +127,74 @@ def spread(
             best_keys = np.insert(best_keys, pos[fresh], cand_keys[fresh])
             best_vals = np.insert(best_vals, pos[fresh], cand_vals[fresh])
         frontier_keys, frontier_vals = cand_keys, cand_vals
-    nodes = best_keys % n
+    bounds = np.searchsorted(best_keys, np.arange(len(live) + 1, dtype=np.int64) * n).tolist()
+    nodes = best_keys - np.repeat(np.arange(len(live), dtype=np.int64) * n, np.diff(bounds))
+    for slot, source in enumerate(live.tolist()):
+        lo, hi = bounds[slot], bounds[slot + 1]
+        parts[source] = SparseActivation(nodes[lo:hi], best_vals[lo:hi])
+    return parts
+
+
+def combine_parts(parts: list[SparseActivation], min_activation: float, combine: str = "sum") -> SparseActivation:
+    """The spread of several sources from their parts (:func:`spread_parts`): per node, the
+    sum (or maximum) of what each source gives it, in source order, then what stays at or
+    above ``min_activation``."""
+    parts = [p for p in parts if len(p.index)]
+    if not parts:
+        return SparseActivation.empty()
+    if len(parts) == 1:  # one source: its values are its spread (each is >= min_activation)
+        return parts[0]
+    nodes = np.concatenate([p.index for p in parts])
+    vals = np.concatenate([p.values for p in parts])
     index, inverse = np.unique(nodes, return_inverse=True)
     if combine == "max":
         values: np.ndarray = np.zeros(len(index), dtype=np.float64)
-        np.maximum.at(values, inverse, best_vals)
+        np.maximum.at(values, inverse, vals)
     else:
-        values = np.bincount(inverse, weights=best_vals, minlength=len(index))
+        values = np.bincount(inverse, weights=vals, minlength=len(index))
     keep = values >= min_activation
     return SparseActivation(index[keep], values[keep])
+
+
+def spread(
+    graph: PassingGraph,
+    sources: np.ndarray,
+    stimulus: np.ndarray,
+    hop_limit: np.ndarray,
+    min_activation: float,
+    combine: str = "sum",
+) -> SparseActivation:
+    """The spread values of docs/model.md §4 step 2 for the given sources.
+
+    ``sources`` are distinct node positions, ``stimulus`` their values in [0, 1],
+    ``hop_limit`` the energy of each source (link levels it may spread).
+    """
+    return combine_parts(spread_parts(graph, sources, stimulus, hop_limit, min_activation), min_activation, combine)
 
 
 class ActivationEngine:
     """The network's activation state, advanced one sample at a time.
 
     ``step`` takes this sample's sources (from :class:`semnet_cli.core.perception.Perception`)
-    and updates :attr:`activation` (dense, one value per node) touching only the nodes that
-    are active or reached.
+    and updates the activation. The state is sparse: the active nodes (ascending) and
+    their values, so that a step costs what its spread costs plus work in proportion to
+    the active nodes, never to the whole network:
+
+    * each source's part of the spread is kept (keyed by node, stimulus and energy) and
+      reused when it comes back, so a sample whose sources are mostly the last ones'
+      (RFID strengths that vary between reads of the same tags) runs the search only
+      for the sources that changed;
+    * decay is one multiplication of the active values, and the spread is merged into
+      the active nodes by a search in the already-sorted arrays (no sort, no set union);
+    * :attr:`activation`, the dense vector the recognizer reads, is written only when it
+      is read, and then only where it changed.
+
+    The arithmetic is the one docs/model.md §4 gives, in the same order as before, so the
+    values are the same to the last bit.
     """
+
+    #: how many spread values the per-source cache may hold before it is emptied
+    CACHE_VALUES = 1 << 21
 
     def __init__(self, ontology: Ontology, params: ActivationParams) -> None:
         self.ontology = ontology
@@ -154,56 +205,102 @@ class ActivationEngine:
         for node, energy in ontology.node_energy.items():
             self.energy[ontology.index[node]] = energy
         self.decay = params.decay_factor
-        self.activation = np.zeros(self.size, dtype=np.float64)
+        self._dense = np.zeros(self.size, dtype=np.float64)
+        self._dense_index = EMPTY_INDEX  #: where _dense is non-zero
+        self._dense_valid = True
         self._active = EMPTY_INDEX
+        self._values = EMPTY_VALUES
         self._last_sources: tuple[bytes, bytes] | None = None
         self._last_spread = SparseActivation.empty()
         self._steady: SparseActivation | None = None
+        self._parts: dict[tuple[int, float, int], SparseActivation] = {}
+        self._cached_values = 0
         self.spread_evaluations = 0
+
+    @property
+    def activation(self) -> np.ndarray:
+        """The activation of every node (dense); valid until the next :meth:`step`."""
+        if not self._dense_valid:
+            self._dense[self._dense_index] = 0.0
+            self._dense[self._active] = self._values
+            self._dense_index = self._active
+            self._dense_valid = True
+        return self._dense
 
     def reset(self) -> None:
         """Forget all activation (a new run starts)."""
-        self.activation[self._active] = 0.0
-        self._active = EMPTY_INDEX
+        self._set_state(EMPTY_INDEX, EMPTY_VALUES)
         self._last_sources = None
         self._last_spread = SparseActivation.empty()
         self._steady = None
 
+    def _set_state(self, index: np.ndarray, values: np.ndarray) -> None:
+        self._active, self._values = index, values
+        self._dense_valid = False
+
     def spread(self, sources: np.ndarray, stimulus: np.ndarray) -> SparseActivation:
-        """Spread values for these sources; reuses the last result when they are unchanged."""
+        """Spread values for these sources; reuses the last result when they are unchanged,
+        and each source's part when that source comes back with the same stimulus."""
         key = (sources.tobytes(), stimulus.tobytes())
         if key != self._last_sources:
-            self._last_spread = spread(
-                self.graph, sources, stimulus, self.energy[sources], self.params.min_activation, self.params.combine
-            )
+            self._last_spread = self._spread(sources, stimulus)
             self._last_sources = key
             self.spread_evaluations += 1
         return self._last_spread
 
+    def _spread(self, sources: np.ndarray, stimulus: np.ndarray) -> SparseActivation:
+        energy = self.energy[sources]
+        keys = list(zip(sources.tolist(), stimulus.tolist(), energy.tolist()))
+        parts = [self._parts.get(k) for k in keys]
+        missing = [i for i, part in enumerate(parts) if part is None]
+        if missing:
+            at = np.array(missing, dtype=np.int64)
+            fresh = spread_parts(self.graph, sources[at], stimulus[at], energy[at], self.params.min_activation)
+            if self._cached_values > self.CACHE_VALUES:
+                self._parts.clear()
+                self._cached_values = 0
+            for i, part in zip(missing, fresh):
+                parts[i] = self._parts[keys[i]] = part
+                self._cached_values += len(part.index) + 1
+        return combine_parts([p for p in parts if p is not None], self.params.min_activation, self.params.combine)
+
     def step(self, sources: np.ndarray, stimulus: np.ndarray) -> SparseActivation:
         """Advance one sample: spread from the sources, then decay what is not stimulated.
 
-        When the sources are unchanged and the activation already equals their spread
-        (nothing left decaying), the next state is the same again: it is returned at once.
+        Each node's activation becomes the larger of its spread value and its previous
+        activation decayed by one sample (docs/model.md §4); values below
+        ``min_activation`` become 0. When the sources are unchanged and the activation
+        already equals their spread (nothing left decaying), the next state is the same
+        again: it is returned at once.
         """
         sources = np.asarray(sources, dtype=np.int64)
         stimulus = np.asarray(stimulus, dtype=np.float64)
         if self._steady is not None and (sources.tobytes(), stimulus.tobytes()) == self._last_sources:
             return self._steady
         self._steady = None
-        spread_now = self.spread(sources, stimulus)
-        act = self.activation
-        act[self._active] *= self.decay
-        act[spread_now.index] = np.maximum(act[spread_now.index], spread_now.values)
-        touched = np.union1d(self._active, spread_now.index)
-        faint = act[touched] < self.params.min_activation
-        act[touched[faint]] = 0.0
-        self._active = touched[~faint]
-        now = self.current()
-        if np.array_equal(now.index, spread_now.index) and np.array_equal(now.values, spread_now.values):
-            self._steady = now
-        return now
+        now = self.spread(sources, stimulus)
+        index, values = self._active, self._values * self.decay
+        if len(now.index):
+            pos = np.searchsorted(index, now.index)
+            known = np.zeros(len(pos), dtype=bool)
+            inside = pos < len(index)
+            known[inside] = index[pos[inside]] == now.index[inside]
+            if known.any():
+                at = pos[known]
+                values[at] = np.maximum(values[at], now.values[known])
+            if not known.all():
+                new = ~known
+                index = np.insert(index, pos[new], now.index[new])
+                values = np.insert(values, pos[new], now.values[new])
+        keep = values >= self.params.min_activation
+        if not keep.all():
+            index, values = index[keep], values[keep]
+        self._set_state(index, values)
+        current = SparseActivation(index, values)
+        if np.array_equal(index, now.index) and np.array_equal(values, now.values):
+            self._steady = current
+        return current
 
     def current(self) -> SparseActivation:
         """The nodes with non-zero activation now, ascending, with their values."""
-        return SparseActivation(self._active, self.activation[self._active])
+        return SparseActivation(self._active, self._values)

@@ -10,11 +10,13 @@ file, while an interrupted recording that is closed normally is still a valid lo
 from __future__ import annotations
 
 import json
+import struct
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import zstandard
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
@@ -217,17 +219,90 @@ def read_messages(path: str | Path, topics: Iterable[str] | None = None) -> Iter
     """Stream a log's messages in log-time order, optionally only some topics.
 
     Chunks are decompressed one at a time as the reader reaches them, so memory stays
-    bounded however long the log is.
+    bounded however long the log is. The order is the mcap library's: by log time, then
+    by place in the file. A log whose chunks follow one another in time (every log a
+    recorder writes) is read chunk by chunk without the library's per-message heap
+    (:func:`_sequential_chunks`); any other goes through the library's reader.
     """
     p = check_mcap_file(path)
     wanted = list(topics) if topics is not None else None
+    origin = str(p)
     with p.open("rb") as f:
         try:
             reader = make_reader(f)
+            chunks = _sequential_chunks(reader.get_summary(), wanted)
+            if chunks is not None:
+                yield from _read_chunks(f, chunks, origin)
+                return
             for _schema, channel, message in reader.iter_messages(topics=wanted, log_time_order=True):
-                yield LogMessage(channel.topic, message.log_time, data=message.data, origin=str(p))
-        except (McapError, EOFError, ValueError, KeyError) as exc:
+                yield LogMessage(channel.topic, message.log_time, data=message.data, origin=origin)
+        except (McapError, EOFError, ValueError, KeyError, struct.error, zstandard.ZstdError) as exc:
             raise SemnetError(f"corrupt MCAP file ({type(exc).__name__}: {exc})", p) from None
+
+
+_CHUNK_HEAD = struct.Struct("<BQQQQII")  #: opcode, length, start time, end time, uncompressed size, crc, ...
+_RECORD_HEAD = struct.Struct("<BQ")  #: opcode, length
+_MESSAGE_HEAD = struct.Struct("<HIQQ")  #: channel id, sequence, log time, publish time
+_OP_CHUNK, _OP_MESSAGE = 0x06, 0x05
+
+
+def _sequential_chunks(summary: Any, topics: list[str] | None) -> list[tuple[Any, dict[int, str]]] | None:
+    """The chunks to read, in file order, with the topic of each wanted channel, when reading
+    them one after the other gives the library's log-time order: every chunk's messages at
+    or after the previous chunk's (ties keep file order, as the library's do), compression
+    zstd or none. None otherwise (no summary or chunk index, overlapping chunks, ...)."""
+    if summary is None or not summary.chunk_indexes:
+        return None
+    channels = {cid: ch.topic for cid, ch in summary.channels.items() if topics is None or ch.topic in topics}
+    out = []
+    last_end = -1
+    for index in sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset):
+        if index.compression not in ("zstd", ""):
+            return None
+        offsets = index.message_index_offsets
+        if offsets and not any(cid in channels for cid in offsets):
+            continue  # no wanted topic in this chunk
+        if index.message_start_time < last_end:
+            return None
+        last_end = index.message_end_time
+        out.append((index, channels))
+    return out
+
+
+def _read_chunks(f: Any, chunks: list[tuple[Any, dict[int, str]]], origin: str) -> Iterator[LogMessage]:
+    """The wanted messages of each chunk, in log-time order within it (a stable sort when
+    the writer did not write them in order)."""
+    for index, channels in chunks:
+        f.seek(index.chunk_start_offset)
+        head = f.read(_CHUNK_HEAD.size)
+        opcode, _length, _start, _end, size, _crc, name_len = _CHUNK_HEAD.unpack(head)
+        if opcode != _OP_CHUNK:
+            raise McapError(f"expected a chunk at offset {index.chunk_start_offset}")
+        f.seek(name_len, 1)
+        (data_len,) = struct.unpack("<Q", f.read(8))
+        data = f.read(data_len)
+        if len(data) != data_len:
+            raise EOFError("chunk cut short")
+        if index.compression == "zstd":
+            data = zstandard.decompress(data, size)
+        found: list[tuple[int, int, str, bytes]] = []
+        pos, end = 0, len(data)
+        unpack_record, unpack_message = _RECORD_HEAD.unpack_from, _MESSAGE_HEAD.unpack_from
+        while pos < end:
+            opcode, length = unpack_record(data, pos)
+            pos += 9
+            if opcode == _OP_MESSAGE:
+                channel_id, _sequence, log_time, _publish = unpack_message(data, pos)
+                topic = channels.get(channel_id)
+                if topic is not None:
+                    found.append((log_time, len(found), topic, data[pos + 22 : pos + length]))
+            pos += length
+        if pos != end:
+            raise EOFError("chunk records cut short")
+        if any(a[0] > b[0] for a, b in zip(found, found[1:])):
+            found.sort()
+        for log_time, _order, topic, body in found:
+            yield LogMessage(topic, log_time, data=body, origin=origin)
 
 
 @dataclass

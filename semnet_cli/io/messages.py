@@ -10,6 +10,8 @@ import json
 from pathlib import Path
 from typing import Any
 
+import orjson
+
 from semnet_cli.errors import SemnetError
 
 NS_PER_S = 1_000_000_000
@@ -69,10 +71,31 @@ def encode_json(msg: Any) -> bytes:
     return json.dumps(msg, separators=(",", ":"), sort_keys=True, allow_nan=False).encode()
 
 
+#: Maps every digit to ``0``: a run of 19 zeros after it is an integer orjson might read as a float.
+_DIGITS = bytes.maketrans(b"123456789", b"000000000")
+_LONG_NUMBER = b"0" * 19
+
+
+def decode_json(data: bytes) -> Any:
+    """A JSON text as Python data, exactly as the standard library's ``json.loads`` reads it.
+
+    Reading every message is the floor of every pipeline (docs/performance.md), so the body
+    goes through orjson (3-5x faster on a laser scan) whenever orjson reads it the same way:
+    always, except for what it refuses (NaN and Infinity, lone surrogates, not UTF-8) and
+    for integers of 19 digits or more, which it may turn into floats. Those go to ``json``.
+    """
+    if _LONG_NUMBER not in data.translate(_DIGITS):
+        try:
+            return orjson.loads(data)
+        except orjson.JSONDecodeError:
+            pass
+    return json.loads(data)
+
+
 def decode_json_message(path: str | Path, topic: str, t_ns: int, data: bytes) -> dict[str, Any]:
     """A message body as a JSON object, or a one-line error naming the log, topic and time."""
     try:
-        msg = json.loads(data)
+        msg = decode_json(data)
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise SemnetError(f"{topic} at {t_ns / NS_PER_S:.3f} s: message is not JSON ({exc})", path) from None
     if not isinstance(msg, dict):

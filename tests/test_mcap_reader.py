@@ -1,0 +1,46 @@
+"""read_messages (io/mcap_log.py) reads chunks one after the other when they follow one
+another in time, and must then give exactly the mcap library's log-time order: messages
+out of order inside a chunk, ties, topic filters, overlapping chunks (the library's path)."""
+
+from __future__ import annotations
+
+import random
+from pathlib import Path
+
+import pytest
+from mcap.reader import make_reader
+from mcap.writer import CompressionType, Writer
+
+from semnet_cli.io.mcap_log import read_messages
+
+
+def write(path: Path, times: list[tuple[str, int]], compression: CompressionType, chunk_size: int) -> Path:
+    with path.open("wb") as f:
+        writer = Writer(f, compression=compression, chunk_size=chunk_size)
+        writer.start()
+        schema = writer.register_schema(name="s", encoding="jsonschema", data=b"{}")
+        ids = {t: writer.register_channel(topic=t, message_encoding="json", schema_id=schema) for t in ("/a", "/b")}
+        for k, (topic, t_ns) in enumerate(times):
+            writer.add_message(ids[topic], log_time=t_ns, publish_time=t_ns, data=b'{"k":%d}' % k, sequence=k)
+        writer.finish()
+    return path
+
+
+def library_order(path: Path, topics: list[str] | None) -> list[tuple[str, int, bytes]]:
+    with path.open("rb") as f:
+        return [(c.topic, m.log_time, m.data) for _, c, m in make_reader(f).iter_messages(topics=topics)]
+
+
+@pytest.mark.parametrize("compression", [CompressionType.ZSTD, CompressionType.NONE])
+@pytest.mark.parametrize("shape", ["sorted", "jitter", "overlapping"])
+def test_reader_gives_the_library_order(tmp_path: Path, compression: CompressionType, shape: str) -> None:
+    rng = random.Random(7)
+    times = [(rng.choice(["/a", "/b"]), 10 * k) for k in range(600)]
+    if shape == "jitter":  # out of order within a chunk, with ties
+        times = [(topic, t + rng.choice([-15, 0, 0, 5])) for topic, t in times]
+    elif shape == "overlapping":  # later chunks reach back before earlier ones
+        times = [(topic, (t * 7919) % 5000) for topic, t in times]
+    path = write(tmp_path / "log.mcap", times, compression, chunk_size=512)
+    for topics in (None, ["/a"], ["/b", "/a"], ["/c"]):
+        got = [(m.topic, m.t_ns, m.data) for m in read_messages(path, topics)]
+        assert got == library_order(path, topics)
