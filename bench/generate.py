@@ -70,37 +70,35 @@ def long_raw_log(path: Path, samples: int, rate_hz: float = 10.0, seed: int = 0)
 
 ACTIONS = ["forward", "forward_left", "forward_right", "left", "right", "stop", "backward"]
 ROOM_TAGS, FURNITURE_TAGS, OBJECT_TAGS = APARTMENT_TAGS[:4], APARTMENT_TAGS[4:9], APARTMENT_TAGS[9:]
+TOUR_TICKS = 1200  #: one tour of the apartment: 120 s at 10 Hz, in 40 legs of 3 s
 
 
 def robot_raw_log(path: Path, messages: int, seed: int = 0, objects: float = 0.0, beams: int = 360) -> Path:
-    """A raw log at a real robot's rates: ``/scan`` (``beams`` beams) and ``/cmd`` and ``/pose``
-    at 10 Hz, ``/rfid`` at 5 Hz with varying strengths, ``messages`` messages in all.
+    """A raw log at a real robot's rates: ``/scan`` (``beams`` beams), ``/cmd`` and ``/pose``
+    at 10 Hz, ``/rfid`` at 5 Hz with varying strengths; ``messages`` messages in all.
 
-    The scan is a room's walls seen from a moving pose with noise, some returns missing
-    (0 or beyond ``range_max``); the tutor's command changes every few seconds, and the
-    gripper closes now and then (so the held-object mask is exercised). ``objects`` is how
-    often an object's tag is among the RFID reads (0 for a history, larger for a
-    demonstration).
+    The robot tours the apartment again and again (one tour is :data:`TOUR_TICKS` ticks,
+    its legs' commands drawn once per ``seed``), as a robot's history does; the scan is the
+    walls seen from its pose, with noise and some returns missing (0, or beyond
+    ``range_max``); the gripper is closed on part of the tour (so the held-object mask is
+    exercised). ``objects`` is how often an object's tag is among the RFID reads (0 for a
+    history, larger for a demonstration).
     """
     rng = np.random.default_rng(seed)
+    legs = [ACTIONS[int(i)] for i in rng.integers(len(ACTIONS), size=TOUR_TICKS // 30)]
     period = NS_PER_S // 10
     angles = -np.pi + (2 * np.pi / beams) * np.arange(beams)
     written = 0
-    action, gripper, until = "stop", "open", 0
-    x = y = theta = 0.0
     with LogWriter(path) as log:
         k = 0
         while written < messages:
-            t = k * period
-            if k >= until:
-                action = ACTIONS[int(rng.integers(len(ACTIONS)))]
-                until = k + int(rng.integers(5, 60))
-                if rng.random() < 0.2:
-                    gripper = "closed" if gripper == "open" else "open"
-            theta += 0.05 * rng.standard_normal()
-            x, y = x + 0.02 * np.cos(theta), y + 0.02 * np.sin(theta)
+            t, phase = k * period, k % TOUR_TICKS
+            action = legs[phase // 30]
+            gripper = "closed" if TOUR_TICKS // 3 <= phase < TOUR_TICKS // 2 else "open"
+            theta = 2 * np.pi * phase / TOUR_TICKS
+            x, y = 3 * np.cos(theta), 2 * np.sin(theta)
             walls = 1.0 + 3.0 * np.abs(np.sin(angles * 2 + theta)) + 0.5 * np.cos(angles * 5 + x)
-            ranges = np.round(walls + 0.02 * rng.standard_normal(beams), 3)
+            ranges = np.round(walls + 0.01 * rng.standard_normal(beams), 3)
             if gripper == "closed":
                 ranges[np.abs(angles) < 0.3] = 0.25
             ranges[rng.random(beams) < 0.02] = 0.0
@@ -117,10 +115,10 @@ def robot_raw_log(path: Path, messages: int, seed: int = 0, objects: float = 0.0
                 ("/pose", t + 2_000_000, {"x": round(x, 4), "y": round(y, 4), "theta": round(theta, 4)}),
             ]
             if k % 2 == 0:
-                tags = [ROOM_TAGS[(k // 300) % 4]] + [f for f in FURNITURE_TAGS if rng.random() < 0.3]
+                tags = [ROOM_TAGS[(phase * 4) // TOUR_TICKS]] + [f for f in FURNITURE_TAGS if rng.random() < 0.3]
                 if rng.random() < objects:
                     tags.append(OBJECT_TAGS[int(rng.integers(len(OBJECT_TAGS)))])
-                strength = [round(float(s), 2) for s in 0.4 + 0.6 * rng.random(len(tags))]
+                strength = [round(float(v), 1) for v in 0.4 + 0.6 * rng.random(len(tags))]
                 batch.append(("/rfid", t + 3_000_000, {"tags": tags, "strength": strength}))
             for topic, t_ns, msg in batch[: messages - written]:
                 log.write(topic, t_ns, msg)

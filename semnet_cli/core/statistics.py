@@ -25,7 +25,6 @@ from dataclasses import asdict, dataclass, replace
 from typing import Any
 
 import numpy as np
-from scipy import stats
 
 from semnet_cli.core.activation import SparseActivation
 from semnet_cli.io.yamlfile import file_float
@@ -154,6 +153,7 @@ class NodeTest:
 
 def _t_and_df(h: PhaseSummary, d: PhaseSummary, test: str) -> tuple[np.ndarray, np.ndarray]:
     """t statistic (History minus Learning) and degrees of freedom for every node."""
+    from scipy import stats  # imported here: scipy.stats takes seconds to import, and perform never needs it
     with np.errstate(divide="ignore", invalid="ignore"):
         if test == "paper":
             t = (h.mean - d.mean) / np.sqrt(h.std**2 / h.n + d.std**2 / d.n)
@@ -188,6 +188,7 @@ def _critical_alphas(p: np.ndarray, tested: np.ndarray, alpha: float, correction
 
 def compare_phases(node_ids: list[str], h: PhaseSummary, d: PhaseSummary, settings: LearnSettings) -> list[NodeTest]:
     """Equations 1, 4 and 5 (with the chosen test and correction), then weights 2-3."""
+    from scipy import stats
     t, df = _t_and_df(h, d, settings.test)
     tested = (h.active + d.active) > 0
     p = np.where(np.isinf(t), 0.0, 2.0 * stats.t.sf(np.abs(t), df))

@@ -12,7 +12,7 @@ scores all of them on a new log.
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Hashable, Iterable, Mapping, Sequence
+from collections.abc import Hashable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -78,6 +78,31 @@ class MarkovAction:
         return self.table_.get(self._state(event), self.default_)
 
 
+class BaselineCounts:
+    """What the baselines count, gathered as the events stream past (:meth:`observe`), so
+    that they are fitted in the same single pass as PSL (docs/performance.md)."""
+
+    def __init__(self) -> None:
+        self.actions: Counter[Any] = Counter()
+        self.by_event: dict[Any, Counter[Any]] = {}
+        self.by_action: dict[Any, Counter[Any]] = {}
+        self.events = 0
+
+    def observe(self, sequence: Iterable[Hashable]) -> Iterator[Hashable]:
+        """The events of one demonstration, passed through while counted."""
+        previous: Any = None
+        first = True
+        for event in sequence:
+            action = action_of(event)
+            self.actions[action] += 1
+            if not first:
+                self.by_event.setdefault(previous, Counter())[action] += 1
+                self.by_action.setdefault(action_of(previous), Counter())[action] += 1
+            previous, first = event, False
+            self.events += 1
+            yield event
+
+
 BASELINE_NAMES = ("most_frequent", "markov_event", "markov_action")
 
 
@@ -106,6 +131,20 @@ class Baselines:
             "markov_event": self.markov_event.predict_next(event),
             "markov_action": self.markov_action.predict_next(event),
         }
+
+    @classmethod
+    def from_counts(cls, counts: BaselineCounts) -> Baselines:
+        """The baselines of the events a :class:`BaselineCounts` has seen: exactly
+        :meth:`fit` on the same sequences, without holding them."""
+        most = MostFrequentAction()
+        most.action_ = counts.actions.most_common(1)[0][0] if counts.actions else STOP
+        markov = []
+        for on, table in (("event", counts.by_event), ("action", counts.by_action)):
+            m = MarkovAction(on)
+            m.table_ = {state: c.most_common(1)[0][0] for state, c in table.items()}
+            m.default_ = most.action_
+            markov.append(m)
+        return cls(most, markov[0], markov[1])
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data: the Markov tables as ``[state, action]`` pairs in first-seen order."""

@@ -23,7 +23,7 @@ and one event per change.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from typing import Any, NamedTuple
 
 #: The safe action: what the robot does when nothing tells it otherwise.
@@ -114,11 +114,16 @@ def drop_repeats(events: Iterable[Any]) -> list[Any]:
     hypothesis span the last ``max_length`` *different* states, and makes PSL predict what
     comes next rather than "the same again" (see docs/psl.md, "Events per change").
     """
-    out: list[Any] = []
+    return list(iter_changes(events))
+
+
+def iter_changes(events: Iterable[Any]) -> Iterator[Any]:
+    """:func:`drop_repeats` as a stream: each event that differs from the one before."""
+    last: Any = _NOTHING
     for event in events:
-        if not out or out[-1] != event:
-            out.append(event)
-    return out
+        if last is _NOTHING or last != event:
+            yield event
+        last = event
 
 
 def trim_idle(events: Sequence[Any]) -> list[Any]:
@@ -126,7 +131,25 @@ def trim_idle(events: Sequence[Any]) -> list[Any]:
     of ``stop`` commands (the tutor done, the log still running) are left out, so that a
     behaviour's library does not learn to stand still wherever it looks like the end of
     its task. A demonstration that never stops is kept whole."""
-    end = len(events)
-    while end > 1 and action_of(events[end - 1]) == STOP and action_of(events[end - 2]) == STOP:
-        end -= 1
-    return list(events[:end])
+    return list(iter_trim_idle(events))
+
+
+def iter_trim_idle(events: Iterable[Any]) -> Iterator[Any]:
+    """:func:`trim_idle` as a stream: a ``stop`` that follows a ``stop`` is held back until
+    an event that is not a ``stop`` comes (so at most one run of stops is ever held), and
+    what is held when the stream ends is its idle end."""
+    held: list[Any] = []
+    previous_stop = False
+    for event in events:
+        stop = action_of(event) == STOP
+        if stop and previous_stop:
+            held.append(event)
+            continue
+        if held:
+            yield from held
+            held.clear()
+        yield event
+        previous_stop = stop
+
+
+_NOTHING = object()

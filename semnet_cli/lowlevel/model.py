@@ -41,14 +41,14 @@ and returns new objects; reading sessions is :mod:`semnet_cli.pipelines.train_lo
 from __future__ import annotations
 
 import math
-from collections.abc import Hashable, Mapping, Sequence
+from collections.abc import Hashable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from typing import Any
 
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.sampling import period_ns
 from semnet_cli.lowlevel import psl_format
-from semnet_cli.lowlevel.baselines import Baselines
+from semnet_cli.lowlevel.baselines import BaselineCounts, Baselines
 from semnet_cli.lowlevel.coding import EventCoding
 from semnet_cli.lowlevel.control import ARBITRATIONS, DEFAULT_UNKNOWN, UNKNOWN_POLICIES, ContextController
 from semnet_cli.lowlevel.psl import PSL
@@ -188,10 +188,12 @@ class TrainedLibrary:
     events: int  #: how many events it was trained on
 
     @classmethod
-    def fit(cls, sequences: Sequence[Sequence[Hashable]], max_length: int) -> TrainedLibrary:
-        """PSL and the baselines fitted on the same event sequences (one per demonstration)."""
-        library = PSL(max_length=max_length).fit(sequences)
-        return cls(library, Baselines.fit(sequences), sum(len(s) for s in sequences))
+    def fit(cls, sequences: Iterable[Iterable[Hashable]], max_length: int) -> TrainedLibrary:
+        """PSL and the baselines fitted on the same event sequences (one per demonstration),
+        in one pass over each: a sequence may be an iterator, and is never held whole."""
+        counts = BaselineCounts()
+        library = PSL(max_length=max_length).fit(counts.observe(sequence) for sequence in sequences)
+        return cls(library, Baselines.from_counts(counts), counts.events)
 
     @property
     def hypotheses(self) -> int:
@@ -235,11 +237,12 @@ class LowLevelModel:
     def fit(
         cls,
         settings: LowLevelSettings,
-        demonstrations: Mapping[str, Sequence[Sequence[Hashable]]],
-        normal: Sequence[Sequence[Hashable]] = (),
+        demonstrations: Mapping[str, Iterable[Iterable[Hashable]]],
+        normal: Sequence[Iterable[Hashable]] = (),
     ) -> LowLevelModel:
-        """One library per context from that context's demonstrations (event sequences),
-        and the normal-state library from ``normal`` (none when it is empty)."""
+        """One library per context from that context's demonstrations (event sequences,
+        lists or iterators), and the normal-state library from ``normal`` (none when it is
+        empty)."""
         libraries = {name: TrainedLibrary.fit(seqs, settings.max_length) for name, seqs in demonstrations.items()}
         return cls(settings, libraries, TrainedLibrary.fit(normal, settings.max_length) if normal else None)
 

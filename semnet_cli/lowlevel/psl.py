@@ -54,6 +54,7 @@ from __future__ import annotations
 
 from collections.abc import Hashable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
+from itertools import islice
 from typing import Any
 
 import numpy as np
@@ -308,7 +309,7 @@ class PSL:
 
     # ------------------------------------------------------------------ training
 
-    def fit(self, sequences: Iterable[Sequence[Hashable]]) -> PSL:
+    def fit(self, sequences: Iterable[Iterable[Hashable]]) -> PSL:
         """Learn a fresh library from demonstrations (each one a sequence of events)."""
         self.validate_params()
         self.library_ = Library(seed=self.seed)
@@ -316,21 +317,44 @@ class PSL:
             self.partial_fit(sequence)
         return self
 
-    def partial_fit(self, sequence: Sequence[Hashable]) -> PSL:
-        """Learn from one more demonstration, keeping what is already learned."""
+    #: events interned and trained per block when a demonstration is streamed
+    BLOCK = 4096
+
+    def partial_fit(self, sequence: Iterable[Hashable]) -> PSL:
+        """Learn from one more demonstration, keeping what is already learned.
+
+        The demonstration may be any iterable, read once: it is trained block by block,
+        each block with the last ``max_length`` events before it (all that a training step
+        looks back on), so a long demonstration is never held whole and trains exactly as
+        the same events in one list would (docs/performance.md).
+        """
         self.validate_params()
         if not hasattr(self, "library_"):
             self.library_ = Library(seed=self.seed)
         lib = self.library_
-        self._train(lib, [lib.intern(e) for e in sequence])
-        return self
+        intern = lib.intern
+        events = iter(sequence)
+        prefix: list[int] = []
+        origin = 0  #: the position in the demonstration of ``ids[0]``
+        while True:
+            block = [intern(e) for e in islice(events, self.BLOCK)]
+            if not block:
+                return self
+            ids = prefix + block
+            self._train(lib, ids, max(len(prefix) - 1, 0), origin)
+            keep = min(len(ids), self.max_length)
+            origin += len(ids) - keep
+            prefix = ids[len(ids) - keep :]
 
-    def _train(self, lib: Library, ids: list[int]) -> None:
-        """The training loop of the module docstring over one sequence of event ids."""
+    def _train(self, lib: Library, ids: list[int], start: int = 0, origin: int = 0) -> None:
+        """The training loop of the module docstring over the steps ``start, ...`` of a
+        list of event ids whose first one is event ``origin`` of its demonstration (the
+        walk back never reaches before the demonstration's start)."""
         root_children = lib.root.children
         max_length = self.max_length
         best_target, add = lib.best_target, lib.add
-        for t in range(len(ids) - 1):
+        first = -origin  #: where the demonstration starts, in ``ids``
+        for t in range(start, len(ids) - 1):
             nxt = ids[t + 1]
             node = root_children.get(ids[t])
             if node is None:  # nothing matches: add (e_t) => e_{t+1}
@@ -339,7 +363,7 @@ class PSL:
                 continue
             path = [node]  # matched nodes at depth 1, 2, ...
             j = t
-            while len(path) < max_length and j > 0:
+            while len(path) < max_length and j > first:
                 j -= 1
                 node = node.children.get(ids[j])
                 if node is None:
@@ -359,7 +383,7 @@ class PSL:
                 depth -= 1
             if depth == 0:  # no h_c: add (e_t) => e_{t+1}
                 add(path[0], nxt)
-            elif depth < max_length and t - depth >= 0:  # extend h_c one event further back
+            elif depth < max_length and t - depth >= first:  # extend h_c one event further back
                 parent = path[depth - 1]
                 key = ids[t - depth]
                 child = parent.children.get(key)
