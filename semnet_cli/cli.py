@@ -257,6 +257,9 @@ def learn(
     decay_delay: DelayOpt = None,
     half_life: HalfLifeOpt = None,
     combine: CombineOpt = None,
+    jobs: Annotated[
+        int, typer.Option("--jobs", "-j", help="Processes that summarise the sessions (the output is the same).")
+    ] = 1,
 ) -> None:
     """Compare history and demonstration node by node; write the learned contexts."""
     from semnet_cli.core.statistics import LearnSettings
@@ -265,7 +268,16 @@ def learn(
     settings = LearnSettings(alpha=alpha, test=test, correction=correction, threshold=threshold)
     overrides = _overrides(rate, energy, decay_delay, half_life, combine)
     result = learn_network(
-        ontology, [str(h) for h in history], [str(d) for d in demo], out, settings, overrides, tags, replace, psl_rate
+        ontology,
+        [str(h) for h in history],
+        [str(d) for d in demo],
+        out,
+        settings,
+        overrides,
+        tags,
+        replace,
+        psl_rate,
+        jobs,
     )
     _warn(result.warnings)
     labels = dict(zip(result.network.ontology.node_ids, result.network.ontology.labels))

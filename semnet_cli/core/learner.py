@@ -109,13 +109,29 @@ class ContextLearner:
         if problems:
             raise SemnetError(problems[0])
         phases = demonstrations if isinstance(demonstrations, Mapping) else {DEFAULT_BEHAVIOR: demonstrations}
-        history_stats = self.summarize(history)
+        return self.fit_summaries(
+            self.summarize(history), ((behavior, self.summarize(samples)) for behavior, samples in phases.items())
+        )
+
+    def fit_summaries(
+        self,
+        history: PhaseSummary,
+        demonstrations: Mapping[str, PhaseSummary] | Iterable[tuple[str, PhaseSummary]],
+    ) -> ContextLearner:
+        """:meth:`fit` from the phases' statistics, already summarised (as ``learn --jobs``
+        merges them from per-session summaries; docs/performance.md). Raises as :meth:`fit`."""
+        settings = self.settings
+        problems = settings.problems()
+        if problems:
+            raise SemnetError(problems[0])
+        history_stats = history
         if history_stats.n < 2:
             raise FitError(f"the history has {history_stats.n} sample(s); the t-test needs at least 2", None)
         contexts: dict[str, Context] = {}
         demo_stats: dict[str, PhaseSummary] = {}
-        for behavior, samples in phases.items():
-            stats = demo_stats[behavior] = self.summarize(samples)
+        pairs = demonstrations.items() if isinstance(demonstrations, Mapping) else demonstrations
+        for behavior, stats in pairs:
+            demo_stats[behavior] = stats
             if stats.n < 2:
                 raise FitError(f"the demonstration has {stats.n} sample(s); the t-test needs at least 2", behavior)
             context = fit_context(behavior, self.ontology.node_ids, history_stats, stats, settings)

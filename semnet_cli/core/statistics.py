@@ -96,6 +96,100 @@ class PhaseAccumulator:
         std = np.sqrt(self._m2 / (self.n - 1)) if self.n > 1 else np.zeros(self.size)
         return PhaseSummary(self.n, self._mean.copy(), std, self._active.copy(), self._max.copy())
 
+    def stats(self) -> ActivationStats:
+        """What this accumulator has seen, as a mergeable :class:`ActivationStats`."""
+        self._flush()
+        index = np.flatnonzero(self._active > 0).astype(np.int64)
+        return ActivationStats(
+            self.size, self.n, index, self._mean[index], self._m2[index], self._active[index], self._max[index]
+        )
+
+
+@dataclass(frozen=True)
+class ActivationStats:
+    """The streaming statistics of a set of samples (one session's, say), in a form that
+    merges exactly and travels: the sample count ``n`` and, for every node active in at
+    least one sample (``index``, ascending; every other node has all-zero statistics), the
+    mean, the sum of squared deviations ``m2``, the count of samples in which it was active
+    and its largest value.
+
+    :meth:`merge` is Chan et al.'s pairwise update, the one :class:`PhaseAccumulator`
+    applies to its batches, so a phase is the merge of its sessions in order, and merging
+    a session into nothing gives that session back to the bit. docs/performance.md writes
+    the format down; it is what ``learn --jobs`` computes per session in parallel.
+    """
+
+    size: int  #: nodes in the ontology
+    n: int
+    index: np.ndarray
+    mean: np.ndarray
+    m2: np.ndarray
+    active: np.ndarray
+    maximum: np.ndarray
+
+    @staticmethod
+    def empty(size: int) -> ActivationStats:
+        none = np.empty(0, dtype=np.float64)
+        return ActivationStats(size, 0, np.empty(0, dtype=np.int64), none, none, np.empty(0, dtype=np.int64), none)
+
+    def dense(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Mean, m2, active count and maximum of every node."""
+        out = [np.zeros(self.size), np.zeros(self.size), np.zeros(self.size, dtype=np.int64), np.zeros(self.size)]
+        for array, values in zip(out, (self.mean, self.m2, self.active, self.maximum)):
+            array[self.index] = values
+        return out[0], out[1], out[2], out[3]
+
+    def merge(self, other: ActivationStats) -> ActivationStats:
+        """The statistics of both sets of samples, ``self``'s first (Chan's update)."""
+        if other.size != self.size:
+            raise ValueError(f"cannot merge statistics of {self.size} and {other.size} nodes")
+        mean, m2, active, maximum = self.dense()
+        o_mean, o_m2, o_active, o_max = other.dense()
+        total = self.n + other.n
+        if total:
+            delta = o_mean - mean
+            mean += delta * (other.n / total)
+            m2 += o_m2 + delta * delta * (self.n * other.n / total)
+        active += o_active
+        np.maximum(maximum, o_max, out=maximum)
+        index = np.flatnonzero(active > 0).astype(np.int64)
+        return ActivationStats(self.size, total, index, mean[index], m2[index], active[index], maximum[index])
+
+    def summary(self) -> PhaseSummary:
+        """The per-node statistics the t-test reads (as :meth:`PhaseAccumulator.summary`)."""
+        mean, m2, active, maximum = self.dense()
+        std = np.sqrt(m2 / (self.n - 1)) if self.n > 1 else np.zeros(self.size)
+        return PhaseSummary(self.n, mean, std, active, maximum)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain JSON data (floats round-trip exactly through JSON's shortest repr)."""
+        return {
+            "size": self.size,
+            "n": self.n,
+            "index": self.index.tolist(),
+            "mean": self.mean.tolist(),
+            "m2": self.m2.tolist(),
+            "active": self.active.tolist(),
+            "maximum": self.maximum.tolist(),
+        }
+
+    @staticmethod
+    def from_dict(data: dict[str, Any]) -> ActivationStats:
+        return ActivationStats(
+            int(data["size"]),
+            int(data["n"]),
+            np.array(data["index"], dtype=np.int64),
+            np.array(data["mean"], dtype=np.float64),
+            np.array(data["m2"], dtype=np.float64),
+            np.array(data["active"], dtype=np.int64),
+            np.array(data["maximum"], dtype=np.float64),
+        )
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, ActivationStats) and self.to_dict() == other.to_dict()
+
+    __hash__ = None  # type: ignore[assignment]
+
 
 @dataclass(frozen=True)
 class LearnSettings:
@@ -154,6 +248,7 @@ class NodeTest:
 def _t_and_df(h: PhaseSummary, d: PhaseSummary, test: str) -> tuple[np.ndarray, np.ndarray]:
     """t statistic (History minus Learning) and degrees of freedom for every node."""
     from scipy import stats  # imported here: scipy.stats takes seconds to import, and perform never needs it
+
     with np.errstate(divide="ignore", invalid="ignore"):
         if test == "paper":
             t = (h.mean - d.mean) / np.sqrt(h.std**2 / h.n + d.std**2 / d.n)
@@ -189,6 +284,7 @@ def _critical_alphas(p: np.ndarray, tested: np.ndarray, alpha: float, correction
 def compare_phases(node_ids: list[str], h: PhaseSummary, d: PhaseSummary, settings: LearnSettings) -> list[NodeTest]:
     """Equations 1, 4 and 5 (with the chosen test and correction), then weights 2-3."""
     from scipy import stats
+
     t, df = _t_and_df(h, d, settings.test)
     tested = (h.active + d.active) > 0
     p = np.where(np.isinf(t), 0.0, 2.0 * stats.t.sf(np.abs(t), df))

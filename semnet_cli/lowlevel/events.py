@@ -153,3 +153,36 @@ def iter_trim_idle(events: Iterable[Any]) -> Iterator[Any]:
 
 
 _NOTHING = object()
+
+
+class EventRun:
+    """A sequence of events held compactly: its distinct events in first-seen order and one
+    codebook index per event (4 bytes each), for moving a session's events between
+    processes (``learn --jobs``, docs/performance.md) without a Python object per event.
+    Iterating gives the events back, in order."""
+
+    __slots__ = ("codebook", "ids")
+
+    def __init__(self, codebook: tuple[Any, ...], ids: Any) -> None:
+        self.codebook = codebook
+        self.ids = ids
+
+    @classmethod
+    def of(cls, events: Iterable[Any]) -> EventRun:
+        import numpy as np
+
+        index: dict[Any, int] = {}
+        ids = np.fromiter((index.setdefault(e, len(index)) for e in events), dtype=np.int32)
+        return cls(tuple(index), ids)
+
+    def __iter__(self) -> Iterator[Any]:
+        codebook = self.codebook
+        return (codebook[i] for i in self.ids.tolist())
+
+    def __len__(self) -> int:
+        return len(self.ids)
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, EventRun) and list(self) == list(other)
+
+    __hash__ = None  # type: ignore[assignment]

@@ -9,7 +9,7 @@ so samples exactly as training did (docs/psl.md, docs/closed_loop.md).
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -88,6 +88,11 @@ class EventSampler:
 
 
 def events_from_messages(messages: Iterable[LogMessage], rate_hz: float, coding: EventCoding) -> list[Event]:
+    """The events of :func:`iter_events`, as a list."""
+    return list(iter_events(messages, rate_hz, coding))
+
+
+def iter_events(messages: Iterable[LogMessage], rate_hz: float, coding: EventCoding) -> Iterator[Event]:
     """Resample a raw message stream at ``rate_hz`` and encode one event per sample.
 
     Samples fall at ``t0, t0 + T, t0 + 2T, ...`` where ``t0`` is the first message's time
@@ -101,7 +106,6 @@ def events_from_messages(messages: Iterable[LogMessage], rate_hz: float, coding:
     """
     grid = SampleGrid(period_ns(rate_hz))
     sampler = EventSampler(coding)
-    events: list[Event] = []
     last_t: int | None = None
     for message in messages:
         if last_t is not None and message.t_ns < last_t:
@@ -112,9 +116,9 @@ def events_from_messages(messages: Iterable[LogMessage], rate_hz: float, coding:
         last_t = message.t_ns
         if not grid.started:
             grid.start(message.t_ns)
-        events.extend(sampler.event(t_ns) for t_ns in grid.due(message.t_ns))
+        for t_ns in grid.due(message.t_ns):
+            yield sampler.event(t_ns)
         sampler.take(message)
     closing = None if last_t is None else grid.final(last_t)
     if closing is not None:  # every sample before the last message is out: add the first one at or after it
-        events.append(sampler.event(closing))
-    return events
+        yield sampler.event(closing)

@@ -9,12 +9,10 @@ trains the low-level libraries from the same sessions, and writes the network fi
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
-
-import numpy as np
 
 from semnet_cli.core.activation import SparseActivation
 from semnet_cli.core.context import Context
@@ -25,12 +23,17 @@ from semnet_cli.core.ontology import Ontology, load_ontology
 from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.core.statistics import LearnSettings
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.mcap_log import read_messages
-from semnet_cli.io.topics import ACTIVATION_TOPIC, RAW_TOPICS
-from semnet_cli.pipelines.inputs import InputRun
+from semnet_cli.lowlevel.model import LowLevelSettings
 from semnet_cli.pipelines.sessions import read_session
-from semnet_cli.pipelines.stream import RunStats, activation_stream
-from semnet_cli.pipelines.train_lowlevel import train_low_level
+from semnet_cli.pipelines.summaries import (
+    SessionSummary,
+    SessionTask,
+    merge_activation,
+    run_tasks,
+    session_activations,
+    summarise_session,
+)
+from semnet_cli.pipelines.train_lowlevel import network_settings, train_low_level
 
 
 @dataclass
@@ -57,7 +60,8 @@ def check_sessions(ontology: Ontology, history: list[str], demos: list[str], ove
             raise SemnetError(f"this is a {info.kind} session, but it was given to {option}", path)
         if info.ontology_digest != ontology.digest:
             raise SemnetError(
-                f"recorded with a different ontology ({info.ontology_digest[:19]}…, this one is {ontology.digest[:19]}…); "
+                f"recorded with a different ontology ({info.ontology_digest[:19]}…, "
+                f"this one is {ontology.digest[:19]}…); "
                 "record it again with this ontology",
                 path,
             )
@@ -65,7 +69,8 @@ def check_sessions(ontology: Ontology, history: list[str], demos: list[str], ove
             first_params = info.params
         elif info.params != first_params and not overrides:
             raise SemnetError(
-                f"recorded with other activation parameters than {infos[0][0]} ({_param_diff(first_params, info.params)}); "
+                f"recorded with other activation parameters than {infos[0][0]} "
+                f"({_param_diff(first_params, info.params)}); "
                 "record the sessions alike, or override the parameters on the command line",
                 path,
             )
@@ -89,29 +94,6 @@ def _param_diff(a: ActivationParams, b: ActivationParams) -> str:
     return ", ".join(f"{k} {da[k]} vs {db[k]}" for k in da if da[k] != db[k])
 
 
-def session_activations(
-    ontology: Ontology, path: str, params: ActivationParams, recompute: bool
-) -> Iterable[SparseActivation]:
-    """A session's per-sample activations: as recorded, or re-derived from its raw topics."""
-    if recompute:
-        run = InputRun(path, read_messages(path, RAW_TOPICS))
-        for item in activation_stream(ontology, params, [run], RunStats()):
-            yield item.activation
-        return
-    index = ontology.index
-    for message in read_messages(path, [ACTIVATION_TOPIC]):
-        msg = message.msg
-        try:
-            positions = np.array([index[n] for n in msg["nodes"]], dtype=np.int64)
-            values = np.array(msg["values"], dtype=np.float64)
-        except (KeyError, TypeError, ValueError) as exc:
-            raise SemnetError(f"{ACTIVATION_TOPIC} sample {msg.get('sample')}: bad message ({exc})", path) from None
-        if len(positions) != len(values):
-            raise SemnetError(f"{ACTIVATION_TOPIC} sample {msg.get('sample')}: nodes and values differ in length", path)
-        order = np.argsort(positions, kind="stable")
-        yield SparseActivation(positions[order], values[order])
-
-
 def phase_activations(
     ontology: Ontology, paths: list[str], params: ActivationParams, recompute: bool
 ) -> Iterator[SparseActivation]:
@@ -126,10 +108,14 @@ def learn_contexts(
     demos: list[str],
     settings: LearnSettings,
     overrides: dict[str, Any] | None = None,
-) -> tuple[ActivationParams, list[Context], dict[str, list[str]]]:
+    jobs: int = 1,
+    low_level: LowLevelSettings | None = None,
+) -> tuple[ActivationParams, list[Context], dict[str, list[str]], dict[str, SessionSummary]]:
     """Learn one context per demonstrated behaviour against the pooled history (through
-    :class:`ContextLearner`); also returns each behaviour's demonstration sessions (for the
-    low-level learner)."""
+    :class:`ContextLearner`), from per-session summaries computed in ``jobs`` processes and
+    merged in session order (docs/performance.md); also returns each behaviour's
+    demonstration sessions and the summaries (with each session's low-level events when
+    ``low_level`` is given, for the low-level learner)."""
     bad = settings.problems()
     if bad:
         raise SemnetError(bad[0])
@@ -142,12 +128,17 @@ def learn_contexts(
         threshold=settings.threshold,
         params=sessions.params,
     )
+    demo_paths = [p for paths in sessions.demos.values() for p in paths]
+    tasks = [SessionTask(p, sessions.params, sessions.recompute, low_level) for p in history] + [
+        SessionTask(p, sessions.params, sessions.recompute, low_level, trim=True) for p in demo_paths
+    ]
+    summaries = dict(zip(history + demo_paths, run_tasks(summarise_session, tasks, jobs, ontology=ontology)))
     phases = {
-        behavior: phase_activations(ontology, paths, sessions.params, sessions.recompute)
+        behavior: merge_activation((summaries[p] for p in paths), ontology.size).summary()
         for behavior, paths in sessions.demos.items()
     }
     try:
-        learner.fit(phase_activations(ontology, history, sessions.params, sessions.recompute), phases)
+        learner.fit_summaries(merge_activation((summaries[p] for p in history), ontology.size).summary(), phases)
     except FitError as exc:
         raise SemnetError(
             exc.message, history[0] if exc.behavior is None else sessions.demos[exc.behavior][0]
@@ -162,7 +153,7 @@ def learn_contexts(
         )
         for context in learner.contexts_.values()
     ]
-    return sessions.params, contexts, sessions.demos
+    return sessions.params, contexts, sessions.demos, summaries
 
 
 @dataclass
@@ -184,6 +175,7 @@ def learn_network(
     tags_path: str | Path | None = None,
     replace: bool = False,
     psl_rate: float | None = None,
+    jobs: int = 1,
 ) -> LearnResult:
     """Learn contexts from sessions and write them to ``out``.
 
@@ -209,15 +201,26 @@ def learn_network(
             raise SemnetError(
                 "exists with a different ontology; use --replace to overwrite it or another --out", out_path
             )
-    params, contexts, demos_by_behavior = learn_contexts(ontology, history, demos, settings, overrides)
+    if jobs < 1:
+        raise SemnetError(f"--jobs must be at least 1, got {jobs}")
+    bad = settings.problems()
+    if bad:
+        raise SemnetError(bad[0])
+    first = check_sessions(ontology, history, demos, overrides or {})
+    base = existing if existing is not None else Network(ontology, first.params)
+    low_settings, _current = network_settings(base, psl_rate)
+    params, contexts, demos_by_behavior, summaries = learn_contexts(
+        ontology, history, demos, settings, overrides, jobs, low_settings
+    )
     warnings: list[str] = []
     if existing is not None and existing.params != params:
         raise SemnetError(
             "exists with other activation parameters; use --replace to overwrite it or another --out", out_path
         )
-    base = existing if existing is not None else Network(ontology, params)
     warnings += [f"replaced the existing context '{c.name}' in {out_path}" for c in contexts if c.name in base.contexts]
-    trained = train_low_level(base.with_contexts(contexts), contexts, demos_by_behavior, history, psl_rate)
+    trained = train_low_level(
+        base.with_contexts(contexts), contexts, demos_by_behavior, history, psl_rate, summaries=summaries, jobs=jobs
+    )
     contexts = [dataclasses.replace(context, psl=trained.psl[context.name]) for context in contexts]
     network = base.with_contexts(contexts, low_level=trained.low_level)
     network.save(out_path)

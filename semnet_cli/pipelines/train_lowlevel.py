@@ -17,24 +17,29 @@ given: :func:`train_low_level` returns the network's new ``low_level`` block and
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from itertools import takewhile
 from pathlib import Path
 from typing import Any
 
-from semnet_cli.core.context import Context, ContextRecognizer
+from semnet_cli.core.context import Context
 from semnet_cli.core.network import Network
 from semnet_cli.core.ontology import Ontology
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.mcap_log import read_messages, summarize
-from semnet_cli.io.topics import CMD_TOPIC, RAW_TOPICS
+from semnet_cli.io.mcap_log import read_messages
+from semnet_cli.io.topics import RAW_TOPICS
 from semnet_cli.lowlevel.coding import PERCEPT_CODING, SECTOR_CODING, EventCoding
-from semnet_cli.lowlevel.events import Event, drop_repeats, trim_idle
+from semnet_cli.lowlevel.events import Event, EventRun, drop_repeats
 from semnet_cli.lowlevel.model import DEFAULT_RATE, LowLevelModel, LowLevelSettings, check_rate
 from semnet_cli.lowlevel.sampler import events_from_messages
-from semnet_cli.pipelines.inputs import InputRun
-from semnet_cli.pipelines.stream import RunStats, activation_stream
+from semnet_cli.pipelines.summaries import (
+    SessionSummary,
+    SessionTask,
+    events_before_contexts,
+    has_commands,
+    run_tasks,
+    summarise_session,
+)
 
 #: The ontology classes whose tags are rooms and fixed landmarks for :func:`ontology_coding`.
 ROOM_CLASS, FIXED_CLASS = "place", "furniture"
@@ -80,11 +85,6 @@ def ontology_coding(ontology: Ontology) -> EventCoding:
     return replace(PERCEPT_CODING, room_tags=tuple(rooms), fixed_tags=tuple(fixed))
 
 
-def has_commands(path: str) -> bool:
-    """Whether a session log holds a ``/cmd`` message (without one it cannot train PSL)."""
-    return any(t.topic == CMD_TOPIC and t.count > 0 for t in summarize(path).topics)
-
-
 def events_from_log(path: str | Path, rate_hz: float, coding: EventCoding) -> list[Event]:
     """The events of a (raw or session) MCAP log, sampled from its raw topics.
 
@@ -125,60 +125,41 @@ def train_low_level(
     by_behavior: dict[str, list[str]],
     history: Sequence[str] | None = None,
     rate: float | None = None,
+    summaries: Mapping[str, SessionSummary] | None = None,
+    jobs: int = 1,
 ) -> TrainedLowLevel:
     """Train the PSL library of each of ``contexts`` (newly learned, already in ``network``)
     from its demonstration sessions (``by_behavior``: behaviour -> session paths), and the
     normal-state library from the history sessions, at the low-level rate. Returns the new
-    blocks and the warnings; neither the network nor the contexts are changed."""
+    blocks and the warnings; neither the network nor the contexts are changed.
+
+    The sessions' events come from their summaries (:mod:`semnet_cli.pipelines.summaries`:
+    ``summaries``, when ``learn`` has them already, else computed here in ``jobs``
+    processes), and PSL trains on them in session order, streaming."""
     warnings: list[str] = []
     settings, current = network_settings(network, rate)
-    demonstrations: dict[str, list[list[Event]]] = {}
+    history = list(history or [])
+    demo_paths = [p for c in contexts for p in by_behavior.get(c.name, [])]
+    summaries = dict(summaries or {})
+    missing = [p for p in history + demo_paths if p not in summaries]
+    if missing:
+        trims = set(demo_paths)
+        tasks = [SessionTask(p, network.params, False, settings, trim=p in trims, activation=False) for p in missing]
+        summaries.update(zip(missing, run_tasks(summarise_session, tasks, jobs, ontology=network.ontology)))
+    demonstrations: dict[str, list[EventRun]] = {}
     for context in contexts:
-        usable = [p for p in by_behavior.get(context.name, []) if has_commands(p)]
-        if not usable:
+        runs = [run for p in by_behavior.get(context.name, []) if (run := summaries[p].events) is not None]
+        if not runs:
             warnings.append(f"context '{context.name}': its demonstrations hold no /cmd, so it has no PSL library")
             continue
-        demonstrations[context.name] = [
-            trim_idle(session_events(p, settings.rate, settings.coding, settings.events)) for p in usable
-        ]
-    usable_history = [p for p in (history or []) if has_commands(p)]
-    normal = [session_events(p, settings.rate, settings.coding, settings.events) for p in usable_history]
-    if usable_history and settings.attend:
-        demos = [p for ps in by_behavior.values() for p in ps if has_commands(p)]
-        normal += before_contexts(network, demos, settings)
+        demonstrations[context.name] = runs
+    normal = [run for p in history if (run := summaries[p].events) is not None]
+    if normal and settings.attend:
+        demos = sorted(p for ps in by_behavior.values() for p in ps if has_commands(p))
+        before = run_tasks(events_before_contexts, [(p, settings) for p in demos], jobs, network=network)
+        normal += [run for run in before if run is not None and len(run)]
     model = LowLevelModel.fit(settings, demonstrations, normal)
     if model.normal is None and current is not None:
         model = replace(model, normal=current.normal)  # no new normal-state library: the network keeps its own
     blocks = model.to_dict()
     return TrainedLowLevel(blocks["low_level"], {c.name: blocks["psl"].get(c.name) for c in contexts}, warnings)
-
-
-def before_contexts(network: Network, demos: list[str], settings: LowLevelSettings) -> list[list[Event]]:
-    """The part of each demonstration before any context of the network was a candidate.
-
-    The tutor was then acting in what the robot would see as the normal state (no context
-    triggered yet: for the demo, approaching an object whose tag has just been read), so
-    these events train the normal-state library beside the history sessions. Activation
-    runs over the session as ``perform`` runs it (:func:`semnet_cli.pipelines.stream.activation_stream`,
-    equation 6 through the network's recognizer); the session is read twice, streaming,
-    rather than held in memory."""
-    recognizer = network.recognizer()
-    out = []
-    for path in sorted(demos):
-        start = _first_candidate_ns(network, recognizer, path)
-        if start is None:
-            continue
-        prefix = takewhile(lambda m: m.t_ns < start, read_messages(path, RAW_TOPICS))
-        events = events_from_messages(prefix, settings.rate, settings.coding)
-        if events:
-            out.append(drop_repeats(events) if settings.changes_only else events)
-    return out
-
-
-def _first_candidate_ns(network: Network, recognizer: ContextRecognizer, path: str) -> int | None:
-    """The time of a session's first sample in which some context is a candidate, or None."""
-    run = InputRun(path, read_messages(path, RAW_TOPICS))
-    for item in activation_stream(network.ontology, network.params, [run], RunStats()):
-        if any(state.candidate for state in recognizer.evaluate(item.dense)):
-            return item.sample.t_ns
-    return None

@@ -1,0 +1,214 @@
+"""Per-session summaries for ``learn`` (docs/performance.md, "Session summaries"): what a
+worker process computes from one session log, and how the summaries merge.
+
+A :class:`SessionSummary` holds everything ``learn`` needs of one session:
+
+* the statistics of its activation samples (:class:`semnet_cli.core.statistics.ActivationStats`),
+  which merge exactly (Chan's update, docs/model.md §5): a phase (the history, or one
+  behaviour's demonstrations) is the merge of its sessions' statistics in the order given;
+* its low-level events, as PSL trains on them (docs/model.md §7: sampled at the low-level
+  rate, one per change, a demonstration without its idle end), held compactly
+  (:class:`semnet_cli.lowlevel.events.EventRun`). PSL itself is trained in one process, in
+  session order: its hypotheses depend on the order of its training events.
+
+``learn --jobs N`` computes the summaries in N processes and merges them in session order;
+``--jobs 1`` computes the same summaries one after the other, so both write the same bytes.
+The same function (:func:`summarise_session`) is what a cluster would run per log.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from itertools import takewhile
+from typing import Any, TypeVar
+
+import numpy as np
+
+from semnet_cli.core.activation import SparseActivation
+from semnet_cli.core.network import Network
+from semnet_cli.core.ontology import Ontology
+from semnet_cli.core.parameters import ActivationParams
+from semnet_cli.core.statistics import ActivationStats, PhaseAccumulator
+from semnet_cli.errors import SemnetError
+from semnet_cli.io.mcap_log import read_messages, summarize
+from semnet_cli.io.topics import ACTIVATION_TOPIC, CMD_TOPIC, RAW_TOPICS
+from semnet_cli.lowlevel.events import EventRun, iter_changes, iter_trim_idle
+from semnet_cli.lowlevel.model import LowLevelSettings
+from semnet_cli.lowlevel.sampler import iter_events
+from semnet_cli.pipelines.inputs import InputRun
+from semnet_cli.pipelines.stream import RunStats, activation_stream
+
+SUMMARY_VERSION = 1
+
+
+@dataclass(frozen=True)
+class SessionTask:
+    """What to summarise of one session: its activation statistics always, its low-level
+    events when ``low_level`` is given (trimmed of its idle end when ``trim``)."""
+
+    path: str
+    params: ActivationParams
+    recompute: bool  #: re-derive activation from the raw topics (parameters overridden)
+    low_level: LowLevelSettings | None = None
+    trim: bool = False
+    activation: bool = True  #: whether to read its activation at all
+
+
+@dataclass(frozen=True)
+class SessionSummary:
+    """One session, summarised (module docstring); ``events`` is None when the session
+    holds no ``/cmd`` (it cannot train PSL) or its events were not asked for."""
+
+    path: str
+    activation: ActivationStats
+    commands: bool
+    events: EventRun | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain JSON data, exactly as it reads back (:meth:`from_dict`)."""
+        from semnet_cli.lowlevel.psl_format import event_to_json
+
+        events = None
+        if self.events is not None:
+            events = {
+                "codebook": [event_to_json(e) for e in self.events.codebook],
+                "ids": self.events.ids.tolist(),
+            }
+        return {
+            "version": SUMMARY_VERSION,
+            "path": self.path,
+            "activation": self.activation.to_dict(),
+            "commands": self.commands,
+            "events": events,
+        }
+
+    @staticmethod
+    def from_dict(data: dict[str, Any]) -> SessionSummary:
+        from semnet_cli.lowlevel.psl_format import as_event, event_from_json
+
+        events = data.get("events")
+        run = None
+        if events is not None:
+            codebook = tuple(as_event(event_from_json(e), SemnetError) for e in events["codebook"])
+            run = EventRun(codebook, np.array(events["ids"], dtype=np.int32))
+        return SessionSummary(data["path"], ActivationStats.from_dict(data["activation"]), bool(data["commands"]), run)
+
+
+def merge_activation(summaries: Iterable[SessionSummary], size: int) -> ActivationStats:
+    """A phase's statistics: its sessions' merged in order (exact: Chan's update)."""
+    out = ActivationStats.empty(size)
+    for summary in summaries:
+        out = out.merge(summary.activation)
+    return out
+
+
+def has_commands(path: str) -> bool:
+    """Whether a session log holds a ``/cmd`` message (without one it cannot train PSL)."""
+    return any(t.topic == CMD_TOPIC and t.count > 0 for t in summarize(path).topics)
+
+
+def session_activations(
+    ontology: Ontology, path: str, params: ActivationParams, recompute: bool
+) -> Iterator[SparseActivation]:
+    """A session's per-sample activations: as recorded, or re-derived from its raw topics."""
+    if recompute:
+        run = InputRun(path, read_messages(path, RAW_TOPICS))
+        for item in activation_stream(ontology, params, [run], RunStats()):
+            yield item.activation
+        return
+    index = ontology.index
+    for message in read_messages(path, [ACTIVATION_TOPIC]):
+        msg = message.msg
+        try:
+            positions = np.array([index[n] for n in msg["nodes"]], dtype=np.int64)
+            values = np.array(msg["values"], dtype=np.float64)
+        except (KeyError, TypeError, ValueError) as exc:
+            raise SemnetError(f"{ACTIVATION_TOPIC} sample {msg.get('sample')}: bad message ({exc})", path) from None
+        if len(positions) != len(values):
+            raise SemnetError(f"{ACTIVATION_TOPIC} sample {msg.get('sample')}: nodes and values differ in length", path)
+        order = np.argsort(positions, kind="stable")
+        yield SparseActivation(positions[order], values[order])
+
+
+def session_events(path: str, settings: LowLevelSettings, trim: bool = False) -> Iterator[Any]:
+    """A session's low-level events as PSL trains on them, streamed from its raw topics."""
+    events = iter_events(read_messages(path, RAW_TOPICS), settings.rate, settings.coding)
+    if settings.changes_only:
+        events = iter_changes(events)
+    return iter_trim_idle(events) if trim else events
+
+
+# --------------------------------------------------------------------- the workers' side
+
+_ONTOLOGY: Ontology | None = None
+_NETWORK: Network | None = None
+
+
+def _set_context(ontology: Ontology | None, network: Network | None) -> None:
+    global _ONTOLOGY, _NETWORK
+    _ONTOLOGY, _NETWORK = ontology, network
+
+
+def summarise_session(task: SessionTask) -> SessionSummary:
+    """Summarise one session (the ontology is the worker's, set when it started)."""
+    assert _ONTOLOGY is not None
+    accumulator = PhaseAccumulator(_ONTOLOGY.size)
+    if task.activation:
+        for sample in session_activations(_ONTOLOGY, task.path, task.params, task.recompute):
+            accumulator.add(sample)
+    commands = has_commands(task.path)
+    events = None
+    if task.low_level is not None and commands:
+        events = EventRun.of(session_events(task.path, task.low_level, task.trim))
+    return SessionSummary(task.path, accumulator.stats(), commands, events)
+
+
+def events_before_contexts(task: tuple[str, LowLevelSettings]) -> EventRun | None:
+    """The events of a demonstration before any context of the worker's network was a
+    candidate (None when one never was): the session is read twice, streaming."""
+    assert _NETWORK is not None
+    path, settings = task
+    network = _NETWORK
+    recognizer = network.recognizer()
+    start = None
+    run = InputRun(path, read_messages(path, RAW_TOPICS))
+    for item in activation_stream(network.ontology, network.params, [run], RunStats()):
+        if any(state.candidate for state in recognizer.evaluate(item.dense)):
+            start = item.sample.t_ns
+            break
+    if start is None:
+        return None
+    prefix = takewhile(lambda m: m.t_ns < start, read_messages(path, RAW_TOPICS))
+    events = iter_events(prefix, settings.rate, settings.coding)
+    return EventRun.of(iter_changes(events) if settings.changes_only else events)
+
+
+T = TypeVar("T")
+R = TypeVar("R")
+
+
+def run_tasks(
+    fn: Callable[[T], R],
+    tasks: Sequence[T],
+    jobs: int,
+    ontology: Ontology | None = None,
+    network: Network | None = None,
+) -> list[R]:
+    """``fn`` over the tasks, in order: in this process (``jobs`` 1, or one task), or in
+    up to ``jobs`` worker processes that each know the ontology and network."""
+    if jobs <= 1 or len(tasks) <= 1:
+        saved = (_ONTOLOGY, _NETWORK)
+        _set_context(ontology, network)
+        try:
+            return [fn(task) for task in tasks]
+        finally:
+            _set_context(*saved)
+    methods = multiprocessing.get_all_start_methods()
+    context = multiprocessing.get_context("fork" if "fork" in methods else None)
+    with ProcessPoolExecutor(
+        max_workers=min(jobs, len(tasks)), mp_context=context, initializer=_set_context, initargs=(ontology, network)
+    ) as pool:
+        return list(pool.map(fn, tasks))
