@@ -160,3 +160,26 @@ def test_apartment_engine_equals_the_reference_over_a_long_schedule() -> None:
         stimulus = np.round(rng.random(len(sources)), 1)
         got, want = engine.step(sources, stimulus), ref.step(sources, stimulus)
         assert np.array_equal(got.index, want.index) and np.array_equal(got.values, want.values)
+
+
+def ref_from_edges(n, src, dst, weight):
+    order = np.lexsort((dst, src))
+    src, dst, weight = src[order], dst[order], weight[order]
+    out_weight = np.bincount(src, weights=weight, minlength=n)
+    share = weight / out_weight[src] if len(src) else weight
+    return dst, share, out_weight
+
+
+@settings(max_examples=100, deadline=None)
+@given(
+    st.integers(1, 30), st.lists(st.tuples(st.integers(0, 29), st.integers(0, 29), st.floats(0.1, 5.0)), max_size=80)
+)
+def test_graph_build_orders_edges_as_a_stable_sort_does(n, edges) -> None:
+    edges = [(a % n, b % n, w) for a, b, w in edges]
+    edges += [(a, b, w * 1.37 + 0.01) for a, b, w in edges]  # every pair twice, with other weights: ties
+    src = np.array([e[0] for e in edges], dtype=np.int64)
+    dst = np.array([e[1] for e in edges], dtype=np.int64)
+    weight = np.array([e[2] for e in edges], dtype=np.float64)
+    graph = PassingGraph.from_edges(n, src, dst, weight)
+    want_dst, want_share, _ = ref_from_edges(n, src, dst, weight)
+    assert np.array_equal(graph.targets, want_dst) and np.array_equal(graph.share, want_share)

@@ -13,16 +13,18 @@ from __future__ import annotations
 import hashlib
 import json
 import re
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
+from itertools import repeat
 from pathlib import Path
-from typing import Any
+from typing import Any, overload
 
 import numpy as np
 
 from semnet_cli.core.parameters import PARAMETER_TYPES, ActivationParams, coerce_parameter
 from semnet_cli.errors import ProblemList, SemnetError
-from semnet_cli.io.yamlfile import YamlDocument, load_yaml
+from semnet_cli.io.yamlfile import YamlDocument, load_yaml, no_gc
 
 FORMAT_VERSION = 1
 NODE_ID = re.compile(r"^[a-z][a-z0-9_]*$")
@@ -52,6 +54,38 @@ class Link:
         return out
 
 
+class LinkTable(Sequence[Link]):
+    """The links of a large ontology held as columns (end names, end positions, types),
+    all of the short form ``[a, b, type]`` (weight 1, undirected): what loading checked in
+    a few array operations (:func:`_bulk_links`). It reads as a sequence of :class:`Link`;
+    the graph and the digest read its columns directly (docs/performance.md)."""
+
+    def __init__(self, a: list[str], b: list[str], types: list[str], ia: np.ndarray, ib: np.ndarray) -> None:
+        self.a, self.b, self.types, self.ia, self.ib = a, b, types, ia, ib
+
+    def __len__(self) -> int:
+        return len(self.a)
+
+    @overload
+    def __getitem__(self, i: int) -> Link: ...
+
+    @overload
+    def __getitem__(self, i: slice) -> list[Link]: ...
+
+    def __getitem__(self, i: int | slice) -> Link | list[Link]:
+        if isinstance(i, slice):
+            return [Link(a, b, t) for a, b, t in zip(self.a[i], self.b[i], self.types[i])]
+        return Link(self.a[i], self.b[i], self.types[i])
+
+    def __iter__(self) -> Iterator[Link]:
+        return (Link(a, b, t) for a, b, t in zip(self.a, self.b, self.types))
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Sequence) and len(other) == len(self) and all(x == y for x, y in zip(self, other))
+
+    __hash__ = None  # type: ignore[assignment]
+
+
 @dataclass
 class Ontology:
     """A validated ontology. Node order is the file's order; arrays index nodes by position."""
@@ -61,7 +95,7 @@ class Ontology:
     labels: list[str]
     node_energy: dict[str, int]
     defaults: dict[str, Any]
-    links: list[Link]
+    links: Sequence[Link]
     tags: dict[str, tuple[str, ...]]
     source: str = "<memory>"
     descriptions: dict[str, str] = field(default_factory=dict)
@@ -106,7 +140,11 @@ class Ontology:
             "name": self.name,
             "defaults": dict(self.defaults),
             "nodes": nodes,
-            "links": [link.to_yaml() for link in self.links],
+            "links": (
+                [[a, b, t] for a, b, t in zip(self.links.a, self.links.b, self.links.types)]
+                if isinstance(self.links, LinkTable)
+                else [link.to_yaml() for link in self.links]
+            ),
             "tags": {tag: list(nodes_) for tag, nodes_ in self.tags.items()},
         }
 
@@ -134,6 +172,10 @@ class PassingGraph:
     @staticmethod
     def build(ontology: Ontology) -> PassingGraph:
         n = ontology.size
+        links = ontology.links
+        if isinstance(links, LinkTable):  # weight 1, undirected: both directions of every link
+            ends = np.concatenate([links.ia, links.ib]), np.concatenate([links.ib, links.ia])
+            return PassingGraph.from_edges(n, ends[0], ends[1], np.ones(2 * len(links)))
         index = ontology.index
         src: list[int] = []
         dst: list[int] = []
@@ -153,8 +195,22 @@ class PassingGraph:
 
     @staticmethod
     def from_edges(n: int, src: np.ndarray, dst: np.ndarray, weight: np.ndarray) -> PassingGraph:
-        """Build from arrays of passing edges (each undirected link given in both directions)."""
-        order = np.lexsort((dst, src))
+        """Build from arrays of passing edges (each undirected link given in both directions).
+
+        Edges are ordered by (source, target), equal pairs in their given order (so each
+        node's out-weight W_u sums its edges in one fixed order): one integer sort of the
+        combined key, then only the runs of equal keys put back in their given order; a
+        stable sort of all edges would cost twice as much (docs/performance.md).
+        """
+        src, dst = np.asarray(src, dtype=np.int64), np.asarray(dst, dtype=np.int64)
+        weight = np.asarray(weight, dtype=np.float64)
+        key = src * max(n, 1) + dst
+        order = np.argsort(key)
+        sorted_key = key[order]
+        tied = np.flatnonzero(sorted_key[1:] == sorted_key[:-1])
+        if len(tied):  # runs of equal (source, target): their given order, as a stable sort keeps it
+            runs = np.unique(np.concatenate([tied, tied + 1]))
+            order[runs] = order[runs][np.lexsort((order[runs], sorted_key[runs]))]
         src, dst, weight = src[order], dst[order], weight[order]
         out_weight = np.bincount(src, weights=weight, minlength=n)
         share = weight / out_weight[src] if len(src) else weight
@@ -162,9 +218,7 @@ class PassingGraph:
         np.cumsum(np.bincount(src, minlength=n), out=indptr[1:])
         max_share = np.zeros(n, dtype=np.float64)
         np.maximum.at(max_share, src, share)
-        return PassingGraph(
-            indptr=indptr, targets=dst.astype(np.int64), share=share.astype(np.float64), max_share=max_share
-        )
+        return PassingGraph(indptr=indptr, targets=dst, share=share, max_share=max_share)
 
     def degree(self, node: int) -> int:
         return int(self.indptr[node + 1] - self.indptr[node])
@@ -223,13 +277,12 @@ def _parse_nodes(
         problems.add(doc.line(*where), "'nodes' must be a non-empty mapping of node id -> attributes")
         return node_ids, labels, energy, descriptions
     for node, attrs in raw.items():
-        line = doc.line(*where, node)
         if not isinstance(node, str) or not NODE_ID.match(node):
-            problems.add(line, f"node id {node!r} is not lower_snake_case")
+            problems.add(doc.line(*where, node), f"node id {node!r} is not lower_snake_case")
             continue
         attrs = {} if attrs is None else attrs
         if not isinstance(attrs, dict):
-            problems.add(line, f"node {node!r}: attributes must be a mapping like {{label: Box}}")
+            problems.add(doc.line(*where, node), f"node {node!r}: attributes must be a mapping like {{label: Box}}")
             continue
         for key in sorted(set(attrs) - NODE_KEYS, key=str):
             problems.add(
@@ -305,7 +358,26 @@ def _parse_link(doc: YamlDocument, item: Any, where: tuple[Any, ...], problems: 
     return None if errors else Link(a, b, link_type, float(weight), directed)
 
 
-def _parse_links(doc: YamlDocument, raw: Any, known: set[str], problems: ProblemList) -> list[Link]:
+def _bulk_links(doc: YamlDocument, raw: Any, node_ids: list[str]) -> LinkTable | None:
+    """The links of a bulk ``links:`` block (read by the YAML fast path) checked as arrays:
+    every end a known node, no self link, no pair twice. None when any check fails: the
+    per-link checks then report every problem with its line."""
+    bulk = doc.blocks.get("links")
+    if bulk is None or raw is not doc.data.get("links"):
+        return None
+    a, b, types = bulk.columns
+    index = {node: i for i, node in enumerate(node_ids)}
+    ia = np.fromiter(map(index.get, a, repeat(-1)), dtype=np.int64, count=len(a))
+    ib = np.fromiter(map(index.get, b, repeat(-1)), dtype=np.int64, count=len(b))
+    if (ia < 0).any() or (ib < 0).any() or (ia == ib).any():
+        return None
+    pair = np.minimum(ia, ib) * len(node_ids) + np.maximum(ia, ib)
+    if len(np.unique(pair)) != len(pair):
+        return None
+    return LinkTable(a, b, [t or DEFAULT_LINK_TYPE for t in types], ia, ib)
+
+
+def _parse_links(doc: YamlDocument, raw: Any, known: set[str], problems: ProblemList) -> Sequence[Link]:
     if raw is None:
         return []
     if not isinstance(raw, list):
@@ -390,7 +462,8 @@ def ontology_from_document(doc: YamlDocument, prefix: tuple[Any, ...] = ()) -> O
     node_ids, labels, energy, descriptions = _parse_nodes(doc, data.get("nodes"), problems, (*prefix, "nodes"))
     known = set(node_ids)
     sub = _Prefixed(doc, prefix)
-    links = _parse_links(sub, data.get("links"), known, problems)
+    bulk = _bulk_links(doc, data.get("links"), node_ids) if not prefix and not problems.problems else None
+    links = bulk if bulk is not None else _parse_links(sub, data.get("links"), known, problems)
     tags = parse_tags(sub, data.get("tags"), known, problems)
     problems.raise_if_any()
     return Ontology(
@@ -410,7 +483,7 @@ class _Prefixed(YamlDocument):
     """A view of a document whose key paths start below ``prefix`` (for embedded ontologies)."""
 
     def __init__(self, doc: YamlDocument, prefix: tuple[Any, ...]) -> None:
-        super().__init__(path=doc.path, data=doc.data, lines=doc.lines, duplicates=doc.duplicates)
+        super().__init__(path=doc.path, data=doc.data, lines=doc.lines, duplicates=doc.duplicates, blocks=doc.blocks)
         self._prefix = prefix
 
     def line(self, *keys: Any) -> int | None:
@@ -433,6 +506,11 @@ def load_tag_file(path: str | Path, ontology: Ontology) -> dict[str, tuple[str, 
 
 def load_ontology(path: str | Path, tags_path: str | Path | None = None) -> Ontology:
     """Load and validate an ontology file; ``tags_path`` adds (and overrides) tags."""
+    with no_gc():
+        return _load_ontology(path, tags_path)
+
+
+def _load_ontology(path: str | Path, tags_path: str | Path | None) -> Ontology:
     doc = load_yaml(path)
     if isinstance(doc.data, dict) and doc.data.get("kind") == "network":
         raise SemnetError("this is a network file, not an ontology (give it to --network)", doc.path, doc.line("kind"))

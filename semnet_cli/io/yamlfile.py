@@ -7,8 +7,11 @@ and list item, and reports duplicate mapping keys (which PyYAML would silently m
 
 from __future__ import annotations
 
+import gc
 import math
 import re
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -31,14 +34,44 @@ class YamlDocument:
     data: Any
     lines: dict[YamlPath, int] = field(default_factory=dict)
     duplicates: list[tuple[YamlPath, int]] = field(default_factory=list)
+    #: the bulk blocks read by the fast path (:func:`_fast_blocks`): their lines, found only
+    #: when an error needs one, and their columns (``links``: the ends and types as lists)
+    blocks: dict[str, BulkBlock] = field(default_factory=dict)
 
     def line(self, *keys: Any) -> int | None:
         """Line of the deepest known prefix of ``keys`` (so a bad value points near itself)."""
         for end in range(len(keys), -1, -1):
-            found = self.lines.get(tuple(keys[:end]))
+            prefix = tuple(keys[:end])
+            found = self.lines.get(prefix)
+            if found is None and end == 2 and prefix[0] in self.blocks:
+                found = self.blocks[prefix[0]].line(prefix[1])
             if found is not None:
                 return found
         return None
+
+
+class BulkBlock:
+    """A ``links:`` or ``nodes:`` block read by the fast path: the line of each item or
+    key is looked up in the block's text only when asked (an error message needs it), so
+    loading a large ontology builds no per-item line table."""
+
+    def __init__(self, name: str, block: list[str], first_line: int, columns: tuple[list[str], ...]) -> None:
+        self.name = name
+        self.columns = columns
+        self._block = block
+        self._first = first_line
+        self._index: dict[Any, int] | None = None
+
+    def line(self, key: Any) -> int | None:
+        if self._index is None:
+            numbers = [self._first + k for k, text in enumerate(self._block) if text.strip()]
+            if self.name == "links":
+                self._index = dict(enumerate(numbers))
+            else:
+                self._index = {}
+                for number, node in zip(numbers, self.columns[0]):
+                    self._index.setdefault(node, number)
+        return self._index.get(key)
 
 
 def _walk(node: yaml.Node, prefix: YamlPath, doc: YamlDocument) -> None:
@@ -72,6 +105,8 @@ _STR_TAG = "tag:yaml.org,2002:str"
 
 def _plain_strings(tokens: set[str]) -> bool:
     """Whether YAML reads every token as a plain string (not a bool, null, number, ...)."""
+    sure = _SURE_STRING.fullmatch
+    tokens = {t for t in tokens if not sure(t) or t.lower() in _YAML_WORDS}  # the rest: ask the resolver
     resolve = yaml.SafeLoader.resolve
     loader = yaml.SafeLoader("")
     try:
@@ -83,7 +118,16 @@ def _plain_strings(tokens: set[str]) -> bool:
         loader.dispose()
 
 
-def _fast_blocks(text: str) -> tuple[str, dict[str, tuple[Any, dict[YamlPath, int], list[tuple[YamlPath, int]]]]]:
+#: The same shapes, matched over a whole block at once.
+_LINK_LINES = re.compile(_LINK_LINE.pattern, re.M)
+_NODE_LINES = re.compile(_NODE_LINE.pattern, re.M)
+#: Plain scalars that YAML reads as strings for certain: a letter or ``_`` first, then
+#: letters, digits, ``_``, ``.``, ``-`` (and no bool or null word, checked apart).
+_SURE_STRING = re.compile(r"[A-Za-z_][A-Za-z0-9_.-]*")
+_YAML_WORDS = {"yes", "no", "true", "false", "on", "off", "null", "y", "n"}
+
+
+def _fast_blocks(text: str) -> tuple[str, dict[str, tuple[Any, BulkBlock]]]:
     """Parse the bulk ``links:`` / ``nodes:`` blocks of a large ontology without PyYAML.
 
     A block is taken only when every one of its lines has the canonical shape above and
@@ -92,7 +136,7 @@ def _fast_blocks(text: str) -> tuple[str, dict[str, tuple[Any, dict[YamlPath, in
     parse the rest. Anything else is left to the safe loader untouched.
     """
     lines = text.split("\n")
-    taken: dict[str, tuple[Any, dict[YamlPath, int], list[tuple[YamlPath, int]]]] = {}
+    taken: dict[str, tuple[Any, BulkBlock]] = {}
     i = 0
     while i < len(lines):
         key = lines[i].rstrip()
@@ -102,8 +146,7 @@ def _fast_blocks(text: str) -> tuple[str, dict[str, tuple[Any, dict[YamlPath, in
         j = i + 1
         while j < len(lines) and (lines[j].startswith("  ") or not lines[j].strip()):
             j += 1
-        block = [ln for ln in lines[i + 1 : j]]
-        parsed = _parse_block(key[:-1], block, i + 2)
+        parsed = _parse_block(key[:-1], lines[i + 1 : j], i + 2)
         if parsed is not None and key[:-1] not in taken:
             taken[key[:-1]] = parsed
             lines[i] = key + " " + ("[]" if key == "links:" else "{}")
@@ -113,39 +156,42 @@ def _fast_blocks(text: str) -> tuple[str, dict[str, tuple[Any, dict[YamlPath, in
     return "\n".join(lines), taken
 
 
-_Block = tuple[Any, dict[YamlPath, int], list[tuple[YamlPath, int]]]
-
-
-def _parse_block(name: str, block: list[str], first_line: int) -> _Block | None:
-    pattern = _LINK_LINE if name == "links" else _NODE_LINE
-    matches = []
-    tokens: set[str] = set()
-    for offset, line in enumerate(block):
-        if not line.strip():
-            continue
-        m = pattern.match(line)
-        if m is None:
-            return None
-        matches.append((first_line + offset, m.groups()))
-        tokens.update(g for g in m.groups() if g is not None)
-    if len(matches) < 1000 or not _plain_strings(tokens):
-        return None  # small blocks: the safe loader is fast enough and reports everything itself
-    lines: dict[YamlPath, int] = {}
-    duplicates: list[tuple[YamlPath, int]] = []
+def _parse_block(name: str, block: list[str], first_line: int) -> tuple[Any, BulkBlock] | None:
+    """One bulk block in a few whole-block operations: a multi-line regex finds every item,
+    and the block is taken only when it found one per non-blank line."""
+    text = "\n".join(block)
+    items = (_LINK_LINES if name == "links" else _NODE_LINES).findall(text)
+    filled = len(block) - block.count("")  # (lines of spaces alone, rare, are counted exactly below)
+    if len(items) < 1000 or (len(items) != filled and len(items) != sum(1 for line in block if line.strip())):
+        return None  # small blocks, or a line of another shape: the safe loader reads them and reports everything
+    columns = tuple(list(column) for column in zip(*items))
+    tokens = set(columns[0]).union(*columns[1:])
+    tokens.discard("")
+    if not _plain_strings(tokens):
+        return None
     if name == "links":
-        data: Any = []
-        for index, (line_no, (a, b, link_type)) in enumerate(matches):
-            data.append([a, b] if link_type is None else [a, b, link_type])
-            lines[(name, index)] = line_no
-        return data, lines, duplicates
+        a, b, types = columns
+        data: Any = [[x, y, t] if t else [x, y] for x, y, t in zip(a, b, types)]
+        return data, BulkBlock(name, block, first_line, (a, b, types))
+    nodes, labels = columns
     data = {}
-    for line_no, (node, label) in matches:
-        if node in data:
-            duplicates.append(((name, node), line_no))
-            continue
-        data[node] = {} if label is None else {"label": label}
-        lines[(name, node)] = line_no
-    return data, lines, duplicates
+    for node, label in zip(nodes, labels):
+        if node not in data:
+            data[node] = {"label": label} if label else {}
+    bulk = BulkBlock(name, block, first_line, (nodes, labels))
+    return data, bulk
+
+
+def _node_duplicates(bulk: BulkBlock) -> list[tuple[YamlPath, int]]:
+    """The repeated node ids of a nodes block, with their lines (as the safe loader's walk reports them)."""
+    seen: set[str] = set()
+    out: list[tuple[YamlPath, int]] = []
+    numbers = [bulk._first + k for k, text in enumerate(bulk._block) if text.strip()]
+    for number, node in zip(numbers, bulk.columns[0]):
+        if node in seen:
+            out.append((("nodes", node), number))
+        seen.add(node)
+    return out
 
 
 def parse_yaml(text: str, path: str = "<string>") -> YamlDocument:
@@ -153,11 +199,12 @@ def parse_yaml(text: str, path: str = "<string>") -> YamlDocument:
     text, fast = _fast_blocks(text) if len(text) > 200_000 else (text, {})
     doc = _parse_with_loader(text, path)
     if fast and isinstance(doc.data, dict):
-        for name, (data, lines, duplicates) in fast.items():
+        for name, (data, bulk) in fast.items():
             if doc.data.get(name) in ([], {}):
                 doc.data[name] = data
-                doc.lines.update(lines)
-                doc.duplicates.extend(duplicates)
+                doc.blocks[name] = bulk
+                if name == "nodes" and len(data) != len(bulk.columns[0]):
+                    doc.duplicates.extend(_node_duplicates(bulk))
     return doc
 
 
@@ -178,6 +225,20 @@ def _parse_with_loader(text: str, path: str) -> YamlDocument:
     if node is not None:
         _walk(node, (), doc)
     return doc
+
+
+@contextmanager
+def no_gc() -> Iterator[None]:
+    """The cyclic garbage collector paused: loading a large file makes millions of small
+    containers and no cycles, and the collector's passes over them (each one over all that
+    survived the last) cost more than the parse itself (docs/performance.md)."""
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
 
 
 def load_yaml(path: str | Path) -> YamlDocument:
