@@ -276,6 +276,10 @@ def _parse_nodes(
     if not isinstance(raw, dict) or not raw:
         problems.add(doc.line(*where), "'nodes' must be a non-empty mapping of node id -> attributes")
         return node_ids, labels, energy, descriptions
+    bulk = doc.blocks.get("nodes") if not where[:-1] else None
+    if bulk is not None and raw is doc.data.get("nodes") and all(map(NODE_ID.match, raw)):
+        # a bulk block (io/yamlfile.py): every node is {} or {label: words}, nothing else to check
+        return list(raw), [attrs.get("label", node) for node, attrs in raw.items()], energy, descriptions
     for node, attrs in raw.items():
         if not isinstance(node, str) or not NODE_ID.match(node):
             problems.add(doc.line(*where, node), f"node id {node!r} is not lower_snake_case")
@@ -371,8 +375,8 @@ def _bulk_links(doc: YamlDocument, raw: Any, node_ids: list[str]) -> LinkTable |
     ib = np.fromiter(map(index.get, b, repeat(-1)), dtype=np.int64, count=len(b))
     if (ia < 0).any() or (ib < 0).any() or (ia == ib).any():
         return None
-    pair = np.minimum(ia, ib) * len(node_ids) + np.maximum(ia, ib)
-    if len(np.unique(pair)) != len(pair):
+    pair = np.sort(np.minimum(ia, ib) * len(node_ids) + np.maximum(ia, ib))
+    if (pair[1:] == pair[:-1]).any():
         return None
     return LinkTable(a, b, [t or DEFAULT_LINK_TYPE for t in types], ia, ib)
 
