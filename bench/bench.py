@@ -1,73 +1,59 @@
-"""semnet benchmarks (``make bench``): speed and memory, measured, never asserted.
+"""semnet benchmarks (``make bench``): every figure of docs/performance.md, measured side by
+side in one run with its floor or its peer, and printed as ratios; never asserted.
 
-Prints: the activation step on the apartment and on a generated 100,000-node /
-500,000-link ontology (10 sources, energy 4), fresh and with unchanged sources, beside a
-plain networkx implementation of the same model; the ontology's load time; record, learn
-and perform throughput in samples/s on a 100,000-sample log through the real CLI; peak
-memory of record-history for 10^5 and 10^6 samples; and PSL's figures (bench_psl.py).
+1. Pipelines on a robot's raw log (bench/generate.py ``robot_raw_log``: 360-beam ``/scan``,
+   ``/cmd``, ``/pose`` at 10 Hz, ``/rfid`` at 5 Hz) of 10^6 messages: ``record-history
+   --rate 10``, ``learn`` (history + demonstration) and ``perform --json`` through the real
+   CLI, in messages/s beside the floor (the mcap library's reader in log-time order plus
+   the standard library's ``json.loads`` of every message of the same logs), and their
+   peak memory at 10^6 beside 10^5 messages.
+2. The activation step on random graphs (about 5 links a node): ``spread`` alone, ``step``
+   with fresh sources and with unchanged sources while the last ones decay, beside a
+   plain-Python dict/list version and a networkx version of the same model.
+3. Building the index of a 10^6-node / 5·10^6-link graph beside scipy's CSR build of the
+   same edges; loading (and indexing) the 10^5-node / 5·10^5-link YAML ontology.
+4. ``learn --jobs 2`` beside ``--jobs 1`` on 8 sessions (and whether the files are the same).
+5. PSL's figures (bench_psl.py) and the closed loop's (bench_closedloop.py).
 
-Run ``python bench/bench.py --quick`` to skip the 10^6-sample run.
+Each figure is the median of ``--repeat`` runs (default 3): the machine is shared. Run
+``python bench/bench.py --quick`` for 10^5-message logs, 10^5-node graphs and no PSL or
+closed-loop figures.
 """
 
 from __future__ import annotations
 
 import argparse
+import filecmp
+import json
 import os
 import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import networkx as nx
 import numpy as np
+import scipy.sparse as sp
+from mcap.reader import make_reader
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from generate import large_ontology_yaml, long_raw_log
+from generate import large_ontology_yaml, robot_raw_log
 
 from semnet_cli.core.activation import ActivationEngine, spread
-from semnet_cli.core.ontology import Ontology, load_ontology
+from semnet_cli.core.ontology import PassingGraph, load_ontology
+from semnet_cli.core.parameters import ActivationParams
 
 ROOT = Path(__file__).resolve().parent.parent
 SEMNET = str(Path(sys.executable).parent / "semnet")
+APARTMENT = str(ROOT / "ontologies" / "apartment.yaml")
+
+Row = list[str]
 
 
-def networkx_spread(graph: nx.DiGraph, sources: list[int], energy: int, min_act: float) -> dict[int, float]:
-    """docs/model.md §4 in plain networkx: per source, hop-bounded strongest paths, then summed."""
-    total: dict[int, float] = {}
-    for source in sources:
-        best = {source: 1.0}
-        frontier = {source: 1.0}
-        for _ in range(energy):
-            nxt: dict[int, float] = {}
-            for u, value in frontier.items():
-                out_weight = graph.nodes[u]["out_weight"]
-                for v, data in graph[u].items():
-                    candidate = value * data["weight"] / out_weight
-                    if candidate >= min_act and candidate > best.get(v, 0.0) and candidate > nxt.get(v, 0.0):
-                        nxt[v] = candidate
-            for v, value in nxt.items():
-                best[v] = value
-            frontier = nxt
-        for v, value in best.items():
-            total[v] = total.get(v, 0.0) + value
-    return total
-
-
-def to_networkx(ontology: Ontology) -> nx.DiGraph:
-    graph = nx.DiGraph()
-    graph.add_nodes_from(range(ontology.size))
-    index = ontology.index
-    for link in ontology.links:
-        graph.add_edge(index[link.a], index[link.b], weight=link.weight)
-        if not link.directed:
-            graph.add_edge(index[link.b], index[link.a], weight=link.weight)
-    for u in graph.nodes:
-        graph.nodes[u]["out_weight"] = sum(d["weight"] for d in graph[u].values())
-    return graph
-
-
-def timeit(fn, repeat: int) -> float:
+def median(fn: Callable[[], Any], repeat: int) -> float:
     """Median seconds of ``repeat`` calls."""
     times = []
     for _ in range(repeat):
@@ -77,41 +63,6 @@ def timeit(fn, repeat: int) -> float:
     return float(np.median(times))
 
 
-def bench_step(name: str, ontology: Ontology, n_sources: int, rows: list[tuple[str, str]]) -> None:
-    rng = np.random.default_rng(1)
-    params = ontology.params(energy=4)
-    engine = ActivationEngine(ontology, params)
-    source_sets = [
-        np.sort(rng.choice(ontology.size, size=min(n_sources, ontology.size), replace=False)) for _ in range(50)
-    ]
-    ones = np.ones(len(source_sets[0]))
-    energies = np.full(len(ones), 4)
-    fresh = timeit(
-        lambda: [spread(engine.graph, s, ones, energies, params.min_activation) for s in source_sets], 5
-    ) / len(source_sets)
-    engine.step(source_sets[0], ones)
-    cached = timeit(lambda: engine.step(source_sets[0], ones), 200)
-    reached = len(spread(engine.graph, source_sets[0], ones, energies, params.min_activation).index)
-    graph = to_networkx(ontology)
-    reference = (
-        timeit(lambda: [networkx_spread(graph, s.tolist(), 4, params.min_activation) for s in source_sets[:10]], 3) / 10
-    )
-    check = networkx_spread(graph, source_sets[0].tolist(), 4, params.min_activation)
-    ours = spread(engine.graph, source_sets[0], ones, energies, params.min_activation)
-    agree = np.allclose(
-        ours.to_dense(ontology.size), [check.get(i, 0.0) for i in range(ontology.size)], rtol=1e-12, atol=1e-15
-    )
-    rows += [
-        (
-            f"{name}: fresh activation step ({len(ones)} sources, energy 4, {reached} nodes reached)",
-            f"{fresh * 1e3:.3f} ms",
-        ),
-        (f"{name}: step with unchanged sources", f"{cached * 1e3:.3f} ms"),
-        (f"{name}: same step in plain networkx", f"{reference * 1e3:.3f} ms"),
-        (f"{name}: semnet speed-up over networkx (fresh step)", f"{reference / fresh:.1f}x (results agree: {agree})"),
-    ]
-
-
 def run_cli(args: list[str]) -> tuple[float, float]:
     """Wall seconds and peak resident memory (MiB) of one CLI run."""
     t = time.perf_counter()
@@ -119,99 +70,326 @@ def run_cli(args: list[str]) -> tuple[float, float]:
     _, status, usage = os.wait4(proc.pid, 0)
     elapsed = time.perf_counter() - t
     if status != 0:
+        assert proc.stderr is not None
         raise SystemExit(f"semnet {' '.join(args)} failed: {proc.stderr.read().decode()}")
     return elapsed, usage.ru_maxrss / 1024
 
 
-def bench_pipeline(tmp: Path, rows: list[tuple[str, str]], million: bool) -> None:
-    ontology = str(ROOT / "ontologies" / "apartment.yaml")
-    n = 100_000
-    long_raw_log(tmp / "raw.mcap", n, seed=1)
-    long_raw_log(tmp / "raw_demo.mcap", n, seed=2)
-    secs, mem = run_cli(
-        ["record-history", "--ontology", ontology, "--input", str(tmp / "raw.mcap"), "--out", str(tmp / "h.mcap")]
-    )
-    rows.append(
-        (
-            "record-history, 100,000 samples (apartment), end to end",
-            f"{n / secs:,.0f} samples/s ({secs:.1f} s, peak {mem:.0f} MiB)",
+def cli_median(args: list[str], repeat: int) -> tuple[float, float]:
+    runs = [run_cli(args) for _ in range(repeat)]
+    return float(np.median([r[0] for r in runs])), float(np.median([r[1] for r in runs]))
+
+
+def floor(paths: list[Path]) -> tuple[int, float]:
+    """Messages, and seconds to read them with the mcap library (log-time order) and decode
+    each with the standard library's json.loads: what any pipeline must at least do."""
+    count, t = 0, time.perf_counter()
+    for path in paths:
+        with path.open("rb") as f:
+            for _schema, _channel, message in make_reader(f).iter_messages(log_time_order=True):
+                json.loads(message.data)
+                count += 1
+    return count, time.perf_counter() - t
+
+
+def message_count(paths: list[Path]) -> int:
+    total = 0
+    for path in paths:
+        with path.open("rb") as f:
+            summary = make_reader(f).get_summary()
+            assert summary is not None and summary.statistics is not None
+            total += summary.statistics.message_count
+    return total
+
+
+# ----------------------------------------------------------------------------- 1. pipelines
+
+
+def pipeline_rows(tmp: Path, sizes: list[int], repeat: int) -> list[Row]:
+    rows: list[Row] = []
+    peaks: dict[str, dict[int, float]] = {"record-history --rate 10": {}, "learn": {}, "perform --json": {}}
+    speeds: dict[str, tuple[float, float]] = {}
+    for n in sizes:
+        raw_h, raw_d = tmp / f"raw_h_{n}.mcap", tmp / f"raw_d_{n}.mcap"
+        robot_raw_log(raw_h, n, seed=1)
+        robot_raw_log(raw_d, n, seed=2, objects=0.6)
+        hist, demo, net = tmp / f"h_{n}.mcap", tmp / f"d_{n}.mcap", tmp / f"net_{n}.yaml"
+        record = ["record-history", "--ontology", APARTMENT, "--rate", "10", "--input", str(raw_h), "--out", str(hist)]
+        secs, peak = cli_median(record, repeat)
+        peaks["record-history --rate 10"][n] = peak
+        fl = median(lambda p=raw_h: floor([p]), repeat)  # type: ignore[misc]
+        speeds_n = {"record-history --rate 10": (n / secs, n / fl)}
+        run_cli(
+            ["record-demo", "--ontology", APARTMENT, "--rate", "10", "--behavior", "b"]
+            + ["--input", str(raw_d)]
+            + ["--out", str(demo)]
         )
-    )
-    run_cli(
-        [
-            "record-demo",
-            "--ontology",
-            ontology,
-            "--behavior",
-            "b",
-            "--input",
-            str(tmp / "raw_demo.mcap"),
-            "--out",
-            str(tmp / "d.mcap"),
-        ]
-    )
-    secs, mem = run_cli(
-        [
+        learn = [
             "learn",
             "--ontology",
-            ontology,
+            APARTMENT,
             "--history",
-            str(tmp / "h.mcap"),
+            str(hist),
             "--demo",
-            str(tmp / "d.mcap"),
+            str(demo),
             "--out",
-            str(tmp / "net.yaml"),
+            str(net),
+            "--replace",
         ]
-    )
-    rows.append(("learn, 2 x 100,000 samples", f"{2 * n / secs:,.0f} samples/s ({secs:.1f} s, peak {mem:.0f} MiB)"))
-    secs, mem = run_cli(["perform", "--network", str(tmp / "net.yaml"), "--input", str(tmp / "raw.mcap"), "--json"])
-    rows.append(("perform, 100,000 samples", f"{n / secs:,.0f} samples/s ({secs:.1f} s, peak {mem:.0f} MiB)"))
-    if million:
-        long_raw_log(tmp / "raw_1m.mcap", 1_000_000, seed=3)
-        secs, mem = run_cli(
+        secs, peak = cli_median(learn, repeat)
+        peaks["learn"][n] = peak
+        m = message_count([hist, demo])
+        fl = median(lambda: floor([hist, demo]), repeat)
+        speeds_n["learn"] = (m / secs, m / fl)
+        secs, peak = cli_median(["perform", "--network", str(net), "--input", str(raw_d), "--json"], repeat)
+        peaks["perform --json"][n] = peak
+        fl = median(lambda p=raw_d: floor([p]), repeat)  # type: ignore[misc]
+        speeds_n["perform --json"] = (n / secs, n / fl)
+        speeds = speeds_n  # the largest size's figures are the ones reported
+        for path in (raw_h, raw_d, hist, demo):
+            path.unlink()
+    small, large = min(sizes), max(sizes)
+    for stage, (rate, floor_rate) in speeds.items():
+        ratio = rate / floor_rate
+        p_small, p_large = peaks[stage][small], peaks[stage][large]
+        rows.append(
             [
-                "record-history",
-                "--ontology",
-                ontology,
-                "--input",
-                str(tmp / "raw_1m.mcap"),
-                "--out",
-                str(tmp / "h1m.mcap"),
+                f"{stage}, {large:,} messages",
+                f"{rate:,.0f} msg/s",
+                f"floor {floor_rate:,.0f} msg/s",
+                f"{ratio:.2f}x floor (target >= 0.5x)",
+                f"peak {p_small:.0f} -> {p_large:.0f} MiB = {p_large / p_small:.2f}x (target <= 1.3x)",
             ]
         )
-        rows.append(
-            ("record-history, 1,000,000 samples", f"{1e6 / secs:,.0f} samples/s ({secs:.1f} s, peak {mem:.0f} MiB)")
+    return rows
+
+
+# ----------------------------------------------------------------------------- 2. activation step
+
+
+def random_graph(n: int, links_per_node: int, seed: int) -> tuple[PassingGraph, np.ndarray, np.ndarray]:
+    """A random graph of about ``links_per_node`` undirected links a node (weight 1), as
+    passing edges (both directions)."""
+    rng = np.random.default_rng(seed)
+    m = n * links_per_node
+    a, b = rng.integers(0, n, m), rng.integers(0, n, m)
+    keep = a != b
+    a, b = a[keep], b[keep]
+    pair = np.unique(np.minimum(a, b) * n + np.maximum(a, b))
+    a, b = pair // n, pair % n
+    src, dst = np.concatenate([a, b]), np.concatenate([b, a])
+    return PassingGraph.from_edges(n, src, dst, np.ones(len(src))), src, dst
+
+
+def python_adjacency(graph: PassingGraph) -> list[list[tuple[int, float]]]:
+    indptr, targets, share = graph.indptr.tolist(), graph.targets.tolist(), graph.share.tolist()
+    return [
+        list(zip(targets[indptr[u] : indptr[u + 1]], share[indptr[u] : indptr[u + 1]])) for u in range(len(indptr) - 1)
+    ]
+
+
+class PythonEngine:
+    """docs/model.md §4 with plain dicts and lists: hop-bounded strongest paths per source,
+    summed; then the larger of that and the decayed previous activation."""
+
+    def __init__(self, adjacency: list[list[tuple[int, float]]], params: ActivationParams) -> None:
+        self.adj, self.params, self.act = adjacency, params, {}
+
+    def spread(self, sources: list[int]) -> dict[int, float]:
+        min_act, total = self.params.min_activation, {}
+        for s in sources:
+            best, frontier = {s: 1.0}, {s: 1.0}
+            for _ in range(self.params.energy):
+                nxt: dict[int, float] = {}
+                for u, value in frontier.items():
+                    for v, share in self.adj[u]:
+                        c = value * share
+                        if c >= min_act and c > best.get(v, 0.0) and c > nxt.get(v, 0.0):
+                            nxt[v] = c
+                best.update(nxt)
+                frontier = nxt
+            for v, value in best.items():
+                total[v] = total.get(v, 0.0) + value
+        return total
+
+    def step(self, sources: list[int]) -> None:
+        d, min_act = self.params.decay_factor, self.params.min_activation
+        act = {u: a * d for u, a in self.act.items()}
+        for v, value in self.spread(sources).items():
+            if value > act.get(v, 0.0):
+                act[v] = value
+        self.act = {u: a for u, a in act.items() if a >= min_act}
+
+
+class NetworkxEngine(PythonEngine):
+    """The same model over a networkx DiGraph (edge attribute ``share``)."""
+
+    def __init__(self, graph: nx.DiGraph, params: ActivationParams) -> None:
+        super().__init__([], params)
+        self.g = graph
+
+    def spread(self, sources: list[int]) -> dict[int, float]:
+        min_act, total, g = self.params.min_activation, {}, self.g
+        for s in sources:
+            best, frontier = {s: 1.0}, {s: 1.0}
+            for _ in range(self.params.energy):
+                nxt: dict[int, float] = {}
+                for u, value in frontier.items():
+                    for v, data in g[u].items():
+                        c = value * data["share"]
+                        if c >= min_act and c > best.get(v, 0.0) and c > nxt.get(v, 0.0):
+                            nxt[v] = c
+                best.update(nxt)
+                frontier = nxt
+            for v, value in best.items():
+                total[v] = total.get(v, 0.0) + value
+        return total
+
+
+def step_rows(sizes: list[int], repeat: int) -> list[Row]:
+    rows: list[Row] = []
+    params = ActivationParams(energy=4)
+    for n in sizes:
+        graph, _, _ = random_graph(n, 5, seed=n)
+        adjacency = python_adjacency(graph)
+        nxg = nx.DiGraph()
+        nxg.add_weighted_edges_from(
+            zip(np.repeat(np.arange(n), np.diff(graph.indptr)).tolist(), graph.targets.tolist(), graph.share.tolist()),
+            weight="share",
         )
+        ontology = _GraphOntology(graph, n)
+        for k in (10,) if n < 1_000_000 else (10, 100):
+            rng = np.random.default_rng(k)
+            sets = [np.sort(rng.choice(n, size=k, replace=False)) for _ in range(2 + 10 * repeat)]
+            ones, energy = np.ones(k), np.full(k, params.energy)
+            spread_s = float(
+                np.median([median(lambda s=s: spread(graph, s, ones, energy, params.min_activation), 1) for s in sets])
+            )
+            engine = ActivationEngine(ontology, params)  # type: ignore[arg-type]
+            engine.step(sets[0], ones)
+            fresh = float(np.median([median(lambda s=s: engine.step(s, ones), 1) for s in sets[1:]]))
+            decaying = []
+            for a, b in zip(sets[::2], sets[1::2]):  # sources change from a to b, then stay: a's activation decays
+                engine.reset()
+                engine.step(a, ones)
+                engine.step(b, ones)
+                for _ in range(3):
+                    decaying.append(median(lambda b=b: engine.step(b, ones), 1))
+                    assert engine._steady is None  # still decaying
+            same = float(np.median(decaying))
+            py, nxe = PythonEngine(adjacency, params), NetworkxEngine(nxg, params)
+            py.step(sets[0].tolist())
+            nxe.step(sets[0].tolist())
+            python_s = float(np.median([median(lambda s=s: py.step(s.tolist()), 1) for s in sets[1:4]]))
+            nx_s = float(np.median([median(lambda s=s: nxe.step(s.tolist()), 1) for s in sets[1:3]]))
+            rows.append(
+                [
+                    f"{n:,} nodes, {k} sources",
+                    f"spread {spread_s * 1e3:.2f} ms",
+                    f"step fresh {fresh * 1e3:.2f} ms = {fresh / spread_s:.2f}x spread (<= 1.5x)",
+                    f"step same, decaying {same * 1e3:.2f} ms = {same / spread_s:.2f}x spread (<= 0.5x)",
+                    f"plain Python {python_s * 1e3:.1f} ms = {python_s / fresh:.0f}x slower (>= 10x)",
+                    f"networkx {nx_s * 1e3:.1f} ms = {nx_s / fresh:.0f}x slower (>= 30x)",
+                ]
+            )
+        del adjacency, nxg
+    return rows
+
+
+class _GraphOntology:
+    """What ActivationEngine reads of an ontology, for a bare graph."""
+
+    def __init__(self, graph: PassingGraph, size: int) -> None:
+        self.graph, self.size, self.node_energy, self.index = graph, size, {}, {}
+
+
+# ----------------------------------------------------------------------------- 3. index and loading
+
+
+def index_rows(tmp: Path, n: int, repeat: int) -> list[Row]:
+    _, src, dst = random_graph(n, 5, seed=7)
+    weight = np.ones(len(src))
+    ours = median(lambda: PassingGraph.from_edges(n, src, dst, weight), repeat)
+    scipy_s = median(lambda: sp.csr_matrix((weight, (src, dst)), shape=(n, n)), repeat)
+    path = large_ontology_yaml(tmp / "large.yaml")
+    load = median(lambda: load_ontology(path).graph, repeat)
+    return [
+        [
+            f"index of a {n:,}-node / {len(src) // 2:,}-link graph",
+            f"{ours:.2f} s",
+            f"scipy CSR {scipy_s:.2f} s",
+            f"{ours / scipy_s:.2f}x scipy (target <= 2x)",
+        ],
+        ["load + index the 100,000-node / 500,000-link YAML ontology", f"{load:.2f} s", "", "(target <= 2 s)"],
+    ]
+
+
+# ----------------------------------------------------------------------------- 4. learn --jobs
+
+
+def jobs_rows(tmp: Path, messages: int, repeat: int) -> list[Row]:
+    history, demos = [], []
+    for k in range(4):
+        for kind, out in (("history", history), ("demo", demos)):
+            raw = robot_raw_log(
+                tmp / f"jobs_raw_{kind}{k}.mcap", messages, seed=10 + k, objects=0.6 if kind == "demo" else 0.0
+            )
+            session = tmp / f"jobs_{kind}{k}.mcap"
+            command = "record-history" if kind == "history" else "record-demo"
+            extra = [] if kind == "history" else ["--behavior", "b"]
+            run_cli(
+                [command, "--ontology", APARTMENT, "--rate", "10", *extra, "--input", str(raw), "--out", str(session)]
+            )
+            raw.unlink()
+            out.append(session)
+    args = ["learn", "--ontology", APARTMENT, "--replace"]
+    args += [a for h in history for a in ("--history", str(h))] + [a for d in demos for a in ("--demo", str(d))]
+    one, _ = cli_median([*args, "--out", str(tmp / "jobs1.yaml"), "--jobs", "1"], repeat)
+    two, _ = cli_median([*args, "--out", str(tmp / "jobs2.yaml"), "--jobs", "2"], repeat)
+    same = filecmp.cmp(tmp / "jobs1.yaml", tmp / "jobs2.yaml", shallow=False)
+    return [
+        [
+            f"learn, 8 sessions of {messages:,} raw messages",
+            f"--jobs 2 {two:.1f} s",
+            f"--jobs 1 {one:.1f} s",
+            f"{one / two:.2f}x faster (target >= 1.6x)",
+            f"network files identical: {same}",
+        ]
+    ]
+
+
+def print_table(title: str, rows: list[Row]) -> None:
+    print(f"\n{title}")
+    widths = [max(len(r[i]) for r in rows if i < len(r)) for i in range(max(len(r) for r in rows))]
+    for row in rows:
+        print("  " + "  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip())
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--quick", action="store_true", help="skip the 10^6-sample run")
+    parser.add_argument("--quick", action="store_true", help="10^5-message logs and 10^5-node graphs only")
+    parser.add_argument("--repeat", type=int, default=3, help="runs per figure (the median is printed)")
     args = parser.parse_args()
-    rows: list[tuple[str, str]] = []
+    million = not args.quick
     with tempfile.TemporaryDirectory(prefix="semnet-bench-") as tmpdir:
         tmp = Path(tmpdir)
-        bench_pipeline(tmp, rows, million=not args.quick)  # first, while this process is small (peak RSS of children)
-        apartment = load_ontology(ROOT / "ontologies" / "apartment.yaml")
-        bench_step("apartment", apartment, 10, rows)
-        large_ontology_yaml(tmp / "large.yaml")
-        t = time.perf_counter()
-        large = load_ontology(tmp / "large.yaml")
-        _ = large.graph
-        rows.append(("load + index a 100,000-node / 500,000-link ontology", f"{time.perf_counter() - t:.2f} s"))
-        bench_step("100k ontology", large, 10, rows)
-    width = max(len(r[0]) for r in rows)
-    print("\nsemnet benchmarks")
-    for label, value in rows:
-        print(f"  {label:<{width}}  {value}")
-    try:
-        import bench_psl
-    except ImportError:
+        # the CLI runs first, while this process is small (the children's peak memory is their own)
+        print_table(
+            "1. pipelines on a robot's raw log (messages/s beside the floor: mcap read + json.loads)",
+            pipeline_rows(tmp, [100_000, 1_000_000] if million else [10_000, 100_000], args.repeat),
+        )
+        print_table("4. learn --jobs", jobs_rows(tmp, 50_000 if million else 10_000, args.repeat))
+        print_table("3. index and loading", index_rows(tmp, 1_000_000 if million else 100_000, args.repeat))
+        print_table(
+            "2. activation step (medians, ms)", step_rows([100_000, 1_000_000] if million else [100_000], args.repeat)
+        )
+    if args.quick:
         return
-    print("\nPSL")
-    bench_psl.run(print)
     import bench_closedloop
+    import bench_psl
 
+    print("\n5. PSL")
+    bench_psl.run(print)
     print("\nclosed loop (PSL drives the simulated robot)")
     bench_closedloop.run(print)
 

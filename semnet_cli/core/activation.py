@@ -172,6 +172,25 @@ def spread(
     return combine_parts(spread_parts(graph, sources, stimulus, hop_limit, min_activation), min_activation, combine)
 
 
+def _merge_max(
+    a: np.ndarray, a_values: np.ndarray, b: np.ndarray, b_values: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Two sorted index arrays without repeats (with their values) merged into one sorted
+    array, a node in both taking the larger value: one stable sort of the two joined runs
+    (a single merge pass for numpy's timsort), so the cost is linear in the nodes touched."""
+    joined = np.concatenate([a, b])
+    order = np.argsort(joined, kind="stable")
+    index = joined[order]
+    values = np.concatenate([a_values, b_values])[order]
+    first = np.flatnonzero(index[1:] == index[:-1])  # a node in both: a's entry, then b's
+    if len(first):
+        values[first] = np.maximum(values[first], values[first + 1])
+        keep = np.ones(len(index), dtype=bool)
+        keep[first + 1] = False
+        index, values = index[keep], values[keep]
+    return index, values
+
+
 class ActivationEngine:
     """The network's activation state, advanced one sample at a time.
 
@@ -185,7 +204,7 @@ class ActivationEngine:
       (RFID strengths that vary between reads of the same tags) runs the search only
       for the sources that changed;
     * decay is one multiplication of the active values, and the spread is merged into
-      the active nodes by a search in the already-sorted arrays (no sort, no set union);
+      the active nodes in one pass over both sorted arrays (no set union);
     * :attr:`activation`, the dense vector the recognizer reads, is written only when it
       is read, and then only where it changed.
 
@@ -280,21 +299,14 @@ class ActivationEngine:
         self._steady = None
         now = self.spread(sources, stimulus)
         index, values = self._active, self._values * self.decay
-        if len(now.index):
-            pos = np.searchsorted(index, now.index)
-            known = np.zeros(len(pos), dtype=bool)
-            inside = pos < len(index)
-            known[inside] = index[pos[inside]] == now.index[inside]
-            if known.any():
-                at = pos[known]
-                values[at] = np.maximum(values[at], now.values[known])
-            if not known.all():
-                new = ~known
-                index = np.insert(index, pos[new], now.index[new])
-                values = np.insert(values, pos[new], now.values[new])
-        keep = values >= self.params.min_activation
-        if not keep.all():
+        faint = values < self.params.min_activation  # only decayed values can fall below it: spread values never do
+        if faint.any():
+            keep = ~faint
             index, values = index[keep], values[keep]
+        if len(now.index) and len(index):
+            index, values = _merge_max(index, values, now.index, now.values)
+        elif len(now.index):
+            index, values = now.index, now.values
         self._set_state(index, values)
         current = SparseActivation(index, values)
         if np.array_equal(index, now.index) and np.array_equal(values, now.values):
