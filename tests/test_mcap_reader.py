@@ -44,3 +44,29 @@ def test_reader_gives_the_library_order(tmp_path: Path, compression: Compression
     for topics in (None, ["/a"], ["/b", "/a"], ["/c"]):
         got = [(m.topic, m.t_ns, m.data) for m in read_messages(path, topics)]
         assert got == library_order(path, topics)
+
+
+def test_fast_message_writing_writes_the_librarys_bytes(tmp_path: Path) -> None:
+    from semnet_cli.io.mcap_log import LogWriter
+
+    rng = random.Random(3)
+    messages = [
+        (
+            rng.choice(["/a", "/b", "/c"]),
+            1000 * k + rng.choice([0, 0, 1700]),
+            {"k": k, "x": "y" * rng.randrange(0, 3000)},
+        )
+        for k in range(3000)
+    ]
+    paths = []
+    for fast in (True, False):
+        path = tmp_path / f"{fast}.mcap"
+        with LogWriter(path) as log:
+            if not fast:
+                log._fast = None
+            assert fast == (log._fast is not None)
+            for topic, t_ns, msg in messages:
+                log.write(topic, t_ns, msg)
+            log.add_metadata("m", {"a": "b"})
+        paths.append(path.read_bytes())
+    assert paths[0] == paths[1] and len(paths[0]) > 1_000_000  # several chunks

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import json
 import struct
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -138,6 +138,7 @@ class LogWriter:
         self._sequence: dict[str, int] = {}
         self._closed = False
         self.message_count = 0
+        self._fast = _fast_add_message(self._writer)
 
     def register(self, topic: str, schema: dict[str, Any] | None = None, schema_name: str | None = None) -> int:
         """Register a topic (with its JSON schema) and return its channel id."""
@@ -162,9 +163,12 @@ class LogWriter:
         channel_id = self._channels.get(topic)
         if channel_id is None:
             channel_id = self.register(topic)
-        self._writer.add_message(
-            channel_id=channel_id, log_time=t_ns, publish_time=t_ns, data=data, sequence=self._sequence[topic]
-        )
+        if self._fast is not None:
+            self._fast(channel_id, t_ns, data, self._sequence[topic])
+        else:
+            self._writer.add_message(
+                channel_id=channel_id, log_time=t_ns, publish_time=t_ns, data=data, sequence=self._sequence[topic]
+            )
         self._sequence[topic] += 1
         self.message_count += 1
 
@@ -196,6 +200,52 @@ class LogWriter:
             self.close()
         else:
             self.abort()
+
+
+_MESSAGE_RECORD = struct.Struct("<BQHIQQ")  #: opcode, length, channel id, sequence, log time, publish time
+
+
+def _fast_add_message(writer: Writer) -> Callable[[int, int, bytes, int], None] | None:
+    """``writer.add_message`` for a chunked writer, doing exactly what the mcap library's does
+    (statistics, chunk time range and message index, the record's bytes, the chunk size
+    check) without building a record object and nine small writes per message: writing is
+    a third of ``record``'s time otherwise (docs/performance.md). None when this mcap
+    version's writer does not have the parts it relies on (the library's call is used
+    then); tests/test_mcap_reader.py compares the bytes of both."""
+    stats = getattr(writer, "_Writer__statistics", None)
+    chunks = getattr(writer, "_Writer__chunk_builder", None)
+    finalize = getattr(writer, "_Writer__maybe_finalize_chunk", None)
+    buffer = getattr(getattr(chunks, "record_writer", None), "_buffer", None)
+    if stats is None or chunks is None or finalize is None or buffer is None:
+        return None
+    from mcap.records import MessageIndex
+
+    pack = _MESSAGE_RECORD.pack
+    counts = stats.channel_message_counts
+    indices = chunks.message_indices
+
+    def add(channel_id: int, t_ns: int, data: bytes, sequence: int) -> None:
+        if stats.message_count == 0 or t_ns < stats.message_start_time:
+            stats.message_start_time = t_ns
+        if t_ns > stats.message_end_time:
+            stats.message_end_time = t_ns
+        counts[channel_id] += 1
+        stats.message_count += 1
+        if chunks.num_messages == 0 or t_ns < chunks.message_start_time:
+            chunks.message_start_time = t_ns
+        if t_ns > chunks.message_end_time:
+            chunks.message_end_time = t_ns
+        index = indices.get(channel_id)
+        if not index:
+            index = indices[channel_id] = MessageIndex(channel_id=channel_id, records=[])
+        out = chunks.record_writer._buffer  # (a new buffer after each chunk)
+        index.records.append((t_ns, out.tell()))
+        chunks.num_messages += 1
+        out.write(pack(0x05, 22 + len(data), channel_id, sequence, t_ns, t_ns))
+        out.write(data)
+        finalize()
+
+    return add
 
 
 def check_mcap_file(path: str | Path) -> Path:
