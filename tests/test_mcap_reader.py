@@ -69,4 +69,7 @@ def test_fast_message_writing_writes_the_librarys_bytes(tmp_path: Path) -> None:
                 log.write(topic, t_ns, msg)
             log.add_metadata("m", {"a": "b"})
         paths.append(path.read_bytes())
-    assert paths[0] == paths[1] and len(paths[0]) > 1_000_000  # several chunks
+    assert paths[0] == paths[1]
+    with (tmp_path / "True.mcap").open("rb") as f:
+        summary = make_reader(f).get_summary()
+    assert summary is not None and len(summary.chunk_indexes) > 2  # the chunk boundaries are the library's too
