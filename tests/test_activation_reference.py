@@ -116,6 +116,17 @@ class _Ontology:
 @settings(max_examples=150, deadline=None)
 @given(cases())
 def test_engine_equals_the_reference_engine(case) -> None:
+    from semnet_cli.core import activation
+
+    small = activation.SMALL
+    try:
+        for activation.SMALL in (0, small):  # the numpy path and the Python-float path for small states
+            _engine_equals_the_reference(case)
+    finally:
+        activation.SMALL = small
+
+
+def _engine_equals_the_reference(case) -> None:
     n, graph, params, energy, schedule = case
     engine = ActivationEngine(_Ontology(graph, n, params), params)  # type: ignore[arg-type]
     engine.energy = energy

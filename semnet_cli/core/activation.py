@@ -144,6 +144,8 @@ def combine_parts(parts: list[SparseActivation], min_activation: float, combine:
         return SparseActivation.empty()
     if len(parts) == 1:  # one source: its values are its spread (each is >= min_activation)
         return parts[0]
+    if sum(len(p.index) for p in parts) <= SMALL:
+        return _combine_small(parts, min_activation, combine)
     nodes = np.concatenate([p.index for p in parts])
     vals = np.concatenate([p.values for p in parts])
     index, inverse = np.unique(nodes, return_inverse=True)
@@ -154,6 +156,28 @@ def combine_parts(parts: list[SparseActivation], min_activation: float, combine:
         values = np.bincount(inverse, weights=vals, minlength=len(index))
     keep = values >= min_activation
     return SparseActivation(index[keep], values[keep])
+
+
+#: Up to this many values, a combination or merge runs on Python floats: on a small network
+#: (the 23-node apartment) numpy's per-call overhead is most of a step (docs/performance.md).
+#: The arithmetic is the same IEEE double arithmetic in the same order, so the values are too.
+SMALL = 96
+
+
+def _combine_small(parts: list[SparseActivation], min_activation: float, combine: str) -> SparseActivation:
+    """:func:`combine_parts` for few values: per node, in source order, the running sum
+    from 0.0 (what ``np.bincount`` adds) or the running maximum from 0.0."""
+    total: dict[int, float] = {}
+    get = total.get
+    for part in parts:
+        if combine == "max":
+            for node, value in zip(part.index.tolist(), part.values.tolist()):
+                total[node] = max(get(node, 0.0), value)
+        else:
+            for node, value in zip(part.index.tolist(), part.values.tolist()):
+                total[node] = get(node, 0.0) + value
+    nodes = sorted(n for n, v in total.items() if v >= min_activation)
+    return SparseActivation(np.array(nodes, dtype=np.int64), np.array([total[n] for n in nodes], dtype=np.float64))
 
 
 def spread(
@@ -178,6 +202,13 @@ def _merge_max(
     """Two sorted index arrays without repeats (with their values) merged into one sorted
     array, a node in both taking the larger value: one stable sort of the two joined runs
     (a single merge pass for numpy's timsort), so the cost is linear in the nodes touched."""
+    if len(a) + len(b) <= SMALL:
+        merged = dict(zip(a.tolist(), a_values.tolist()))
+        for node, value in zip(b.tolist(), b_values.tolist()):
+            old = merged.get(node)
+            merged[node] = value if old is None else (old if old >= value else value)
+        nodes = sorted(merged)
+        return np.array(nodes, dtype=np.int64), np.array([merged[n] for n in nodes], dtype=np.float64)
     joined = np.concatenate([a, b])
     order = np.argsort(joined, kind="stable")
     index = joined[order]

@@ -195,11 +195,14 @@ class EventCoding:
         room: str | None = None,
         reads: Iterable[Mapping[str, Any]] = (),
         mask: Mapping[int, float] | None = None,
+        tags: tuple[int, ...] | None = None,
     ) -> Event:
         """The event of one sample.
 
         ``gripper`` is the gripper state known at the sample (the latest one commanded, which
         a single ``/cmd`` may not repeat); when None, the given ``cmd``'s field is used.
+        ``tags``, when given, are :meth:`tag_features` of ``room`` and ``reads`` already
+        computed (a sampler keeps them from one /rfid read to the next).
         """
         if self.include_gripper:
             if gripper is None and cmd is not None:
@@ -212,7 +215,7 @@ class EventCoding:
             holding = (gripper if gripper is not None else (cmd or {}).get("gripper")) == "closed"
             sectors += self.laser_features(scan, holding, mask)
         if self.uses_tags:
-            sectors += self.tag_features(room, reads)
+            sectors += self.tag_features(room, reads) if tags is None else tags
         return Event(sectors, grip, self.action(cmd))
 
     def to_dict(self) -> dict[str, Any]:

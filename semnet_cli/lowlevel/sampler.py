@@ -41,6 +41,8 @@ class EventSampler:
     room: str | None = None  #: the last room tag read (``coding.room_tags``)
     reads: list[Mapping[str, Any]] = field(default_factory=list)  #: the last ``coding.tag_memory`` /rfid reads
     mask: dict[int, float] | None = None  #: the held object's beams (None: not taken since the gripper closed)
+    #: the RFID features of ``room`` and ``reads`` (None: to be computed; they change only with an /rfid read)
+    tags: tuple[int, ...] | None = field(default=None, repr=False)
 
     def take(self, message: LogMessage) -> None:
         """Remember a message if it is a ``/scan``, a ``/cmd`` or (for the tag features) an
@@ -54,6 +56,7 @@ class EventSampler:
                             self.room = tag
                 self.reads.append(message.msg)
                 del self.reads[: -self.coding.tag_memory]
+                self.tags = None
         elif message.topic == SCAN_TOPIC:
             self.scan = message.msg
             if self.gripper == "closed" and self.mask is None and self.coding.held_ignore:
@@ -78,13 +81,16 @@ class EventSampler:
             and self.cmd_t_ns >= t_ns
         ):
             cmd, gripper = self.before
-        return self.coding.encode(self.scan, cmd, gripper, self.room, self.reads, self.mask)
+        if self.tags is None and self.coding.uses_tags:
+            self.tags = self.coding.tag_features(self.room, self.reads)
+        return self.coding.encode(self.scan, cmd, gripper, self.room, self.reads, self.mask, self.tags)
 
     def reset(self) -> None:
         """Forget everything (a new run starts)."""
         self.scan = self.cmd = self.gripper = self.cmd_t_ns = self.room = self.mask = None
         self.reads = []
         self.before = (None, None)
+        self.tags = None
 
 
 def events_from_messages(messages: Iterable[LogMessage], rate_hz: float, coding: EventCoding) -> list[Event]:
