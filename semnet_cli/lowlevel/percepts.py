@@ -30,6 +30,7 @@ from __future__ import annotations
 import math
 from bisect import bisect_right
 from collections.abc import Iterable, Mapping, Sequence
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -66,10 +67,7 @@ def beams(
     """The scan's ranges (a missing or out-of-range return as ``range_max``, a beam of the
     held object as NaN), each beam's bearing, and ``range_max``, as float64 arrays."""
     rs, far = clamped_ranges(scan)
-    a0 = number(scan.get("angle_min"), 0.0)
-    inc = number(scan.get("angle_increment"), 0.0)
-    with np.errstate(over="ignore", invalid="ignore"):  # a huge or infinite increment: inf and NaN, as Python gives
-        angles = a0 + np.arange(len(rs), dtype=np.float64) * inc
+    angles = bearings(number(scan.get("angle_min"), 0.0), number(scan.get("angle_increment"), 0.0), len(rs))
     if holding and mask:
         index = np.fromiter(mask.keys(), dtype=np.int64, count=len(mask))
         held = np.fromiter(mask.values(), dtype=np.float64, count=len(mask))
@@ -80,9 +78,36 @@ def beams(
     return rs, angles, far
 
 
+@lru_cache(maxsize=32)
+def bearings(a0: float, inc: float, n: int) -> np.ndarray:
+    """Each beam's bearing, ``a0 + i * inc`` (read-only; kept: a laser's geometry never changes)."""
+    with np.errstate(over="ignore", invalid="ignore"):  # a huge or infinite increment: inf and NaN, as Python gives
+        angles = a0 + np.arange(n, dtype=np.float64) * inc
+    angles.flags.writeable = False
+    return angles
+
+
+_WITHIN: dict[tuple[int, float], tuple[np.ndarray, np.ndarray]] = {}
+
+
+def within(angles: np.ndarray, width: float) -> np.ndarray:
+    """``abs(angles) <= width``, kept for the bearings of :func:`bearings` (the same every scan)."""
+    key = (id(angles), width)
+    found = _WITHIN.get(key)
+    if found is not None and found[0] is angles:
+        cached: np.ndarray = found[1]
+        return cached
+    mask: np.ndarray = np.abs(angles) <= width
+    if not angles.flags.writeable:
+        if len(_WITHIN) > 64:
+            _WITHIN.clear()
+        _WITHIN[key] = (angles, mask)
+    return mask
+
+
 def front_clearance(rs: np.ndarray, angles: np.ndarray, far: float, edges: Sequence[float], width: float) -> int:
     """The bin of the nearest return within +-``width`` of the heading."""
-    front = rs[(np.abs(angles) <= width) & ~np.isnan(rs)]
+    front = rs[within(angles, width) & ~np.isnan(rs)]
     return bisect_right(edges, float(front.min()) if len(front) else far)
 
 
@@ -96,7 +121,7 @@ def nearest_return(
 ) -> list[int]:
     """The bearing bin of the nearest return within +-``width`` (0: none), then, when
     ``range_edges`` are given, the bin of its range (the first such beam when several tie)."""
-    eligible = np.flatnonzero((np.abs(angles) <= width) & (rs < math.inf))
+    eligible = np.flatnonzero(within(angles, width) & (rs < math.inf))
     if len(eligible):
         k = int(eligible[np.argmin(rs[eligible])])
         best, where = float(rs[k]), float(angles[k])
@@ -140,6 +165,13 @@ def largest_gap(
         return 0
     w = max(1, min(window_beams, n))
     known = rs == rs
+    if known.all():  # no held object's beam: every window counts, and spans all its beams
+        depths = sliding_min(rs, w)
+        where_i = int(np.argmax(depths))
+        best = float(depths[where_i])
+        if best < gap_min:
+            return 0
+        return _widened(rs, angles, bearing_edges, max(gap_min, fraction * best), where_i, where_i + w - 1)
     seen = np.zeros(n + 1, dtype=np.int64)
     np.cumsum(known, out=seen[1:])
     usable = 3 * (seen[w:] - seen[:-w]) >= w
@@ -148,9 +180,15 @@ def largest_gap(
     best = float(depths[where_i])
     if best < gap_min:  # (no usable window at all: -inf)
         return 0
-    edge = max(gap_min, fraction * best)  # widen it to the whole opening around that window
     inside = known[where_i : where_i + w]
     lo, hi = where_i + int(np.argmax(inside)), where_i + w - 1 - int(np.argmax(inside[::-1]))
+    return _widened(rs, angles, bearing_edges, max(gap_min, fraction * best), lo, hi)
+
+
+def _widened(rs: np.ndarray, angles: np.ndarray, bearing_edges: Sequence[float], edge: float, lo: int, hi: int) -> int:
+    """The bearing bin of the opening around beams ``lo..hi``: widened while the beams
+    beside it reach ``edge``."""
+    n = len(rs)
     with np.errstate(invalid="ignore"):
         short = ~(rs >= edge)  # (a held object's beam, NaN, ends it too)
     before = short[:lo]
