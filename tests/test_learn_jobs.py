@@ -11,10 +11,18 @@ from rawlogs import BLUE_BOX, ROOM_AND_SOFA, write_raw_log
 
 from semnet_cli.core.activation import SparseActivation
 from semnet_cli.core.ontology import load_ontology
-from semnet_cli.core.statistics import ActivationStats, LearnSettings, PhaseAccumulator
+from semnet_cli.core.statistics import BatchSums, LearnSettings, PhaseAccumulator
 from semnet_cli.pipelines.learn import learn_network
 from semnet_cli.pipelines.record import record_session
-from semnet_cli.pipelines.summaries import SessionSummary, SessionTask, run_tasks, summarise_session
+from semnet_cli.pipelines.sessions import read_session
+from semnet_cli.pipelines.summaries import (
+    SessionSummary,
+    SessionTask,
+    merge_phase,
+    run_tasks,
+    session_activations,
+    summarise_session,
+)
 from semnet_cli.pipelines.train_lowlevel import network_settings
 
 ONTOLOGY = "ontologies/apartment.yaml"
@@ -45,37 +53,49 @@ def test_learn_with_two_jobs_writes_the_same_bytes_as_one(tmp_path: Path) -> Non
     assert b"move" in outputs[0]
 
 
-def test_session_summaries_round_trip_through_json_and_merge_like_one_accumulator(tmp_path: Path) -> None:
+def test_session_summaries_round_trip_through_json_and_merge_to_the_bits_of_one_accumulator(tmp_path: Path) -> None:
     history, _ = _sessions(tmp_path)
     ontology = load_ontology(ONTOLOGY)
     params = ontology.params(rate=2.0)
     from semnet_cli.core.network import Network
 
     settings, _ = network_settings(Network(ontology, params), None)
-    tasks = [SessionTask(p, params, False, settings) for p in history]
-    summaries = run_tasks(summarise_session, tasks, 1, ontology=ontology)
-    for summary in summaries:
-        back = SessionSummary.from_dict(json.loads(json.dumps(summary.to_dict())))
-        assert back == summary and back.events is not None and len(back.events) > 0
-    # merging one session into nothing gives it back to the bit
-    first = ActivationStats.empty(ontology.size).merge(summaries[0].activation)
-    assert first == summaries[0].activation
+    for batch in (5, 2048):  # batches straddling sessions, and a phase in one batch
+        offsets, offset = [], 0
+        for path in history:
+            offsets.append(offset)
+            offset += read_session(path).samples
+        tasks = [SessionTask(p, params, False, settings, offset=o, batch=batch) for p, o in zip(history, offsets)]
+        summaries = run_tasks(summarise_session, tasks, 1, ontology=ontology)
+        for summary in summaries:
+            back = SessionSummary.from_dict(json.loads(json.dumps(summary.to_dict())))
+            assert back == summary and back.events is not None and len(back.events) > 0
+        merged = merge_phase((s.activation for s in summaries), ontology.size, batch)
+        one = PhaseAccumulator(ontology.size, batch)
+        for path in history:
+            for sample in session_activations(ontology, path, params, False):
+                one.add(sample)
+        want = one.summary()
+        assert merged is not None and merged.n == want.n
+        for name in ("mean", "std", "active", "maximum"):
+            assert np.array_equal(getattr(merged, name), getattr(want, name))
+        wrong = [s.activation for s in summaries][::-1]  # out of order: not where the grid puts them
+        assert merge_phase(wrong, ontology.size, batch) is None
 
 
-def test_chan_merge_agrees_with_one_pass_over_all_samples() -> None:
+def test_summed_batches_fold_in_as_their_samples_do() -> None:
     rng = np.random.default_rng(3)
     samples = []
     for _ in range(300):
         index = np.sort(rng.choice(20, size=int(rng.integers(0, 6)), replace=False))
         samples.append(SparseActivation(index.astype(np.int64), rng.random(len(index)) + 0.01))
-    whole = PhaseAccumulator(20, batch=7)
-    parts = [PhaseAccumulator(20, batch=7) for _ in range(3)]
-    for k, sample in enumerate(samples):
+    whole, parts = PhaseAccumulator(20, batch=7), PhaseAccumulator(20, batch=7)
+    for sample in samples:
         whole.add(sample)
-        parts[k * 3 // len(samples)].add(sample)
-    merged = ActivationStats.empty(20)
-    for part in parts:
-        merged = merged.merge(part.stats())
-    a, b = whole.summary(), merged.summary()
-    assert a.n == b.n and np.array_equal(a.active, b.active) and np.array_equal(a.maximum, b.maximum)
-    assert np.allclose(a.mean, b.mean, rtol=1e-12, atol=0) and np.allclose(a.std, b.std, rtol=1e-9, atol=1e-15)
+    for k in range(0, 294, 7):
+        parts.add_sums(BatchSums.of(samples[k : k + 7], 20))
+    for sample in samples[294:]:
+        parts.add(sample)
+    a, b = whole.summary(), parts.summary()
+    for name in ("mean", "std", "active", "maximum"):
+        assert np.array_equal(getattr(a, name), getattr(b, name))

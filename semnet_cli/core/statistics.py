@@ -44,13 +44,65 @@ class PhaseSummary:
     maximum: np.ndarray
 
 
+@dataclass(frozen=True)
+class BatchSums:
+    """One batch of samples summed, as :class:`PhaseAccumulator` folds it in: the sample
+    count, and for the nodes active in it (``index``, ascending) the sum and sum of squares
+    of their values (in sample order), how many samples they were active in, and their
+    largest value. A batch of a session can be summed where the session is read (another
+    process, another machine) and folded in later to the same bits (docs/performance.md)."""
+
+    n: int
+    index: np.ndarray
+    s1: np.ndarray
+    s2: np.ndarray
+    active: np.ndarray
+    maximum: np.ndarray
+
+    @staticmethod
+    def of(samples: Sequence[SparseActivation], size: int) -> BatchSums:
+        """The sums of a batch of samples, exactly as the accumulator forms them."""
+        index = np.concatenate([s.index for s in samples]) if samples else np.empty(0, dtype=np.int64)
+        values = np.concatenate([s.values for s in samples]) if samples else np.empty(0, dtype=np.float64)
+        s1 = np.bincount(index, weights=values, minlength=size)
+        s2 = np.bincount(index, weights=values * values, minlength=size)
+        touched = np.unique(index)
+        active = np.bincount(index[values > 0], minlength=size)
+        maximum = np.zeros(size)
+        np.maximum.at(maximum, index, values)
+        return BatchSums(len(samples), touched, s1[touched], s2[touched], active[touched], maximum[touched])
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain JSON data (floats round-trip exactly through JSON's shortest repr)."""
+        return {
+            "n": self.n,
+            "index": self.index.tolist(),
+            "s1": self.s1.tolist(),
+            "s2": self.s2.tolist(),
+            "active": self.active.tolist(),
+            "maximum": self.maximum.tolist(),
+        }
+
+    @staticmethod
+    def from_dict(data: dict[str, Any]) -> BatchSums:
+        return BatchSums(
+            int(data["n"]),
+            np.array(data["index"], dtype=np.int64),
+            np.array(data["s1"], dtype=np.float64),
+            np.array(data["s2"], dtype=np.float64),
+            np.array(data["active"], dtype=np.int64),
+            np.array(data["maximum"], dtype=np.float64),
+        )
+
+
 class PhaseAccumulator:
     """Streaming per-node mean, variance, active count and maximum over sparse samples.
 
     Samples are buffered in batches; each batch's sums are formed with ``np.bincount`` and
     merged into the running mean and sum of squared deviations with Chan et al.'s pairwise
     update, so memory is O(nodes + batch) however many samples there are, and the variance
-    does not suffer the cancellation of a plain sum of squares.
+    does not suffer the cancellation of a plain sum of squares. A batch may also come
+    already summed (:meth:`add_sums`), from a session read elsewhere.
     """
 
     def __init__(self, size: int, batch: int = 2048) -> None:
@@ -61,25 +113,39 @@ class PhaseAccumulator:
         self._m2 = np.zeros(size)
         self._active = np.zeros(size, dtype=np.int64)
         self._max = np.zeros(size)
-        self._index: list[np.ndarray] = []
-        self._values: list[np.ndarray] = []
+        self._samples: list[SparseActivation] = []
+
+    @property
+    def pending(self) -> int:
+        """Samples buffered, not yet folded in (a batch is folded in when it is full)."""
+        return len(self._samples)
 
     def add(self, activation: SparseActivation) -> None:
         """Add one sample (nodes not listed had activation 0)."""
-        self._index.append(activation.index)
-        self._values.append(activation.values)
-        if len(self._index) >= self.batch:
+        self._samples.append(activation)
+        if len(self._samples) >= self.batch:
             self._flush()
 
+    def add_sums(self, sums: BatchSums) -> None:
+        """Fold in a batch summed elsewhere (:meth:`BatchSums.of`), as if its samples had
+        been added one by one; only between batches (nothing pending)."""
+        if self._samples:
+            raise ValueError("a summed batch can only be folded in between batches")
+        self._fold(sums)
+
     def _flush(self) -> None:
-        nb = len(self._index)
+        if self._samples:
+            sums = BatchSums.of(self._samples, self.size)
+            self._samples = []
+            self._fold(sums)
+
+    def _fold(self, sums: BatchSums) -> None:
+        nb = sums.n
         if nb == 0:
             return
-        index = np.concatenate(self._index)
-        values = np.concatenate(self._values)
-        self._index, self._values = [], []
-        s1 = np.bincount(index, weights=values, minlength=self.size)
-        s2 = np.bincount(index, weights=values * values, minlength=self.size)
+        s1 = np.zeros(self.size)
+        s2 = np.zeros(self.size)
+        s1[sums.index], s2[sums.index] = sums.s1, sums.s2
         batch_mean = s1 / nb
         batch_m2 = np.maximum(s2 - nb * batch_mean * batch_mean, 0.0)
         total = self.n + nb
@@ -87,108 +153,13 @@ class PhaseAccumulator:
         self._mean += delta * (nb / total)
         self._m2 += batch_m2 + delta * delta * (self.n * nb / total)
         self.n = total
-        positive = values > 0
-        self._active += np.bincount(index[positive], minlength=self.size)
-        np.maximum.at(self._max, index, values)
+        self._active[sums.index] += sums.active
+        self._max[sums.index] = np.maximum(self._max[sums.index], sums.maximum)
 
     def summary(self) -> PhaseSummary:
         self._flush()
         std = np.sqrt(self._m2 / (self.n - 1)) if self.n > 1 else np.zeros(self.size)
         return PhaseSummary(self.n, self._mean.copy(), std, self._active.copy(), self._max.copy())
-
-    def stats(self) -> ActivationStats:
-        """What this accumulator has seen, as a mergeable :class:`ActivationStats`."""
-        self._flush()
-        index = np.flatnonzero(self._active > 0).astype(np.int64)
-        return ActivationStats(
-            self.size, self.n, index, self._mean[index], self._m2[index], self._active[index], self._max[index]
-        )
-
-
-@dataclass(frozen=True)
-class ActivationStats:
-    """The streaming statistics of a set of samples (one session's, say), in a form that
-    merges exactly and travels: the sample count ``n`` and, for every node active in at
-    least one sample (``index``, ascending; every other node has all-zero statistics), the
-    mean, the sum of squared deviations ``m2``, the count of samples in which it was active
-    and its largest value.
-
-    :meth:`merge` is Chan et al.'s pairwise update, the one :class:`PhaseAccumulator`
-    applies to its batches, so a phase is the merge of its sessions in order, and merging
-    a session into nothing gives that session back to the bit. docs/performance.md writes
-    the format down; it is what ``learn --jobs`` computes per session in parallel.
-    """
-
-    size: int  #: nodes in the ontology
-    n: int
-    index: np.ndarray
-    mean: np.ndarray
-    m2: np.ndarray
-    active: np.ndarray
-    maximum: np.ndarray
-
-    @staticmethod
-    def empty(size: int) -> ActivationStats:
-        none = np.empty(0, dtype=np.float64)
-        return ActivationStats(size, 0, np.empty(0, dtype=np.int64), none, none, np.empty(0, dtype=np.int64), none)
-
-    def dense(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Mean, m2, active count and maximum of every node."""
-        out = [np.zeros(self.size), np.zeros(self.size), np.zeros(self.size, dtype=np.int64), np.zeros(self.size)]
-        for array, values in zip(out, (self.mean, self.m2, self.active, self.maximum)):
-            array[self.index] = values
-        return out[0], out[1], out[2], out[3]
-
-    def merge(self, other: ActivationStats) -> ActivationStats:
-        """The statistics of both sets of samples, ``self``'s first (Chan's update)."""
-        if other.size != self.size:
-            raise ValueError(f"cannot merge statistics of {self.size} and {other.size} nodes")
-        mean, m2, active, maximum = self.dense()
-        o_mean, o_m2, o_active, o_max = other.dense()
-        total = self.n + other.n
-        if total:
-            delta = o_mean - mean
-            mean += delta * (other.n / total)
-            m2 += o_m2 + delta * delta * (self.n * other.n / total)
-        active += o_active
-        np.maximum(maximum, o_max, out=maximum)
-        index = np.flatnonzero(active > 0).astype(np.int64)
-        return ActivationStats(self.size, total, index, mean[index], m2[index], active[index], maximum[index])
-
-    def summary(self) -> PhaseSummary:
-        """The per-node statistics the t-test reads (as :meth:`PhaseAccumulator.summary`)."""
-        mean, m2, active, maximum = self.dense()
-        std = np.sqrt(m2 / (self.n - 1)) if self.n > 1 else np.zeros(self.size)
-        return PhaseSummary(self.n, mean, std, active, maximum)
-
-    def to_dict(self) -> dict[str, Any]:
-        """Plain JSON data (floats round-trip exactly through JSON's shortest repr)."""
-        return {
-            "size": self.size,
-            "n": self.n,
-            "index": self.index.tolist(),
-            "mean": self.mean.tolist(),
-            "m2": self.m2.tolist(),
-            "active": self.active.tolist(),
-            "maximum": self.maximum.tolist(),
-        }
-
-    @staticmethod
-    def from_dict(data: dict[str, Any]) -> ActivationStats:
-        return ActivationStats(
-            int(data["size"]),
-            int(data["n"]),
-            np.array(data["index"], dtype=np.int64),
-            np.array(data["mean"], dtype=np.float64),
-            np.array(data["m2"], dtype=np.float64),
-            np.array(data["active"], dtype=np.int64),
-            np.array(data["maximum"], dtype=np.float64),
-        )
-
-    def __eq__(self, other: object) -> bool:
-        return isinstance(other, ActivationStats) and self.to_dict() == other.to_dict()
-
-    __hash__ = None  # type: ignore[assignment]
 
 
 @dataclass(frozen=True)

@@ -21,14 +21,14 @@ from semnet_cli.core.network import Network
 from semnet_cli.core.network_file import is_network_file, load_network
 from semnet_cli.core.ontology import Ontology, load_ontology
 from semnet_cli.core.parameters import ActivationParams
-from semnet_cli.core.statistics import LearnSettings
+from semnet_cli.core.statistics import LearnSettings, PhaseAccumulator, PhaseSummary
 from semnet_cli.errors import SemnetError
 from semnet_cli.lowlevel.model import LowLevelSettings
 from semnet_cli.pipelines.sessions import read_session
 from semnet_cli.pipelines.summaries import (
     SessionSummary,
     SessionTask,
-    merge_activation,
+    merge_phase,
     run_tasks,
     session_activations,
     summarise_session,
@@ -44,6 +44,7 @@ class SessionSet:
     demos: dict[str, list[str]]  #: behaviour name -> its demonstration sessions
     params: ActivationParams
     recompute: bool  #: activations must be re-derived from raw topics (parameters overridden)
+    samples: dict[str, int] = field(default_factory=dict)  #: samples each session records
 
 
 def check_sessions(ontology: Ontology, history: list[str], demos: list[str], overrides: dict[str, Any]) -> SessionSet:
@@ -86,12 +87,21 @@ def check_sessions(ontology: Ontology, history: list[str], demos: list[str], ove
     if bad:
         raise SemnetError(f"--{bad[0][0].replace('_', '-')} {bad[0][1]}")
     recompute = any(info.params != params for _, info, _ in infos)
-    return SessionSet(history, by_behavior, params, recompute)
+    samples = {} if params.rate != first_params.rate else {path: info.samples for path, info, _ in infos}
+    return SessionSet(history, by_behavior, params, recompute, samples)
 
 
 def _param_diff(a: ActivationParams, b: ActivationParams) -> str:
     da, db = a.to_dict(), b.to_dict()
     return ", ".join(f"{k} {da[k]} vs {db[k]}" for k in da if da[k] != db[k])
+
+
+def _read_phase(ontology: Ontology, paths: list[str], sessions: SessionSet) -> PhaseSummary:
+    """One phase's statistics read in this process, sample after sample."""
+    accumulator = PhaseAccumulator(ontology.size)
+    for sample in phase_activations(ontology, paths, sessions.params, sessions.recompute):
+        accumulator.add(sample)
+    return accumulator.summary()
 
 
 def phase_activations(
@@ -128,17 +138,33 @@ def learn_contexts(
         threshold=settings.threshold,
         params=sessions.params,
     )
-    demo_paths = [p for paths in sessions.demos.values() for p in paths]
-    tasks = [SessionTask(p, sessions.params, sessions.recompute, low_level) for p in history] + [
-        SessionTask(p, sessions.params, sessions.recompute, low_level, trim=True) for p in demo_paths
-    ]
-    summaries = dict(zip(history + demo_paths, run_tasks(summarise_session, tasks, jobs, ontology=ontology)))
-    phases = {
-        behavior: merge_activation((summaries[p] for p in paths), ontology.size).summary()
-        for behavior, paths in sessions.demos.items()
+    phases: dict[str | None, list[str]] = {None: history}
+    phases.update(sessions.demos)
+    tasks = []
+    for behavior, paths in phases.items():
+        offset = 0
+        known = all(p in sessions.samples for p in paths)  # (not at another rate than recorded)
+        for path in paths:  # each session's place on its phase's grid of batches, from the counts it records
+            task = SessionTask(
+                path, sessions.params, sessions.recompute, low_level, behavior is not None, known, offset
+            )
+            tasks.append(task)
+            offset += sessions.samples.get(path, 0)
+    paths_in_order = [task.path for task in tasks]
+    summaries = dict(zip(paths_in_order, run_tasks(summarise_session, tasks, jobs, ontology=ontology)))
+    merged = {
+        behavior: (
+            merge_phase((summaries[p].activation for p in paths), ontology.size)
+            if all(p in sessions.samples for p in paths)
+            else None
+        )
+        or _read_phase(ontology, paths, sessions)  # counts unknown or not the sessions' real ones: read it here
+        for behavior, paths in phases.items()
     }
+    history_stats = merged.pop(None)
+    assert history_stats is not None
     try:
-        learner.fit_summaries(merge_activation((summaries[p] for p in history), ontology.size).summary(), phases)
+        learner.fit_summaries(history_stats, {b: m for b, m in merged.items() if b is not None})
     except FitError as exc:
         raise SemnetError(
             exc.message, history[0] if exc.behavior is None else sessions.demos[exc.behavior][0]

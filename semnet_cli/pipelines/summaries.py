@@ -3,17 +3,23 @@ worker process computes from one session log, and how the summaries merge.
 
 A :class:`SessionSummary` holds everything ``learn`` needs of one session:
 
-* the statistics of its activation samples (:class:`semnet_cli.core.statistics.ActivationStats`),
-  which merge exactly (Chan's update, docs/model.md §5): a phase (the history, or one
-  behaviour's demonstrations) is the merge of its sessions' statistics in the order given;
+* the statistics of its activation samples (:class:`SessionStats`), laid on the phase's
+  grid of batches: the session's samples before its first batch boundary and after its
+  last one as they are, and every full batch between them summed
+  (:class:`semnet_cli.core.statistics.BatchSums`). Merging a phase's sessions in order
+  (:func:`merge_phase`) replays exactly what one accumulator reading all of them would
+  do (docs/model.md §5): the same batches, the same Chan updates, the same bits;
 * its low-level events, as PSL trains on them (docs/model.md §7: sampled at the low-level
   rate, one per change, a demonstration without its idle end), held compactly
   (:class:`semnet_cli.lowlevel.events.EventRun`). PSL itself is trained in one process, in
   session order: its hypotheses depend on the order of its training events.
 
-``learn --jobs N`` computes the summaries in N processes and merges them in session order;
-``--jobs 1`` computes the same summaries one after the other, so both write the same bytes.
-The same function (:func:`summarise_session`) is what a cluster would run per log.
+A session's place on the grid (``offset``: the samples of the phase before it) comes from
+the sample counts the sessions record; a session whose count does not match, or a phase
+re-derived at another rate, is summed in one process instead (the same bits, no
+parallelism). ``learn --jobs N`` computes the summaries in N processes; ``--jobs 1``
+computes the same summaries one after the other, so both write the same bytes.
+:func:`summarise_session` is what a cluster would run per log.
 """
 
 from __future__ import annotations
@@ -31,7 +37,7 @@ from semnet_cli.core.activation import SparseActivation
 from semnet_cli.core.network import Network
 from semnet_cli.core.ontology import Ontology
 from semnet_cli.core.parameters import ActivationParams
-from semnet_cli.core.statistics import ActivationStats, PhaseAccumulator
+from semnet_cli.core.statistics import BatchSums, PhaseAccumulator, PhaseSummary
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import read_messages, summarize
 from semnet_cli.io.topics import ACTIVATION_TOPIC, CMD_TOPIC, RAW_TOPICS
@@ -55,6 +61,71 @@ class SessionTask:
     low_level: LowLevelSettings | None = None
     trim: bool = False
     activation: bool = True  #: whether to read its activation at all
+    offset: int = 0  #: samples of its phase before it (its place on the grid of batches)
+    batch: int = 2048  #: the accumulator's batch size
+
+
+def _sample_dict(sample: SparseActivation) -> list[list[Any]]:
+    return [sample.index.tolist(), sample.values.tolist()]
+
+
+def _sample_of(data: list[list[Any]]) -> SparseActivation:
+    return SparseActivation(np.array(data[0], dtype=np.int64), np.array(data[1], dtype=np.float64))
+
+
+@dataclass(frozen=True)
+class SessionStats:
+    """A session's activation samples on its phase's grid of batches (module docstring):
+    ``head`` (the samples before the first boundary at or after ``offset``), ``batches``
+    (each full batch summed), ``tail`` (the samples after the last full batch)."""
+
+    offset: int
+    samples: int
+    head: tuple[SparseActivation, ...]
+    batches: tuple[BatchSums, ...]
+    tail: tuple[SparseActivation, ...]
+
+    @staticmethod
+    def of(samples: Iterable[SparseActivation], size: int, offset: int, batch: int) -> SessionStats:
+        head_length = (-offset) % batch
+        head: list[SparseActivation] = []
+        buffer: list[SparseActivation] = []
+        batches: list[BatchSums] = []
+        count = 0
+        for sample in samples:
+            count += 1
+            if len(head) < head_length:
+                head.append(sample)
+                continue
+            buffer.append(sample)
+            if len(buffer) == batch:
+                batches.append(BatchSums.of(buffer, size))
+                buffer = []
+        return SessionStats(offset, count, tuple(head), tuple(batches), tuple(buffer))
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "offset": self.offset,
+            "samples": self.samples,
+            "head": [_sample_dict(s) for s in self.head],
+            "batches": [b.to_dict() for b in self.batches],
+            "tail": [_sample_dict(s) for s in self.tail],
+        }
+
+    @staticmethod
+    def from_dict(data: dict[str, Any]) -> SessionStats:
+        return SessionStats(
+            int(data["offset"]),
+            int(data["samples"]),
+            tuple(_sample_of(s) for s in data["head"]),
+            tuple(BatchSums.from_dict(b) for b in data["batches"]),
+            tuple(_sample_of(s) for s in data["tail"]),
+        )
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, SessionStats) and self.to_dict() == other.to_dict()
+
+    __hash__ = None  # type: ignore[assignment]
 
 
 @dataclass(frozen=True)
@@ -63,7 +134,7 @@ class SessionSummary:
     holds no ``/cmd`` (it cannot train PSL) or its events were not asked for."""
 
     path: str
-    activation: ActivationStats
+    activation: SessionStats
     commands: bool
     events: EventRun | None = None
 
@@ -94,15 +165,26 @@ class SessionSummary:
         if events is not None:
             codebook = tuple(as_event(event_from_json(e), SemnetError) for e in events["codebook"])
             run = EventRun(codebook, np.array(events["ids"], dtype=np.int32))
-        return SessionSummary(data["path"], ActivationStats.from_dict(data["activation"]), bool(data["commands"]), run)
+        return SessionSummary(data["path"], SessionStats.from_dict(data["activation"]), bool(data["commands"]), run)
 
 
-def merge_activation(summaries: Iterable[SessionSummary], size: int) -> ActivationStats:
-    """A phase's statistics: its sessions' merged in order (exact: Chan's update)."""
-    out = ActivationStats.empty(size)
-    for summary in summaries:
-        out = out.merge(summary.activation)
-    return out
+def merge_phase(stats: Iterable[SessionStats], size: int, batch: int = 2048) -> PhaseSummary | None:
+    """A phase's statistics from its sessions' (in order): the replay of one accumulator
+    over all their samples. None when a session is not where the grid puts it (its
+    recorded sample count was not its real one): the caller then reads the phase itself."""
+    accumulator = PhaseAccumulator(size, batch)
+    for session in stats:
+        if session.offset != accumulator.n + accumulator.pending:
+            return None
+        for sample in session.head:
+            accumulator.add(sample)
+        if session.batches and accumulator.pending:
+            return None
+        for sums in session.batches:
+            accumulator.add_sums(sums)
+        for sample in session.tail:
+            accumulator.add(sample)
+    return accumulator.summary()
 
 
 def has_commands(path: str) -> bool:
@@ -155,15 +237,13 @@ def _set_context(ontology: Ontology | None, network: Network | None) -> None:
 def summarise_session(task: SessionTask) -> SessionSummary:
     """Summarise one session (the ontology is the worker's, set when it started)."""
     assert _ONTOLOGY is not None
-    accumulator = PhaseAccumulator(_ONTOLOGY.size)
-    if task.activation:
-        for sample in session_activations(_ONTOLOGY, task.path, task.params, task.recompute):
-            accumulator.add(sample)
+    samples = session_activations(_ONTOLOGY, task.path, task.params, task.recompute) if task.activation else ()
+    stats = SessionStats.of(samples, _ONTOLOGY.size, task.offset, task.batch)
     commands = has_commands(task.path)
     events = None
     if task.low_level is not None and commands:
         events = EventRun.of(session_events(task.path, task.low_level, task.trim))
-    return SessionSummary(task.path, accumulator.stats(), commands, events)
+    return SessionSummary(task.path, stats, commands, events)
 
 
 def events_before_contexts(task: tuple[str, LowLevelSettings]) -> EventRun | None:
