@@ -16,8 +16,8 @@ side in one run with its floor or its peer, and printed as ratios; never asserte
 5. PSL's figures (bench_psl.py) and the closed loop's (bench_closedloop.py).
 
 Each figure is the median of ``--repeat`` runs (default 3): the machine is shared. Run
-``python bench/bench.py --quick`` for 10^5-message logs, 10^5-node graphs and no PSL or
-closed-loop figures.
+``python bench/bench.py --quick`` for 10^4/10^5-message logs, 10^5-node graphs and no PSL
+or closed-loop figures; ``--no-psl`` for everything but section 5.
 """
 
 from __future__ import annotations
@@ -61,6 +61,13 @@ def median(fn: Callable[[], Any], repeat: int) -> float:
         fn()
         times.append(time.perf_counter() - t)
     return float(np.median(times))
+
+
+def once(fn: Callable[..., Any], *args: Any) -> float:
+    """Seconds of one call ``fn(*args)``."""
+    t = time.perf_counter()
+    fn(*args)
+    return time.perf_counter() - t
 
 
 def run_cli(args: list[str]) -> tuple[float, float]:
@@ -117,7 +124,7 @@ def pipeline_rows(tmp: Path, sizes: list[int], repeat: int) -> list[Row]:
         record = ["record-history", "--ontology", APARTMENT, "--rate", "10", "--input", str(raw_h), "--out", str(hist)]
         secs, peak = cli_median(record, repeat)
         peaks["record-history --rate 10"][n] = peak
-        fl = median(lambda p=raw_h: floor([p]), repeat)  # type: ignore[misc]
+        fl = float(np.median([once(floor, [raw_h]) for _ in range(repeat)]))
         speeds_n = {"record-history --rate 10": (n / secs, n / fl)}
         run_cli(
             ["record-demo", "--ontology", APARTMENT, "--rate", "10", "--behavior", "b"]
@@ -139,11 +146,11 @@ def pipeline_rows(tmp: Path, sizes: list[int], repeat: int) -> list[Row]:
         secs, peak = cli_median(learn, repeat)
         peaks["learn"][n] = peak
         m = message_count([hist, demo])
-        fl = median(lambda: floor([hist, demo]), repeat)
+        fl = float(np.median([once(floor, [hist, demo]) for _ in range(repeat)]))
         speeds_n["learn"] = (m / secs, m / fl)
         secs, peak = cli_median(["perform", "--network", str(net), "--input", str(raw_d), "--json"], repeat)
         peaks["perform --json"][n] = peak
-        fl = median(lambda p=raw_d: floor([p]), repeat)  # type: ignore[misc]
+        fl = float(np.median([once(floor, [raw_d]) for _ in range(repeat)]))
         speeds_n["perform --json"] = (n / secs, n / fl)
         speeds = speeds_n  # the largest size's figures are the ones reported
         for path in (raw_h, raw_d, hist, demo):
@@ -262,26 +269,24 @@ def step_rows(sizes: list[int], repeat: int) -> list[Row]:
             rng = np.random.default_rng(k)
             sets = [np.sort(rng.choice(n, size=k, replace=False)) for _ in range(2 + 10 * repeat)]
             ones, energy = np.ones(k), np.full(k, params.energy)
-            spread_s = float(
-                np.median([median(lambda s=s: spread(graph, s, ones, energy, params.min_activation), 1) for s in sets])
-            )
+            spread_s = float(np.median([once(spread, graph, s, ones, energy, params.min_activation) for s in sets]))
             engine = ActivationEngine(ontology, params)  # type: ignore[arg-type]
             engine.step(sets[0], ones)
-            fresh = float(np.median([median(lambda s=s: engine.step(s, ones), 1) for s in sets[1:]]))
+            fresh = float(np.median([once(engine.step, s, ones) for s in sets[1:]]))
             decaying = []
             for a, b in zip(sets[::2], sets[1::2]):  # sources change from a to b, then stay: a's activation decays
                 engine.reset()
                 engine.step(a, ones)
                 engine.step(b, ones)
                 for _ in range(3):
-                    decaying.append(median(lambda b=b: engine.step(b, ones), 1))
+                    decaying.append(once(engine.step, b, ones))
                     assert engine._steady is None  # still decaying
             same = float(np.median(decaying))
             py, nxe = PythonEngine(adjacency, params), NetworkxEngine(nxg, params)
             py.step(sets[0].tolist())
             nxe.step(sets[0].tolist())
-            python_s = float(np.median([median(lambda s=s: py.step(s.tolist()), 1) for s in sets[1:4]]))
-            nx_s = float(np.median([median(lambda s=s: nxe.step(s.tolist()), 1) for s in sets[1:3]]))
+            python_s = float(np.median([once(py.step, s.tolist()) for s in sets[1:4]]))
+            nx_s = float(np.median([once(nxe.step, s.tolist()) for s in sets[1:3]]))
             rows.append(
                 [
                     f"{n:,} nodes, {k} sources",
@@ -369,6 +374,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true", help="10^5-message logs and 10^5-node graphs only")
     parser.add_argument("--repeat", type=int, default=3, help="runs per figure (the median is printed)")
+    parser.add_argument("--no-psl", action="store_true", help="skip the PSL and closed-loop figures (section 5)")
     args = parser.parse_args()
     million = not args.quick
     with tempfile.TemporaryDirectory(prefix="semnet-bench-") as tmpdir:
@@ -383,7 +389,7 @@ def main() -> None:
         print_table(
             "2. activation step (medians, ms)", step_rows([100_000, 1_000_000] if million else [100_000], args.repeat)
         )
-    if args.quick:
+    if args.quick or args.no_psl:
         return
     import bench_closedloop
     import bench_psl
