@@ -194,3 +194,21 @@ def test_graph_build_orders_edges_as_a_stable_sort_does(n, edges) -> None:
     graph = PassingGraph.from_edges(n, src, dst, weight)
     want_dst, want_share, _ = ref_from_edges(n, src, dst, weight)
     assert np.array_equal(graph.targets, want_dst) and np.array_equal(graph.share, want_share)
+
+
+def test_large_graph_build_orders_edges_as_a_stable_sort_does() -> None:
+    rng = np.random.default_rng(5)
+    n, m = 5000, 80_000
+    src, dst = rng.integers(0, n, m), rng.integers(0, n, m)
+    weight = rng.random(m) + 0.1
+    for with_repeats, equal in ((False, False), (False, True), (True, False)):
+        if not with_repeats:
+            keep = np.unique(src * n + dst, return_index=True)[1]
+            s, d, w = src[keep], dst[keep], weight[keep]
+        else:
+            s, d, w = src, dst, weight  # (random pairs repeat: the sort path)
+        if equal:
+            w = np.ones(len(s))
+        graph = PassingGraph.from_edges(n, s, d, w)
+        want_dst, want_share, _ = ref_from_edges(n, s, d, w)
+        assert np.array_equal(graph.targets, want_dst) and np.array_equal(graph.share, want_share)

@@ -198,30 +198,57 @@ class PassingGraph:
         """Build from arrays of passing edges (each undirected link given in both directions).
 
         Edges are ordered by (source, target), equal pairs in their given order (so each
-        node's out-weight W_u sums its edges in one fixed order): one integer sort of the
-        combined key, then only the runs of equal keys put back in their given order; a
-        stable sort of all edges would cost twice as much (docs/performance.md).
+        node's out-weight W_u sums its edges in one fixed order); see :func:`_edge_order`.
         """
         src, dst = np.asarray(src, dtype=np.int64), np.asarray(dst, dtype=np.int64)
         weight = np.asarray(weight, dtype=np.float64)
-        key = src * max(n, 1) + dst
-        order = np.argsort(key)
-        sorted_key = key[order]
-        tied = np.flatnonzero(sorted_key[1:] == sorted_key[:-1])
-        if len(tied):  # runs of equal (source, target): their given order, as a stable sort keeps it
-            runs = np.unique(np.concatenate([tied, tied + 1]))
-            order[runs] = order[runs][np.lexsort((order[runs], sorted_key[runs]))]
-        src, dst, weight = src[order], dst[order], weight[order]
+        order, rows = _edge_order(n, src, dst)
+        if len(weight) and not (weight[0] == weight).all():  # (equal weights, as every bulk link has: no need)
+            weight = weight[order]
+        if rows is not None:  # scipy's CSR gave the rows and the targets already
+            indptr, dst = rows
+            src = np.cumsum(np.bincount(indptr[1:-1], minlength=len(dst))[: len(dst)])  # each edge's row
+        else:
+            src, dst = src[order], dst[order]
+            indptr = np.zeros(n + 1, dtype=np.int64)
+            np.cumsum(np.bincount(src, minlength=n), out=indptr[1:])
         out_weight = np.bincount(src, weights=weight, minlength=n)
         share = weight / out_weight[src] if len(src) else weight
-        indptr = np.zeros(n + 1, dtype=np.int64)
-        np.cumsum(np.bincount(src, minlength=n), out=indptr[1:])
         max_share = np.zeros(n, dtype=np.float64)
         np.maximum.at(max_share, src, share)
         return PassingGraph(indptr=indptr, targets=dst, share=share, max_share=max_share)
 
     def degree(self, node: int) -> int:
         return int(self.indptr[node + 1] - self.indptr[node])
+
+
+def _edge_order(n: int, src: np.ndarray, dst: np.ndarray) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray] | None]:
+    """The permutation that orders edges by (source, target), equal pairs in their given order.
+
+    Large graphs go through scipy's CSR conversion (a counting sort by row, then each short
+    row sorted) with each edge's number as its value: when no pair repeats, the values come
+    out as the permutation, at the cost of scipy's own CSR build. Otherwise (or for small
+    graphs) one integer sort of the combined key, with the runs of equal keys put back in
+    their given order (docs/performance.md). Also returns the rows' starts and the ordered
+    targets when scipy gave them.
+    """
+    m = len(src)
+    if m >= 1 << 16 and m < 1 << 31:
+        import scipy.sparse as sp
+
+        ids = np.arange(1, m + 1, dtype=np.int64)
+        csr = sp.coo_matrix((ids, (src, dst)), shape=(n, n)).tocsr()
+        if csr.nnz == m:  # no pair twice: nothing was summed
+            order: np.ndarray = csr.data.astype(np.int64) - 1
+            return order, (csr.indptr.astype(np.int64), csr.indices.astype(np.int64))
+    key = src * max(n, 1) + dst
+    order = np.argsort(key)
+    sorted_key = key[order]
+    tied = np.flatnonzero(sorted_key[1:] == sorted_key[:-1])
+    if len(tied):  # runs of equal (source, target): their given order, as a stable sort keeps it
+        runs = np.unique(np.concatenate([tied, tied + 1]))
+        order[runs] = order[runs][np.lexsort((order[runs], sorted_key[runs]))]
+    return order, None
 
 
 # ----------------------------------------------------------------------------- loading
