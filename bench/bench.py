@@ -6,7 +6,8 @@ side in one run with its floor or its peer, and printed as ratios; never asserte
    --rate 10``, ``learn`` (history + demonstration) and ``perform --json`` through the real
    CLI, in messages/s beside the floor (the mcap library's reader in log-time order plus
    the standard library's ``json.loads`` of every message of the same logs), and their
-   peak memory at 10^6 beside 10^5 messages.
+   peak memory at 10^6 beside 10^5 messages (``perform`` runs one network, learned at
+   10^5, at both sizes: the log's length is what varies).
 2. The activation step on random graphs (about 5 links a node): ``spread`` alone, ``step``
    with fresh sources and with unchanged sources while the last ones decay, beside a
    plain-Python dict/list version and a networkx version of the same model.
@@ -116,7 +117,8 @@ def pipeline_rows(tmp: Path, sizes: list[int], repeat: int) -> list[Row]:
     rows: list[Row] = []
     peaks: dict[str, dict[int, float]] = {"record-history --rate 10": {}, "learn": {}, "perform --json": {}}
     speeds: dict[str, tuple[float, float]] = {}
-    for n in sizes:
+    perform_net: Path | None = None  # perform runs the network learned at the smallest size, at every size
+    for n in sorted(sizes):
         raw_h, raw_d = tmp / f"raw_h_{n}.mcap", tmp / f"raw_d_{n}.mcap"
         robot_raw_log(raw_h, n, seed=1)
         robot_raw_log(raw_d, n, seed=2, objects=0.6)
@@ -148,7 +150,8 @@ def pipeline_rows(tmp: Path, sizes: list[int], repeat: int) -> list[Row]:
         m = message_count([hist, demo])
         fl = float(np.median([once(floor, [hist, demo]) for _ in range(repeat)]))
         speeds_n["learn"] = (m / secs, m / fl)
-        secs, peak = cli_median(["perform", "--network", str(net), "--input", str(raw_d), "--json"], repeat)
+        perform_net = perform_net or net
+        secs, peak = cli_median(["perform", "--network", str(perform_net), "--input", str(raw_d), "--json"], repeat)
         peaks["perform --json"][n] = peak
         fl = float(np.median([once(floor, [raw_d]) for _ in range(repeat)]))
         speeds_n["perform --json"] = (n / secs, n / fl)

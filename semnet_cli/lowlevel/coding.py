@@ -156,14 +156,19 @@ class EventCoding:
         if scan is None:
             return (NO_SCAN,) * count
         rs, angles, far = percepts.beams(scan, holding, mask)
+        clean = not (holding and mask)  # no beam masked: none is NaN
         out: list[int] = []
         if self.front_edges:
-            out.append(percepts.front_clearance(rs, angles, far, self.front_edges, self.front_width))
+            out.append(percepts.front_clearance(rs, angles, far, self.front_edges, self.front_width, clean))
         if self.nearest:
-            out += percepts.nearest_return(rs, angles, far, self.bearing_edges, self.nearest_width, self.nearest_edges)
+            out += percepts.nearest_return(
+                rs, angles, far, self.bearing_edges, self.nearest_width, self.nearest_edges, clean
+            )
         if self.gap:
             out.append(
-                percepts.largest_gap(rs, angles, self.bearing_edges, self.gap_min, self.gap_window, self.gap_fraction)
+                percepts.largest_gap(
+                    rs, angles, self.bearing_edges, self.gap_min, self.gap_window, self.gap_fraction, clean
+                )
             )
         return tuple(out)
 

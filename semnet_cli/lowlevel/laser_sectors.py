@@ -31,9 +31,8 @@ def clamped_ranges(scan: Mapping[str, Any]) -> tuple[np.ndarray, float]:
     NaN, non-positive, at or beyond ``range_max``) set to ``range_max``; and ``range_max``."""
     ranges, far = ranges_and_max(scan)
     rs = number_array(ranges, far)
-    with np.errstate(invalid="ignore"):
-        seen = (rs > 0) & (rs < far)
-    return np.where(seen, rs, far), far
+    rs[~((rs > 0) & (rs < far))] = far  # (NaN is neither: it sees nothing too)
+    return rs, far
 
 
 def sector_minima(rs: np.ndarray, n_sectors: int, far: float) -> np.ndarray:

@@ -105,9 +105,25 @@ def within(angles: np.ndarray, width: float) -> np.ndarray:
     return mask
 
 
-def front_clearance(rs: np.ndarray, angles: np.ndarray, far: float, edges: Sequence[float], width: float) -> int:
-    """The bin of the nearest return within +-``width`` of the heading."""
-    front = rs[within(angles, width) & ~np.isnan(rs)]
+def within_index(angles: np.ndarray, width: float) -> np.ndarray:
+    """The positions of :func:`within`, kept alike."""
+    key = (id(angles), -width - 10.0)  # (a key no width of within() takes)
+    found = _WITHIN.get(key)
+    if found is not None and found[0] is angles:
+        cached: np.ndarray = found[1]
+        return cached
+    index: np.ndarray = np.flatnonzero(within(angles, width))
+    if not angles.flags.writeable:
+        _WITHIN[key] = (angles, index)
+    return index
+
+
+def front_clearance(
+    rs: np.ndarray, angles: np.ndarray, far: float, edges: Sequence[float], width: float, clean: bool = False
+) -> int:
+    """The bin of the nearest return within +-``width`` of the heading (``clean``: no beam
+    is NaN, none being masked, which saves the check)."""
+    front = rs[within(angles, width)] if clean else rs[within(angles, width) & ~np.isnan(rs)]
     return bisect_right(edges, float(front.min()) if len(front) else far)
 
 
@@ -118,10 +134,15 @@ def nearest_return(
     bearing_edges: Sequence[float],
     width: float,
     range_edges: Sequence[float],
+    clean: bool = False,
 ) -> list[int]:
     """The bearing bin of the nearest return within +-``width`` (0: none), then, when
-    ``range_edges`` are given, the bin of its range (the first such beam when several tie)."""
-    eligible = np.flatnonzero(within(angles, width) & (rs < math.inf))
+    ``range_edges`` are given, the bin of its range (the first such beam when several tie).
+    ``clean``: no beam is NaN and ``far`` is finite (so no return is infinite)."""
+    if clean and far < math.inf:
+        eligible = within_index(angles, width)
+    else:
+        eligible = np.flatnonzero(within(angles, width) & (rs < math.inf))
     if len(eligible):
         k = int(eligible[np.argmin(rs[eligible])])
         best, where = float(rs[k]), float(angles[k])
@@ -154,6 +175,7 @@ def largest_gap(
     gap_min: float,
     window_beams: int,
     fraction: float,
+    clean: bool = False,
 ) -> int:
     """The bearing bin of the largest far gap (0: none reaches ``gap_min``): the window of
     ``window_beams`` beams whose nearest return is farthest, widened to the whole opening
@@ -164,8 +186,8 @@ def largest_gap(
     if n == 0:
         return 0
     w = max(1, min(window_beams, n))
-    known = rs == rs
-    if known.all():  # no held object's beam: every window counts, and spans all its beams
+    known = None if clean else rs == rs
+    if known is None or known.all():  # no held object's beam: every window counts, and spans all its beams
         depths = sliding_min(rs, w)
         where_i = int(np.argmax(depths))
         best = float(depths[where_i])
@@ -189,8 +211,7 @@ def _widened(rs: np.ndarray, angles: np.ndarray, bearing_edges: Sequence[float],
     """The bearing bin of the opening around beams ``lo..hi``: widened while the beams
     beside it reach ``edge``."""
     n = len(rs)
-    with np.errstate(invalid="ignore"):
-        short = ~(rs >= edge)  # (a held object's beam, NaN, ends it too)
+    short = ~(rs >= edge)  # (a held object's beam, NaN, ends it too)
     before = short[:lo]
     lo = lo - int(np.argmax(before[::-1])) if before.any() else 0
     after = short[hi + 1 :]
