@@ -156,14 +156,19 @@ class EventCoding:
         if scan is None:
             return (NO_SCAN,) * count
         rs, angles, far = percepts.beams(scan, holding, mask)
+        clean = not (holding and mask)  # no beam masked: none is NaN
         out: list[int] = []
         if self.front_edges:
-            out.append(percepts.front_clearance(rs, angles, far, self.front_edges, self.front_width))
+            out.append(percepts.front_clearance(rs, angles, far, self.front_edges, self.front_width, clean))
         if self.nearest:
-            out += percepts.nearest_return(rs, angles, far, self.bearing_edges, self.nearest_width, self.nearest_edges)
+            out += percepts.nearest_return(
+                rs, angles, far, self.bearing_edges, self.nearest_width, self.nearest_edges, clean
+            )
         if self.gap:
             out.append(
-                percepts.largest_gap(rs, angles, self.bearing_edges, self.gap_min, self.gap_window, self.gap_fraction)
+                percepts.largest_gap(
+                    rs, angles, self.bearing_edges, self.gap_min, self.gap_window, self.gap_fraction, clean
+                )
             )
         return tuple(out)
 
@@ -195,11 +200,14 @@ class EventCoding:
         room: str | None = None,
         reads: Iterable[Mapping[str, Any]] = (),
         mask: Mapping[int, float] | None = None,
+        tags: tuple[int, ...] | None = None,
     ) -> Event:
         """The event of one sample.
 
         ``gripper`` is the gripper state known at the sample (the latest one commanded, which
         a single ``/cmd`` may not repeat); when None, the given ``cmd``'s field is used.
+        ``tags``, when given, are :meth:`tag_features` of ``room`` and ``reads`` already
+        computed (a sampler keeps them from one /rfid read to the next).
         """
         if self.include_gripper:
             if gripper is None and cmd is not None:
@@ -212,7 +220,7 @@ class EventCoding:
             holding = (gripper if gripper is not None else (cmd or {}).get("gripper")) == "closed"
             sectors += self.laser_features(scan, holding, mask)
         if self.uses_tags:
-            sectors += self.tag_features(room, reads)
+            sectors += self.tag_features(room, reads) if tags is None else tags
         return Event(sectors, grip, self.action(cmd))
 
     def to_dict(self) -> dict[str, Any]:

@@ -30,9 +30,13 @@ from __future__ import annotations
 import math
 from bisect import bisect_right
 from collections.abc import Iterable, Mapping, Sequence
+from functools import lru_cache
 from typing import Any
 
-from semnet_cli.lowlevel.fields import number, ranges_and_max
+import numpy as np
+
+from semnet_cli.lowlevel.fields import number
+from semnet_cli.lowlevel.laser_sectors import clamped_ranges
 
 #: metres: a masked beam whose range moved less than this still sees the held object
 HELD_TOLERANCE = 0.05
@@ -59,85 +63,160 @@ def held_mask(scan: Mapping[str, Any] | None, held_ignore: float, held_width: fl
 
 def beams(
     scan: Mapping[str, Any], holding: bool, mask: Mapping[int, float] | None
-) -> tuple[list[float], list[float], float]:
+) -> tuple[np.ndarray, np.ndarray, float]:
     """The scan's ranges (a missing or out-of-range return as ``range_max``, a beam of the
-    held object as NaN), each beam's bearing, and ``range_max``."""
-    ranges, far = ranges_and_max(scan)
-    a0 = number(scan.get("angle_min"), 0.0)
-    inc = number(scan.get("angle_increment"), 0.0)
-    rs: list[float] = []
-    angles: list[float] = []
-    for i, r in enumerate(ranges):
-        r = number(r, far)
-        if not (0 < r < far):
-            r = far
-        angle = a0 + i * inc
-        if holding and mask is not None and i in mask and abs(r - mask[i]) <= HELD_TOLERANCE:
-            r = math.nan  # the held object: no information
-        rs.append(r)
-        angles.append(angle)
+    held object as NaN), each beam's bearing, and ``range_max``, as float64 arrays."""
+    rs, far = clamped_ranges(scan)
+    angles = bearings(number(scan.get("angle_min"), 0.0), number(scan.get("angle_increment"), 0.0), len(rs))
+    if holding and mask:
+        index = np.fromiter(mask.keys(), dtype=np.int64, count=len(mask))
+        held = np.fromiter(mask.values(), dtype=np.float64, count=len(mask))
+        inside = index < len(rs)
+        index, held = index[inside], held[inside]
+        still = np.abs(rs[index] - held) <= HELD_TOLERANCE
+        rs[index[still]] = np.nan  # the held object: no information
     return rs, angles, far
 
 
+@lru_cache(maxsize=32)
+def bearings(a0: float, inc: float, n: int) -> np.ndarray:
+    """Each beam's bearing, ``a0 + i * inc`` (read-only; kept: a laser's geometry never changes)."""
+    with np.errstate(over="ignore", invalid="ignore"):  # a huge or infinite increment: inf and NaN, as Python gives
+        angles = a0 + np.arange(n, dtype=np.float64) * inc
+    angles.flags.writeable = False
+    return angles
+
+
+_WITHIN: dict[tuple[int, float], tuple[np.ndarray, np.ndarray]] = {}
+
+
+def within(angles: np.ndarray, width: float) -> np.ndarray:
+    """``abs(angles) <= width``, kept for the bearings of :func:`bearings` (the same every scan)."""
+    key = (id(angles), width)
+    found = _WITHIN.get(key)
+    if found is not None and found[0] is angles:
+        cached: np.ndarray = found[1]
+        return cached
+    mask: np.ndarray = np.abs(angles) <= width
+    if not angles.flags.writeable:
+        if len(_WITHIN) > 64:
+            _WITHIN.clear()
+        _WITHIN[key] = (angles, mask)
+    return mask
+
+
+def within_index(angles: np.ndarray, width: float) -> np.ndarray:
+    """The positions of :func:`within`, kept alike."""
+    key = (id(angles), -width - 10.0)  # (a key no width of within() takes)
+    found = _WITHIN.get(key)
+    if found is not None and found[0] is angles:
+        cached: np.ndarray = found[1]
+        return cached
+    index: np.ndarray = np.flatnonzero(within(angles, width))
+    if not angles.flags.writeable:
+        _WITHIN[key] = (angles, index)
+    return index
+
+
 def front_clearance(
-    rs: Sequence[float], angles: Sequence[float], far: float, edges: Sequence[float], width: float
+    rs: np.ndarray, angles: np.ndarray, far: float, edges: Sequence[float], width: float, clean: bool = False
 ) -> int:
-    """The bin of the nearest return within +-``width`` of the heading."""
-    front = min((r for r, a in zip(rs, angles) if abs(a) <= width and r == r), default=far)
-    return bisect_right(edges, front)
+    """The bin of the nearest return within +-``width`` of the heading (``clean``: no beam
+    is NaN, none being masked, which saves the check)."""
+    front = rs[within(angles, width)] if clean else rs[within(angles, width) & ~np.isnan(rs)]
+    return bisect_right(edges, float(front.min()) if len(front) else far)
 
 
 def nearest_return(
-    rs: Sequence[float],
-    angles: Sequence[float],
+    rs: np.ndarray,
+    angles: np.ndarray,
     far: float,
     bearing_edges: Sequence[float],
     width: float,
     range_edges: Sequence[float],
+    clean: bool = False,
 ) -> list[int]:
     """The bearing bin of the nearest return within +-``width`` (0: none), then, when
-    ``range_edges`` are given, the bin of its range."""
-    best, where = math.inf, None
-    for r, a in zip(rs, angles):
-        if r == r and abs(a) <= width and r < best:
-            best, where = r, a
-    out = [0 if where is None or best >= far else 1 + bisect_right(bearing_edges, where)]
+    ``range_edges`` are given, the bin of its range (the first such beam when several tie).
+    ``clean``: no beam is NaN and ``far`` is finite (so no return is infinite)."""
+    if clean and far < math.inf:
+        eligible = within_index(angles, width)
+    else:
+        eligible = np.flatnonzero(within(angles, width) & (rs < math.inf))
+    if len(eligible):
+        k = int(eligible[np.argmin(rs[eligible])])
+        best, where = float(rs[k]), float(angles[k])
+        out = [0 if best >= far else 1 + bisect_right(bearing_edges, where)]
+    else:
+        best = math.inf
+        out = [0]
     if range_edges:
         out.append(bisect_right(range_edges, best))
     return out
 
 
+def sliding_min(values: np.ndarray, w: int) -> np.ndarray:
+    """``out[i] = min(values[i : i + w])`` for every full window, by doubling: the minima of
+    windows of 1, 2, 4, ... beams, then two overlapping windows of the largest power of two
+    (a handful of numpy calls, whatever ``w``)."""
+    m, p = values, 1
+    while 2 * p <= w:
+        m = np.minimum(m[:-p], m[p:])
+        p *= 2
+    count = len(values) - w + 1
+    out: np.ndarray = np.minimum(m[:count], m[w - p : w - p + count])
+    return out
+
+
 def largest_gap(
-    rs: Sequence[float],
-    angles: Sequence[float],
+    rs: np.ndarray,
+    angles: np.ndarray,
     bearing_edges: Sequence[float],
     gap_min: float,
     window_beams: int,
     fraction: float,
+    clean: bool = False,
 ) -> int:
     """The bearing bin of the largest far gap (0: none reaches ``gap_min``): the window of
     ``window_beams`` beams whose nearest return is farthest, widened to the whole opening
-    around it (the beams reaching ``fraction`` of its depth, and ``gap_min``)."""
-    w = max(1, min(window_beams, len(rs)))
-    best, where, where_i = -1.0, None, 0
-    for i in range(len(rs) - w + 1):
-        window = [r for r in rs[i : i + w] if r == r]  # the held object's beams tell nothing
-        if 3 * len(window) < w:
-            continue
-        depth = min(window)
-        if depth > best:
-            best, where_i = depth, i
-            where = 0.0
-    if where is not None and best >= gap_min:  # widen it to the whole opening around that window
-        edge = max(gap_min, fraction * best)
-        inside = [k for k in range(where_i, where_i + w) if rs[k] == rs[k]]
-        lo, hi = inside[0], inside[-1]
-        while lo > 0 and rs[lo - 1] >= edge:  # (a held object's beam, NaN, ends it too)
-            lo -= 1
-        while hi < len(rs) - 1 and rs[hi + 1] >= edge:
-            hi += 1
-        where = (angles[lo] + angles[hi]) / 2
-    return 0 if where is None or best < gap_min else 1 + bisect_right(bearing_edges, where)
+    around it (the beams reaching ``fraction`` of its depth, and ``gap_min``). A window
+    counts when at least a third of its beams tell something (the held object's, NaN, do not);
+    the first of equally deep windows wins."""
+    n = len(rs)
+    if n == 0:
+        return 0
+    w = max(1, min(window_beams, n))
+    known = None if clean else rs == rs
+    if known is None or known.all():  # no held object's beam: every window counts, and spans all its beams
+        depths = sliding_min(rs, w)
+        where_i = int(np.argmax(depths))
+        best = float(depths[where_i])
+        if best < gap_min:
+            return 0
+        return _widened(rs, angles, bearing_edges, max(gap_min, fraction * best), where_i, where_i + w - 1)
+    seen = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(known, out=seen[1:])
+    usable = 3 * (seen[w:] - seen[:-w]) >= w
+    depths = np.where(usable, sliding_min(np.where(known, rs, math.inf), w), -math.inf)
+    where_i = int(np.argmax(depths))
+    best = float(depths[where_i])
+    if best < gap_min:  # (no usable window at all: -inf)
+        return 0
+    inside = known[where_i : where_i + w]
+    lo, hi = where_i + int(np.argmax(inside)), where_i + w - 1 - int(np.argmax(inside[::-1]))
+    return _widened(rs, angles, bearing_edges, max(gap_min, fraction * best), lo, hi)
+
+
+def _widened(rs: np.ndarray, angles: np.ndarray, bearing_edges: Sequence[float], edge: float, lo: int, hi: int) -> int:
+    """The bearing bin of the opening around beams ``lo..hi``: widened while the beams
+    beside it reach ``edge``."""
+    n = len(rs)
+    short = ~(rs >= edge)  # (a held object's beam, NaN, ends it too)
+    before = short[:lo]
+    lo = lo - int(np.argmax(before[::-1])) if before.any() else 0
+    after = short[hi + 1 :]
+    hi = hi + int(np.argmax(after)) if after.any() else n - 1
+    return 1 + bisect_right(bearing_edges, (float(angles[lo]) + float(angles[hi])) / 2)
 
 
 def tag_features(

@@ -9,7 +9,7 @@ so samples exactly as training did (docs/psl.md, docs/closed_loop.md).
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -41,6 +41,8 @@ class EventSampler:
     room: str | None = None  #: the last room tag read (``coding.room_tags``)
     reads: list[Mapping[str, Any]] = field(default_factory=list)  #: the last ``coding.tag_memory`` /rfid reads
     mask: dict[int, float] | None = None  #: the held object's beams (None: not taken since the gripper closed)
+    #: the RFID features of ``room`` and ``reads`` (None: to be computed; they change only with an /rfid read)
+    tags: tuple[int, ...] | None = field(default=None, repr=False)
 
     def take(self, message: LogMessage) -> None:
         """Remember a message if it is a ``/scan``, a ``/cmd`` or (for the tag features) an
@@ -54,6 +56,7 @@ class EventSampler:
                             self.room = tag
                 self.reads.append(message.msg)
                 del self.reads[: -self.coding.tag_memory]
+                self.tags = None
         elif message.topic == SCAN_TOPIC:
             self.scan = message.msg
             if self.gripper == "closed" and self.mask is None and self.coding.held_ignore:
@@ -78,16 +81,24 @@ class EventSampler:
             and self.cmd_t_ns >= t_ns
         ):
             cmd, gripper = self.before
-        return self.coding.encode(self.scan, cmd, gripper, self.room, self.reads, self.mask)
+        if self.tags is None and self.coding.uses_tags:
+            self.tags = self.coding.tag_features(self.room, self.reads)
+        return self.coding.encode(self.scan, cmd, gripper, self.room, self.reads, self.mask, self.tags)
 
     def reset(self) -> None:
         """Forget everything (a new run starts)."""
         self.scan = self.cmd = self.gripper = self.cmd_t_ns = self.room = self.mask = None
         self.reads = []
         self.before = (None, None)
+        self.tags = None
 
 
 def events_from_messages(messages: Iterable[LogMessage], rate_hz: float, coding: EventCoding) -> list[Event]:
+    """The events of :func:`iter_events`, as a list."""
+    return list(iter_events(messages, rate_hz, coding))
+
+
+def iter_events(messages: Iterable[LogMessage], rate_hz: float, coding: EventCoding) -> Iterator[Event]:
     """Resample a raw message stream at ``rate_hz`` and encode one event per sample.
 
     Samples fall at ``t0, t0 + T, t0 + 2T, ...`` where ``t0`` is the first message's time
@@ -101,7 +112,6 @@ def events_from_messages(messages: Iterable[LogMessage], rate_hz: float, coding:
     """
     grid = SampleGrid(period_ns(rate_hz))
     sampler = EventSampler(coding)
-    events: list[Event] = []
     last_t: int | None = None
     for message in messages:
         if last_t is not None and message.t_ns < last_t:
@@ -112,9 +122,9 @@ def events_from_messages(messages: Iterable[LogMessage], rate_hz: float, coding:
         last_t = message.t_ns
         if not grid.started:
             grid.start(message.t_ns)
-        events.extend(sampler.event(t_ns) for t_ns in grid.due(message.t_ns))
+        for t_ns in grid.due(message.t_ns):
+            yield sampler.event(t_ns)
         sampler.take(message)
     closing = None if last_t is None else grid.final(last_t)
     if closing is not None:  # every sample before the last message is out: add the first one at or after it
-        events.append(sampler.event(closing))
-    return events
+        yield sampler.event(closing)

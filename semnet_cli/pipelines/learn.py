@@ -9,12 +9,12 @@ trains the low-level libraries from the same sessions, and writes the network fi
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Iterable, Iterator
+import importlib
+import threading
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
-
-import numpy as np
 
 from semnet_cli.core.activation import SparseActivation
 from semnet_cli.core.context import Context
@@ -23,15 +23,20 @@ from semnet_cli.core.network import Network
 from semnet_cli.core.network_file import is_network_file, load_network
 from semnet_cli.core.ontology import Ontology, load_ontology
 from semnet_cli.core.parameters import ActivationParams
-from semnet_cli.core.statistics import LearnSettings
+from semnet_cli.core.statistics import LearnSettings, PhaseAccumulator, PhaseSummary
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.atomic import locked, refuse_inputs, stamp
-from semnet_cli.io.mcap_log import read_messages
-from semnet_cli.io.topics import ACTIVATION_TOPIC, RAW_TOPICS
-from semnet_cli.pipelines.inputs import InputRun
+from semnet_cli.lowlevel.model import LowLevelSettings
 from semnet_cli.pipelines.sessions import read_session
-from semnet_cli.pipelines.stream import RunStats, activation_stream
-from semnet_cli.pipelines.train_lowlevel import train_low_level
+from semnet_cli.pipelines.summaries import (
+    SessionSummary,
+    SessionTask,
+    merge_phase,
+    run_tasks,
+    session_activations,
+    summarise_session,
+)
+from semnet_cli.pipelines.train_lowlevel import network_settings, train_low_level
 
 
 @dataclass
@@ -42,6 +47,7 @@ class SessionSet:
     demos: dict[str, list[str]]  #: behaviour name -> its demonstration sessions
     params: ActivationParams
     recompute: bool  #: activations must be re-derived from raw topics (parameters overridden)
+    samples: dict[str, int] = field(default_factory=dict)  #: samples each session records
 
 
 def check_sessions(ontology: Ontology, history: list[str], demos: list[str], overrides: dict[str, Any]) -> SessionSet:
@@ -84,7 +90,8 @@ def check_sessions(ontology: Ontology, history: list[str], demos: list[str], ove
     if bad:
         raise SemnetError(f"--{bad[0][0].replace('_', '-')} {bad[0][1]}")
     recompute = any(info.params != params for _, info, _ in infos)
-    return SessionSet(history, by_behavior, params, recompute)
+    samples = {} if params.rate != first_params.rate else {path: info.samples for path, info, _ in infos}
+    return SessionSet(history, by_behavior, params, recompute, samples)
 
 
 def _param_diff(a: ActivationParams, b: ActivationParams) -> str:
@@ -92,27 +99,12 @@ def _param_diff(a: ActivationParams, b: ActivationParams) -> str:
     return ", ".join(f"{k} {da[k]} vs {db[k]}" for k in da if da[k] != db[k])
 
 
-def session_activations(
-    ontology: Ontology, path: str, params: ActivationParams, recompute: bool
-) -> Iterable[SparseActivation]:
-    """A session's per-sample activations: as recorded, or re-derived from its raw topics."""
-    if recompute:
-        run = InputRun(path, read_messages(path, RAW_TOPICS))
-        for item in activation_stream(ontology, params, [run], RunStats()):
-            yield item.activation
-        return
-    index = ontology.index
-    for message in read_messages(path, [ACTIVATION_TOPIC]):
-        msg = message.msg
-        try:
-            positions = np.array([index[n] for n in msg["nodes"]], dtype=np.int64)
-            values = np.array(msg["values"], dtype=np.float64)
-        except (KeyError, TypeError, ValueError) as exc:
-            raise SemnetError(f"{ACTIVATION_TOPIC} sample {msg.get('sample')}: bad message ({exc})", path) from None
-        if len(positions) != len(values):
-            raise SemnetError(f"{ACTIVATION_TOPIC} sample {msg.get('sample')}: nodes and values differ in length", path)
-        order = np.argsort(positions, kind="stable")
-        yield SparseActivation(positions[order], values[order])
+def _read_phase(ontology: Ontology, paths: list[str], sessions: SessionSet) -> PhaseSummary:
+    """One phase's statistics read in this process, sample after sample."""
+    accumulator = PhaseAccumulator(ontology.size)
+    for sample in phase_activations(ontology, paths, sessions.params, sessions.recompute):
+        accumulator.add(sample)
+    return accumulator.summary()
 
 
 def phase_activations(
@@ -129,10 +121,14 @@ def learn_contexts(
     demos: list[str],
     settings: LearnSettings,
     overrides: dict[str, Any] | None = None,
-) -> tuple[ActivationParams, list[Context], dict[str, list[str]]]:
+    jobs: int = 1,
+    low_level: LowLevelSettings | None = None,
+) -> tuple[ActivationParams, list[Context], dict[str, list[str]], dict[str, SessionSummary]]:
     """Learn one context per demonstrated behaviour against the pooled history (through
-    :class:`ContextLearner`); also returns each behaviour's demonstration sessions (for the
-    low-level learner)."""
+    :class:`ContextLearner`), from per-session summaries computed in ``jobs`` processes and
+    merged in session order (docs/performance.md); also returns each behaviour's
+    demonstration sessions and the summaries (with each session's low-level events when
+    ``low_level`` is given, for the low-level learner)."""
     bad = settings.problems()
     if bad:
         raise SemnetError(bad[0])
@@ -145,12 +141,35 @@ def learn_contexts(
         threshold=settings.threshold,
         params=sessions.params,
     )
-    phases = {
-        behavior: phase_activations(ontology, paths, sessions.params, sessions.recompute)
-        for behavior, paths in sessions.demos.items()
+    phases: dict[str | None, list[str]] = {None: history}
+    phases.update(sessions.demos)
+    tasks = []
+    for behavior, paths in phases.items():
+        offset = 0
+        known = all(p in sessions.samples for p in paths)  # (not at another rate than recorded)
+        for path in paths:  # each session's place on its phase's grid of batches, from the counts it records
+            task = SessionTask(
+                path, sessions.params, sessions.recompute, low_level, behavior is not None, known, offset
+            )
+            tasks.append(task)
+            offset += sessions.samples.get(path, 0)
+    if jobs > 1:  # the t-test's scipy.stats takes a second to import: meanwhile, as the workers read
+        threading.Thread(target=importlib.import_module, args=("scipy.stats",), daemon=True).start()
+    paths_in_order = [task.path for task in tasks]
+    summaries = dict(zip(paths_in_order, run_tasks(summarise_session, tasks, jobs, ontology=ontology)))
+    merged = {
+        behavior: (
+            merge_phase((summaries[p].activation for p in paths), ontology.size)
+            if all(p in sessions.samples for p in paths)
+            else None
+        )
+        or _read_phase(ontology, paths, sessions)  # counts unknown or not the sessions' real ones: read it here
+        for behavior, paths in phases.items()
     }
+    history_stats = merged.pop(None)
+    assert history_stats is not None
     try:
-        learner.fit(phase_activations(ontology, history, sessions.params, sessions.recompute), phases)
+        learner.fit_summaries(history_stats, {b: m for b, m in merged.items() if b is not None})
     except FitError as exc:
         raise SemnetError(
             exc.message, history[0] if exc.behavior is None else sessions.demos[exc.behavior][0]
@@ -165,7 +184,7 @@ def learn_contexts(
         )
         for context in learner.contexts_.values()
     ]
-    return sessions.params, contexts, sessions.demos
+    return sessions.params, contexts, sessions.demos, summaries
 
 
 @dataclass
@@ -187,6 +206,7 @@ def learn_network(
     tags_path: str | Path | None = None,
     replace: bool = False,
     psl_rate: float | None = None,
+    jobs: int = 1,
 ) -> LearnResult:
     """Learn contexts from sessions and write them to ``out``.
 
@@ -210,7 +230,7 @@ def learn_network(
     inputs = [*ontology.files, *history, *demos]
     refuse_inputs(out_path, inputs)  # before the work of learning, not after
     with locked(out_path):
-        return _learn_into(ontology, history, demos, out_path, inputs, settings, overrides, replace, psl_rate)
+        return _learn_into(ontology, history, demos, out_path, inputs, settings, overrides, replace, psl_rate, jobs)
 
 
 def _save_unless_changed(network: Network, out_path: Path, inputs: list[str], before: object) -> None:
@@ -231,6 +251,7 @@ def _learn_into(
     overrides: dict[str, Any] | None,
     replace: bool,
     psl_rate: float | None,
+    jobs: int,
 ) -> LearnResult:
     """:func:`learn_network`'s work, with the lock on ``out_path`` held."""
     before = stamp(out_path)
@@ -245,15 +266,26 @@ def _learn_into(
             raise SemnetError(
                 "exists with a different ontology; use --replace to overwrite it or another --out", out_path
             )
-    params, contexts, demos_by_behavior = learn_contexts(ontology, history, demos, settings, overrides)
+    if jobs < 1:
+        raise SemnetError(f"--jobs must be at least 1, got {jobs}")
+    bad = settings.problems()
+    if bad:
+        raise SemnetError(bad[0])
+    first = check_sessions(ontology, history, demos, overrides or {})
+    base = existing if existing is not None else Network(ontology, first.params)
+    low_settings, _current = network_settings(base, psl_rate)
+    params, contexts, demos_by_behavior, summaries = learn_contexts(
+        ontology, history, demos, settings, overrides, jobs, low_settings
+    )
     warnings: list[str] = []
     if existing is not None and existing.params != params:
         raise SemnetError(
             "exists with other activation parameters; use --replace to overwrite it or another --out", out_path
         )
-    base = existing if existing is not None else Network(ontology, params)
     warnings += [f"replaced the existing context '{c.name}' in {out_path}" for c in contexts if c.name in base.contexts]
-    trained = train_low_level(base.with_contexts(contexts), contexts, demos_by_behavior, history, psl_rate)
+    trained = train_low_level(
+        base.with_contexts(contexts), contexts, demos_by_behavior, history, psl_rate, summaries=summaries, jobs=jobs
+    )
     contexts = [dataclasses.replace(context, psl=trained.psl[context.name]) for context in contexts]
     network = base.with_contexts(contexts, low_level=trained.low_level)
     _save_unless_changed(network, out_path, inputs, before)
