@@ -26,8 +26,6 @@ from __future__ import annotations
 import argparse
 import filecmp
 import json
-import os
-import subprocess
 import sys
 import tempfile
 import time
@@ -42,13 +40,13 @@ from mcap.reader import make_reader
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from generate import large_ontology_yaml, robot_raw_log
+from measure import run_cli
 
 from semnet_cli.core.activation import ActivationEngine, spread
 from semnet_cli.core.ontology import PassingGraph, load_ontology
 from semnet_cli.core.parameters import ActivationParams
 
 ROOT = Path(__file__).resolve().parent.parent
-SEMNET = str(Path(sys.executable).parent / "semnet")
 APARTMENT = str(ROOT / "ontologies" / "apartment.yaml")
 
 Row = list[str]
@@ -69,18 +67,6 @@ def once(fn: Callable[..., Any], *args: Any) -> float:
     t = time.perf_counter()
     fn(*args)
     return time.perf_counter() - t
-
-
-def run_cli(args: list[str]) -> tuple[float, float]:
-    """Wall seconds and peak resident memory (MiB) of one CLI run."""
-    t = time.perf_counter()
-    proc = subprocess.Popen([SEMNET, *args], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    _, status, usage = os.wait4(proc.pid, 0)
-    elapsed = time.perf_counter() - t
-    if status != 0:
-        assert proc.stderr is not None
-        raise SystemExit(f"semnet {' '.join(args)} failed: {proc.stderr.read().decode()}")
-    return elapsed, usage.ru_maxrss / 1024
 
 
 def cli_median(args: list[str], repeat: int) -> tuple[float, float]:

@@ -18,21 +18,18 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
-import subprocess
-import sys
 import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+from measure import run_cli
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 ROOT = Path(__file__).resolve().parent.parent
-SEMNET = str(Path(sys.executable).parent / "semnet")
 ONTOLOGY = str(ROOT / "ontologies" / "apartment.yaml")
 TAG_CYCLES = ["E200-1001,E200-2001", "E200-1001", "E200-1002,E200-0001", "E200-1003,E200-2002,E200-2003", ""]
 
@@ -117,18 +114,6 @@ def rosbags_read(path: Path) -> tuple[int, float]:
             reader.deserialize(raw, connection.msgtype)
             count += 1
     return count, time.perf_counter() - t
-
-
-def run_cli(args: list[str]) -> tuple[float, float]:
-    """Wall seconds and peak resident memory (MiB) of one CLI run."""
-    t = time.perf_counter()
-    proc = subprocess.Popen([SEMNET, *args], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    _, status, usage = os.wait4(proc.pid, 0)
-    elapsed = time.perf_counter() - t
-    if status != 0:
-        assert proc.stderr is not None
-        raise SystemExit(f"semnet {' '.join(args)} failed: {proc.stderr.read().decode()}")
-    return elapsed, usage.ru_maxrss / 1024
 
 
 def record(bag: Path, out: Path) -> tuple[float, float]:
