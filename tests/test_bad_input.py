@@ -136,7 +136,7 @@ def test_bad_rfid_strength_names_the_place(tmp_path, semnet):
 
 
 def test_network_of_a_newer_format_version(tmp_path, semnet):
-    net = write(tmp_path / "net.yaml", "semnet: 2\nkind: network\n")
+    net = write(tmp_path / "net.yaml", "semnet: 3\nkind: network\n")
     raw = write_raw_log(tmp_path / "raw.mcap", ROOM_AND_SOFA, seconds=0.5)
     assert_one_line_error(
         semnet("perform", "--network", net, "--input", raw), str(net), ":1:", "newer than this semnet"

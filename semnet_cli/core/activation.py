@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from semnet_cli.core.ontology import Ontology, PassingGraph
+from semnet_cli.core.ontology import InhibitoryLinks, Ontology, PassingGraph
 from semnet_cli.core.parameters import ActivationParams
 
 EMPTY_INDEX = np.empty(0, dtype=np.int64)
@@ -196,6 +196,27 @@ def spread(
     return combine_parts(spread_parts(graph, sources, stimulus, hop_limit, min_activation), min_activation, combine)
 
 
+def inhibit(spread_values: SparseActivation, links: InhibitoryLinks, min_activation: float) -> SparseActivation:
+    """The subtraction pass of ``inhibits`` links (docs/model.md §9), after the positive spread:
+    each target b keeps S_b - sum of w_ab S_a over its inhibitors a, where S is the positive
+    spread (never an inhibited value, so a cycle of inhibitions is one simultaneous pass and
+    every value stays in [0, S_b]); what falls below ``min_activation`` is 0."""
+    index, values = spread_values.index, spread_values.values
+    if len(links) == 0 or len(index) == 0:
+        return spread_values
+    at = np.minimum(np.searchsorted(index, links.src), len(index) - 1)
+    live = index[at] == links.src  # links whose inhibitor has a positive spread
+    to = np.minimum(np.searchsorted(index, links.dst), len(index) - 1)
+    live &= index[to] == links.dst  # and whose target has one to lose
+    if not live.any():
+        return spread_values
+    loss = np.zeros(len(index), dtype=np.float64)
+    np.add.at(loss, to[live], links.weight[live] * values[at[live]])
+    kept = values - loss
+    keep = kept >= min_activation
+    return SparseActivation(index[keep], kept[keep])
+
+
 def _merge_max(
     a: np.ndarray, a_values: np.ndarray, b: np.ndarray, b_values: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -250,6 +271,7 @@ class ActivationEngine:
         self.ontology = ontology
         self.params = params
         self.graph = ontology.graph
+        self.inhibitory = ontology.inhibitory
         self.size = ontology.size
         self.energy = np.full(self.size, params.energy, dtype=np.int64)
         for node, energy in ontology.node_energy.items():
@@ -312,7 +334,8 @@ class ActivationEngine:
             for i, part in zip(missing, fresh):
                 parts[i] = self._parts[keys[i]] = part
                 self._cached_values += len(part.index) + 1
-        return combine_parts([p for p in parts if p is not None], self.params.min_activation, self.params.combine)
+        combined = combine_parts([p for p in parts if p is not None], self.params.min_activation, self.params.combine)
+        return inhibit(combined, self.inhibitory, self.params.min_activation) if len(self.inhibitory) else combined
 
     def step(self, sources: np.ndarray, stimulus: np.ndarray) -> SparseActivation:
         """Advance one sample: spread from the sources, then decay what is not stimulated.

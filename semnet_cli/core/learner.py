@@ -20,6 +20,7 @@ import numpy as np
 
 from semnet_cli.core.activation import SparseActivation
 from semnet_cli.core.context import Context, ContextRecognizer, ContextState, fit_context
+from semnet_cli.core.inhibition import inhibitors_enabled, learn_inhibitors
 from semnet_cli.core.network import Network
 from semnet_cli.core.ontology import Ontology
 from semnet_cli.core.parameters import ActivationParams
@@ -49,7 +50,10 @@ class ContextLearner:
     ``none``, ``threshold`` the fraction of A_max at which a context triggers. ``ontology``
     names the nodes the samples' values belong to; ``params`` are the activation
     parameters the samples were made with (stored in :attr:`network_`; default: the
-    ontology's).
+    ontology's). ``inhibitors`` (``"auto"`` | ``"on"`` | ``"off"``, or a bool) learns
+    inhibitory weights for nodes present in the history and absent from every
+    demonstration (docs/model.md §9); ``auto`` learns them with every test but ``paper``,
+    so the paper's method stays exactly the paper's.
 
     Learned attributes, after :meth:`fit`: ``contexts_`` (behaviour -> :class:`Context`),
     ``table_`` (behaviour -> its Table-1 rows), ``history_`` and ``demonstrations_`` (the
@@ -66,6 +70,7 @@ class ContextLearner:
         correction: str = "holm",
         threshold: float = 0.6,
         params: ActivationParams | None = None,
+        inhibitors: bool | str = "auto",
     ) -> None:
         self.ontology = ontology
         self.alpha = alpha
@@ -73,8 +78,9 @@ class ContextLearner:
         self.correction = correction
         self.threshold = threshold
         self.params = params
+        self.inhibitors = inhibitors
 
-    _PARAMS = ("ontology", "alpha", "test", "correction", "threshold", "params")
+    _PARAMS = ("ontology", "alpha", "test", "correction", "threshold", "params", "inhibitors")
 
     def get_params(self) -> dict[str, Any]:
         """The constructor's parameters, by name."""
@@ -124,6 +130,10 @@ class ContextLearner:
         problems = settings.problems()
         if problems:
             raise SemnetError(problems[0])
+        try:
+            with_inhibitors = inhibitors_enabled(self.inhibitors, settings.test)
+        except ValueError as exc:
+            raise SemnetError(str(exc)) from None
         history_stats = history
         if history_stats.n < 2:
             raise FitError(f"the history has {history_stats.n} sample(s); the t-test needs at least 2", None)
@@ -141,6 +151,8 @@ class ContextLearner:
                     "than in the history, so there is no context to learn",
                     behavior,
                 )
+            if with_inhibitors:  # the hook: inhibitors from the phases' statistics and the test's verdicts
+                context = learn_inhibitors(context, self.ontology.node_ids, history_stats, stats)
             contexts[behavior] = context
         self.history_ = history_stats
         self.demonstrations_ = demo_stats

@@ -14,6 +14,7 @@ A network is what ``learn`` produces and ``perform`` reads. In its file (YAML)::
         learning: {alpha: 0.05, test: paper, correction: holm}
         sessions: {history: [...], demonstration: [...]}
         weights: {box: 0.1986, ...}             # the context node's links (kept nodes)
+        inhibitors: {person: 1.02, ...}         # format 2: learned inhibitory weights (docs/model.md §9)
         nodes: {box: {mu_h: ..., kept: true, weight: ...}, ...}   # every Table-1 column
         psl: {...}                              # the behaviour's PSL library, when learned
 
@@ -36,6 +37,10 @@ from semnet_cli.io.atomic import write_text_atomic
 from semnet_cli.io.yamlfile import dump_yaml, file_float
 
 NETWORK_KIND = "network"
+#: The network format version: 2 stores inhibitors (docs/model.md §9). A network without
+#: any (no learned inhibitors, no ``inhibits`` link) is written as version 1, byte for byte
+#: what earlier versions wrote, so older semnet versions still read it.
+NETWORK_VERSION = 2
 
 
 @dataclass(frozen=True)
@@ -64,10 +69,18 @@ class Network:
         """Equation 6 and the thresholds of every context, over this network's activation vectors."""
         return ContextRecognizer(self.contexts, self.ontology.index)
 
+    @property
+    def format_version(self) -> int:
+        """The lowest network format that holds this network: 2 with inhibitors, else 1."""
+        uses_inhibitors = self.ontology.has_inhibitory_links or any(
+            c.inhibitors is not None for c in self.contexts.values()
+        )
+        return NETWORK_VERSION if uses_inhibitors else FORMAT_VERSION
+
     def to_dict(self) -> dict[str, Any]:
         """The network file's document."""
         return {
-            "semnet": FORMAT_VERSION,
+            "semnet": self.format_version,
             "kind": NETWORK_KIND,
             "ontology": self.ontology.to_dict(),
             "parameters": self.params.to_dict(),
@@ -88,6 +101,7 @@ def context_to_dict(ctx: Context) -> dict[str, Any]:
         "learning": {"alpha": ctx.settings.alpha, "test": ctx.settings.test, "correction": ctx.settings.correction},
         "sessions": ctx.sessions,
         "weights": {node: file_float(w) for node, w in ctx.weights.items()},
+        **({"inhibitors": {n: file_float(v) for n, v in ctx.inhibitors.items()}} if ctx.inhibitors is not None else {}),
         "nodes": {row.node: row.to_dict() for row in ctx.rows},
     }
     if ctx.psl is not None:

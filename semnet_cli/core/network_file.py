@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from semnet_cli.core.context import Context
-from semnet_cli.core.network import NETWORK_KIND, Network
+from semnet_cli.core.network import NETWORK_KIND, NETWORK_VERSION, Network
 from semnet_cli.core.ontology import FORMAT_VERSION, Ontology, ontology_from_document
 from semnet_cli.core.parameters import params_from_dict
 from semnet_cli.core.statistics import LearnSettings, NodeTest
@@ -22,7 +22,7 @@ from semnet_cli.errors import ProblemList, SemnetError
 from semnet_cli.io.yamlfile import YamlDocument, load_yaml
 
 NETWORK_KEYS = {"semnet", "kind", "ontology", "parameters", "low_level", "contexts"}
-CONTEXT_KEYS = {"threshold", "a_max", "learning", "sessions", "weights", "nodes", "psl"}
+CONTEXT_KEYS = {"threshold", "a_max", "learning", "sessions", "weights", "inhibitors", "nodes", "psl"}
 #: The largest context weight (docs/model.md §5: w_x = μ_Lx N_Lx / P, so the weights sum to 1).
 MAX_CONTEXT_WEIGHT = 1.0
 
@@ -43,6 +43,55 @@ def _weight(value: Any) -> float:
             f"sum to 1), got {value!r}"
         )
     return w
+
+
+#: The largest inhibitory weight v = A_max / (typical history activation) (docs/model.md §9).
+MAX_INHIBITOR_WEIGHT = 1e6
+
+
+def _inhibitor_weight(value: Any) -> float:
+    v = _float(value)
+    if not (0.0 < v <= MAX_INHIBITOR_WEIGHT):  # NaN fails too
+        raise ValueError(f"inhibitory weight must be positive, at most {MAX_INHIBITOR_WEIGHT:g}, got {value!r}")
+    return v
+
+
+def _inhibitors_from_dict(
+    doc: YamlDocument,
+    name: str,
+    data: dict[str, Any],
+    by_node: dict[str, NodeTest],
+    version: int,
+    problems: ProblemList,
+) -> dict[str, float] | None:
+    """A context's ``inhibitors`` (format 2): known nodes, positive weights, none also a positive weight."""
+    where = ("contexts", name, "inhibitors")
+    if "inhibitors" not in data:
+        return None
+    raw = data["inhibitors"] or {}
+    if version < NETWORK_VERSION:
+        problems.add(doc.line(*where), f"context {name!r}: inhibitors need network format {NETWORK_VERSION}")
+        return None
+    if not isinstance(raw, dict):
+        problems.add(doc.line(*where), f"context {name!r}: 'inhibitors' must map node ids to inhibitory weights")
+        return None
+    out: dict[str, float] = {}
+    for node, v in raw.items():
+        line = doc.line(*where, node)
+        if node not in by_node:
+            problems.add(line, f"context {name!r}: inhibitor for unknown or missing node {node!r}")
+        elif by_node[node].weight > 0:
+            problems.add(
+                line,
+                f"context {name!r}: node {node!r} is both a positive link (weight {by_node[node].weight:g}) and an "
+                "inhibitor of the context",
+            )
+        else:
+            try:
+                out[str(node)] = _inhibitor_weight(v)
+            except ValueError as exc:
+                problems.add(line, f"context {name!r}: node {node!r}: {exc}")
+    return out
 
 
 def _row_from_dict(node: str, data: Any) -> NodeTest:
@@ -73,7 +122,7 @@ def _row_from_dict(node: str, data: Any) -> NodeTest:
 
 
 def _context_from_dict(
-    doc: YamlDocument, name: str, data: Any, ontology: Ontology, problems: ProblemList
+    doc: YamlDocument, name: str, data: Any, ontology: Ontology, problems: ProblemList, version: int = FORMAT_VERSION
 ) -> Context | None:
     where = ("contexts", name)
     if not isinstance(data, dict):
@@ -124,6 +173,7 @@ def _context_from_dict(
                 by_node[node] = replace(by_node[node], weight=_weight(w))
             except ValueError as exc:
                 problems.add(doc.line(*where, "weights", node), f"context {name!r}: node {node!r}: {exc}")
+        inhibitors = _inhibitors_from_dict(doc, name, data, by_node, version, problems)
         sessions = data.get("sessions") or {}
         psl = data.get("psl")
         if psl is not None and not isinstance(psl, dict):
@@ -131,7 +181,7 @@ def _context_from_dict(
     except ValueError as exc:
         problems.add(doc.line(*where), f"context {name!r}: {exc}")
         return None
-    return Context(name, threshold, amax, settings, tuple(by_node.values()), sessions, psl)
+    return Context(name, threshold, amax, settings, tuple(by_node.values()), sessions, psl, inhibitors)
 
 
 def load_network(path: str | Path) -> Network:
@@ -147,13 +197,13 @@ def network_from_document(doc: YamlDocument) -> Network:
             "not a network file (no 'kind: network'); learn one with semnet learn", doc.path, doc.line("kind")
         )
     version = data.get("semnet")
-    if isinstance(version, int) and not isinstance(version, bool) and version > FORMAT_VERSION:
+    if isinstance(version, int) and not isinstance(version, bool) and version > NETWORK_VERSION:
         raise SemnetError(
-            f"network format version {version} is newer than this semnet supports ({FORMAT_VERSION}); upgrade semnet",
+            f"network format version {version} is newer than this semnet supports ({NETWORK_VERSION}); upgrade semnet",
             doc.path,
             doc.line("semnet"),
         )
-    if version != FORMAT_VERSION:
+    if version not in (FORMAT_VERSION, NETWORK_VERSION) or isinstance(version, bool):
         raise SemnetError(f"unknown network format version {version!r}", doc.path, doc.line("semnet"))
     problems = ProblemList(doc.path)
     for key in sorted(set(data) - NETWORK_KEYS, key=str):
@@ -169,7 +219,7 @@ def network_from_document(doc: YamlDocument) -> Network:
         problems.add(doc.line("contexts"), "'contexts' must be a mapping of behaviour name -> context")
     else:
         for name, raw in contexts_raw.items():
-            ctx = _context_from_dict(doc, str(name), raw, ontology, problems)
+            ctx = _context_from_dict(doc, str(name), raw, ontology, problems, int(version))
             if ctx is not None:
                 contexts[str(name)] = ctx
     low_level = data.get("low_level")

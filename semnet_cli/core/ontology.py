@@ -27,6 +27,11 @@ from semnet_cli.errors import ProblemList, SemnetError
 from semnet_cli.io.yamlfile import YamlDocument, load_yaml, no_gc
 
 FORMAT_VERSION = 1
+#: The newest ontology format read: 2 adds ``inhibits`` links (docs/model.md §9). An
+#: ontology without one is written as version 1, as before (so its digest is unchanged).
+ONTOLOGY_VERSION = 2
+#: The link type whose spread is subtracted (docs/model.md §9): never a passing link.
+INHIBITS = "inhibits"
 NODE_ID = re.compile(r"^[a-z][a-z0-9_]*$")
 TOP_KEYS = {"semnet", "name", "defaults", "nodes", "links", "tags", "description"}
 NODE_KEYS = {"label", "energy", "description"}
@@ -129,6 +134,15 @@ class Ontology:
     def graph(self) -> PassingGraph:
         return PassingGraph.build(self)
 
+    @cached_property
+    def inhibitory(self) -> InhibitoryLinks:
+        """The ``inhibits`` links as arrays (empty when there are none)."""
+        return InhibitoryLinks.build(self)
+
+    @property
+    def has_inhibitory_links(self) -> bool:
+        return not isinstance(self.links, LinkTable) and any(link.type == INHIBITS for link in self.links)
+
     def to_dict(self) -> dict[str, Any]:
         """The ontology in its YAML form (used to embed it in network files)."""
         nodes: dict[str, dict[str, Any]] = {}
@@ -140,7 +154,7 @@ class Ontology:
                 attrs["description"] = self.descriptions[node]
             nodes[node] = attrs
         return {
-            "semnet": FORMAT_VERSION,
+            "semnet": ONTOLOGY_VERSION if self.has_inhibitory_links else FORMAT_VERSION,
             "name": self.name,
             "defaults": dict(self.defaults),
             "nodes": nodes,
@@ -185,6 +199,8 @@ class PassingGraph:
         dst: list[int] = []
         weight: list[float] = []
         for link in ontology.links:
+            if link.type == INHIBITS:  # not a passing link: InhibitoryLinks holds it
+                continue
             a, b = index[link.a], index[link.b]
             src.append(a)
             dst.append(b)
@@ -226,6 +242,29 @@ class PassingGraph:
         return int(self.indptr[node + 1] - self.indptr[node])
 
 
+@dataclass(frozen=True)
+class InhibitoryLinks:
+    """The ``inhibits`` links a -> b as coordinate arrays (a sparse matrix in COO form, in
+    file order): b loses ``weight`` times a's positive spread (docs/model.md §9)."""
+
+    src: np.ndarray
+    dst: np.ndarray
+    weight: np.ndarray
+
+    @staticmethod
+    def build(ontology: Ontology) -> InhibitoryLinks:
+        links = [] if isinstance(ontology.links, LinkTable) else [x for x in ontology.links if x.type == INHIBITS]
+        index = ontology.index
+        return InhibitoryLinks(
+            np.array([index[x.a] for x in links], dtype=np.int64),
+            np.array([index[x.b] for x in links], dtype=np.int64),
+            np.array([x.weight for x in links], dtype=np.float64),
+        )
+
+    def __len__(self) -> int:
+        return len(self.src)
+
+
 def _edge_order(n: int, src: np.ndarray, dst: np.ndarray) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray] | None]:
     """The permutation that orders edges by (source, target), equal pairs in their given order.
 
@@ -264,9 +303,9 @@ def _check_version(doc: YamlDocument, data: dict[str, Any], problems: ProblemLis
         problems.add(doc.line(), "missing format version: add 'semnet: 1' at the top")
     elif isinstance(version, bool) or not isinstance(version, int):
         problems.add(doc.line("semnet"), f"'semnet' (format version) must be a whole number, got {version!r}")
-    elif version > FORMAT_VERSION:
+    elif version > ONTOLOGY_VERSION:
         raise SemnetError(
-            f"format version {version} is newer than this semnet supports ({FORMAT_VERSION}); upgrade semnet",
+            f"format version {version} is newer than this semnet supports ({ONTOLOGY_VERSION}); upgrade semnet",
             doc.path,
             doc.line("semnet"),
         )
@@ -352,6 +391,7 @@ def _parse_link(doc: YamlDocument, item: Any, where: tuple[Any, ...], problems: 
         and all(isinstance(x, str) for x in item)
         and item[0] != item[1]
         and item[2]
+        and item[2] != INHIBITS
     ):
         return Link(item[0], item[1], item[2])  # the common short form, already valid
     if isinstance(item, list):
@@ -386,11 +426,13 @@ def _parse_link(doc: YamlDocument, item: Any, where: tuple[Any, ...], problems: 
         errors.append(f"link weight must be positive and finite, at most {MAX_LINK_WEIGHT:g}, got {weight!r}")
     if not isinstance(directed, bool):
         errors.append(f"link 'directed' must be true or false, got {directed!r}")
+    if link_type == INHIBITS and directed is False and "directed" in fields_:
+        errors.append("an inhibits link acts from a to b: it cannot be 'directed: false'")
     if not errors and a == b:
         errors.append(f"self link on {a!r}")
     for error in errors:
         problems.add(doc.line(*where), error)
-    return None if errors else Link(a, b, link_type, float(weight), directed)
+    return None if errors else Link(a, b, link_type, float(weight), directed or link_type == INHIBITS)
 
 
 def _bulk_links(doc: YamlDocument, raw: Any, node_ids: list[str]) -> LinkTable | None:
@@ -404,7 +446,7 @@ def _bulk_links(doc: YamlDocument, raw: Any, node_ids: list[str]) -> LinkTable |
     index = {node: i for i, node in enumerate(node_ids)}
     ia = np.fromiter(map(index.get, a, repeat(-1)), dtype=np.int64, count=len(a))
     ib = np.fromiter(map(index.get, b, repeat(-1)), dtype=np.int64, count=len(b))
-    if (ia < 0).any() or (ib < 0).any() or (ia == ib).any():
+    if (ia < 0).any() or (ib < 0).any() or (ia == ib).any() or INHIBITS in types:
         return None
     pair = np.sort(np.minimum(ia, ib) * len(node_ids) + np.maximum(ia, ib))
     if (pair[1:] == pair[:-1]).any():
@@ -412,14 +454,16 @@ def _bulk_links(doc: YamlDocument, raw: Any, node_ids: list[str]) -> LinkTable |
     return LinkTable(a, b, [t or DEFAULT_LINK_TYPE for t in types], ia, ib)
 
 
-def _parse_links(doc: YamlDocument, raw: Any, known: set[str], problems: ProblemList) -> Sequence[Link]:
+def _parse_links(
+    doc: YamlDocument, raw: Any, known: set[str], problems: ProblemList, version: Any = FORMAT_VERSION
+) -> Sequence[Link]:
     if raw is None:
         return []
     if not isinstance(raw, list):
         problems.add(doc.line("links"), "'links' must be a list")
         return []
     links: list[Link] = []
-    seen: dict[tuple[str, str, bool], int] = {}
+    seen: dict[tuple[str, str, bool, bool], int] = {}
     for i, item in enumerate(raw):
         link = _parse_link(doc, item, ("links", i), problems)
         if link is None:
@@ -430,9 +474,9 @@ def _parse_links(doc: YamlDocument, raw: Any, known: set[str], problems: Problem
         if missing:
             continue
         key = (
-            (link.a, link.b, True)
+            (link.a, link.b, True, link.type == INHIBITS)
             if link.directed
-            else ((link.a, link.b, False) if link.a < link.b else (link.b, link.a, False))
+            else ((link.a, link.b, False, False) if link.a < link.b else (link.b, link.a, False, False))
         )
         if key in seen:
             problems.add(
@@ -442,7 +486,31 @@ def _parse_links(doc: YamlDocument, raw: Any, known: set[str], problems: Problem
             continue
         seen[key] = i
         links.append(link)
+    _check_inhibitory(doc, links, [i for i in seen.values()], problems, version)
     return links
+
+
+def _check_inhibitory(
+    doc: YamlDocument, links: list[Link], where: list[int], problems: ProblemList, version: Any
+) -> None:
+    """``inhibits`` links need format 2, and may not join a pair a positive link joins."""
+    positive = {frozenset((x.a, x.b)): i for x, i in zip(links, where) if x.type != INHIBITS}
+    for link, i in zip(links, where):
+        if link.type != INHIBITS:
+            continue
+        if not (isinstance(version, int) and version >= ONTOLOGY_VERSION):
+            problems.add(
+                doc.line("links", i),
+                f"an inhibits link needs 'semnet: {ONTOLOGY_VERSION}' (format 1 readers would take it for a "
+                "positive link)",
+            )
+        other = positive.get(frozenset((link.a, link.b)))
+        if other is not None:
+            problems.add(
+                doc.line("links", i),
+                f"inhibits link {link.a} -> {link.b} joins a pair a positive link joins (line "
+                f"{doc.line('links', other)}): a node cannot both excite and inhibit another",
+            )
 
 
 def parse_tags(
@@ -498,7 +566,7 @@ def ontology_from_document(doc: YamlDocument, prefix: tuple[Any, ...] = ()) -> O
     known = set(node_ids)
     sub = _Prefixed(doc, prefix)
     bulk = _bulk_links(doc, data.get("links"), node_ids) if not prefix and not problems.problems else None
-    links = bulk if bulk is not None else _parse_links(sub, data.get("links"), known, problems)
+    links = bulk if bulk is not None else _parse_links(sub, data.get("links"), known, problems, data.get("semnet"))
     tags = parse_tags(sub, data.get("tags"), known, problems)
     problems.raise_if_any()
     return Ontology(
