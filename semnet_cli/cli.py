@@ -244,8 +244,11 @@ def _table1(context: Context, labels: dict[str, str]) -> Table:
     )
     for header in ("node", "μ_H", "σ_H", "N_H", "μ_L", "σ_L", "N_L", "t", "DF", "t_crit", "w"):
         table.add_column(header, justify="left" if header == "node" else "right")
+    inhibitors = context.inhibitors or {}
     for r in context.rows:
         weight = f"{r.weight:.4f}" if r.kept else "--"
+        if r.node in inhibitors:  # an inhibitory weight, shown negative (docs/model.md §9)
+            weight = f"-{inhibitors[r.node]:.4f}"
         t = f"{r.t:.2f}" if r.tested else "."
         table.add_row(
             labels.get(r.node, r.node),
@@ -294,8 +297,17 @@ def learn(
     jobs: Annotated[
         int, typer.Option("--jobs", "-j", help="Processes that summarise the sessions (the output is the same).")
     ] = 1,
+    inhibitors: Annotated[
+        str,
+        typer.Option(
+            "--inhibitors",
+            help="auto | on | off: learn nodes absent from every demonstration as inhibitors "
+            "(auto: with every --test but paper).",
+        ),
+    ] = "auto",
 ) -> None:
     """Compare history and demonstration node by node; write the learned contexts."""
+    from semnet_cli.core.quantity import class_counts
     from semnet_cli.core.statistics import LearnSettings
     from semnet_cli.pipelines.learn import learn_network
 
@@ -312,11 +324,15 @@ def learn(
         replace,
         psl_rate,
         jobs,
+        inhibitors,
     )
     _warn(result.warnings)
     labels = dict(zip(result.network.ontology.node_ids, result.network.ontology.labels))
     for context in result.learned:
         stdout.print(_table1(context, labels))
+        if result.network.params.combine == "sum":  # counts are in the activation only when sources add up
+            for count in class_counts(result.network.ontology, context.rows):
+                stdout.print(count.describe(), highlight=False)
     stderr.print(
         f"wrote {out}: {len(result.network.contexts)} context(s): {', '.join(result.network.contexts)}", highlight=False
     )

@@ -123,6 +123,7 @@ def learn_contexts(
     overrides: dict[str, Any] | None = None,
     jobs: int = 1,
     low_level: LowLevelSettings | None = None,
+    inhibitors: bool | str = "auto",
 ) -> tuple[ActivationParams, list[Context], dict[str, list[str]], dict[str, SessionSummary]]:
     """Learn one context per demonstrated behaviour against the pooled history (through
     :class:`ContextLearner`), from per-session summaries computed in ``jobs`` processes and
@@ -140,6 +141,7 @@ def learn_contexts(
         correction=settings.correction,
         threshold=settings.threshold,
         params=sessions.params,
+        inhibitors=inhibitors,
     )
     phases: dict[str | None, list[str]] = {None: history}
     phases.update(sessions.demos)
@@ -207,6 +209,7 @@ def learn_network(
     replace: bool = False,
     psl_rate: float | None = None,
     jobs: int = 1,
+    inhibitors: bool | str = "auto",
 ) -> LearnResult:
     """Learn contexts from sessions and write them to ``out``.
 
@@ -214,6 +217,8 @@ def learn_network(
     added to it; it must then have the same ontology and parameters, and a context of the
     same name is replaced (with a warning). ``psl_rate`` is the low-level (PSL) sampling
     rate of a new network (default 10 Hz); an existing network keeps its own.
+    ``inhibitors`` (auto | on | off) learns inhibitory weights (docs/model.md §9; ``auto``:
+    with every test but ``paper``).
 
     ``out`` may be none of the files read (ontology, tags, sessions), whatever ``replace``
     says. The update holds a lock (:func:`semnet_cli.io.atomic.locked`) from reading
@@ -230,7 +235,9 @@ def learn_network(
     inputs = [*ontology.files, *history, *demos]
     refuse_inputs(out_path, inputs)  # before the work of learning, not after
     with locked(out_path):
-        return _learn_into(ontology, history, demos, out_path, inputs, settings, overrides, replace, psl_rate, jobs)
+        return _learn_into(
+            ontology, history, demos, out_path, inputs, settings, overrides, replace, psl_rate, jobs, inhibitors
+        )
 
 
 def _save_unless_changed(network: Network, out_path: Path, inputs: list[str], before: object) -> None:
@@ -252,6 +259,7 @@ def _learn_into(
     replace: bool,
     psl_rate: float | None,
     jobs: int,
+    inhibitors: bool | str = "auto",
 ) -> LearnResult:
     """:func:`learn_network`'s work, with the lock on ``out_path`` held."""
     before = stamp(out_path)
@@ -275,7 +283,7 @@ def _learn_into(
     base = existing if existing is not None else Network(ontology, first.params)
     low_settings, _current = network_settings(base, psl_rate)
     params, contexts, demos_by_behavior, summaries = learn_contexts(
-        ontology, history, demos, settings, overrides, jobs, low_settings
+        ontology, history, demos, settings, overrides, jobs, low_settings, inhibitors
     )
     warnings: list[str] = []
     if existing is not None and existing.params != params:

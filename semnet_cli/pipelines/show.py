@@ -64,7 +64,10 @@ def _load(path_in: str | Path) -> tuple[Ontology, list[ContextView], ActivationP
     doc = load_yaml(path_in)
     if is_network_document(doc):
         network = network_from_document(doc)
-        views = [ContextView(name, dict(c.weights), c.a_max, c.threshold) for name, c in network.contexts.items()]
+        views = [
+            ContextView(name, dict(c.weights), c.a_max, c.threshold, inhibitors=dict(c.inhibitors or {}))
+            for name, c in network.contexts.items()
+        ]
         return network.ontology, views, network.params
     ontology = ontology_from_file(doc)
     return ontology, [], ontology.params()
@@ -174,7 +177,7 @@ def build_scene(
         values, t_s, sample = read_activation(activation_log, ontology, contexts, at_s, params, topic_map)
         scene.activation, scene.at_s, scene.sample = values, t_s, sample
         for ctx in contexts:
-            ctx.activation = sum(w * values.get(n, 0.0) for n, w in ctx.weights.items())
+            ctx.activation = ctx.activation_of(values)
         scene.title += f" — activation at t = {t_s:.1f} s of {Path(activation_log).name} (sample {sample})"
     return scene
 

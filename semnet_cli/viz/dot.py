@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+from semnet_cli.core.ontology import INHIBITS
 from semnet_cli.viz.scene import Scene
-from semnet_cli.viz.style import fill_color
+from semnet_cli.viz.style import INHIBIT_COLOR, fill_color
 
 
 def _dot_escape(text: str) -> str:
@@ -33,7 +34,9 @@ def to_dot(scene: Scene) -> str:
         if link.weight != 1.0:
             attrs.append(f"penwidth={max(0.5, min(5.0, link.weight)):.2f}")
             attrs[0] = f'label="{_dot_escape(link.type)} ({link.weight:g})"'
-        if link.directed:
+        if link.type == INHIBITS:  # subtracted (docs/model.md §9): red, a flat bar head
+            attrs += ["dir=forward", "arrowhead=tee", f'color="{INHIBIT_COLOR}"', f'fontcolor="{INHIBIT_COLOR}"']
+        elif link.directed:
             attrs.append("dir=forward")
         lines.append(f'  "{_dot_escape(link.a)}" -- "{_dot_escape(link.b)}" [{", ".join(attrs)}];')
     for ctx in scene.contexts:
@@ -46,6 +49,11 @@ def to_dot(scene: Scene) -> str:
             lines.append(
                 f'  "{_dot_escape(ctx.node_id)}" -- "{_dot_escape(node)}" '
                 f'[label="{weight:.4f}", style=dashed, color="#1f4e9a", penwidth={0.6 + 8 * weight:.2f}];'
+            )
+        for node, v in ctx.inhibitors.items():
+            lines.append(
+                f'  "{_dot_escape(ctx.node_id)}" -- "{_dot_escape(node)}" [label="-{v:.4f}", style=dashed, '
+                f'color="{INHIBIT_COLOR}", fontcolor="{INHIBIT_COLOR}", dir=forward, arrowhead=tee, penwidth=2];'
             )
     lines.append("}")
     return "\n".join(lines) + "\n"

@@ -25,9 +25,17 @@ from typing import Any
 
 import numpy as np
 
+from semnet_cli.core.ontology import INHIBITS
 from semnet_cli.viz.layout import layout
 from semnet_cli.viz.scene import Scene
-from semnet_cli.viz.style import activation_colormap, fill_color, plotting_module, text_color, wrap_label
+from semnet_cli.viz.style import (
+    INHIBIT_COLOR,
+    activation_colormap,
+    fill_color,
+    plotting_module,
+    text_color,
+    wrap_label,
+)
 
 NODE_AREA = 1700  #: scatter marker area of a concept node, in points²
 CONTEXT_AREA = 5600  #: and of a context node (wide enough for "A 0.8405 (104%)")
@@ -76,6 +84,7 @@ class Drawn:
     node_radius: float  #: inches
     clearances: list[float] = field(default_factory=list)  #: per context link, its gap to the nearest other node
     label_overlaps: list[float] = field(default_factory=list)  #: per weight label, the area it covers of others
+    inhibitions: int = 0  #: inhibitory links drawn (``inhibits`` links and context inhibitors), red with a bar head
 
 
 #: Settings of every figure, at drawing and at saving time (the SVG hash salt is read when saving).
@@ -149,13 +158,15 @@ def render_scene(scene: Scene) -> Drawn:
 
         for link in o.links:
             (xa, ya), (xb, yb) = pos[link.a], pos[link.b]
+            inhibits = link.type == INHIBITS
+            drawn.inhibitions += inhibits
             ax.annotate(
                 "",
                 xy=(xb, yb),
                 xytext=(xa, ya),
                 arrowprops={
-                    "arrowstyle": "-|>" if link.directed else "-",
-                    "color": "#888888",
+                    "arrowstyle": "-[" if inhibits else ("-|>" if link.directed else "-"),
+                    "color": INHIBIT_COLOR if inhibits else "#888888",
                     "lw": 0.8 + 0.7 * min(4.0, link.weight),
                     "shrinkA": 14,
                     "shrinkB": 14,
@@ -166,7 +177,7 @@ def render_scene(scene: Scene) -> Drawn:
                 (ya + yb) / 2,
                 link.type if link.weight == 1.0 else f"{link.type} ({link.weight:g})",
                 fontsize=6,
-                color="#777777",
+                color=INHIBIT_COLOR if inhibits else "#777777",
                 ha="center",
                 va="center",
                 bbox={"boxstyle": "round,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.8},
@@ -229,6 +240,34 @@ def render_scene(scene: Scene) -> Drawn:
                 if best is not None:
                     drawn.label_overlaps.append(best[0])
                     obstacles.append(best[1].get_window_extent(renderer).padded(LABEL_PAD))
+            for node, v in ctx.inhibitors.items():  # straight, red, a flat bar at the node (docs/model.md §9)
+                (xc, yc), (xn, yn) = pos[ctx.node_id], pos[node]
+                ax.annotate(
+                    "",
+                    xy=(xn, yn),
+                    xytext=(xc, yc),
+                    zorder=1,
+                    arrowprops={
+                        "arrowstyle": "-[",
+                        "color": INHIBIT_COLOR,
+                        "lw": 2.0,
+                        "ls": "--",
+                        "shrinkA": 26,
+                        "shrinkB": 16,
+                    },
+                )
+                ax.text(
+                    xn + 0.35 * (xc - xn),
+                    yn + 0.35 * (yc - yn),
+                    f"-{v:.3f}",
+                    fontsize=7,
+                    color=INHIBIT_COLOR,
+                    ha="center",
+                    va="center",
+                    zorder=4,
+                    bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": INHIBIT_COLOR, "lw": 0.5},
+                )
+                drawn.inhibitions += 1
 
         for node in o.node_ids:
             x, y = pos[node]

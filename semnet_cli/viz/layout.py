@@ -75,7 +75,7 @@ def layout(scene: Scene) -> dict[str, tuple[float, float]]:
         pos = {n: (float(p[0]) * scale * 2, float(p[1]) * scale * 2) for n, p in raw.items()}
     bottom = min((y for _, y in pos.values()), default=0.0)
     for i, ctx in enumerate(scene.contexts):
-        kept = [pos[n] for n in ctx.weights if n in pos]
+        kept = [pos[n] for n in [*ctx.weights, *ctx.inhibitors] if n in pos]
         x = float(np.mean([p[0] for p in kept])) if kept else float(i)
         pos[ctx.node_id] = (x + 1.5 * i, bottom - 1.4)
     return pos

@@ -1,8 +1,9 @@
 """What a figure shows, independent of its format: the ontology, the contexts, the activation.
 
 A context is drawn as a square node with one link to each kept node, labelled with the
-node's weight w_x (equations 2-3); with an activation log it also shows A_c (equation 6)
-and A_c / A_max (docs/model.md §5-6).
+node's weight w_x (equations 2-3), and one red link with a flat bar head to each learned
+inhibitor, labelled -v_y (docs/model.md §9); with an activation log it also shows A_c
+(equation 6) and A_c / A_max (docs/model.md §5-6).
 """
 
 from __future__ import annotations
@@ -23,6 +24,14 @@ class ContextView:
     a_max: float
     threshold: float
     activation: float | None = None
+    inhibitors: dict[str, float] = field(default_factory=dict)  #: node -> inhibitory weight v
+
+    def activation_of(self, values: dict[str, float]) -> float:
+        """A_c for these node activations: equation 6, less the inhibitors' part, at least 0."""
+        positive = sum(w * values.get(n, 0.0) for n, w in self.weights.items())
+        if not self.inhibitors:
+            return positive
+        return max(0.0, positive - sum(v * values.get(n, 0.0) for n, v in self.inhibitors.items()))
 
     @property
     def ratio(self) -> float | None:
