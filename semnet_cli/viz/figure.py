@@ -75,6 +75,16 @@ def _overlap(box: Any, others: list[Any]) -> float:
     return total
 
 
+def _bar_head(ax: Any, path: np.ndarray, along: np.ndarray, at: float, to_data: Any, color: str) -> None:
+    """A flat bar across ``path`` (inches, from a node outwards) at distance ``at`` from its
+    start: the head of an inhibitory link, just outside the node it inhibits."""
+    k = min(int(np.searchsorted(along, at)), len(path) - 2)
+    direction = path[k + 1] - path[k]
+    across = np.array([-direction[1], direction[0]]) / (np.linalg.norm(direction) or 1.0)
+    ends = np.array([to_data(path[k] + 0.12 * across), to_data(path[k] - 0.12 * across)])
+    ax.plot(ends[:, 0], ends[:, 1], color=color, lw=2.5, solid_capstyle="butt", zorder=3)
+
+
 @dataclass
 class Drawn:
     """A drawn scene, and what its readability rests on (module docstring)."""
@@ -188,7 +198,9 @@ def render_scene(scene: Scene) -> Drawn:
         squares = {ctx.node_id: inches(*pos[ctx.node_id]) for ctx in scene.contexts}
         for ctx in scene.contexts:
             start = squares[ctx.node_id]
-            for node, weight in ctx.weights.items():
+            links = [(n, w, False) for n, w in ctx.weights.items()] + [(n, v, True) for n, v in ctx.inhibitors.items()]
+            for node, weight, inhibitory in links:  # an inhibitor: red, a flat bar at the node (docs/model.md §9)
+                color = INHIBIT_COLOR if inhibitory else CONTEXT_COLOR
                 end = centres[node]
                 # what the link must keep clear of: every other node, and the other contexts' squares
                 around = [(c, node_radius) for n, c in centres.items() if n != node]
@@ -205,9 +217,13 @@ def render_scene(scene: Scene) -> Drawn:
                 curve = curves[clear[0]]
                 drawn.clearances.append(gaps[clear[0]])
                 line = np.array([to_data(p) for p in curve])
-                ax.plot(line[:, 0], line[:, 1], color=CONTEXT_COLOR, lw=0.6 + 10 * weight, ls="--", alpha=0.7, zorder=1)
+                lw = 2.0 if inhibitory else 0.6 + 10 * weight
+                ax.plot(line[:, 0], line[:, 1], color=color, lw=lw, ls="--", alpha=0.7, zorder=1)
                 backwards = curve[::-1]  # from the node to the context
                 from_node = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(backwards, axis=0), axis=1))])
+                if inhibitory:
+                    _bar_head(ax, backwards, from_node, 1.15 * node_radius, to_data, color)
+                    drawn.inhibitions += 1
                 best: tuple[float, Any] | None = None
                 for spot, shift in ((spot, shift) for spot in LABEL_SPOTS for shift in LABEL_SHIFTS):
                     if spot > from_node[-1] - context_half:
@@ -219,13 +235,13 @@ def render_scene(scene: Scene) -> Drawn:
                     tag = ax.text(
                         x,
                         y,
-                        f"{weight:.3f}",
+                        f"-{weight:.3f}" if inhibitory else f"{weight:.3f}",
                         fontsize=7,
-                        color=CONTEXT_COLOR,
+                        color=color,
                         ha="center",
                         va="center",
                         zorder=4,
-                        bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": CONTEXT_COLOR, "lw": 0.5},
+                        bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": color, "lw": 0.5},
                     )
                     box = tag.get_window_extent(renderer).padded(LABEL_PAD)
                     covered = _overlap(box, obstacles)
@@ -240,34 +256,6 @@ def render_scene(scene: Scene) -> Drawn:
                 if best is not None:
                     drawn.label_overlaps.append(best[0])
                     obstacles.append(best[1].get_window_extent(renderer).padded(LABEL_PAD))
-            for node, v in ctx.inhibitors.items():  # straight, red, a flat bar at the node (docs/model.md §9)
-                (xc, yc), (xn, yn) = pos[ctx.node_id], pos[node]
-                ax.annotate(
-                    "",
-                    xy=(xn, yn),
-                    xytext=(xc, yc),
-                    zorder=1,
-                    arrowprops={
-                        "arrowstyle": "-[",
-                        "color": INHIBIT_COLOR,
-                        "lw": 2.0,
-                        "ls": "--",
-                        "shrinkA": 26,
-                        "shrinkB": 16,
-                    },
-                )
-                ax.text(
-                    xn + 0.35 * (xc - xn),
-                    yn + 0.35 * (yc - yn),
-                    f"-{v:.3f}",
-                    fontsize=7,
-                    color=INHIBIT_COLOR,
-                    ha="center",
-                    va="center",
-                    zorder=4,
-                    bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": INHIBIT_COLOR, "lw": 0.5},
-                )
-                drawn.inhibitions += 1
 
         for node in o.node_ids:
             x, y = pos[node]
