@@ -30,6 +30,7 @@ test: lint
 
 demo: $(STAMP)
 	PATH="$(CURDIR)/$(BIN):$$PATH" bash demos/moving_object/run.sh
+	PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/python demos/negation/run.py
 
 bench: $(STAMP)
 	$(BIN)/python bench/bench.py
