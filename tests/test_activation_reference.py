@@ -110,7 +110,11 @@ class _Ontology:
     """Just what ActivationEngine reads of an ontology."""
 
     def __init__(self, graph, size, params):
+        from semnet_cli.core.ontology import InhibitoryLinks
+
         self.graph, self.size, self.node_energy, self.index = graph, size, {}, {}
+        empty = np.empty(0, dtype=np.int64)
+        self.inhibitory = InhibitoryLinks(empty, empty, np.empty(0))  # no inhibits links
 
 
 @settings(max_examples=150, deadline=None)
