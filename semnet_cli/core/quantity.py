@@ -20,6 +20,8 @@ from semnet_cli.core.ontology import Ontology
 from semnet_cli.core.statistics import NodeTest
 
 IS_A = "is-a"
+#: A class whose count stays below this in both phases is not reported (see :func:`class_counts`).
+MIN_COUNT = 0.9
 
 
 @dataclass(frozen=True)
@@ -66,18 +68,20 @@ def typical_count(mean: float, n: int, active: int, unit: float) -> float:
 
 
 def class_counts(ontology: Ontology, rows: Iterable[NodeTest]) -> list[ClassCount]:
-    """The counts of every kept class node of a context (its Table-1 rows), in row order."""
+    """The counts of every kept class node of a context (its Table-1 rows), in row order;
+    a class never near one instance's worth in either phase (reached only through other
+    paths, e.g. Ball through Movable Obj. when a box is seen) is left out."""
     kept = [row for row in rows if row.kept]
     units = instance_shares(ontology, (row.node for row in kept))
     out = []
     for row in kept:
         unit = units.get(row.node, 0.0)
         if unit > 0:
-            out.append(
-                ClassCount(
-                    row.node,
-                    typical_count(row.mu_h, row.n_h, row.N_h, unit),
-                    typical_count(row.mu_l, row.n_l, row.N_l, unit),
-                )
+            count = ClassCount(
+                row.node,
+                typical_count(row.mu_h, row.n_h, row.N_h, unit),
+                typical_count(row.mu_l, row.n_l, row.N_l, unit),
             )
+            if max(count.history, count.demonstration) >= MIN_COUNT:
+                out.append(count)
     return out
