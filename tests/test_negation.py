@@ -411,3 +411,51 @@ def test_show_draws_inhibits_links_of_the_ontology(tmp_path: Path, semnet):
     semnet("show", path, "--out", png, check=True)
     assert png.stat().st_size > 0
     shutil.rmtree(tmp_path)
+
+
+def test_the_negation_demo_runs_and_its_checks_pass(tmp_path: Path):
+    """demos/negation/run.py as `make demo` runs it: exit 0, the numbers of README and
+    docs/model.md §9, and a network learned again from its sessions is byte-identical."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    from conftest import ROOT, run_semnet
+
+    bindir = Path(sys.executable).parent
+    env = {
+        **os.environ,
+        "OUT": str(tmp_path / "out"),
+        "REPORT": str(tmp_path / "report"),
+        "SEMNET": str(bindir / "semnet"),
+        "PATH": f"{bindir}{os.pathsep}{os.environ.get('PATH', '')}",
+    }
+    proc = subprocess.run(
+        [sys.executable, "demos/negation/run.py"], cwd=ROOT, env=env, capture_output=True, text=True, timeout=600
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "FAIL" not in proc.stdout and proc.stdout.count("PASS") == 14
+    results = json.loads((tmp_path / "report" / "negation" / "results.json").read_text())
+    ratios = {k: {s: (v["max_ratio"], v["triggered"]) for s, v in r.items()} for k, r in results.items()}
+    assert ratios["negation, --test paper"] == {
+        "cups, nobody at the table": (1.0, True),
+        "cups, a person at the table": (1.0, True),
+    }
+    assert ratios["negation, --test welch"] == {
+        "cups, nobody at the table": (1.0, True),
+        "cups, a person at the table": (0.0, False),
+    }
+    for test in ("paper", "welch"):
+        assert ratios[f"quantity, --test {test}"] == {
+            "three other cups": (0.85, True),
+            "one cup": (0.2833, False),
+            "four cups": (1.1333, True),
+        }
+    sessions, again = tmp_path / "out" / "sessions", tmp_path / "again.yaml"
+    run_semnet(
+        "learn", "--ontology", KITCHEN, "--history", sessions / "neg-history.mcap", "--demo",
+        sessions / "neg-demo.mcap", "--test", "welch", "--out", again, check=True,
+    )  # fmt: skip
+    assert again.read_bytes() == (tmp_path / "out" / "negation-welch.yaml").read_bytes()
+    assert (tmp_path / "report" / "negation" / "negation-network.png").stat().st_size > 0
