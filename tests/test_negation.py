@@ -140,6 +140,28 @@ def test_inhibitor_at_its_typical_level_cancels_the_context(levels, active, a_ma
     assert flipped == pytest.approx(v)
 
 
+@settings(max_examples=40, deadline=None)
+@given(
+    st.lists(st.floats(0.1, 1.0), min_size=40, max_size=40),
+    st.lists(st.floats(0.1, 1.0), min_size=60, max_size=60),
+    st.integers(15, 40),
+)
+def test_the_demonstrated_peak_scores_one_and_an_inhibitor_pushes_it_under(person, cups, person_samples):
+    """Property, through ContextLearner: whatever the levels, the sample holding every kept
+    node at its demonstration maximum scores exactly A_max (ratio 1), and adding a learned
+    inhibitor at its typical history level brings the ratio under the threshold."""
+    ontology = load_ontology(KITCHEN)
+    history = [{"person1": p} if k < person_samples else {} for k, p in enumerate(person)]
+    demo = [{"cup1": c, "cup2": c / 2} for c in cups]
+    learner = ContextLearner(ontology, test="welch").fit(history, demo)
+    context = learner.contexts_["context"]
+    peak = {r.node: r.max_l for r in context.rows if r.kept and r.weight > 0}
+    assert learner.ratio(peak)["context"] == pytest.approx(1.0)
+    assert set(context.inhibitors or {}) == {"person1"}  # (t >= 4.8 at the least: always significant)
+    typical = sum(person[:person_samples]) / person_samples
+    assert learner.ratio({**peak, "person1": typical})["context"] < context.threshold
+
+
 # ------------------------------------------------------------------ inhibits links in the ontology
 
 
