@@ -22,6 +22,7 @@ import json
 import os
 import subprocess
 import sys
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from semnet_cli.io.mcap_log import LogWriter
@@ -108,16 +109,25 @@ def main() -> int:
         "one cup": write_log(raw / "one.mcap", [(20, [TABLE, CUPS[3]])]),
         "four cups": write_log(raw / "four.mcap", [(20, [TABLE, *CUPS[3:7]])]),
     }
+    # the semnet runs of one stage are independent: JOBS at a time (default: one per core)
+    pool = ThreadPoolExecutor(int(os.environ.get("JOBS", os.cpu_count() or 1)))
+    runs = {
+        (example, test): pool.submit(learn, history, demo, OUT / f"{example}-{test}.yaml", test)
+        for example, history, demo in (("negation", neg_history, neg_demo), ("quantity", q_history, q_demo))
+        for test in ("paper", "welch")
+    }
+    learned = {f"{example}-{test}": run.result() for (example, test), run in runs.items()}
+    performed = {
+        (f"{example}, --test {test}", name): pool.submit(perform, OUT / f"{example}-{test}.yaml", log, context)
+        for example, tests, context in (("negation", neg_tests, "clear_table"), ("quantity", q_tests, "serve"))
+        for test in ("paper", "welch")
+        for name, log in tests.items()
+    }
     results: dict[str, dict[str, dict[str, float | bool]]] = {}
-    learned: dict[str, str] = {}
+    for (example, name), run in performed.items():
+        results.setdefault(example, {})[name] = run.result()
+    pool.shutdown()
     for test in ("paper", "welch"):
-        neg_net, q_net = OUT / f"negation-{test}.yaml", OUT / f"quantity-{test}.yaml"
-        learned[f"negation-{test}"] = learn(neg_history, neg_demo, neg_net, test)
-        learned[f"quantity-{test}"] = learn(q_history, q_demo, q_net, test)
-        results[f"negation, --test {test}"] = {
-            name: perform(neg_net, log, "clear_table") for name, log in neg_tests.items()
-        }
-        results[f"quantity, --test {test}"] = {name: perform(q_net, log, "serve") for name, log in q_tests.items()}
         (OUT / f"learn-{test}.txt").write_text(learned[f"negation-{test}"] + learned[f"quantity-{test}"])
     semnet("show", OUT / "negation-welch.yaml", "--out", REPORT / "negation-network.dot")
     semnet("show", OUT / "negation-welch.yaml", "--out", REPORT / "negation-network.png")
