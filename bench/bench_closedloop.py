@@ -71,7 +71,7 @@ HELD_OUT_SEED = 1000
 CLOSED_LOOP_SEED0 = 100
 
 
-def build(tmp: Path, demos: int = DEMOS) -> Path:
+def build(tmp: Path, demos: int = DEMOS, settings: LearnSettings | None = None) -> Path:
     """Simulate, record and learn the two-behaviour network; returns its path."""
     ontology = load_ontology(ONTOLOGY)
     params = ontology.params(rate=ACTIVATION_RATE)
@@ -92,7 +92,14 @@ def build(tmp: Path, demos: int = DEMOS) -> Path:
             sessions.append(str(session))
     net = tmp / "network.yaml"
     learn_network(
-        ONTOLOGY, histories, sessions, net, LearnSettings(), {"rate": ACTIVATION_RATE}, replace=True, psl_rate=PSL_RATE
+        ONTOLOGY,
+        histories,
+        sessions,
+        net,
+        settings or LearnSettings(),
+        {"rate": ACTIVATION_RATE},
+        replace=True,
+        psl_rate=PSL_RATE,
     )
     return net
 
@@ -154,12 +161,17 @@ def closed_loop(network: Network, seeds: int) -> dict[str, dict[str, Any]]:
     return out
 
 
-def run(print_fn: Callable[[str], Any] = print, seeds: int = SEEDS, demos: int = DEMOS) -> dict[str, Any]:
+def run(
+    print_fn: Callable[[str], Any] = print,
+    seeds: int = SEEDS,
+    demos: int = DEMOS,
+    settings: LearnSettings | None = None,
+) -> dict[str, Any]:
     """Build, measure, print a summary and return every number (see the module docstring)."""
     started = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="semnet-closedloop-") as tmpdir:
         tmp = Path(tmpdir)
-        network = load_network(build(tmp, demos))
+        network = load_network(build(tmp, demos, settings))
         libraries = {name: ctx.psl["hypotheses"] for name, ctx in network.contexts.items() if ctx.psl}
         normal = (network.low_level or {}).get("normal", {}).get("hypotheses")
         accuracy = held_out_accuracy(tmp, network, demos)

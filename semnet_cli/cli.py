@@ -38,6 +38,12 @@ if TYPE_CHECKING:
     from semnet_cli.core.context import Context
     from semnet_cli.core.network import Network
     from semnet_cli.core.report import ContextReport, Segment
+    from semnet_cli.core.statistics import LearnSettings, NodeTest
+
+#: ``--test effective``'s floors (as LearnSettings' defaults; a test checks they agree: the
+#: CLI does not import numpy to show its help)
+MIN_EFFECT = 0.5
+MIN_DIFFERENCE = 0.05
 
 app = typer.Typer(
     name="semnet",
@@ -237,31 +243,50 @@ def record_demo(
 
 
 def _table1(context: Context, labels: dict[str, str]) -> Table:
-    """Table 1 of the paper for one learned context (nodes by their labels)."""
+    """Table 1 of the paper for one learned context (nodes by their labels), with why each
+    tested node was kept or not (the statistic against its threshold, the effect size)."""
     table = Table(
-        title=f"context '{context.name}': A_max = {context.a_max:.4f}, threshold = {context.threshold:g}",
+        title=f"context '{context.name}': A_max = {context.a_max:.4f}, threshold = {context.threshold:g}, "
+        f"--test {context.settings.test}",
         title_justify="left",
     )
-    for header in ("node", "μ_H", "σ_H", "N_H", "μ_L", "σ_L", "N_L", "t", "DF", "t_crit", "w"):
-        table.add_column(header, justify="left" if header == "node" else "right")
+    effective = context.settings.test == "effective"
+    headers = ["node", "μ_H", "σ_H", "N_H", "μ_L", "σ_L", "N_L", "t", "DF", "t_crit"]
+    headers += ["n'_H", "n'_L", "d", "w", "why"] if effective else ["w", "why"]
+    for header in headers:
+        table.add_column(header, justify="left" if header in ("node", "why") else "right")
     for r in context.rows:
         weight = f"{r.weight:.4f}" if r.kept else "--"
         t = f"{r.t:.2f}" if r.tested else "."
-        table.add_row(
-            labels.get(r.node, r.node),
-            f"{r.mu_h:.3f}",
-            f"{r.sigma_h:.3f}",
-            str(r.N_h),
-            f"{r.mu_l:.3f}",
-            f"{r.sigma_l:.3f}",
-            str(r.N_l),
-            t,
-            f"{r.df:.0f}",
-            f"{r.t_crit:.3f}",
-            weight,
-            style="bold" if r.kept else None,
-        )
+        cells = [labels.get(r.node, r.node), f"{r.mu_h:.3f}", f"{r.sigma_h:.3f}", str(r.N_h), f"{r.mu_l:.3f}"]
+        cells += [f"{r.sigma_l:.3f}", str(r.N_l), t, f"{r.df:.0f}", f"{r.t_crit:.3f}"]
+        if effective:
+            cells += [f"{r.n_eff_h or 0:.1f}", f"{r.n_eff_l or 0:.1f}", f"{r.effect or 0:.2f}"]
+        table.add_row(*cells, weight, why_kept(r, context.settings), style="bold" if r.kept else None)
     return table
+
+
+def why_kept(row: NodeTest, settings: LearnSettings) -> str:
+    """Why a node is in the context or not, in a few words (the statistic, its threshold,
+    the effect size and its floor)."""
+    if not row.tested:
+        return "never active"
+    test = f"|t| {abs(row.t):.2f} {'>' if abs(row.t) > row.t_crit else '<='} {row.t_crit:.2f}"
+    if settings.test != "effective":
+        return f"{test}: {'kept' if row.kept else 'not significant'}"
+    effect = row.effect or 0.0
+    diff = row.mu_l - row.mu_h
+    sizes = f"d {effect:.2f}{' >=' if effect >= settings.min_effect else ' <'} {settings.min_effect:g}"
+    sizes += f", Δμ {diff:+.3f}{' >=' if diff >= settings.min_difference else ' <'} {settings.min_difference:g}"
+    if row.kept:
+        verdict = "kept"
+    elif abs(row.t) <= row.t_crit or not row.direction:
+        verdict = "not significant"
+    elif row.direction < 0:
+        verdict = "significantly less active (not kept)"
+    else:
+        verdict = "too small a change"
+    return f"{test}, {sizes}: {verdict}"
 
 
 @app.command()
@@ -277,9 +302,23 @@ def learn(
         typer.Option("--out", "-o", help="Network file to write; an existing one gets the new contexts added."),
     ],
     alpha: Annotated[float, typer.Option("--alpha", help="Significance level of the t-test.")] = 0.05,
-    test: Annotated[str, typer.Option("--test", help="paper (eq. 1 with DF = n_H+n_L-2) | student | welch.")] = "paper",
+    test: Annotated[
+        str,
+        typer.Option(
+            "--test",
+            help="effective (Welch on effective sample sizes, an effect-size floor, weights by the rise; "
+            "docs/learning.md) | paper (eq. 1 with DF = n_H+n_L-2) | student | welch.",
+        ),
+    ] = "effective",
     correction: Annotated[str, typer.Option("--correction", help="none | holm | bonferroni.")] = "holm",
     threshold: Annotated[float, typer.Option("--threshold", help="Fraction of A_max that triggers the context.")] = 0.6,
+    min_effect: Annotated[
+        float,
+        typer.Option("--min-effect", help="--test effective: smallest standardised rise (mu_L - mu_H) / sd kept."),
+    ] = MIN_EFFECT,
+    min_difference: Annotated[
+        float, typer.Option("--min-difference", help="--test effective: smallest rise of the mean activation kept.")
+    ] = MIN_DIFFERENCE,
     replace: Annotated[bool, typer.Option("--replace", help="Write a new network even if --out exists.")] = False,
     psl_rate: Annotated[
         float | None,
@@ -299,7 +338,14 @@ def learn(
     from semnet_cli.core.statistics import LearnSettings
     from semnet_cli.pipelines.learn import learn_network
 
-    settings = LearnSettings(alpha=alpha, test=test, correction=correction, threshold=threshold)
+    settings = LearnSettings(
+        alpha=alpha,
+        test=test,
+        correction=correction,
+        threshold=threshold,
+        min_effect=min_effect,
+        min_difference=min_difference,
+    )
     overrides = _overrides(rate, energy, decay_delay, half_life, combine)
     result = learn_network(
         ontology,

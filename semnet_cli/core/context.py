@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from semnet_cli.core.effective import compare_effective
 from semnet_cli.core.statistics import LearnSettings, NodeTest, PhaseSummary, a_max, compare_phases
 
 
@@ -45,7 +46,8 @@ def fit_context(
     sessions: dict[str, list[str]] | None = None,
 ) -> Context:
     """Learn one context from the two phases' statistics."""
-    rows = compare_phases(node_ids, history, demo, settings)
+    compare = compare_effective if settings.test == "effective" else compare_phases
+    rows = compare(node_ids, history, demo, settings)
     return Context(name, settings.threshold, a_max(rows), settings, tuple(rows), sessions or {})
 
 

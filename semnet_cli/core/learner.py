@@ -13,6 +13,7 @@ node id to activation (nodes left out are 0).
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
@@ -20,6 +21,7 @@ import numpy as np
 
 from semnet_cli.core.activation import SparseActivation
 from semnet_cli.core.context import Context, ContextRecognizer, ContextState, fit_context
+from semnet_cli.core.moments import MomentTap
 from semnet_cli.core.network import Network
 from semnet_cli.core.ontology import Ontology
 from semnet_cli.core.parameters import ActivationParams
@@ -152,11 +154,13 @@ class ContextLearner:
         return self
 
     def summarize(self, samples: Iterable[ActivationSample]) -> PhaseSummary:
-        """One phase's per-node statistics (n, mean, standard deviation, N, max), streaming."""
+        """One phase's per-node statistics (n, mean, standard deviation, N, max), streaming;
+        the samples are taken as one session (their moments, for ``test="effective"``)."""
         accumulator = PhaseAccumulator(self.ontology.size)
-        for sample in samples:
-            accumulator.add(self.sparse(sample))
-        return accumulator.summary()
+        tap = MomentTap(self.ontology.size)
+        for sample in tap.through(self.sparse(sample) for sample in samples):
+            accumulator.add(sample)
+        return dataclasses.replace(accumulator.summary(), sessions=(tap.result(),))
 
     def sparse(self, sample: ActivationSample) -> SparseActivation:
         """A sample as a :class:`SparseActivation` over this learner's ontology."""

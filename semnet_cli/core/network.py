@@ -85,7 +85,7 @@ def context_to_dict(ctx: Context) -> dict[str, Any]:
     out: dict[str, Any] = {
         "threshold": ctx.threshold,
         "a_max": file_float(ctx.a_max),
-        "learning": {"alpha": ctx.settings.alpha, "test": ctx.settings.test, "correction": ctx.settings.correction},
+        "learning": ctx.settings.learning_dict(),
         "sessions": ctx.sessions,
         "weights": {node: file_float(w) for node, w in ctx.weights.items()},
         "nodes": {row.node: row.to_dict() for row in ctx.rows},

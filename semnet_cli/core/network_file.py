@@ -17,7 +17,7 @@ from semnet_cli.core.context import Context
 from semnet_cli.core.network import NETWORK_KIND, Network
 from semnet_cli.core.ontology import FORMAT_VERSION, Ontology, ontology_from_document
 from semnet_cli.core.parameters import params_from_dict
-from semnet_cli.core.statistics import LearnSettings, NodeTest
+from semnet_cli.core.statistics import OPTIONAL_COLUMNS, LearnSettings, NodeTest
 from semnet_cli.errors import ProblemList, SemnetError
 from semnet_cli.io.yamlfile import YamlDocument, load_yaml
 
@@ -55,9 +55,15 @@ def _row_from_dict(node: str, data: Any) -> NodeTest:
         if name == "node":
             continue
         if name not in data:
+            if name in OPTIONAL_COLUMNS:
+                continue
             raise ValueError(f"node {node!r}: missing column {name!r}")
         raw = data[name]
-        if name in ints:
+        if name == "direction":
+            if isinstance(raw, bool) or raw not in (-1, 0, 1):
+                raise ValueError(f"node {node!r}: direction must be -1, 0 or 1")
+            values[name] = int(raw)
+        elif name in ints:
             if isinstance(raw, bool) or not isinstance(raw, int):
                 raise ValueError(f"node {node!r}: {name} must be a whole number")
             values[name] = raw
@@ -94,6 +100,8 @@ def _context_from_dict(
             test=str(learning.get("test", "paper")),
             correction=str(learning.get("correction", "holm")),
             threshold=threshold,
+            min_effect=_float(learning.get("min_effect", LearnSettings.min_effect)),
+            min_difference=_float(learning.get("min_difference", LearnSettings.min_difference)),
         )
         bad = settings.problems()
         if bad:

@@ -27,9 +27,10 @@ from typing import Any
 import numpy as np
 
 from semnet_cli.core.activation import SparseActivation
+from semnet_cli.core.moments import SessionMoments
 from semnet_cli.io.yamlfile import file_float
 
-TESTS = ("paper", "student", "welch")
+TESTS = ("effective", "paper", "student", "welch")
 CORRECTIONS = ("none", "holm", "bonferroni")
 
 
@@ -42,6 +43,8 @@ class PhaseSummary:
     std: np.ndarray
     active: np.ndarray  #: N: samples with activation above 0
     maximum: np.ndarray
+    #: each session's moments, in order (for ``--test effective``; empty when not formed)
+    sessions: tuple[SessionMoments, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -167,9 +170,12 @@ class LearnSettings:
     """The parameters of learning (kept apart from what is learned, as in scikit-learn)."""
 
     alpha: float = 0.05
-    test: str = "paper"
+    test: str = "effective"
     correction: str = "holm"
     threshold: float = 0.6
+    #: ``test="effective"`` only: the smallest standardised difference and mean rise kept
+    min_effect: float = 0.5
+    min_difference: float = 0.05
 
     def problems(self) -> list[str]:
         out = []
@@ -181,6 +187,18 @@ class LearnSettings:
             out.append(f"--correction must be one of {', '.join(CORRECTIONS)}, got {self.correction!r}")
         if not 0 < self.threshold <= 1:
             out.append(f"--threshold must be in (0, 1], got {self.threshold}")
+        if not (0 <= self.min_effect < float("inf")):
+            out.append(f"--min-effect must be 0 or more, got {self.min_effect}")
+        if not (0 <= self.min_difference < float("inf")):
+            out.append(f"--min-difference must be 0 or more, got {self.min_difference}")
+        return out
+
+    def learning_dict(self) -> dict[str, Any]:
+        """What a network file records of how a context was learned (the effect floors
+        only for the test that uses them, so the other tests' files are as before)."""
+        out: dict[str, Any] = {"alpha": self.alpha, "test": self.test, "correction": self.correction}
+        if self.test == "effective":
+            out.update(min_effect=self.min_effect, min_difference=self.min_difference)
         return out
 
 
@@ -206,14 +224,25 @@ class NodeTest:
     p: float
     kept: bool
     weight: float = 0.0
+    #: ``--test effective`` only (None otherwise, and then left out of the file): the
+    #: effective sample sizes, the standardised difference (mu_L - mu_H) / pooled sd, and
+    #: the direction of a significant change (+1 rising, -1 falling, 0 not significant)
+    n_eff_h: float | None = None
+    n_eff_l: float | None = None
+    effect: float | None = None
+    direction: int | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        out = asdict(self)
+        out = {key: value for key, value in asdict(self).items() if value is not None or key not in OPTIONAL_COLUMNS}
         del out["node"]
         for key, value in out.items():
             if isinstance(value, float):
                 out[key] = file_float(value)
         return out
+
+
+#: the columns only some tests fill
+OPTIONAL_COLUMNS = ("n_eff_h", "n_eff_l", "effect", "direction")
 
 
 def _t_and_df(h: PhaseSummary, d: PhaseSummary, test: str) -> tuple[np.ndarray, np.ndarray]:
@@ -240,7 +269,7 @@ def _t_and_df(h: PhaseSummary, d: PhaseSummary, test: str) -> tuple[np.ndarray, 
     return t, df
 
 
-def _critical_alphas(p: np.ndarray, tested: np.ndarray, alpha: float, correction: str) -> np.ndarray:
+def critical_alphas(p: np.ndarray, tested: np.ndarray, alpha: float, correction: str) -> np.ndarray:
     """The per-node significance level each test is held to (two-sided)."""
     m = int(tested.sum())
     levels = np.full(len(p), alpha)
@@ -260,11 +289,11 @@ def compare_phases(node_ids: list[str], h: PhaseSummary, d: PhaseSummary, settin
     tested = (h.active + d.active) > 0
     p = np.where(np.isinf(t), 0.0, 2.0 * stats.t.sf(np.abs(t), df))
     p = np.where(tested, p, 1.0)
-    levels = _critical_alphas(p, tested, settings.alpha, settings.correction)
+    levels = critical_alphas(p, tested, settings.alpha, settings.correction)
     t_crit = stats.t.isf(levels / 2.0, df)
     significant = tested & (np.abs(t) > t_crit)
     if settings.correction == "holm":
-        significant = _holm_step_down(p, tested, significant)
+        significant = holm_step_down(p, tested, significant)
     rows = [
         NodeTest(
             node=node,
@@ -290,7 +319,7 @@ def compare_phases(node_ids: list[str], h: PhaseSummary, d: PhaseSummary, settin
     return [replace(row, weight=w) for row, w in zip(rows, weights(rows))]
 
 
-def _holm_step_down(p: np.ndarray, tested: np.ndarray, significant: np.ndarray) -> np.ndarray:
+def holm_step_down(p: np.ndarray, tested: np.ndarray, significant: np.ndarray) -> np.ndarray:
     """Holm stops at the first hypothesis (in ascending p) that is not rejected."""
     order = np.flatnonzero(tested)[np.argsort(p[tested], kind="stable")]
     kept = np.zeros(len(p), dtype=bool)

@@ -19,6 +19,7 @@ from typing import Any
 from semnet_cli.core.activation import SparseActivation
 from semnet_cli.core.context import Context
 from semnet_cli.core.learner import ContextLearner, FitError
+from semnet_cli.core.moments import MomentTap, SessionMoments
 from semnet_cli.core.network import Network
 from semnet_cli.core.network_file import is_network_file, load_network
 from semnet_cli.core.ontology import Ontology, load_ontology
@@ -100,11 +101,16 @@ def _param_diff(a: ActivationParams, b: ActivationParams) -> str:
 
 
 def _read_phase(ontology: Ontology, paths: list[str], sessions: SessionSet) -> PhaseSummary:
-    """One phase's statistics read in this process, sample after sample."""
+    """One phase's statistics read in this process, sample after sample (with each
+    session's moments, formed as :func:`summarise_session` forms them)."""
     accumulator = PhaseAccumulator(ontology.size)
-    for sample in phase_activations(ontology, paths, sessions.params, sessions.recompute):
-        accumulator.add(sample)
-    return accumulator.summary()
+    moments = []
+    for path in paths:
+        tap = MomentTap(ontology.size)
+        for sample in tap.through(session_activations(ontology, path, sessions.params, sessions.recompute)):
+            accumulator.add(sample)
+        moments.append(tap.result())
+    return dataclasses.replace(accumulator.summary(), sessions=tuple(moments))
 
 
 def phase_activations(
@@ -113,6 +119,13 @@ def phase_activations(
     """The activation samples of one phase: its sessions' samples, one session after another."""
     for path in paths:
         yield from session_activations(ontology, path, params, recompute)
+
+
+def _with_moments(summary: PhaseSummary | None, moments: list[SessionMoments | None]) -> PhaseSummary | None:
+    """A merged phase with its sessions' moments (in session order), or None as merged."""
+    if summary is None or any(m is None for m in moments):
+        return summary
+    return dataclasses.replace(summary, sessions=tuple(m for m in moments if m is not None))
 
 
 def learn_contexts(
@@ -158,10 +171,11 @@ def learn_contexts(
     paths_in_order = [task.path for task in tasks]
     summaries = dict(zip(paths_in_order, run_tasks(summarise_session, tasks, jobs, ontology=ontology)))
     merged = {
-        behavior: (
+        behavior: _with_moments(
             merge_phase((summaries[p].activation for p in paths), ontology.size)
             if all(p in sessions.samples for p in paths)
-            else None
+            else None,
+            [summaries[p].moments for p in paths],
         )
         or _read_phase(ontology, paths, sessions)  # counts unknown or not the sessions' real ones: read it here
         for behavior, paths in phases.items()

@@ -34,6 +34,7 @@ from typing import Any, TypeVar
 import numpy as np
 
 from semnet_cli.core.activation import SparseActivation
+from semnet_cli.core.moments import MomentTap, SessionMoments
 from semnet_cli.core.network import Network
 from semnet_cli.core.ontology import Ontology
 from semnet_cli.core.parameters import ActivationParams
@@ -47,7 +48,7 @@ from semnet_cli.lowlevel.sampler import iter_events
 from semnet_cli.pipelines.inputs import InputRun
 from semnet_cli.pipelines.stream import RunStats, activation_stream
 
-SUMMARY_VERSION = 1
+SUMMARY_VERSION = 2
 
 
 @dataclass(frozen=True)
@@ -137,6 +138,7 @@ class SessionSummary:
     activation: SessionStats
     commands: bool
     events: EventRun | None = None
+    moments: SessionMoments | None = None  #: the session's moments (``--test effective``)
 
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON data, exactly as it reads back (:meth:`from_dict`)."""
@@ -154,6 +156,7 @@ class SessionSummary:
             "activation": self.activation.to_dict(),
             "commands": self.commands,
             "events": events,
+            "moments": None if self.moments is None else self.moments.to_dict(),
         }
 
     @staticmethod
@@ -165,7 +168,14 @@ class SessionSummary:
         if events is not None:
             codebook = tuple(as_event(event_from_json(e), SemnetError) for e in events["codebook"])
             run = EventRun(codebook, np.array(events["ids"], dtype=np.int32))
-        return SessionSummary(data["path"], SessionStats.from_dict(data["activation"]), bool(data["commands"]), run)
+        moments = data.get("moments")
+        return SessionSummary(
+            data["path"],
+            SessionStats.from_dict(data["activation"]),
+            bool(data["commands"]),
+            run,
+            None if moments is None else SessionMoments.from_dict(moments),
+        )
 
 
 def merge_phase(stats: Iterable[SessionStats], size: int, batch: int = 2048) -> PhaseSummary | None:
@@ -238,12 +248,14 @@ def summarise_session(task: SessionTask) -> SessionSummary:
     """Summarise one session (the ontology is the worker's, set when it started)."""
     assert _ONTOLOGY is not None
     samples = session_activations(_ONTOLOGY, task.path, task.params, task.recompute) if task.activation else ()
-    stats = SessionStats.of(samples, _ONTOLOGY.size, task.offset, task.batch)
+    tap = MomentTap(_ONTOLOGY.size, task.batch)
+    stats = SessionStats.of(tap.through(samples), _ONTOLOGY.size, task.offset, task.batch)
+    moments = tap.result() if task.activation else None
     commands = has_commands(task.path)
     events = None
     if task.low_level is not None and commands:
         events = EventRun.of(session_events(task.path, task.low_level, task.trim))
-    return SessionSummary(task.path, stats, commands, events)
+    return SessionSummary(task.path, stats, commands, events, moments)
 
 
 def events_before_contexts(task: tuple[str, LowLevelSettings]) -> EventRun | None:

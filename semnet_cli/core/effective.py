@@ -1,0 +1,116 @@
+"""The learning default, ``--test effective`` (docs/model.md §5b): keep a node when its rise
+from History to Learning is both real and large enough to matter.
+
+Per node, from the phases' statistics and their sessions' moments (:mod:`semnet_cli.core.moments`):
+
+- r: the node's lag-1 autocorrelation in the history, within sessions (the dependence
+  of successive samples under the null hypothesis that the demonstration behaves like
+  the history); n'_H = n_H (1 - r) / (1 + r) and n'_L = n_L (1 - r) / (1 + r), the
+  effective numbers of independent samples (at least one per session);
+- t = (mu_L - mu_H) / sqrt(s_H^2 / n'_H + s_L^2 / n'_L), Welch-Satterthwaite DF on n' - 1;
+  Holm's step-down over the nodes active in either phase, at ``alpha``;
+- d = (mu_L - mu_H) / sqrt((s_H^2 + s_L^2) / 2), the standardised difference (an effect
+  size, free of the number of samples);
+- kept: significant, rising (mu_L > mu_H), d >= ``min_effect`` and mu_L - mu_H >=
+  ``min_difference``;
+- w = (mu_L - mu_H) / sum of (mu_L - mu_H) over the kept nodes: a node weighs by how much
+  more active the demonstration made it, not by its presence alone.
+
+A node significant in the other direction (less active in Learning, ``direction`` -1) is
+never kept in the context; its row still records the test, for a later use of such nodes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from semnet_cli.core.moments import effective_size, lag1_autocorrelation
+from semnet_cli.core.statistics import (
+    LearnSettings,
+    NodeTest,
+    PhaseSummary,
+    critical_alphas,
+    holm_step_down,
+)
+
+
+def null_autocorrelation(history: PhaseSummary, size: int) -> np.ndarray:
+    """Each node's lag-1 autocorrelation under the null hypothesis (the demonstration
+    behaves like the history): the history's, pooled within its sessions; 0 (independent
+    samples, as the paper assumes) for a node that never varies in the history, or when the
+    history's session moments were not formed."""
+    if not history.sessions:
+        return np.zeros(size)
+    return lag1_autocorrelation(history.sessions, size)
+
+
+def _effective_n(phase: PhaseSummary, r: np.ndarray) -> np.ndarray:
+    """A phase's effective sample size per node, for autocorrelation ``r``."""
+    return effective_size(phase.n, r, max(len(phase.sessions), 1))
+
+
+def standardised_difference(h: PhaseSummary, d: PhaseSummary) -> np.ndarray:
+    """(mu_L - mu_H) / sqrt((s_H^2 + s_L^2) / 2); +-inf for a change of a constant node."""
+    diff = d.mean - h.mean
+    spread = np.sqrt((h.std**2 + d.std**2) / 2.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = np.where(spread > 0, diff / spread, np.where(diff == 0, 0.0, np.sign(diff) * np.inf))
+    return np.asarray(out)
+
+
+def compare_effective(node_ids: list[str], h: PhaseSummary, d: PhaseSummary, settings: LearnSettings) -> list[NodeTest]:
+    """The rows of every node under ``--test effective`` (module docstring)."""
+    from scipy import stats  # 0.6 s to import: only learning pays it
+
+    r = null_autocorrelation(h, len(node_ids))
+    neff_h, neff_l = _effective_n(h, r), _effective_n(d, r)
+    vh, vl = h.std**2 / neff_h, d.std**2 / neff_l
+    diff = d.mean - h.mean
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = diff / np.sqrt(vh + vl)
+        df = (vh + vl) ** 2 / (vh**2 / np.maximum(neff_h - 1, 1) + vl**2 / np.maximum(neff_l - 1, 1))
+    degenerate = (vh + vl) == 0
+    t = np.where(degenerate, np.where(diff == 0, 0.0, np.sign(diff) * np.inf), t)
+    df = np.where(np.isfinite(df) & (df > 0), df, np.maximum(neff_h + neff_l - 2, 1))
+    tested = (h.active + d.active) > 0
+    p = np.where(np.isinf(t), 0.0, 2.0 * stats.t.sf(np.abs(t), df))
+    p = np.where(tested, p, 1.0)
+    levels = critical_alphas(p, tested, settings.alpha, settings.correction)
+    t_crit = stats.t.isf(levels / 2.0, df)
+    significant = tested & (np.abs(t) > t_crit)
+    if settings.correction == "holm":
+        significant = holm_step_down(p, tested, significant)
+    effect = standardised_difference(h, d)
+    direction = np.sign(diff).astype(np.int64)
+    kept = significant & (direction > 0) & (effect >= settings.min_effect) & (diff >= settings.min_difference)
+    total = float(diff[kept].sum())
+    rows = []
+    for i, node in enumerate(node_ids):
+        rows.append(
+            NodeTest(
+                node=node,
+                mu_h=float(h.mean[i]),
+                sigma_h=float(h.std[i]),
+                n_h=h.n,
+                N_h=int(h.active[i]),
+                max_h=float(h.maximum[i]),
+                mu_l=float(d.mean[i]),
+                sigma_l=float(d.std[i]),
+                n_l=d.n,
+                N_l=int(d.active[i]),
+                max_l=float(d.maximum[i]),
+                tested=bool(tested[i]),
+                t=float(t[i]),
+                df=float(df[i]),
+                t_crit=float(t_crit[i]),
+                p=float(p[i]),
+                kept=bool(kept[i]),
+                n_eff_h=float(neff_h[i]),
+                n_eff_l=float(neff_l[i]),
+                effect=float(effect[i]),
+                direction=int(direction[i]) if significant[i] else 0,
+            )
+        )
+    return [replace(r, weight=float(diff[i]) / total if (r.kept and total > 0) else 0.0) for i, r in enumerate(rows)]
