@@ -68,6 +68,8 @@ class World:
     behavior: str
     situations: tuple[str, ...]
     columns: dict[str, str]  #: table column -> situation
+    history_s: float = HISTORY_S  #: seconds logged per history tour
+    demo_s: float = DEMO_S  #: seconds logged per demonstration
 
 
 WORLDS = {
@@ -80,6 +82,22 @@ WORLDS = {
         "moving_object",
         ("blue-box", "red-box", "blue-ball", "red-ball", "red-only", "ball-only", "no-object"),
         {"demonstrated": "blue-box", "generalised": "red-ball", "object alone": "ball-only", "no object": "no-object"},
+    ),
+    "workshop": World(
+        "workshop",
+        ROOT / "demos" / "workshop" / "world.yaml",
+        ROOT / "ontologies" / "workshop.yaml",
+        "moving-object",
+        "metal-crate",
+        "moving_object",
+        ("metal-crate", "wood-crate", "metal-can", "wood-can", "wood-only", "can-only", "no-object"),
+        {
+            "demonstrated": "metal-crate",
+            "generalised": "wood-can",
+            "object alone": "can-only",
+            "no object": "no-object",
+        },
+        history_s=41.0,
     ),
 }
 
@@ -97,9 +115,9 @@ def _raw(world: World, kind: str, seed: int, situation: str | None = None) -> Pa
     if not path.exists():
         path.parent.mkdir(parents=True, exist_ok=True)
         if kind == "history":
-            simulate(world.world, "explore", path, seed=seed, duration=HISTORY_S)
+            simulate(world.world, "explore", path, seed=seed, duration=world.history_s)
         elif kind == "demo":
-            simulate(world.world, world.script, path, seed=seed, duration=DEMO_S, situation=world.situation)
+            simulate(world.world, world.script, path, seed=seed, duration=world.demo_s, situation=world.situation)
         else:
             simulate(world.world, world.script, path, seed=seed, situation=situation)
     return path

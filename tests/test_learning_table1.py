@@ -46,7 +46,7 @@ def phases() -> tuple[list[str], PhaseSummary, PhaseSummary]:
 
 def run(**settings) -> dict[str, object]:
     nodes, h, d = phases()
-    return {r.node: r for r in compare_phases(nodes, h, d, LearnSettings(**settings))}
+    return {r.node: r for r in compare_phases(nodes, h, d, LearnSettings(**{"test": "paper", **settings}))}
 
 
 def test_holm_keeps_exactly_the_papers_nine_nodes():
@@ -96,7 +96,7 @@ def test_zero_variance_rules_of_equation_5():
     nodes = ["same", "different"]
     h = PhaseSummary(10, np.array([0.5, 0.0]), np.zeros(2), np.array([10, 0]), np.array([0.5, 0.0]))
     d = PhaseSummary(10, np.array([0.5, 1.0]), np.zeros(2), np.array([10, 10]), np.array([0.5, 1.0]))
-    rows = {r.node: r for r in compare_phases(nodes, h, d, LearnSettings(correction="none"))}
+    rows = {r.node: r for r in compare_phases(nodes, h, d, LearnSettings(test="paper", correction="none"))}
     assert not rows["same"].kept and rows["different"].kept
     assert rows["different"].weight == 1.0
     assert a_max(rows.values()) == 1.0
@@ -106,7 +106,7 @@ def test_never_active_nodes_are_not_tested_and_do_not_count_for_holm():
     nodes = ["x", "never"]
     h = PhaseSummary(40, np.array([0.0, 0.0]), np.zeros(2), np.array([0, 0]), np.zeros(2))
     d = PhaseSummary(60, np.array([0.5, 0.0]), np.array([0.5, 0.0]), np.array([30, 0]), np.array([1.0, 0.0]))
-    rows = {r.node: r for r in compare_phases(nodes, h, d, LearnSettings())}
+    rows = {r.node: r for r in compare_phases(nodes, h, d, LearnSettings(test="paper"))}
     assert not rows["never"].tested and not rows["never"].kept
     # one tested node: Holm's level equals alpha itself
     assert rows["x"].t_crit == pytest.approx(stats.t.isf(0.025, 98))

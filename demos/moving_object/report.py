@@ -247,6 +247,38 @@ def ros2_leg(out: Path) -> dict[str, Any] | None:
     }
 
 
+def default_leg(out: Path) -> dict[str, Any] | None:
+    """The same sessions learned with semnet's default test (``--test effective``,
+    docs/learning.md) and the test situations performed on it; None when run.sh made none."""
+    path = out / "network-default.yaml"
+    if not path.exists():
+        return None
+    ctx = yaml.safe_load(path.read_text())["contexts"]["moving_object"]
+    situations = {}
+    for name, _, _, _ in SITUATIONS:
+        summary = json.loads((out / "perform-default" / f"{name}.json").read_text())["contexts"]["moving_object"]
+        situations[name] = {"max_ratio": summary["max_ratio"], "triggered": summary["triggered"]}
+    return {
+        "test": ctx["learning"]["test"],
+        "a_max": float(ctx["a_max"]),
+        "kept": sorted(n for n, row in ctx["nodes"].items() if row["kept"]),
+        "weights": ctx.get("weights", {}),
+        "situations": situations,
+    }
+
+
+def _default_targets(default: dict[str, Any]) -> list[tuple[str, bool, str]]:
+    """The default's targets on the demo's sessions (issue 10's, at K = 1 and 1 Hz)."""
+    ratio = {name: s["max_ratio"] for name, s in default["situations"].items()}
+    return [
+        ("default: the paper's nine nodes kept", set(default["kept"]) == PAPER_KEPT, ", ".join(default["kept"])),
+        ("default: blue box ratio >= 0.9", ratio["blue-box"] >= 0.9, f"{ratio['blue-box']:.1%}"),
+        ("default: the red ball triggers", default["situations"]["red-ball"]["triggered"], f"{ratio['red-ball']:.1%}"),
+        ("default: ball alone <= 0.3", ratio["ball-only"] <= 0.3, f"{ratio['ball-only']:.1%}"),
+        ("default: no object <= 0.1", ratio["no-object"] <= 0.1, f"{ratio['no-object']:.1%}"),
+    ]
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, required=True, help="run.sh's folder of intermediate files")
@@ -406,6 +438,13 @@ def main(argv: list[str] | None = None) -> int:
         "recognition": recognition_rows,
         "closed_loop": closed_loop,
     }
+    default = default_leg(out)
+    default_targets = _default_targets(default) if default is not None else []
+    default_rows = [[n, "PASS" if ok else "FAIL", v] for n, ok, v in default_targets]
+    if default is not None:
+        summary_doc["default"] = default | {
+            "targets": [{"target": name, "passed": bool(ok), "value": value} for name, ok, value in default_targets]
+        }
     (report / "summary.json").write_text(json.dumps(summary_doc, indent=2, sort_keys=True) + "\n")
 
     weights_rows = [[n, w] for n, w in sorted(ctx.get("weights", {}).items(), key=lambda kv: -kv[1])]
@@ -492,8 +531,24 @@ def main(argv: list[str] | None = None) -> int:
         "Figure 4, performing on the red ball (activation at the context's peak):\n\n"
         "![performing](fig4-performing-red-ball.png)\n",
     ]
+    if default is not None:
+        d_rows = [
+            [name, f"{s['max_ratio']:.1%}", f"{default['situations'][name]['max_ratio']:.1%}"]
+            for name, s in ((s["situation"], s) for s in situations)
+        ]
+        default_page = [
+            "## The default test beside the paper's\n",
+            "The same sessions learned with semnet's default, `--test effective` (docs/learning.md): "
+            f"A_max {default['a_max']:.4f}, kept {', '.join(default['kept'])}.\n",
+            _markdown(["situation", "paper's test: max A_c / A_max", "default: max A_c / A_max"], d_rows),
+            _markdown(["target", "result", "value"], default_rows),
+        ]
+        (report / "default.md").write_text("\n".join(default_page))
+        at = page.index("## Two behaviours: contexts, recognition, closed loop\n")
+        page[at:at] = default_page
     (report / "report.md").write_text("\n".join(page))
 
+    targets += default_targets
     failed = [name for name, ok, _ in targets if not ok]
     for name, ok, value in targets:
         print(f"  {'PASS' if ok else 'FAIL'}  {name}: {value}", file=sys.stderr)

@@ -15,6 +15,11 @@
 #   5. draw the paper's Figures 2-4 with `semnet show`;
 #   6. write the report (report.py) and check the targets: exit 1 when one fails.
 #
+# Every learn above runs the paper's test (`--test paper`, with Holm's correction) to
+# reproduce Table 1. Beside it, the same sessions are learned with semnet's default
+# (`--test effective`, docs/learning.md) into network-default.yaml and the test
+# situations performed on it; the report shows both.
+#
 # Sampling: the paper has n_H = 40 and n_L = 60 samples. A tour of four rooms cannot be
 # driven in 4 s, so the sessions are sampled at RATE = 1 Hz (the sensors still run at
 # 10 Hz; each sample pools the reads of its second). `simulate --duration D` logs messages
@@ -79,7 +84,7 @@ paper_sessions() {
     $SEMNET record-history --ontology "$ONT" --rate "$RATE" --input "$OUT/raw/history.mcap" --out "$OUT/history.mcap"
     $SEMNET record-demo --ontology "$ONT" --rate "$RATE" --behavior moving_object \
         --input "$OUT/raw/demonstration.mcap" --out "$OUT/demonstration.mcap"
-    $SEMNET learn --ontology "$ONT" --history "$OUT/history.mcap" --demo "$OUT/demonstration.mcap" \
+    $SEMNET learn --test paper --ontology "$ONT" --history "$OUT/history.mcap" --demo "$OUT/demonstration.mcap" \
         --out "$OUT/network.yaml" --replace > "$OUT/learn.txt"
     cat "$OUT/learn.txt" >&2
 
@@ -88,7 +93,7 @@ paper_sessions() {
         --duration "$FETCH_S" --out "$OUT/raw/fetch-ball.mcap" --json > "$OUT/raw/fetch-ball.json"
     $SEMNET record-demo --ontology "$ONT" --rate "$RATE" --behavior fetch_ball \
         --input "$OUT/raw/fetch-ball.mcap" --out "$OUT/fetch-ball.mcap"
-    $SEMNET learn --ontology "$ONT" --history "$OUT/history.mcap" --demo "$OUT/fetch-ball.mcap" \
+    $SEMNET learn --test paper --ontology "$ONT" --history "$OUT/history.mcap" --demo "$OUT/fetch-ball.mcap" \
         --out "$OUT/network.yaml" > "$OUT/learn-fetch-ball.txt"
 }
 
@@ -108,14 +113,14 @@ ros2_leg() {
         --out "$OUT/ros2/history.mcap"
     $SEMNET record-demo --ontology "$ONT" --rate "$RATE" --behavior moving_object \
         --input "$OUT/ros2/demonstration-bag" --out "$OUT/ros2/demonstration.mcap"
-    $SEMNET learn --ontology "$ONT" --history "$OUT/ros2/history.mcap" --demo "$OUT/ros2/demonstration.mcap" \
+    $SEMNET learn --test paper --ontology "$ONT" --history "$OUT/ros2/history.mcap" --demo "$OUT/ros2/demonstration.mcap" \
         --out "$OUT/ros2/network.yaml" --replace > /dev/null
     MAP=demos/moving_object/tags-only.yaml
     $SEMNET record-history --ontology "$ONT" --rate "$RATE" --topics "$MAP" --input "$OUT/raw/history.mcap" \
         --out "$OUT/ros2/history-json.mcap" 2> /dev/null
     $SEMNET record-demo --ontology "$ONT" --rate "$RATE" --topics "$MAP" --behavior moving_object \
         --input "$OUT/raw/demonstration.mcap" --out "$OUT/ros2/demonstration-json.mcap" 2> /dev/null
-    $SEMNET learn --ontology "$ONT" --history "$OUT/ros2/history-json.mcap" \
+    $SEMNET learn --test paper --ontology "$ONT" --history "$OUT/ros2/history-json.mcap" \
         --demo "$OUT/ros2/demonstration-json.mcap" --out "$OUT/ros2/network-json.yaml" --replace > /dev/null
     $SEMNET perform --network "$OUT/ros2/network.yaml" --input "$OUT/ros2/demonstration-bag" --json \
         > "$OUT/ros2/perform-demonstration.json"
@@ -154,7 +159,7 @@ closed_loop_runs() {  # learn from every seed's sessions, then PSL drives the ro
     for ((s = 0; s < CL_DEMOS; s++)); do
         cl_sessions+=(--demo "$OUT/closed_loop/moving_object-$s.mcap" --demo "$OUT/closed_loop/fetch_ball-$s.mcap")
     done
-    $SEMNET learn --ontology "$ONT" "${cl_sessions[@]}" --out "$OUT/closed_loop/network.yaml" --replace \
+    $SEMNET learn --test paper --ontology "$ONT" "${cl_sessions[@]}" --out "$OUT/closed_loop/network.yaml" --replace \
         > "$OUT/closed_loop/learn.txt"
     for spec in "blue-box moving-object" "ball-in-bed-room fetch-ball" "red-ball moving-object"; do
         read -r situation task <<< "$spec"
@@ -164,8 +169,20 @@ closed_loop_runs() {  # learn from every seed's sessions, then PSL drives the ro
     done
 }
 
-energy_run() {  # re-learn with energy $1, perform the red ball
+default_leg() {  # the same two behaviours learned with the default test, and the test situations performed on it
     $SEMNET learn --ontology "$ONT" --history "$OUT/history.mcap" --demo "$OUT/demonstration.mcap" \
+        --out "$OUT/network-default.yaml" --replace > "$OUT/learn-default.txt"
+    $SEMNET learn --ontology "$ONT" --history "$OUT/history.mcap" --demo "$OUT/fetch-ball.mcap" \
+        --out "$OUT/network-default.yaml" > /dev/null
+    mkdir -p "$OUT/perform-default"
+    for sit in "${SITUATIONS[@]}"; do
+        $SEMNET perform --network "$OUT/network-default.yaml" --input "$OUT/raw/test-$sit.mcap" --json \
+            > "$OUT/perform-default/$sit.json"
+    done
+}
+
+energy_run() {  # re-learn with energy $1, perform the red ball
+    $SEMNET learn --test paper --ontology "$ONT" --history "$OUT/history.mcap" --demo "$OUT/demonstration.mcap" \
         --energy "$1" --out "$OUT/energy/network-e$1.yaml" --replace > /dev/null
     $SEMNET perform --network "$OUT/energy/network-e$1.yaml" --input "$OUT/raw/test-red-ball.mcap" \
         --json > "$OUT/energy/red-ball-e$1.json"
@@ -181,8 +198,9 @@ for sit in "${SITUATIONS[@]}"; do spawn test_run "$sit"; done
 for ((s = 0; s < CL_DEMOS; s++)); do spawn closed_loop_sessions "$s"; done
 join
 
-step "2c, 3, 3b, 4: the ROS 2 leg; test situations (seed $TEST_SEED); closed loop ($CL_DEMOS demonstrations per behaviour); energy 1..6"
+step "2c, 3, 3b, 4: the ROS 2 leg; test situations (seed $TEST_SEED); closed loop ($CL_DEMOS demonstrations per behaviour); energy 1..6; the default test"
 spawn ros2_leg
+spawn default_leg
 for sit in "${SITUATIONS[@]}"; do spawn perform_test "$sit"; done
 spawn closed_loop_runs
 for energy in 1 2 3 4 5 6; do spawn energy_run "$energy"; done

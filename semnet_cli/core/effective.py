@@ -56,8 +56,13 @@ def standardised_difference(h: PhaseSummary, d: PhaseSummary) -> np.ndarray:
     diff = d.mean - h.mean
     spread = np.sqrt((h.std**2 + d.std**2) / 2.0)
     with np.errstate(divide="ignore", invalid="ignore"):
-        out = np.where(spread > 0, diff / spread, np.where(diff == 0, 0.0, np.sign(diff) * np.inf))
+        out = np.where(spread > 0, diff / spread, _signed_infinity(diff))
     return np.asarray(out)
+
+
+def _signed_infinity(diff: np.ndarray) -> np.ndarray:
+    """+inf for a rise, -inf for a fall, 0 for no change (a node constant in both phases)."""
+    return np.where(diff > 0, np.inf, np.where(diff < 0, -np.inf, 0.0))
 
 
 def compare_effective(node_ids: list[str], h: PhaseSummary, d: PhaseSummary, settings: LearnSettings) -> list[NodeTest]:
@@ -72,7 +77,7 @@ def compare_effective(node_ids: list[str], h: PhaseSummary, d: PhaseSummary, set
         t = diff / np.sqrt(vh + vl)
         df = (vh + vl) ** 2 / (vh**2 / np.maximum(neff_h - 1, 1) + vl**2 / np.maximum(neff_l - 1, 1))
     degenerate = (vh + vl) == 0
-    t = np.where(degenerate, np.where(diff == 0, 0.0, np.sign(diff) * np.inf), t)
+    t = np.where(degenerate, _signed_infinity(diff), t)
     df = np.where(np.isfinite(df) & (df > 0), df, np.maximum(neff_h + neff_l - 2, 1))
     tested = (h.active + d.active) > 0
     p = np.where(np.isinf(t), 0.0, 2.0 * stats.t.sf(np.abs(t), df))

@@ -47,8 +47,10 @@ class ContextLearner:
     """Learns one context per demonstrated behaviour against a history (equations 1-6).
 
     Parameters (as ``semnet learn``'s options): ``alpha`` the significance level, ``test``
-    ``paper`` | ``student`` | ``welch``, ``correction`` ``holm`` | ``bonferroni`` |
-    ``none``, ``threshold`` the fraction of A_max at which a context triggers. ``ontology``
+    ``effective`` (the default, docs/model.md §5b) | ``paper`` | ``student`` | ``welch``,
+    ``correction`` ``holm`` | ``bonferroni`` | ``none``, ``threshold`` the fraction of
+    A_max at which a context triggers, ``min_effect`` and ``min_difference`` the effect
+    floors of ``effective``. ``ontology``
     names the nodes the samples' values belong to; ``params`` are the activation
     parameters the samples were made with (stored in :attr:`network_`; default: the
     ontology's).
@@ -64,9 +66,11 @@ class ContextLearner:
         ontology: Ontology,
         *,
         alpha: float = 0.05,
-        test: str = "paper",
+        test: str = "effective",
         correction: str = "holm",
         threshold: float = 0.6,
+        min_effect: float = LearnSettings.min_effect,
+        min_difference: float = LearnSettings.min_difference,
         params: ActivationParams | None = None,
     ) -> None:
         self.ontology = ontology
@@ -74,9 +78,11 @@ class ContextLearner:
         self.test = test
         self.correction = correction
         self.threshold = threshold
+        self.min_effect = min_effect
+        self.min_difference = min_difference
         self.params = params
 
-    _PARAMS = ("ontology", "alpha", "test", "correction", "threshold", "params")
+    _PARAMS = ("ontology", "alpha", "test", "correction", "threshold", "min_effect", "min_difference", "params")
 
     def get_params(self) -> dict[str, Any]:
         """The constructor's parameters, by name."""
@@ -93,7 +99,14 @@ class ContextLearner:
     @property
     def settings(self) -> LearnSettings:
         """The learning parameters as stored in a network file."""
-        return LearnSettings(alpha=self.alpha, test=self.test, correction=self.correction, threshold=self.threshold)
+        return LearnSettings(
+            alpha=self.alpha,
+            test=self.test,
+            correction=self.correction,
+            threshold=self.threshold,
+            min_effect=self.min_effect,
+            min_difference=self.min_difference,
+        )
 
     def fit(
         self,

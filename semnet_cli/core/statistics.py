@@ -282,8 +282,12 @@ def critical_alphas(p: np.ndarray, tested: np.ndarray, alpha: float, correction:
 
 
 def compare_phases(node_ids: list[str], h: PhaseSummary, d: PhaseSummary, settings: LearnSettings) -> list[NodeTest]:
-    """Equations 1, 4 and 5 (with the chosen test and correction), then weights 2-3."""
+    """Equations 1, 4 and 5 (with the chosen test and correction), then weights 2-3.
+    ``test="effective"`` is :func:`semnet_cli.core.effective.compare_effective`'s."""
     from scipy import stats  # see _t_and_df
+
+    if settings.test not in ("paper", "student", "welch"):
+        raise ValueError(f"compare_phases runs the paper's, Student's and Welch's tests, not {settings.test!r}")
 
     t, df = _t_and_df(h, d, settings.test)
     tested = (h.active + d.active) > 0

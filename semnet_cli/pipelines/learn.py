@@ -152,6 +152,8 @@ def learn_contexts(
         test=settings.test,
         correction=settings.correction,
         threshold=settings.threshold,
+        min_effect=settings.min_effect,
+        min_difference=settings.min_difference,
         params=sessions.params,
     )
     phases: dict[str | None, list[str]] = {None: history}
