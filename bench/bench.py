@@ -15,6 +15,7 @@ side in one run with its floor or its peer, and printed as ratios; never asserte
    same edges; loading (and indexing) the 10^5-node / 5·10^5-link YAML ontology.
 4. ``learn --jobs 2`` beside ``--jobs 1`` on 8 sessions (and whether the files are the same).
 5. PSL's figures (bench_psl.py) and the closed loop's (bench_closedloop.py).
+6. The learning sweep (bench_learning.py): rates x demonstrations, per learning method.
 
 Each figure is the median of ``--repeat`` runs (default 3): the machine is shared. Run
 ``python bench/bench.py --quick`` for 10^4/10^5-message logs, 10^5-node graphs and no PSL
@@ -391,6 +392,10 @@ def main() -> None:
 
     print("\nROS 2 bags (record-history beside rosbags' own reading)")
     bench_bags.run(print, million=not args.quick)
+    import bench_learning
+
+    print("\n6. learning: rate x demonstrations sweep, paper's test and the default, closed loop with 4 and 8")
+    bench_learning.run(print, closed_loop=True)
 
 
 if __name__ == "__main__":

@@ -106,6 +106,12 @@ METHODS: dict[str, LearnSettings] = {
     "paper": LearnSettings(test="paper", correction="holm"),
     "effective": LearnSettings(),
 }
+#: the other methods compared in docs/learning.md (``--study``): Welch's test on every
+#: sample, and the default's test without its effect floors
+STUDY: dict[str, LearnSettings] = {
+    "welch": LearnSettings(test="welch", correction="holm"),
+    "effective, no floors": LearnSettings(min_effect=0.0, min_difference=0.0),
+}
 
 
 def _raw(world: World, kind: str, seed: int, situation: str | None = None) -> Path:
@@ -258,17 +264,19 @@ def run(
             for line in targets(world, cells, method):
                 print_fn(line)
     if closed_loop:
-        out["closed_loop"] = closed_loop_figures(print_fn)
+        out["closed_loop"] = closed_loop_figures(print_fn, methods=methods)
     print_fn(f"  ({time.perf_counter() - started:.0f} s)")
     return out
 
 
-def closed_loop_figures(print_fn: Callable[[str], Any], seeds: int = 20) -> dict[str, Any]:
+def closed_loop_figures(
+    print_fn: Callable[[str], Any], seeds: int = 20, methods: dict[str, LearnSettings] | None = None
+) -> dict[str, Any]:
     """The closed loop (bench_closedloop.py) with 4 and 8 demonstrations, per method."""
     import bench_closedloop
 
     out: dict[str, Any] = {}
-    for method, settings in METHODS.items():
+    for method, settings in (methods or METHODS).items():
         for demos in (4, 8):
             print_fn(f"\nclosed loop, --test {settings.test}, {demos} demonstrations per behaviour:")
             result = bench_closedloop.run(print_fn, seeds, demos, settings)
@@ -283,8 +291,9 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="rates 1 and 10 Hz, K 1 and 4, the apartment only")
     parser.add_argument("--closed-loop", action="store_true", help="also the closed loop with 4 and 8 demonstrations")
     parser.add_argument("--world", action="append", choices=sorted(WORLDS), help="only this world (repeatable)")
+    parser.add_argument("--study", action="store_true", help="the other methods of docs/learning.md instead")
     args = parser.parse_args()
-    run(print, args.quick, args.closed_loop, tuple(args.world) if args.world else None)
+    run(print, args.quick, args.closed_loop, tuple(args.world) if args.world else None, STUDY if args.study else None)
 
 
 if __name__ == "__main__":
