@@ -7,6 +7,7 @@ import json
 from pathlib import Path
 
 import numpy as np
+import pytest
 from rawlogs import BLUE_BOX, ROOM_AND_SOFA, write_raw_log
 
 from semnet_cli.core.activation import SparseActivation
@@ -42,15 +43,30 @@ def _sessions(tmp_path: Path) -> tuple[list[str], list[str]]:
     return history, demos
 
 
-def test_learn_with_two_jobs_writes_the_same_bytes_as_one(tmp_path: Path) -> None:
+@pytest.mark.parametrize("test", ["effective", "paper"])
+def test_learn_with_two_jobs_writes_the_same_bytes_as_one(tmp_path: Path, test: str) -> None:
     history, demos = _sessions(tmp_path)
     outputs = []
     for jobs in (1, 2):
         out = tmp_path / f"net{jobs}.yaml"
-        learn_network(ONTOLOGY, history, demos, out, LearnSettings(), jobs=jobs)
+        learn_network(ONTOLOGY, history, demos, out, LearnSettings(test=test), jobs=jobs)
         outputs.append(out.read_bytes())
     assert outputs[0] == outputs[1]
-    assert b"move" in outputs[0]
+    assert b"move" in outputs[0] and (b"n_eff_h" in outputs[0]) == (test == "effective")
+
+
+def test_a_phase_read_in_one_process_has_the_moments_of_its_summaries(tmp_path: Path) -> None:
+    """The fallback (a phase read here, not merged) forms each session's moments as a worker does."""
+    from semnet_cli.pipelines.learn import _read_phase, check_sessions
+
+    history, demos = _sessions(tmp_path)
+    ontology = load_ontology(ONTOLOGY)
+    sessions = check_sessions(ontology, history, demos, {})
+    tasks = [SessionTask(p, sessions.params, False) for p in history]
+    summaries = run_tasks(summarise_session, tasks, 1, ontology=ontology)
+    phase = _read_phase(ontology, history, sessions)
+    assert list(phase.sessions) == [s.moments for s in summaries]
+    assert [m.n for m in phase.sessions] == [read_session(p).samples for p in history]
 
 
 def test_session_summaries_round_trip_through_json_and_merge_to_the_bits_of_one_accumulator(tmp_path: Path) -> None:
