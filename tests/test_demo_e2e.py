@@ -38,7 +38,7 @@ def demo(tmp_path_factory) -> tuple[Path, Path, subprocess.CompletedProcess]:
         "PYTHON": sys.executable,
         "PATH": f"{bindir}{os.pathsep}{os.environ.get('PATH', '')}",
     }
-    proc = subprocess.run(["bash", str(RUN)], cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
+    proc = subprocess.run(["bash", str(RUN)], cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
     return out, report, proc
 
 
@@ -54,6 +54,18 @@ def test_demo_runs_and_every_target_passes(demo):
     assert len(summary["targets"]) == 9
     ros2 = next(t for t in summary["targets"] if "ROS 2 bags" in t["target"])  # run.sh step 2c
     assert ros2["passed"] and summary["ros2"]["network_equal"]
+
+
+def test_the_paper_is_learned_with_its_test_and_the_default_is_reported_beside_it(demo):
+    out, report, _ = demo
+    for network in ("network.yaml", "closed_loop/network.yaml", "ros2/network.yaml"):
+        doc = yaml.safe_load((out / network).read_text())
+        assert {c["learning"]["test"] for c in doc["contexts"].values()} == {"paper"}, network
+    default = _summary(report)["default"]
+    assert default["test"] == "effective" and set(default["kept"]) == NINE
+    assert all(t["passed"] for t in default["targets"])
+    assert default["situations"]["red-ball"]["triggered"] and not default["situations"]["no-object"]["triggered"]
+    assert "## The default test beside the paper's" in (report / "report.md").read_text()
 
 
 def test_learned_context_is_the_papers(demo):
