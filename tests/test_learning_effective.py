@@ -168,3 +168,15 @@ def test_cli_defaults_are_the_settings_defaults() -> None:
 
     assert (LearnSettings.min_effect, LearnSettings.min_difference) == (cli.MIN_EFFECT, cli.MIN_DIFFERENCE)
     assert LearnSettings().test == "effective" and ContextLearner(load_ontology(ONTOLOGY)).test == "effective"
+
+
+def test_the_second_world_validates_and_its_tutor_delivers(tmp_path) -> None:
+    """demos/workshop (docs/learning.md's second world): its tags are its ontology's and the
+    demonstration delivers the crate to the loading bay."""
+    from semnet_cli.pipelines.simulate import load_checked_world, simulate
+
+    world = load_checked_world("demos/workshop/world.yaml")
+    assert set(world.rooms) == {"office", "corridor", "hall", "loading_bay"}
+    result = simulate("demos/workshop/world.yaml", "moving-object", tmp_path / "d.mcap", situation="metal-crate")
+    assert result.task_succeeded
+    assert load_ontology("ontologies/workshop.yaml").size == 24
