@@ -29,16 +29,20 @@ from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+import numpy as np
+
 from semnet_cli.core.context import Context
+from semnet_cli.core.moments import SessionMoments, session_means
 from semnet_cli.core.network import Network
 from semnet_cli.core.ontology import Ontology, load_ontology
-from semnet_cli.core.statistics import LearnSettings
+from semnet_cli.core.statistics import LearnSettings, critical_alphas, holm_step_down
 from semnet_cli.io.mcap_log import read_messages
 from semnet_cli.io.topics import RAW_TOPICS
 from semnet_cli.pipelines.learn import learn_contexts
 from semnet_cli.pipelines.perform import perform_messages
 from semnet_cli.pipelines.record import record_session
 from semnet_cli.pipelines.simulate import simulate
+from semnet_cli.pipelines.summaries import session_activations
 
 ROOT = Path(__file__).resolve().parent.parent
 CACHE = ROOT / "bench" / "out" / "learning"
@@ -106,11 +110,14 @@ METHODS: dict[str, LearnSettings] = {
     "paper": LearnSettings(test="paper", correction="holm"),
     "effective": LearnSettings(),
 }
+#: a study method that is no ``--test``: Welch's test on the per-session means (K >= 2)
+SESSION_MEANS = "session means"
 #: the other methods compared in docs/learning.md (``--study``): Welch's test on every
 #: sample, and the default's test without its effect floors
 STUDY: dict[str, LearnSettings] = {
     "welch": LearnSettings(test="welch", correction="holm"),
     "effective, no floors": LearnSettings(min_effect=0.0, min_difference=0.0),
+    SESSION_MEANS: LearnSettings(),
 }
 
 
@@ -154,6 +161,38 @@ def learn(world: World, ontology: Ontology, rate: float, k: int, settings: Learn
     return Network(ontology, params).with_contexts(contexts)
 
 
+def session_means_context(world: World, ontology: Ontology, rate: float, k: int, network: Network) -> Network:
+    """The context re-selected by Welch's test on per-session means (Holm, rises only),
+    weighted by the rise: the per-session-means alternative of docs/learning.md."""
+    from scipy import stats
+
+    def means(kind: str) -> np.ndarray:
+        paths = [_session(world, ontology, kind, s, rate) for s in range(k)]
+        params = ontology.params(rate=rate)
+        moments = [SessionMoments.of(session_activations(ontology, p, params, False), ontology.size) for p in paths]
+        return session_means(moments, ontology.size)
+
+    h, d = means("history"), means("demo")
+    context = network.contexts[world.behavior]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        _, p = stats.ttest_ind(d, h, axis=0, equal_var=False)
+    diff = d.mean(axis=0) - h.mean(axis=0)
+    constant = (d.std(axis=0) == 0) & (h.std(axis=0) == 0)
+    p = np.where(constant, np.where(diff != 0, 0.0, 1.0), np.nan_to_num(p, nan=1.0))
+    tested = np.array([r.tested for r in context.rows])
+    p = np.where(tested, p, 1.0)
+    levels = critical_alphas(p, tested, 0.05, "holm")
+    significant = holm_step_down(p, tested, tested & (p < levels))
+    kept = significant & (diff > 0)
+    total = float(diff[kept].sum())
+    rows = [
+        dataclasses.replace(r, kept=bool(kept[i]), weight=float(diff[i]) / total if kept[i] and total > 0 else 0.0)
+        for i, r in enumerate(context.rows)
+    ]
+    a_max = float(sum(r.weight * r.max_l for r in rows if r.kept))
+    return network.with_contexts([dataclasses.replace(context, rows=tuple(rows), a_max=a_max)])
+
+
 def max_ratios(world: World, network: Network) -> dict[str, float]:
     """The context's largest ratio in each test situation (seed 100)."""
     out = {}
@@ -192,7 +231,11 @@ def sweep(world: World, rates: tuple[float, ...], ks: tuple[int, ...], methods: 
     for method, settings in methods.items():
         for rate in rates:
             for k in ks:
+                if method == SESSION_MEANS and k < 2:
+                    continue  # K_H + K_L - 2 = 0 degrees of freedom: no test
                 network = learn(world, ontology, rate, k, settings)
+                if method == SESSION_MEANS:
+                    network = session_means_context(world, ontology, rate, k, network)
                 context: Context = network.contexts[world.behavior]
                 cells.append(
                     Cell(method, rate, k, sorted(context.kept_nodes()), max_ratios(world, network), context.threshold)
@@ -255,9 +298,10 @@ def run(
         cells = sweep(world, rates, ks, methods)
         out[name] = [dataclasses.asdict(c) for c in cells]
         for method in methods:
-            base = next(c.kept for c in cells if c.method == method and c.rate == rates[0] and c.k == ks[0])
+            base = next(c.kept for c in cells if c.method == method)
             label = methods[method].test + (f" ({method})" if method != methods[method].test else "")
-            print_fn(f"\nlearning sweep, {name}, --test {label}: at {rates[0]:g} Hz, K={ks[0]}: {', '.join(base)}")
+            first = next(c for c in cells if c.method == method)
+            print_fn(f"\nlearning sweep, {name}, --test {label}: at {first.rate:g} Hz, K={first.k}: {', '.join(base)}")
             for line in table(world, cells, method, base):
                 print_fn(line)
         for method in methods:
