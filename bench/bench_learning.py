@@ -237,9 +237,9 @@ def sweep(world: World, rates: tuple[float, ...], ks: tuple[int, ...], methods: 
                 if method == SESSION_MEANS:
                     network = session_means_context(world, ontology, rate, k, network)
                 context: Context = network.contexts[world.behavior]
-                cells.append(
-                    Cell(method, rate, k, sorted(context.kept_nodes()), max_ratios(world, network), context.threshold)
-                )
+                # no node kept (the per-session means with few sessions): no context, nothing triggers
+                ratios = max_ratios(world, network) if context.a_max > 0 else dict.fromkeys(world.situations, 0.0)
+                cells.append(Cell(method, rate, k, sorted(context.kept_nodes()), ratios, context.threshold))
     return cells
 
 

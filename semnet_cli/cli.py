@@ -271,17 +271,19 @@ def why_kept(row: NodeTest, settings: LearnSettings) -> str:
     the effect size and its floor)."""
     if not row.tested:
         return "never active"
-    test = f"|t| {abs(row.t):.2f} {'>' if abs(row.t) > row.t_crit else '<='} {row.t_crit:.2f}"
+    beyond = abs(row.t) > row.t_crit
+    test = f"|t| {abs(row.t):.2f} {'>' if beyond else '<='} {row.t_crit:.2f}"
+    unproven = "not significant (Holm stopped at a node before it)" if beyond else "not significant"
     if settings.test != "effective":
-        return f"{test}: {'kept' if row.kept else 'not significant'}"
+        return f"{test}: {'kept' if row.kept else unproven}"
     effect = row.effect or 0.0
     diff = row.mu_l - row.mu_h
     sizes = f"d {effect:.2f}{' >=' if effect >= settings.min_effect else ' <'} {settings.min_effect:g}"
     sizes += f", Δμ {diff:+.3f}{' >=' if diff >= settings.min_difference else ' <'} {settings.min_difference:g}"
     if row.kept:
         verdict = "kept"
-    elif abs(row.t) <= row.t_crit or not row.direction:
-        verdict = "not significant"
+    elif not beyond or not row.direction:
+        verdict = unproven
     elif row.direction < 0:
         verdict = "significantly less active (not kept)"
     else:

@@ -180,3 +180,21 @@ def test_the_second_world_validates_and_its_tutor_delivers(tmp_path) -> None:
     result = simulate("demos/workshop/world.yaml", "moving-object", tmp_path / "d.mcap", situation="metal-crate")
     assert result.task_succeeded
     assert load_ontology("ontologies/workshop.yaml").size == 24
+
+
+def test_learn_prints_why_each_node_is_kept_or_not(steady_workflow, tmp_path) -> None:
+    """The default's table: the statistic against its threshold and the effect size per node;
+    the paper's: the statistic against its threshold."""
+    from conftest import run_semnet
+
+    w = steady_workflow
+    args = ["learn", "--ontology", ONTOLOGY, "--history", w.history, "--demo", w.demo, "--replace"]
+    proc = run_semnet(*args, "--out", tmp_path / "n.yaml", check=True)
+    assert "--test effective" in proc.stdout and "n'_H" in proc.stdout
+    box = next(line for line in proc.stdout.splitlines() if line.startswith("│ Box1 "))
+    assert "d " in box and ">= 0.5" in box and box.rstrip(" │").endswith("kept")
+    sofa = next(line for line in proc.stdout.splitlines() if line.startswith("│ Sofa1 "))
+    assert "not significant" in sofa or "too small a change" in sofa
+    paper = run_semnet(*args, "--test", "paper", "--out", tmp_path / "p.yaml", check=True)
+    assert "--test paper" in paper.stdout and "n'_H" not in paper.stdout
+    assert next(line for line in paper.stdout.splitlines() if line.startswith("│ Box1 ")).rstrip(" │").endswith("kept")
