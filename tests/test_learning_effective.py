@@ -198,3 +198,30 @@ def test_learn_prints_why_each_node_is_kept_or_not(steady_workflow, tmp_path) ->
     paper = run_semnet(*args, "--test", "paper", "--out", tmp_path / "p.yaml", check=True)
     assert "--test paper" in paper.stdout and "n'_H" not in paper.stdout
     assert next(line for line in paper.stdout.splitlines() if line.startswith("│ Box1 ")).rstrip(" │").endswith("kept")
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.lists(
+        st.tuples(st.floats(0.0, 1.0), st.floats(0.01, 0.5), st.floats(0.0, 1.0), st.floats(0.01, 0.5)),
+        min_size=1,
+        max_size=8,
+    ),
+    st.floats(0.1, 10.0),
+)
+def test_the_verdict_does_not_depend_on_the_scale_of_activation(nodes, scale) -> None:
+    """t, d, the kept nodes and the weights are unchanged when every activation is scaled
+    (energy or the combine mode change the scale, not what changed); the mean-rise floor,
+    being in activation units, is left out."""
+    mh, sh, ml, sl = (np.array(c) for c in zip(*nodes))
+    names = [f"n{i}" for i in range(len(nodes))]
+    base = LearnSettings(min_difference=0.0)
+    a = compare_effective(names, _phase(40, list(mh), list(sh)), _phase(60, list(ml), list(sl)), base)
+    b = compare_effective(
+        names, _phase(40, list(mh * scale), list(sh * scale)), _phase(60, list(ml * scale), list(sl * scale)), base
+    )
+    assert [r.kept for r in a] == [r.kept for r in b]
+    for x, y in zip(a, b):
+        assert y.t == pytest.approx(x.t, rel=1e-9, abs=1e-12)
+        assert y.effect == pytest.approx(x.effect, rel=1e-9, abs=1e-12)
+        assert y.weight == pytest.approx(x.weight, rel=1e-9, abs=1e-12)
