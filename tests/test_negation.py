@@ -76,6 +76,22 @@ def test_inhibitor_weight_and_ratios_by_hand():
     assert learner.network_.format_version == 2
 
 
+def test_the_default_test_learns_an_inhibitor_from_a_fall_past_its_floors():
+    """``--test effective`` keeps rises only; a significant fall past the effect floors, of a
+    node never active in a demonstration, is its inhibitor. A person who comes and goes
+    (6 samples at 0.8, 2 away, ten times) is a real fall; one who sat once, in a single
+    block of 30 samples, is about one independent observation, and is no inhibitor."""
+    ontology = load_ontology(KITCHEN)
+    demo = [{"cup1": 1.0}] * 60
+    coming_and_going = ([{"person1": 0.8}] * 6 + [{}] * 2) * 10
+    context = ContextLearner(ontology).fit(coming_and_going, demo).contexts_["context"]
+    row = next(r for r in context.rows if r.node == "person1")
+    assert not row.kept and row.direction == -1
+    assert context.inhibitors == pytest.approx({"person1": context.a_max / 0.8})
+    one_block = [{"person1": 0.8}] * 30 + [{}] * 10
+    assert ContextLearner(ontology).fit(one_block, demo).contexts_["context"].inhibitors == {}
+
+
 @pytest.mark.parametrize(
     ("mode", "test", "on"),
     [("auto", "paper", False), ("auto", "welch", True), ("auto", "student", True), ("on", "paper", True),
@@ -464,11 +480,11 @@ def test_the_negation_demo_runs_and_its_checks_pass(tmp_path: Path):
         "cups, nobody at the table": (1.0, True),
         "cups, a person at the table": (1.0, True),
     }
-    assert ratios["negation, --test welch"] == {
+    assert ratios["negation, --test effective"] == {
         "cups, nobody at the table": (1.0, True),
         "cups, a person at the table": (0.0, False),
     }
-    for test in ("paper", "welch"):
+    for test in ("paper", "effective"):
         assert ratios[f"quantity, --test {test}"] == {
             "three other cups": (0.85, True),
             "one cup": (0.2833, False),
@@ -477,7 +493,7 @@ def test_the_negation_demo_runs_and_its_checks_pass(tmp_path: Path):
     sessions, again = tmp_path / "out" / "sessions", tmp_path / "again.yaml"
     run_semnet(
         "learn", "--ontology", KITCHEN, "--history", sessions / "neg-history.mcap", "--demo",
-        sessions / "neg-demo.mcap", "--test", "welch", "--out", again, check=True,
+        sessions / "neg-demo.mcap", "--test", "effective", "--out", again, check=True,
     )  # fmt: skip
-    assert again.read_bytes() == (tmp_path / "out" / "negation-welch.yaml").read_bytes()
+    assert again.read_bytes() == (tmp_path / "out" / "negation-effective.yaml").read_bytes()
     assert (tmp_path / "report" / "negation" / "negation-network.png").stat().st_size > 0

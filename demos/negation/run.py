@@ -1,11 +1,13 @@
 """Negation and quantity, end to end through the semnet CLI (issue 12; docs/model.md §9).
 
-1. Negation: clear the table only when nobody sits at it. In the history a person sits at
-   the table for 30 of its 40 s; in the demonstration two cups stand on it and nobody sits
-   there. The paper's method (``--test paper``) gives the person weight 0, so cups with a
-   person at the table trigger as cups without one do; ``--test welch`` (inhibitors learned,
-   ``--inhibitors auto``) learns the person as an inhibitor: cups alone trigger, cups with a
-   person do not.
+1. Negation: clear the table only when nobody sits at it. In the history a person comes
+   and goes, sitting at the table for 60 of its 80 s (6 s at a time, then 2 s away:
+   successive samples are not independent, and the default test counts them so); in the
+   demonstration two cups stand on it and nobody sits there. The paper's method
+   (``--test paper``) gives the person weight 0, so cups with a person at the table
+   trigger as cups without one do; ``--test effective`` (the default; inhibitors learned,
+   ``--inhibitors auto``) learns the person as an inhibitor: cups alone trigger, cups
+   with a person do not.
 2. Quantity: serve three cups. The history has one cup on the table, the demonstration
    three. With ``combine: sum`` the Cup node counts the cups in view: three other cups
    trigger, one does not, four do (a ratio above 1: more than was demonstrated).
@@ -87,7 +89,7 @@ def main() -> int:
     # 1. negation
     neg_history = record(
         "history",
-        write_log(raw / "neg-history.mcap", [(15, [TABLE, PERSON]), (10, [TABLE]), (15, [TABLE, PERSON])]),
+        write_log(raw / "neg-history.mcap", [(6, [TABLE, PERSON]), (2, [TABLE])] * 10),
         sessions / "neg-history.mcap",
     )
     neg_demo = record(
@@ -114,23 +116,23 @@ def main() -> int:
     runs = {
         (example, test): pool.submit(learn, history, demo, OUT / f"{example}-{test}.yaml", test)
         for example, history, demo in (("negation", neg_history, neg_demo), ("quantity", q_history, q_demo))
-        for test in ("paper", "welch")
+        for test in ("paper", "effective")
     }
     learned = {f"{example}-{test}": run.result() for (example, test), run in runs.items()}
     performed = {
         (f"{example}, --test {test}", name): pool.submit(perform, OUT / f"{example}-{test}.yaml", log, context)
         for example, tests, context in (("negation", neg_tests, "clear_table"), ("quantity", q_tests, "serve"))
-        for test in ("paper", "welch")
+        for test in ("paper", "effective")
         for name, log in tests.items()
     }
     results: dict[str, dict[str, dict[str, float | bool]]] = {}
     for (example, name), run in performed.items():
         results.setdefault(example, {})[name] = run.result()
     pool.shutdown()
-    for test in ("paper", "welch"):
+    for test in ("paper", "effective"):
         (OUT / f"learn-{test}.txt").write_text(learned[f"negation-{test}"] + learned[f"quantity-{test}"])
-    semnet("show", OUT / "negation-welch.yaml", "--out", REPORT / "negation-network.dot")
-    semnet("show", OUT / "negation-welch.yaml", "--out", REPORT / "negation-network.png")
+    semnet("show", OUT / "negation-effective.yaml", "--out", REPORT / "negation-network.dot")
+    semnet("show", OUT / "negation-effective.yaml", "--out", REPORT / "negation-network.png")
     (REPORT / "results.json").write_text(json.dumps(results, indent=2, sort_keys=True) + "\n")
 
     count_line = "cup: about 3 instances in the demonstrations, 1 in the history"
@@ -142,16 +144,16 @@ def main() -> int:
         ),
         (
             "inhibitors: cups trigger (ratio 1)",
-            results["negation, --test welch"]["cups, nobody at the table"]["max_ratio"] == 1.0,
+            results["negation, --test effective"]["cups, nobody at the table"]["max_ratio"] == 1.0,
         ),
         (
             "inhibitors: cups with a person do not",
-            not results["negation, --test welch"]["cups, a person at the table"]["triggered"],
+            not results["negation, --test effective"]["cups, a person at the table"]["triggered"],
         ),
-        ("inhibitors: the person is one", "inhibitors:" in (OUT / "negation-welch.yaml").read_text()),
+        ("inhibitors: the person is one", "inhibitors:" in (OUT / "negation-effective.yaml").read_text()),
         ("paper: no inhibitors, format 1", (OUT / "negation-paper.yaml").read_text().startswith("semnet: 1\n")),
     ]
-    for test in ("paper", "welch"):
+    for test in ("paper", "effective"):
         q = results[f"quantity, --test {test}"]
         checks += [
             (f"{test}: three other cups trigger", bool(q["three other cups"]["triggered"])),

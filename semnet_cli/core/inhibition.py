@@ -5,7 +5,8 @@ mu_L N_L / P = 0: a person who always sits at the table in the history and never
 the demonstrations ("clear the table only when nobody sits at it") passes the t-test and is
 then ignored, so cups with a person at the table score as high as cups without one.
 
-An *inhibitor* is a node the test kept (a significant change) that was active in the
+An *inhibitor* is a node the test found changed (kept; with ``--test effective``, which
+keeps rises only, a significant fall past the same effect floors) that was active in the
 history and in no sample of the demonstrations. It gets an inhibitory weight
 
     v_x = A_max / abar_Hx,        abar_Hx = mu_Hx n_H / N_Hx
@@ -29,7 +30,7 @@ from dataclasses import replace
 import numpy as np
 
 from semnet_cli.core.context import Context
-from semnet_cli.core.statistics import PhaseSummary
+from semnet_cli.core.statistics import LearnSettings, NodeTest, PhaseSummary
 
 #: The values ``ContextLearner(inhibitors=...)`` and ``learn --inhibitors`` take.
 INHIBITOR_MODES = ("auto", "on", "off")
@@ -69,7 +70,19 @@ def inhibitor_weights(
     return out
 
 
+def changed(row: NodeTest, settings: LearnSettings) -> bool:
+    """Whether the test found a change in the node that matters: kept by the test, or, with
+    ``--test effective`` (which keeps rises only, docs/model.md §5b), a significant fall whose
+    size passes the same effect floors as a rise."""
+    if row.kept:
+        return True
+    if row.direction != -1 or row.effect is None:
+        return False
+    fall = row.mu_h - row.mu_l
+    return -row.effect >= settings.min_effect and fall >= settings.min_difference
+
+
 def learn_inhibitors(context: Context, node_ids: Sequence[str], history: PhaseSummary, demo: PhaseSummary) -> Context:
     """The context with its inhibitors learned from the phases it was fitted on."""
-    significant = np.array([row.kept for row in context.rows], dtype=bool)
+    significant = np.array([changed(row, context.settings) for row in context.rows], dtype=bool)
     return replace(context, inhibitors=inhibitor_weights(node_ids, history, demo, significant, context.a_max))

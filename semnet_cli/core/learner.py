@@ -13,6 +13,7 @@ node id to activation (nodes left out are 0).
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
@@ -21,6 +22,7 @@ import numpy as np
 from semnet_cli.core.activation import SparseActivation
 from semnet_cli.core.context import Context, ContextRecognizer, ContextState, fit_context
 from semnet_cli.core.inhibition import inhibitors_enabled, learn_inhibitors
+from semnet_cli.core.moments import MomentTap
 from semnet_cli.core.network import Network
 from semnet_cli.core.ontology import Ontology
 from semnet_cli.core.parameters import ActivationParams
@@ -46,8 +48,10 @@ class ContextLearner:
     """Learns one context per demonstrated behaviour against a history (equations 1-6).
 
     Parameters (as ``semnet learn``'s options): ``alpha`` the significance level, ``test``
-    ``paper`` | ``student`` | ``welch``, ``correction`` ``holm`` | ``bonferroni`` |
-    ``none``, ``threshold`` the fraction of A_max at which a context triggers. ``ontology``
+    ``effective`` (the default, docs/model.md §5b) | ``paper`` | ``student`` | ``welch``,
+    ``correction`` ``holm`` | ``bonferroni`` | ``none``, ``threshold`` the fraction of
+    A_max at which a context triggers, ``min_effect`` and ``min_difference`` the effect
+    floors of ``effective``. ``ontology``
     names the nodes the samples' values belong to; ``params`` are the activation
     parameters the samples were made with (stored in :attr:`network_`; default: the
     ontology's). ``inhibitors`` (``"auto"`` | ``"on"`` | ``"off"``, or a bool) learns
@@ -66,9 +70,11 @@ class ContextLearner:
         ontology: Ontology,
         *,
         alpha: float = 0.05,
-        test: str = "paper",
+        test: str = "effective",
         correction: str = "holm",
         threshold: float = 0.6,
+        min_effect: float = LearnSettings.min_effect,
+        min_difference: float = LearnSettings.min_difference,
         params: ActivationParams | None = None,
         inhibitors: bool | str = "auto",
     ) -> None:
@@ -77,10 +83,22 @@ class ContextLearner:
         self.test = test
         self.correction = correction
         self.threshold = threshold
+        self.min_effect = min_effect
+        self.min_difference = min_difference
         self.params = params
         self.inhibitors = inhibitors
 
-    _PARAMS = ("ontology", "alpha", "test", "correction", "threshold", "params", "inhibitors")
+    _PARAMS = (
+        "ontology",
+        "alpha",
+        "test",
+        "correction",
+        "threshold",
+        "min_effect",
+        "min_difference",
+        "params",
+        "inhibitors",
+    )
 
     def get_params(self) -> dict[str, Any]:
         """The constructor's parameters, by name."""
@@ -97,7 +115,14 @@ class ContextLearner:
     @property
     def settings(self) -> LearnSettings:
         """The learning parameters as stored in a network file."""
-        return LearnSettings(alpha=self.alpha, test=self.test, correction=self.correction, threshold=self.threshold)
+        return LearnSettings(
+            alpha=self.alpha,
+            test=self.test,
+            correction=self.correction,
+            threshold=self.threshold,
+            min_effect=self.min_effect,
+            min_difference=self.min_difference,
+        )
 
     def fit(
         self,
@@ -164,11 +189,13 @@ class ContextLearner:
         return self
 
     def summarize(self, samples: Iterable[ActivationSample]) -> PhaseSummary:
-        """One phase's per-node statistics (n, mean, standard deviation, N, max), streaming."""
+        """One phase's per-node statistics (n, mean, standard deviation, N, max), streaming;
+        the samples are taken as one session (their moments, for ``test="effective"``)."""
         accumulator = PhaseAccumulator(self.ontology.size)
-        for sample in samples:
-            accumulator.add(self.sparse(sample))
-        return accumulator.summary()
+        tap = MomentTap(self.ontology.size)
+        for sample in tap.through(self.sparse(sample) for sample in samples):
+            accumulator.add(sample)
+        return dataclasses.replace(accumulator.summary(), sessions=(tap.result(),))
 
     def sparse(self, sample: ActivationSample) -> SparseActivation:
         """A sample as a :class:`SparseActivation` over this learner's ontology."""
