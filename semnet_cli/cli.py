@@ -294,6 +294,14 @@ def learn(
     jobs: Annotated[
         int, typer.Option("--jobs", "-j", help="Processes that summarise the sessions (the output is the same).")
     ] = 1,
+    cluster: Annotated[
+        str | None,
+        typer.Option(
+            "--cluster",
+            metavar="dask://HOST:PORT|local:N",
+            help="Summarise the sessions on a Dask cluster (pip install 'semnet[cluster]'); the output is the same.",
+        ),
+    ] = None,
 ) -> None:
     """Compare history and demonstration node by node; write the learned contexts."""
     from semnet_cli.core.statistics import LearnSettings
@@ -312,6 +320,7 @@ def learn(
         replace,
         psl_rate,
         jobs,
+        cluster,
     )
     _warn(result.warnings)
     labels = dict(zip(result.network.ontology.node_ids, result.network.ontology.labels))

@@ -15,6 +15,10 @@ class SemnetError(Exception):
         self.line = line
         super().__init__(self.render())
 
+    def __reduce__(self) -> tuple[type[SemnetError], tuple[str, str | None, int | None]]:
+        """Pickled as made (a worker process's error reaches the caller with its place)."""
+        return (type(self), (self.message, self.path, self.line))
+
     def render(self) -> str:
         """The error as ``FILE:LINE: message`` (place parts omitted when unknown)."""
         place = ""

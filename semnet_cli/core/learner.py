@@ -40,6 +40,9 @@ class FitError(SemnetError):
         super().__init__(message)
         self.behavior = behavior
 
+    def __reduce__(self) -> tuple[type[FitError], tuple[str, str | None]]:  # type: ignore[override]
+        return (type(self), (self.message, self.behavior))
+
 
 class ContextLearner:
     """Learns one context per demonstrated behaviour against a history (equations 1-6).

@@ -12,6 +12,7 @@ import dataclasses
 import importlib
 import threading
 from collections.abc import Iterator
+from contextlib import AbstractContextManager, nullcontext
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -27,10 +28,13 @@ from semnet_cli.core.statistics import LearnSettings, PhaseAccumulator, PhaseSum
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.atomic import locked, refuse_inputs, stamp
 from semnet_cli.lowlevel.model import LowLevelSettings
+from semnet_cli.pipelines.cluster import open_cluster
 from semnet_cli.pipelines.sessions import read_session
 from semnet_cli.pipelines.summaries import (
+    ProcessRunner,
     SessionSummary,
     SessionTask,
+    TaskRunner,
     merge_phase,
     run_tasks,
     session_activations,
@@ -121,13 +125,13 @@ def learn_contexts(
     demos: list[str],
     settings: LearnSettings,
     overrides: dict[str, Any] | None = None,
-    jobs: int = 1,
+    jobs: int | TaskRunner = 1,
     low_level: LowLevelSettings | None = None,
 ) -> tuple[ActivationParams, list[Context], dict[str, list[str]], dict[str, SessionSummary]]:
     """Learn one context per demonstrated behaviour against the pooled history (through
-    :class:`ContextLearner`), from per-session summaries computed in ``jobs`` processes and
-    merged in session order (docs/performance.md); also returns each behaviour's
-    demonstration sessions and the summaries (with each session's low-level events when
+    :class:`ContextLearner`), from per-session summaries computed in ``jobs`` processes (or
+    on a :class:`TaskRunner`: a cluster) and merged in session order (docs/performance.md);
+    also returns each behaviour's demonstration sessions and the summaries (with each session's low-level events when
     ``low_level`` is given, for the low-level learner)."""
     bad = settings.problems()
     if bad:
@@ -153,7 +157,7 @@ def learn_contexts(
             )
             tasks.append(task)
             offset += sessions.samples.get(path, 0)
-    if jobs > 1:  # the t-test's scipy.stats takes a second to import: meanwhile, as the workers read
+    if not isinstance(jobs, int) or jobs > 1:  # scipy.stats takes a second to import: meanwhile, as workers read
         threading.Thread(target=importlib.import_module, args=("scipy.stats",), daemon=True).start()
     paths_in_order = [task.path for task in tasks]
     summaries = dict(zip(paths_in_order, run_tasks(summarise_session, tasks, jobs, ontology=ontology)))
@@ -207,6 +211,7 @@ def learn_network(
     replace: bool = False,
     psl_rate: float | None = None,
     jobs: int = 1,
+    cluster: str | None = None,
 ) -> LearnResult:
     """Learn contexts from sessions and write them to ``out``.
 
@@ -220,6 +225,10 @@ def learn_network(
     ``out`` to writing it, so two ``learn`` runs adding contexts to one network file both
     land: the second waits, then adds to what the first wrote. Where the file system
     cannot lock, a network changed by someone else meanwhile is refused, never overwritten.
+
+    The sessions are summarised in ``jobs`` processes, or on the Dask cluster ``cluster``
+    names (``local:N`` or ``dask://HOST:PORT``, :mod:`semnet_cli.pipelines.cluster`); the
+    network file is the same bytes whichever runs them.
     """
     if not history:
         raise SemnetError("give at least one --history session")
@@ -229,8 +238,14 @@ def learn_network(
     out_path = Path(out)
     inputs = [*ontology.files, *history, *demos]
     refuse_inputs(out_path, inputs)  # before the work of learning, not after
+    if jobs < 1:
+        raise SemnetError(f"--jobs must be at least 1, got {jobs}")
+    if cluster is not None and jobs != 1:
+        raise SemnetError("give --jobs or --cluster, not both (the cluster's workers are its processes)")
     with locked(out_path):
-        return _learn_into(ontology, history, demos, out_path, inputs, settings, overrides, replace, psl_rate, jobs)
+        return _learn_into(
+            ontology, history, demos, out_path, inputs, settings, overrides, replace, psl_rate, jobs, cluster
+        )
 
 
 def _save_unless_changed(network: Network, out_path: Path, inputs: list[str], before: object) -> None:
@@ -252,6 +267,7 @@ def _learn_into(
     replace: bool,
     psl_rate: float | None,
     jobs: int,
+    cluster: str | None,
 ) -> LearnResult:
     """:func:`learn_network`'s work, with the lock on ``out_path`` held."""
     before = stamp(out_path)
@@ -266,27 +282,32 @@ def _learn_into(
             raise SemnetError(
                 "exists with a different ontology; use --replace to overwrite it or another --out", out_path
             )
-    if jobs < 1:
-        raise SemnetError(f"--jobs must be at least 1, got {jobs}")
     bad = settings.problems()
     if bad:
         raise SemnetError(bad[0])
     first = check_sessions(ontology, history, demos, overrides or {})
     base = existing if existing is not None else Network(ontology, first.params)
     low_settings, _current = network_settings(base, psl_rate)
-    params, contexts, demos_by_behavior, summaries = learn_contexts(
-        ontology, history, demos, settings, overrides, jobs, low_settings
-    )
-    warnings: list[str] = []
-    if existing is not None and existing.params != params:
-        raise SemnetError(
-            "exists with other activation parameters; use --replace to overwrite it or another --out", out_path
+    with _runner(jobs, cluster) as runner:
+        params, contexts, demos_by_behavior, summaries = learn_contexts(
+            ontology, history, demos, settings, overrides, runner, low_settings
         )
+        if existing is not None and existing.params != params:
+            raise SemnetError(
+                "exists with other activation parameters; use --replace to overwrite it or another --out", out_path
+            )
+        learned = base.with_contexts(contexts)
+        trained = train_low_level(
+            learned, contexts, demos_by_behavior, history, psl_rate, summaries=summaries, jobs=runner
+        )
+    warnings: list[str] = []
     warnings += [f"replaced the existing context '{c.name}' in {out_path}" for c in contexts if c.name in base.contexts]
-    trained = train_low_level(
-        base.with_contexts(contexts), contexts, demos_by_behavior, history, psl_rate, summaries=summaries, jobs=jobs
-    )
     contexts = [dataclasses.replace(context, psl=trained.psl[context.name]) for context in contexts]
     network = base.with_contexts(contexts, low_level=trained.low_level)
     _save_unless_changed(network, out_path, inputs, before)
     return LearnResult(network, contexts, warnings + trained.warnings)
+
+
+def _runner(jobs: int, cluster: str | None) -> AbstractContextManager[TaskRunner]:
+    """Where the sessions are summarised: ``jobs`` local processes, or the cluster."""
+    return open_cluster(cluster) if cluster is not None else nullcontext(ProcessRunner(jobs))

@@ -19,7 +19,8 @@ the sample counts the sessions record; a session whose count does not match, or 
 re-derived at another rate, is summed in one process instead (the same bits, no
 parallelism). ``learn --jobs N`` computes the summaries in N processes; ``--jobs 1``
 computes the same summaries one after the other, so both write the same bytes.
-:func:`summarise_session` is what a cluster would run per log.
+``learn --cluster`` runs the same :func:`summarise_session` per log on a Dask cluster
+(:mod:`semnet_cli.pipelines.cluster`), through the same :class:`TaskRunner` interface.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from itertools import takewhile
-from typing import Any, TypeVar
+from typing import Any, Protocol, TypeVar
 
 import numpy as np
 
@@ -270,25 +271,62 @@ T = TypeVar("T")
 R = TypeVar("R")
 
 
+def call_with_context(
+    fn: Callable[[T], R], task: T, ontology: Ontology | None = None, network: Network | None = None
+) -> R:
+    """``fn(task)`` with the worker's ontology and network set to these (a cluster's
+    workers are not started with them, as :class:`ProcessRunner`'s are: they get them
+    with each task, sent once and cached on the worker)."""
+    saved = (_ONTOLOGY, _NETWORK)
+    _set_context(ontology, network)
+    try:
+        return fn(task)
+    finally:
+        _set_context(*saved)
+
+
+class TaskRunner(Protocol):
+    """What runs ``learn``'s per-session work: ``fn`` over the tasks, the results in task
+    order, ``fn`` seeing ``ontology`` and ``network`` as its worker's. A process pool
+    (:class:`ProcessRunner`, ``--jobs``) or a Dask cluster
+    (:class:`semnet_cli.pipelines.cluster.DaskRunner`, ``--cluster``): the same summaries,
+    merged the same way, so the same bytes."""
+
+    def map(
+        self, fn: Callable[[T], R], tasks: Sequence[T], ontology: Ontology | None, network: Network | None
+    ) -> list[R]: ...
+
+
+@dataclass(frozen=True)
+class ProcessRunner:
+    """``jobs`` worker processes on this machine (``learn --jobs``); one runs in this process."""
+
+    jobs: int = 1
+
+    def map(
+        self, fn: Callable[[T], R], tasks: Sequence[T], ontology: Ontology | None, network: Network | None
+    ) -> list[R]:
+        if self.jobs <= 1 or len(tasks) <= 1:
+            return [call_with_context(fn, task, ontology, network) for task in tasks]
+        methods = multiprocessing.get_all_start_methods()
+        context = multiprocessing.get_context("fork" if "fork" in methods else None)
+        with ProcessPoolExecutor(
+            max_workers=min(self.jobs, len(tasks)),
+            mp_context=context,
+            initializer=_set_context,
+            initargs=(ontology, network),
+        ) as pool:
+            return list(pool.map(fn, tasks))
+
+
 def run_tasks(
     fn: Callable[[T], R],
     tasks: Sequence[T],
-    jobs: int,
+    runner: int | TaskRunner,
     ontology: Ontology | None = None,
     network: Network | None = None,
 ) -> list[R]:
-    """``fn`` over the tasks, in order: in this process (``jobs`` 1, or one task), or in
-    up to ``jobs`` worker processes that each know the ontology and network."""
-    if jobs <= 1 or len(tasks) <= 1:
-        saved = (_ONTOLOGY, _NETWORK)
-        _set_context(ontology, network)
-        try:
-            return [fn(task) for task in tasks]
-        finally:
-            _set_context(*saved)
-    methods = multiprocessing.get_all_start_methods()
-    context = multiprocessing.get_context("fork" if "fork" in methods else None)
-    with ProcessPoolExecutor(
-        max_workers=min(jobs, len(tasks)), mp_context=context, initializer=_set_context, initargs=(ontology, network)
-    ) as pool:
-        return list(pool.map(fn, tasks))
+    """``fn`` over the tasks, in order, on ``runner`` (a number: that many processes on this
+    machine, :class:`ProcessRunner`), each worker knowing the ontology and network."""
+    chosen: TaskRunner = ProcessRunner(runner) if isinstance(runner, int) else runner
+    return chosen.map(fn, tasks, ontology, network)

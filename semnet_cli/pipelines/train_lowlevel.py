@@ -35,6 +35,7 @@ from semnet_cli.lowlevel.sampler import events_from_messages
 from semnet_cli.pipelines.summaries import (
     SessionSummary,
     SessionTask,
+    TaskRunner,
     events_before_contexts,
     has_commands,
     run_tasks,
@@ -126,7 +127,7 @@ def train_low_level(
     history: Sequence[str] | None = None,
     rate: float | None = None,
     summaries: Mapping[str, SessionSummary] | None = None,
-    jobs: int = 1,
+    jobs: int | TaskRunner = 1,
 ) -> TrainedLowLevel:
     """Train the PSL library of each of ``contexts`` (newly learned, already in ``network``)
     from its demonstration sessions (``by_behavior``: behaviour -> session paths), and the
@@ -135,7 +136,7 @@ def train_low_level(
 
     The sessions' events come from their summaries (:mod:`semnet_cli.pipelines.summaries`:
     ``summaries``, when ``learn`` has them already, else computed here in ``jobs``
-    processes), and PSL trains on them in session order, streaming."""
+    processes, or on a :class:`TaskRunner`), and PSL trains on them in session order, streaming."""
     warnings: list[str] = []
     settings, current = network_settings(network, rate)
     history = list(history or [])
