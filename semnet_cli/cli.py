@@ -18,12 +18,13 @@ import os
 import signal
 import sys
 from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 from rich.console import Console
-from rich.progress import BarColumn, Progress, TaskID, TextColumn, TimeRemainingColumn
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TaskID, TextColumn, TimeRemainingColumn
 from rich.table import Table
 
 from semnet_cli._version import __version__
@@ -37,6 +38,8 @@ if TYPE_CHECKING:
 if TYPE_CHECKING:
     from semnet_cli.core.context import Context
     from semnet_cli.core.network import Network
+    from semnet_cli.core.ontology import Ontology
+    from semnet_cli.core.parameters import ActivationParams
     from semnet_cli.core.report import ContextReport, Segment
 
 app = typer.Typer(
@@ -81,7 +84,8 @@ InputOpt = Annotated[
         "--input",
         "-i",
         metavar="LOG|-",
-        help="Raw log: MCAP, rosbag2 folder, .db3 or ROS 1 .bag (or - for JSON lines on stdin); repeat to pool runs.",
+        help="Raw log: MCAP, rosbag2 folder, .db3 or ROS 1 .bag (or - for JSON lines on stdin), a glob "
+        "('logs/*.mcap') or @LIST (a file of paths, one a line); repeat to pool runs.",
     ),
 ]
 TopicOpt = Annotated[
@@ -99,6 +103,14 @@ EnergyOpt = Annotated[
 ]
 DelayOpt = Annotated[float | None, typer.Option("--decay-delay", help="Seconds a read node stays a source.")]
 HalfLifeOpt = Annotated[float | None, typer.Option("--half-life", help="Seconds for unstimulated activation to halve.")]
+OutDirOpt = Annotated[
+    Path | None,
+    typer.Option(
+        "--out-dir", help="Record one session per input into this folder (named after the input) instead of --out."
+    ),
+]
+RecordJobsOpt = Annotated[int, typer.Option("--jobs", "-j", help="With --out-dir: inputs recorded in parallel.")]
+QuietOpt = Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar and no summary line.")]
 CombineOpt = Annotated[str | None, typer.Option("--combine", help=f"How sources combine: {' | '.join(COMBINE_MODES)}.")]
 
 
@@ -163,22 +175,33 @@ def _record(
     kind: str,
     ontology: Path,
     inputs: list[str],
-    out: Path,
+    out: Path | None,
     behavior: str | None,
     tags: Path | None,
     overrides: dict[str, Any],
     topic_map: TopicMap | None = None,
+    batch: BatchOptions | None = None,
 ) -> None:
     from semnet_cli.core.ontology import load_ontology
-    from semnet_cli.pipelines.record import record_session
+    from semnet_cli.pipelines.record import expand_inputs, record_session
 
+    batch = batch or BatchOptions()
     if not inputs:
         raise SemnetError("give at least one --input (an MCAP log or a ROS bag, or - for JSON lines on stdin)")
+    if batch.out_dir is not None and out is not None:
+        raise SemnetError("give --out (one session from all inputs) or --out-dir (one session per input), not both")
+    if batch.jobs < 1:
+        raise SemnetError(f"--jobs must be at least 1, got {batch.jobs}")
+    inputs = expand_inputs(inputs)
     o = load_ontology(ontology, tags)
     params = o.params(**overrides)
     bad = params.problems()
     if bad:
         raise SemnetError(f"--{bad[0][0].replace('_', '-')} {bad[0][1]}")
+    if batch.out_dir is not None:
+        _record_batch(kind, o, params, inputs, batch, behavior, topic_map)
+        return
+    out = out or Path("history.mcap" if kind == "history" else "demo.mcap")
     with _progress() as progress:
         task = progress.add_task(f"recording {kind}", total=None, samples=0)
         stats = record_session(
@@ -193,11 +216,63 @@ def _record(
     )
 
 
+@dataclass(frozen=True)
+class BatchOptions:
+    """``--out-dir``, ``--jobs`` and ``--quiet`` of the record commands."""
+
+    out_dir: Path | None = None
+    jobs: int = 1
+    quiet: bool = False
+
+
+def _record_batch(
+    kind: str,
+    ontology: Ontology,
+    params: ActivationParams,
+    inputs: list[str],
+    batch: BatchOptions,
+    behavior: str | None,
+    topic_map: TopicMap | None,
+) -> None:
+    """One session per input into ``--out-dir``, in ``--jobs`` processes, with a bar of
+    sessions done (on stderr, on a terminal, unless ``--quiet``)."""
+    from semnet_cli.pipelines.record import plan_batch, record_sessions
+
+    assert batch.out_dir is not None
+    items = plan_batch(ontology, inputs, batch.out_dir)
+    progress = Progress(
+        TextColumn("[bold]{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeRemainingColumn(),
+        console=stderr,
+        transient=True,
+        disable=batch.quiet or not stderr.is_terminal,
+    )
+    samples = 0
+    with progress:
+        task = progress.add_task(f"recording {kind} sessions", total=len(items))
+        for item, stats in record_sessions(ontology, params, items, kind, behavior, topic_map, batch.jobs):
+            _warn([f"{item.input}: {w}" for w in stats.warnings])
+            samples += stats.samples
+            progress.advance(task)
+    if not batch.quiet:
+        stderr.print(
+            f"wrote {len(items)} {kind} session(s) to {batch.out_dir}: {samples} samples at {params.rate:g} Hz",
+            highlight=False,
+        )
+
+
 @app.command("record-history")
 def record_history(
     ontology: OntologyOpt,
     input: InputOpt = [],
-    out: Annotated[Path, typer.Option("--out", "-o", help="Session log to write (MCAP).")] = Path("history.mcap"),
+    out: Annotated[
+        Path | None, typer.Option("--out", "-o", help="Session log to write (MCAP; default history.mcap).")
+    ] = None,
+    out_dir: OutDirOpt = None,
+    jobs: RecordJobsOpt = 1,
+    quiet: QuietOpt = False,
     tags: TagsOpt = None,
     rate: RateOpt = None,
     energy: EnergyOpt = None,
@@ -210,7 +285,7 @@ def record_history(
     """Sample the high-level sensors in the world's normal state: a history session."""
     topic_map = _topic_map(topic, topics)
     overrides = _overrides(rate, energy, decay_delay, half_life, combine)
-    _record("history", ontology, input, out, None, tags, overrides, topic_map)
+    _record("history", ontology, input, out, None, tags, overrides, topic_map, BatchOptions(out_dir, jobs, quiet))
 
 
 @app.command("record-demo")
@@ -218,7 +293,12 @@ def record_demo(
     ontology: OntologyOpt,
     behavior: Annotated[str, typer.Option("--behavior", "-b", help="Name of the demonstrated behaviour.")],
     input: InputOpt = [],
-    out: Annotated[Path, typer.Option("--out", "-o", help="Session log to write (MCAP).")] = Path("demo.mcap"),
+    out: Annotated[
+        Path | None, typer.Option("--out", "-o", help="Session log to write (MCAP; default demo.mcap).")
+    ] = None,
+    out_dir: OutDirOpt = None,
+    jobs: RecordJobsOpt = 1,
+    quiet: QuietOpt = False,
     tags: TagsOpt = None,
     rate: RateOpt = None,
     energy: EnergyOpt = None,
@@ -233,7 +313,9 @@ def record_demo(
         raise SemnetError(f"--behavior must be a name of letters, digits, _ or -, got {behavior!r}")
     topic_map = _topic_map(topic, topics)
     overrides = _overrides(rate, energy, decay_delay, half_life, combine)
-    _record("demonstration", ontology, input, out, behavior, tags, overrides, topic_map)
+    _record(
+        "demonstration", ontology, input, out, behavior, tags, overrides, topic_map, BatchOptions(out_dir, jobs, quiet)
+    )
 
 
 def _table1(context: Context, labels: dict[str, str]) -> Table:

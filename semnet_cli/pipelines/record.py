@@ -9,17 +9,27 @@ own (perception and activation start afresh), laid one after the other in time.
 Ctrl-C, SIGTERM and SIGHUP end a recording as the end of its input does
 (:mod:`semnet_cli.io.stop`): the run's closing sample is taken and the log is finished,
 valid and complete up to there, with its session record; nothing else is left behind.
+
+Many inputs at once (:func:`record_sessions`, ``--out-dir``): one session per input,
+recorded in parallel processes, each as if recorded alone (docs/scaling.md).
 """
 
 from __future__ import annotations
 
+import glob
 import json
-from collections.abc import Callable
+import multiprocessing
+import os
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
 
 from semnet_cli._version import __version__
 from semnet_cli.core.ontology import Ontology
 from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.errors import SemnetError
+from semnet_cli.io.atomic import refuse_inputs
 from semnet_cli.io.mcap_log import SESSION_METADATA, LogWriter
 from semnet_cli.io.stop import stop_input_on_signals, stop_requested
 from semnet_cli.io.topic_map import TopicMap, default_map
@@ -65,6 +75,7 @@ def record_session(
     behavior: str | None = None,
     on_sample: Callable[[int, int, int | None], None] | None = None,
     topic_map: TopicMap | None = None,
+    protect: Sequence[str] = (),
 ) -> RunStats:
     """Record a session log from raw inputs; returns its counts.
 
@@ -73,14 +84,15 @@ def record_session(
     laid one after the other in time (see :func:`activation_stream`). On bad input nothing is
     left at ``out``; on a signal or the end of stdin the samples so far are kept, as a valid
     log (module docstring). ``inputs`` other than ``-`` (and the ontology's files) are never
-    overwritten: ``out`` may not be any of them.
+    overwritten: ``out`` may not be any of them, nor any of ``protect`` (the other inputs
+    of a batch, :func:`record_sessions`).
     """
     if kind not in SESSION_KINDS:
         raise ValueError(f"unknown session kind {kind!r}")
     check_input_names(inputs)
     stats = RunStats()
     runs = (open_input(name, topic_map) for name in inputs)
-    protected = [*ontology.files, *(name for name in inputs if name != "-")]
+    protected = [*ontology.files, *(name for name in [*inputs, *protect] if name != "-")]
     with stop_input_on_signals(), LogWriter(out, inputs=protected, keep_on_interrupt=True) as writer:
         try:
             for item in activation_stream(ontology, params, runs, stats, on_sample):
@@ -101,3 +113,140 @@ def record_session(
             SESSION_METADATA, session_record(ontology, params, kind, behavior, inputs, stats, topic_map)
         )
     return stats
+
+
+# --------------------------------------------------------------------- many inputs at once
+
+#: What a ``--input`` glob may hold (a name with any of these is expanded).
+_GLOB_CHARS = set("*?[")
+
+
+def expand_inputs(names: Sequence[str]) -> list[str]:
+    """The ``--input``s with globs expanded (sorted) and ``@LIST`` files read: one path a
+    line, blank lines and ``#`` comments skipped, relative paths taken from the list's
+    folder. A glob that matches nothing, or a list that cannot be read, is an error."""
+    out: list[str] = []
+    for name in names:
+        if name.startswith("@"):
+            out += _read_list(Path(name[1:]))
+        elif _GLOB_CHARS & set(name) and not os.path.lexists(name):
+            matches = sorted(glob.glob(name))
+            if not matches:
+                raise SemnetError("no file matches this --input pattern", name)
+            out += matches
+        else:
+            out.append(name)
+    return out
+
+
+def _read_list(path: Path) -> list[str]:
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SemnetError(f"cannot read this input list ({getattr(exc, 'strerror', None) or exc})", path) from None
+    lines = [line.strip() for line in text.splitlines()]
+    return [str(path.parent / line) for line in lines if line and not line.startswith("#")]
+
+
+def session_names(inputs: Sequence[str]) -> list[str]:
+    """One session file name per input: its name without suffix (``run3.mcap`` ->
+    ``run3.mcap``, a rosbag2 folder ``day1/`` -> ``day1.mcap``); when two inputs share a
+    name, every name is the input's path from the inputs' common folder, ``-`` for ``/``
+    (``robot1/day1.mcap`` -> ``robot1-day1.mcap``)."""
+    stems = [Path(name).stem for name in inputs]
+    if len(set(stems)) < len(stems):
+        paths = [Path(os.path.abspath(name)) for name in inputs]
+        common = Path(os.path.commonpath([str(p) for p in paths]))
+        relative = [p.relative_to(common) for p in paths]
+        stems = ["-".join(r.with_suffix("").parts) if r.parts else p.stem for r, p in zip(relative, paths)]
+    seen: dict[str, str] = {}
+    for name, stem in zip(inputs, stems):
+        if stem in seen:
+            raise SemnetError(f"given twice (also as {seen[stem]})", name)
+        seen[stem] = name
+    return [f"{stem}.mcap" for stem in stems]
+
+
+@dataclass(frozen=True)
+class BatchItem:
+    """One input of a batch and the session it becomes."""
+
+    input: str
+    out: str
+
+
+@dataclass(frozen=True)
+class _BatchJob:
+    ontology: Ontology
+    params: ActivationParams
+    kind: str
+    behavior: str | None
+    topic_map: TopicMap | None
+    protect: tuple[str, ...]
+
+
+_JOB: _BatchJob | None = None
+
+
+def _set_job(job: _BatchJob | None) -> None:
+    global _JOB
+    _JOB = job
+
+
+def _record_one(item: BatchItem) -> RunStats:
+    job = _JOB
+    assert job is not None
+    return record_session(
+        job.ontology, job.params, [item.input], item.out, job.kind, job.behavior, None, job.topic_map, job.protect
+    )
+
+
+def plan_batch(ontology: Ontology, inputs: Sequence[str], out_dir: str | Path) -> list[BatchItem]:
+    """The sessions a batch writes (:func:`session_names`), checked before any is recorded:
+    stdin cannot be one of many, and no session may be an input or the ontology."""
+    if "-" in inputs:
+        raise SemnetError("--input - (stdin) cannot be recorded with --out-dir; give files")
+    if not inputs:
+        raise SemnetError("give at least one --input (an MCAP log or a ROS bag, a glob, or @LIST)")
+    folder = Path(out_dir)
+    if folder.exists() and not folder.is_dir():
+        raise SemnetError("is not a folder; --out-dir needs a folder for the sessions", folder)
+    items = [BatchItem(name, str(folder / out)) for name, out in zip(inputs, session_names(inputs))]
+    protected = [*ontology.files, *inputs]
+    for item in items:
+        refuse_inputs(item.out, protected)
+    return items
+
+
+def record_sessions(
+    ontology: Ontology,
+    params: ActivationParams,
+    items: Sequence[BatchItem],
+    kind: str,
+    behavior: str | None = None,
+    topic_map: TopicMap | None = None,
+    jobs: int = 1,
+) -> Iterator[tuple[BatchItem, RunStats]]:
+    """Record each item's input as a session of its own, in ``jobs`` processes; yields each
+    item with its counts, in order, as they finish. An input that fails stops the batch
+    with its one-line error (its session is not written; the sessions already finished
+    are complete and stay)."""
+    job = _BatchJob(ontology, params, kind, behavior, topic_map, tuple(item.input for item in items))
+    if jobs <= 1 or len(items) <= 1:
+        saved = _JOB
+        _set_job(job)
+        try:
+            for item in items:
+                yield item, _record_one(item)
+        finally:
+            _set_job(saved)
+        return
+    methods = multiprocessing.get_all_start_methods()
+    context = multiprocessing.get_context("fork" if "fork" in methods else None)
+    pool = ProcessPoolExecutor(
+        max_workers=min(jobs, len(items)), mp_context=context, initializer=_set_job, initargs=(job,)
+    )
+    try:
+        yield from zip(items, pool.map(_record_one, items))
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
