@@ -391,6 +391,15 @@ def main() -> None:
 
     print("\nROS 2 bags (record-history beside rosbags' own reading)")
     bench_bags.run(print, million=not args.quick)
+    import bench_cluster
+
+    print("\nlearn on a Dask cluster (bench_cluster.py)")
+    bench_cluster.run(print)
+    sys.path.insert(0, str(ROOT / "demos" / "wordnet"))
+    import bench_wordnet
+
+    print("\nWordNet 3.0 nouns beside networkx (demos/wordnet/bench_wordnet.py)")
+    bench_wordnet.run(print)
 
 
 if __name__ == "__main__":
