@@ -183,7 +183,8 @@ def _record(
     batch: BatchOptions | None = None,
 ) -> None:
     from semnet_cli.core.ontology import load_ontology
-    from semnet_cli.pipelines.record import expand_inputs, record_session
+    from semnet_cli.pipelines.inputs import expand_inputs
+    from semnet_cli.pipelines.record import record_session
 
     batch = batch or BatchOptions()
     if not inputs:
@@ -349,10 +350,14 @@ def _table1(context: Context, labels: dict[str, str]) -> Table:
 @app.command()
 def learn(
     ontology: OntologyOpt,
-    history: Annotated[list[Path], typer.Option("--history", metavar="LOG", help="History session log(s).")],
+    history: Annotated[
+        list[Path], typer.Option("--history", metavar="LOG", help="History session log(s); a glob or @LIST too.")
+    ],
     demo: Annotated[
         list[Path],
-        typer.Option("--demo", metavar="LOG", help="Demonstration session log(s); one context per behaviour."),
+        typer.Option(
+            "--demo", metavar="LOG", help="Demonstration session log(s), a glob or @LIST; one context per behaviour."
+        ),
     ],
     out: Annotated[
         Path,
@@ -387,14 +392,15 @@ def learn(
 ) -> None:
     """Compare history and demonstration node by node; write the learned contexts."""
     from semnet_cli.core.statistics import LearnSettings
+    from semnet_cli.pipelines.inputs import expand_inputs
     from semnet_cli.pipelines.learn import learn_network
 
     settings = LearnSettings(alpha=alpha, test=test, correction=correction, threshold=threshold)
     overrides = _overrides(rate, energy, decay_delay, half_life, combine)
     result = learn_network(
         ontology,
-        [str(h) for h in history],
-        [str(d) for d in demo],
+        expand_inputs([str(h) for h in history]),
+        expand_inputs([str(d) for d in demo]),
         out,
         settings,
         overrides,

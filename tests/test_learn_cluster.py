@@ -122,3 +122,14 @@ def test_semnet_starts_without_importing_dask() -> None:
     code = "import sys, semnet_cli.cli, semnet_cli.pipelines.learn; print(any('dask' in m for m in sys.modules))"
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert result.stdout.strip() == "False"
+
+
+def test_a_scheduler_that_does_not_answer_is_a_one_line_error(monkeypatch: pytest.MonkeyPatch) -> None:
+    from semnet_cli.pipelines import cluster as cluster_module
+
+    monkeypatch.setattr(cluster_module, "CONNECT_TIMEOUT", 1)  # (10 s by default)
+    with (
+        pytest.raises(SemnetError, match="cannot reach the scheduler"),
+        cluster_module.open_cluster("dask://127.0.0.1:1"),
+    ):
+        pass

@@ -11,7 +11,8 @@ from conftest import run_semnet
 from rawlogs import BLUE_BOX, ROOM_AND_SOFA, write_raw_log
 
 from semnet_cli.errors import SemnetError
-from semnet_cli.pipelines.record import expand_inputs, session_names
+from semnet_cli.pipelines.inputs import expand_inputs
+from semnet_cli.pipelines.record import session_names
 from semnet_cli.pipelines.sessions import read_session
 
 ONTOLOGY = "ontologies/apartment.yaml"
@@ -119,3 +120,25 @@ def test_globs_and_names(tmp_path: Path) -> None:
     assert session_names(["/r/a/x.mcap", "/r/b/x.mcap"]) == ["a-x.mcap", "b-x.mcap"]
     with pytest.raises(SemnetError, match="given twice"):
         session_names(["/r/a/x.mcap", "/r/a/x.mcap"])
+
+
+def test_learn_takes_the_sessions_of_a_batch_by_glob_and_list(tmp_path: Path) -> None:
+    logs = _raw_logs(tmp_path)
+    for kind, extra, raws in (("history", [], logs[::2]), ("demo", ["--behavior", "fetch"], logs[1::2])):
+        args = [f"record-{kind}", "--ontology", ONTOLOGY, "--rate", "2", *extra, "--out-dir", tmp_path / kind]
+        assert run_semnet(*args, *[a for r in raws for a in ("--input", r)]).returncode == 0
+    listing = tmp_path / "demo" / "list.txt"
+    listing.write_text("".join(f"{p.name}\n" for p in sorted((tmp_path / "demo").glob("*.mcap"))))
+    by_pattern = run_semnet(
+        "learn", "--ontology", ONTOLOGY, "--history", tmp_path / "history" / "*.mcap", "--demo", f"@{listing}",
+        "--out", tmp_path / "a.yaml",
+    )  # fmt: skip
+    assert by_pattern.returncode == 0, by_pattern.stderr
+    history = sorted((tmp_path / "history").glob("*.mcap"))
+    demos = sorted((tmp_path / "demo").glob("*.mcap"))
+    spelled = run_semnet(
+        "learn", "--ontology", ONTOLOGY, *[a for h in history for a in ("--history", h)],
+        *[a for d in demos for a in ("--demo", d)], "--out", tmp_path / "b.yaml",
+    )  # fmt: skip
+    assert spelled.returncode == 0, spelled.stderr
+    assert (tmp_path / "a.yaml").read_bytes() == (tmp_path / "b.yaml").read_bytes()

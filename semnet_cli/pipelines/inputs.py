@@ -9,9 +9,12 @@ messages come out as semnet's own JSON messages.
 
 from __future__ import annotations
 
+import glob
+import os
 import sys
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from semnet_cli.errors import SemnetError
@@ -33,6 +36,37 @@ class InputRun:
     topics: dict[str, Any] = field(default_factory=dict)  #: role -> the topic, type and encoding read
     warnings: list[str] = field(default_factory=list)
     faults: LineFaults | None = None  #: a live stream's malformed lines, skipped (docs/model.md §8)
+
+
+#: What a ``--input`` glob may hold (a name with any of these is expanded).
+_GLOB_CHARS = set("*?[")
+
+
+def expand_inputs(names: Sequence[str]) -> list[str]:
+    """The ``--input``s with globs expanded (sorted) and ``@LIST`` files read: one path a
+    line, blank lines and ``#`` comments skipped, relative paths taken from the list's
+    folder. A glob that matches nothing, or a list that cannot be read, is an error."""
+    out: list[str] = []
+    for name in names:
+        if name.startswith("@"):
+            out += _read_list(Path(name[1:]))
+        elif _GLOB_CHARS & set(name) and not os.path.lexists(name):
+            matches = sorted(glob.glob(name))
+            if not matches:
+                raise SemnetError("no file matches this --input pattern", name)
+            out += matches
+        else:
+            out.append(name)
+    return out
+
+
+def _read_list(path: Path) -> list[str]:
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SemnetError(f"cannot read this input list ({getattr(exc, 'strerror', None) or exc})", path) from None
+    lines = [line.strip() for line in text.splitlines()]
+    return [str(path.parent / line) for line in lines if line and not line.startswith("#")]
 
 
 def check_input_names(names: list[str]) -> None:
