@@ -110,7 +110,7 @@ OutDirOpt = Annotated[
     ),
 ]
 RecordJobsOpt = Annotated[int, typer.Option("--jobs", "-j", help="With --out-dir: inputs recorded in parallel.")]
-QuietOpt = Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar and no summary line.")]
+QuietOpt = Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar and no summary line (warnings stay).")]
 CombineOpt = Annotated[str | None, typer.Option("--combine", help=f"How sources combine: {' | '.join(COMBINE_MODES)}.")]
 
 
@@ -128,7 +128,7 @@ def _topic_map(topic: list[str], topics: Path | None) -> TopicMap:
     return build_topic_map(topic, topics)
 
 
-def _progress() -> Progress:
+def _progress(quiet: bool = False) -> Progress:
     return Progress(
         TextColumn("[bold]{task.description}"),
         BarColumn(),
@@ -136,7 +136,7 @@ def _progress() -> Progress:
         TimeRemainingColumn(),
         console=stderr,
         transient=True,
-        disable=not stderr.is_terminal,
+        disable=quiet or not stderr.is_terminal,
     )
 
 
@@ -193,6 +193,8 @@ def _record(
         raise SemnetError("give --out (one session from all inputs) or --out-dir (one session per input), not both")
     if batch.jobs < 1:
         raise SemnetError(f"--jobs must be at least 1, got {batch.jobs}")
+    if batch.jobs > 1 and batch.out_dir is None:
+        raise SemnetError("--jobs records inputs in parallel, one session each: it needs --out-dir")
     inputs = expand_inputs(inputs)
     o = load_ontology(ontology, tags)
     params = o.params(**overrides)
@@ -203,12 +205,14 @@ def _record(
         _record_batch(kind, o, params, inputs, batch, behavior, topic_map)
         return
     out = out or Path("history.mcap" if kind == "history" else "demo.mcap")
-    with _progress() as progress:
+    with _progress(batch.quiet) as progress:
         task = progress.add_task(f"recording {kind}", total=None, samples=0)
         stats = record_session(
             o, params, inputs, str(out), kind, behavior, _progress_callback(progress, task, params.rate), topic_map
         )
     _warn(stats.warnings)
+    if batch.quiet:
+        return
     what = f"{kind} of '{behavior}'" if behavior else kind
     stderr.print(
         f"wrote {out}: {what}, {stats.samples} samples at {params.rate:g} Hz from {stats.runs} run(s), "

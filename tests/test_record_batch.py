@@ -80,6 +80,15 @@ def test_bad_batch_options_are_one_line_errors(tmp_path: Path, extra: list[str],
     assert result.returncode == 2 and message in result.stderr and result.stderr.count("\n") == 1
 
 
+def test_jobs_without_out_dir_is_refused_and_quiet_is_quiet(tmp_path: Path) -> None:
+    logs = _raw_logs(tmp_path)
+    args = ["record-history", "--ontology", ONTOLOGY, "--input", logs[0], "--out", tmp_path / "h.mcap"]
+    refused = run_semnet(*args, "--jobs", "2")
+    assert refused.returncode == 2 and "needs --out-dir" in refused.stderr and not (tmp_path / "h.mcap").exists()
+    quiet = run_semnet(*args, "--quiet")
+    assert quiet.returncode == 0 and quiet.stderr == "" and (tmp_path / "h.mcap").exists()
+
+
 def test_an_output_that_would_be_an_input_is_refused_before_anything_is_written(tmp_path: Path) -> None:
     logs = _raw_logs(tmp_path)
     before = logs[2].read_bytes()
