@@ -20,6 +20,7 @@ from semnet_cli.core.ontology import load_ontology
 from semnet_cli.errors import SemnetError
 from semnet_cli.pipelines.cluster import DaskRunner, parse_cluster
 from semnet_cli.pipelines.record import record_session
+from semnet_cli.pipelines.summaries import SessionTask, summarise_session
 
 ONTOLOGY = "ontologies/apartment.yaml"
 
@@ -98,6 +99,16 @@ def test_a_worker_that_dies_fails_the_map_with_a_one_line_error(cluster: str) ->
         assert runner.map(abs, [-3, 4, -5], None, None) == [3, 4, 5]  # in order
         with pytest.raises(SemnetError, match="the cluster failed"):
             runner.map(os._exit, [1], None, None)  # the worker process exits: KilledWorker
+
+
+def test_a_task_failing_for_another_reason_names_its_log(sessions: tuple[list[str], list[str]], cluster: str) -> None:
+    history, _ = sessions
+    params = load_ontology(ONTOLOGY).params(rate=2.0)
+    task = SessionTask(history[0], params, False)
+    with Client(cluster.replace("dask://", "tcp://")) as client:
+        with pytest.raises(SemnetError) as failed:
+            DaskRunner(client).map(summarise_session, [task], None, None)  # no ontology sent: the worker's assert
+        assert failed.value.path == history[0] and "AssertionError" in failed.value.message
 
 
 @pytest.mark.parametrize("spec", ["local:0", "local:x", "dask://host", "dask://:80", "dask://h:99999", "tcp://h:1"])
