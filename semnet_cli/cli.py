@@ -84,8 +84,17 @@ InputOpt = Annotated[
         "--input",
         "-i",
         metavar="LOG|-",
+        help="Raw log: MCAP, rosbag2 folder, .db3 or ROS 1 .bag (or - for JSON lines on stdin); repeat to pool runs.",
+    ),
+]
+RecordInputOpt = Annotated[
+    list[str],
+    typer.Option(
+        "--input",
+        "-i",
+        metavar="LOG|-",
         help="Raw log: MCAP, rosbag2 folder, .db3 or ROS 1 .bag (or - for JSON lines on stdin), a glob "
-        "('logs/*.mcap') or @LIST (a file of paths, one a line); repeat to pool runs.",
+        "('logs/*.mcap') or @LIST (a file of paths, one a line); repeat to pool runs (or see --out-dir).",
     ),
 ]
 TopicOpt = Annotated[
@@ -271,7 +280,7 @@ def _record_batch(
 @app.command("record-history")
 def record_history(
     ontology: OntologyOpt,
-    input: InputOpt = [],
+    input: RecordInputOpt = [],
     out: Annotated[
         Path | None, typer.Option("--out", "-o", help="Session log to write (MCAP; default history.mcap).")
     ] = None,
@@ -297,7 +306,7 @@ def record_history(
 def record_demo(
     ontology: OntologyOpt,
     behavior: Annotated[str, typer.Option("--behavior", "-b", help="Name of the demonstrated behaviour.")],
-    input: InputOpt = [],
+    input: RecordInputOpt = [],
     out: Annotated[
         Path | None, typer.Option("--out", "-o", help="Session log to write (MCAP; default demo.mcap).")
     ] = None,

@@ -100,3 +100,13 @@ def test_the_benchmark_without_wordnet_says_how_to_install_it_and_exits_2(tmp_pa
     )
     assert result.returncode == 2
     assert result.stderr.strip().endswith("apt-get install wordnet-base") and result.stderr.count("\n") == 1
+
+
+def test_the_converter_on_a_missing_or_bad_file_is_a_one_line_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "o.yaml"
+    assert convert.main(["--data", str(tmp_path / "missing"), "--out", str(out)]) == 2
+    bad = tmp_path / "data.noun"
+    bad.write_text(LINES[0] + "\n00000009 03 n zz dog\n")
+    assert convert.main(["--data", str(bad), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 2 and f"{bad}:2: not a WordNet data line" in err and not out.exists()

@@ -211,8 +211,8 @@ def main(argv: list[str] | None = None) -> int:
     except SemnetError as exc:
         print(f"convert: error: {exc.render()}", file=sys.stderr)
         return 2
-    except OSError as exc:
-        print(f"convert: error: {args.data}: {exc.strerror}", file=sys.stderr)
+    except (OSError, UnicodeDecodeError) as exc:
+        print(f"convert: error: {args.data}: {getattr(exc, 'strerror', None) or exc}", file=sys.stderr)
         return 2
     return 0
 
