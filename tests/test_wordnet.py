@@ -102,7 +102,7 @@ def test_the_benchmark_without_wordnet_says_how_to_install_it_and_exits_2(tmp_pa
     assert result.stderr.strip().endswith("apt-get install wordnet-base") and result.stderr.count("\n") == 1
 
 
-def test_the_converter_on_a_missing_or_bad_file_is_a_one_line_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_a_missing_or_bad_file_is_a_one_line_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "o.yaml"
     assert convert.main(["--data", str(tmp_path / "missing"), "--out", str(out)]) == 2
     bad = tmp_path / "data.noun"
