@@ -392,6 +392,16 @@ def main() -> None:
 
     print("\nROS 2 bags (record-history beside rosbags' own reading)")
     bench_bags.run(print, million=not args.quick)
+    import bench_cluster
+
+    print("\nlearn on a Dask cluster (bench_cluster.py)")
+    bench_cluster.run(print)
+    sys.path.insert(0, str(ROOT / "demos" / "wordnet"))
+    import bench_wordnet
+
+    print("\nWordNet 3.0 nouns beside networkx (demos/wordnet/bench_wordnet.py)")
+    bench_wordnet.run(print)
+
     import bench_learning
 
     print("\n6. learning: rate x demonstrations sweep, paper's test and the default, closed loop with 4 and 8")
