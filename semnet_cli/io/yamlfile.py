@@ -131,6 +131,9 @@ _LINK_LINE = re.compile(r"^  - \[([A-Za-z0-9_.-]+), ([A-Za-z0-9_.-]+)(?:, ([A-Za
 _NODE_LINE = re.compile(
     r"^  ([A-Za-z0-9_]+): \{(?:label: ([A-Za-z0-9_.][A-Za-z0-9_. ]*[A-Za-z0-9_.]|[A-Za-z0-9_.]))?\}$"
 )
+#: and "  word: [node, node]" / '  "some words": [node]' under "tags:" (a double-quoted key of
+#: printable ASCII with no quote or backslash is the same string unquoted: nothing to unescape).
+_TAG_LINE = re.compile(r'^  (?:"([ !#-\[\]-~]*)"|([A-Za-z0-9_.-]+)): \[([A-Za-z0-9_.-]+(?:, [A-Za-z0-9_.-]+)*)\]$')
 _STR_TAG = "tag:yaml.org,2002:str"
 
 
@@ -148,6 +151,9 @@ def _plain_strings(tokens: set[str]) -> bool:
 #: The same shapes, matched over a whole block at once.
 _LINK_LINES = re.compile(_LINK_LINE.pattern, re.M)
 _NODE_LINES = re.compile(_NODE_LINE.pattern, re.M)
+_TAG_LINES = re.compile(_TAG_LINE.pattern, re.M)
+#: the bulk blocks, by name: each item's pattern, and what the safe loader reads for the blanked block
+_BULK_BLOCKS = {"links": (_LINK_LINES, "[]"), "nodes": (_NODE_LINES, "{}"), "tags": (_TAG_LINES, "{}")}
 #: Plain scalars that YAML reads as strings for certain: a letter or ``_`` first, then
 #: letters, digits, ``_``, ``.``, ``-`` (and no bool or null word, checked apart).
 _SURE_STRING = re.compile(r"[A-Za-z_][A-Za-z0-9_.-]*")
@@ -155,7 +161,7 @@ _YAML_WORDS = {"yes", "no", "true", "false", "on", "off", "null", "y", "n"}
 
 
 def _fast_blocks(text: str) -> tuple[str, dict[str, tuple[Any, BulkBlock]]]:
-    """Parse the bulk ``links:`` / ``nodes:`` blocks of a large ontology without PyYAML.
+    """Parse the bulk ``links:`` / ``nodes:`` / ``tags:`` blocks of a large ontology without PyYAML.
 
     A block is taken only when every one of its lines has the canonical shape above and
     every token resolves to a plain YAML string, so the result is exactly what the safe
@@ -167,7 +173,7 @@ def _fast_blocks(text: str) -> tuple[str, dict[str, tuple[Any, BulkBlock]]]:
     i = 0
     while i < len(lines):
         key = lines[i].rstrip()
-        if key not in ("links:", "nodes:"):
+        if key[:-1] not in _BULK_BLOCKS or not key.endswith(":"):
             i += 1
             continue
         j = i + 1
@@ -176,7 +182,7 @@ def _fast_blocks(text: str) -> tuple[str, dict[str, tuple[Any, BulkBlock]]]:
         parsed = _parse_block(key[:-1], lines[i + 1 : j], i + 2)
         if parsed is not None and key[:-1] not in taken:
             taken[key[:-1]] = parsed
-            lines[i] = key + " " + ("[]" if key == "links:" else "{}")
+            lines[i] = key + " " + _BULK_BLOCKS[key[:-1]][1]
             for k in range(i + 1, j):
                 lines[k] = ""
         i = j
@@ -187,10 +193,12 @@ def _parse_block(name: str, block: list[str], first_line: int) -> tuple[Any, Bul
     """One bulk block in a few whole-block operations: a multi-line regex finds every item,
     and the block is taken only when it found one per non-blank line."""
     text = "\n".join(block)
-    items = (_LINK_LINES if name == "links" else _NODE_LINES).findall(text)
+    items = _BULK_BLOCKS[name][0].findall(text)
     filled = len(block) - block.count("")  # (lines of spaces alone, rare, are counted exactly below)
     if len(items) < 1000 or (len(items) != filled and len(items) != sum(1 for line in block if line.strip())):
         return None  # small blocks, or a line of another shape: the safe loader reads them and reports everything
+    if name == "tags":
+        return _tags_block(block, first_line, items)
     columns = tuple(list(column) for column in zip(*items))
     tokens = set(columns[0]).union(*columns[1:])
     tokens.discard("")
@@ -208,15 +216,27 @@ def _parse_block(name: str, block: list[str], first_line: int) -> tuple[Any, Bul
     return data, bulk
 
 
-def _node_duplicates(bulk: BulkBlock) -> list[tuple[YamlPath, int]]:
-    """The repeated node ids of a nodes block, with their lines (as the safe loader's walk reports them)."""
+def _tags_block(block: list[str], first_line: int, items: list[tuple[str, str, str]]) -> tuple[Any, BulkBlock] | None:
+    """A ``tags:`` block: tag -> its node ids. A quoted key is taken as it stands; a plain key
+    and every id must resolve to a plain string, as for the other blocks."""
+    keys = [quoted or plain for quoted, plain, _ids in items]
+    lists = [ids.split(", ") for _quoted, _plain, ids in items]
+    tokens = {plain for _quoted, plain, _ids in items if plain}.union(*lists)
+    if not _plain_strings(tokens):
+        return None
+    data = dict(zip(keys, lists))  # a repeated tag's last value wins, as with the safe loader
+    return data, BulkBlock("tags", block, first_line, (keys,))
+
+
+def _key_duplicates(bulk: BulkBlock) -> list[tuple[YamlPath, int]]:
+    """The repeated keys of a nodes or tags block, with their lines (as the safe loader's walk reports them)."""
     seen: set[str] = set()
     out: list[tuple[YamlPath, int]] = []
     numbers = [bulk._first + k for k, text in enumerate(bulk._block) if text.strip()]
-    for number, node in zip(numbers, bulk.columns[0]):
-        if node in seen:
-            out.append((("nodes", node), number))
-        seen.add(node)
+    for number, key in zip(numbers, bulk.columns[0]):
+        if key in seen:
+            out.append(((bulk.name, key), number))
+        seen.add(key)
     return out
 
 
@@ -229,8 +249,8 @@ def parse_yaml(text: str, path: str = "<string>") -> YamlDocument:
             if doc.data.get(name) in ([], {}):
                 doc.data[name] = data
                 doc.blocks[name] = bulk
-                if name == "nodes" and len(data) != len(bulk.columns[0]):
-                    doc.duplicates.extend(_node_duplicates(bulk))
+                if name != "links" and len(data) != len(bulk.columns[0]):
+                    doc.duplicates.extend(_key_duplicates(bulk))
     return doc
 
 
