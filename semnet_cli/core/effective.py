@@ -27,13 +27,7 @@ from dataclasses import replace
 import numpy as np
 
 from semnet_cli.core.moments import effective_size, lag1_autocorrelation
-from semnet_cli.core.statistics import (
-    LearnSettings,
-    NodeTest,
-    PhaseSummary,
-    critical_alphas,
-    holm_step_down,
-)
+from semnet_cli.core.statistics import LearnSettings, NodeTest, PhaseSummary, node_rows, significance
 
 
 def null_autocorrelation(history: PhaseSummary, size: int) -> np.ndarray:
@@ -67,7 +61,6 @@ def _signed_infinity(diff: np.ndarray) -> np.ndarray:
 
 def compare_effective(node_ids: list[str], h: PhaseSummary, d: PhaseSummary, settings: LearnSettings) -> list[NodeTest]:
     """The rows of every node under ``--test effective`` (module docstring)."""
-    from scipy import stats  # 0.6 s to import: only learning pays it
 
     r = null_autocorrelation(h, len(node_ids))
     neff_h, neff_l = _effective_n(h, r), _effective_n(d, r)
@@ -79,43 +72,24 @@ def compare_effective(node_ids: list[str], h: PhaseSummary, d: PhaseSummary, set
     degenerate = (vh + vl) == 0
     t = np.where(degenerate, _signed_infinity(diff), t)
     df = np.where(np.isfinite(df) & (df > 0), df, np.maximum(neff_h + neff_l - 2, 1))
-    tested = (h.active + d.active) > 0
-    p = np.where(np.isinf(t), 0.0, 2.0 * stats.t.sf(np.abs(t), df))
-    p = np.where(tested, p, 1.0)
-    levels = critical_alphas(p, tested, settings.alpha, settings.correction)
-    t_crit = stats.t.isf(levels / 2.0, df)
-    significant = tested & (np.abs(t) > t_crit)
-    if settings.correction == "holm":
-        significant = holm_step_down(p, tested, significant)
+    tested, p, t_crit, significant = significance(h, d, t, df, settings)
     effect = standardised_difference(h, d)
     direction = np.sign(diff).astype(np.int64)
     kept = significant & (direction > 0) & (effect >= settings.min_effect) & (diff >= settings.min_difference)
     total = float(diff[kept].sum())
-    rows = []
-    for i, node in enumerate(node_ids):
-        rows.append(
-            NodeTest(
-                node=node,
-                mu_h=float(h.mean[i]),
-                sigma_h=float(h.std[i]),
-                n_h=h.n,
-                N_h=int(h.active[i]),
-                max_h=float(h.maximum[i]),
-                mu_l=float(d.mean[i]),
-                sigma_l=float(d.std[i]),
-                n_l=d.n,
-                N_l=int(d.active[i]),
-                max_l=float(d.maximum[i]),
-                tested=bool(tested[i]),
-                t=float(t[i]),
-                df=float(df[i]),
-                t_crit=float(t_crit[i]),
-                p=float(p[i]),
-                kept=bool(kept[i]),
-                n_eff_h=float(neff_h[i]),
-                n_eff_l=float(neff_l[i]),
-                effect=float(effect[i]),
-                direction=int(direction[i]) if significant[i] else 0,
-            )
-        )
+    rows = node_rows(
+        node_ids,
+        h,
+        d,
+        tested,
+        t,
+        df,
+        t_crit,
+        p,
+        kept,
+        n_eff_h=neff_h.astype(float),
+        n_eff_l=neff_l.astype(float),
+        effect=effect.astype(float),
+        direction=np.where(significant, direction, 0),
+    )
     return [replace(r, weight=float(diff[i]) / total if (r.kept and total > 0) else 0.0) for i, r in enumerate(rows)]

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from dataclasses import asdict, dataclass, replace
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -281,15 +281,23 @@ def critical_alphas(p: np.ndarray, tested: np.ndarray, alpha: float, correction:
     return levels
 
 
-def compare_phases(node_ids: list[str], h: PhaseSummary, d: PhaseSummary, settings: LearnSettings) -> list[NodeTest]:
-    """Equations 1, 4 and 5 (with the chosen test and correction), then weights 2-3.
-    ``test="effective"`` is :func:`semnet_cli.core.effective.compare_effective`'s."""
+class Significance(NamedTuple):
+    """One test's verdict per node: whether it was tested, its p value, its critical |t| and
+    whether it is significant (after the correction; Holm's step-down included)."""
+
+    tested: np.ndarray
+    p: np.ndarray
+    t_crit: np.ndarray
+    significant: np.ndarray
+
+
+def significance(
+    h: PhaseSummary, d: PhaseSummary, t: np.ndarray, df: np.ndarray, settings: LearnSettings
+) -> Significance:
+    """Equation 5 with the correction, for any test's t and DF: a node active in neither
+    phase is not tested (p = 1); an infinite t has p = 0 (a change of a constant node)."""
     from scipy import stats  # see _t_and_df
 
-    if settings.test not in ("paper", "student", "welch"):
-        raise ValueError(f"compare_phases runs the paper's, Student's and Welch's tests, not {settings.test!r}")
-
-    t, df = _t_and_df(h, d, settings.test)
     tested = (h.active + d.active) > 0
     p = np.where(np.isinf(t), 0.0, 2.0 * stats.t.sf(np.abs(t), df))
     p = np.where(tested, p, 1.0)
@@ -298,7 +306,24 @@ def compare_phases(node_ids: list[str], h: PhaseSummary, d: PhaseSummary, settin
     significant = tested & (np.abs(t) > t_crit)
     if settings.correction == "holm":
         significant = holm_step_down(p, tested, significant)
-    rows = [
+    return Significance(tested, p, t_crit, significant)
+
+
+def node_rows(
+    node_ids: list[str],
+    h: PhaseSummary,
+    d: PhaseSummary,
+    tested: np.ndarray,
+    t: np.ndarray,
+    df: np.ndarray,
+    t_crit: np.ndarray,
+    p: np.ndarray,
+    kept: np.ndarray,
+    **columns: np.ndarray,
+) -> list[NodeTest]:
+    """The Table-1 row of every node (weights still 0), with any optional columns
+    (:data:`OPTIONAL_COLUMNS`) given as arrays."""
+    return [
         NodeTest(
             node=node,
             mu_h=float(h.mean[i]),
@@ -316,10 +341,23 @@ def compare_phases(node_ids: list[str], h: PhaseSummary, d: PhaseSummary, settin
             df=float(df[i]),
             t_crit=float(t_crit[i]),
             p=float(p[i]),
-            kept=bool(significant[i]),
+            kept=bool(kept[i]),
+            **{name: values[i].item() for name, values in columns.items()},
         )
         for i, node in enumerate(node_ids)
     ]
+
+
+def compare_phases(node_ids: list[str], h: PhaseSummary, d: PhaseSummary, settings: LearnSettings) -> list[NodeTest]:
+    """Equations 1, 4 and 5 (with the chosen test and correction), then weights 2-3.
+    ``test="effective"`` is :func:`semnet_cli.core.effective.compare_effective`'s."""
+
+    if settings.test not in ("paper", "student", "welch"):
+        raise ValueError(f"compare_phases runs the paper's, Student's and Welch's tests, not {settings.test!r}")
+
+    t, df = _t_and_df(h, d, settings.test)
+    tested, p, t_crit, significant = significance(h, d, t, df, settings)
+    rows = node_rows(node_ids, h, d, tested, t, df, t_crit, p, kept=significant)
     return [replace(row, weight=w) for row, w in zip(rows, weights(rows))]
 
 
