@@ -151,17 +151,7 @@ def learn_contexts(
     if bad:
         raise SemnetError(bad[0])
     sessions = check_sessions(ontology, history, demos, overrides or {})
-    learner = ContextLearner(
-        ontology,
-        alpha=settings.alpha,
-        test=settings.test,
-        correction=settings.correction,
-        threshold=settings.threshold,
-        min_effect=settings.min_effect,
-        min_difference=settings.min_difference,
-        params=sessions.params,
-        inhibitors=inhibitors,
-    )
+    learner = ContextLearner(ontology, **dataclasses.asdict(settings), params=sessions.params, inhibitors=inhibitors)
     phases: dict[str | None, list[str]] = {None: history}
     phases.update(sessions.demos)
     tasks = []
