@@ -118,12 +118,12 @@ class _Ontology:
 def test_engine_equals_the_reference_engine(case) -> None:
     from semnet_cli.core import activation
 
-    small = activation.SMALL
-    try:
-        for activation.SMALL in (0, small):  # the numpy path and the Python-float path for small states
+    small, network = activation.SMALL, activation.SMALL_NETWORK
+    try:  # numpy throughout; numpy with small combinations on Python floats; a small network on Python floats
+        for activation.SMALL, activation.SMALL_NETWORK in ((0, 0), (small, 0), (small, network)):
             _engine_equals_the_reference(case)
     finally:
-        activation.SMALL = small
+        activation.SMALL, activation.SMALL_NETWORK = small, network
 
 
 def _engine_equals_the_reference(case) -> None:

@@ -162,6 +162,8 @@ def combine_parts(parts: list[SparseActivation], min_activation: float, combine:
 #: (the 23-node apartment) numpy's per-call overhead is most of a step (docs/performance.md).
 #: The arithmetic is the same IEEE double arithmetic in the same order, so the values are too.
 SMALL = 96
+#: Networks of up to this many nodes are stepped on Python floats altogether (:meth:`ActivationEngine._step_small`).
+SMALL_NETWORK = 256
 
 
 def _combine_small(parts: list[SparseActivation], min_activation: float, combine: str) -> SparseActivation:
@@ -266,6 +268,9 @@ class ActivationEngine:
         self._parts: dict[tuple[int, float, int], SparseActivation] = {}
         self._cached_values = 0
         self.spread_evaluations = 0
+        #: a small network's state as a dict (node -> value) too, stepped on Python floats
+        self._small: dict[int, float] | None = {} if self.size <= SMALL_NETWORK else None
+        self._last_spread_dict: dict[int, float] = {}
 
     @property
     def activation(self) -> np.ndarray:
@@ -283,6 +288,8 @@ class ActivationEngine:
         self._last_sources = None
         self._last_spread = SparseActivation.empty()
         self._steady = None
+        if self._small is not None:
+            self._small = {}
 
     def _set_state(self, index: np.ndarray, values: np.ndarray) -> None:
         self._active, self._values = index, values
@@ -296,6 +303,8 @@ class ActivationEngine:
             self._last_spread = self._spread(sources, stimulus)
             self._last_sources = key
             self.spread_evaluations += 1
+            if self._small is not None:
+                self._last_spread_dict = dict(zip(self._last_spread.index.tolist(), self._last_spread.values.tolist()))
         return self._last_spread
 
     def _spread(self, sources: np.ndarray, stimulus: np.ndarray) -> SparseActivation:
@@ -329,6 +338,8 @@ class ActivationEngine:
             return self._steady
         self._steady = None
         now = self.spread(sources, stimulus)
+        if self._small is not None:
+            return self._step_small()
         index, values = self._active, self._values * self.decay
         faint = values < self.params.min_activation  # only decayed values can fall below it: spread values never do
         if faint.any():
@@ -341,6 +352,31 @@ class ActivationEngine:
         self._set_state(index, values)
         current = SparseActivation(index, values)
         if np.array_equal(index, now.index) and np.array_equal(values, now.values):
+            self._steady = current
+        return current
+
+    def _step_small(self) -> SparseActivation:
+        """:meth:`step` on Python floats, for a small network (the same products, the same
+        maxima, in the same order: the same values)."""
+        assert self._small is not None
+        decay, floor = self.decay, self.params.min_activation
+        state: dict[int, float] = {}
+        for node, value in self._small.items():
+            decayed = value * decay
+            if decayed >= floor:
+                state[node] = decayed
+        spread_now = self._last_spread_dict
+        for node, value in spread_now.items():
+            old = state.get(node)
+            if old is None or old < value:
+                state[node] = value
+        self._small = state
+        nodes = sorted(state)
+        current = SparseActivation(
+            np.array(nodes, dtype=np.int64), np.array([state[n] for n in nodes], dtype=np.float64)
+        )
+        self._set_state(current.index, current.values)
+        if state == spread_now:
             self._steady = current
         return current
 

@@ -9,8 +9,6 @@ trains the low-level libraries from the same sessions, and writes the network fi
 from __future__ import annotations
 
 import dataclasses
-import importlib
-import threading
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -153,8 +151,6 @@ def learn_contexts(
             )
             tasks.append(task)
             offset += sessions.samples.get(path, 0)
-    if jobs > 1:  # the t-test's scipy.stats takes a second to import: meanwhile, as the workers read
-        threading.Thread(target=importlib.import_module, args=("scipy.stats",), daemon=True).start()
     paths_in_order = [task.path for task in tasks]
     summaries = dict(zip(paths_in_order, run_tasks(summarise_session, tasks, jobs, ontology=ontology)))
     merged = {
