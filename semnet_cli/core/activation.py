@@ -72,6 +72,23 @@ def _best_per_key(keys: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.
     return keys[starts], np.maximum.reduceat(values, starts)
 
 
+def _insert_sorted(
+    keys: np.ndarray, values: np.ndarray, pos: np.ndarray, new_keys: np.ndarray, new_values: np.ndarray, at: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """``keys``/``values`` with the entries ``at`` of ``new_keys``/``new_values`` inserted
+    before the positions ``pos[at]`` (ascending): what two ``np.insert`` calls give, with
+    the slots computed once and the old entries placed by positions, not a mask."""
+    slots = pos[at] + np.arange(len(at), dtype=np.int64)
+    total = len(keys) + len(at)
+    old = np.ones(total, dtype=bool)
+    old[slots] = False
+    rest = np.flatnonzero(old)
+    out_keys, out_values = np.empty(total, dtype=np.int64), np.empty(total, dtype=np.float64)
+    out_keys[slots], out_values[slots] = new_keys[at], new_values[at]
+    out_keys[rest], out_values[rest] = keys, values
+    return out_keys, out_values
+
+
 def spread_parts(
     graph: PassingGraph,
     sources: np.ndarray,
@@ -95,37 +112,36 @@ def spread_parts(
     if len(live) == 0:
         return parts
     slot_energy = hop_limit[live]
+    all_energy = int(slot_energy.min())  # up to this hop every source still has energy
     best_keys, best_vals = _best_per_key(np.arange(len(live), dtype=np.int64) * n + sources[live], stimulus[live])
     frontier_keys, frontier_vals = best_keys, best_vals
     for hop in range(1, int(slot_energy.max()) + 1):
         slots = frontier_keys // n
         # an entry spreads while its source has energy left and some edge keeps it strong enough
-        may_spread = (slot_energy[slots] >= hop) & (
-            frontier_vals * graph.max_share[frontier_keys - slots * n] >= min_activation
-        )
-        if not may_spread.all():
-            frontier_keys, frontier_vals, slots = (
-                frontier_keys[may_spread],
-                frontier_vals[may_spread],
-                slots[may_spread],
-            )
+        may_spread = frontier_vals * graph.max_share[frontier_keys - slots * n] >= min_activation
+        if hop > all_energy:
+            may_spread &= slot_energy[slots] >= hop
+        at = np.flatnonzero(may_spread)
+        if len(at) < len(frontier_keys):
+            frontier_keys, frontier_vals, slots = frontier_keys[at], frontier_vals[at], slots[at]
         if len(frontier_keys) == 0:
             break
         entry, edge = _expand(graph, frontier_keys - slots * n)
         cand_vals = frontier_vals[entry] * graph.share[edge]
-        strong = cand_vals >= min_activation
-        cand_keys = slots[entry[strong]] * n + graph.targets[edge[strong]]
-        cand_keys, cand_vals = _best_per_key(cand_keys, cand_vals[strong])
+        at = np.flatnonzero(cand_vals >= min_activation)
+        edge = edge[at]
+        cand_keys = slots[entry[at]] * n + graph.targets[edge]
+        cand_keys, cand_vals = _best_per_key(cand_keys, cand_vals[at])
         pos = np.searchsorted(best_keys, cand_keys)
-        at = np.minimum(pos, len(best_keys) - 1)
-        known = best_keys[at] == cand_keys
-        improved = ~known | (cand_vals > best_vals[at])
-        cand_keys, cand_vals, known, pos = cand_keys[improved], cand_vals[improved], known[improved], pos[improved]
-        best_vals[pos[known]] = cand_vals[known]
-        fresh = ~known
-        if fresh.any():
-            best_keys = np.insert(best_keys, pos[fresh], cand_keys[fresh])
-            best_vals = np.insert(best_vals, pos[fresh], cand_vals[fresh])
+        near = np.minimum(pos, len(best_keys) - 1)
+        known = best_keys[near] == cand_keys
+        at = np.flatnonzero(~known | (cand_vals > best_vals[near]))  # the candidates that improve
+        cand_keys, cand_vals, known, pos = cand_keys[at], cand_vals[at], known[at], pos[at]
+        was = np.flatnonzero(known)
+        best_vals[pos[was]] = cand_vals[was]
+        if len(was) < len(cand_keys):
+            fresh = np.flatnonzero(~known)
+            best_keys, best_vals = _insert_sorted(best_keys, best_vals, pos, cand_keys, cand_vals, fresh)
         frontier_keys, frontier_vals = cand_keys, cand_vals
     bounds = np.searchsorted(best_keys, np.arange(len(live) + 1, dtype=np.int64) * n).tolist()
     nodes = best_keys - np.repeat(np.arange(len(live), dtype=np.int64) * n, np.diff(bounds))
@@ -198,30 +214,37 @@ def spread(
     return combine_parts(spread_parts(graph, sources, stimulus, hop_limit, min_activation), min_activation, combine)
 
 
-def _merge_max(
-    a: np.ndarray, a_values: np.ndarray, b: np.ndarray, b_values: np.ndarray
+def _decay_merge(
+    index: np.ndarray, values: np.ndarray, decay: float, floor: float, now: SparseActivation
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Two sorted index arrays without repeats (with their values) merged into one sorted
-    array, a node in both taking the larger value: one stable sort of the two joined runs
-    (a single merge pass for numpy's timsort), so the cost is linear in the nodes touched."""
-    if len(a) + len(b) <= SMALL:
-        merged = dict(zip(a.tolist(), a_values.tolist()))
-        for node, value in zip(b.tolist(), b_values.tolist()):
-            old = merged.get(node)
-            merged[node] = value if old is None else (old if old >= value else value)
-        nodes = sorted(merged)
-        return np.array(nodes, dtype=np.int64), np.array([merged[n] for n in nodes], dtype=np.float64)
-    joined = np.concatenate([a, b])
+    """The next state from the active nodes (sorted, no repeats) and this sample's spread:
+    each active value decayed, a node in both taking the larger value, what falls below
+    ``floor`` dropped (only decayed values can: spread values never do).
+
+    One stable sort of the two joined sorted runs (a single merge pass for numpy's
+    timsort), then one compaction for the faint values and the repeats together, by
+    positions (``np.flatnonzero`` then a gather is cheaper than boolean indexing of two
+    arrays), so the cost is linear in the nodes touched."""
+    decayed = values * decay
+    if len(index) + len(now.index) <= SMALL:
+        state = {node: value for node, value in zip(index.tolist(), decayed.tolist()) if value >= floor}
+        for node, value in zip(now.index.tolist(), now.values.tolist()):
+            old = state.get(node)
+            state[node] = value if old is None else (old if old >= value else value)
+        nodes = sorted(state)
+        return np.array(nodes, dtype=np.int64), np.array([state[n] for n in nodes], dtype=np.float64)
+    joined = np.concatenate([index, now.index])
     order = np.argsort(joined, kind="stable")
-    index = joined[order]
-    values = np.concatenate([a_values, b_values])[order]
-    first = np.flatnonzero(index[1:] == index[:-1])  # a node in both: a's entry, then b's
+    joined = joined[order]
+    merged = np.concatenate([decayed, now.values])[order]
+    first = np.flatnonzero(joined[1:] == joined[:-1])  # a node in both: its decayed entry, then its spread entry
+    keep = merged >= floor
     if len(first):
-        values[first] = np.maximum(values[first], values[first + 1])
-        keep = np.ones(len(index), dtype=bool)
+        merged[first] = np.maximum(merged[first], merged[first + 1])
+        keep[first] = True  # the larger of the two is at least the spread value
         keep[first + 1] = False
-        index, values = index[keep], values[keep]
-    return index, values
+    at = np.flatnonzero(keep)
+    return joined[at], merged[at]
 
 
 class ActivationEngine:
@@ -340,15 +363,10 @@ class ActivationEngine:
         now = self.spread(sources, stimulus)
         if self._small is not None:
             return self._step_small()
-        index, values = self._active, self._values * self.decay
-        faint = values < self.params.min_activation  # only decayed values can fall below it: spread values never do
-        if faint.any():
-            keep = ~faint
-            index, values = index[keep], values[keep]
-        if len(now.index) and len(index):
-            index, values = _merge_max(index, values, now.index, now.values)
-        elif len(now.index):
+        if len(self._active) == 0:
             index, values = now.index, now.values
+        else:
+            index, values = _decay_merge(self._active, self._values, self.decay, self.params.min_activation, now)
         self._set_state(index, values)
         current = SparseActivation(index, values)
         if np.array_equal(index, now.index) and np.array_equal(values, now.values):
