@@ -16,7 +16,10 @@ side in one run with its floor or its peer, and printed as ratios; never asserte
 4. ``learn --jobs 2`` beside ``--jobs 1`` on 8 sessions (and whether the files are the same).
 5. PSL's figures (bench_psl.py) and the closed loop's (bench_closedloop.py).
 
-Each figure is the median of ``--repeat`` runs (default 3): the machine is shared. Run
+Each figure is the median of ``--repeat`` runs (default 3): the machine is shared, so every
+figure but ``learn --jobs``'s is CPU time (of this process, or of the CLI's process: user +
+system), which leaves out the time slices other jobs take meanwhile; ``learn --jobs``
+compares wall times, the point of its processes. Run
 ``python bench/bench.py --quick`` for 10^4/10^5-message logs, 10^5-node graphs and no PSL
 or closed-loop figures; ``--no-psl`` for everything but section 5.
 """
@@ -40,7 +43,7 @@ from mcap.reader import make_reader
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from generate import large_ontology_yaml, robot_raw_log
-from measure import run_cli
+from measure import cli_run, run_cli
 
 from semnet_cli.core.activation import ActivationEngine, spread
 from semnet_cli.core.ontology import PassingGraph, load_ontology
@@ -53,37 +56,34 @@ Row = list[str]
 
 
 def median(fn: Callable[[], Any], repeat: int) -> float:
-    """Median seconds of ``repeat`` calls."""
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return float(np.median(times))
+    """Median CPU seconds of ``repeat`` calls."""
+    return float(np.median([once(fn) for _ in range(repeat)]))
 
 
 def once(fn: Callable[..., Any], *args: Any) -> float:
-    """Seconds of one call ``fn(*args)``."""
-    t = time.perf_counter()
+    """CPU seconds of one call ``fn(*args)`` (this process's time: on a shared machine, wall
+    time would also count the slices other jobs take)."""
+    t = time.process_time()
     fn(*args)
-    return time.perf_counter() - t
+    return time.process_time() - t
 
 
-def cli_median(args: list[str], repeat: int) -> tuple[float, float]:
-    runs = [run_cli(args) for _ in range(repeat)]
-    return float(np.median([r[0] for r in runs])), float(np.median([r[1] for r in runs]))
+def cli_median(args: list[str], repeat: int, wall: bool = False) -> tuple[float, float]:
+    """Median seconds (CPU time of the CLI's process, or wall time) and peak MiB of ``repeat`` runs."""
+    runs = [cli_run(args) for _ in range(repeat)]
+    return float(np.median([r.wall if wall else r.cpu for r in runs])), float(np.median([r.peak_mib for r in runs]))
 
 
 def floor(paths: list[Path]) -> tuple[int, float]:
     """Messages, and seconds to read them with the mcap library (log-time order) and decode
     each with the standard library's json.loads: what any pipeline must at least do."""
-    count, t = 0, time.perf_counter()
+    count, t = 0, time.process_time()
     for path in paths:
         with path.open("rb") as f:
             for _schema, _channel, message in make_reader(f).iter_messages(log_time_order=True):
                 json.loads(message.data)
                 count += 1
-    return count, time.perf_counter() - t
+    return count, time.process_time() - t
 
 
 def message_count(paths: list[Path]) -> int:
@@ -258,10 +258,13 @@ def step_rows(sizes: list[int], repeat: int) -> list[Row]:
             rng = np.random.default_rng(k)
             sets = [np.sort(rng.choice(n, size=k, replace=False)) for _ in range(2 + 10 * repeat)]
             ones, energy = np.ones(k), np.full(k, params.energy)
-            spread_s = float(np.median([once(spread, graph, s, ones, energy, params.min_activation) for s in sets]))
             engine = ActivationEngine(ontology, params)  # type: ignore[arg-type]
             engine.step(sets[0], ones)
-            fresh = float(np.median([once(engine.step, s, ones) for s in sets[1:]]))
+            spreads, steps = [], []
+            for s in sets[1:]:  # each spread beside the step on the same sources (the engine's own search)
+                spreads.append(once(spread, graph, s, ones, energy, params.min_activation))
+                steps.append(once(engine.step, s, ones))
+            spread_s, fresh = float(np.median(spreads)), float(np.median(steps))
             decaying = []
             for a, b in zip(sets[::2], sets[1::2]):  # sources change from a to b, then stay: a's activation decays
                 engine.reset()
@@ -338,8 +341,11 @@ def jobs_rows(tmp: Path, messages: int, repeat: int) -> list[Row]:
             out.append(session)
     args = ["learn", "--ontology", APARTMENT, "--replace"]
     args += [a for h in history for a in ("--history", str(h))] + [a for d in demos for a in ("--demo", str(d))]
-    one, _ = cli_median([*args, "--out", str(tmp / "jobs1.yaml"), "--jobs", "1"], repeat)
-    two, _ = cli_median([*args, "--out", str(tmp / "jobs2.yaml"), "--jobs", "2"], repeat)
+    ones, twos = [], []
+    for _ in range(repeat):  # alternately, so a change in the machine's load falls on both
+        ones.append(cli_run([*args, "--out", str(tmp / "jobs1.yaml"), "--jobs", "1"]).wall)
+        twos.append(cli_run([*args, "--out", str(tmp / "jobs2.yaml"), "--jobs", "2"]).wall)
+    one, two = float(np.median(ones)), float(np.median(twos))
     same = filecmp.cmp(tmp / "jobs1.yaml", tmp / "jobs2.yaml", shallow=False)
     return [
         [

@@ -6,13 +6,25 @@ import os
 import subprocess
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 SEMNET = str(Path(sys.executable).parent / "semnet")
 
 
-def run_cli(args: list[str]) -> tuple[float, float]:
-    """Wall seconds and peak resident memory (MiB) of one CLI run."""
+@dataclass(frozen=True)
+class CliRun:
+    """One CLI run: wall seconds, CPU seconds (user + system: what the run itself used,
+    without the time slices other jobs on a shared machine took meanwhile) and peak
+    resident memory (MiB)."""
+
+    wall: float
+    cpu: float
+    peak_mib: float
+
+
+def cli_run(args: list[str]) -> CliRun:
+    """Run ``semnet args`` once and measure it; a failure ends the benchmark with its error."""
     t = time.perf_counter()
     proc = subprocess.Popen([SEMNET, *args], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     _, status, usage = os.wait4(proc.pid, 0)
@@ -20,4 +32,10 @@ def run_cli(args: list[str]) -> tuple[float, float]:
     if status != 0:
         assert proc.stderr is not None
         raise SystemExit(f"semnet {' '.join(args)} failed: {proc.stderr.read().decode()}")
-    return elapsed, usage.ru_maxrss / 1024
+    return CliRun(elapsed, usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024)
+
+
+def run_cli(args: list[str]) -> tuple[float, float]:
+    """Wall seconds and peak resident memory (MiB) of one CLI run."""
+    run = cli_run(args)
+    return run.wall, run.peak_mib
