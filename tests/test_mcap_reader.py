@@ -46,6 +46,27 @@ def test_reader_gives_the_library_order(tmp_path: Path, compression: Compression
         assert got == library_order(path, topics)
 
 
+@pytest.mark.parametrize("chunk_size", [512, 1 << 20])
+def test_chunks_in_turn_give_the_library_order(tmp_path: Path, chunk_size: int) -> None:
+    """The path that reads chunk after chunk (io/mcap_log._iter_chunks_in_turn) is taken
+    when the chunks follow one another in time, and sorts a chunk whose messages are out
+    of order (one chunk holding the whole jittered log, ties included)."""
+    from semnet_cli.io import mcap_log
+
+    rng = random.Random(11)
+    times = [(rng.choice(["/a", "/b"]), 100 + 10 * k) for k in range(600)]
+    if chunk_size > 512:
+        times = [(topic, t + rng.choice([-25, 0, 0, 5])) for topic, t in times]
+    path = write(tmp_path / "log.mcap", times, CompressionType.ZSTD, chunk_size=chunk_size)
+    with path.open("rb") as f:
+        summary = make_reader(f).get_summary()
+    assert summary is not None and mcap_log._chunks_follow_in_time(summary.chunk_indexes)
+    assert (len(summary.chunk_indexes) > 1) == (chunk_size == 512)
+    for topics in (None, ["/a"], ["/c"]):
+        got = [(m.topic, m.t_ns, m.data) for m in read_messages(path, topics)]
+        assert got == library_order(path, topics)
+
+
 def test_fast_message_writing_writes_the_librarys_bytes(tmp_path: Path) -> None:
     from semnet_cli.io.mcap_log import LogWriter
 

@@ -26,7 +26,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from mcap.reader import make_reader
+from mcap.data_stream import ReadDataStream
+from mcap.reader import _chunks_matching_topics, make_reader
+from mcap.records import Chunk, ChunkIndex, Message
+from mcap.stream_reader import breakup_chunk
+from mcap.summary import Summary
 from mcap.writer import CompressionType, Writer
 
 from semnet_cli.errors import SemnetError, existing_file
@@ -336,7 +340,11 @@ def iter_records(
             summary = reader.get_summary()
             indexed = summary is not None and len(summary.chunk_indexes) > 0
             last_ns = 0
-            for schema, channel, message in reader.iter_messages(topics=wanted, log_time_order=indexed):
+            if summary is not None and _chunks_follow_in_time(summary.chunk_indexes):
+                records = _iter_chunks_in_turn(f, summary, wanted)
+            else:
+                records = reader.iter_messages(topics=wanted, log_time_order=indexed)
+            for schema, channel, message in records:
                 if in_time_order and message.log_time < last_ns:
                     raise SemnetError(
                         f"{channel.topic} at {message.log_time / NS_PER_S:.3f} s comes after a message at "
@@ -351,6 +359,41 @@ def iter_records(
             raise SemnetError(f"cannot read: {exc.strerror or exc}", p) from None
         except Exception as exc:  # whatever the MCAP library trips over (module docstring)
             raise _corrupt(exc, p) from None
+
+
+def _chunks_follow_in_time(chunks: list[ChunkIndex]) -> bool:
+    """Whether the chunks, in file order, follow one another in time (each starts at or
+    after the end of the one before): then the library's log-time order is chunk after
+    chunk, each chunk's messages in time order, ties in their order in the chunk."""
+    if not chunks:
+        return False
+    offsets = [c.chunk_start_offset for c in chunks]
+    if offsets != sorted(offsets):
+        return False
+    return all(later.message_start_time >= earlier.message_end_time for earlier, later in zip(chunks, chunks[1:]))
+
+
+def _iter_chunks_in_turn(f: Any, summary: Summary, topics: list[str] | None) -> Iterator[tuple[Any, Any, Any]]:
+    """The library's log-time order for chunks that follow one another in time
+    (:func:`_chunks_follow_in_time`), without its per-message heap: one chunk at a time,
+    its CRC checked by the library (``breakup_chunk``), its messages sorted by time only
+    when they are not in order already (a stable sort: ties keep their order, as the
+    library's heap keeps them). The chunks read are the ones the library would read
+    (``_chunks_matching_topics``), and a message whose channel the summary does not hold
+    fails as it does there."""
+    channels, schemas = summary.channels, summary.schemas
+    for chunk_index in _chunks_matching_topics(summary, topics, None, None):
+        f.seek(chunk_index.chunk_start_offset + 1 + 8)
+        chunk = Chunk.read(ReadDataStream(f))
+        messages = [record for record in breakup_chunk(chunk, validate_crc=True) if isinstance(record, Message)]
+        if topics is not None:
+            messages = [m for m in messages if channels[m.channel_id].topic in topics]
+        times = [m.log_time for m in messages]
+        if any(later < earlier for earlier, later in zip(times, times[1:])):
+            messages.sort(key=lambda m: m.log_time)
+        for message in messages:
+            channel = channels[message.channel_id]
+            yield (schemas[channel.schema_id] if channel.schema_id else None), channel, message
 
 
 def read_messages(path: str | Path, topics: Iterable[str] | None = None) -> Iterator[LogMessage]:
