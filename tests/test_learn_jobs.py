@@ -99,3 +99,17 @@ def test_summed_batches_fold_in_as_their_samples_do() -> None:
     a, b = whole.summary(), parts.summary()
     for name in ("mean", "std", "active", "maximum"):
         assert np.array_equal(getattr(a, name), getattr(b, name))
+
+
+def _square(x: int) -> int:
+    return x * x
+
+
+def test_run_tasks_runs_while_waiting_once_the_workers_are_busy() -> None:
+    """learn --jobs imports scipy.stats meanwhile: the hook runs in this process, once, in
+    parallel runs only, and the results still come back in task order."""
+    calls: list[str] = []
+    assert run_tasks(_square, [3, 1, 2, 5], 2, while_waiting=lambda: calls.append("parallel")) == [9, 1, 4, 25]
+    assert calls == ["parallel"]
+    assert run_tasks(_square, [3, 1], 1, while_waiting=lambda: calls.append("serial")) == [9, 1]
+    assert calls == ["parallel"]

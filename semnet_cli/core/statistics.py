@@ -216,6 +216,12 @@ class NodeTest:
         return out
 
 
+def load_tests() -> None:
+    """Import scipy.stats now (about a second): ``learn --jobs`` does it while its worker
+    processes read the sessions, in its main thread once they are started."""
+    from scipy import stats  # noqa: F401  (see _t_and_df)
+
+
 def _t_and_df(h: PhaseSummary, d: PhaseSummary, test: str) -> tuple[np.ndarray, np.ndarray]:
     """t statistic (History minus Learning) and degrees of freedom for every node."""
     from scipy import stats  # 0.6 s to import: only learning pays it, not perform or record

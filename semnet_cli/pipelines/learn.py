@@ -21,7 +21,7 @@ from semnet_cli.core.network import Network
 from semnet_cli.core.network_file import is_network_file, load_network
 from semnet_cli.core.ontology import Ontology, load_ontology
 from semnet_cli.core.parameters import ActivationParams
-from semnet_cli.core.statistics import LearnSettings, PhaseAccumulator, PhaseSummary
+from semnet_cli.core.statistics import LearnSettings, PhaseAccumulator, PhaseSummary, load_tests
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.atomic import locked, refuse_inputs, stamp
 from semnet_cli.lowlevel.model import LowLevelSettings
@@ -152,7 +152,9 @@ def learn_contexts(
             tasks.append(task)
             offset += sessions.samples.get(path, 0)
     paths_in_order = [task.path for task in tasks]
-    summaries = dict(zip(paths_in_order, run_tasks(summarise_session, tasks, jobs, ontology=ontology)))
+    # scipy.stats (the t-tests) is imported while the workers read
+    results = run_tasks(summarise_session, tasks, jobs, ontology=ontology, while_waiting=load_tests)
+    summaries = dict(zip(paths_in_order, results))
     merged = {
         behavior: (
             merge_phase((summaries[p].activation for p in paths), ontology.size)

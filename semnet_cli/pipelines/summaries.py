@@ -276,9 +276,13 @@ def run_tasks(
     jobs: int,
     ontology: Ontology | None = None,
     network: Network | None = None,
+    while_waiting: Callable[[], None] | None = None,
 ) -> list[R]:
     """``fn`` over the tasks, in order: in this process (``jobs`` 1, or one task), or in
-    up to ``jobs`` worker processes that each know the ontology and network."""
+    up to ``jobs`` worker processes that each know the ontology and network; then this
+    process runs ``while_waiting`` meanwhile, once every task is submitted (with the fork
+    start method every worker is forked by then, so no fork can catch it halfway, as one
+    could a thread's import)."""
     if jobs <= 1 or len(tasks) <= 1:
         saved = (_ONTOLOGY, _NETWORK)
         _set_context(ontology, network)
@@ -291,4 +295,7 @@ def run_tasks(
     with ProcessPoolExecutor(
         max_workers=min(jobs, len(tasks)), mp_context=context, initializer=_set_context, initargs=(ontology, network)
     ) as pool:
-        return list(pool.map(fn, tasks))
+        results = pool.map(fn, tasks)
+        if while_waiting is not None:
+            while_waiting()
+        return list(results)
