@@ -169,7 +169,7 @@ def brute_force(n, links, sources, strengths, energies, min_act, combine):
             if left == 0:
                 return
             for v, w in out_edges[u]:
-                walk(v, value * w / total[u], left - 1, best)
+                walk(v, value * (w / total[u]), left - 1, best)  # times the share w/W, as the model multiplies
 
         walk(s, x, energy)
         for j in range(n):
