@@ -306,8 +306,17 @@ class _GraphOntology:
 def index_rows(tmp: Path, n: int, repeat: int) -> list[Row]:
     _, src, dst = random_graph(n, 5, seed=7)
     weight = np.ones(len(src))
-    ours = median(lambda: PassingGraph.from_edges(n, src, dst, weight), repeat)
-    scipy_s = median(lambda: sp.csr_matrix((weight, (src, dst)), shape=(n, n)), repeat)
+    builds = {
+        "ours": lambda: PassingGraph.from_edges(n, src, dst, weight),
+        "scipy": lambda: sp.csr_matrix((weight, (src, dst)), shape=(n, n)),
+    }
+    times: dict[str, list[float]] = {name: [] for name in builds}
+    for build in builds.values():  # untimed first calls: the first touch of fresh memory falls on neither
+        build()
+    for _ in range(repeat):  # alternately, as the other figures are taken side by side
+        for name, build in builds.items():
+            times[name].append(once(build))
+    ours, scipy_s = float(np.median(times["ours"])), float(np.median(times["scipy"]))
     path = large_ontology_yaml(tmp / "large.yaml")
     load = median(lambda: load_ontology(path).graph, repeat)
     return [

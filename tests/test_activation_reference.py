@@ -212,3 +212,9 @@ def test_large_graph_build_orders_edges_as_a_stable_sort_does() -> None:
         graph = PassingGraph.from_edges(n, s, d, w)
         want_dst, want_share, _ = ref_from_edges(n, s, d, w)
         assert np.array_equal(graph.targets, want_dst) and np.array_equal(graph.share, want_share)
+        assert np.array_equal(graph.indptr, np.concatenate([[0], np.cumsum(np.bincount(s, minlength=n))]))
+        rows = np.repeat(np.arange(n), np.diff(graph.indptr))
+        want_max = np.zeros(n)
+        for row, value in zip(rows.tolist(), want_share.tolist()):
+            want_max[row] = max(want_max[row], value)
+        assert np.array_equal(graph.max_share, want_max)

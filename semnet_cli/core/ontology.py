@@ -211,7 +211,7 @@ class PassingGraph:
             weight = weight[order]
         if rows is not None:  # scipy's CSR gave the rows and the targets already
             indptr, dst = rows
-            src = np.cumsum(np.bincount(indptr[1:-1], minlength=len(dst))[: len(dst)])  # each edge's row
+            src = np.repeat(np.arange(n, dtype=np.int64), np.diff(indptr))  # each edge's row
         else:
             src, dst = src[order], dst[order]
             indptr = np.zeros(n + 1, dtype=np.int64)
@@ -240,10 +240,10 @@ def _edge_order(n: int, src: np.ndarray, dst: np.ndarray) -> tuple[np.ndarray, t
     if m >= 1 << 16 and m < 1 << 31:
         import scipy.sparse as sp
 
-        ids = np.arange(1, m + 1, dtype=np.int64)
+        ids = np.arange(1, m + 1, dtype=np.int32)  # (m < 2^31: half the memory traffic of int64)
         csr = sp.coo_matrix((ids, (src, dst)), shape=(n, n)).tocsr()
         if csr.nnz == m:  # no pair twice: nothing was summed
-            order: np.ndarray = csr.data.astype(np.int64) - 1
+            order: np.ndarray = csr.data - 1
             return order, (csr.indptr.astype(np.int64), csr.indices.astype(np.int64))
     key = src * max(n, 1) + dst
     order = np.argsort(key)
