@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from mcap.data_stream import ReadDataStream
-from mcap.reader import _chunks_matching_topics, make_reader
+from mcap.reader import make_reader
 from mcap.records import Chunk, ChunkIndex, Message
 from mcap.stream_reader import breakup_chunk
 from mcap.summary import Summary
@@ -373,16 +373,30 @@ def _chunks_follow_in_time(chunks: list[ChunkIndex]) -> bool:
     return all(later.message_start_time >= earlier.message_end_time for earlier, later in zip(chunks, chunks[1:]))
 
 
+def _chunks_with_topics(summary: Summary, topics: list[str] | None) -> list[ChunkIndex]:
+    """The chunks the library reads for these topics (its reader's own rule, kept here
+    rather than imported from a private name): every chunk when no topic is asked, else
+    those whose message indexes name a channel of one of the topics, or that have none."""
+    if topics is None:
+        return list(summary.chunk_indexes)
+    return [
+        chunk
+        for chunk in summary.chunk_indexes
+        if not chunk.message_index_offsets
+        or any(summary.channels[channel_id].topic in topics for channel_id in chunk.message_index_offsets)
+    ]
+
+
 def _iter_chunks_in_turn(f: Any, summary: Summary, topics: list[str] | None) -> Iterator[tuple[Any, Any, Any]]:
     """The library's log-time order for chunks that follow one another in time
     (:func:`_chunks_follow_in_time`), without its per-message heap: one chunk at a time,
     its CRC checked by the library (``breakup_chunk``), its messages sorted by time only
     when they are not in order already (a stable sort: ties keep their order, as the
     library's heap keeps them). The chunks read are the ones the library would read
-    (``_chunks_matching_topics``), and a message whose channel the summary does not hold
+    (:func:`_chunks_with_topics`), and a message whose channel the summary does not hold
     fails as it does there."""
     channels, schemas = summary.channels, summary.schemas
-    for chunk_index in _chunks_matching_topics(summary, topics, None, None):
+    for chunk_index in _chunks_with_topics(summary, topics):
         f.seek(chunk_index.chunk_start_offset + 1 + 8)
         chunk = Chunk.read(ReadDataStream(f))
         messages = [record for record in breakup_chunk(chunk, validate_crc=True) if isinstance(record, Message)]
