@@ -122,12 +122,12 @@ class _Ontology:
 def test_engine_equals_the_reference_engine(case) -> None:
     from semnet_cli.core import activation
 
-    small = activation.SMALL
-    try:
-        for activation.SMALL in (0, small):  # the numpy path and the Python-float path for small states
+    small, network = activation.SMALL, activation.SMALL_NETWORK
+    try:  # numpy throughout; numpy with small combinations on Python floats; a small network on Python floats
+        for activation.SMALL, activation.SMALL_NETWORK in ((0, 0), (small, 0), (small, network)):
             _engine_equals_the_reference(case)
     finally:
-        activation.SMALL = small
+        activation.SMALL, activation.SMALL_NETWORK = small, network
 
 
 def _engine_equals_the_reference(case) -> None:
@@ -216,3 +216,9 @@ def test_large_graph_build_orders_edges_as_a_stable_sort_does() -> None:
         graph = PassingGraph.from_edges(n, s, d, w)
         want_dst, want_share, _ = ref_from_edges(n, s, d, w)
         assert np.array_equal(graph.targets, want_dst) and np.array_equal(graph.share, want_share)
+        assert np.array_equal(graph.indptr, np.concatenate([[0], np.cumsum(np.bincount(s, minlength=n))]))
+        rows = np.repeat(np.arange(n), np.diff(graph.indptr))
+        want_max = np.zeros(n)
+        for row, value in zip(rows.tolist(), want_share.tolist()):
+            want_max[row] = max(want_max[row], value)
+        assert np.array_equal(graph.max_share, want_max)

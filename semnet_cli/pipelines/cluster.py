@@ -90,7 +90,12 @@ class DaskRunner:
     client: Any
 
     def map(
-        self, fn: Callable[[T], R], tasks: Sequence[T], ontology: Ontology | None, network: Network | None
+        self,
+        fn: Callable[[T], R],
+        tasks: Sequence[T],
+        ontology: Ontology | None,
+        network: Network | None,
+        while_waiting: Callable[[], None] | None = None,
     ) -> list[R]:
         if not tasks:
             return []
@@ -107,6 +112,8 @@ class DaskRunner:
             pure=False,
             **shared,
         )
+        if while_waiting is not None:
+            while_waiting()
         try:
             return [_result(future, task) for future, task in zip(futures, tasks)]
         finally:

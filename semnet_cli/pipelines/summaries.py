@@ -302,10 +302,17 @@ class TaskRunner(Protocol):
     order, ``fn`` seeing ``ontology`` and ``network`` as its worker's. A process pool
     (:class:`ProcessRunner`, ``--jobs``) or a Dask cluster
     (:class:`semnet_cli.pipelines.cluster.DaskRunner`, ``--cluster``): the same summaries,
-    merged the same way, so the same bytes."""
+    merged the same way, so the same bytes. ``while_waiting``, if given, runs in this
+    process once every task is submitted (with the fork start method every worker is
+    forked by then, so no fork can catch it halfway, as one could a thread's import)."""
 
     def map(
-        self, fn: Callable[[T], R], tasks: Sequence[T], ontology: Ontology | None, network: Network | None
+        self,
+        fn: Callable[[T], R],
+        tasks: Sequence[T],
+        ontology: Ontology | None,
+        network: Network | None,
+        while_waiting: Callable[[], None] | None = None,
     ) -> list[R]: ...
 
 
@@ -316,7 +323,12 @@ class ProcessRunner:
     jobs: int = 1
 
     def map(
-        self, fn: Callable[[T], R], tasks: Sequence[T], ontology: Ontology | None, network: Network | None
+        self,
+        fn: Callable[[T], R],
+        tasks: Sequence[T],
+        ontology: Ontology | None,
+        network: Network | None,
+        while_waiting: Callable[[], None] | None = None,
     ) -> list[R]:
         if self.jobs <= 1 or len(tasks) <= 1:
             return [call_with_context(fn, task, ontology, network) for task in tasks]
@@ -328,7 +340,10 @@ class ProcessRunner:
             initializer=_set_context,
             initargs=(ontology, network),
         ) as pool:
-            return list(pool.map(fn, tasks))
+            results = pool.map(fn, tasks)
+            if while_waiting is not None:
+                while_waiting()
+            return list(results)
 
 
 def run_tasks(
@@ -337,8 +352,10 @@ def run_tasks(
     runner: int | TaskRunner,
     ontology: Ontology | None = None,
     network: Network | None = None,
+    while_waiting: Callable[[], None] | None = None,
 ) -> list[R]:
     """``fn`` over the tasks, in order, on ``runner`` (a number: that many processes on this
-    machine, :class:`ProcessRunner`), each worker knowing the ontology and network."""
+    machine, :class:`ProcessRunner`), each worker knowing the ontology and network; this
+    process runs ``while_waiting`` meanwhile, once every task is submitted."""
     chosen: TaskRunner = ProcessRunner(runner) if isinstance(runner, int) else runner
-    return chosen.map(fn, tasks, ontology, network)
+    return chosen.map(fn, tasks, ontology, network, while_waiting)
