@@ -30,6 +30,7 @@ from rich.table import Table
 from semnet_cli._version import __version__
 from semnet_cli.core.parameters import COMBINE_MODES
 from semnet_cli.errors import CheckFailed, SemnetError
+from semnet_cli.io.atomic import unfinished_files_removed
 from semnet_cli.io.stop import handle_signals, last_abort
 
 if TYPE_CHECKING:
@@ -813,7 +814,7 @@ def main(argv: list[str] | None = None) -> int:
     args = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in args
     command = typer.main.get_command(app)
-    with handle_signals():
+    with handle_signals(), unfinished_files_removed():
         try:
             with command.make_context("semnet", args or ["--help"]) as ctx:
                 command.invoke(ctx)

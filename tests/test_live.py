@@ -213,3 +213,29 @@ def test_stdin_given_twice_is_refused_before_anything_is_read(tmp_path, semnet):
     proc = semnet("record-history", "--ontology", ONT, "-i", "-", "-i", "-", "-o", out, input=good(0) + good(1))
     assert_one_line_error(proc, "--input - (stdin) can be given once")
     assert not out.exists()
+
+
+@pytest.mark.parametrize("command", ["simulate", "record-history"])
+def test_a_signal_while_a_writer_sets_up_leaves_no_part_file(tmp_path, monkeypatch, command):
+    """The window the test above can hit by chance, hit on purpose: the signal arrives after
+    the log's temporary file exists and before the ``with`` block that owns it (while the
+    MCAP writer starts). The entry point removes what the abort left unfinished."""
+    from conftest import run_semnet
+    from mcap.writer import Writer
+
+    from semnet_cli.io.stop import Interrupted
+
+    def interrupted_start(self: Writer, *args: object, **kwargs: object) -> None:
+        raise Interrupted(signal.SIGTERM)
+
+    monkeypatch.setattr(Writer, "start", interrupted_start)
+    out = tmp_path / "out.mcap"
+    if command == "simulate":
+        world = ROOT / "demos" / "moving_object" / "world.yaml"
+        args: list[object] = ["simulate", "--world", world, "--script", "explore", "--duration", "5", "--out", out]
+        proc = run_semnet(*args)
+    else:
+        proc = run_semnet("record-history", "--ontology", ONT, "--input", "-", "--out", out, input=good(0))
+    assert proc.returncode == 128 + signal.SIGTERM, proc.stderr
+    assert "nothing half-written was left" in proc.stderr
+    assert list(tmp_path.iterdir()) == []

@@ -24,6 +24,7 @@ from __future__ import annotations
 import errno
 import fcntl
 import os
+import signal
 import tempfile
 import threading
 from collections.abc import Callable, Iterable, Iterator
@@ -33,8 +34,48 @@ from types import TracebackType
 from typing import IO, Literal
 
 from semnet_cli.errors import SemnetError
+from semnet_cli.io.stop import SIGNALS
 
 TEMP_SUFFIX = ".part"
+
+#: Every temporary file made and not yet renamed into place or removed. A signal can abort
+#: a command between an AtomicFile's creation and the ``with`` block that owns it (a
+#: writer still setting up); the CLI removes what is left here on its way out
+#: (:func:`remove_unfinished`), so no abort leaves a ``.part`` file behind.
+_UNFINISHED: set[Path] = set()
+
+
+@contextmanager
+def _signals_deferred() -> Iterator[None]:
+    """Hold SIGINT, SIGTERM and SIGHUP back for the block (the main thread only): a file
+    created in it is registered before any of them can abort the command."""
+    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+@contextmanager
+def unfinished_files_removed() -> Iterator[None]:
+    """Run a command; whichever way it ends, no temporary file of it is left (the CLI's
+    entry point wraps every command in this)."""
+    try:
+        yield
+    finally:
+        remove_unfinished()
+
+
+def remove_unfinished() -> list[Path]:
+    """Remove every temporary file still unfinished (see :data:`_UNFINISHED`); returns them."""
+    left = sorted(_UNFINISHED)
+    for path in left:
+        path.unlink(missing_ok=True)
+        _UNFINISHED.discard(path)
+    return left
 
 
 def _identity(path: str | Path) -> tuple[int, int] | None:
@@ -132,7 +173,9 @@ class AtomicFile:
         suffix = TEMP_SUFFIX + (self.target.suffix if keep_suffix else "")
         try:
             self._real.parent.mkdir(parents=True, exist_ok=True)
-            fd, temp = tempfile.mkstemp(prefix=f".{self._real.name}.", suffix=suffix, dir=self._real.parent)
+            with _signals_deferred():
+                fd, temp = tempfile.mkstemp(prefix=f".{self._real.name}.", suffix=suffix, dir=self._real.parent)
+                _UNFINISHED.add(Path(temp))
         except OSError as exc:
             raise os_error(exc, self.target) from None
         self.temp_path = Path(temp)
@@ -152,6 +195,7 @@ class AtomicFile:
             try:
                 refuse_inputs(self.target, self.inputs)  # still true now that every input was read
                 os.replace(self.temp_path, self._real)
+                _UNFINISHED.discard(self.temp_path)
             except OSError as exc:
                 self.abort()
                 raise os_error(exc, self.target) from None
@@ -166,6 +210,7 @@ class AtomicFile:
         if not self.done:
             self.done = True
             self.temp_path.unlink(missing_ok=True)
+            _UNFINISHED.discard(self.temp_path)
 
     def __enter__(self) -> AtomicFile:
         return self

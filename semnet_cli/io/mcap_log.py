@@ -154,9 +154,15 @@ class LogWriter:
         self.path = Path(path)
         self.keep_on_interrupt = keep_on_interrupt
         self._file = AtomicFile(self.path, inputs=inputs)
-        self._stream = self._file.open_binary()
-        self._writer = Writer(self._stream, compression=CompressionType.ZSTD)
-        self._writer.start(profile=profile, library=library)
+        try:  # not yet in a with block: a failure (or a signal) here removes the temporary file itself
+            self._stream = self._file.open_binary()
+            self._writer = Writer(self._stream, compression=CompressionType.ZSTD)
+            self._writer.start(profile=profile, library=library)
+        except BaseException:
+            if hasattr(self, "_stream"):
+                self._stream.close()
+            self._file.abort()
+            raise
         self._channels: dict[str, int] = {}
         self._sequence: dict[str, int] = {}
         self._closed = False
