@@ -11,19 +11,27 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from semnet_cli.core.ontology import load_ontology
+from semnet_cli.core.statistics import LearnSettings
 from semnet_cli.io.mcap_log import read_messages
 from semnet_cli.io.topics import RAW_TOPICS
 from semnet_cli.lowlevel import percepts
 from semnet_cli.lowlevel.coding import PERCEPT_CODING, SECTOR_CODING, EventCoding
 from semnet_cli.lowlevel.laser_sectors import laser_sectors
 from semnet_cli.lowlevel.sampler import EventSampler, events_from_messages
+from semnet_cli.pipelines.learn import learn_network
+from semnet_cli.pipelines.lowlevel_model import load_network_checked, network_low_level
+from semnet_cli.pipelines.perform import LowLevelPass, perform_log
+from semnet_cli.pipelines.record import record_session
 from semnet_cli.pipelines.simulate import simulate, world_coding
 from semnet_cli.sim.world_file import load_world
 
 WORLD = "demos/moving_object/world.yaml"
+ONTOLOGY = "ontologies/apartment.yaml"
 
 # ------------------------------------------------------------------ the per-beam reference
 
@@ -239,3 +247,85 @@ def test_simulated_logs_give_the_same_events(tmp_path: Path) -> None:
             assert new == _reference_events(messages, c)
             assert len({e.sectors for e in new}) > 3  # the log exercises the coding
     assert isinstance(EventSampler(coding).event(), tuple)
+
+
+# ------------------------------------------------------------------ blocks of scans coded at once
+
+geometry = st.tuples(
+    st.integers(1, 400),
+    st.floats(-3.2, 0.0),
+    st.sampled_from([0.0, 0.0087, 0.0175, 0.05]),
+    st.sampled_from([8.0, 5.0, 3.0]),
+)
+
+
+@st.composite
+def scan_blocks(draw: st.DrawFn) -> list[dict[str, Any]]:
+    """Runs of scans sharing a geometry (what block coding takes together), mixed with the
+    odd scans of :data:`scans` (coded alone) and with geometries changing between runs."""
+    out: list[dict[str, Any]] = []
+    for _ in range(draw(st.integers(1, 4))):
+        if draw(st.booleans()):
+            n, a0, inc, far = draw(geometry)
+            values = st.lists(st.one_of(regular, special, st.integers(-1, 9)), min_size=n, max_size=n)
+            for _ in range(draw(st.integers(1, 6))):
+                out.append({"ranges": draw(values), "angle_min": a0, "angle_increment": inc, "range_max": far})
+        else:
+            out.append(draw(scans))
+    return out
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(scan_blocks(), codings, st.booleans(), st.booleans(), st.booleans())
+def test_scans_coded_in_blocks_equal_the_per_beam_code(
+    block: list[dict[str, Any]], coding: EventCoding, front: bool, nearest: bool, gap: bool
+) -> None:
+    coding = replace(coding, front_edges=coding.front_edges if front else (), nearest=nearest, gap=gap)
+    if not coding.uses_laser_features:
+        return
+    expected = [ref_laser_features(coding, scan, False, None) for scan in block]
+    assert coding.laser_features_many(block) == expected
+
+
+def test_a_block_without_beams_ahead_or_in_reach_codes_as_alone() -> None:
+    """No beam within the front or nearest widths (the whole scan behind the robot)."""
+    scan = {"ranges": [1.0, 2.0, 9.0, 0.5], "angle_min": 2.9, "angle_increment": 0.05, "range_max": 8.0}
+    coding = replace(PERCEPT_CODING, front_width=0.1, nearest_width=0.1)
+    assert coding.laser_features_many([scan, scan]) == [ref_laser_features(coding, scan, False, None)] * 2
+
+
+def test_perform_codes_each_block_of_scans_at_once_with_the_same_results(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """perform codes the scans of a block of samples together (LowLevelPass.precode): its
+    summary and its --out log are byte for byte those of coding every scan alone, and the
+    scans really are coded ahead (only the held object's scans are left to the per-scan path)."""
+    ontology = load_ontology(ONTOLOGY)
+    params = ontology.params()
+    raw = {name: tmp_path / f"{name}.mcap" for name in ("history", "demo", "test")}
+    simulate(WORLD, "explore", raw["history"], seed=1, duration=20.0)
+    simulate(WORLD, "moving-object", raw["demo"], seed=1, duration=25.0, situation="blue-box", tutor="sensing")
+    simulate(WORLD, "moving-object", raw["test"], seed=2, duration=25.0, situation="blue-box", tutor="sensing")
+    record_session(ontology, params, [str(raw["history"])], str(tmp_path / "h.mcap"), "history")
+    record_session(ontology, params, [str(raw["demo"])], str(tmp_path / "d.mcap"), "demonstration", "moving_object")
+    sessions = [str(tmp_path / "h.mcap")], [str(tmp_path / "d.mcap")]
+    learn_network(ONTOLOGY, *sessions, tmp_path / "n.yaml", LearnSettings())
+    network = load_network_checked(tmp_path / "n.yaml")
+    assert network_low_level(network) is not None
+    alone = EventCoding.laser_features
+    calls = [0]
+
+    def counted(self: EventCoding, *args: Any, **kwargs: Any) -> tuple[int, ...]:
+        calls[0] += 1
+        return alone(self, *args, **kwargs)
+
+    monkeypatch.setattr(EventCoding, "laser_features", counted)
+    ahead = perform_log(network, [str(raw["test"])], str(tmp_path / "ahead.mcap"))
+    ahead_calls, calls[0] = calls[0], 0
+    monkeypatch.setattr(LowLevelPass, "precode", lambda self, block: None)
+    each = perform_log(network, [str(raw["test"])], str(tmp_path / "each.mcap"))
+    assert ahead.to_json() == each.to_json()
+    assert (tmp_path / "ahead.mcap").read_bytes() == (tmp_path / "each.mcap").read_bytes()
+    # every tick codes its scan alone without precode; with it, only the ticks holding the box
+    # (about half of this run: its beams are masked) do
+    assert calls[0] >= 200 and calls[0] - ahead_calls >= 100

@@ -32,14 +32,16 @@ Which command belongs to a sample (``command_timing``):
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from typing import Any
+
+import numpy as np
 
 from semnet_cli.errors import SemnetError
 from semnet_cli.lowlevel import percepts
 from semnet_cli.lowlevel.events import GRIPPER_STATES, NO_SCAN, STOP, UNKNOWN_GRIPPER, Event, derive_action
-from semnet_cli.lowlevel.fields import number
+from semnet_cli.lowlevel.fields import NUMBER_TYPES, number, ranges_and_max
 from semnet_cli.lowlevel.laser_sectors import laser_sectors
 
 CODING_FORMAT_VERSION = 1
@@ -172,6 +174,45 @@ class EventCoding:
             )
         return tuple(out)
 
+    def laser_features_many(self, scans: Sequence[Mapping[str, Any]]) -> list[tuple[int, ...]]:
+        """:meth:`laser_features` of each scan with no beam masked, for a block of scans at
+        once: consecutive scans of one geometry (beam count, first bearing, increment,
+        finite ``range_max``) whose ranges are all plain numbers are coded together by
+        :func:`~semnet_cli.lowlevel.percepts.block_features`; any other scan alone."""
+        out: list[tuple[int, ...]] = []
+        group: list[np.ndarray] = []
+        key: tuple[int, float, float, float] | None = None
+        for scan in scans:
+            this = _block_key(scan)
+            if this is None or this != key:
+                out += self._code_block(group, key)
+                group, key = [], this
+            if this is None:
+                out.append(self.laser_features(scan, False, None))
+            else:
+                group.append(scan["ranges"])
+        out += self._code_block(group, key)
+        return out
+
+    def _code_block(self, group: list[Any], key: tuple[int, float, float, float] | None) -> list[tuple[int, ...]]:
+        if not group or key is None:
+            return []
+        n, a0, inc, far = key
+        try:
+            rs = np.array(group, dtype=np.float64)
+        except OverflowError:  # an integer too large for numpy's conversion: scan by scan
+            scans = [{"ranges": r, "range_max": far, "angle_min": a0, "angle_increment": inc} for r in group]
+            return [self.laser_features(scan, False, None) for scan in scans]
+        rs[~((rs > 0) & (rs < far))] = far  # as clamped_ranges does
+        return percepts.block_features(
+            rs,
+            percepts.bearings(a0, inc, n),
+            far,
+            (self.front_edges, self.front_width) if self.front_edges else None,
+            (self.bearing_edges, self.nearest_width, self.nearest_edges) if self.nearest else None,
+            (self.bearing_edges, self.gap_min, self.gap_window, self.gap_fraction) if self.gap else None,
+        )
+
     @property
     def uses_tags(self) -> bool:
         return bool(self.room_tags) or bool(self.object_edges)
@@ -201,13 +242,16 @@ class EventCoding:
         reads: Iterable[Mapping[str, Any]] = (),
         mask: Mapping[int, float] | None = None,
         tags: tuple[int, ...] | None = None,
+        laser: tuple[int, ...] | None = None,
     ) -> Event:
         """The event of one sample.
 
         ``gripper`` is the gripper state known at the sample (the latest one commanded, which
         a single ``/cmd`` may not repeat); when None, the given ``cmd``'s field is used.
         ``tags``, when given, are :meth:`tag_features` of ``room`` and ``reads`` already
-        computed (a sampler keeps them from one /rfid read to the next).
+        computed (a sampler keeps them from one /rfid read to the next); ``laser``, when
+        given, is :meth:`laser_features` of ``scan`` with no beam masked
+        (:meth:`laser_features_many`), used unless the held object's beams are left out.
         """
         if self.include_gripper:
             if gripper is None and cmd is not None:
@@ -218,7 +262,8 @@ class EventCoding:
         sectors = self.sectors(scan)
         if self.uses_laser_features:
             holding = (gripper if gripper is not None else (cmd or {}).get("gripper")) == "closed"
-            sectors += self.laser_features(scan, holding, mask)
+            masked = holding and bool(mask)
+            sectors += laser if laser is not None and not masked else self.laser_features(scan, holding, mask)
         if self.uses_tags:
             sectors += self.tag_features(room, reads) if tags is None else tags
         return Event(sectors, grip, self.action(cmd))
@@ -318,3 +363,16 @@ PERCEPT_CODING = EventCoding(
     object_edges=(0.6,),
     tag_memory=10,
 )
+
+
+def _block_key(scan: Mapping[str, Any]) -> tuple[int, float, float, float] | None:
+    """The geometry a scan is coded with in a block (beam count, first bearing, increment,
+    range_max), or None when it must be coded alone: no beams, a range that is not a plain
+    number, an infinite ``range_max``, or bearings that are not all finite."""
+    ranges, far = ranges_and_max(scan)
+    if not ranges or far == math.inf or not set(map(type, ranges)) <= NUMBER_TYPES:
+        return None
+    a0, inc = number(scan.get("angle_min"), 0.0), number(scan.get("angle_increment"), 0.0)
+    if not (math.isfinite(a0) and math.isfinite(inc) and math.isfinite(a0 + (len(ranges) - 1) * inc)):
+        return None
+    return len(ranges), a0, inc, far

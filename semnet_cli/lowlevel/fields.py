@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 #: The element types a JSON array of plain numbers holds (``bool`` is an ``int`` but no number here).
-_NUMBER_TYPES = frozenset((float, int))
+NUMBER_TYPES = frozenset((float, int))
 
 
 def number(value: Any, default: float) -> float:
@@ -35,7 +35,7 @@ def number_array(values: list[Any], default: float) -> np.ndarray:
     non-number), in one numpy conversion when every element is a plain number: the event
     coding reads every beam of every scan, so the per-element Python work is what it costs
     (docs/performance.md)."""
-    if set(map(type, values)) <= _NUMBER_TYPES:
+    if set(map(type, values)) <= NUMBER_TYPES:
         try:
             return np.array(values, dtype=np.float64)
         except OverflowError:  # an integer too large for numpy's conversion: read it as float() does

@@ -247,3 +247,74 @@ def tag_features(
                 strongest = max(strongest, value)
         out.append(0 if strongest <= 0 else 1 + bisect_right(object_edges, strongest))
     return tuple(out)
+
+
+def block_features(
+    rs: np.ndarray,
+    angles: np.ndarray,
+    far: float,
+    front: tuple[Sequence[float], float] | None,
+    nearest: tuple[Sequence[float], float, Sequence[float]] | None,
+    gap: tuple[Sequence[float], float, int, float] | None,
+) -> list[tuple[int, ...]]:
+    """The laser features of a block of scans of one geometry, none masked: row ``i`` of
+    ``rs`` (clamped ranges, ``far`` finite, no NaN) gives exactly what
+    :func:`front_clearance`, :func:`nearest_return` and :func:`largest_gap` give for it
+    with ``clean``. ``front`` is (edges, width), ``nearest`` (bearing edges, width, range
+    edges), ``gap`` (bearing edges, gap_min, window, fraction); None leaves a feature out.
+
+    One array operation per step for the whole block, instead of a dozen numpy calls per
+    scan (numpy's per-call overhead on a 360-beam scan was most of the coding's time,
+    docs/performance.md)."""
+    k = len(rs)
+    rows = np.arange(k)
+    columns: list[list[int]] = []
+    if front is not None:
+        edges, width = front
+        ahead = within(angles, width)
+        nearest_ahead = rs[:, ahead].min(axis=1) if ahead.any() else np.full(k, far)
+        columns.append(np.searchsorted(np.asarray(edges, dtype=np.float64), nearest_ahead, side="right").tolist())
+    if nearest is not None:
+        bearing_edges, width, range_edges = nearest
+        eligible = within_index(angles, width)
+        if len(eligible):
+            at = eligible[np.argmin(rs[:, eligible], axis=1)]
+            best = rs[rows, at]
+            bins = 1 + np.searchsorted(np.asarray(bearing_edges, dtype=np.float64), angles[at], side="right")
+            columns.append(np.where(best >= far, 0, bins).tolist())
+        else:
+            best = np.full(k, math.inf)
+            columns.append([0] * k)
+        if range_edges:
+            columns.append(np.searchsorted(np.asarray(range_edges, dtype=np.float64), best, side="right").tolist())
+    if gap is not None:
+        columns.append(_block_gaps(rs, angles, *gap))
+    return list(zip(*columns))
+
+
+def _block_gaps(
+    rs: np.ndarray, angles: np.ndarray, bearing_edges: Sequence[float], gap_min: float, window: int, fraction: float
+) -> list[int]:
+    """:func:`largest_gap` (``clean``) of every row of ``rs``: the sliding minima by
+    doubling along the rows, the first deepest window of each, and its opening widened to
+    the nearest short beam on either side."""
+    k, n = rs.shape
+    w = max(1, min(window, n))
+    m, p = rs, 1
+    while 2 * p <= w:
+        m = np.minimum(m[:, :-p], m[:, p:])
+        p *= 2
+    count = n - w + 1
+    depths = np.minimum(m[:, :count], m[:, w - p : w - p + count])
+    lo = np.argmax(depths, axis=1)
+    best = depths[np.arange(k), lo]
+    hi = lo + (w - 1)
+    short = ~(rs >= np.maximum(gap_min, fraction * best)[:, None])
+    col = np.arange(n)
+    left = np.where(short & (col < lo[:, None]), col, -1).max(axis=1) + 1
+    right = np.where(short & (col > hi[:, None]), col, n).min(axis=1) - 1
+    with np.errstate(over="ignore"):  # (huge bearings: inf, as Python's float sum gives)
+        middle = (angles[left] + angles[right]) / 2
+    bins = 1 + np.searchsorted(np.asarray(bearing_edges, dtype=np.float64), middle, side="right")
+    out: list[int] = np.where(best < gap_min, 0, bins).tolist()
+    return out

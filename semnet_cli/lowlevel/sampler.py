@@ -9,7 +9,7 @@ so samples exactly as training did (docs/psl.md, docs/closed_loop.md).
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -43,6 +43,19 @@ class EventSampler:
     mask: dict[int, float] | None = None  #: the held object's beams (None: not taken since the gripper closed)
     #: the RFID features of ``room`` and ``reads`` (None: to be computed; they change only with an /rfid read)
     tags: tuple[int, ...] | None = field(default=None, repr=False)
+    #: laser features coded ahead for a block of scans (:meth:`precode`): id -> (scan, features)
+    coded: dict[int, tuple[Mapping[str, Any], tuple[int, ...]]] = field(default_factory=dict, repr=False)
+
+    def precode(self, scans: Sequence[Mapping[str, Any]]) -> None:
+        """Code the laser features of scans about to be fed, together
+        (:meth:`EventCoding.laser_features_many`); each is used when its scan is the latest at
+        a sample. A caller that reads ahead (``perform``) saves numpy's per-call overhead."""
+        if self.coding.uses_laser_features:
+            features = self.coding.laser_features_many(scans)
+            latest = self.coded.get(id(self.scan))  # (the latest scan may still be sampled once more)
+            self.coded = {id(scan): (scan, f) for scan, f in zip(scans, features)}
+            if latest is not None and latest[0] is self.scan:
+                self.coded.setdefault(id(self.scan), latest)
 
     def take(self, message: LogMessage) -> None:
         """Remember a message if it is a ``/scan``, a ``/cmd`` or (for the tag features) an
@@ -83,14 +96,16 @@ class EventSampler:
             cmd, gripper = self.before
         if self.tags is None and self.coding.uses_tags:
             self.tags = self.coding.tag_features(self.room, self.reads)
-        return self.coding.encode(self.scan, cmd, gripper, self.room, self.reads, self.mask, self.tags)
+        coded = self.coded.get(id(self.scan)) if self.coded else None
+        laser = coded[1] if coded is not None and coded[0] is self.scan else None
+        return self.coding.encode(self.scan, cmd, gripper, self.room, self.reads, self.mask, self.tags, laser)
 
     def reset(self) -> None:
         """Forget everything (a new run starts)."""
         self.scan = self.cmd = self.gripper = self.cmd_t_ns = self.room = self.mask = None
         self.reads = []
         self.before = (None, None)
-        self.tags = None
+        self.tags = None  # (``coded`` is kept: it holds scans by identity, not the stream's state)
 
 
 def events_from_messages(messages: Iterable[LogMessage], rate_hz: float, coding: EventCoding) -> list[Event]:

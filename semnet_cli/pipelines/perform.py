@@ -12,18 +12,20 @@ from __future__ import annotations
 
 from collections import deque
 from collections.abc import Callable, Iterable
+from contextlib import suppress
 from dataclasses import dataclass, field
 from typing import Any
 
 from semnet_cli.core.context import ContextState
 from semnet_cli.core.network import Network
 from semnet_cli.core.report import ContextReport, Segment, contexts_message, extend_recognition, update_reports
+from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import LogWriter
 from semnet_cli.io.messages import NS_PER_S, LogMessage
-from semnet_cli.io.sampling import SampleGrid
+from semnet_cli.io.sampling import Sample, SampleGrid
 from semnet_cli.io.stop import stop_input_on_signals, stop_requested
 from semnet_cli.io.topic_map import TopicMap
-from semnet_cli.io.topics import ACTION_TOPIC, ACTIVATION_TOPIC, CMD_TOPIC, CONTEXTS_TOPIC
+from semnet_cli.io.topics import ACTION_TOPIC, ACTIVATION_TOPIC, CMD_TOPIC, CONTEXTS_TOPIC, SCAN_TOPIC
 from semnet_cli.lowlevel.driver import LowLevelDriver, Tick
 from semnet_cli.lowlevel.evaluation import ActionAccuracy
 from semnet_cli.lowlevel.model import LowLevelModel
@@ -53,6 +55,23 @@ class PerformSummary:
             "recognition": [segment.to_json() for segment in self.recognition],
             "actions": self.actions,
         }
+
+
+#: samples evaluated ahead of the low-level pass, whose scans are then coded together
+BLOCK_SAMPLES = 64
+
+
+@dataclass
+class _Evaluated:
+    """One activation sample as the low-level pass and the writer need it, once its
+    contexts are evaluated (``activation``: its /semnet/activation message, when written)."""
+
+    run: int
+    offset_ns: int
+    sample: Sample
+    sample_no: int
+    states: list[ContextState]
+    activation: dict[str, Any] | None
 
 
 class LowLevelPass:
@@ -96,6 +115,18 @@ class LowLevelPass:
             t = self.grid.final(self.last_message_ns)
             if t is not None:
                 self._tick(t)
+
+    def precode(self, block: list[_Evaluated]) -> None:
+        """Code the laser features of every scan of the block's samples at once
+        (:meth:`EventSampler.precode`); a scan whose message does not decode is left to be
+        read, and to fail, where it is taken."""
+        scans = []
+        for done in block:
+            for message in done.sample.window:
+                if message.topic == SCAN_TOPIC:
+                    with suppress(SemnetError):
+                        scans.append(message.msg)
+        self.driver.sampler.precode(scans)
 
     def sample(self, sample: Any, sample_no: int, candidates: dict[str, float]) -> str | None:
         """Read one activation sample's messages, taking every tick they make due; returns
@@ -182,37 +213,44 @@ def perform_runs(
     origin_ns: int | None = None  # perform's times count from the start of the pooled input
     shift_ns = 0
     sample_ns = 0
+
+    def flush(block: list[_Evaluated]) -> None:
+        nonlocal current_run, shift_ns, sample_ns
+        if lowpass is not None:
+            lowpass.precode(block)
+        for done in block:
+            if done.run != current_run:
+                shift_ns = done.offset_ns - (origin_ns or 0)
+                if lowpass is not None:
+                    lowpass.end_run()
+                    lowpass.start_run(shift_ns)
+                current_run = done.run
+            sample_ns = done.sample.t_ns + shift_ns
+            states = done.states
+            if lowpass is None:
+                selected = recognizer.select_by_ratio(states)
+            else:
+                selected = lowpass.sample(
+                    done.sample, done.sample_no, {st.name: st.ratio for st in states if st.candidate}
+                )
+            update_reports(reports, states, selected, sample_ns)
+            extend_recognition(segments, selected, sample_ns / NS_PER_S, period_s)
+            pending = lowpass.take_pending() if lowpass is not None else []  # drained every sample: bounded memory
+            if writer is not None:
+                _write_sample(writer, done, selected, sample_ns, pending)
+        block.clear()
+
+    block: list[_Evaluated] = []
     for item in activation_stream(network.ontology, network.params, runs, stats, on_sample):
         if origin_ns is None:
             origin_ns = item.pooled_ns
-        if item.run != current_run:
-            shift_ns = item.offset_ns - origin_ns
-            if lowpass is not None:
-                lowpass.end_run()
-                lowpass.start_run(shift_ns)
-            current_run = item.run
-        sample_ns = item.sample.t_ns + shift_ns
-        states = recognizer.evaluate(item.dense)
-        if lowpass is None:
-            selected = recognizer.select_by_ratio(states)
-        else:
-            selected = lowpass.sample(
-                item.sample, stats.samples - 1, {st.name: st.ratio for st in states if st.candidate}
-            )
-        update_reports(reports, states, selected, sample_ns)
-        extend_recognition(segments, selected, sample_ns / NS_PER_S, period_s)
-        pending = lowpass.take_pending() if lowpass is not None else []  # drained every sample: bounded memory
-        if writer is not None:
-            _write_sample(
-                writer,
-                network,
-                item,
-                states,
-                selected,
-                sample_ns,
-                stats.samples - 1,
-                pending,
-            )
+        sample_no = stats.samples - 1
+        activation = activation_message(network.ontology, item, sample_no) if writer is not None else None
+        states = recognizer.evaluate(item.dense)  # (the dense vector is valid until the next sample)
+        block.append(_Evaluated(item.run, item.offset_ns, item.sample, sample_no, states, activation))
+        if len(block) == BLOCK_SAMPLES:
+            flush(block)
+    flush(block)
     if lowpass is not None:
         lowpass.end_run()
         if writer is not None:
@@ -260,12 +298,9 @@ def _json_action(action: Any) -> Any:
 
 def _write_sample(
     writer: LogWriter,
-    network: Network,
-    item: Any,
-    states: list[ContextState],
+    item: _Evaluated,
     selected: str | None,
     sample_ns: int,
-    sample_no: int,
     actions: list[tuple[int, dict[str, Any]]],
 ) -> None:
     """The sample's raw messages and the actions of its ticks, merged in time order, then
@@ -281,5 +316,6 @@ def _write_sample(
             writer.write_data(message.topic, t_ns, message.data)
         else:
             writer.write(ACTION_TOPIC, t_ns, actions[i][1])
-    writer.write(ACTIVATION_TOPIC, sample_ns, activation_message(network.ontology, item, sample_no))
-    writer.write(CONTEXTS_TOPIC, sample_ns, contexts_message(states, selected, sample_no))
+    assert item.activation is not None  # (formed when a writer is given)
+    writer.write(ACTIVATION_TOPIC, sample_ns, item.activation)
+    writer.write(CONTEXTS_TOPIC, sample_ns, contexts_message(item.states, selected, item.sample_no))
