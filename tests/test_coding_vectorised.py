@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 from semnet_cli.core.ontology import load_ontology
 from semnet_cli.core.statistics import LearnSettings
 from semnet_cli.io.mcap_log import read_messages
-from semnet_cli.io.topics import RAW_TOPICS
+from semnet_cli.io.topics import RAW_TOPICS, SCAN_TOPIC
 from semnet_cli.lowlevel import percepts
 from semnet_cli.lowlevel.coding import PERCEPT_CODING, SECTOR_CODING, EventCoding
 from semnet_cli.lowlevel.laser_sectors import laser_sectors
@@ -275,16 +275,33 @@ def scan_blocks(draw: st.DrawFn) -> list[dict[str, Any]]:
     return out
 
 
-@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(scan_blocks(), codings, st.booleans(), st.booleans(), st.booleans())
+@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(scan_blocks(), codings, st.booleans(), st.booleans(), st.booleans(), st.one_of(st.none(), masks))
 def test_scans_coded_in_blocks_equal_the_per_beam_code(
-    block: list[dict[str, Any]], coding: EventCoding, front: bool, nearest: bool, gap: bool
+    block: list[dict[str, Any]],
+    coding: EventCoding,
+    front: bool,
+    nearest: bool,
+    gap: bool,
+    mask: dict[int, float] | None,
 ) -> None:
     coding = replace(coding, front_edges=coding.front_edges if front else (), nearest=nearest, gap=gap)
     if not coding.uses_laser_features:
         return
-    expected = [ref_laser_features(coding, scan, False, None) for scan in block]
-    assert coding.laser_features_many(block) == expected
+    expected = [ref_laser_features(coding, scan, bool(mask), mask) for scan in block]
+    assert coding.laser_features_many(block, mask) == expected
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.one_of(regular, special), min_size=30, max_size=200), st.floats(0.3, 1.0), st.integers(1, 6))
+def test_held_scans_coded_in_blocks_leave_out_the_same_beams(values: list[float], ignore: float, k: int) -> None:
+    """Masks taken as the sampler takes them (the beams answering the held object), then
+    scans where some of those beams moved and some did not."""
+    scan = {"ranges": values, "angle_min": -1.5, "angle_increment": 3.0 / len(values), "range_max": 8.0}
+    mask = percepts.held_mask(scan, ignore, 1.0)
+    moved = [{**scan, "ranges": [v + 0.03 * j if (i + j) % 3 else v for i, v in enumerate(values)]} for j in range(k)]
+    expected = [ref_laser_features(PERCEPT_CODING, m, True, mask) for m in moved]
+    assert PERCEPT_CODING.laser_features_many(moved, mask) == expected
 
 
 def test_a_block_without_beams_ahead_or_in_reach_codes_as_alone() -> None:
@@ -329,3 +346,38 @@ def test_perform_codes_each_block_of_scans_at_once_with_the_same_results(
     # every tick codes its scan alone without precode; with it, only the ticks holding the box
     # (about half of this run: its beams are masked) do
     assert calls[0] >= 200 and calls[0] - ahead_calls >= 100
+
+
+def test_a_sampler_coding_ahead_gives_the_events_of_one_coding_each_scan(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """EventSampler.precode on the scans of the next few messages, through a run that holds
+    an object: every event is the plain sampler's, and the held scans are coded ahead too."""
+    coding = world_coding(load_world(WORLD))
+    path = tmp_path / "run.mcap"
+    simulate(WORLD, "moving-object", path, seed=2, duration=25.0, situation="blue-box", tutor="sensing")
+    messages = list(read_messages(path, RAW_TOPICS))
+    ahead, plain = EventSampler(coding), EventSampler(coding)
+    alone = EventCoding.laser_features
+    calls = [0]
+
+    def counted(self: EventCoding, *args: Any, **kwargs: Any) -> tuple[int, ...]:
+        calls[0] += 1
+        return alone(self, *args, **kwargs)
+
+    monkeypatch.setattr(EventCoding, "laser_features", counted)
+    held = scans = ahead_calls = 0
+    for i, message in enumerate(messages):
+        if i % 20 == 0:
+            ahead.precode([m.msg for m in messages[i : i + 20] if m.topic == SCAN_TOPIC])
+        ahead.take(message)
+        plain.take(message)
+        if message.topic == SCAN_TOPIC:
+            before = calls[0]
+            got = ahead.event(message.t_ns + 1)
+            ahead_calls += calls[0] - before
+            assert got == plain.event(message.t_ns + 1)
+            scans += 1
+            held += bool(plain.gripper == "closed" and plain.mask)
+    assert held >= 50 and scans - held >= 50  # both cases are met
+    assert ahead_calls <= 10  # (the first scan of each block of 20 messages after a change of mask)

@@ -174,27 +174,32 @@ class EventCoding:
             )
         return tuple(out)
 
-    def laser_features_many(self, scans: Sequence[Mapping[str, Any]]) -> list[tuple[int, ...]]:
-        """:meth:`laser_features` of each scan with no beam masked, for a block of scans at
-        once: consecutive scans of one geometry (beam count, first bearing, increment,
-        finite ``range_max``) whose ranges are all plain numbers are coded together by
-        :func:`~semnet_cli.lowlevel.percepts.block_features`; any other scan alone."""
+    def laser_features_many(
+        self, scans: Sequence[Mapping[str, Any]], mask: Mapping[int, float] | None = None
+    ) -> list[tuple[int, ...]]:
+        """:meth:`laser_features` of each scan (holding the object of ``mask``, when given),
+        for a block of scans at once: consecutive scans of one geometry (beam count, first
+        bearing, increment, finite ``range_max``) whose ranges are all plain numbers are
+        coded together by :func:`~semnet_cli.lowlevel.percepts.block_features`; any other
+        scan alone."""
         out: list[tuple[int, ...]] = []
         group: list[np.ndarray] = []
         key: tuple[int, float, float, float] | None = None
         for scan in scans:
             this = _block_key(scan)
             if this is None or this != key:
-                out += self._code_block(group, key)
+                out += self._code_block(group, key, mask)
                 group, key = [], this
             if this is None:
-                out.append(self.laser_features(scan, False, None))
+                out.append(self.laser_features(scan, bool(mask), mask))
             else:
                 group.append(scan["ranges"])
-        out += self._code_block(group, key)
+        out += self._code_block(group, key, mask)
         return out
 
-    def _code_block(self, group: list[Any], key: tuple[int, float, float, float] | None) -> list[tuple[int, ...]]:
+    def _code_block(
+        self, group: list[Any], key: tuple[int, float, float, float] | None, mask: Mapping[int, float] | None
+    ) -> list[tuple[int, ...]]:
         if not group or key is None:
             return []
         n, a0, inc, far = key
@@ -202,8 +207,10 @@ class EventCoding:
             rs = np.array(group, dtype=np.float64)
         except OverflowError:  # an integer too large for numpy's conversion: scan by scan
             scans = [{"ranges": r, "range_max": far, "angle_min": a0, "angle_increment": inc} for r in group]
-            return [self.laser_features(scan, False, None) for scan in scans]
+            return [self.laser_features(scan, bool(mask), mask) for scan in scans]
         rs[~((rs > 0) & (rs < far))] = far  # as clamped_ranges does
+        if mask:
+            percepts.mask_block(rs, mask)
         return percepts.block_features(
             rs,
             percepts.bearings(a0, inc, n),
@@ -211,6 +218,7 @@ class EventCoding:
             (self.front_edges, self.front_width) if self.front_edges else None,
             (self.bearing_edges, self.nearest_width, self.nearest_edges) if self.nearest else None,
             (self.bearing_edges, self.gap_min, self.gap_window, self.gap_fraction) if self.gap else None,
+            clean=not mask,
         )
 
     @property
@@ -243,15 +251,17 @@ class EventCoding:
         mask: Mapping[int, float] | None = None,
         tags: tuple[int, ...] | None = None,
         laser: tuple[int, ...] | None = None,
+        laser_held: tuple[int, ...] | None = None,
     ) -> Event:
         """The event of one sample.
 
         ``gripper`` is the gripper state known at the sample (the latest one commanded, which
         a single ``/cmd`` may not repeat); when None, the given ``cmd``'s field is used.
         ``tags``, when given, are :meth:`tag_features` of ``room`` and ``reads`` already
-        computed (a sampler keeps them from one /rfid read to the next); ``laser``, when
-        given, is :meth:`laser_features` of ``scan`` with no beam masked
-        (:meth:`laser_features_many`), used unless the held object's beams are left out.
+        computed (a sampler keeps them from one /rfid read to the next); ``laser`` and
+        ``laser_held``, when given, are :meth:`laser_features` of ``scan`` coded ahead
+        (:meth:`laser_features_many`) with no beam masked and with ``mask``'s beams left
+        out, each used when it is the case at hand.
         """
         if self.include_gripper:
             if gripper is None and cmd is not None:
@@ -262,8 +272,8 @@ class EventCoding:
         sectors = self.sectors(scan)
         if self.uses_laser_features:
             holding = (gripper if gripper is not None else (cmd or {}).get("gripper")) == "closed"
-            masked = holding and bool(mask)
-            sectors += laser if laser is not None and not masked else self.laser_features(scan, holding, mask)
+            ahead = laser_held if holding and mask else laser
+            sectors += ahead if ahead is not None else self.laser_features(scan, holding, mask)
         if self.uses_tags:
             sectors += self.tag_features(room, reads) if tags is None else tags
         return Event(sectors, grip, self.action(cmd))

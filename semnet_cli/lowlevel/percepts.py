@@ -249,6 +249,18 @@ def tag_features(
     return tuple(out)
 
 
+def mask_block(rs: np.ndarray, mask: Mapping[int, float]) -> None:
+    """Set the held object's beams of every row of ``rs`` to NaN, as :func:`beams` does for
+    one scan: the beams of ``mask`` whose range moved at most ``HELD_TOLERANCE``."""
+    n = rs.shape[1]
+    index = np.fromiter(mask.keys(), dtype=np.int64, count=len(mask))
+    held = np.fromiter(mask.values(), dtype=np.float64, count=len(mask))
+    inside = index < n
+    index, held = index[inside], held[inside]
+    beams_held = rs[:, index]
+    rs[:, index] = np.where(np.abs(beams_held - held) <= HELD_TOLERANCE, np.nan, beams_held)
+
+
 def block_features(
     rs: np.ndarray,
     angles: np.ndarray,
@@ -256,65 +268,113 @@ def block_features(
     front: tuple[Sequence[float], float] | None,
     nearest: tuple[Sequence[float], float, Sequence[float]] | None,
     gap: tuple[Sequence[float], float, int, float] | None,
+    clean: bool = True,
 ) -> list[tuple[int, ...]]:
-    """The laser features of a block of scans of one geometry, none masked: row ``i`` of
-    ``rs`` (clamped ranges, ``far`` finite, no NaN) gives exactly what
-    :func:`front_clearance`, :func:`nearest_return` and :func:`largest_gap` give for it
-    with ``clean``. ``front`` is (edges, width), ``nearest`` (bearing edges, width, range
-    edges), ``gap`` (bearing edges, gap_min, window, fraction); None leaves a feature out.
+    """The laser features of a block of scans of one geometry: row ``i`` of ``rs`` (clamped
+    ranges, ``far`` finite; the held object's beams NaN unless ``clean``) gives exactly
+    what :func:`front_clearance`, :func:`nearest_return` and :func:`largest_gap` give for
+    it. ``front`` is (edges, width), ``nearest`` (bearing edges, width, range edges),
+    ``gap`` (bearing edges, gap_min, window, fraction); None leaves a feature out.
 
     One array operation per step for the whole block, instead of a dozen numpy calls per
     scan (numpy's per-call overhead on a 360-beam scan was most of the coding's time,
     docs/performance.md)."""
     k = len(rs)
-    rows = np.arange(k)
     columns: list[list[int]] = []
     if front is not None:
         edges, width = front
         ahead = within(angles, width)
-        nearest_ahead = rs[:, ahead].min(axis=1) if ahead.any() else np.full(k, far)
+        if ahead.any():
+            nearest_ahead: np.ndarray = np.fmin.reduce(rs[:, ahead], axis=1)  # (fmin skips NaN; all NaN: NaN)
+            if not clean:
+                nearest_ahead[np.isnan(nearest_ahead)] = far
+        else:
+            nearest_ahead = np.full(k, far)
         columns.append(np.searchsorted(np.asarray(edges, dtype=np.float64), nearest_ahead, side="right").tolist())
     if nearest is not None:
-        bearing_edges, width, range_edges = nearest
-        eligible = within_index(angles, width)
-        if len(eligible):
-            at = eligible[np.argmin(rs[:, eligible], axis=1)]
-            best = rs[rows, at]
-            bins = 1 + np.searchsorted(np.asarray(bearing_edges, dtype=np.float64), angles[at], side="right")
-            columns.append(np.where(best >= far, 0, bins).tolist())
-        else:
-            best = np.full(k, math.inf)
-            columns.append([0] * k)
-        if range_edges:
-            columns.append(np.searchsorted(np.asarray(range_edges, dtype=np.float64), best, side="right").tolist())
+        columns += _block_nearest(rs, angles, far, *nearest, clean)
     if gap is not None:
-        columns.append(_block_gaps(rs, angles, *gap))
+        columns.append(_block_gaps(rs, angles, *gap, clean))
     return list(zip(*columns))
 
 
+def _block_nearest(
+    rs: np.ndarray,
+    angles: np.ndarray,
+    far: float,
+    bearing_edges: Sequence[float],
+    width: float,
+    range_edges: Sequence[float],
+    clean: bool,
+) -> list[list[int]]:
+    """:func:`nearest_return` of every row: the first nearest beam within the width (NaN,
+    the held object's, never is one)."""
+    k = len(rs)
+    eligible = within_index(angles, width)
+    if len(eligible):
+        ranges = rs[:, eligible]
+        if not clean:
+            ranges = np.where(np.isnan(ranges), math.inf, ranges)
+        first = np.argmin(ranges, axis=1)
+        at, best = eligible[first], ranges[np.arange(k), first]
+        bins = 1 + np.searchsorted(np.asarray(bearing_edges, dtype=np.float64), angles[at], side="right")
+        columns = [np.where(best >= far, 0, bins).tolist()]  # (no beam seen: inf >= far, 0)
+    else:
+        best = np.full(k, math.inf)
+        columns = [[0] * k]
+    if range_edges:
+        columns.append(np.searchsorted(np.asarray(range_edges, dtype=np.float64), best, side="right").tolist())
+    return columns
+
+
 def _block_gaps(
-    rs: np.ndarray, angles: np.ndarray, bearing_edges: Sequence[float], gap_min: float, window: int, fraction: float
+    rs: np.ndarray,
+    angles: np.ndarray,
+    bearing_edges: Sequence[float],
+    gap_min: float,
+    window: int,
+    fraction: float,
+    clean: bool = True,
 ) -> list[int]:
-    """:func:`largest_gap` (``clean``) of every row of ``rs``: the sliding minima by
-    doubling along the rows, the first deepest window of each, and its opening widened to
-    the nearest short beam on either side."""
+    """:func:`largest_gap` of every row of ``rs``: the sliding minima by doubling along the
+    rows, the first deepest usable window of each (with its known beams' span), and its
+    opening widened to the nearest short beam on either side."""
     k, n = rs.shape
     w = max(1, min(window, n))
-    m, p = rs, 1
-    while 2 * p <= w:
-        m = np.minimum(m[:, :-p], m[:, p:])
-        p *= 2
-    count = n - w + 1
-    depths = np.minimum(m[:, :count], m[:, w - p : w - p + count])
-    lo = np.argmax(depths, axis=1)
-    best = depths[np.arange(k), lo]
-    hi = lo + (w - 1)
-    short = ~(rs >= np.maximum(gap_min, fraction * best)[:, None])
     col = np.arange(n)
+    if clean:
+        depths = _block_sliding_min(rs, w)
+    else:
+        known = rs == rs
+        seen = np.zeros((k, n + 1), dtype=np.int64)
+        np.cumsum(known, axis=1, out=seen[:, 1:])
+        usable = 3 * (seen[:, w:] - seen[:, :-w]) >= w
+        depths = np.where(usable, _block_sliding_min(np.where(known, rs, math.inf), w), -math.inf)
+    start = np.argmax(depths, axis=1)
+    best = depths[np.arange(k), start]
+    if clean:
+        lo, hi = start, start + (w - 1)
+    else:
+        inside = known & (col >= start[:, None]) & (col < (start + w)[:, None])
+        lo = np.minimum(np.where(inside, col, n).min(axis=1), n - 1)  # (no known beam: no gap, clipped)
+        hi = np.where(inside, col, -1).max(axis=1)
+    with np.errstate(invalid="ignore"):  # (-inf depth, no usable window: no gap either way)
+        short = ~(rs >= np.maximum(gap_min, fraction * best)[:, None])
     left = np.where(short & (col < lo[:, None]), col, -1).max(axis=1) + 1
     right = np.where(short & (col > hi[:, None]), col, n).min(axis=1) - 1
     with np.errstate(over="ignore"):  # (huge bearings: inf, as Python's float sum gives)
         middle = (angles[left] + angles[right]) / 2
     bins = 1 + np.searchsorted(np.asarray(bearing_edges, dtype=np.float64), middle, side="right")
     out: list[int] = np.where(best < gap_min, 0, bins).tolist()
+    return out
+
+
+def _block_sliding_min(values: np.ndarray, w: int) -> np.ndarray:
+    """:func:`sliding_min` along each row."""
+    m, p = values, 1
+    while 2 * p <= w:
+        m = np.minimum(m[:, :-p], m[:, p:])
+        p *= 2
+    count = values.shape[1] - w + 1
+    out: np.ndarray = np.minimum(m[:, :count], m[:, w - p : w - p + count])
     return out

@@ -45,17 +45,38 @@ class EventSampler:
     tags: tuple[int, ...] | None = field(default=None, repr=False)
     #: laser features coded ahead for a block of scans (:meth:`precode`): id -> (scan, features)
     coded: dict[int, tuple[Mapping[str, Any], tuple[int, ...]]] = field(default_factory=dict, repr=False)
+    #: the same with the beams of ``held_for`` (the mask in force when they were coded) left out
+    coded_held: dict[int, tuple[Mapping[str, Any], tuple[int, ...]]] = field(default_factory=dict, repr=False)
+    held_for: dict[int, float] | None = field(default=None, repr=False)
 
     def precode(self, scans: Sequence[Mapping[str, Any]]) -> None:
         """Code the laser features of scans about to be fed, together
-        (:meth:`EventCoding.laser_features_many`); each is used when its scan is the latest at
-        a sample. A caller that reads ahead (``perform``) saves numpy's per-call overhead."""
-        if self.coding.uses_laser_features:
-            features = self.coding.laser_features_many(scans)
-            latest = self.coded.get(id(self.scan))  # (the latest scan may still be sampled once more)
-            self.coded = {id(scan): (scan, f) for scan, f in zip(scans, features)}
-            if latest is not None and latest[0] is self.scan:
-                self.coded.setdefault(id(self.scan), latest)
+        (:meth:`EventCoding.laser_features_many`): with no beam masked, and, while the
+        gripper holds an object, with its beams left out too; each is used when its scan is
+        the latest at a sample and its case is the one at hand. A caller that reads ahead
+        (``perform``) saves numpy's per-call overhead. The features of the latest scan are
+        kept (it may be sampled once more)."""
+        if not self.coding.uses_laser_features:
+            return
+        self.coded = self._ahead(self.coded, scans, None)
+        if self.gripper == "closed" and self.mask:
+            self.coded_held = self._ahead(self.coded_held if self.held_for is self.mask else {}, scans, self.mask)
+            self.held_for = self.mask
+        else:
+            self.coded_held, self.held_for = {}, None
+
+    def _ahead(
+        self,
+        coded: dict[int, tuple[Mapping[str, Any], tuple[int, ...]]],
+        scans: Sequence[Mapping[str, Any]],
+        mask: dict[int, float] | None,
+    ) -> dict[int, tuple[Mapping[str, Any], tuple[int, ...]]]:
+        features = self.coding.laser_features_many(scans, mask)
+        out = {id(scan): (scan, f) for scan, f in zip(scans, features)}
+        latest = coded.get(id(self.scan))
+        if latest is not None and latest[0] is self.scan:
+            out.setdefault(id(self.scan), latest)
+        return out
 
     def take(self, message: LogMessage) -> None:
         """Remember a message if it is a ``/scan``, a ``/cmd`` or (for the tag features) an
@@ -96,9 +117,9 @@ class EventSampler:
             cmd, gripper = self.before
         if self.tags is None and self.coding.uses_tags:
             self.tags = self.coding.tag_features(self.room, self.reads)
-        coded = self.coded.get(id(self.scan)) if self.coded else None
-        laser = coded[1] if coded is not None and coded[0] is self.scan else None
-        return self.coding.encode(self.scan, cmd, gripper, self.room, self.reads, self.mask, self.tags, laser)
+        laser = _coded(self.coded, self.scan)
+        held = _coded(self.coded_held, self.scan) if self.mask is not None and self.mask is self.held_for else None
+        return self.coding.encode(self.scan, cmd, gripper, self.room, self.reads, self.mask, self.tags, laser, held)
 
     def reset(self) -> None:
         """Forget everything (a new run starts)."""
@@ -106,6 +127,14 @@ class EventSampler:
         self.reads = []
         self.before = (None, None)
         self.tags = None  # (``coded`` is kept: it holds scans by identity, not the stream's state)
+
+
+def _coded(
+    coded: dict[int, tuple[Mapping[str, Any], tuple[int, ...]]], scan: Mapping[str, Any] | None
+) -> tuple[int, ...] | None:
+    """The features coded ahead for this very scan, if any."""
+    found = coded.get(id(scan)) if coded else None
+    return found[1] if found is not None and found[0] is scan else None
 
 
 def events_from_messages(messages: Iterable[LogMessage], rate_hz: float, coding: EventCoding) -> list[Event]:
