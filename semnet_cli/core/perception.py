@@ -57,15 +57,14 @@ class Perception:
 
     def _scan_strengths(self, scan: LogMessage) -> list[tuple[str, float]]:
         msg = scan.msg
-        where = f"{RFID_TOPIC} at {scan.t_ns / NS_PER_S:.3f} s"
         tags = msg.get("tags")
         if not isinstance(tags, list) or not all(isinstance(t, str) for t in tags):
-            raise SemnetError(f'{where}: "tags" must be a list of tag ids', self.source_name)
+            raise SemnetError(f'{_where(scan)}: "tags" must be a list of tag ids', self.source_name)
         strength = msg.get("strength")
         if strength is None:
             return [(tag, 1.0) for tag in tags]
         if not isinstance(strength, list) or len(strength) != len(tags):
-            raise SemnetError(f'{where}: "strength" must be a list as long as "tags"', self.source_name)
+            raise SemnetError(f'{_where(scan)}: "strength" must be a list as long as "tags"', self.source_name)
         out = []
         for tag, value in zip(tags, strength):
             if (
@@ -74,7 +73,9 @@ class Perception:
                 or not (0.0 <= value <= 1.0)
                 or math.isnan(value)
             ):
-                raise SemnetError(f"{where}: strength of {tag} must be in [0, 1], got {value!r}", self.source_name)
+                raise SemnetError(
+                    f"{_where(scan)}: strength of {tag} must be in [0, 1], got {value!r}", self.source_name
+                )
             out.append((tag, float(value)))
         return out
 
@@ -99,3 +100,8 @@ class Perception:
         index = np.array(sorted(self._last_read), dtype=np.int64)
         stimulus = np.array([self._strength[n] for n in index.tolist()], dtype=np.float64)
         return index, stimulus
+
+
+def _where(scan: LogMessage) -> str:
+    """Where a bad /rfid read is, for its error (formed only then: every read is checked)."""
+    return f"{RFID_TOPIC} at {scan.t_ns / NS_PER_S:.3f} s"

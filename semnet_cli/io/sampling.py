@@ -143,9 +143,10 @@ def iter_samples(messages: Iterable[LogMessage], period: int, max_gap_ns: int = 
             window, latest = [], {}
             segment, gap_ns = segment + 1, message.t_ns - last_ns
             grid.start(message.t_ns)
-        for t_ns in grid.due(message.t_ns):
-            yield _sample(grid.count - 1, t_ns, window, latest, segment, gap_ns)
-            window, gap_ns = [], 0
+        if grid.next_ns < message.t_ns:  # (most messages make no sample due: no generator for them)
+            for t_ns in grid.due(message.t_ns):
+                yield _sample(grid.count - 1, t_ns, window, latest, segment, gap_ns)
+                window, gap_ns = [], 0
         window.append(message)
         latest[message.topic] = message
         last_ns = message.t_ns

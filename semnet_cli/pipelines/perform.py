@@ -132,11 +132,13 @@ class LowLevelPass:
         """Read one activation sample's messages, taking every tick they make due; returns
         the context selected at the sample (the decision of a tick at the same time, else
         the candidate whose library predicted best so far)."""
+        grid = self.grid
         for message in sample.window:
-            if not self.grid.started:
-                self.grid.start(message.t_ns)
-            for t in self.grid.due(message.t_ns, inclusive=False):
-                self._tick(t)
+            if not grid.started:
+                grid.start(message.t_ns)
+            if grid.next_ns < message.t_ns:  # (most messages make no tick due: no generator for them)
+                for t in grid.due(message.t_ns, inclusive=False):
+                    self._tick(t)
             self.driver.take(message)
             self.commands_seen = self.commands_seen or message.topic == CMD_TOPIC
             self.last_message_ns = message.t_ns
