@@ -18,6 +18,7 @@ from hypothesis import strategies as st
 from semnet_cli.core.ontology import load_ontology
 from semnet_cli.core.statistics import LearnSettings
 from semnet_cli.io.mcap_log import read_messages
+from semnet_cli.io.messages import LogMessage
 from semnet_cli.io.topics import RAW_TOPICS, SCAN_TOPIC
 from semnet_cli.lowlevel import percepts
 from semnet_cli.lowlevel.coding import PERCEPT_CODING, SECTOR_CODING, EventCoding
@@ -381,3 +382,50 @@ def test_a_sampler_coding_ahead_gives_the_events_of_one_coding_each_scan(
             held += bool(plain.gripper == "closed" and plain.mask)
     assert held >= 50 and scans - held >= 50  # both cases are met
     assert ahead_calls <= 10  # (the first scan of each block of 20 messages after a change of mask)
+
+
+def ref_object_strength(reads: list[dict[str, Any]], known: set[str]) -> float:
+    """The strongest object tag over all remembered reads, in one pass (the code before each
+    read's strength was taken once)."""
+    strongest = 0.0
+    for msg in reads:
+        tags, strength = msg.get("tags"), msg.get("strength")
+        if not isinstance(tags, list):
+            continue
+        for k, tag in enumerate(tags):
+            if tag in known:
+                continue
+            value = ref_number(strength[k], 1.0) if isinstance(strength, list) and k < len(strength) else 1.0
+            strongest = max(strongest, value)
+    return strongest
+
+
+reads = st.lists(
+    st.fixed_dictionaries(
+        {},
+        optional={
+            "tags": st.one_of(st.lists(st.sampled_from(["room", "fixed", "a", "b"]), max_size=4), st.none()),
+            "strength": st.one_of(
+                st.lists(st.one_of(st.floats(allow_nan=True), st.none(), st.booleans()), max_size=5), st.just("x")
+            ),
+        },
+    ),
+    max_size=8,
+)
+
+
+@settings(max_examples=300, deadline=None)
+@given(reads, st.integers(1, 4))
+def test_a_sampler_keeps_each_reads_strength_as_one_pass_over_the_reads(
+    messages: list[dict[str, Any]], memory: int
+) -> None:
+    tags = {"room_tags": ("room",), "fixed_tags": ("fixed",), "object_edges": (0.3, 0.6), "tag_memory": memory}
+    coding = replace(PERCEPT_CODING, **tags)
+    sampler = EventSampler(coding)
+    for i, msg in enumerate(messages):
+        sampler.take(LogMessage("/rfid", i, msg))
+        kept = messages[max(0, i + 1 - memory) : i + 1]
+        strongest = ref_object_strength(kept, {"room", "fixed"})
+        expected = 0 if strongest <= 0 else 1 + bisect_right(coding.object_edges, strongest)
+        assert sampler.event(i).sectors[-1] == expected
+        assert coding.tag_features(sampler.room, kept)[-1] == expected

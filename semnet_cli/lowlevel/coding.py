@@ -225,10 +225,12 @@ class EventCoding:
     def uses_tags(self) -> bool:
         return bool(self.room_tags) or bool(self.object_edges)
 
-    def tag_features(self, room: str | None, reads: Iterable[Mapping[str, Any]]) -> tuple[int, ...]:
+    def tag_features(
+        self, room: str | None, reads: Iterable[Mapping[str, Any]], strengths: Iterable[float] | None = None
+    ) -> tuple[int, ...]:
         """The RFID features (:func:`semnet_cli.lowlevel.percepts.tag_features`): the room
         and the strength bin of the strongest object tag read lately."""
-        return percepts.tag_features(room, reads, self.room_tags, self.fixed_tags, self.object_edges)
+        return percepts.tag_features(room, reads, self.room_tags, self.fixed_tags, self.object_edges, strengths)
 
     def action(self, cmd: Mapping[str, Any] | None) -> str:
         """The discrete action of a ``/cmd`` message: its ``action`` field, else derived."""

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import math
 from bisect import bisect_right
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Container, Iterable, Mapping, Sequence
 from functools import lru_cache
 from typing import Any
 
@@ -225,28 +225,40 @@ def tag_features(
     room_tags: Sequence[str],
     fixed_tags: Sequence[str],
     object_edges: Sequence[float],
+    strengths: Iterable[float] | None = None,
 ) -> tuple[int, ...]:
     """The RFID features: the room (1 + index in ``room_tags`` of the last room tag read,
     0 before any; only with ``room_tags``) and the strength bin of the strongest object tag
     (any tag neither a room nor a fixed tag) in the remembered reads (0: none; only with
-    ``object_edges``)."""
+    ``object_edges``). ``strengths``, when given, are the reads' :func:`read_strength`
+    already taken (a sampler takes each once, when the read comes)."""
     out: list[int] = []
     if room_tags:
         out.append(0 if room is None or room not in room_tags else 1 + room_tags.index(room))
     if object_edges:
+        if strengths is None:
+            known = set(room_tags) | set(fixed_tags)
+            strengths = [read_strength(msg, known) for msg in reads]
         strongest = 0.0
-        known = set(room_tags) | set(fixed_tags)
-        for msg in reads:
-            tags, strength = msg.get("tags"), msg.get("strength")
-            if not isinstance(tags, list):
-                continue
-            for k, tag in enumerate(tags):
-                if tag in known:
-                    continue
-                value = number(strength[k], 1.0) if isinstance(strength, list) and k < len(strength) else 1.0
-                strongest = max(strongest, value)
+        for value in strengths:  # (each is >= 0.0 and no NaN: the maximum of all the reads' tags)
+            strongest = max(strongest, value)
         out.append(0 if strongest <= 0 else 1 + bisect_right(object_edges, strongest))
     return tuple(out)
+
+
+def read_strength(msg: Mapping[str, Any], known: Container[str]) -> float:
+    """The strength of the strongest object tag (one not ``known``) of one /rfid read; 0.0
+    when there is none (a missing or bad strength counts 1.0, a NaN one nothing)."""
+    tags, strength = msg.get("tags"), msg.get("strength")
+    strongest = 0.0
+    if not isinstance(tags, list):
+        return strongest
+    for k, tag in enumerate(tags):
+        if tag in known:
+            continue
+        value = number(strength[k], 1.0) if isinstance(strength, list) and k < len(strength) else 1.0
+        strongest = max(strongest, value)
+    return strongest
 
 
 def mask_block(rs: np.ndarray, mask: Mapping[int, float]) -> None:

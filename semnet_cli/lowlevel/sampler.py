@@ -17,6 +17,7 @@ from semnet_cli.errors import SemnetError
 from semnet_cli.io.messages import LogMessage
 from semnet_cli.io.sampling import SampleGrid, period_ns
 from semnet_cli.io.topics import CMD_TOPIC, RFID_TOPIC, SCAN_TOPIC
+from semnet_cli.lowlevel import percepts
 from semnet_cli.lowlevel.coding import EventCoding
 from semnet_cli.lowlevel.events import GRIPPER_STATES, Event
 
@@ -43,6 +44,9 @@ class EventSampler:
     mask: dict[int, float] | None = None  #: the held object's beams (None: not taken since the gripper closed)
     #: the RFID features of ``room`` and ``reads`` (None: to be computed; they change only with an /rfid read)
     tags: tuple[int, ...] | None = field(default=None, repr=False)
+    #: :func:`~semnet_cli.lowlevel.percepts.read_strength` of each of ``reads`` (with ``coding.object_edges``)
+    strengths: list[float] = field(default_factory=list, repr=False)
+    _known: frozenset[str] | None = field(default=None, repr=False)
     #: laser features coded ahead for a block of scans (:meth:`precode`): id -> (scan, features)
     coded: dict[int, tuple[Mapping[str, Any], tuple[int, ...]]] = field(default_factory=dict, repr=False)
     #: the same with the beams of ``held_for`` (the mask in force when they were coded) left out
@@ -90,6 +94,11 @@ class EventSampler:
                             self.room = tag
                 self.reads.append(message.msg)
                 del self.reads[: -self.coding.tag_memory]
+                if self.coding.object_edges:
+                    if self._known is None:
+                        self._known = frozenset(self.coding.room_tags) | frozenset(self.coding.fixed_tags)
+                    self.strengths.append(percepts.read_strength(message.msg, self._known))
+                    del self.strengths[: -self.coding.tag_memory]
                 self.tags = None
         elif message.topic == SCAN_TOPIC:
             self.scan = message.msg
@@ -116,7 +125,8 @@ class EventSampler:
         ):
             cmd, gripper = self.before
         if self.tags is None and self.coding.uses_tags:
-            self.tags = self.coding.tag_features(self.room, self.reads)
+            strengths = self.strengths if len(self.strengths) == len(self.reads) else None
+            self.tags = self.coding.tag_features(self.room, self.reads, strengths)
         laser = _coded(self.coded, self.scan)
         held = _coded(self.coded_held, self.scan) if self.mask is not None and self.mask is self.held_for else None
         return self.coding.encode(self.scan, cmd, gripper, self.room, self.reads, self.mask, self.tags, laser, held)
@@ -125,6 +135,7 @@ class EventSampler:
         """Forget everything (a new run starts)."""
         self.scan = self.cmd = self.gripper = self.cmd_t_ns = self.room = self.mask = None
         self.reads = []
+        self.strengths = []
         self.before = (None, None)
         self.tags = None  # (``coded`` is kept: it holds scans by identity, not the stream's state)
 
