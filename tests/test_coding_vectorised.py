@@ -11,19 +11,28 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from semnet_cli.core.ontology import load_ontology
+from semnet_cli.core.statistics import LearnSettings
 from semnet_cli.io.mcap_log import read_messages
-from semnet_cli.io.topics import RAW_TOPICS
+from semnet_cli.io.messages import LogMessage
+from semnet_cli.io.topics import RAW_TOPICS, SCAN_TOPIC
 from semnet_cli.lowlevel import percepts
 from semnet_cli.lowlevel.coding import PERCEPT_CODING, SECTOR_CODING, EventCoding
 from semnet_cli.lowlevel.laser_sectors import laser_sectors
 from semnet_cli.lowlevel.sampler import EventSampler, events_from_messages
+from semnet_cli.pipelines.learn import learn_network
+from semnet_cli.pipelines.lowlevel_model import load_network_checked, network_low_level
+from semnet_cli.pipelines.perform import LowLevelPass, perform_log
+from semnet_cli.pipelines.record import record_session
 from semnet_cli.pipelines.simulate import simulate, world_coding
 from semnet_cli.sim.world_file import load_world
 
 WORLD = "demos/moving_object/world.yaml"
+ONTOLOGY = "ontologies/apartment.yaml"
 
 # ------------------------------------------------------------------ the per-beam reference
 
@@ -239,3 +248,184 @@ def test_simulated_logs_give_the_same_events(tmp_path: Path) -> None:
             assert new == _reference_events(messages, c)
             assert len({e.sectors for e in new}) > 3  # the log exercises the coding
     assert isinstance(EventSampler(coding).event(), tuple)
+
+
+# ------------------------------------------------------------------ blocks of scans coded at once
+
+geometry = st.tuples(
+    st.integers(1, 400),
+    st.floats(-3.2, 0.0),
+    st.sampled_from([0.0, 0.0087, 0.0175, 0.05]),
+    st.sampled_from([8.0, 5.0, 3.0]),
+)
+
+
+@st.composite
+def scan_blocks(draw: st.DrawFn) -> list[dict[str, Any]]:
+    """Runs of scans sharing a geometry (what block coding takes together), mixed with the
+    odd scans of :data:`scans` (coded alone) and with geometries changing between runs."""
+    out: list[dict[str, Any]] = []
+    for _ in range(draw(st.integers(1, 4))):
+        if draw(st.booleans()):
+            n, a0, inc, far = draw(geometry)
+            values = st.lists(st.one_of(regular, special, st.integers(-1, 9)), min_size=n, max_size=n)
+            for _ in range(draw(st.integers(1, 6))):
+                out.append({"ranges": draw(values), "angle_min": a0, "angle_increment": inc, "range_max": far})
+        else:
+            out.append(draw(scans))
+    return out
+
+
+@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(scan_blocks(), codings, st.booleans(), st.booleans(), st.booleans(), st.one_of(st.none(), masks))
+def test_scans_coded_in_blocks_equal_the_per_beam_code(
+    block: list[dict[str, Any]],
+    coding: EventCoding,
+    front: bool,
+    nearest: bool,
+    gap: bool,
+    mask: dict[int, float] | None,
+) -> None:
+    coding = replace(coding, front_edges=coding.front_edges if front else (), nearest=nearest, gap=gap)
+    if not coding.uses_laser_features:
+        return
+    expected = [ref_laser_features(coding, scan, bool(mask), mask) for scan in block]
+    assert coding.laser_features_many(block, mask) == expected
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.one_of(regular, special), min_size=30, max_size=200), st.floats(0.3, 1.0), st.integers(1, 6))
+def test_held_scans_coded_in_blocks_leave_out_the_same_beams(values: list[float], ignore: float, k: int) -> None:
+    """Masks taken as the sampler takes them (the beams answering the held object), then
+    scans where some of those beams moved and some did not."""
+    scan = {"ranges": values, "angle_min": -1.5, "angle_increment": 3.0 / len(values), "range_max": 8.0}
+    mask = percepts.held_mask(scan, ignore, 1.0)
+    moved = [{**scan, "ranges": [v + 0.03 * j if (i + j) % 3 else v for i, v in enumerate(values)]} for j in range(k)]
+    expected = [ref_laser_features(PERCEPT_CODING, m, True, mask) for m in moved]
+    assert PERCEPT_CODING.laser_features_many(moved, mask) == expected
+
+
+def test_a_block_without_beams_ahead_or_in_reach_codes_as_alone() -> None:
+    """No beam within the front or nearest widths (the whole scan behind the robot)."""
+    scan = {"ranges": [1.0, 2.0, 9.0, 0.5], "angle_min": 2.9, "angle_increment": 0.05, "range_max": 8.0}
+    coding = replace(PERCEPT_CODING, front_width=0.1, nearest_width=0.1)
+    assert coding.laser_features_many([scan, scan]) == [ref_laser_features(coding, scan, False, None)] * 2
+
+
+def test_perform_codes_each_block_of_scans_at_once_with_the_same_results(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """perform codes the scans of a block of samples together (LowLevelPass.precode): its
+    summary and its --out log are byte for byte those of coding every scan alone, and the
+    scans really are coded ahead (only the held object's scans are left to the per-scan path)."""
+    ontology = load_ontology(ONTOLOGY)
+    params = ontology.params()
+    raw = {name: tmp_path / f"{name}.mcap" for name in ("history", "demo", "test")}
+    simulate(WORLD, "explore", raw["history"], seed=1, duration=20.0)
+    simulate(WORLD, "moving-object", raw["demo"], seed=1, duration=25.0, situation="blue-box", tutor="sensing")
+    simulate(WORLD, "moving-object", raw["test"], seed=2, duration=25.0, situation="blue-box", tutor="sensing")
+    record_session(ontology, params, [str(raw["history"])], str(tmp_path / "h.mcap"), "history")
+    record_session(ontology, params, [str(raw["demo"])], str(tmp_path / "d.mcap"), "demonstration", "moving_object")
+    sessions = [str(tmp_path / "h.mcap")], [str(tmp_path / "d.mcap")]
+    learn_network(ONTOLOGY, *sessions, tmp_path / "n.yaml", LearnSettings())
+    network = load_network_checked(tmp_path / "n.yaml")
+    assert network_low_level(network) is not None
+    alone = EventCoding.laser_features
+    calls = [0]
+
+    def counted(self: EventCoding, *args: Any, **kwargs: Any) -> tuple[int, ...]:
+        calls[0] += 1
+        return alone(self, *args, **kwargs)
+
+    monkeypatch.setattr(EventCoding, "laser_features", counted)
+    ahead = perform_log(network, [str(raw["test"])], str(tmp_path / "ahead.mcap"))
+    ahead_calls, calls[0] = calls[0], 0
+    monkeypatch.setattr(LowLevelPass, "precode", lambda self, block: None)
+    each = perform_log(network, [str(raw["test"])], str(tmp_path / "each.mcap"))
+    assert ahead.to_json() == each.to_json()
+    assert (tmp_path / "ahead.mcap").read_bytes() == (tmp_path / "each.mcap").read_bytes()
+    # every tick codes its scan alone without precode; with it, only the ticks holding the box
+    # (about half of this run: its beams are masked) do
+    assert calls[0] >= 200 and calls[0] - ahead_calls >= 100
+
+
+def test_a_sampler_coding_ahead_gives_the_events_of_one_coding_each_scan(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """EventSampler.precode on the scans of the next few messages, through a run that holds
+    an object: every event is the plain sampler's, and the held scans are coded ahead too."""
+    coding = world_coding(load_world(WORLD))
+    path = tmp_path / "run.mcap"
+    simulate(WORLD, "moving-object", path, seed=2, duration=25.0, situation="blue-box", tutor="sensing")
+    messages = list(read_messages(path, RAW_TOPICS))
+    ahead, plain = EventSampler(coding), EventSampler(coding)
+    alone = EventCoding.laser_features
+    calls = [0]
+
+    def counted(self: EventCoding, *args: Any, **kwargs: Any) -> tuple[int, ...]:
+        calls[0] += 1
+        return alone(self, *args, **kwargs)
+
+    monkeypatch.setattr(EventCoding, "laser_features", counted)
+    held = scans = ahead_calls = 0
+    for i, message in enumerate(messages):
+        if i % 20 == 0:
+            ahead.precode([m.msg for m in messages[i : i + 20] if m.topic == SCAN_TOPIC])
+        ahead.take(message)
+        plain.take(message)
+        if message.topic == SCAN_TOPIC:
+            before = calls[0]
+            got = ahead.event(message.t_ns + 1)
+            ahead_calls += calls[0] - before
+            assert got == plain.event(message.t_ns + 1)
+            scans += 1
+            held += bool(plain.gripper == "closed" and plain.mask)
+    assert held >= 50 and scans - held >= 50  # both cases are met
+    assert ahead_calls <= 10  # (the first scan of each block of 20 messages after a change of mask)
+
+
+def ref_object_strength(reads: list[dict[str, Any]], known: set[str]) -> float:
+    """The strongest object tag over all remembered reads, in one pass (the code before each
+    read's strength was taken once)."""
+    strongest = 0.0
+    for msg in reads:
+        tags, strength = msg.get("tags"), msg.get("strength")
+        if not isinstance(tags, list):
+            continue
+        for k, tag in enumerate(tags):
+            if tag in known:
+                continue
+            value = ref_number(strength[k], 1.0) if isinstance(strength, list) and k < len(strength) else 1.0
+            strongest = max(strongest, value)
+    return strongest
+
+
+reads = st.lists(
+    st.fixed_dictionaries(
+        {},
+        optional={
+            "tags": st.one_of(st.lists(st.sampled_from(["room", "fixed", "a", "b"]), max_size=4), st.none()),
+            "strength": st.one_of(
+                st.lists(st.one_of(st.floats(allow_nan=True), st.none(), st.booleans()), max_size=5), st.just("x")
+            ),
+        },
+    ),
+    max_size=8,
+)
+
+
+@settings(max_examples=300, deadline=None)
+@given(reads, st.integers(1, 4))
+def test_a_sampler_keeps_each_reads_strength_as_one_pass_over_the_reads(
+    messages: list[dict[str, Any]], memory: int
+) -> None:
+    tags = {"room_tags": ("room",), "fixed_tags": ("fixed",), "object_edges": (0.3, 0.6), "tag_memory": memory}
+    coding = replace(PERCEPT_CODING, **tags)
+    sampler = EventSampler(coding)
+    for i, msg in enumerate(messages):
+        sampler.take(LogMessage("/rfid", i, msg))
+        kept = messages[max(0, i + 1 - memory) : i + 1]
+        strongest = ref_object_strength(kept, {"room", "fixed"})
+        expected = 0 if strongest <= 0 else 1 + bisect_right(coding.object_edges, strongest)
+        assert sampler.event(i).sectors[-1] == expected
+        assert coding.tag_features(sampler.room, kept)[-1] == expected

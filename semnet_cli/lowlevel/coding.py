@@ -32,14 +32,16 @@ Which command belongs to a sample (``command_timing``):
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from typing import Any
+
+import numpy as np
 
 from semnet_cli.errors import SemnetError
 from semnet_cli.lowlevel import percepts
 from semnet_cli.lowlevel.events import GRIPPER_STATES, NO_SCAN, STOP, UNKNOWN_GRIPPER, Event, derive_action
-from semnet_cli.lowlevel.fields import number
+from semnet_cli.lowlevel.fields import NUMBER_TYPES, number, ranges_and_max
 from semnet_cli.lowlevel.laser_sectors import laser_sectors
 
 CODING_FORMAT_VERSION = 1
@@ -172,14 +174,63 @@ class EventCoding:
             )
         return tuple(out)
 
+    def laser_features_many(
+        self, scans: Sequence[Mapping[str, Any]], mask: Mapping[int, float] | None = None
+    ) -> list[tuple[int, ...]]:
+        """:meth:`laser_features` of each scan (holding the object of ``mask``, when given),
+        for a block of scans at once: consecutive scans of one geometry (beam count, first
+        bearing, increment, finite ``range_max``) whose ranges are all plain numbers are
+        coded together by :func:`~semnet_cli.lowlevel.percepts.block_features`; any other
+        scan alone."""
+        out: list[tuple[int, ...]] = []
+        group: list[np.ndarray] = []
+        key: tuple[int, float, float, float] | None = None
+        for scan in scans:
+            this = _block_key(scan)
+            if this is None or this != key:
+                out += self._code_block(group, key, mask)
+                group, key = [], this
+            if this is None:
+                out.append(self.laser_features(scan, bool(mask), mask))
+            else:
+                group.append(scan["ranges"])
+        out += self._code_block(group, key, mask)
+        return out
+
+    def _code_block(
+        self, group: list[Any], key: tuple[int, float, float, float] | None, mask: Mapping[int, float] | None
+    ) -> list[tuple[int, ...]]:
+        if not group or key is None:
+            return []
+        n, a0, inc, far = key
+        try:
+            rs = np.array(group, dtype=np.float64)
+        except OverflowError:  # an integer too large for numpy's conversion: scan by scan
+            scans = [{"ranges": r, "range_max": far, "angle_min": a0, "angle_increment": inc} for r in group]
+            return [self.laser_features(scan, bool(mask), mask) for scan in scans]
+        rs[~((rs > 0) & (rs < far))] = far  # as clamped_ranges does
+        if mask:
+            percepts.mask_block(rs, mask)
+        return percepts.block_features(
+            rs,
+            percepts.bearings(a0, inc, n),
+            far,
+            (self.front_edges, self.front_width) if self.front_edges else None,
+            (self.bearing_edges, self.nearest_width, self.nearest_edges) if self.nearest else None,
+            (self.bearing_edges, self.gap_min, self.gap_window, self.gap_fraction) if self.gap else None,
+            clean=not mask,
+        )
+
     @property
     def uses_tags(self) -> bool:
         return bool(self.room_tags) or bool(self.object_edges)
 
-    def tag_features(self, room: str | None, reads: Iterable[Mapping[str, Any]]) -> tuple[int, ...]:
+    def tag_features(
+        self, room: str | None, reads: Iterable[Mapping[str, Any]], strengths: Iterable[float] | None = None
+    ) -> tuple[int, ...]:
         """The RFID features (:func:`semnet_cli.lowlevel.percepts.tag_features`): the room
         and the strength bin of the strongest object tag read lately."""
-        return percepts.tag_features(room, reads, self.room_tags, self.fixed_tags, self.object_edges)
+        return percepts.tag_features(room, reads, self.room_tags, self.fixed_tags, self.object_edges, strengths)
 
     def action(self, cmd: Mapping[str, Any] | None) -> str:
         """The discrete action of a ``/cmd`` message: its ``action`` field, else derived."""
@@ -201,13 +252,18 @@ class EventCoding:
         reads: Iterable[Mapping[str, Any]] = (),
         mask: Mapping[int, float] | None = None,
         tags: tuple[int, ...] | None = None,
+        laser: tuple[int, ...] | None = None,
+        laser_held: tuple[int, ...] | None = None,
     ) -> Event:
         """The event of one sample.
 
         ``gripper`` is the gripper state known at the sample (the latest one commanded, which
         a single ``/cmd`` may not repeat); when None, the given ``cmd``'s field is used.
         ``tags``, when given, are :meth:`tag_features` of ``room`` and ``reads`` already
-        computed (a sampler keeps them from one /rfid read to the next).
+        computed (a sampler keeps them from one /rfid read to the next); ``laser`` and
+        ``laser_held``, when given, are :meth:`laser_features` of ``scan`` coded ahead
+        (:meth:`laser_features_many`) with no beam masked and with ``mask``'s beams left
+        out, each used when it is the case at hand.
         """
         if self.include_gripper:
             if gripper is None and cmd is not None:
@@ -218,7 +274,8 @@ class EventCoding:
         sectors = self.sectors(scan)
         if self.uses_laser_features:
             holding = (gripper if gripper is not None else (cmd or {}).get("gripper")) == "closed"
-            sectors += self.laser_features(scan, holding, mask)
+            ahead = laser_held if holding and mask else laser
+            sectors += ahead if ahead is not None else self.laser_features(scan, holding, mask)
         if self.uses_tags:
             sectors += self.tag_features(room, reads) if tags is None else tags
         return Event(sectors, grip, self.action(cmd))
@@ -318,3 +375,16 @@ PERCEPT_CODING = EventCoding(
     object_edges=(0.6,),
     tag_memory=10,
 )
+
+
+def _block_key(scan: Mapping[str, Any]) -> tuple[int, float, float, float] | None:
+    """The geometry a scan is coded with in a block (beam count, first bearing, increment,
+    range_max), or None when it must be coded alone: no beams, a range that is not a plain
+    number, an infinite ``range_max``, or bearings that are not all finite."""
+    ranges, far = ranges_and_max(scan)
+    if not ranges or far == math.inf or not set(map(type, ranges)) <= NUMBER_TYPES:
+        return None
+    a0, inc = number(scan.get("angle_min"), 0.0), number(scan.get("angle_increment"), 0.0)
+    if not (math.isfinite(a0) and math.isfinite(inc) and math.isfinite(a0 + (len(ranges) - 1) * inc)):
+        return None
+    return len(ranges), a0, inc, far

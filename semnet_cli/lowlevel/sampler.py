@@ -9,7 +9,7 @@ so samples exactly as training did (docs/psl.md, docs/closed_loop.md).
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -17,6 +17,7 @@ from semnet_cli.errors import SemnetError
 from semnet_cli.io.messages import LogMessage
 from semnet_cli.io.sampling import SampleGrid, period_ns
 from semnet_cli.io.topics import CMD_TOPIC, RFID_TOPIC, SCAN_TOPIC
+from semnet_cli.lowlevel import percepts
 from semnet_cli.lowlevel.coding import EventCoding
 from semnet_cli.lowlevel.events import GRIPPER_STATES, Event
 
@@ -43,6 +44,43 @@ class EventSampler:
     mask: dict[int, float] | None = None  #: the held object's beams (None: not taken since the gripper closed)
     #: the RFID features of ``room`` and ``reads`` (None: to be computed; they change only with an /rfid read)
     tags: tuple[int, ...] | None = field(default=None, repr=False)
+    #: :func:`~semnet_cli.lowlevel.percepts.read_strength` of each of ``reads`` (with ``coding.object_edges``)
+    strengths: list[float] = field(default_factory=list, repr=False)
+    _known: frozenset[str] | None = field(default=None, repr=False)
+    #: laser features coded ahead for a block of scans (:meth:`precode`): id -> (scan, features)
+    coded: dict[int, tuple[Mapping[str, Any], tuple[int, ...]]] = field(default_factory=dict, repr=False)
+    #: the same with the beams of ``held_for`` (the mask in force when they were coded) left out
+    coded_held: dict[int, tuple[Mapping[str, Any], tuple[int, ...]]] = field(default_factory=dict, repr=False)
+    held_for: dict[int, float] | None = field(default=None, repr=False)
+
+    def precode(self, scans: Sequence[Mapping[str, Any]]) -> None:
+        """Code the laser features of scans about to be fed, together
+        (:meth:`EventCoding.laser_features_many`): with no beam masked, and, while the
+        gripper holds an object, with its beams left out too; each is used when its scan is
+        the latest at a sample and its case is the one at hand. A caller that reads ahead
+        (``perform``) saves numpy's per-call overhead. The features of the latest scan are
+        kept (it may be sampled once more)."""
+        if not self.coding.uses_laser_features:
+            return
+        self.coded = self._ahead(self.coded, scans, None)
+        if self.gripper == "closed" and self.mask:
+            self.coded_held = self._ahead(self.coded_held if self.held_for is self.mask else {}, scans, self.mask)
+            self.held_for = self.mask
+        else:
+            self.coded_held, self.held_for = {}, None
+
+    def _ahead(
+        self,
+        coded: dict[int, tuple[Mapping[str, Any], tuple[int, ...]]],
+        scans: Sequence[Mapping[str, Any]],
+        mask: dict[int, float] | None,
+    ) -> dict[int, tuple[Mapping[str, Any], tuple[int, ...]]]:
+        features = self.coding.laser_features_many(scans, mask)
+        out = {id(scan): (scan, f) for scan, f in zip(scans, features)}
+        latest = coded.get(id(self.scan))
+        if latest is not None and latest[0] is self.scan:
+            out.setdefault(id(self.scan), latest)
+        return out
 
     def take(self, message: LogMessage) -> None:
         """Remember a message if it is a ``/scan``, a ``/cmd`` or (for the tag features) an
@@ -56,6 +94,11 @@ class EventSampler:
                             self.room = tag
                 self.reads.append(message.msg)
                 del self.reads[: -self.coding.tag_memory]
+                if self.coding.object_edges:
+                    if self._known is None:
+                        self._known = frozenset(self.coding.room_tags) | frozenset(self.coding.fixed_tags)
+                    self.strengths.append(percepts.read_strength(message.msg, self._known))
+                    del self.strengths[: -self.coding.tag_memory]
                 self.tags = None
         elif message.topic == SCAN_TOPIC:
             self.scan = message.msg
@@ -82,15 +125,27 @@ class EventSampler:
         ):
             cmd, gripper = self.before
         if self.tags is None and self.coding.uses_tags:
-            self.tags = self.coding.tag_features(self.room, self.reads)
-        return self.coding.encode(self.scan, cmd, gripper, self.room, self.reads, self.mask, self.tags)
+            strengths = self.strengths if len(self.strengths) == len(self.reads) else None
+            self.tags = self.coding.tag_features(self.room, self.reads, strengths)
+        laser = _coded(self.coded, self.scan)
+        held = _coded(self.coded_held, self.scan) if self.mask is not None and self.mask is self.held_for else None
+        return self.coding.encode(self.scan, cmd, gripper, self.room, self.reads, self.mask, self.tags, laser, held)
 
     def reset(self) -> None:
         """Forget everything (a new run starts)."""
         self.scan = self.cmd = self.gripper = self.cmd_t_ns = self.room = self.mask = None
         self.reads = []
+        self.strengths = []
         self.before = (None, None)
-        self.tags = None
+        self.tags = None  # (``coded`` is kept: it holds scans by identity, not the stream's state)
+
+
+def _coded(
+    coded: dict[int, tuple[Mapping[str, Any], tuple[int, ...]]], scan: Mapping[str, Any] | None
+) -> tuple[int, ...] | None:
+    """The features coded ahead for this very scan, if any."""
+    found = coded.get(id(scan)) if coded else None
+    return found[1] if found is not None and found[0] is scan else None
 
 
 def events_from_messages(messages: Iterable[LogMessage], rate_hz: float, coding: EventCoding) -> list[Event]:
