@@ -161,6 +161,8 @@ def combine_parts(parts: list[SparseActivation], min_activation: float, combine:
     if len(parts) == 1:  # one source: its values are its spread (each is >= min_activation)
         return parts[0]
     if sum(len(p.index) for p in parts) <= SMALL:
+        if min_activation > 0 and max(int(p.index[-1]) for p in parts) < SMALL_NETWORK:
+            return _combine_dense(parts, min_activation, combine)
         return _combine_small(parts, min_activation, combine)
     nodes = np.concatenate([p.index for p in parts])
     vals = np.concatenate([p.values for p in parts])
@@ -182,20 +184,41 @@ SMALL = 96
 SMALL_NETWORK = 256
 
 
+def _combine_dense(parts: list[SparseActivation], min_activation: float, combine: str) -> SparseActivation:
+    """:func:`combine_parts` for few values on low node numbers (a small network): a dense
+    array as long as the highest node, with no sort. ``np.bincount`` and ``np.maximum.at``
+    add (or take the maximum) in input order from 0.0, as the general path does; a node no
+    part reaches stays 0.0, below ``min_activation`` (> 0), so it is left out as there."""
+    nodes = np.concatenate([p.index for p in parts])
+    vals = np.concatenate([p.values for p in parts])
+    if combine == "max":
+        total: np.ndarray = np.zeros(int(nodes.max()) + 1, dtype=np.float64)
+        np.maximum.at(total, nodes, vals)
+    else:
+        total = np.bincount(nodes, weights=vals)
+    index = np.flatnonzero(total >= min_activation)
+    return SparseActivation(index.astype(np.int64, copy=False), total[index])
+
+
 def _combine_small(parts: list[SparseActivation], min_activation: float, combine: str) -> SparseActivation:
     """:func:`combine_parts` for few values: per node, in source order, the running sum
     from 0.0 (what ``np.bincount`` adds) or the running maximum from 0.0."""
     total: dict[int, float] = {}
     get = total.get
-    for part in parts:
-        if combine == "max":
+    if combine == "max":
+        for part in parts:
             for node, value in zip(part.index.tolist(), part.values.tolist()):
                 total[node] = max(get(node, 0.0), value)
-        else:
+    else:
+        for part in parts:
             for node, value in zip(part.index.tolist(), part.values.tolist()):
                 total[node] = get(node, 0.0) + value
     nodes = sorted(n for n, v in total.items() if v >= min_activation)
-    return SparseActivation(np.array(nodes, dtype=np.int64), np.array([total[n] for n in nodes], dtype=np.float64))
+    count = len(nodes)
+    return SparseActivation(
+        np.fromiter(nodes, dtype=np.int64, count=count),
+        np.fromiter(map(total.__getitem__, nodes), dtype=np.float64, count=count),
+    )
 
 
 def spread(
@@ -401,20 +424,19 @@ class ActivationEngine:
         maxima, in the same order: the same values)."""
         assert self._small is not None
         decay, floor = self.decay, self.params.min_activation
-        state: dict[int, float] = {}
-        for node, value in self._small.items():
-            decayed = value * decay
-            if decayed >= floor:
-                state[node] = decayed
+        state = {node: decayed for node, value in self._small.items() if (decayed := value * decay) >= floor}
         spread_now = self._last_spread_dict
+        get = state.get
         for node, value in spread_now.items():
-            old = state.get(node)
+            old = get(node)
             if old is None or old < value:
                 state[node] = value
         self._small = state
         nodes = sorted(state)
+        count = len(nodes)
         current = SparseActivation(
-            np.array(nodes, dtype=np.int64), np.array([state[n] for n in nodes], dtype=np.float64)
+            np.fromiter(nodes, dtype=np.int64, count=count),
+            np.fromiter(map(state.__getitem__, nodes), dtype=np.float64, count=count),
         )
         self._set_state(current.index, current.values)
         if state == spread_now:

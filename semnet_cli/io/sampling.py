@@ -132,24 +132,30 @@ def iter_samples(messages: Iterable[LogMessage], period: int, max_gap_ns: int = 
     window: list[LogMessage] = []
     last_ns = 0
     segment, gap_ns = 0, 0
+    next_ns: int | None = None  # grid.next_ns, kept here: only a sample or a new segment moves it
     for message in messages:
-        check_time(message)
-        if not grid.started:
-            grid.start(message.t_ns)
-        elif message.t_ns - last_ns > max_gap_ns:
+        t_ns = message.t_ns
+        if t_ns > MAX_TIME_NS:
+            check_time(message)
+        if next_ns is None:
+            grid.start(t_ns)
+            next_ns = grid.next_ns
+        elif t_ns - last_ns > max_gap_ns:
             closing = grid.final(last_ns)
             if closing is not None:
                 yield _sample(grid.count - 1, closing, window, latest, segment, gap_ns)
             window, latest = [], {}
-            segment, gap_ns = segment + 1, message.t_ns - last_ns
-            grid.start(message.t_ns)
-        if grid.next_ns < message.t_ns:  # (most messages make no sample due: no generator for them)
-            for t_ns in grid.due(message.t_ns):
-                yield _sample(grid.count - 1, t_ns, window, latest, segment, gap_ns)
+            segment, gap_ns = segment + 1, t_ns - last_ns
+            grid.start(t_ns)
+            next_ns = grid.next_ns
+        if next_ns < t_ns:  # (most messages make no sample due: no generator for them)
+            for due_ns in grid.due(t_ns):
+                yield _sample(grid.count - 1, due_ns, window, latest, segment, gap_ns)
                 window, gap_ns = [], 0
+            next_ns = grid.next_ns
         window.append(message)
         latest[message.topic] = message
-        last_ns = message.t_ns
+        last_ns = t_ns
         if stop_requested():
             break
     closing = grid.final(last_ns)
