@@ -214,11 +214,7 @@ def _combine_small(parts: list[SparseActivation], min_activation: float, combine
             for node, value in zip(part.index.tolist(), part.values.tolist()):
                 total[node] = get(node, 0.0) + value
     nodes = sorted(n for n, v in total.items() if v >= min_activation)
-    count = len(nodes)
-    return SparseActivation(
-        np.fromiter(nodes, dtype=np.int64, count=count),
-        np.fromiter(map(total.__getitem__, nodes), dtype=np.float64, count=count),
-    )
+    return SparseActivation(np.array(nodes, dtype=np.int64), np.array([total[n] for n in nodes], dtype=np.float64))
 
 
 def spread(
@@ -433,10 +429,8 @@ class ActivationEngine:
                 state[node] = value
         self._small = state
         nodes = sorted(state)
-        count = len(nodes)
         current = SparseActivation(
-            np.fromiter(nodes, dtype=np.int64, count=count),
-            np.fromiter(map(state.__getitem__, nodes), dtype=np.float64, count=count),
+            np.array(nodes, dtype=np.int64), np.array([state[n] for n in nodes], dtype=np.float64)
         )
         self._set_state(current.index, current.values)
         if state == spread_now:

@@ -132,16 +132,21 @@ class LowLevelPass:
         """Read one activation sample's messages, taking every tick they make due; returns
         the context selected at the sample (the decision of a tick at the same time, else
         the candidate whose library predicted best so far)."""
-        grid = self.grid
+        grid, take = self.grid, self.driver.take
+        next_ns = grid.next_ns if grid.started else None  # kept here: only a tick or the start moves it
         for message in sample.window:
-            if not grid.started:
-                grid.start(message.t_ns)
-            if grid.next_ns < message.t_ns:  # (most messages make no tick due: no generator for them)
-                for t in grid.due(message.t_ns, inclusive=False):
+            t_ns = message.t_ns
+            if next_ns is None:
+                grid.start(t_ns)
+                next_ns = grid.next_ns
+            if next_ns < t_ns:  # (most messages make no tick due: no generator for them)
+                for t in grid.due(t_ns, inclusive=False):
                     self._tick(t)
-            self.driver.take(message)
-            self.commands_seen = self.commands_seen or message.topic == CMD_TOPIC
-            self.last_message_ns = message.t_ns
+                next_ns = grid.next_ns
+            take(message)
+            if not self.commands_seen and message.topic == CMD_TOPIC:
+                self.commands_seen = True
+            self.last_message_ns = t_ns
         if self.last_message_ns is None:
             return None
         before_sample = self.last_message_ns < sample.t_ns
