@@ -47,7 +47,7 @@ from generate import large_ontology_yaml, robot_raw_log
 from measure import cli_run, run_cli
 
 from semnet_cli.core.activation import ActivationEngine, spread
-from semnet_cli.core.ontology import PassingGraph, load_ontology
+from semnet_cli.core.ontology import InhibitoryLinks, PassingGraph, load_ontology
 from semnet_cli.core.parameters import ActivationParams
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -299,6 +299,8 @@ class _GraphOntology:
 
     def __init__(self, graph: PassingGraph, size: int) -> None:
         self.graph, self.size, self.node_energy, self.index = graph, size, {}, {}
+        empty = np.zeros(0, dtype=np.int64)
+        self.inhibitory = InhibitoryLinks(empty, empty, np.zeros(0, dtype=np.float64))  # none
 
 
 # ----------------------------------------------------------------------------- 3. index and loading
