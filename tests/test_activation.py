@@ -10,6 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from semnet_cli.core import activation as act
 from semnet_cli.core.activation import ActivationEngine, spread
 from semnet_cli.core.ontology import load_ontology, ontology_from_dict
 from semnet_cli.core.parameters import ActivationParams
@@ -238,3 +239,29 @@ def test_engine_is_max_of_spread_and_decayed_previous(case, schedule):
         expected[expected < min_act] = 0.0
         assert now == pytest.approx(expected, rel=1e-12, abs=1e-15)
         previous = now
+
+
+@settings(max_examples=200, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), combine=st.sampled_from(["sum", "max"]))
+def test_dense_combine_matches_the_dict_and_the_general_path_to_the_bit(seed: int, combine: str) -> None:
+    """The small network's dense combine gives the same nodes and the same bits as the
+    dict combine and as the general (np.unique) path, for random parts under node 256."""
+    rng = np.random.default_rng(seed)
+    parts = []
+    for _ in range(int(rng.integers(2, 6))):
+        index = np.sort(rng.choice(act.SMALL_NETWORK, size=int(rng.integers(1, 20)), replace=False)).astype(np.int64)
+        parts.append(act.SparseActivation(index, rng.uniform(0.001, 1.0, len(index))))
+    floor = float(rng.uniform(0.001, 1.5))
+    dense = act._combine_dense(parts, floor, combine)
+    small = act._combine_small(parts, floor, combine)
+    index, inverse = np.unique(np.concatenate([p.index for p in parts]), return_inverse=True)
+    values = np.zeros(len(index))
+    if combine == "max":
+        np.maximum.at(values, inverse, np.concatenate([p.values for p in parts]))
+    else:
+        values = np.bincount(inverse, weights=np.concatenate([p.values for p in parts]), minlength=len(index))
+    keep = values >= floor
+    for other_index, other_values in ((small.index, small.values), (index[keep], values[keep])):
+        assert dense.index.dtype == np.int64
+        assert dense.index.tolist() == other_index.tolist()
+        assert dense.values.tobytes() == other_values.tobytes()
