@@ -381,7 +381,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true", help="10^5-message logs and 10^5-node graphs only")
     parser.add_argument("--repeat", type=int, default=3, help="runs per figure (the median is printed)")
-    parser.add_argument("--no-psl", action="store_true", help="only sections 1-4 (skip PSL, closed loop, bags, cluster, WordNet and the learning sweep)")
+    parser.add_argument(
+        "--no-psl",
+        action="store_true",
+        help="only sections 1-4 (skip PSL, closed loop, bags, cluster, WordNet and the learning sweep)",
+    )
     args = parser.parse_args()
     million = not args.quick
     with tempfile.TemporaryDirectory(prefix="semnet-bench-") as tmpdir:
