@@ -362,40 +362,34 @@ def _table1(context: Context, labels: dict[str, str]) -> Table:
         cells += [f"{r.sigma_l:.3f}", str(r.N_l), t, f"{r.df:.0f}", f"{r.t_crit:.3f}"]
         if effective:
             cells += [f"{r.n_eff_h or 0:.1f}", f"{r.n_eff_l or 0:.1f}", f"{r.effect or 0:.2f}"]
-        why = why_kept(r, context.settings)
-        if r.node in inhibitors:
-            why = f"{why.rsplit(': ', 1)[0]}: an inhibitor (in the history, never in a demonstration)"
-        table.add_row(*cells, weight, why, style="bold" if r.kept or r.node in inhibitors else None)
+        inhibitor = r.node in inhibitors
+        why = why_kept(r, context.settings, inhibitor)
+        table.add_row(*cells, weight, why, style="bold" if r.kept or inhibitor else None)
     return table
 
 
-def why_kept(row: NodeTest, settings: LearnSettings) -> str:
+def why_kept(row: NodeTest, settings: LearnSettings, inhibitor: bool = False) -> str:
     """Why a node is in the context or not, in a few words (the statistic, its threshold,
-    the effect size and its floor)."""
+    the effect size and its floor; ``inhibitor``: the node is one of the context's)."""
+    from semnet_cli.core.effective import floors_met
+
     if not row.tested:
         return "never active"
     beyond = abs(row.t) > row.t_crit
     test = f"|t| {abs(row.t):.2f} {'>' if beyond else '<='} {row.t_crit:.2f}"
     unproven = "not significant (Holm stopped at a node before it)" if beyond else "not significant"
+    inhibits = "an inhibitor (in the history, never in a demonstration)"
     if settings.test != "effective":
-        return f"{test}: {'kept' if row.kept else unproven}"
-    effect = row.effect or 0.0
-    diff = row.mu_l - row.mu_h
+        return f"{test}: {inhibits if inhibitor else 'kept' if row.kept else unproven}"
     fall = (row.direction or 0) < 0  # a fall's size passes its floor below minus the floor
     passed, failed = ("<=", ">") if fall else (">=", "<")
-    effect_floor, diff_floor = (
-        (-settings.min_effect, -settings.min_difference)
-        if fall
-        else (
-            settings.min_effect,
-            settings.min_difference,
-        )
-    )
-    effect_ok = effect <= effect_floor if fall else effect >= effect_floor
-    diff_ok = diff <= diff_floor if fall else diff >= diff_floor
-    sizes = f"d {effect:.2f} {passed if effect_ok else failed} {effect_floor:g}"
-    sizes += f", Δμ {diff:+.3f} {passed if diff_ok else failed} {diff_floor:g}"
-    if row.kept:
+    sign = -1.0 if fall else 1.0
+    effect_ok, diff_ok = floors_met(row, settings)
+    sizes = f"d {row.effect or 0.0:.2f} {passed if effect_ok else failed} {sign * settings.min_effect:g}"
+    sizes += f", Δμ {row.mu_l - row.mu_h:+.3f} {passed if diff_ok else failed} {sign * settings.min_difference:g}"
+    if inhibitor:
+        verdict = inhibits
+    elif row.kept:
         verdict = "kept"
     elif not beyond or not row.direction:
         verdict = unproven

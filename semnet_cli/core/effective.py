@@ -59,6 +59,15 @@ def _signed_infinity(diff: np.ndarray) -> np.ndarray:
     return np.where(diff > 0, np.inf, np.where(diff < 0, -np.inf, 0.0))
 
 
+def floors_met(row: NodeTest, settings: LearnSettings) -> tuple[bool, bool]:
+    """Whether a node's change passes the effect floors (d against ``min_effect``, the mean
+    change against ``min_difference``), each compared by its size in the direction of the
+    change: a rise at least the floors, a fall (``direction`` -1) at most minus them."""
+    sign = -1.0 if (row.direction or 0) < 0 else 1.0
+    effect, diff = row.effect or 0.0, row.mu_l - row.mu_h
+    return sign * effect >= settings.min_effect, sign * diff >= settings.min_difference
+
+
 def compare_effective(node_ids: list[str], h: PhaseSummary, d: PhaseSummary, settings: LearnSettings) -> list[NodeTest]:
     """The rows of every node under ``--test effective`` (module docstring)."""
 

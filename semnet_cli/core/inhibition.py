@@ -30,6 +30,7 @@ from dataclasses import replace
 import numpy as np
 
 from semnet_cli.core.context import Context
+from semnet_cli.core.effective import floors_met
 from semnet_cli.core.statistics import LearnSettings, NodeTest, PhaseSummary
 
 #: The values ``ContextLearner(inhibitors=...)`` and ``learn --inhibitors`` take.
@@ -78,8 +79,7 @@ def changed(row: NodeTest, settings: LearnSettings) -> bool:
         return True
     if row.direction != -1 or row.effect is None:
         return False
-    fall = row.mu_h - row.mu_l
-    return -row.effect >= settings.min_effect and fall >= settings.min_difference
+    return all(floors_met(row, settings))
 
 
 def learn_inhibitors(context: Context, node_ids: Sequence[str], history: PhaseSummary, demo: PhaseSummary) -> Context:
