@@ -131,24 +131,17 @@ class _Types(InputTypes):
             return None, f"message encoding {encoding or 'none'!r}"
         if msgtype not in self.store.fielddefs:
             return None, self.unknown.get(msgtype, f"no definition of {msgtype or 'its type'} in the bag")
-        store = self.store
-        if encoding == "cdr":
+        deserialize, wire = (
+            (self.store.deserialize_cdr, "CDR") if encoding == "cdr" else (self.store.deserialize_ros1, "ROS 1")
+        )
 
-            def decode_cdr(data: bytes) -> Any:
-                try:
-                    return store.deserialize_cdr(data, msgtype)
-                except (SerdeError, KeyError, IndexError) as exc:
-                    raise ValueError(f"not a valid CDR {msgtype} ({exc})") from None
-
-            return decode_cdr, ""
-
-        def decode_ros1(data: bytes) -> Any:
+        def decode(data: bytes) -> Any:
             try:
-                return store.deserialize_ros1(data, msgtype)
+                return deserialize(data, msgtype)
             except (SerdeError, KeyError, IndexError) as exc:
-                raise ValueError(f"not a valid ROS 1 {msgtype} ({exc})") from None
+                raise ValueError(f"not a valid {wire} {msgtype} ({exc})") from None
 
-        return decode_ros1, ""
+        return decode, ""
 
     def field_type(self, msgtype: str, path: tuple[str, ...]) -> tuple[str | None, str]:
         current = msgtype
