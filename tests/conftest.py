@@ -125,3 +125,14 @@ def steady_workflow(tmp_path_factory: pytest.TempPathFactory) -> SteadyWorkflow:
         d / "demo.mcap",
         d / "network.yaml",
     )
+
+
+def assert_one_line_error(proc: subprocess.CompletedProcess[str], *fragments: str) -> None:
+    """A usage or input error as every command must give one: exit 2, one line on stderr
+    that starts ``semnet: error:`` and holds each fragment."""
+    assert proc.returncode == 2, (proc.returncode, proc.stdout, proc.stderr)
+    lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith("semnet: error: "), proc.stderr
+    assert "Traceback" not in proc.stderr
+    for fragment in fragments:
+        assert fragment in lines[0], (fragment, lines[0])

@@ -3,21 +3,12 @@
 from __future__ import annotations
 
 import pytest
+from conftest import assert_one_line_error
 from rawlogs import BLUE_BOX, ROOM_AND_SOFA, write_raw_log
 
 from semnet_cli.io.mcap_log import LogWriter
 
 ONT = "ontologies/apartment.yaml"
-
-
-def assert_one_line_error(proc, *fragments):
-    assert proc.returncode == 2, (proc.returncode, proc.stdout, proc.stderr)
-    lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
-    assert len(lines) == 1, proc.stderr
-    assert lines[0].startswith("semnet: error: "), lines[0]
-    assert "Traceback" not in proc.stderr
-    for fragment in fragments:
-        assert fragment in lines[0], (fragment, lines[0])
 
 
 def write(path, text):

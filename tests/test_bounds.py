@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from conftest import ROOT
+from conftest import ROOT, assert_one_line_error
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from mcap.writer import IndexType, Writer
@@ -25,15 +25,6 @@ from semnet_cli.io.sampling import iter_samples
 
 ONT = "ontologies/apartment.yaml"
 WORLD = ROOT / "demos" / "moving_object" / "world.yaml"
-
-
-def assert_one_line_error(proc, *fragments):
-    assert proc.returncode == 2, (proc.returncode, proc.stdout, proc.stderr)
-    lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
-    assert len(lines) == 1 and lines[0].startswith("semnet: error: "), proc.stderr
-    assert "Traceback" not in proc.stderr
-    for fragment in fragments:
-        assert fragment in lines[0], (fragment, lines[0])
 
 
 def jsonl(*records) -> str:

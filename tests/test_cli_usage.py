@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import pytest
 from conftest import ROOT
+from conftest import assert_one_line_error as one_line_error
 from rawlogs import ROOM_AND_SOFA, write_raw_log
 
 from semnet_cli.cli import app
@@ -13,14 +14,6 @@ from semnet_cli.cli import app
 ONT = "ontologies/apartment.yaml"
 WORLD = ROOT / "demos" / "moving_object" / "world.yaml"
 COMMANDS = sorted(command.name or command.callback.__name__ for command in app.registered_commands)
-
-
-def one_line_error(proc, *fragments):
-    assert proc.returncode == 2, (proc.returncode, proc.stdout, proc.stderr)
-    lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
-    assert len(lines) == 1 and lines[0].startswith("semnet: error: "), proc.stderr
-    for fragment in fragments:
-        assert fragment in lines[0], (fragment, lines[0])
 
 
 @pytest.mark.parametrize(

@@ -15,20 +15,12 @@ from pathlib import Path
 
 import pytest
 import yaml
-from conftest import ONTOLOGY, ROOT
+from conftest import ONTOLOGY, ROOT, assert_one_line_error
 
 from semnet_cli.core.statistics import LearnSettings
 from semnet_cli.pipelines.learn import learn_network
 
 WORLD = ROOT / "demos" / "moving_object" / "world.yaml"
-
-
-def assert_one_line_error(proc, *fragments):
-    assert proc.returncode == 2, (proc.returncode, proc.stdout, proc.stderr)
-    lines = [ln for ln in proc.stderr.splitlines() if ln.strip()]
-    assert len(lines) == 1 and lines[0].startswith("semnet: error: "), proc.stderr
-    for fragment in fragments:
-        assert fragment in lines[0], (fragment, lines[0])
 
 
 @pytest.fixture
