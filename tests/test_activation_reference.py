@@ -14,10 +14,32 @@ from semnet_cli.core.ontology import PassingGraph, load_ontology
 from semnet_cli.core.parameters import ActivationParams
 
 
+def _expand(graph, nodes):
+    """For each frontier entry, the positions of its outgoing edges: (entry, edge) pairs."""
+    starts = graph.indptr[nodes]
+    counts = graph.indptr[nodes + 1] - starts
+    total = int(counts.sum())
+    if total == 0:
+        return EMPTY_INDEX, EMPTY_INDEX
+    entry = np.repeat(np.arange(len(nodes), dtype=np.int64), counts)
+    first_edge_of_entry = np.cumsum(counts) - counts
+    edge = starts[entry] + (np.arange(total, dtype=np.int64) - first_edge_of_entry[entry])
+    return entry, edge
+
+
+def _best_per_key(keys, values):
+    """Unique keys (ascending) with the largest value each."""
+    if len(keys) == 0:
+        return keys, values
+    order = np.argsort(keys)
+    keys, values = keys[order], values[order]
+    first = np.concatenate(([True], keys[1:] != keys[:-1]))
+    starts = np.flatnonzero(first)
+    return keys[starts], np.maximum.reduceat(values, starts)
+
+
 def ref_spread(graph, sources, stimulus, hop_limit, min_activation, combine="sum"):
     """The whole-batch spread as it was (one search for all sources, then summed)."""
-    from semnet_cli.core.activation import _best_per_key, _expand
-
     n = len(graph.indptr) - 1
     live = stimulus >= min_activation
     sources, stimulus, hop_limit = sources[live], stimulus[live], hop_limit[live]

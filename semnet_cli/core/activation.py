@@ -46,17 +46,27 @@ class SparseActivation:
         return dense
 
 
-def _expand(graph: PassingGraph, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """For each frontier entry, the positions of its outgoing edges: (entry, edge) pairs."""
+def _candidates(
+    graph: PassingGraph, keys: np.ndarray, values: np.ndarray, nodes: np.ndarray, min_activation: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """One hop's candidates: for each frontier entry (its (source slot, node) key, value and
+    node), the key of each node it passes to, with the entry's value times that edge's
+    share, where that stays at or above ``min_activation``. The frontier's values and key
+    bases are repeated along the edges rather than gathered through an entry number, and
+    the candidates are filtered only when some fall below ``min_activation``."""
     starts = graph.indptr[nodes]
     counts = graph.indptr[nodes + 1] - starts
-    total = int(counts.sum())
+    ends = np.cumsum(counts)
+    total = int(ends[-1])
     if total == 0:
-        return EMPTY_INDEX, EMPTY_INDEX
-    entry = np.repeat(np.arange(len(nodes), dtype=np.int64), counts)
-    first_edge_of_entry = np.cumsum(counts) - counts
-    edge = starts[entry] + (np.arange(total, dtype=np.int64) - first_edge_of_entry[entry])
-    return entry, edge
+        return EMPTY_INDEX, EMPTY_VALUES
+    edge = np.repeat(starts - (ends - counts), counts) + np.arange(total, dtype=np.int64)
+    cand_vals = np.repeat(values, counts) * graph.share[edge]
+    cand_keys = np.repeat(keys - nodes, counts) + graph.targets[edge]
+    strong = np.flatnonzero(cand_vals >= min_activation)
+    if len(strong) < total:
+        return cand_keys[strong], cand_vals[strong]
+    return cand_keys, cand_vals
 
 
 def _best_per_key(keys: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -73,18 +83,25 @@ def _best_per_key(keys: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.
 
 
 def _insert_sorted(
-    keys: np.ndarray, values: np.ndarray, pos: np.ndarray, new_keys: np.ndarray, new_values: np.ndarray, at: np.ndarray
+    keys: np.ndarray,
+    values: np.ndarray,
+    pos: np.ndarray,
+    new_keys: np.ndarray,
+    new_values: np.ndarray,
+    at: np.ndarray | None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """``keys``/``values`` with the entries ``at`` of ``new_keys``/``new_values`` inserted
-    before the positions ``pos[at]`` (ascending): what two ``np.insert`` calls give, with
-    the slots computed once and the old entries placed by positions, not a mask."""
-    slots = pos[at] + np.arange(len(at), dtype=np.int64)
-    total = len(keys) + len(at)
+    """``keys``/``values`` with the entries ``at`` (all when None) of ``new_keys``/``new_values``
+    inserted before the positions ``pos[at]`` (ascending): what two ``np.insert`` calls
+    give, with the slots computed once and the old entries placed by positions, not a mask."""
+    if at is not None:
+        pos, new_keys, new_values = pos[at], new_keys[at], new_values[at]
+    slots = pos + np.arange(len(pos), dtype=np.int64)
+    total = len(keys) + len(pos)
     old = np.ones(total, dtype=bool)
     old[slots] = False
     rest = np.flatnonzero(old)
     out_keys, out_values = np.empty(total, dtype=np.int64), np.empty(total, dtype=np.float64)
-    out_keys[slots], out_values[slots] = new_keys[at], new_values[at]
+    out_keys[slots], out_values[slots] = new_keys, new_values
     out_keys[rest], out_values[rest] = keys, values
     return out_keys, out_values
 
@@ -116,31 +133,31 @@ def spread_parts(
     best_keys, best_vals = _best_per_key(np.arange(len(live), dtype=np.int64) * n + sources[live], stimulus[live])
     frontier_keys, frontier_vals = best_keys, best_vals
     for hop in range(1, int(slot_energy.max()) + 1):
-        slots = frontier_keys // n
+        nodes = frontier_keys % n
         # an entry spreads while its source has energy left and some edge keeps it strong enough
-        may_spread = frontier_vals * graph.max_share[frontier_keys - slots * n] >= min_activation
+        may_spread = frontier_vals * graph.max_share[nodes] >= min_activation
         if hop > all_energy:
-            may_spread &= slot_energy[slots] >= hop
+            may_spread &= slot_energy[frontier_keys // n] >= hop
         at = np.flatnonzero(may_spread)
-        if len(at) < len(frontier_keys):
-            frontier_keys, frontier_vals, slots = frontier_keys[at], frontier_vals[at], slots[at]
-        if len(frontier_keys) == 0:
+        if len(at) == 0:
             break
-        entry, edge = _expand(graph, frontier_keys - slots * n)
-        cand_vals = frontier_vals[entry] * graph.share[edge]
-        at = np.flatnonzero(cand_vals >= min_activation)
-        edge = edge[at]
-        cand_keys = slots[entry[at]] * n + graph.targets[edge]
-        cand_keys, cand_vals = _best_per_key(cand_keys, cand_vals[at])
+        if len(at) < len(frontier_keys):
+            frontier_keys, frontier_vals, nodes = frontier_keys[at], frontier_vals[at], nodes[at]
+        cand_keys, cand_vals = _candidates(graph, frontier_keys, frontier_vals, nodes, min_activation)
+        if len(cand_keys) == 0:
+            break
+        cand_keys, cand_vals = _best_per_key(cand_keys, cand_vals)
         pos = np.searchsorted(best_keys, cand_keys)
         near = np.minimum(pos, len(best_keys) - 1)
         known = best_keys[near] == cand_keys
-        at = np.flatnonzero(~known | (cand_vals > best_vals[near]))  # the candidates that improve
-        cand_keys, cand_vals, known, pos = cand_keys[at], cand_vals[at], known[at], pos[at]
+        improves = np.flatnonzero(~known | (cand_vals > best_vals[near]))
+        if len(improves) < len(cand_keys):
+            cand_keys, cand_vals, known, pos = cand_keys[improves], cand_vals[improves], known[improves], pos[improves]
         was = np.flatnonzero(known)
-        best_vals[pos[was]] = cand_vals[was]
+        if len(was):
+            best_vals[pos[was]] = cand_vals[was]
         if len(was) < len(cand_keys):
-            fresh = np.flatnonzero(~known)
+            fresh = np.flatnonzero(~known) if len(was) else None
             best_keys, best_vals = _insert_sorted(best_keys, best_vals, pos, cand_keys, cand_vals, fresh)
         frontier_keys, frontier_vals = cand_keys, cand_vals
     bounds = np.searchsorted(best_keys, np.arange(len(live) + 1, dtype=np.int64) * n).tolist()
