@@ -82,28 +82,35 @@ def _best_per_key(keys: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.
     return keys[starts], np.maximum.reduceat(values, starts)
 
 
-def _insert_sorted(
-    keys: np.ndarray,
-    values: np.ndarray,
-    pos: np.ndarray,
-    new_keys: np.ndarray,
-    new_values: np.ndarray,
-    at: np.ndarray | None,
-) -> tuple[np.ndarray, np.ndarray]:
-    """``keys``/``values`` with the entries ``at`` (all when None) of ``new_keys``/``new_values``
-    inserted before the positions ``pos[at]`` (ascending): what two ``np.insert`` calls
-    give, with the slots computed once and the old entries placed by positions, not a mask."""
-    if at is not None:
-        pos, new_keys, new_values = pos[at], new_keys[at], new_values[at]
-    slots = pos + np.arange(len(pos), dtype=np.int64)
-    total = len(keys) + len(pos)
-    old = np.ones(total, dtype=bool)
-    old[slots] = False
-    rest = np.flatnonzero(old)
-    out_keys, out_values = np.empty(total, dtype=np.int64), np.empty(total, dtype=np.float64)
-    out_keys[slots], out_values[slots] = new_keys, new_values
-    out_keys[rest], out_values[rest] = keys, values
-    return out_keys, out_values
+def _merge_best(
+    keys: np.ndarray, values: np.ndarray, cand_keys: np.ndarray, cand_values: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """One hop's best values merged in: ``keys``/``values`` (the best so far, ascending keys)
+    and the hop's candidates (ascending, one per key). Returns the new best (each key's
+    larger value) and the candidates that improve on it (new keys, or larger values), in
+    key order: the next frontier.
+
+    Both runs are sorted, so one stable sort of the two joined is a single merge pass
+    (cheaper than a binary search of every candidate); a key in both then sits as its old
+    entry followed by its candidate."""
+    joined = np.concatenate([keys, cand_keys])
+    order = np.argsort(joined, kind="stable")
+    merged_keys = joined[order]
+    merged_values = np.concatenate([values, cand_values])[order]
+    is_candidate = order >= len(keys)
+    both = np.flatnonzero(merged_keys[1:] == merged_keys[:-1])  # old entry at i, its candidate at i + 1
+    if len(both) == 0:
+        at = np.flatnonzero(is_candidate)
+        return merged_keys, merged_values, merged_keys[at], merged_values[at]
+    old, new = merged_values[both], merged_values[both + 1]
+    is_candidate[both + 1] = new > old
+    at = np.flatnonzero(is_candidate)
+    frontier_keys, frontier_values = merged_keys[at], merged_values[at]
+    merged_values[both] = np.maximum(old, new)
+    keep = np.ones(len(merged_keys), dtype=bool)
+    keep[both + 1] = False
+    at = np.flatnonzero(keep)
+    return merged_keys[at], merged_values[at], frontier_keys, frontier_values
 
 
 def spread_parts(
@@ -130,7 +137,8 @@ def spread_parts(
         return parts
     slot_energy = hop_limit[live]
     all_energy = int(slot_energy.min())  # up to this hop every source still has energy
-    best_keys, best_vals = _best_per_key(np.arange(len(live), dtype=np.int64) * n + sources[live], stimulus[live])
+    # one key per source, ascending already: slot-major, and each node is below n
+    best_keys, best_vals = np.arange(len(live), dtype=np.int64) * n + sources[live], stimulus[live]
     frontier_keys, frontier_vals = best_keys, best_vals
     for hop in range(1, int(slot_energy.max()) + 1):
         nodes = frontier_keys % n
@@ -147,19 +155,7 @@ def spread_parts(
         if len(cand_keys) == 0:
             break
         cand_keys, cand_vals = _best_per_key(cand_keys, cand_vals)
-        pos = np.searchsorted(best_keys, cand_keys)
-        near = np.minimum(pos, len(best_keys) - 1)
-        known = best_keys[near] == cand_keys
-        improves = np.flatnonzero(~known | (cand_vals > best_vals[near]))
-        if len(improves) < len(cand_keys):
-            cand_keys, cand_vals, known, pos = cand_keys[improves], cand_vals[improves], known[improves], pos[improves]
-        was = np.flatnonzero(known)
-        if len(was):
-            best_vals[pos[was]] = cand_vals[was]
-        if len(was) < len(cand_keys):
-            fresh = np.flatnonzero(~known) if len(was) else None
-            best_keys, best_vals = _insert_sorted(best_keys, best_vals, pos, cand_keys, cand_vals, fresh)
-        frontier_keys, frontier_vals = cand_keys, cand_vals
+        best_keys, best_vals, frontier_keys, frontier_vals = _merge_best(best_keys, best_vals, cand_keys, cand_vals)
     bounds = np.searchsorted(best_keys, np.arange(len(live) + 1, dtype=np.int64) * n).tolist()
     nodes = best_keys - np.repeat(np.arange(len(live), dtype=np.int64) * n, np.diff(bounds))
     for slot, source in enumerate(live.tolist()):
