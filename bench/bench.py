@@ -260,12 +260,21 @@ def step_rows(sizes: list[int], repeat: int) -> list[Row]:
             sets = [np.sort(rng.choice(n, size=k, replace=False)) for _ in range(2 + 10 * repeat)]
             ones, energy = np.ones(k), np.full(k, params.energy)
             engine = ActivationEngine(ontology, params)  # type: ignore[arg-type]
+            py, nxe = PythonEngine(adjacency, params), NetworkxEngine(nxg, params)
             engine.step(sets[0], ones)
+            py.step(sets[0].tolist())
+            nxe.step(sets[0].tolist())
             spreads, steps = [], []
             for s in sets[1:]:  # each spread beside the step on the same sources (the engine's own search)
                 spreads.append(once(spread, graph, s, ones, energy, params.min_activation))
                 steps.append(once(engine.step, s, ones))
+            # the peers go through the same schedule, each in a pass of its own (interleaved, one
+            # engine's passes over its dicts would cool the caches of the next), so each of their
+            # steps starts from the same activation as the engine's (the same decaying tail)
+            python_steps = [once(py.step, s.tolist()) for s in sets[1:]]
+            nx_steps = [once(nxe.step, s.tolist()) for s in sets[1:]]
             spread_s, fresh = float(np.median(spreads)), float(np.median(steps))
+            python_s, nx_s = float(np.median(python_steps)), float(np.median(nx_steps))
             decaying = []
             for a, b in zip(sets[::2], sets[1::2]):  # sources change from a to b, then stay: a's activation decays
                 engine.reset()
@@ -275,11 +284,6 @@ def step_rows(sizes: list[int], repeat: int) -> list[Row]:
                     decaying.append(once(engine.step, b, ones))
                     assert engine._steady is None  # still decaying
             same = float(np.median(decaying))
-            py, nxe = PythonEngine(adjacency, params), NetworkxEngine(nxg, params)
-            py.step(sets[0].tolist())
-            nxe.step(sets[0].tolist())
-            python_s = float(np.median([once(py.step, s.tolist()) for s in sets[1:4]]))
-            nx_s = float(np.median([once(nxe.step, s.tolist()) for s in sets[1:3]]))
             rows.append(
                 [
                     f"{n:,} nodes, {k} sources",
