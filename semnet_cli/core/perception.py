@@ -50,10 +50,14 @@ class Perception:
         self._last_read: dict[int, int] = {}
         self._strength: dict[int, float] = {}
         self.scans_seen = 0
+        #: the last sources given out and the oldest read among them (:meth:`sources`)
+        self._given: tuple[np.ndarray, np.ndarray] | None = None
+        self._oldest_ns = 0
 
     def reset(self) -> None:
         self._last_read.clear()
         self._strength.clear()
+        self._given = None
 
     def _scan_strengths(self, scan: LogMessage) -> list[tuple[str, float]]:
         msg = scan.msg
@@ -80,7 +84,15 @@ class Perception:
         return out
 
     def sources(self, sample: Sample) -> tuple[np.ndarray, np.ndarray]:
-        """Source node positions (ascending) and their stimuli for this sample."""
+        """Source node positions (ascending) and their stimuli for this sample.
+
+        A sample without a read whose sources all stay (none read longer than
+        ``decay_delay`` ago) has the last sample's sources: the same arrays are given again
+        (read-only), with no work per source; about every other sample at a 10 Hz rate and a
+        5 Hz reader."""
+        given = self._given
+        if not sample.scans and given is not None and sample.t_ns - self._oldest_ns <= self.delay_ns:
+            return given
         read_now: dict[int, float] = {}
         for scan in sample.scans:
             self.scans_seen += 1
@@ -99,6 +111,9 @@ class Perception:
             del self._strength[node]
         index = np.array(sorted(self._last_read), dtype=np.int64)
         stimulus = np.array([self._strength[n] for n in index.tolist()], dtype=np.float64)
+        index.flags.writeable = stimulus.flags.writeable = False  # (given again while nothing changes)
+        self._given = index, stimulus
+        self._oldest_ns = min(self._last_read.values(), default=sample.t_ns)
         return index, stimulus
 
 

@@ -182,44 +182,65 @@ class EventCoding:
         bearing, increment, finite ``range_max``) whose ranges are all plain numbers are
         coded together by :func:`~semnet_cli.lowlevel.percepts.block_features`; any other
         scan alone."""
-        out: list[tuple[int, ...]] = []
-        group: list[np.ndarray] = []
+        return self.laser_features_cases(scans, (mask,))[0]
+
+    def laser_features_cases(
+        self, scans: Sequence[Mapping[str, Any]], masks: Sequence[Mapping[int, float] | None]
+    ) -> list[list[tuple[int, ...]]]:
+        """:meth:`laser_features_many` of the same scans for each of ``masks`` (None: no
+        beam masked), one list per mask. A sampler holding an object codes a block both
+        ways; the scans' geometry checks and their 2-D array, most of the cost, are then
+        made once for both."""
+        outs: list[list[tuple[int, ...]]] = [[] for _ in masks]
+        group: list[Any] = []
         key: tuple[int, float, float, float] | None = None
         for scan in scans:
             this = _block_key(scan)
             if this is None or this != key:
-                out += self._code_block(group, key, mask)
+                self._code_block(group, key, masks, outs)
                 group, key = [], this
             if this is None:
-                out.append(self.laser_features(scan, bool(mask), mask))
+                for out, mask in zip(outs, masks):
+                    out.append(self.laser_features(scan, bool(mask), mask))
             else:
                 group.append(scan["ranges"])
-        out += self._code_block(group, key, mask)
-        return out
+        self._code_block(group, key, masks, outs)
+        return outs
 
     def _code_block(
-        self, group: list[Any], key: tuple[int, float, float, float] | None, mask: Mapping[int, float] | None
-    ) -> list[tuple[int, ...]]:
+        self,
+        group: list[Any],
+        key: tuple[int, float, float, float] | None,
+        masks: Sequence[Mapping[int, float] | None],
+        outs: list[list[tuple[int, ...]]],
+    ) -> None:
+        """Code one run of scans of one geometry for each mask, adding to ``outs``."""
         if not group or key is None:
-            return []
+            return
         n, a0, inc, far = key
         try:
-            rs = np.array(group, dtype=np.float64)
+            clamped = np.array(group, dtype=np.float64)
         except OverflowError:  # an integer too large for numpy's conversion: scan by scan
             scans = [{"ranges": r, "range_max": far, "angle_min": a0, "angle_increment": inc} for r in group]
-            return [self.laser_features(scan, bool(mask), mask) for scan in scans]
-        rs[~((rs > 0) & (rs < far))] = far  # as clamped_ranges does
-        if mask:
-            percepts.mask_block(rs, mask)
-        return percepts.block_features(
-            rs,
-            percepts.bearings(a0, inc, n),
-            far,
-            (self.front_edges, self.front_width) if self.front_edges else None,
-            (self.bearing_edges, self.nearest_width, self.nearest_edges) if self.nearest else None,
-            (self.bearing_edges, self.gap_min, self.gap_window, self.gap_fraction) if self.gap else None,
-            clean=not mask,
-        )
+            for out, mask in zip(outs, masks):
+                out += [self.laser_features(scan, bool(mask), mask) for scan in scans]
+            return
+        clamped[~((clamped > 0) & (clamped < far))] = far  # as clamped_ranges does
+        angles = percepts.bearings(a0, inc, n)
+        for out, mask in zip(outs, masks):
+            rs = clamped
+            if mask:
+                rs = clamped.copy()  # (block_features reads its rows and never writes them)
+                percepts.mask_block(rs, mask)
+            out += percepts.block_features(
+                rs,
+                angles,
+                far,
+                (self.front_edges, self.front_width) if self.front_edges else None,
+                (self.bearing_edges, self.nearest_width, self.nearest_edges) if self.nearest else None,
+                (self.bearing_edges, self.gap_min, self.gap_window, self.gap_fraction) if self.gap else None,
+                clean=not mask,
+            )
 
     @property
     def uses_tags(self) -> bool:

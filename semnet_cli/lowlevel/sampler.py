@@ -55,27 +55,29 @@ class EventSampler:
 
     def precode(self, scans: Sequence[Mapping[str, Any]]) -> None:
         """Code the laser features of scans about to be fed, together
-        (:meth:`EventCoding.laser_features_many`): with no beam masked, and, while the
+        (:meth:`EventCoding.laser_features_cases`): with no beam masked, and, while the
         gripper holds an object, with its beams left out too; each is used when its scan is
         the latest at a sample and its case is the one at hand. A caller that reads ahead
         (``perform``) saves numpy's per-call overhead. The features of the latest scan are
         kept (it may be sampled once more)."""
         if not self.coding.uses_laser_features:
             return
-        self.coded = self._ahead(self.coded, scans, None)
         if self.gripper == "closed" and self.mask:
-            self.coded_held = self._ahead(self.coded_held if self.held_for is self.mask else {}, scans, self.mask)
+            plain, held = self.coding.laser_features_cases(scans, (None, self.mask))
+            self.coded_held = self._ahead(self.coded_held if self.held_for is self.mask else {}, scans, held)
             self.held_for = self.mask
         else:
+            plain = self.coding.laser_features_many(scans)
             self.coded_held, self.held_for = {}, None
+        self.coded = self._ahead(self.coded, scans, plain)
 
     def _ahead(
         self,
         coded: dict[int, tuple[Mapping[str, Any], tuple[int, ...]]],
         scans: Sequence[Mapping[str, Any]],
-        mask: dict[int, float] | None,
+        features: list[tuple[int, ...]],
     ) -> dict[int, tuple[Mapping[str, Any], tuple[int, ...]]]:
-        features = self.coding.laser_features_many(scans, mask)
+        """The features coded ahead, by scan identity, keeping the latest scan's from ``coded``."""
         out = {id(scan): (scan, f) for scan, f in zip(scans, features)}
         latest = coded.get(id(self.scan))
         if latest is not None and latest[0] is self.scan:

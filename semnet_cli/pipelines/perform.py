@@ -86,8 +86,9 @@ class LowLevelPass:
     message.
     """
 
-    def __init__(self, low: LowLevelModel) -> None:
+    def __init__(self, low: LowLevelModel, log_actions: bool = True) -> None:
         self.low = low
+        self.log_actions = log_actions  #: form each tick's /semnet/action message (only a writer reads them)
         self.driver = LowLevelDriver(low)
         self.grid = SampleGrid(low.period_ns)
         self.accuracy = ActionAccuracy()
@@ -132,7 +133,7 @@ class LowLevelPass:
         """Read one activation sample's messages, taking every tick they make due; returns
         the context selected at the sample (the decision of a tick at the same time, else
         the candidate whose library predicted best so far)."""
-        grid, take = self.grid, self.driver.take
+        grid, take = self.grid, self.driver.sampler.take
         next_ns = grid.next_ns if grid.started else None  # kept here: only a tick or the start moves it
         for message in sample.window:
             t_ns = message.t_ns
@@ -149,12 +150,16 @@ class LowLevelPass:
             self.last_message_ns = t_ns
         if self.last_message_ns is None:
             return None
+        # the ticks up to the sample (or its last message), then at the sample itself: most
+        # samples make none due, so the grid is asked only when its next time is reached
         before_sample = self.last_message_ns < sample.t_ns
-        for t in self.grid.due(min(self.last_message_ns, sample.t_ns), inclusive=before_sample):
-            self._tick(t)
+        upto = min(self.last_message_ns, sample.t_ns)
+        if grid.next_ns < upto or (before_sample and grid.next_ns == upto):
+            for t in grid.due(upto, inclusive=before_sample):
+                self._tick(t)
         self.samples.append((sample.t_ns, sample_no, candidates))
-        if not before_sample:  # a tick at the sample's own time uses this sample's candidates
-            for t in self.grid.due(sample.t_ns, inclusive=True):
+        if not before_sample and grid.next_ns <= sample.t_ns:  # a tick at the sample's own time uses its candidates
+            for t in grid.due(sample.t_ns, inclusive=True):
                 self._tick(t)
         if self.last_tick is not None and self.last_tick.t_ns == sample.t_ns:
             return self.last_tick.decision.selected
@@ -177,19 +182,20 @@ class LowLevelPass:
                 decision.action if selected else None,
                 self.low.baselines(selected) if selected else None,
             )
-        self.pending.append(
-            (
-                t_ns + self.offset_ns,
-                {
-                    "tick": self.ticks,
-                    "sample": sample_no,
-                    "context": selected,
-                    "action": _json_action(decision.action),
-                    "fallback": decision.fallback,
-                    "new_event": tick.new_event,
-                },
+        if self.log_actions:
+            self.pending.append(
+                (
+                    t_ns + self.offset_ns,
+                    {
+                        "tick": self.ticks,
+                        "sample": sample_no,
+                        "context": selected,
+                        "action": _json_action(decision.action),
+                        "fallback": decision.fallback,
+                        "new_event": tick.new_event,
+                    },
+                )
             )
-        )
         self.ticks += 1
         self.last_tick = tick
 
@@ -213,7 +219,7 @@ def perform_runs(
     }
     stats = RunStats()
     low = network_low_level(network)
-    lowpass = LowLevelPass(low) if low is not None else None
+    lowpass = LowLevelPass(low, log_actions=writer is not None) if low is not None else None
     segments: list[Segment] = []
     period_s = network.params.period_ns / NS_PER_S
     current_run = -1
