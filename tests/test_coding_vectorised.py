@@ -293,6 +293,46 @@ def test_scans_coded_in_blocks_equal_the_per_beam_code(
     assert coding.laser_features_many(block, mask) == expected
 
 
+#: beams that are not plain numbers, and the plain ones a bool turns into (1.0, 0.0, 1)
+odd_beam = st.sampled_from([True, False, None, "x", "8", [1.0], 2**70, 2**63, 1.0, 0.0, 1])
+
+
+@st.composite
+def junk_in_runs(draw: st.DrawFn) -> list[dict[str, Any]]:
+    """Runs of one geometry in which some scans hold odd beams (a bool, ``None``, a string,
+    a list, an integer beyond 64 bits) among regular ones: block coding converts a run at
+    once and must still read each odd scan as the per-scan code does."""
+    n, a0, inc, far = draw(geometry.filter(lambda g: g[0] >= 2))
+    out = []
+    for _ in range(draw(st.integers(1, 6))):
+        ranges = draw(st.lists(st.one_of(regular, special), min_size=n, max_size=n))
+        for i in draw(st.lists(st.integers(0, n - 1), max_size=3)):
+            ranges[i] = draw(odd_beam)
+        out.append({"ranges": ranges, "angle_min": a0, "angle_increment": inc, "range_max": far})
+    return out
+
+
+@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(junk_in_runs(), codings, st.one_of(st.none(), masks))
+def test_odd_beams_within_a_run_are_read_as_the_per_beam_code_reads_them(
+    block: list[dict[str, Any]], coding: EventCoding, mask: dict[int, float] | None
+) -> None:
+    plain, held = coding.laser_features_cases(block, (None, mask))
+    assert plain == [ref_laser_features(coding, scan, False, None) for scan in block]
+    assert held == [ref_laser_features(coding, scan, bool(mask), mask) for scan in block]
+
+
+def test_a_true_among_the_ranges_is_no_return_of_one_metre() -> None:
+    """A bool is no number (the per-scan code reads it as range_max); the block's one
+    conversion would read True as 1.0, so such rows are checked."""
+    coding = replace(PERCEPT_CODING, front_width=3.2)
+    near = {"ranges": [3.0, 1.0, 3.0, 3.0], "angle_min": -0.1, "angle_increment": 0.05, "range_max": 8.0}
+    odd = {**near, "ranges": [3.0, True, 3.0, 3.0]}
+    got = coding.laser_features_many([near, odd, near])
+    assert got == [ref_laser_features(coding, scan, False, None) for scan in (near, odd, near)]
+    assert got[0] != got[1]
+
+
 @settings(max_examples=100, deadline=None)
 @given(st.lists(st.one_of(regular, special), min_size=30, max_size=200), st.floats(0.3, 1.0), st.integers(1, 6))
 def test_held_scans_coded_in_blocks_leave_out_the_same_beams(values: list[float], ignore: float, k: int) -> None:

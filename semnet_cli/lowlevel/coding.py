@@ -41,7 +41,7 @@ import numpy as np
 from semnet_cli.errors import SemnetError
 from semnet_cli.lowlevel import percepts
 from semnet_cli.lowlevel.events import GRIPPER_STATES, NO_SCAN, STOP, UNKNOWN_GRIPPER, Event, derive_action
-from semnet_cli.lowlevel.fields import NUMBER_TYPES, number, ranges_and_max
+from semnet_cli.lowlevel.fields import number, plain_numbers, ranges_and_max
 from semnet_cli.lowlevel.laser_sectors import laser_sectors
 
 CODING_FORMAT_VERSION = 1
@@ -192,45 +192,99 @@ class EventCoding:
         ways; the scans' geometry checks and their 2-D array, most of the cost, are then
         made once for both."""
         outs: list[list[tuple[int, ...]]] = [[] for _ in masks]
-        group: list[Any] = []
-        key: tuple[int, float, float, float] | None = None
+        run: list[Mapping[str, Any]] = []
+        key: Geometry | None = None
         for scan in scans:
-            this = _block_key(scan)
+            this = _geometry(scan)
             if this is None or this != key:
-                self._code_block(group, key, masks, outs)
-                group, key = [], this
+                self._code_run(run, key, masks, outs)
+                run, key = [], this
             if this is None:
-                for out, mask in zip(outs, masks):
-                    out.append(self.laser_features(scan, bool(mask), mask))
+                self._code_alone(scan, masks, outs)
             else:
-                group.append(scan["ranges"])
-        self._code_block(group, key, masks, outs)
+                run.append(scan)
+        self._code_run(run, key, masks, outs)
         return outs
 
-    def _code_block(
+    def _code_alone(
+        self, scan: Mapping[str, Any], masks: Sequence[Mapping[int, float] | None], outs: list[list[tuple[int, ...]]]
+    ) -> None:
+        for out, mask in zip(outs, masks):
+            out.append(self.laser_features(scan, bool(mask), mask))
+
+    def _code_run(
         self,
-        group: list[Any],
-        key: tuple[int, float, float, float] | None,
+        run: list[Mapping[str, Any]],
+        key: Geometry | None,
         masks: Sequence[Mapping[int, float] | None],
         outs: list[list[tuple[int, ...]]],
     ) -> None:
-        """Code one run of scans of one geometry for each mask, adding to ``outs``."""
-        if not group or key is None:
+        """Code a run of scans of one geometry. Its ranges are converted in one go with the
+        element type left to numpy: a float64 2-D result means every range is an ``int``, a
+        ``float`` or a ``bool`` (a string, ``None``, a list or an integer beyond 64 bits gives
+        another type, or fails), and a ``bool`` shows as 1.0 or 0.0; 0.0 reads as ``range_max``
+        either way (as a non-number does), so only the rows holding a 1.0 have their
+        element types checked. Anything else is sorted out scan by scan
+        (:func:`~semnet_cli.lowlevel.fields.plain_numbers`), as the per-scan coding reads it."""
+        if not run or key is None:
             return
-        n, a0, inc, far = key
+        rows = [scan["ranges"] for scan in run]
         try:
-            clamped = np.array(group, dtype=np.float64)
-        except OverflowError:  # an integer too large for numpy's conversion: scan by scan
-            scans = [{"ranges": r, "range_max": far, "angle_min": a0, "angle_increment": inc} for r in group]
-            for out, mask in zip(outs, masks):
-                out += [self.laser_features(scan, bool(mask), mask) for scan in scans]
+            block = np.array(rows)
+        except (ValueError, TypeError, OverflowError):
+            block = None
+        if (
+            block is not None
+            and block.dtype == np.float64
+            and block.ndim == 2
+            and all(plain_numbers(rows[i]) for i in np.flatnonzero((block == 1.0).any(axis=1)).tolist())
+        ):
+            self._code_block(block, key, masks, outs)
             return
-        clamped[~((clamped > 0) & (clamped < far))] = far  # as clamped_ranges does
+        plain: list[Mapping[str, Any]] = []
+        for scan in run:
+            if plain_numbers(scan["ranges"]):
+                plain.append(scan)
+                continue
+            self._code_converted(plain, key, masks, outs)
+            plain = []
+            self._code_alone(scan, masks, outs)
+        self._code_converted(plain, key, masks, outs)
+
+    def _code_converted(
+        self,
+        run: list[Mapping[str, Any]],
+        key: Geometry,
+        masks: Sequence[Mapping[int, float] | None],
+        outs: list[list[tuple[int, ...]]],
+    ) -> None:
+        """Code a run of scans of one geometry whose ranges are all plain numbers."""
+        if not run:
+            return
+        try:
+            block = np.array([scan["ranges"] for scan in run], dtype=np.float64)
+        except OverflowError:  # an integer too large for numpy's conversion: scan by scan
+            for scan in run:
+                self._code_alone(scan, masks, outs)
+            return
+        self._code_block(block, key, masks, outs)
+
+    def _code_block(
+        self,
+        block: np.ndarray,
+        key: Geometry,
+        masks: Sequence[Mapping[int, float] | None],
+        outs: list[list[tuple[int, ...]]],
+    ) -> None:
+        """Code the rows of ``block`` (the ranges of scans of one geometry, as float64; it is
+        clamped in place) for each mask, adding to ``outs``."""
+        n, a0, inc, far = key
+        block[~((block > 0) & (block < far))] = far  # as clamped_ranges does
         angles = percepts.bearings(a0, inc, n)
         for out, mask in zip(outs, masks):
-            rs = clamped
+            rs = block
             if mask:
-                rs = clamped.copy()  # (block_features reads its rows and never writes them)
+                rs = block.copy()  # (block_features reads its rows and never writes them)
                 percepts.mask_block(rs, mask)
             out += percepts.block_features(
                 rs,
@@ -398,12 +452,16 @@ PERCEPT_CODING = EventCoding(
 )
 
 
-def _block_key(scan: Mapping[str, Any]) -> tuple[int, float, float, float] | None:
-    """The geometry a scan is coded with in a block (beam count, first bearing, increment,
-    range_max), or None when it must be coded alone: no beams, a range that is not a plain
-    number, an infinite ``range_max``, or bearings that are not all finite."""
+#: The geometry scans are coded with in a block: beam count, first bearing, increment, range_max.
+Geometry = tuple[int, float, float, float]
+
+
+def _geometry(scan: Mapping[str, Any]) -> Geometry | None:
+    """The geometry a scan is coded with in a block, or None when it must be coded alone:
+    no beams, an infinite ``range_max``, or bearings that are not all finite. (Whether its
+    ranges are plain numbers is checked for the whole block, :meth:`EventCoding._code_run`.)"""
     ranges, far = ranges_and_max(scan)
-    if not ranges or far == math.inf or not set(map(type, ranges)) <= NUMBER_TYPES:
+    if not ranges or far == math.inf:
         return None
     a0, inc = number(scan.get("angle_min"), 0.0), number(scan.get("angle_increment"), 0.0)
     if not (math.isfinite(a0) and math.isfinite(inc) and math.isfinite(a0 + (len(ranges) - 1) * inc)):

@@ -30,12 +30,18 @@ def ranges_and_max(scan: Mapping[str, Any]) -> tuple[list[Any], float]:
     return (ranges if isinstance(ranges, list) else []), (far if far > 0 else math.inf)
 
 
+def plain_numbers(values: list[Any]) -> bool:
+    """Whether every element is a plain number (an ``int`` or a ``float``, no ``bool``), by
+    the set of element types: the one check made per beam in Python."""
+    return set(map(type, values)) <= NUMBER_TYPES
+
+
 def number_array(values: list[Any], default: float) -> np.ndarray:
     """A JSON array as float64, each element as :func:`number` reads it (``default`` for a
     non-number), in one numpy conversion when every element is a plain number: the event
     coding reads every beam of every scan, so the per-element Python work is what it costs
     (docs/performance.md)."""
-    if set(map(type, values)) <= NUMBER_TYPES:
+    if plain_numbers(values):
         try:
             return np.array(values, dtype=np.float64)
         except OverflowError:  # an integer too large for numpy's conversion: read it as float() does
