@@ -92,9 +92,14 @@ class SampleGrid:
         if self.t0_ns is None:
             return
         while self.next_ns < t_ns or (inclusive and self.next_ns == t_ns):
-            self.last_emitted_ns = self.next_ns
-            self.count += 1
-            yield self.last_emitted_ns
+            yield self.emit()
+
+    def emit(self) -> int:
+        """Give out the next sample time (the caller has found it due: a loop over
+        :attr:`next_ns` costs no generator per sample, which most messages make none due)."""
+        self.last_emitted_ns = self.next_ns
+        self.count += 1
+        return self.last_emitted_ns
 
     def final(self, last_message_ns: int) -> int | None:
         """The run's closing sample (the first at or after its last message), unless given out already."""
@@ -148,10 +153,9 @@ def iter_samples(messages: Iterable[LogMessage], period: int, max_gap_ns: int = 
             segment, gap_ns = segment + 1, t_ns - last_ns
             grid.start(t_ns)
             next_ns = grid.next_ns
-        if next_ns < t_ns:  # (most messages make no sample due: no generator for them)
-            for due_ns in grid.due(t_ns):
-                yield _sample(grid.count - 1, due_ns, window, latest, segment, gap_ns)
-                window, gap_ns = [], 0
+        while next_ns < t_ns:  # (most messages make no sample due)
+            yield _sample(grid.count, grid.emit(), window, latest, segment, gap_ns)
+            window, gap_ns = [], 0
             next_ns = grid.next_ns
         window.append(message)
         latest[message.topic] = message

@@ -34,6 +34,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, fields
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -137,8 +138,8 @@ class EventCoding:
         """The binned nearest return of each laser sector (:func:`~semnet_cli.lowlevel.laser_sectors.laser_sectors`)."""
         return laser_sectors(scan, self.n_sectors, self.range_edges)
 
-    @property
-    def uses_laser_features(self) -> bool:
+    @cached_property
+    def uses_laser_features(self) -> bool:  # (cached: asked for every message and every tick)
         return bool(self.front_edges) or self.nearest or self.gap
 
     def held_mask(self, scan: Mapping[str, Any] | None) -> dict[int, float]:
@@ -296,8 +297,8 @@ class EventCoding:
                 clean=not mask,
             )
 
-    @property
-    def uses_tags(self) -> bool:
+    @cached_property
+    def uses_tags(self) -> bool:  # (cached, as uses_laser_features)
         return bool(self.room_tags) or bool(self.object_edges)
 
     def tag_features(

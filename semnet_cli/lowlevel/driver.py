@@ -43,6 +43,7 @@ class LowLevelDriver:
         self.model = model
         self.controller = model.controller()
         self.sampler = EventSampler(model.coding)
+        self._changes_only = model.changes_only  # (asked at every tick)
         self._last_event: Event | None = None
         self._last_candidates: tuple[str, ...] | None = None
         self._decision: Decision | None = None
@@ -59,7 +60,7 @@ class LowLevelDriver:
     def tick(self, t_ns: int, candidates: dict[str, float]) -> Tick:
         event = self.sampler.event(t_ns)
         names = tuple(sorted(candidates))
-        new = self._decision is None or not self.model.changes_only or event != self._last_event
+        new = self._decision is None or not self._changes_only or event != self._last_event
         if new:
             self._decision = self.controller.step(event, candidates)
         elif names != self._last_candidates:

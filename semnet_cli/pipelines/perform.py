@@ -12,7 +12,6 @@ from __future__ import annotations
 
 from collections import deque
 from collections.abc import Callable, Iterable
-from contextlib import suppress
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -124,9 +123,13 @@ class LowLevelPass:
         scans = []
         for done in block:
             for message in done.sample.window:
-                if message.topic == SCAN_TOPIC:
-                    with suppress(SemnetError):
-                        scans.append(message.msg)
+                if message.topic != SCAN_TOPIC:
+                    continue
+                try:
+                    msg = message.msg
+                except SemnetError:  # (no context manager per scan: this runs for every one)
+                    continue
+                scans.append(msg)
         self.driver.sampler.precode(scans)
 
     def sample(self, sample: Any, sample_no: int, candidates: dict[str, float]) -> str | None:
@@ -140,9 +143,8 @@ class LowLevelPass:
             if next_ns is None:
                 grid.start(t_ns)
                 next_ns = grid.next_ns
-            if next_ns < t_ns:  # (most messages make no tick due: no generator for them)
-                for t in grid.due(t_ns, inclusive=False):
-                    self._tick(t)
+            while next_ns < t_ns:  # (most messages make no tick due)
+                self._tick(grid.emit())
                 next_ns = grid.next_ns
             take(message)
             if not self.commands_seen and message.topic == CMD_TOPIC:
