@@ -71,6 +71,9 @@ class Perception:
             raise SemnetError(f'{_where(scan)}: "strength" must be a list as long as "tags"', self.source_name)
         out = []
         for tag, value in zip(tags, strength):
+            if type(value) is float and 0.0 <= value <= 1.0:  # the usual read (NaN fails the comparison)
+                out.append((tag, value))
+                continue
             if (
                 isinstance(value, bool)
                 or not isinstance(value, (int, float))

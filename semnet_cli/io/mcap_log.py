@@ -347,10 +347,9 @@ def iter_records(
             indexed = summary is not None and len(summary.chunk_indexes) > 0
             last_ns = 0
             if summary is not None and _chunks_follow_in_time(summary.chunk_indexes):
-                records = _iter_chunks_in_turn(f, summary, wanted)
-            else:
-                records = reader.iter_messages(topics=wanted, log_time_order=indexed)
-            for schema, channel, message in records:
+                yield from _iter_chunks_in_turn(f, summary, wanted)  # (in time order by construction)
+                return
+            for schema, channel, message in reader.iter_messages(topics=wanted, log_time_order=indexed):
                 if in_time_order and message.log_time < last_ns:
                     raise SemnetError(
                         f"{channel.topic} at {message.log_time / NS_PER_S:.3f} s comes after a message at "
