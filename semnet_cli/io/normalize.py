@@ -447,9 +447,19 @@ class Normalizer:
         self.cmd_binding = bindings.roles.get("cmd")
         self.gripper: str | None = None
         self.velocities: dict[str, Any] = {}
+        #: topic -> semnet topic, for the topics whose messages are copied as they are (their
+        #: bytes are semnet's JSON and nothing is merged into them): most messages of a log
+        self.copied = {
+            topic: (b.out_topic if b.role else topic)
+            for topic, b in self.by_topic.items()
+            if b.decode is None and not (self.merge_gripper and b.role == "cmd")
+        }
 
     def message(self, topic: str, t_ns: int, data: bytes) -> LogMessage | None:
         """The semnet message of one input message (None: not one semnet reads)."""
+        copied = self.copied.get(topic)
+        if copied is not None:
+            return LogMessage(copied, t_ns, data=data, origin=self.source)
         b = self.by_topic.get(topic)
         if b is None:
             return None
