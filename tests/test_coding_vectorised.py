@@ -380,6 +380,9 @@ def test_perform_codes_each_block_of_scans_at_once_with_the_same_results(
     monkeypatch.setattr(EventCoding, "laser_features", counted)
     ahead = perform_log(network, [str(raw["test"])], str(tmp_path / "ahead.mcap"))
     ahead_calls, calls[0] = calls[0], 0
+    # without a writer no /semnet/action message is formed; the summary is the same
+    assert perform_log(network, [str(raw["test"])]).to_json() == ahead.to_json()
+    calls[0] = 0
     monkeypatch.setattr(LowLevelPass, "precode", lambda self, block: None)
     each = perform_log(network, [str(raw["test"])], str(tmp_path / "each.mcap"))
     assert ahead.to_json() == each.to_json()
