@@ -34,6 +34,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, fields
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -41,7 +42,7 @@ import numpy as np
 from semnet_cli.errors import SemnetError
 from semnet_cli.lowlevel import percepts
 from semnet_cli.lowlevel.events import GRIPPER_STATES, NO_SCAN, STOP, UNKNOWN_GRIPPER, Event, derive_action
-from semnet_cli.lowlevel.fields import NUMBER_TYPES, number, ranges_and_max
+from semnet_cli.lowlevel.fields import number, plain_numbers, ranges_and_max
 from semnet_cli.lowlevel.laser_sectors import laser_sectors
 
 CODING_FORMAT_VERSION = 1
@@ -137,8 +138,8 @@ class EventCoding:
         """The binned nearest return of each laser sector (:func:`~semnet_cli.lowlevel.laser_sectors.laser_sectors`)."""
         return laser_sectors(scan, self.n_sectors, self.range_edges)
 
-    @property
-    def uses_laser_features(self) -> bool:
+    @cached_property
+    def uses_laser_features(self) -> bool:  # (cached: asked for every message and every tick)
         return bool(self.front_edges) or self.nearest or self.gap
 
     def held_mask(self, scan: Mapping[str, Any] | None) -> dict[int, float]:
@@ -182,47 +183,122 @@ class EventCoding:
         bearing, increment, finite ``range_max``) whose ranges are all plain numbers are
         coded together by :func:`~semnet_cli.lowlevel.percepts.block_features`; any other
         scan alone."""
-        out: list[tuple[int, ...]] = []
-        group: list[np.ndarray] = []
-        key: tuple[int, float, float, float] | None = None
+        return self.laser_features_cases(scans, (mask,))[0]
+
+    def laser_features_cases(
+        self, scans: Sequence[Mapping[str, Any]], masks: Sequence[Mapping[int, float] | None]
+    ) -> list[list[tuple[int, ...]]]:
+        """:meth:`laser_features_many` of the same scans for each of ``masks`` (None: no
+        beam masked), one list per mask. A sampler holding an object codes a block both
+        ways; the scans' geometry checks and their 2-D array, most of the cost, are then
+        made once for both."""
+        outs: list[list[tuple[int, ...]]] = [[] for _ in masks]
+        run: list[Mapping[str, Any]] = []
+        key: Geometry | None = None
         for scan in scans:
-            this = _block_key(scan)
+            this = _geometry(scan)
             if this is None or this != key:
-                out += self._code_block(group, key, mask)
-                group, key = [], this
+                self._code_run(run, key, masks, outs)
+                run, key = [], this
             if this is None:
-                out.append(self.laser_features(scan, bool(mask), mask))
+                self._code_alone(scan, masks, outs)
             else:
-                group.append(scan["ranges"])
-        out += self._code_block(group, key, mask)
-        return out
+                run.append(scan)
+        self._code_run(run, key, masks, outs)
+        return outs
+
+    def _code_alone(
+        self, scan: Mapping[str, Any], masks: Sequence[Mapping[int, float] | None], outs: list[list[tuple[int, ...]]]
+    ) -> None:
+        for out, mask in zip(outs, masks):
+            out.append(self.laser_features(scan, bool(mask), mask))
+
+    def _code_run(
+        self,
+        run: list[Mapping[str, Any]],
+        key: Geometry | None,
+        masks: Sequence[Mapping[int, float] | None],
+        outs: list[list[tuple[int, ...]]],
+    ) -> None:
+        """Code a run of scans of one geometry. Its ranges are converted in one go with the
+        element type left to numpy: a float64 2-D result means every range is an ``int``, a
+        ``float`` or a ``bool`` (a string, ``None``, a list or an integer beyond 64 bits gives
+        another type, or fails), and a ``bool`` shows as 1.0 or 0.0; 0.0 reads as ``range_max``
+        either way (as a non-number does), so only the rows holding a 1.0 have their
+        element types checked. Anything else is sorted out scan by scan
+        (:func:`~semnet_cli.lowlevel.fields.plain_numbers`), as the per-scan coding reads it."""
+        if not run or key is None:
+            return
+        rows = [scan["ranges"] for scan in run]
+        try:
+            block = np.array(rows)
+        except (ValueError, TypeError, OverflowError):
+            block = None
+        if (
+            block is not None
+            and block.dtype == np.float64
+            and block.ndim == 2
+            and all(plain_numbers(rows[i]) for i in np.flatnonzero((block == 1.0).any(axis=1)).tolist())
+        ):
+            self._code_block(block, key, masks, outs)
+            return
+        plain: list[Mapping[str, Any]] = []
+        for scan in run:
+            if plain_numbers(scan["ranges"]):
+                plain.append(scan)
+                continue
+            self._code_converted(plain, key, masks, outs)
+            plain = []
+            self._code_alone(scan, masks, outs)
+        self._code_converted(plain, key, masks, outs)
+
+    def _code_converted(
+        self,
+        run: list[Mapping[str, Any]],
+        key: Geometry,
+        masks: Sequence[Mapping[int, float] | None],
+        outs: list[list[tuple[int, ...]]],
+    ) -> None:
+        """Code a run of scans of one geometry whose ranges are all plain numbers."""
+        if not run:
+            return
+        try:
+            block = np.array([scan["ranges"] for scan in run], dtype=np.float64)
+        except OverflowError:  # an integer too large for numpy's conversion: scan by scan
+            for scan in run:
+                self._code_alone(scan, masks, outs)
+            return
+        self._code_block(block, key, masks, outs)
 
     def _code_block(
-        self, group: list[Any], key: tuple[int, float, float, float] | None, mask: Mapping[int, float] | None
-    ) -> list[tuple[int, ...]]:
-        if not group or key is None:
-            return []
+        self,
+        block: np.ndarray,
+        key: Geometry,
+        masks: Sequence[Mapping[int, float] | None],
+        outs: list[list[tuple[int, ...]]],
+    ) -> None:
+        """Code the rows of ``block`` (the ranges of scans of one geometry, as float64; it is
+        clamped in place) for each mask, adding to ``outs``."""
         n, a0, inc, far = key
-        try:
-            rs = np.array(group, dtype=np.float64)
-        except OverflowError:  # an integer too large for numpy's conversion: scan by scan
-            scans = [{"ranges": r, "range_max": far, "angle_min": a0, "angle_increment": inc} for r in group]
-            return [self.laser_features(scan, bool(mask), mask) for scan in scans]
-        rs[~((rs > 0) & (rs < far))] = far  # as clamped_ranges does
-        if mask:
-            percepts.mask_block(rs, mask)
-        return percepts.block_features(
-            rs,
-            percepts.bearings(a0, inc, n),
-            far,
-            (self.front_edges, self.front_width) if self.front_edges else None,
-            (self.bearing_edges, self.nearest_width, self.nearest_edges) if self.nearest else None,
-            (self.bearing_edges, self.gap_min, self.gap_window, self.gap_fraction) if self.gap else None,
-            clean=not mask,
-        )
+        block[~((block > 0) & (block < far))] = far  # as clamped_ranges does
+        angles = percepts.bearings(a0, inc, n)
+        for out, mask in zip(outs, masks):
+            rs = block
+            if mask:
+                rs = block.copy()  # (block_features reads its rows and never writes them)
+                percepts.mask_block(rs, mask)
+            out += percepts.block_features(
+                rs,
+                angles,
+                far,
+                (self.front_edges, self.front_width) if self.front_edges else None,
+                (self.bearing_edges, self.nearest_width, self.nearest_edges) if self.nearest else None,
+                (self.bearing_edges, self.gap_min, self.gap_window, self.gap_fraction) if self.gap else None,
+                clean=not mask,
+            )
 
-    @property
-    def uses_tags(self) -> bool:
+    @cached_property
+    def uses_tags(self) -> bool:  # (cached, as uses_laser_features)
         return bool(self.room_tags) or bool(self.object_edges)
 
     def tag_features(
@@ -377,12 +453,16 @@ PERCEPT_CODING = EventCoding(
 )
 
 
-def _block_key(scan: Mapping[str, Any]) -> tuple[int, float, float, float] | None:
-    """The geometry a scan is coded with in a block (beam count, first bearing, increment,
-    range_max), or None when it must be coded alone: no beams, a range that is not a plain
-    number, an infinite ``range_max``, or bearings that are not all finite."""
+#: The geometry scans are coded with in a block: beam count, first bearing, increment, range_max.
+Geometry = tuple[int, float, float, float]
+
+
+def _geometry(scan: Mapping[str, Any]) -> Geometry | None:
+    """The geometry a scan is coded with in a block, or None when it must be coded alone:
+    no beams, an infinite ``range_max``, or bearings that are not all finite. (Whether its
+    ranges are plain numbers is checked for the whole block, :meth:`EventCoding._code_run`.)"""
     ranges, far = ranges_and_max(scan)
-    if not ranges or far == math.inf or not set(map(type, ranges)) <= NUMBER_TYPES:
+    if not ranges or far == math.inf:
         return None
     a0, inc = number(scan.get("angle_min"), 0.0), number(scan.get("angle_increment"), 0.0)
     if not (math.isfinite(a0) and math.isfinite(inc) and math.isfinite(a0 + (len(ranges) - 1) * inc)):
