@@ -101,6 +101,10 @@ def test_ray_cast_matches_brute_force(origin, segments, circles, angles):
     # t = 0 is decided by the sign of rounding errors
     if len(seg):
         assume(point_segment_distance(np.array([origin]), seg).min() > 1e-3)
+        # nor is a wall shorter than a micrometre: along a segment of almost no length the
+        # cross product both sides divide by sits at their parallel-ray threshold (1e-12),
+        # and which side of it a rounding error falls decides hit or miss
+        assume(np.hypot(seg[:, 2] - seg[:, 0], seg[:, 3] - seg[:, 1]).min() > 1e-6)
     assume(all(abs(math.hypot(cx - origin[0], cy - origin[1]) - r) > 1e-3 for cx, cy, r in circles))
     # also graze every segment's ends and every disc's rim, where off-by-a-bit bugs live
     for xa, ya, xb, yb in segments:
