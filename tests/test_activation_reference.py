@@ -144,12 +144,18 @@ class _Ontology:
 def test_engine_equals_the_reference_engine(case) -> None:
     from semnet_cli.core import activation
 
-    small, network = activation.SMALL, activation.SMALL_NETWORK
-    try:  # numpy throughout; numpy with small combinations on Python floats; a small network on Python floats
-        for activation.SMALL, activation.SMALL_NETWORK in ((0, 0), (small, 0), (small, network)):
+    small, network, in_scipy = activation.SMALL, activation.SMALL_NETWORK, activation.MERGE_IN_SCIPY
+    try:  # numpy throughout (with every decay merge in scipy, and none); numpy with small combinations
+        # on Python floats; a small network on Python floats
+        for activation.SMALL, activation.SMALL_NETWORK, activation.MERGE_IN_SCIPY in (
+            (0, 0, 0),
+            (0, 0, 1 << 62),
+            (small, 0, in_scipy),
+            (small, network, in_scipy),
+        ):
             _engine_equals_the_reference(case)
     finally:
-        activation.SMALL, activation.SMALL_NETWORK = small, network
+        activation.SMALL, activation.SMALL_NETWORK, activation.MERGE_IN_SCIPY = small, network, in_scipy
 
 
 def _engine_equals_the_reference(case) -> None:
@@ -185,6 +191,32 @@ def test_spread_equals_the_whole_batch_spread(case) -> None:
         got = spread(graph, sources, stimulus, energy[sources], params.min_activation, params.combine)
         want = ref_spread(graph, sources, stimulus, energy[sources], params.min_activation, params.combine)
         assert np.array_equal(got.index, want.index) and np.array_equal(got.values, want.values)
+
+
+def test_large_decay_merges_equal_the_reference() -> None:
+    """Steps whose decaying tail is tens of thousands of nodes, so the decay merge runs in
+    scipy at the default threshold (10^5 nodes, 100 fresh sources a sample): the reference's
+    activation after every step, to the bit."""
+    from semnet_cli.core import activation
+
+    rng = np.random.default_rng(1)
+    n = 100_000
+    a, b = rng.integers(0, n, 5 * n), rng.integers(0, n, 5 * n)
+    keep = a != b
+    graph = PassingGraph.from_edges(
+        n, np.concatenate([a[keep], b[keep]]), np.concatenate([b[keep], a[keep]]), np.ones(2 * int(keep.sum()))
+    )
+    params = ActivationParams(energy=4, min_activation=0.001, half_life=3.0)
+    engine = ActivationEngine(_Ontology(graph, n, params), params)  # type: ignore[arg-type]
+    ref = RefEngine(graph, n, np.full(n, 4), params)
+    merged_in_scipy = 0
+    for _ in range(30):
+        sources = np.sort(rng.choice(n, size=100, replace=False))
+        stimulus = rng.choice([1.0, 0.5, 0.25], size=100)
+        merged_in_scipy += len(engine.current().index) >= activation.MERGE_IN_SCIPY
+        got, want = engine.step(sources, stimulus), ref.step(sources, stimulus)
+        assert np.array_equal(got.index, want.index) and np.array_equal(got.values, want.values)
+    assert merged_in_scipy >= 10  # the path under test was taken
 
 
 def test_apartment_engine_equals_the_reference_over_a_long_schedule() -> None:

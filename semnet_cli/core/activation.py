@@ -279,6 +279,8 @@ def _decay_merge(
     positions (``np.flatnonzero`` then a gather is cheaper than boolean indexing of two
     arrays), so the cost is linear in the nodes touched."""
     decayed = values * decay
+    if floor > 0 and len(index) + len(now.index) >= MERGE_IN_SCIPY:
+        return _merge_maximum(index, decayed, floor, now)
     if len(index) + len(now.index) <= SMALL:
         state = {node: value for node, value in zip(index.tolist(), decayed.tolist()) if value >= floor}
         for node, value in zip(now.index.tolist(), now.values.tolist()):
@@ -298,6 +300,38 @@ def _decay_merge(
         keep[first + 1] = False
     at = np.flatnonzero(keep)
     return joined[at], merged[at]
+
+
+#: From this many entries on, the decay merge is scipy.sparse's compiled merge of two sparse
+#: vectors (:func:`_merge_maximum`): about 50 µs of fixed cost, and the arrays it builds, are
+#: then well below what it saves (in the engine it broke even at about 2·10^4 entries and
+#: took a sixth off a step at 2·10^5: 10^6 nodes, 100 fresh sources a sample).
+MERGE_IN_SCIPY = 1 << 15
+
+
+def _merge_maximum(
+    index: np.ndarray, decayed: np.ndarray, floor: float, now: SparseActivation
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_decay_merge` for many entries (``floor`` > 0): the decayed values that stay at
+    or above ``floor``, then the element-wise maximum of them and the spread as two sparse
+    row vectors, which scipy computes in one compiled pass over both sorted index arrays
+    (a third of the sort-based merge's time at 2·10^5 entries).
+
+    The same values: a node in both takes the larger (a maximum is exact), and a decayed
+    value below ``floor`` is dropped before the merge rather than after, which changes
+    nothing (where the spread also has the node, the spread value, at least ``floor``, is
+    the larger). Every value is above 0, so scipy drops none as an explicit zero."""
+    import scipy.sparse as sp
+
+    strong = np.flatnonzero(decayed >= floor)
+    if len(strong) < len(index):
+        index, decayed = index[strong], decayed[strong]
+    size = 1 + max(int(index[-1]) if len(index) else 0, int(now.index[-1]) if len(now.index) else 0)
+    old = sp.csr_array((decayed, index, np.array([0, len(index)])), shape=(1, size))
+    new = sp.csr_array((now.values, now.index, np.array([0, len(now.index)])), shape=(1, size))
+    old.has_canonical_format = new.has_canonical_format = True  # ascending, no repeats: the linear merge
+    both = old.maximum(new)
+    return both.indices.astype(np.int64, copy=False), both.data
 
 
 class ActivationEngine:
