@@ -82,23 +82,34 @@ def _best_per_key(keys: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.
     return keys[starts], np.maximum.reduceat(values, starts)
 
 
+def _join_sorted(
+    keys: np.ndarray, values: np.ndarray, more_keys: np.ndarray, more_values: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Two runs of ascending, distinct keys, with their values, joined in key order by one
+    stable sort of the two joined: a single merge pass for numpy's timsort (cheaper than a
+    binary search of every key of one run in the other). A key in both then sits as its
+    entry of the first run at some position i, followed by its entry of the second at i + 1.
+
+    Returns the keys, the values, where each entry came from (``order``: its position in
+    the two runs one after the other, below ``len(keys)`` for the first) and the positions
+    i of the keys in both."""
+    joined = np.concatenate([keys, more_keys])
+    order = np.argsort(joined, kind="stable")
+    joined = joined[order]
+    merged = np.concatenate([values, more_values])[order]
+    both = np.flatnonzero(joined[1:] == joined[:-1])
+    return joined, merged, order, both
+
+
 def _merge_best(
     keys: np.ndarray, values: np.ndarray, cand_keys: np.ndarray, cand_values: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """One hop's best values merged in: ``keys``/``values`` (the best so far, ascending keys)
-    and the hop's candidates (ascending, one per key). Returns the new best (each key's
-    larger value) and the candidates that improve on it (new keys, or larger values), in
-    key order: the next frontier.
-
-    Both runs are sorted, so one stable sort of the two joined is a single merge pass
-    (cheaper than a binary search of every candidate); a key in both then sits as its old
-    entry followed by its candidate."""
-    joined = np.concatenate([keys, cand_keys])
-    order = np.argsort(joined, kind="stable")
-    merged_keys = joined[order]
-    merged_values = np.concatenate([values, cand_values])[order]
+    and the hop's candidates (ascending, one per key), by :func:`_join_sorted`. Returns the
+    new best (each key's larger value) and the candidates that improve on it (new keys, or
+    larger values), in key order: the next frontier."""
+    merged_keys, merged_values, order, both = _join_sorted(keys, values, cand_keys, cand_values)
     is_candidate = order >= len(keys)
-    both = np.flatnonzero(merged_keys[1:] == merged_keys[:-1])  # old entry at i, its candidate at i + 1
     if len(both) == 0:
         at = np.flatnonzero(is_candidate)
         return merged_keys, merged_values, merged_keys[at], merged_values[at]
@@ -274,10 +285,10 @@ def _decay_merge(
     each active value decayed, a node in both taking the larger value, what falls below
     ``floor`` dropped (only decayed values can: spread values never do).
 
-    One stable sort of the two joined sorted runs (a single merge pass for numpy's
-    timsort), then one compaction for the faint values and the repeats together, by
-    positions (``np.flatnonzero`` then a gather is cheaper than boolean indexing of two
-    arrays), so the cost is linear in the nodes touched."""
+    The two sorted runs joined by :func:`_join_sorted`, then one compaction for the faint
+    values and the repeats together, by positions (``np.flatnonzero`` then a gather is
+    cheaper than boolean indexing of two arrays), so the cost is linear in the nodes
+    touched."""
     decayed = values * decay
     if floor > 0 and len(index) + len(now.index) >= MERGE_IN_SCIPY:
         return _merge_maximum(index, decayed, floor, now)
@@ -288,11 +299,8 @@ def _decay_merge(
             state[node] = value if old is None else (old if old >= value else value)
         nodes = sorted(state)
         return np.array(nodes, dtype=np.int64), np.array([state[n] for n in nodes], dtype=np.float64)
-    joined = np.concatenate([index, now.index])
-    order = np.argsort(joined, kind="stable")
-    joined = joined[order]
-    merged = np.concatenate([decayed, now.values])[order]
-    first = np.flatnonzero(joined[1:] == joined[:-1])  # a node in both: its decayed entry, then its spread entry
+    # a node in both: its decayed entry at first, then its spread entry
+    joined, merged, _, first = _join_sorted(index, decayed, now.index, now.values)
     keep = merged >= floor
     if len(first):
         merged[first] = np.maximum(merged[first], merged[first + 1])
