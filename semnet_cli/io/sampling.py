@@ -91,8 +91,14 @@ class SampleGrid:
         """The sample times before ``t_ns`` (or at it, when ``inclusive``) not yet given out."""
         if self.t0_ns is None:
             return
-        while self.next_ns < t_ns or (inclusive and self.next_ns == t_ns):
+        while self.is_due(t_ns, inclusive):
             yield self.emit()
+
+    def is_due(self, t_ns: int, inclusive: bool = False) -> bool:
+        """Whether :meth:`due` would give out a time (a caller can ask before making the
+        generator, which most calls would make for nothing)."""
+        next_ns = self.next_ns
+        return next_ns < t_ns or (inclusive and next_ns == t_ns)
 
     def emit(self) -> int:
         """Give out the next sample time (the caller has found it due: a loop over
@@ -105,9 +111,7 @@ class SampleGrid:
         """The run's closing sample (the first at or after its last message), unless given out already."""
         if self.t0_ns is None or (self.last_emitted_ns is not None and self.last_emitted_ns >= last_message_ns):
             return None
-        self.last_emitted_ns = self.next_ns
-        self.count += 1
-        return self.last_emitted_ns
+        return self.emit()
 
 
 @dataclass

@@ -156,11 +156,12 @@ class LowLevelPass:
         # samples make none due, so the grid is asked only when its next time is reached
         before_sample = self.last_message_ns < sample.t_ns
         upto = min(self.last_message_ns, sample.t_ns)
-        if grid.next_ns < upto or (before_sample and grid.next_ns == upto):
+        if grid.is_due(upto, inclusive=before_sample):
             for t in grid.due(upto, inclusive=before_sample):
                 self._tick(t)
         self.samples.append((sample.t_ns, sample_no, candidates))
-        if not before_sample and grid.next_ns <= sample.t_ns:  # a tick at the sample's own time uses its candidates
+        # a tick at the sample's own time uses its candidates
+        if not before_sample and grid.is_due(sample.t_ns, inclusive=True):
             for t in grid.due(sample.t_ns, inclusive=True):
                 self._tick(t)
         if self.last_tick is not None and self.last_tick.t_ns == sample.t_ns:
