@@ -290,12 +290,8 @@ class OpenedLog:
         """semnet's messages (docs/model.md §8) from the bound topics, in time order."""
         normalizer = Normalizer(self.bindings, self.info.path)
         topics = [b.channel.topic for b in self.bindings.roles.values()] + [c.topic for c in self.bindings.passthrough]
-        take, copied, origin = normalizer.message, normalizer.copied, normalizer.source
+        take = normalizer.message
         for topic, t_ns, data in raw_messages(self.info, topics):
-            out_topic = copied.get(topic)  # (the usual message, made here: one call less each)
-            if out_topic is not None:
-                yield LogMessage(out_topic, t_ns, data=data, origin=origin)
-                continue
             message = take(topic, t_ns, data)
             if message is not None:
                 yield message
