@@ -265,3 +265,18 @@ def test_dense_combine_matches_the_dict_and_the_general_path_to_the_bit(seed: in
         assert dense.index.dtype == np.int64
         assert dense.index.tolist() == other_index.tolist()
         assert dense.values.tobytes() == other_values.tobytes()
+
+
+def test_a_spread_asked_for_between_steps_does_not_stand_for_the_next_step():
+    """``spread`` is public: asking it for other sources between two steps must not make the
+    next step on those sources look steady (the state is still the last sources' spread)."""
+    o = load_ontology(APARTMENT)
+    engine, reference = ActivationEngine(o, o.params()), ActivationEngine(o, o.params())
+    first, second = sources_for(o, "box1", "blue"), sources_for(o, "ball1")
+    for e in (engine, reference):
+        e.step(*first)
+    engine.spread(*second)
+    after = engine.step(*second)
+    expected = reference.step(*second)
+    assert after.index.tolist() == expected.index.tolist()
+    assert after.values.tobytes() == expected.values.tobytes()

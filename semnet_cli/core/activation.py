@@ -384,6 +384,7 @@ class ActivationEngine:
         self._last_sources: tuple[bytes, bytes] | None = None
         self._last_spread = SparseActivation.empty()
         self._steady: SparseActivation | None = None
+        self._steady_sources: tuple[bytes, bytes] | None = None  #: the sources _steady is the state of
         self._parts: dict[tuple[int, float, int], SparseActivation] = {}
         self._cached_values = 0
         self.spread_evaluations = 0
@@ -454,9 +455,11 @@ class ActivationEngine:
         """
         sources = np.asarray(sources, dtype=np.int64)
         stimulus = np.asarray(stimulus, dtype=np.float64)
-        if self._steady is not None and (sources.tobytes(), stimulus.tobytes()) == self._last_sources:
+        key = (sources.tobytes(), stimulus.tobytes())
+        if self._steady is not None and key == self._steady_sources:
             return self._steady
         self._steady = None
+        self._steady_sources = key
         now = self.spread(sources, stimulus)
         if self._small is not None:
             return self._step_small()
