@@ -280,3 +280,56 @@ def test_a_spread_asked_for_between_steps_does_not_stand_for_the_next_step():
     expected = reference.step(*second)
     assert after.index.tolist() == expected.index.tolist()
     assert after.values.tobytes() == expected.values.tobytes()
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    keys=st.lists(st.integers(0, 2**62), max_size=300),
+    bound_bits=st.integers(0, 63),
+)
+def test_sort_with_order_is_a_stable_argsort(keys: list[int], bound_bits: int) -> None:
+    """The packed sort gives what a stable argsort gives, in both of its paths: keys with
+    their positions packed into 63 bits, and the plain argsort when they would not fit
+    (bounds up to 2**63, keys up to the bound)."""
+    bound = max([1 << bound_bits, *(k + 1 for k in keys)])
+    array = np.array(keys, dtype=np.int64)
+    if len(array):
+        array[-1] = bound - 1  # the largest key the bound admits: the packing's edge
+    ordered, order = act._sort_with_order(array, bound)
+    expected = array.argsort(kind="stable")
+    assert order.tolist() == expected.tolist()
+    assert ordered.tolist() == array[expected].tolist()
+
+
+def test_sort_with_order_takes_both_paths():
+    """The edge of the packing: 2**(63 - shift) is the largest bound that still packs."""
+    keys = np.array([5, 3, 5, 0], dtype=np.int64)  # four keys: two bits of position
+    for bound in (1 << 61, (1 << 61) + 1):
+        keys[0] = bound - 1
+        ordered, order = act._sort_with_order(keys, bound)
+        assert order.tolist() == keys.argsort(kind="stable").tolist()
+        assert ordered.tolist() == sorted(keys.tolist())
+
+
+@settings(max_examples=150, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), combine=st.sampled_from(["sum", "max"]))
+def test_general_combine_matches_np_unique_to_the_bit(seed: int, combine: str) -> None:
+    """combine_parts on more than SMALL values over high node numbers (its sorting path)
+    gives the nodes and the bits of np.unique with bincount (or maximum.at) in source order."""
+    rng = np.random.default_rng(seed)
+    parts = []
+    for _ in range(int(rng.integers(2, 12))):
+        index = np.sort(rng.choice(5_000, size=int(rng.integers(1, 120)), replace=False)).astype(np.int64)
+        parts.append(act.SparseActivation(index + 300, rng.uniform(0.001, 1.0, len(index))))
+    floor = float(rng.uniform(0.001, 1.5))
+    got = act.combine_parts(parts, floor, combine)
+    nodes, vals = np.concatenate([p.index for p in parts]), np.concatenate([p.values for p in parts])
+    index, inverse = np.unique(nodes, return_inverse=True)
+    if combine == "max":
+        values = np.zeros(len(index))
+        np.maximum.at(values, inverse, vals)
+    else:
+        values = np.bincount(inverse, weights=vals, minlength=len(index))
+    keep = values >= floor
+    assert got.index.tolist() == index[keep].tolist()
+    assert got.values.tobytes() == values[keep].tobytes()

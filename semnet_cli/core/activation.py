@@ -56,29 +56,47 @@ def _candidates(
     the candidates are filtered only when some fall below ``min_activation``."""
     starts = graph.indptr[nodes]
     counts = graph.indptr[nodes + 1] - starts
-    ends = np.cumsum(counts)
+    ends = counts.cumsum()
     total = int(ends[-1])
     if total == 0:
         return EMPTY_INDEX, EMPTY_VALUES
-    edge = np.repeat(starts - (ends - counts), counts) + np.arange(total, dtype=np.int64)
-    cand_vals = np.repeat(values, counts) * graph.share[edge]
-    cand_keys = np.repeat(keys - nodes, counts) + graph.targets[edge]
-    strong = np.flatnonzero(cand_vals >= min_activation)
+    edge = (starts - (ends - counts)).repeat(counts) + np.arange(total, dtype=np.int64)
+    cand_vals = values.repeat(counts) * graph.share[edge]
+    cand_keys = (keys - nodes).repeat(counts) + graph.targets[edge]
+    strong = (cand_vals >= min_activation).nonzero()[0]
     if len(strong) < total:
         return cand_keys[strong], cand_vals[strong]
     return cand_keys, cand_vals
 
 
-def _best_per_key(keys: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Unique keys (ascending) with the largest value each."""
+def _sort_with_order(keys: np.ndarray, bound: int) -> tuple[np.ndarray, np.ndarray]:
+    """The keys (0 <= key < ``bound``) ascending, and the permutation that sorts them,
+    equal keys in their input order (what a stable argsort gives).
+
+    Each key is shifted up and its position written into the low bits, so that the keys
+    become distinct plain integers: one sort of those (numpy's vectorised sort, about 2.5x
+    as fast as an argsort on a few thousand keys) gives both the keys and the order. When
+    the shifted keys would not fit in 63 bits, a stable argsort."""
+    shift = max(1, (len(keys) - 1).bit_length())
+    if bound > 1 << (63 - shift):
+        order = keys.argsort(kind="stable")
+        return keys[order], order
+    packed = keys << shift
+    packed |= np.arange(len(keys), dtype=np.int64)
+    packed.sort()
+    return packed >> shift, packed & ((1 << shift) - 1)
+
+
+def _best_per_key(keys: np.ndarray, values: np.ndarray, bound: int) -> tuple[np.ndarray, np.ndarray]:
+    """Unique keys (ascending; each below ``bound``) with the largest value each."""
     if len(keys) == 0:
         return keys, values
-    order = np.argsort(keys)  # any order among equal keys: reduceat takes their maximum
-    keys, values = keys[order], values[order]
+    keys, order = _sort_with_order(keys, bound)
+    values = values[order]
     first = np.empty(len(keys), dtype=bool)
     first[0] = True
     np.not_equal(keys[1:], keys[:-1], out=first[1:])
-    starts = np.flatnonzero(first)
+    starts = first.nonzero()[0]
     return keys[starts], np.maximum.reduceat(values, starts)
 
 
@@ -94,10 +112,10 @@ def _join_sorted(
     the two runs one after the other, below ``len(keys)`` for the first) and the positions
     i of the keys in both."""
     joined = np.concatenate([keys, more_keys])
-    order = np.argsort(joined, kind="stable")
+    order = joined.argsort(kind="stable")
     joined = joined[order]
     merged = np.concatenate([values, more_values])[order]
-    both = np.flatnonzero(joined[1:] == joined[:-1])
+    both = (joined[1:] == joined[:-1]).nonzero()[0]
     return joined, merged, order, both
 
 
@@ -111,16 +129,17 @@ def _merge_best(
     merged_keys, merged_values, order, both = _join_sorted(keys, values, cand_keys, cand_values)
     is_candidate = order >= len(keys)
     if len(both) == 0:
-        at = np.flatnonzero(is_candidate)
+        at = is_candidate.nonzero()[0]
         return merged_keys, merged_values, merged_keys[at], merged_values[at]
     old, new = merged_values[both], merged_values[both + 1]
     is_candidate[both + 1] = new > old
-    at = np.flatnonzero(is_candidate)
+    at = is_candidate.nonzero()[0]
     frontier_keys, frontier_values = merged_keys[at], merged_values[at]
     merged_values[both] = np.maximum(old, new)
-    keep = np.ones(len(merged_keys), dtype=bool)
+    keep = np.empty(len(merged_keys), dtype=bool)
+    keep.fill(True)
     keep[both + 1] = False
-    at = np.flatnonzero(keep)
+    at = keep.nonzero()[0]
     return merged_keys[at], merged_values[at], frontier_keys, frontier_values
 
 
@@ -142,7 +161,7 @@ def spread_parts(
     sources = np.asarray(sources, dtype=np.int64)
     stimulus = np.asarray(stimulus, dtype=np.float64)
     hop_limit = np.asarray(hop_limit, dtype=np.int64)
-    live = np.flatnonzero(stimulus >= min_activation)
+    live = (stimulus >= min_activation).nonzero()[0]
     parts = [SparseActivation.empty()] * len(sources)
     if len(live) == 0:
         return parts
@@ -157,7 +176,7 @@ def spread_parts(
         may_spread = frontier_vals * graph.max_share[nodes] >= min_activation
         if hop > all_energy:
             may_spread &= slot_energy[frontier_keys // n] >= hop
-        at = np.flatnonzero(may_spread)
+        at = may_spread.nonzero()[0]
         if len(at) == 0:
             break
         if len(at) < len(frontier_keys):
@@ -165,14 +184,29 @@ def spread_parts(
         cand_keys, cand_vals = _candidates(graph, frontier_keys, frontier_vals, nodes, min_activation)
         if len(cand_keys) == 0:
             break
-        cand_keys, cand_vals = _best_per_key(cand_keys, cand_vals)
+        cand_keys, cand_vals = _best_per_key(cand_keys, cand_vals, len(live) * n)
         best_keys, best_vals, frontier_keys, frontier_vals = _merge_best(best_keys, best_vals, cand_keys, cand_vals)
-    bounds = np.searchsorted(best_keys, np.arange(len(live) + 1, dtype=np.int64) * n).tolist()
-    nodes = best_keys - np.repeat(np.arange(len(live), dtype=np.int64) * n, np.diff(bounds))
+    slot_bounds = best_keys.searchsorted(np.arange(len(live) + 1, dtype=np.int64) * n)
+    nodes = best_keys - (np.arange(len(live), dtype=np.int64) * n).repeat(slot_bounds[1:] - slot_bounds[:-1])
+    bounds = slot_bounds.tolist()
     for slot, source in enumerate(live.tolist()):
         lo, hi = bounds[slot], bounds[slot + 1]
         parts[source] = SparseActivation(nodes[lo:hi], best_vals[lo:hi])
     return parts
+
+
+def _unique_inverse(nodes: np.ndarray, bound: int) -> tuple[np.ndarray, np.ndarray]:
+    """``np.unique(nodes, return_inverse=True)`` for node numbers below ``bound``, by the
+    same steps (a sort with its order, the first of each run, a running count) without its
+    layers of Python: on the few thousand values of a fresh step those cost as much as the
+    work."""
+    ordered, order = _sort_with_order(nodes, bound)
+    first = np.empty(len(ordered), dtype=bool)
+    first[0] = True
+    np.not_equal(ordered[1:], ordered[:-1], out=first[1:])
+    inverse = np.empty(len(ordered), dtype=np.intp)
+    inverse[order] = first.cumsum() - 1
+    return ordered[first], inverse
 
 
 def combine_parts(parts: list[SparseActivation], min_activation: float, combine: str = "sum") -> SparseActivation:
@@ -190,7 +224,7 @@ def combine_parts(parts: list[SparseActivation], min_activation: float, combine:
         return _combine_small(parts, min_activation, combine)
     nodes = np.concatenate([p.index for p in parts])
     vals = np.concatenate([p.values for p in parts])
-    index, inverse = np.unique(nodes, return_inverse=True)
+    index, inverse = _unique_inverse(nodes, 1 + max(int(p.index[-1]) for p in parts))
     if combine == "max":
         values: np.ndarray = np.zeros(len(index), dtype=np.float64)
         np.maximum.at(values, inverse, vals)
@@ -286,7 +320,7 @@ def _decay_merge(
     ``floor`` dropped (only decayed values can: spread values never do).
 
     The two sorted runs joined by :func:`_join_sorted`, then one compaction for the faint
-    values and the repeats together, by positions (``np.flatnonzero`` then a gather is
+    values and the repeats together, by positions (``.nonzero()`` then a gather is
     cheaper than boolean indexing of two arrays), so the cost is linear in the nodes
     touched."""
     decayed = values * decay
@@ -306,7 +340,7 @@ def _decay_merge(
         merged[first] = np.maximum(merged[first], merged[first + 1])
         keep[first] = True  # the larger of the two is at least the spread value
         keep[first + 1] = False
-    at = np.flatnonzero(keep)
+    at = keep.nonzero()[0]
     return joined[at], merged[at]
 
 
@@ -331,7 +365,7 @@ def _merge_maximum(
     the larger). Every value is above 0, so scipy drops none as an explicit zero."""
     import scipy.sparse as sp
 
-    strong = np.flatnonzero(decayed >= floor)
+    strong = (decayed >= floor).nonzero()[0]
     if len(strong) < len(index):
         index, decayed = index[strong], decayed[strong]
     size = 1 + max(int(index[-1]) if len(index) else 0, int(now.index[-1]) if len(now.index) else 0)
