@@ -259,20 +259,27 @@ def step_rows(sizes: list[int], repeat: int) -> list[Row]:
             rng = np.random.default_rng(k)
             sets = [np.sort(rng.choice(n, size=k, replace=False)) for _ in range(2 + 10 * repeat)]
             ones, energy = np.ones(k), np.full(k, params.energy)
-            engine = ActivationEngine(ontology, params)  # type: ignore[arg-type]
-            py, nxe = PythonEngine(adjacency, params), NetworkxEngine(nxg, params)
-            engine.step(sets[0], ones)
-            py.step(sets[0].tolist())
-            nxe.step(sets[0].tolist())
-            spreads, steps = [], []
-            for s in sets[1:]:  # each spread beside the step on the same sources (the engine's own search)
-                spreads.append(once(spread, graph, s, ones, energy, params.min_activation))
-                steps.append(once(engine.step, s, ones))
-            # the peers go through the same schedule, each in a pass of its own (interleaved, one
-            # engine's passes over its dicts would cool the caches of the next), so each of their
-            # steps starts from the same activation as the engine's (the same decaying tail)
-            python_steps = [once(py.step, s.tolist()) for s in sets[1:]]
-            nx_steps = [once(nxe.step, s.tolist()) for s in sets[1:]]
+            spreads: list[float] = []
+            steps: list[float] = []
+            python_steps: list[float] = []
+            nx_steps: list[float] = []
+            # ``repeat`` rounds, each a pass of the engine, then of each peer, over the whole
+            # schedule from the same first sources: a change in the machine's speed during the
+            # run falls on all three alike. Within a round the peers run in passes of their own
+            # (interleaved, one engine's passes over its dicts would cool the caches of the
+            # next), and each of their steps starts from the same activation as the engine's
+            # (the same decaying tail).
+            for _ in range(repeat):
+                engine = ActivationEngine(ontology, params)  # type: ignore[arg-type]
+                py, nxe = PythonEngine(adjacency, params), NetworkxEngine(nxg, params)
+                engine.step(sets[0], ones)
+                py.step(sets[0].tolist())
+                nxe.step(sets[0].tolist())
+                for s in sets[1:]:  # each spread beside the step on the same sources (the engine's own search)
+                    spreads.append(once(spread, graph, s, ones, energy, params.min_activation))
+                    steps.append(once(engine.step, s, ones))
+                python_steps += [once(py.step, s.tolist()) for s in sets[1:]]
+                nx_steps += [once(nxe.step, s.tolist()) for s in sets[1:]]
             spread_s, fresh = float(np.median(spreads)), float(np.median(steps))
             python_s, nx_s = float(np.median(python_steps)), float(np.median(nx_steps))
             decaying = []
