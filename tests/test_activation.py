@@ -3,6 +3,7 @@ and random small graphs against a brute-force path enumeration."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -12,7 +13,7 @@ from hypothesis import strategies as st
 
 from semnet_cli.core import activation as act
 from semnet_cli.core.activation import ActivationEngine, spread
-from semnet_cli.core.ontology import load_ontology, ontology_from_dict
+from semnet_cli.core.ontology import PassingGraph, load_ontology, ontology_from_dict
 from semnet_cli.core.parameters import ActivationParams
 
 APARTMENT = "ontologies/apartment.yaml"
@@ -333,3 +334,46 @@ def test_general_combine_matches_np_unique_to_the_bit(seed: int, combine: str) -
     keep = values >= floor
     assert got.index.tolist() == index[keep].tolist()
     assert got.values.tobytes() == values[keep].tobytes()
+
+
+def test_even_shares_is_found_where_every_node_passes_one_share():
+    """Equal weights, or unequal weights that still give each node one share, are even; a
+    node with two edges of different weights is not."""
+    one = np.array([1.0])
+
+    def graph(src, dst, weight):
+        return PassingGraph.from_edges(4, np.array(src), np.array(dst), np.array(weight, dtype=np.float64))
+
+    assert graph([0, 1, 2], [1, 2, 3], [2.0, 2.0, 2.0]).even_shares
+    assert graph([0, 2], [1, 3], [1.0, 5.0]).even_shares  # one edge a node
+    assert not graph([0, 0], [1, 2], [1.0, 5.0]).even_shares
+    assert PassingGraph.from_edges(2, np.array([0]), np.array([1]), one).even_shares
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    weight=st.floats(0.01, 10.0),
+    min_activation=st.floats(1e-4, 0.3),
+)
+def test_even_shares_spread_equals_the_per_edge_spread_to_the_bit(seed: int, weight: float, min_activation: float):
+    """With even shares the spread multiplies each entry once by its node's share instead
+    of once per edge: the same parts, to the bit, as reading every edge's share."""
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(2, 60))
+    m = int(rng.integers(1, 4 * n))
+    a, b = rng.integers(0, n, m), rng.integers(0, n, m)
+    keep = a != b
+    src, dst = np.concatenate([a[keep], b[keep]]), np.concatenate([b[keep], a[keep]])
+    graph = PassingGraph.from_edges(n, src, dst, np.full(len(src), weight))
+    assert graph.even_shares
+    per_edge = dataclasses.replace(graph, even_shares=False)
+    k = int(rng.integers(1, min(n, 8) + 1))
+    sources = np.sort(rng.choice(n, size=k, replace=False)).astype(np.int64)
+    stimulus = rng.uniform(0.0, 1.0, k)
+    energy = rng.integers(0, 6, k)
+    even_parts = act.spread_parts(graph, sources, stimulus, energy, min_activation)
+    edge_parts = act.spread_parts(per_edge, sources, stimulus, energy, min_activation)
+    for got, expected in zip(even_parts, edge_parts):
+        assert got.index.tolist() == expected.index.tolist()
+        assert got.values.tobytes() == expected.values.tobytes()

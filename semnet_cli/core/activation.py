@@ -47,13 +47,23 @@ class SparseActivation:
 
 
 def _candidates(
-    graph: PassingGraph, keys: np.ndarray, values: np.ndarray, nodes: np.ndarray, min_activation: float
+    graph: PassingGraph,
+    keys: np.ndarray,
+    values: np.ndarray,
+    nodes: np.ndarray,
+    passing: np.ndarray,
+    min_activation: float,
 ) -> tuple[np.ndarray, np.ndarray]:
     """One hop's candidates: for each frontier entry (its (source slot, node) key, value and
     node), the key of each node it passes to, with the entry's value times that edge's
     share, where that stays at or above ``min_activation``. The frontier's values and key
     bases are repeated along the edges rather than gathered through an entry number, and
-    the candidates are filtered only when some fall below ``min_activation``."""
+    the candidates are filtered only when some fall below ``min_activation``.
+
+    ``passing`` is each entry's value times its node's largest share. With even shares
+    (:attr:`PassingGraph.even_shares`) that is the very product along each of its edges, so
+    the edges' shares are not read, and no candidate falls below ``min_activation`` (the
+    entries were kept because ``passing`` is at or above it)."""
     starts = graph.indptr[nodes]
     counts = graph.indptr[nodes + 1] - starts
     ends = counts.cumsum()
@@ -61,8 +71,10 @@ def _candidates(
     if total == 0:
         return EMPTY_INDEX, EMPTY_VALUES
     edge = (starts - (ends - counts)).repeat(counts) + np.arange(total, dtype=np.int64)
-    cand_vals = values.repeat(counts) * graph.share[edge]
     cand_keys = (keys - nodes).repeat(counts) + graph.targets[edge]
+    if graph.even_shares:
+        return cand_keys, passing.repeat(counts)
+    cand_vals = values.repeat(counts) * graph.share[edge]
     strong = (cand_vals >= min_activation).nonzero()[0]
     if len(strong) < total:
         return cand_keys[strong], cand_vals[strong]
@@ -173,15 +185,16 @@ def spread_parts(
     for hop in range(1, int(slot_energy.max()) + 1):
         nodes = frontier_keys % n
         # an entry spreads while its source has energy left and some edge keeps it strong enough
-        may_spread = frontier_vals * graph.max_share[nodes] >= min_activation
+        passing = frontier_vals * graph.max_share[nodes]
+        may_spread = passing >= min_activation
         if hop > all_energy:
             may_spread &= slot_energy[frontier_keys // n] >= hop
         at = may_spread.nonzero()[0]
         if len(at) == 0:
             break
         if len(at) < len(frontier_keys):
-            frontier_keys, frontier_vals, nodes = frontier_keys[at], frontier_vals[at], nodes[at]
-        cand_keys, cand_vals = _candidates(graph, frontier_keys, frontier_vals, nodes, min_activation)
+            frontier_keys, frontier_vals, nodes, passing = frontier_keys[at], frontier_vals[at], nodes[at], passing[at]
+        cand_keys, cand_vals = _candidates(graph, frontier_keys, frontier_vals, nodes, passing, min_activation)
         if len(cand_keys) == 0:
             break
         cand_keys, cand_vals = _best_per_key(cand_keys, cand_vals, len(live) * n)

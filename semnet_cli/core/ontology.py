@@ -186,6 +186,10 @@ class PassingGraph:
     targets: np.ndarray
     share: np.ndarray
     max_share: np.ndarray  #: per node, its largest share (0 without edges): bounds what it can pass on
+    #: every node passes the same share along each of its edges (its ``max_share``), as in a
+    #: graph whose links all weigh the same (share = 1 / degree): the spread then need not
+    #: read the edges' shares
+    even_shares: bool = False
 
     @staticmethod
     def build(ontology: Ontology) -> PassingGraph:
@@ -223,7 +227,8 @@ class PassingGraph:
         src, dst = np.asarray(src, dtype=np.int64), np.asarray(dst, dtype=np.int64)
         weight = np.asarray(weight, dtype=np.float64)
         order, rows = _edge_order(n, src, dst)
-        if len(weight) and not (weight[0] == weight).all():  # (equal weights, as every bulk link has: no need)
+        equal_weights = not len(weight) or bool((weight[0] == weight).all())
+        if not equal_weights:  # (equal weights, as every bulk link has: no need)
             weight = weight[order]
         if rows is not None:  # scipy's CSR gave the rows and the targets already
             indptr, dst = rows
@@ -236,7 +241,9 @@ class PassingGraph:
         share = weight / out_weight[src] if len(src) else weight
         max_share = np.zeros(n, dtype=np.float64)
         np.maximum.at(max_share, src, share)
-        return PassingGraph(indptr=indptr, targets=dst, share=share, max_share=max_share)
+        # equal weights give each node's edges one share: w / (its edges' weights summed)
+        even = equal_weights or bool((share == max_share[src]).all())
+        return PassingGraph(indptr=indptr, targets=dst, share=share, max_share=max_share, even_shares=even)
 
     def degree(self, node: int) -> int:
         return int(self.indptr[node + 1] - self.indptr[node])
