@@ -99,17 +99,21 @@ def _sort_with_order(keys: np.ndarray, bound: int) -> tuple[np.ndarray, np.ndarr
     return packed >> shift, packed & ((1 << shift) - 1)
 
 
+def _first_of_runs(ordered: np.ndarray) -> np.ndarray:
+    """For ascending keys, whether each is the first of its run of equal keys."""
+    first = np.empty(len(ordered), dtype=bool)
+    first[0] = True
+    np.not_equal(ordered[1:], ordered[:-1], out=first[1:])
+    return first
+
+
 def _best_per_key(keys: np.ndarray, values: np.ndarray, bound: int) -> tuple[np.ndarray, np.ndarray]:
     """Unique keys (ascending; each below ``bound``) with the largest value each."""
     if len(keys) == 0:
         return keys, values
     keys, order = _sort_with_order(keys, bound)
-    values = values[order]
-    first = np.empty(len(keys), dtype=bool)
-    first[0] = True
-    np.not_equal(keys[1:], keys[:-1], out=first[1:])
-    starts = first.nonzero()[0]
-    return keys[starts], np.maximum.reduceat(values, starts)
+    starts = _first_of_runs(keys).nonzero()[0]
+    return keys[starts], np.maximum.reduceat(values[order], starts)
 
 
 def _join_sorted(
@@ -208,20 +212,6 @@ def spread_parts(
     return parts
 
 
-def _unique_inverse(nodes: np.ndarray, bound: int) -> tuple[np.ndarray, np.ndarray]:
-    """``np.unique(nodes, return_inverse=True)`` for node numbers below ``bound``, by the
-    same steps (a sort with its order, the first of each run, a running count) without its
-    layers of Python: on the few thousand values of a fresh step those cost as much as the
-    work."""
-    ordered, order = _sort_with_order(nodes, bound)
-    first = np.empty(len(ordered), dtype=bool)
-    first[0] = True
-    np.not_equal(ordered[1:], ordered[:-1], out=first[1:])
-    inverse = np.empty(len(ordered), dtype=np.intp)
-    inverse[order] = first.cumsum() - 1
-    return ordered[first], inverse
-
-
 def combine_parts(parts: list[SparseActivation], min_activation: float, combine: str = "sum") -> SparseActivation:
     """The spread of several sources from their parts (:func:`spread_parts`): per node, the
     sum (or maximum) of what each source gives it, in source order, then what stays at or
@@ -235,14 +225,20 @@ def combine_parts(parts: list[SparseActivation], min_activation: float, combine:
         if min_activation > 0 and max(int(p.index[-1]) for p in parts) < SMALL_NETWORK:
             return _combine_dense(parts, min_activation, combine)
         return _combine_small(parts, min_activation, combine)
-    nodes = np.concatenate([p.index for p in parts])
-    vals = np.concatenate([p.values for p in parts])
-    index, inverse = _unique_inverse(nodes, 1 + max(int(p.index[-1]) for p in parts))
+    # the nodes sorted, each node's values then side by side in source order (the sort is
+    # stable), so that np.bincount adds them in source order from 0.0 and np.maximum.reduceat
+    # takes their maximum (of positive values: as from 0.0)
+    ordered, order = _sort_with_order(
+        np.concatenate([p.index for p in parts]), 1 + max(int(p.index[-1]) for p in parts)
+    )
+    first = _first_of_runs(ordered)
+    starts = first.nonzero()[0]
+    index = ordered[starts]
+    in_order = np.concatenate([p.values for p in parts])[order]
     if combine == "max":
-        values: np.ndarray = np.zeros(len(index), dtype=np.float64)
-        np.maximum.at(values, inverse, vals)
+        values = np.maximum.reduceat(in_order, starts)
     else:
-        values = np.bincount(inverse, weights=vals, minlength=len(index))
+        values = np.bincount(first.cumsum() - 1, weights=in_order, minlength=len(index))
     keep = values >= min_activation
     return SparseActivation(index[keep], values[keep])
 
