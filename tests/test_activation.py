@@ -310,6 +310,9 @@ def test_sort_with_order_takes_both_paths():
         ordered, order = act._sort_with_order(keys, bound)
         assert order.tolist() == keys.argsort(kind="stable").tolist()
         assert ordered.tolist() == sorted(keys.tolist())
+    narrow = np.array([2**30, 3, 2**30, 5], dtype=np.int32)  # shifted in 64 bits, not in 32
+    ordered, order = act._sort_with_order(narrow, 1 << 31)
+    assert (ordered.tolist(), order.tolist()) == ([3, 5, 2**30, 2**30], [1, 3, 0, 2])
 
 
 @settings(max_examples=150, deadline=None)

@@ -93,7 +93,7 @@ def _sort_with_order(keys: np.ndarray, bound: int) -> tuple[np.ndarray, np.ndarr
     if bound > 1 << (63 - shift):
         order = keys.argsort(kind="stable")
         return keys[order], order
-    packed = keys << shift
+    packed = np.left_shift(keys, shift, dtype=np.int64)  # (in 64 bits, whatever the keys' type)
     packed |= np.arange(len(keys), dtype=np.int64)
     packed.sort()
     return packed >> shift, packed & ((1 << shift) - 1)
