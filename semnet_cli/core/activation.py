@@ -363,20 +363,20 @@ MERGE_IN_SCIPY = 1 << 15
 def _merge_maximum(
     index: np.ndarray, decayed: np.ndarray, floor: float, now: SparseActivation
 ) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`_decay_merge` for many entries (``floor`` > 0): the decayed values that stay at
-    or above ``floor``, then the element-wise maximum of them and the spread as two sparse
-    row vectors, which scipy computes in one compiled pass over both sorted index arrays
-    (a third of the sort-based merge's time at 2·10^5 entries).
+    """:func:`_decay_merge` for many entries (``floor`` > 0): the element-wise maximum of the
+    decayed values and the spread as two sparse row vectors, which scipy computes in one
+    compiled pass over both sorted index arrays (a third of the sort-based merge's time at
+    2·10^5 entries). ``decayed`` is this merge's own array: it is changed.
 
-    The same values: a node in both takes the larger (a maximum is exact), and a decayed
-    value below ``floor`` is dropped before the merge rather than after, which changes
-    nothing (where the spread also has the node, the spread value, at least ``floor``, is
-    the larger). Every value is above 0, so scipy drops none as an explicit zero."""
+    The same values: a node in both takes the larger (a maximum is exact). A decayed value
+    below ``floor`` is set to 0 first (multiplied by False: the others by True, unchanged),
+    and scipy's merge leaves out every 0 it would write. So it is dropped in the merge
+    rather than after it, which changes nothing (where the spread also has the node, the
+    spread value, at least ``floor``, is the larger); no other value is 0. That costs a
+    sixth of selecting the strong values beforehand."""
     import scipy.sparse as sp
 
-    strong = (decayed >= floor).nonzero()[0]
-    if len(strong) < len(index):
-        index, decayed = index[strong], decayed[strong]
+    np.multiply(decayed, decayed >= floor, out=decayed)
     size = 1 + max(int(index[-1]) if len(index) else 0, int(now.index[-1]) if len(now.index) else 0)
     old = sp.csr_array((decayed, index, np.array([0, len(index)])), shape=(1, size))
     new = sp.csr_array((now.values, now.index, np.array([0, len(now.index)])), shape=(1, size))
