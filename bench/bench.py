@@ -69,10 +69,19 @@ def once(fn: Callable[..., Any], *args: Any) -> float:
     return time.process_time() - t
 
 
-def cli_median(args: list[str], repeat: int, wall: bool = False) -> tuple[float, float]:
-    """Median seconds (CPU time of the CLI's process, or wall time) and peak MiB of ``repeat`` runs."""
-    runs = [cli_run(args) for _ in range(repeat)]
-    return float(np.median([r.wall if wall else r.cpu for r in runs])), float(np.median([r.peak_mib for r in runs]))
+def cli_beside_floor(args: list[str], paths: list[Path], repeat: int) -> tuple[float, float, float]:
+    """Median CPU seconds and peak MiB of ``repeat`` CLI runs, and median seconds of the
+    floor on ``paths``, the two run alternately: a change in the machine's speed during the
+    run (the floor alone has been seen to move by a quarter within minutes) falls on both."""
+    runs, floors = [], []
+    for _ in range(repeat):
+        runs.append(cli_run(args))
+        floors.append(once(floor, paths))
+    return (
+        float(np.median([r.cpu for r in runs])),
+        float(np.median([r.peak_mib for r in runs])),
+        float(np.median(floors)),
+    )
 
 
 def floor(paths: list[Path]) -> tuple[int, float]:
@@ -111,9 +120,8 @@ def pipeline_rows(tmp: Path, sizes: list[int], repeat: int) -> list[Row]:
         robot_raw_log(raw_d, n, seed=2, objects=0.6)
         hist, demo, net = tmp / f"h_{n}.mcap", tmp / f"d_{n}.mcap", tmp / f"net_{n}.yaml"
         record = ["record-history", "--ontology", APARTMENT, "--rate", "10", "--input", str(raw_h), "--out", str(hist)]
-        secs, peak = cli_median(record, repeat)
+        secs, peak, fl = cli_beside_floor(record, [raw_h], repeat)
         peaks["record-history --rate 10"][n] = peak
-        fl = float(np.median([once(floor, [raw_h]) for _ in range(repeat)]))
         speeds_n = {"record-history --rate 10": (n / secs, n / fl)}
         run_cli(
             ["record-demo", "--ontology", APARTMENT, "--rate", "10", "--behavior", "b"]
@@ -132,15 +140,14 @@ def pipeline_rows(tmp: Path, sizes: list[int], repeat: int) -> list[Row]:
             str(net),
             "--replace",
         ]
-        secs, peak = cli_median(learn, repeat)
+        secs, peak, fl = cli_beside_floor(learn, [hist, demo], repeat)
         peaks["learn"][n] = peak
         m = message_count([hist, demo])
-        fl = float(np.median([once(floor, [hist, demo]) for _ in range(repeat)]))
         speeds_n["learn"] = (m / secs, m / fl)
         perform_net = perform_net or net
-        secs, peak = cli_median(["perform", "--network", str(perform_net), "--input", str(raw_d), "--json"], repeat)
+        perform = ["perform", "--network", str(perform_net), "--input", str(raw_d), "--json"]
+        secs, peak, fl = cli_beside_floor(perform, [raw_d], repeat)
         peaks["perform --json"][n] = peak
-        fl = float(np.median([once(floor, [raw_d]) for _ in range(repeat)]))
         speeds_n["perform --json"] = (n / secs, n / fl)
         speeds = speeds_n  # the largest size's figures are the ones reported
         for path in (raw_h, raw_d, hist, demo):
