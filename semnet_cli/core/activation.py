@@ -173,7 +173,9 @@ def spread_parts(
     node) pairs), so a part is exactly what that source spreads on its own: a part can be
     reused whenever its source comes back with the same stimulus and energy.
     """
-    n = len(graph.indptr) - 1
+    # keys are (source slot, node) pairs as slot << bits | node: a node is a key's low bits
+    bits = max(1, (len(graph.indptr) - 2).bit_length())
+    low = (1 << bits) - 1
     sources = np.asarray(sources, dtype=np.int64)
     stimulus = np.asarray(stimulus, dtype=np.float64)
     hop_limit = np.asarray(hop_limit, dtype=np.int64)
@@ -183,16 +185,16 @@ def spread_parts(
         return parts
     slot_energy = hop_limit[live]
     all_energy = int(slot_energy.min())  # up to this hop every source still has energy
-    # one key per source, ascending already: slot-major, and each node is below n
-    best_keys, best_vals = np.arange(len(live), dtype=np.int64) * n + sources[live], stimulus[live]
+    # one key per source, ascending already: slot-major, and each node fits in the low bits
+    best_keys, best_vals = (np.arange(len(live), dtype=np.int64) << bits) | sources[live], stimulus[live]
     frontier_keys, frontier_vals = best_keys, best_vals
     for hop in range(1, int(slot_energy.max()) + 1):
-        nodes = frontier_keys % n
+        nodes = frontier_keys & low
         # an entry spreads while its source has energy left and some edge keeps it strong enough
         passing = frontier_vals * graph.max_share[nodes]
         may_spread = passing >= min_activation
         if hop > all_energy:
-            may_spread &= slot_energy[frontier_keys // n] >= hop
+            may_spread &= slot_energy[frontier_keys >> bits] >= hop
         at = may_spread.nonzero()[0]
         if len(at) == 0:
             break
@@ -201,10 +203,10 @@ def spread_parts(
         cand_keys, cand_vals = _candidates(graph, frontier_keys, frontier_vals, nodes, passing, min_activation)
         if len(cand_keys) == 0:
             break
-        cand_keys, cand_vals = _best_per_key(cand_keys, cand_vals, len(live) * n)
+        cand_keys, cand_vals = _best_per_key(cand_keys, cand_vals, len(live) << bits)
         best_keys, best_vals, frontier_keys, frontier_vals = _merge_best(best_keys, best_vals, cand_keys, cand_vals)
-    slot_bounds = best_keys.searchsorted(np.arange(len(live) + 1, dtype=np.int64) * n)
-    nodes = best_keys - (np.arange(len(live), dtype=np.int64) * n).repeat(slot_bounds[1:] - slot_bounds[:-1])
+    slot_bounds = best_keys.searchsorted(np.arange(len(live) + 1, dtype=np.int64) << bits)
+    nodes = best_keys & low
     bounds = slot_bounds.tolist()
     for slot, source in enumerate(live.tolist()):
         lo, hi = bounds[slot], bounds[slot + 1]
