@@ -270,23 +270,33 @@ def step_rows(sizes: list[int], repeat: int) -> list[Row]:
             steps: list[float] = []
             python_steps: list[float] = []
             nx_steps: list[float] = []
-            # ``repeat`` rounds, each a pass of the engine, then of each peer, over the whole
-            # schedule from the same first sources: a change in the machine's speed during the
-            # run falls on all three alike. Within a round the peers run in passes of their own
-            # (interleaved, one engine's passes over its dicts would cool the caches of the
+            # ``repeat`` counted rounds, each a pass of the engine, then of each peer, over the
+            # whole schedule from the same first sources: a change in the machine's speed during
+            # the run falls on all three alike. Within a round the peers run in passes of their
+            # own (interleaved, one engine's passes over its dicts would cool the caches of the
             # next), and each of their steps starts from the same activation as the engine's
-            # (the same decaying tail).
-            for _ in range(repeat):
+            # (the same decaying tail). A first round, for all three, is not counted: it is the
+            # first to touch the graph's arrays and the peers' dicts since they were built (the
+            # engine's first round was seen to take 1.5x the time of the others after section
+            # 3's large graphs, with no page faults).
+            for round_no in range(1 + repeat):
+                counted = round_no > 0
                 engine = ActivationEngine(ontology, params)  # type: ignore[arg-type]
                 py, nxe = PythonEngine(adjacency, params), NetworkxEngine(nxg, params)
                 engine.step(sets[0], ones)
                 py.step(sets[0].tolist())
                 nxe.step(sets[0].tolist())
                 for s in sets[1:]:  # each spread beside the step on the same sources (the engine's own search)
-                    spreads.append(once(spread, graph, s, ones, energy, params.min_activation))
-                    steps.append(once(engine.step, s, ones))
-                python_steps += [once(py.step, s.tolist()) for s in sets[1:]]
-                nx_steps += [once(nxe.step, s.tolist()) for s in sets[1:]]
+                    spread_time = once(spread, graph, s, ones, energy, params.min_activation)
+                    step_time = once(engine.step, s, ones)
+                    if counted:
+                        spreads.append(spread_time)
+                        steps.append(step_time)
+                python_round = [once(py.step, s.tolist()) for s in sets[1:]]
+                nx_round = [once(nxe.step, s.tolist()) for s in sets[1:]]
+                if counted:
+                    python_steps += python_round
+                    nx_steps += nx_round
             spread_s, fresh = float(np.median(spreads)), float(np.median(steps))
             python_s, nx_s = float(np.median(python_steps)), float(np.median(nx_steps))
             decaying = []
