@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+from combine_reference import combine_by_unique
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -242,6 +243,11 @@ def test_engine_is_max_of_spread_and_decayed_previous(case, schedule):
         previous = now
 
 
+def unique_combine(parts, floor, combine):
+    nodes, values = np.concatenate([p.index for p in parts]), np.concatenate([p.values for p in parts])
+    return combine_by_unique(nodes, values, floor, combine)
+
+
 @settings(max_examples=200, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), combine=st.sampled_from(["sum", "max"]))
 def test_dense_combine_matches_the_dict_and_the_general_path_to_the_bit(seed: int, combine: str) -> None:
@@ -255,14 +261,8 @@ def test_dense_combine_matches_the_dict_and_the_general_path_to_the_bit(seed: in
     floor = float(rng.uniform(0.001, 1.5))
     dense = act._combine_dense(parts, floor, combine)
     small = act._combine_small(parts, floor, combine)
-    index, inverse = np.unique(np.concatenate([p.index for p in parts]), return_inverse=True)
-    values = np.zeros(len(index))
-    if combine == "max":
-        np.maximum.at(values, inverse, np.concatenate([p.values for p in parts]))
-    else:
-        values = np.bincount(inverse, weights=np.concatenate([p.values for p in parts]), minlength=len(index))
-    keep = values >= floor
-    for other_index, other_values in ((small.index, small.values), (index[keep], values[keep])):
+    general = unique_combine(parts, floor, combine)
+    for other_index, other_values in ((small.index, small.values), (general.index, general.values)):
         assert dense.index.dtype == np.int64
         assert dense.index.tolist() == other_index.tolist()
         assert dense.values.tobytes() == other_values.tobytes()
@@ -326,17 +326,9 @@ def test_general_combine_matches_np_unique_to_the_bit(seed: int, combine: str) -
         index = np.sort(rng.choice(5_000, size=int(rng.integers(1, 120)), replace=False)).astype(np.int64)
         parts.append(act.SparseActivation(index + 300, rng.uniform(0.001, 1.0, len(index))))
     floor = float(rng.uniform(0.001, 1.5))
-    got = act.combine_parts(parts, floor, combine)
-    nodes, vals = np.concatenate([p.index for p in parts]), np.concatenate([p.values for p in parts])
-    index, inverse = np.unique(nodes, return_inverse=True)
-    if combine == "max":
-        values = np.zeros(len(index))
-        np.maximum.at(values, inverse, vals)
-    else:
-        values = np.bincount(inverse, weights=vals, minlength=len(index))
-    keep = values >= floor
-    assert got.index.tolist() == index[keep].tolist()
-    assert got.values.tobytes() == values[keep].tobytes()
+    got, expected = act.combine_parts(parts, floor, combine), unique_combine(parts, floor, combine)
+    assert got.index.tolist() == expected.index.tolist()
+    assert got.values.tobytes() == expected.values.tobytes()
 
 
 def test_even_shares_is_found_where_every_node_passes_one_share():

@@ -6,6 +6,7 @@ source schedules (repeated, changed, varying strengths, none) and random paramet
 from __future__ import annotations
 
 import numpy as np
+from combine_reference import combine_by_unique
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -69,14 +70,7 @@ def ref_spread(graph, sources, stimulus, hop_limit, min_activation, combine="sum
             best_keys = np.insert(best_keys, pos[fresh], cand_keys[fresh])
             best_vals = np.insert(best_vals, pos[fresh], cand_vals[fresh])
         frontier_keys, frontier_vals = cand_keys, cand_vals
-    index, inverse = np.unique(best_keys % n, return_inverse=True)
-    if combine == "max":
-        values = np.zeros(len(index))
-        np.maximum.at(values, inverse, best_vals)
-    else:
-        values = np.bincount(inverse, weights=best_vals, minlength=len(index))
-    keep = values >= min_activation
-    return SparseActivation(index[keep], values[keep])
+    return combine_by_unique(best_keys % n, best_vals, min_activation, combine)
 
 
 class RefEngine:
