@@ -463,7 +463,10 @@ class ActivationEngine:
     def spread(self, sources: np.ndarray, stimulus: np.ndarray) -> SparseActivation:
         """Spread values for these sources; reuses the last result when they are unchanged,
         and each source's part when that source comes back with the same stimulus."""
-        key = (sources.tobytes(), stimulus.tobytes())
+        return self._spread_keyed((sources.tobytes(), stimulus.tobytes()), sources, stimulus)
+
+    def _spread_keyed(self, key: tuple[bytes, bytes], sources: np.ndarray, stimulus: np.ndarray) -> SparseActivation:
+        """:meth:`spread`, with the sources' key already formed (:meth:`step` forms it once for both)."""
         if key != self._last_sources:
             self._last_spread = self._spread(sources, stimulus)
             self._last_sources = key
@@ -505,7 +508,7 @@ class ActivationEngine:
             return self._steady
         self._steady = None
         self._steady_sources = key
-        now = self.spread(sources, stimulus)
+        now = self._spread_keyed(key, sources, stimulus)
         if self._small is not None:
             return self._step_small()
         if len(self._active) == 0:
