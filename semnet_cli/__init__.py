@@ -28,7 +28,7 @@ if TYPE_CHECKING:
     from semnet_cli.core.ontology import Ontology, load_ontology, ontology_from_dict
     from semnet_cli.core.parameters import ActivationParams
     from semnet_cli.core.statistics import NodeTest
-    from semnet_cli.errors import SemnetError
+    from semnet_cli.errors import FitError, InputFileError, LogFormatError, ParameterError, SemnetError
     from semnet_cli.io.mcap_log import LogWriter, read_messages
     from semnet_cli.io.messages import LogMessage
     from semnet_cli.lowlevel.psl import PSL
@@ -52,6 +52,10 @@ _EXPORTS: dict[str, tuple[str, str]] = {
     "PSL": ("semnet_cli.lowlevel.psl", "PSL"),
     "PerformSummary": ("semnet_cli.pipelines.perform", "PerformSummary"),
     "SemnetError": ("semnet_cli.errors", "SemnetError"),
+    "InputFileError": ("semnet_cli.errors", "InputFileError"),
+    "LogFormatError": ("semnet_cli.errors", "LogFormatError"),
+    "ParameterError": ("semnet_cli.errors", "ParameterError"),
+    "FitError": ("semnet_cli.errors", "FitError"),
     "SparseActivation": ("semnet_cli.core.activation", "SparseActivation"),
     "activations": ("semnet_cli.pipelines.stream", "activations"),
     "learn_network": ("semnet_cli.pipelines.learn", "learn_network"),
@@ -70,11 +74,15 @@ __all__ = [
     "ActivationParams",
     "Context",
     "ContextLearner",
+    "FitError",
+    "InputFileError",
+    "LogFormatError",
     "LogMessage",
     "LogWriter",
     "Network",
     "NodeTest",
     "Ontology",
+    "ParameterError",
     "PerformSummary",
     "SemnetError",
     "SparseActivation",

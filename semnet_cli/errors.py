@@ -28,6 +28,32 @@ class SemnetError(Exception):
         return place + self.message
 
 
+class InputFileError(SemnetError):
+    """A file the user named holds something wrong (an ontology, network, world, topic map
+    or session): the error names the file and, where known, the line."""
+
+
+class LogFormatError(InputFileError):
+    """A log or bag cannot be read or decoded: its container, a schema, a message payload.
+    The place names the file and, where known, the topic and the message's time."""
+
+
+class ParameterError(SemnetError):
+    """An option or parameter value is out of range, of the wrong type, or conflicts with
+    another (``--rate 0``, ``--out`` with ``--out-dir``)."""
+
+
+class FitError(SemnetError):
+    """Learning cannot go on with these samples; ``behavior`` is None for the history."""
+
+    def __init__(self, message: str, behavior: str | None = None) -> None:
+        super().__init__(message)
+        self.behavior = behavior
+
+    def __reduce__(self) -> tuple[type[FitError], tuple[str, str | None]]:  # type: ignore[override]
+        return (type(self), (self.message, self.behavior))
+
+
 class CheckFailed(Exception):
     """A check the user asked for (``--expect``) failed: exit code 1."""
 

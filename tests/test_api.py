@@ -13,7 +13,7 @@ import pytest
 
 import semnet_cli
 from semnet_cli import ContextLearner, LogMessage, SemnetError, activations, load_ontology
-from semnet_cli.core.learner import FitError
+from semnet_cli.errors import FitError
 
 ROOT = Path(__file__).resolve().parent.parent
 ONTOLOGY = ROOT / "ontologies" / "apartment.yaml"

@@ -27,24 +27,13 @@ from semnet_cli.core.network import Network
 from semnet_cli.core.ontology import Ontology
 from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.core.statistics import LearnSettings, NodeTest, PhaseAccumulator, PhaseSummary
-from semnet_cli.errors import SemnetError
+from semnet_cli.errors import FitError, SemnetError
 
 #: One sample's activation: sparse, dense (one value per node) or by node id.
 ActivationSample = SparseActivation | np.ndarray | Mapping[str, float]
 
 #: The name a context gets when ``fit`` is given one demonstration phase without a name.
 DEFAULT_BEHAVIOR = "context"
-
-
-class FitError(SemnetError):
-    """Learning cannot go on with these samples; ``behavior`` is None for the history."""
-
-    def __init__(self, message: str, behavior: str | None) -> None:
-        super().__init__(message)
-        self.behavior = behavior
-
-    def __reduce__(self) -> tuple[type[FitError], tuple[str, str | None]]:  # type: ignore[override]
-        return (type(self), (self.message, self.behavior))
 
 
 class ContextLearner:

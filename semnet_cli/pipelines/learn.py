@@ -17,14 +17,14 @@ from typing import Any
 
 from semnet_cli.core.activation import SparseActivation
 from semnet_cli.core.context import Context
-from semnet_cli.core.learner import ContextLearner, FitError
+from semnet_cli.core.learner import ContextLearner
 from semnet_cli.core.moments import MomentTap, SessionMoments
 from semnet_cli.core.network import Network
 from semnet_cli.core.network_file import is_network_file, load_network
 from semnet_cli.core.ontology import Ontology, load_ontology
 from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.core.statistics import LearnSettings, PhaseAccumulator, PhaseSummary, load_tests
-from semnet_cli.errors import SemnetError
+from semnet_cli.errors import FitError, SemnetError
 from semnet_cli.io.atomic import locked, refuse_inputs, stamp
 from semnet_cli.lowlevel.model import LowLevelSettings
 from semnet_cli.pipelines.cluster import open_cluster
