@@ -32,6 +32,7 @@ from typing import Any
 from semnet_cli.core.network import Network
 from semnet_cli.core.network_file import load_network
 from semnet_cli.core.ontology import load_ontology
+from semnet_cli.core.parameters import ActivationOverrides
 from semnet_cli.core.statistics import LearnSettings
 from semnet_cli.lowlevel.control import ContextController
 from semnet_cli.lowlevel.evaluation import evaluate_actions
@@ -97,7 +98,7 @@ def build(tmp: Path, demos: int = DEMOS, settings: LearnSettings | None = None) 
         sessions,
         net,
         settings or LearnSettings(),
-        {"rate": ACTIVATION_RATE},
+        overrides=ActivationOverrides(rate=ACTIVATION_RATE),
         replace=True,
         psl_rate=PSL_RATE,
     )

@@ -26,7 +26,7 @@ if TYPE_CHECKING:
     from semnet_cli.core.network import Network
     from semnet_cli.core.network_file import load_network
     from semnet_cli.core.ontology import Ontology, load_ontology, ontology_from_dict
-    from semnet_cli.core.parameters import ActivationParams
+    from semnet_cli.core.parameters import ActivationOverrides, ActivationParams
     from semnet_cli.core.statistics import NodeTest
     from semnet_cli.errors import FitError, InputFileError, LogFormatError, ParameterError, SemnetError
     from semnet_cli.io.mcap_log import LogWriter, read_messages
@@ -41,6 +41,7 @@ if TYPE_CHECKING:
 #: public name -> (module, name in the module)
 _EXPORTS: dict[str, tuple[str, str]] = {
     "ActivationEngine": ("semnet_cli.core.activation", "ActivationEngine"),
+    "ActivationOverrides": ("semnet_cli.core.parameters", "ActivationOverrides"),
     "ActivationParams": ("semnet_cli.core.parameters", "ActivationParams"),
     "Context": ("semnet_cli.core.context", "Context"),
     "ContextLearner": ("semnet_cli.core.learner", "ContextLearner"),
@@ -71,6 +72,7 @@ _EXPORTS: dict[str, tuple[str, str]] = {
 __all__ = [
     "PSL",
     "ActivationEngine",
+    "ActivationOverrides",
     "ActivationParams",
     "Context",
     "ContextLearner",

@@ -33,6 +33,11 @@ from semnet_cli.pipelines.record import record_session  # noqa: E402
 
 ONTOLOGY = ROOT / "ontologies" / "apartment.yaml"
 
+#: How long an end-to-end script may run before the test calls it hung. Its work is bounded by
+#: the script itself (fixed seeds, durations and counts); this is a guard against a hang, far
+#: above what a loaded machine needs (make demo: a few minutes), and below CI's 90 minutes.
+HANG_GUARD_S = 2400
+
 
 @pytest.fixture(autouse=True)
 def _run_from_repo_root(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -16,6 +16,7 @@ import yaml
 
 from semnet_cli.core.network_file import load_network
 from semnet_cli.core.ontology import load_ontology
+from semnet_cli.core.parameters import ActivationOverrides
 from semnet_cli.core.statistics import LearnSettings
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import read_messages, summarize
@@ -60,7 +61,15 @@ def two_behaviours(tmp_path_factory) -> tuple[Path, Path]:
             behaviour,
         )
         demos.append(str(d / f"{behaviour}.mcap"))
-    learn_network(ONT, [str(d / "history.mcap")], demos, d / "net.yaml", LearnSettings(), {"rate": 1.0}, replace=True)
+    learn_network(
+        ONT,
+        [str(d / "history.mcap")],
+        demos,
+        d / "net.yaml",
+        LearnSettings(),
+        overrides=ActivationOverrides(rate=1.0),
+        replace=True,
+    )
     simulate(WORLD, "moving-object", d / "raw_red_ball.mcap", seed=1, situation="red-ball")
     return d, d / "net.yaml"
 
@@ -198,7 +207,7 @@ def test_closed_loop_refuses_a_network_without_libraries(tmp_path):
         [str(tmp_path / "ds.mcap")],
         tmp_path / "n.yaml",
         LearnSettings(),
-        {"rate": 1.0},
+        overrides=ActivationOverrides(rate=1.0),
     )
     with pytest.raises(SemnetError, match="no PSL library"):
         run_closed_loop(load_network(tmp_path / "n.yaml"), WORLD, "red-ball")

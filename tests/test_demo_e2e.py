@@ -18,6 +18,9 @@ from pathlib import Path
 
 import pytest
 import yaml
+from conftest import HANG_GUARD_S
+
+pytestmark = pytest.mark.e2e
 
 ROOT = Path(__file__).resolve().parent.parent
 RUN = ROOT / "demos" / "moving_object" / "run.sh"
@@ -38,7 +41,7 @@ def demo(tmp_path_factory) -> tuple[Path, Path, subprocess.CompletedProcess]:
         "PYTHON": sys.executable,
         "PATH": f"{bindir}{os.pathsep}{os.environ.get('PATH', '')}",
     }
-    proc = subprocess.run(["bash", str(RUN)], cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
+    proc = subprocess.run(["bash", str(RUN)], cwd=ROOT, env=env, capture_output=True, text=True, timeout=HANG_GUARD_S)
     return out, report, proc
 
 

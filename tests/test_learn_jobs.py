@@ -12,6 +12,7 @@ from rawlogs import BLUE_BOX, ROOM_AND_SOFA, write_raw_log
 
 from semnet_cli.core.activation import SparseActivation
 from semnet_cli.core.ontology import load_ontology
+from semnet_cli.core.parameters import ActivationOverrides
 from semnet_cli.core.statistics import BatchSums, LearnSettings, PhaseAccumulator
 from semnet_cli.pipelines.learn import learn_network
 from semnet_cli.pipelines.record import record_session
@@ -61,7 +62,7 @@ def test_a_phase_read_in_one_process_has_the_moments_of_its_summaries(tmp_path: 
 
     history, demos = _sessions(tmp_path)
     ontology = load_ontology(ONTOLOGY)
-    sessions = check_sessions(ontology, history, demos, {})
+    sessions = check_sessions(ontology, history, demos, ActivationOverrides())
     tasks = [SessionTask(p, sessions.params, False) for p in history]
     summaries = run_tasks(summarise_session, tasks, 1, ontology=ontology)
     phase = _read_phase(ontology, history, sessions)

@@ -164,9 +164,9 @@ def test_effective_network_file_round_trips(tmp_path) -> None:
 
 
 def test_cli_defaults_are_the_settings_defaults() -> None:
-    from semnet_cli import cli
+    from semnet_cli.terminal import options
 
-    assert (LearnSettings.min_effect, LearnSettings.min_difference) == (cli.MIN_EFFECT, cli.MIN_DIFFERENCE)
+    assert (LearnSettings.min_effect, LearnSettings.min_difference) == (options.MIN_EFFECT, options.MIN_DIFFERENCE)
     assert LearnSettings().test == "effective" and ContextLearner(load_ontology(ONTOLOGY)).test == "effective"
 
 
@@ -188,16 +188,16 @@ def test_learn_prints_why_each_node_is_kept_or_not(steady_workflow, tmp_path) ->
     from conftest import run_semnet
 
     w = steady_workflow
-    args = ["learn", "--ontology", ONTOLOGY, "--history", w.history, "--demo", w.demo, "--replace"]
+    args = ["learn", "--ontology", ONTOLOGY, "--history", w.history, "--demo", w.demo, "--replace", "--wide"]
     proc = run_semnet(*args, "--out", tmp_path / "n.yaml", check=True)
     assert "--test effective" in proc.stdout and "n'_H" in proc.stdout
-    box = next(line for line in proc.stdout.splitlines() if line.startswith("│ Box1 "))
-    assert "d " in box and ">= 0.5" in box and box.rstrip(" │").endswith("kept")
-    sofa = next(line for line in proc.stdout.splitlines() if line.startswith("│ Sofa1 "))
+    box = next(line for line in proc.stdout.splitlines() if line.startswith("Box1 "))
+    assert "d " in box and ">= 0.5" in box and box.rstrip().endswith("kept")
+    sofa = next(line for line in proc.stdout.splitlines() if line.startswith("Sofa1 "))
     assert "not significant" in sofa or "too small a change" in sofa
     paper = run_semnet(*args, "--test", "paper", "--out", tmp_path / "p.yaml", check=True)
     assert "--test paper" in paper.stdout and "n'_H" not in paper.stdout
-    assert next(line for line in paper.stdout.splitlines() if line.startswith("│ Box1 ")).rstrip(" │").endswith("kept")
+    assert next(line for line in paper.stdout.splitlines() if line.startswith("Box1 ")).rstrip().endswith("kept")
 
 
 @settings(max_examples=60, deadline=None)

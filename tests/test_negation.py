@@ -451,6 +451,7 @@ def test_show_draws_inhibits_links_of_the_ontology(tmp_path: Path, semnet):
     shutil.rmtree(tmp_path)
 
 
+@pytest.mark.e2e
 def test_the_negation_demo_runs_and_its_checks_pass(tmp_path: Path):
     """demos/negation/run.py as `make demo` runs it: exit 0, the numbers of README and
     docs/model.md §9, and a network learned again from its sessions is byte-identical."""
@@ -459,7 +460,7 @@ def test_the_negation_demo_runs_and_its_checks_pass(tmp_path: Path):
     import subprocess
     import sys
 
-    from conftest import ROOT, run_semnet
+    from conftest import HANG_GUARD_S, ROOT, run_semnet
 
     bindir = Path(sys.executable).parent
     env = {
@@ -470,7 +471,12 @@ def test_the_negation_demo_runs_and_its_checks_pass(tmp_path: Path):
         "PATH": f"{bindir}{os.pathsep}{os.environ.get('PATH', '')}",
     }
     proc = subprocess.run(
-        [sys.executable, "demos/negation/run.py"], cwd=ROOT, env=env, capture_output=True, text=True, timeout=600
+        [sys.executable, "demos/negation/run.py"],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=HANG_GUARD_S,
     )
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "FAIL" not in proc.stdout and proc.stdout.count("PASS") == 14

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 
+from semnet_cli.core.parameters import ActivationOverrides
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.messages import LogMessage
 from semnet_cli.lowlevel.coding import PERCEPT_CODING, EventCoding
@@ -202,7 +203,16 @@ def test_psl_drives_the_demonstrated_task_in_closed_loop(tmp_path: Path) -> None
         record_session(ontology, params, [str(raw)], str(tmp_path / f"d{seed}.mcap"), "demonstration", "moving_object")
         demos.append(str(tmp_path / f"d{seed}.mcap"))
     net = tmp_path / "net.yaml"
-    learn_network(ontology_path, histories, demos, net, LearnSettings(), {"rate": 1.0}, replace=True, psl_rate=10.0)
+    learn_network(
+        ontology_path,
+        histories,
+        demos,
+        net,
+        LearnSettings(),
+        overrides=ActivationOverrides(rate=1.0),
+        replace=True,
+        psl_rate=10.0,
+    )
     network = load_network(net)
     assert network.low_level["coding"]["nearest"] and network.low_level["unknown"] == "nearest_sensory"
     result = run_closed_loop(network, WORLD, "blue-box", 104, task="moving-object")

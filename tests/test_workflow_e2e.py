@@ -17,6 +17,8 @@ from rawlogs import BLUE_BOX, RED_BALL, ROOM_AND_SOFA, write_raw_log
 
 from semnet_cli.io.mcap_log import read_messages, summarize
 
+pytestmark = pytest.mark.e2e
+
 ONT = "ontologies/apartment.yaml"
 DEMO_VALUES = {
     "box1": 1.0,

@@ -22,7 +22,7 @@ from typing import Any, overload
 
 import numpy as np
 
-from semnet_cli.core.parameters import PARAMETER_TYPES, ActivationParams, coerce_parameter
+from semnet_cli.core.parameters import PARAMETER_TYPES, ActivationOverrides, ActivationParams, coerce_parameter
 from semnet_cli.errors import ProblemList, SemnetError
 from semnet_cli.io.yamlfile import YamlDocument, load_yaml, no_gc
 
@@ -121,9 +121,13 @@ class Ontology:
     def label(self, node: str) -> str:
         return self.labels[self.index[node]]
 
-    def params(self, **overrides: Any) -> ActivationParams:
-        """The ontology's default activation parameters, with command-line overrides."""
-        return ActivationParams(**self.defaults).with_overrides(**overrides)
+    def params(self, overrides: ActivationOverrides | None = None, **chosen: Any) -> ActivationParams:
+        """The ontology's default activation parameters, with ``overrides`` (the command
+        line's) and then ``chosen`` (a caller's own values) laid over them."""
+        params = ActivationParams(**self.defaults)
+        if overrides is not None:
+            params = overrides.apply(params)
+        return params.with_overrides(**chosen)
 
     @cached_property
     def tag_nodes(self) -> dict[str, np.ndarray]:

@@ -11,6 +11,7 @@ import math
 from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
+from semnet_cli.errors import ParameterError
 from semnet_cli.io.sampling import period_ns, rate_problem
 
 COMBINE_MODES = ("sum", "max")
@@ -63,6 +64,47 @@ class ActivationParams:
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
+
+
+@dataclass(frozen=True)
+class ActivationOverrides:
+    """Activation parameters given on the command line (or by a caller), None where not given.
+
+    The one way every pipeline takes them (``record``, ``learn``): checked when made, so a
+    bad value is refused before any file is read, with the option it came from
+    (``--rate must be ...``); :meth:`apply` lays them over a session's or an ontology's
+    parameters."""
+
+    rate: float | None = None
+    energy: int | None = None
+    decay_delay: float | None = None
+    half_life: float | None = None
+    combine: str | None = None
+    min_activation: float | None = None
+
+    def __post_init__(self) -> None:
+        given = self.given()
+        for name, value in given.items():
+            try:
+                object.__setattr__(self, name, coerce_parameter(name, value))  # 5 -> 5.0 for a float parameter
+            except ValueError as exc:  # "energy must be a whole number, ..." -> "--energy must be ..."
+                reason = str(exc).removeprefix(f"{name} ")
+                raise ParameterError(f"--{name.replace('_', '-')} {reason}") from None
+        bad = ActivationParams().with_overrides(**given).problems()
+        if bad:  # every check of ActivationParams.problems is of one field alone
+            raise ParameterError(f"--{bad[0][0].replace('_', '-')} {bad[0][1]}")
+
+    def given(self) -> dict[str, Any]:
+        """The parameters given, by name."""
+        return {f.name: getattr(self, f.name) for f in fields(self) if getattr(self, f.name) is not None}
+
+    def __bool__(self) -> bool:
+        """True when any parameter is given."""
+        return bool(self.given())
+
+    def apply(self, params: ActivationParams) -> ActivationParams:
+        """``params`` with the given parameters laid over them."""
+        return params.with_overrides(**self.given())
 
 
 PARAMETER_TYPES: dict[str, type] = {

@@ -13,7 +13,6 @@ from collections.abc import Iterator
 from contextlib import AbstractContextManager, nullcontext
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 from semnet_cli.core.activation import SparseActivation
 from semnet_cli.core.context import Context
@@ -22,7 +21,7 @@ from semnet_cli.core.moments import MomentTap, SessionMoments
 from semnet_cli.core.network import Network
 from semnet_cli.core.network_file import is_network_file, load_network
 from semnet_cli.core.ontology import Ontology, load_ontology
-from semnet_cli.core.parameters import ActivationParams
+from semnet_cli.core.parameters import ActivationOverrides, ActivationParams
 from semnet_cli.core.statistics import LearnSettings, PhaseAccumulator, PhaseSummary, load_tests
 from semnet_cli.errors import FitError, SemnetError
 from semnet_cli.io.atomic import locked, refuse_inputs, stamp
@@ -53,8 +52,11 @@ class SessionSet:
     samples: dict[str, int] = field(default_factory=dict)  #: samples each session records
 
 
-def check_sessions(ontology: Ontology, history: list[str], demos: list[str], overrides: dict[str, Any]) -> SessionSet:
-    """Read every session record; refuse mixed ontologies, kinds or parameters."""
+def check_sessions(
+    ontology: Ontology, history: list[str], demos: list[str], overrides: ActivationOverrides
+) -> SessionSet:
+    """Read every session record; refuse mixed ontologies, kinds or parameters (unless
+    ``overrides`` sets them: the sessions are then re-derived with the parameters given)."""
     infos = [
         (path, read_session(path), expected)
         for path, expected in [(h, "history") for h in history] + [(d, "demonstration") for d in demos]
@@ -88,10 +90,7 @@ def check_sessions(ontology: Ontology, history: list[str], demos: list[str], ove
                 )
             by_behavior.setdefault(info.behavior, []).append(path)
     assert first_params is not None
-    params = first_params.with_overrides(**overrides)
-    bad = params.problems()
-    if bad:
-        raise SemnetError(f"--{bad[0][0].replace('_', '-')} {bad[0][1]}")
+    params = overrides.apply(first_params)  # checked when made (ActivationOverrides)
     recompute = any(info.params != params for _, info, _ in infos)
     samples = {} if params.rate != first_params.rate else {path: info.samples for path, info, _ in infos}
     return SessionSet(history, by_behavior, params, recompute, samples)
@@ -135,7 +134,7 @@ def learn_contexts(
     history: list[str],
     demos: list[str],
     settings: LearnSettings,
-    overrides: dict[str, Any] | None = None,
+    overrides: ActivationOverrides | None = None,
     jobs: int | TaskRunner = 1,
     low_level: LowLevelSettings | None = None,
     inhibitors: bool | str = "auto",
@@ -148,7 +147,7 @@ def learn_contexts(
     bad = settings.problems()
     if bad:
         raise SemnetError(bad[0])
-    sessions = check_sessions(ontology, history, demos, overrides or {})
+    sessions = check_sessions(ontology, history, demos, overrides or ActivationOverrides())
     learner = ContextLearner(ontology, **dataclasses.asdict(settings), params=sessions.params, inhibitors=inhibitors)
     phases: dict[str | None, list[str]] = {None: history}
     phases.update(sessions.demos)
@@ -211,8 +210,9 @@ def learn_network(
     history: list[str],
     demos: list[str],
     out: str | Path,
-    settings: LearnSettings,
-    overrides: dict[str, Any] | None = None,
+    settings: LearnSettings | None = None,
+    *,
+    overrides: ActivationOverrides | None = None,
     tags_path: str | Path | None = None,
     replace: bool = False,
     psl_rate: float | None = None,
@@ -239,6 +239,8 @@ def learn_network(
     names (``local:N`` or ``dask://HOST:PORT``, :mod:`semnet_cli.pipelines.cluster`); the
     network file is the same bytes whichever runs them.
     """
+    settings = settings or LearnSettings()
+    overrides = overrides or ActivationOverrides()
     if not history:
         raise SemnetError("give at least one --history session")
     if not demos:
@@ -258,13 +260,13 @@ def learn_network(
             demos,
             out_path,
             inputs,
-            settings,
-            overrides,
-            replace,
-            psl_rate,
-            jobs,
-            cluster,
-            inhibitors,
+            settings=settings,
+            overrides=overrides,
+            replace=replace,
+            psl_rate=psl_rate,
+            jobs=jobs,
+            cluster=cluster,
+            inhibitors=inhibitors,
         )
 
 
@@ -282,13 +284,14 @@ def _learn_into(
     demos: list[str],
     out_path: Path,
     inputs: list[str],
+    *,
     settings: LearnSettings,
-    overrides: dict[str, Any] | None,
+    overrides: ActivationOverrides,
     replace: bool,
     psl_rate: float | None,
     jobs: int,
     cluster: str | None,
-    inhibitors: bool | str = "auto",
+    inhibitors: bool | str,
 ) -> LearnResult:
     """:func:`learn_network`'s work, with the lock on ``out_path`` held."""
     before = stamp(out_path)
@@ -306,7 +309,7 @@ def _learn_into(
     bad = settings.problems()
     if bad:
         raise SemnetError(bad[0])
-    first = check_sessions(ontology, history, demos, overrides or {})
+    first = check_sessions(ontology, history, demos, overrides)
     base = existing if existing is not None else Network(ontology, first.params)
     low_settings, _current = network_settings(base, psl_rate)
     with _runner(jobs, cluster) as runner:

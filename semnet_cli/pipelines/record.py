@@ -25,15 +25,15 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from semnet_cli._version import __version__
-from semnet_cli.core.ontology import Ontology
-from semnet_cli.core.parameters import ActivationParams
-from semnet_cli.errors import SemnetError
+from semnet_cli.core.ontology import Ontology, load_ontology
+from semnet_cli.core.parameters import ActivationOverrides, ActivationParams
+from semnet_cli.errors import ParameterError, SemnetError
 from semnet_cli.io.atomic import refuse_inputs
 from semnet_cli.io.mcap_log import SESSION_METADATA, LogWriter
 from semnet_cli.io.stop import stop_input_on_signals, stop_requested
 from semnet_cli.io.topic_map import TopicMap, default_map
 from semnet_cli.io.topics import ACTIVATION_TOPIC
-from semnet_cli.pipelines.inputs import check_input_names, open_input
+from semnet_cli.pipelines.inputs import check_input_names, expand_inputs, open_input
 from semnet_cli.pipelines.sessions import SESSION_KINDS
 from semnet_cli.pipelines.stream import SEMNET_TOPIC_PREFIX, RunStats, activation_message, activation_stream
 
@@ -219,3 +219,78 @@ def record_sessions(
         yield from zip(items, pool.map(_record_one, items))
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
+
+
+# --------------------------------------------------------------------- the commands' entry
+
+
+#: Called once per sample of a single session: (run, time into the input, the input's span or None).
+SampleHook = Callable[[int, int, int | None], None]
+#: Called as each session of a batch finishes: (sessions done, sessions in all).
+SessionHook = Callable[[int, int], None]
+
+
+@dataclass(frozen=True)
+class Recording:
+    """What ``record-history`` / ``record-demo`` recorded: the parameters used, the
+    session(s) written and their pooled counts (``sessions`` > 1 with ``out_dir``)."""
+
+    params: ActivationParams
+    out: Path  #: the session file, or the folder of a batch's sessions
+    sessions: int
+    stats: RunStats
+
+
+def check_behavior_name(behavior: str) -> None:
+    """A behaviour name becomes a context node's name and a key of the network file."""
+    if not behavior.strip() or not behavior.replace("_", "").replace("-", "").isalnum():
+        raise ParameterError(f"--behavior must be a name of letters, digits, _ or -, got {behavior!r}")
+
+
+def record(
+    ontology_path: str | Path,
+    inputs: Sequence[str],
+    kind: str,
+    *,
+    out: str | Path | None = None,
+    behavior: str | None = None,
+    tags_path: str | Path | None = None,
+    overrides: ActivationOverrides | None = None,
+    topic_map: TopicMap | None = None,
+    out_dir: str | Path | None = None,
+    jobs: int = 1,
+    on_sample: SampleHook | None = None,
+    on_session: SessionHook | None = None,
+) -> Recording:
+    """``record-history`` (``kind`` history) or ``record-demo`` (demonstration): the
+    ontology read, its parameters with ``overrides`` laid over them, and one session from
+    all ``inputs`` written to ``out`` (default ``history.mcap`` / ``demo.mcap``), or one
+    session per input into ``out_dir`` in ``jobs`` processes (:func:`record_sessions`).
+    Inputs may be globs and ``@LIST`` files (:func:`semnet_cli.pipelines.inputs.expand_inputs`)."""
+    if behavior is not None:
+        check_behavior_name(behavior)
+    if not inputs:
+        raise SemnetError("give at least one --input (an MCAP log or a ROS bag, or - for JSON lines on stdin)")
+    if out_dir is not None and out is not None:
+        raise ParameterError("give --out (one session from all inputs) or --out-dir (one session per input), not both")
+    if jobs < 1:
+        raise ParameterError(f"--jobs must be at least 1, got {jobs}")
+    if jobs > 1 and out_dir is None:
+        raise ParameterError("--jobs records inputs in parallel, one session each: it needs --out-dir")
+    names = expand_inputs(list(inputs))
+    ontology = load_ontology(ontology_path, tags_path)
+    params = ontology.params(overrides)
+    if out_dir is not None:
+        total = RunStats()
+        items = plan_batch(ontology, names, out_dir)
+        for done, (item, stats) in enumerate(record_sessions(ontology, params, items, kind, behavior, topic_map, jobs)):
+            total.samples += stats.samples
+            total.runs += stats.runs
+            total.rfid_scans += stats.rfid_scans
+            total.warnings += [f"{item.input}: {w}" for w in stats.warnings]
+            if on_session is not None:
+                on_session(done + 1, len(items))
+        return Recording(params, Path(out_dir), len(items), total)
+    target = Path(out) if out is not None else Path("history.mcap" if kind == "history" else "demo.mcap")
+    stats = record_session(ontology, params, names, str(target), kind, behavior, on_sample, topic_map)
+    return Recording(params, target, 1, stats)
