@@ -13,7 +13,7 @@ from rawlogs import T0_NS
 from semnet_cli.cli import main
 from semnet_cli.core.network_file import load_network
 from semnet_cli.core.ontology import load_ontology, ontology_from_dict
-from semnet_cli.errors import SemnetError
+from semnet_cli.errors import ParameterError, SemnetError
 from semnet_cli.io.mcap_log import LogWriter
 from semnet_cli.io.messages import NS_PER_S
 from semnet_cli.io.topics import ACTIVATION_TOPIC
@@ -96,9 +96,24 @@ def test_nearest_sample_and_default_peak(tmp_path: Path):
     log = _activation_log(tmp_path / "a.mcap", [{"red": 0.1}, {"red": 0.9, "color": 0.9}, {"red": 0.3}, {"red": 0.2}])
     assert read_activation(log, o, [], 2.4)[1:] == (2.0, 2)
     assert read_activation(log, o, [], 2.6)[1:] == (3.0, 3)
-    assert read_activation(log, o, [], 99.0)[1:] == (3.0, 3)
+    assert read_activation(log, o, [], 3.04)[1:] == (3.0, 3)  # shown as 3.0 s: within the span
     values, t, sample = read_activation(log, o, [], None)  # the peak of the total activation
     assert (t, sample) == (1.0, 1) and values == {"red": 0.9, "color": 0.9}
+
+
+def test_a_time_after_the_log_s_end_is_an_error_naming_its_span(tmp_path: Path, capsys):
+    o = load_ontology(ONT)
+    log = _activation_log(tmp_path / "a.mcap", [{"red": 0.1 * k} for k in range(48)])  # 0 to 47 s
+    with pytest.raises(
+        ParameterError, match=r"^.*a\.mcap: --at 47\.05 s is after the log's end: its samples span 0\.0–47\.0 s$"
+    ):
+        read_activation(log, o, [], 47.05)
+    assert read_activation(log, o, [], 47.0)[1:] == (47.0, 47)
+    out = tmp_path / "f.png"
+    assert main(["show", ONT, "--activation", str(log), "--at", "500", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err == f"semnet: error: {log}: --at 500 s is after the log's end: its samples span 0.0–47.0 s\n"
+    assert not out.exists()
 
 
 def test_bad_requests_are_one_line_errors_and_leave_no_file(tmp_path: Path):
@@ -184,7 +199,9 @@ def test_without_the_plot_extra_show_says_what_to_install(monkeypatch, tmp_path)
     monkeypatch.setattr(builtins, "__import__", no_matplotlib)
     monkeypatch.delitem(__import__("sys").modules, "matplotlib", raising=False)
     monkeypatch.delitem(__import__("sys").modules, "matplotlib.colors", raising=False)
-    with pytest.raises(SemnetError, match=r"needs matplotlib, part of the plot extra: pip install 'semnet\[plot\]'"):
+    with pytest.raises(
+        SemnetError, match=r"needs matplotlib, part of the plot extra: pip install -e '\.\[plot\]' in semnet's checkout"
+    ):
         render(ONT, tmp_path / "o.png")
     assert not list(tmp_path.iterdir())  # nothing half-written
 

@@ -28,7 +28,7 @@ from typing import Any
 from semnet_cli.core.network_file import is_network_document, network_from_document
 from semnet_cli.core.ontology import Ontology, ontology_from_file
 from semnet_cli.core.parameters import ActivationParams
-from semnet_cli.errors import SemnetError
+from semnet_cli.errors import ParameterError, SemnetError
 from semnet_cli.io.atomic import refuse_inputs, write_atomic, write_text_atomic
 from semnet_cli.io.bags import MCAP, detect_kind
 from semnet_cli.io.mcap_log import read_messages, summarize
@@ -44,6 +44,7 @@ from semnet_cli.viz.scene import ContextView, Scene
 
 FORMATS = (".dot", ".svg", ".png")
 MAX_DRAWN_NODES = 400  #: beyond this a picture is unreadable; DOT has no limit
+AT_TOLERANCE_S = 0.05  #: how far past the log's last sample --at may ask (half the 0.1 s the span is shown in)
 
 
 @dataclass
@@ -117,17 +118,21 @@ def read_activation(
     Returns (node -> activation, the sample's time from the start, its sample number). With
     ``at_s`` None, the sample where the first context (or, without contexts, the total
     activation) peaks. Streams the log: memory stays bounded. With ``params``, a raw log or
-    bag is read too: its activation is derived as ``record-history`` would record it.
+    bag is read too: its activation is derived as ``record-history`` would record it. An
+    ``at_s`` after the log's last sample (by more than the 0.1 s its span is shown in) is an
+    error: the nearest sample, the last, would silently show another moment than the one asked.
     """
     start_ns, samples = _activation_samples(log, ontology, params, topic_map)
     known = ontology.index
     weights = contexts[0].weights if contexts else None
     best: tuple[float, int, int, dict[str, float]] | None = None  # (score, t_ns, sample, values)
     found = False
+    last_ns = 0
     for t_ns, sample_no, nodes, values in samples:
         if start_ns < 0:
             start_ns = t_ns
         found = True
+        last_ns = t_ns
         if not isinstance(nodes, list) or not isinstance(values, list) or len(nodes) != len(values):
             raise SemnetError(
                 f"{ACTIVATION_TOPIC} at {(t_ns - start_ns) / NS_PER_S:.3f} s: "
@@ -156,6 +161,9 @@ def read_activation(
             "or a log written by perform --out",
             log,
         )
+    end_s = (last_ns - start_ns) / NS_PER_S
+    if at_s is not None and at_s >= end_s + AT_TOLERANCE_S:
+        raise ParameterError(f"--at {at_s:g} s is after the log's end: its samples span 0.0–{end_s:.1f} s", log)
     return best[3], (best[1] - start_ns) / NS_PER_S, best[2]
 
 
