@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 # Test workers: the suite runs in parallel processes (pytest-xdist), one per core.
 JOBS   ?= auto
 
-.PHONY: install lint format test demo bench clean
+.PHONY: install lint format test demo bench clean distclean
 
 install: $(STAMP)
 
@@ -35,5 +35,11 @@ demo: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python bench/bench.py
 
+# What the commands of README.md, make demo, make test and make bench leave in the checkout
+# (the virtual environment stays: make distclean removes it too).
 clean:
-	rm -rf $(VENV) out report bench/out *.egg-info
+	rm -rf out report bench/out build *.egg-info .pytest_cache .hypothesis .mypy_cache .ruff_cache
+	find . -path ./$(VENV) -prune -o -name __pycache__ -type d -prune -exec rm -rf {} +
+
+distclean: clean
+	rm -rf $(VENV)
