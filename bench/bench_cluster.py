@@ -28,6 +28,7 @@ from measure import run_cli
 
 from semnet_cli.core.network import Network
 from semnet_cli.core.ontology import load_ontology
+from semnet_cli.pipelines.cluster import INSTALL
 from semnet_cli.pipelines.sessions import read_session
 from semnet_cli.pipelines.summaries import SessionTask, run_tasks, summarise_session
 from semnet_cli.pipelines.train_lowlevel import network_settings
@@ -97,7 +98,7 @@ def run(out: Callable[[str], None], messages: int = 5_000, repeat: int = 1) -> N
     try:
         import distributed  # noqa: F401
     except ImportError:
-        out("Dask is not installed: pip install 'semnet[cluster]'")
+        out(f"Dask is not installed: {INSTALL}")
         return
     with tempfile.TemporaryDirectory(prefix="semnet-bench-cluster-") as tmp:
         table = rows(Path(tmp), messages, repeat)

@@ -194,7 +194,7 @@ def learn(
         typer.Option(
             "--cluster",
             metavar="dask://HOST:PORT|local:N",
-            help="Summarise the sessions on a Dask cluster (pip install 'semnet[cluster]'); the output is the same.",
+            help="Summarise the sessions on a Dask cluster; the output is the same (the cluster extra).",
         ),
     ] = None,
     wide: WideOpt = False,

@@ -125,7 +125,8 @@ def test_without_dask_cluster_says_what_to_install(
     out = tmp_path / "net.yaml"
     result = _learn(history, demos, out, "--cluster", "local:2")
     assert result.returncode == 2
-    assert "pip install 'semnet[cluster]'" in result.stderr and result.stderr.count("\n") == 1
+    assert "pip install -e '.[cluster]' in semnet's checkout" in result.stderr
+    assert result.stderr.count("\n") == 1
     assert not out.exists()
 
 

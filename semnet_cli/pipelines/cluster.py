@@ -3,7 +3,8 @@
 The work per session log is :func:`semnet_cli.pipelines.summaries.summarise_session`, the
 same function ``--jobs`` runs in local processes; the summaries come back in session order
 and merge exactly as they do there, so the network file is byte-identical to ``--jobs 1``.
-Dask (``dask.distributed``) is an optional dependency (``pip install 'semnet[cluster]'``):
+Dask (``dask.distributed``) is an optional dependency (the ``cluster`` extra: ``make install``,
+or ``pip install -e '.[cluster]'`` in the checkout):
 it is imported only when a cluster is asked for, so ``semnet`` starts as fast without it.
 
 A cluster is ``local:N`` (a ``LocalCluster`` of N worker processes, one thread each, on this
@@ -33,7 +34,8 @@ from semnet_cli.core.ontology import Ontology
 from semnet_cli.errors import SemnetError
 from semnet_cli.pipelines.summaries import SessionTask, call_with_context
 
-INSTALL = "pip install 'semnet[cluster]'"
+#: How to install the ``cluster`` extra: from the checkout (no package of this name on the index is this project).
+INSTALL = "pip install -e '.[cluster]' in semnet's checkout, or make install there (every extra)"
 LOCAL, REMOTE = "local:", "dask://"
 #: Seconds to wait for a remote scheduler to answer.
 CONNECT_TIMEOUT = 10

@@ -12,7 +12,8 @@ from semnet_cli.errors import SemnetError
 
 CMAP = "YlOrRd"  #: matplotlib colormap of activation (white at 0, dark red at the largest value drawn)
 CMAP_FROM = 0.12  #: where in CMAP the smallest non-zero value starts (its first shades are too pale to see)
-PLOT_EXTRA = "pip install 'semnet[plot]'"
+#: How to install the ``plot`` extra: from the checkout (no package of this name on the index is this project).
+PLOT_EXTRA = "pip install -e '.[plot]' in semnet's checkout, or make install there (every extra)"
 INHIBIT_COLOR = "#c0392b"  #: inhibitors and ``inhibits`` links (docs/model.md §9), drawn with a flat bar head
 
 
