@@ -28,7 +28,7 @@ order, so a perceived word activates all its senses.
 The output is plain canonical YAML (one short line a node and a link), which semnet's
 loader reads by its fast path. Usage::
 
-    python demos/wordnet/convert.py --data /usr/share/wordnet/data.noun --out wordnet.yaml
+    python demos/wordnet/convert.py --data /usr/share/wordnet/data.noun --out out/wordnet.yaml
     python demos/wordnet/convert.py --data data.noun --excerpt 02084071,02958343,08765890 --size 300 \\
         --lines-out excerpt/data.noun.excerpt --out excerpt/wordnet-excerpt.yaml
 """
