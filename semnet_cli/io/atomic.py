@@ -24,17 +24,17 @@ from __future__ import annotations
 import errno
 import fcntl
 import os
-import signal
+import sys
 import tempfile
 import threading
 from collections.abc import Callable, Iterable, Iterator
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from pathlib import Path
 from types import TracebackType
 from typing import IO, Literal
 
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.stop import SIGNALS
+from semnet_cli.io.stop import signals_held
 
 TEMP_SUFFIX = ".part"
 
@@ -43,20 +43,6 @@ TEMP_SUFFIX = ".part"
 #: writer still setting up); the CLI removes what is left here on its way out
 #: (:func:`remove_unfinished`), so no abort leaves a ``.part`` file behind.
 _UNFINISHED: set[Path] = set()
-
-
-@contextmanager
-def _signals_deferred() -> Iterator[None]:
-    """Hold SIGINT, SIGTERM and SIGHUP back for the block (the main thread only): a file
-    created in it is registered before any of them can abort the command."""
-    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
-        yield
-        return
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, SIGNALS)
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 @contextmanager
@@ -136,6 +122,55 @@ def file_mode() -> int:
     return 0o666 & ~_umask()
 
 
+#: The longest file name most file systems take (bytes).
+NAME_MAX = 255
+#: The room a temporary name needs besides the target's name: the dot, mkstemp's eight
+#: random characters and its dot.
+_TEMP_EXTRA = 1 + 1 + 8
+
+
+def _temp_stem(name: str, suffix: str) -> str:
+    """The target's name as it starts a temporary name: cut short when the whole would be
+    longer than :data:`NAME_MAX` (a long but valid output name must not fail for its
+    temporary name; the temporary name is never seen)."""
+    room = NAME_MAX - _TEMP_EXTRA - len(os.fsencode(suffix))
+    encoded = os.fsencode(name)
+    if len(encoded) <= room:
+        return name
+    cut = encoded[: max(room, 1)]
+    return cut.decode("utf-8", "ignore") if cut.isascii() or _is_utf8(encoded) else os.fsdecode(cut)
+
+
+def _is_utf8(data: bytes) -> bool:
+    try:
+        data.decode("utf-8")
+    except UnicodeDecodeError:
+        return False
+    return True
+
+
+def make_folders(folder: Path) -> list[Path]:
+    """Make ``folder`` and the missing folders above it; returns those made, deepest first
+    (for :func:`remove_empty_folders`: a failed command leaves no folder it made)."""
+    missing: list[Path] = []
+    current = folder
+    while not current.exists() and current != current.parent:
+        missing.append(current)
+        current = current.parent
+    folder.mkdir(parents=True, exist_ok=True)
+    return missing
+
+
+def remove_empty_folders(folders: Iterable[Path]) -> None:
+    """Remove each of ``folders`` (deepest first) that is still empty; a folder someone
+    else has put a file in meanwhile stays."""
+    for folder in folders:
+        try:
+            folder.rmdir()
+        except OSError:
+            return
+
+
 def os_error(exc: OSError, target: str | Path) -> SemnetError:
     """A file-system error while writing ``target`` as a one-line error."""
     reasons = {
@@ -171,12 +206,16 @@ class AtomicFile:
             raise SemnetError("is not a regular file (a device or a pipe); give a file name", self.target)
         self._real = Path(os.path.realpath(self.target))  # write through a symbolic link
         suffix = TEMP_SUFFIX + (self.target.suffix if keep_suffix else "")
+        self._made_folders: list[Path] = []
         try:
-            self._real.parent.mkdir(parents=True, exist_ok=True)
-            with _signals_deferred():
-                fd, temp = tempfile.mkstemp(prefix=f".{self._real.name}.", suffix=suffix, dir=self._real.parent)
+            self._made_folders = make_folders(self._real.parent)
+            with signals_held():  # registered before a signal can abort the command
+                fd, temp = tempfile.mkstemp(
+                    prefix=f".{_temp_stem(self._real.name, suffix)}.", suffix=suffix, dir=self._real.parent
+                )
                 _UNFINISHED.add(Path(temp))
         except OSError as exc:
+            remove_empty_folders(self._made_folders)
             raise os_error(exc, self.target) from None
         self.temp_path = Path(temp)
         self.done = False
@@ -206,11 +245,13 @@ class AtomicFile:
         return self.target
 
     def abort(self) -> None:
-        """Remove the temporary file: nothing is left behind."""
+        """Remove the temporary file, and the folders made for it if they are still empty:
+        nothing is left behind."""
         if not self.done:
             self.done = True
             self.temp_path.unlink(missing_ok=True)
             _UNFINISHED.discard(self.temp_path)
+            remove_empty_folders(self._made_folders)
 
     def __enter__(self) -> AtomicFile:
         return self
@@ -249,8 +290,34 @@ def write_text_atomic(target: str | Path, text: str, *, inputs: Iterable[str | P
     return write_atomic(target, write, inputs=inputs)
 
 
+#: The descriptors of the locks this process holds (:func:`locked`).
+_LOCK_FDS: set[int] = set()
+
+
+def _close_locks_in_child() -> None:
+    """In a forked child, close the parent's lock descriptors: the lock stays the parent's
+    (closing a duplicate does not release an flock) and ends with it, never held on by a
+    worker left behind."""
+    for fd in list(_LOCK_FDS):
+        with suppress(OSError):
+            os.close(fd)
+    _LOCK_FDS.clear()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_close_locks_in_child)
+
+
+def _lock_waiting_notice(target: str | Path) -> None:
+    print(
+        f"semnet: waiting for {target}: another semnet command is updating a file in its folder",
+        file=sys.stderr,
+        flush=True,
+    )
+
+
 @contextmanager
-def locked(target: str | Path) -> Iterator[bool]:
+def locked(target: str | Path, on_wait: Callable[[str | Path], None] = _lock_waiting_notice) -> Iterator[bool]:
     """Hold an exclusive lock for updating ``target`` while the block runs; yields whether
     the file system could lock at all (some network file systems cannot).
 
@@ -258,7 +325,8 @@ def locked(target: str | Path) -> Iterator[bool]:
     target itself is replaced by a rename, so it cannot carry the lock, and a lock file
     beside it would be left behind. A second process waits until the first is done, then
     reads what the first wrote. Updates of different files in one folder wait for each
-    other too, which costs a ``learn`` at most.
+    other too, which costs a ``learn`` at most. While it waits, ``on_wait`` says so (by
+    default one line on stderr), so a waiting command is never silent.
     """
     folder = Path(os.path.realpath(target)).parent
     while not folder.is_dir() and folder != folder.parent:
@@ -267,9 +335,14 @@ def locked(target: str | Path) -> Iterator[bool]:
         fd = os.open(folder, os.O_RDONLY)
     except OSError as exc:
         raise os_error(exc, target) from None
+    _LOCK_FDS.add(fd)
     try:
         try:
-            fcntl.flock(fd, fcntl.LOCK_EX)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                on_wait(target)
+                fcntl.flock(fd, fcntl.LOCK_EX)
         except OSError as exc:
             if exc.errno not in (errno.ENOLCK, errno.EOPNOTSUPP, errno.EBADF, errno.EINVAL):
                 raise SemnetError(f"cannot lock its folder ({exc.strerror})", target) from None
@@ -277,4 +350,5 @@ def locked(target: str | Path) -> Iterator[bool]:
             return
         yield True
     finally:
+        _LOCK_FDS.discard(fd)
         os.close(fd)  # releases the lock

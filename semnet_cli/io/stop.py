@@ -18,6 +18,7 @@ signal aborts, for a user who does not want to wait.
 from __future__ import annotations
 
 import signal
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from types import FrameType
@@ -27,11 +28,13 @@ SIGNALS = tuple(s for s in (signal.SIGINT, signal.SIGTERM, getattr(signal, "SIGH
 
 
 class Interrupted(KeyboardInterrupt):
-    """A signal aborted the command (``signum``: which one)."""
+    """A signal aborted the command (``signum``: which one); ``notes`` say what it had
+    finished by then (a batch's sessions written), for the user."""
 
     def __init__(self, signum: int) -> None:
         super().__init__(signal.Signals(signum).name)
         self.signum = signum
+        self.notes: list[str] = []
 
 
 class InputStopped(Interrupted):
@@ -55,6 +58,27 @@ def _on_signal(signum: int, frame: FrameType | None) -> None:
         return
     _state["aborted"] = signum
     raise Interrupted(signum)
+
+
+def reset_signal_state() -> None:
+    """Forget any stop asked or armed (a forked worker starts afresh: its parent's state is
+    not its own)."""
+    _state.update(armed=0, requested=None, blocking=False, aborted=None)
+
+
+@contextmanager
+def signals_held() -> Iterator[None]:
+    """Hold SIGINT, SIGTERM and SIGHUP back for the block (the main thread only): a step
+    that must not be cut in two (a temporary file registered, workers ended) runs whole,
+    and a signal that came meanwhile acts right after it."""
+    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 def last_abort() -> int | None:

@@ -73,6 +73,8 @@ REQUIRED_FIELDS: dict[str, tuple[str, ...]] = {
 }
 
 MAP_KIND = "topic-map"
+#: How a map file is named among a map's sources (``--topics PATH``).
+TOPICS_SOURCE = "--topics "
 
 
 @dataclass(frozen=True)
@@ -132,6 +134,12 @@ class TopicMap:
     @property
     def is_default(self) -> bool:
         return self.sources == ("default",)
+
+    @property
+    def files(self) -> list[str]:
+        """The map files it was read from (``--topics``): inputs of the command, which no
+        output may overwrite."""
+        return [s[len(TOPICS_SOURCE) :] for s in self.sources if s.startswith(TOPICS_SOURCE)]
 
 
 def default_map() -> TopicMap:
@@ -273,5 +281,5 @@ def load_topic_map(path: str | Path, base: TopicMap | None = None) -> TopicMap:
                 problems.add(doc.line(role, "fields"), f"{where}: fields must name {', '.join(missing)}")
         roles[role] = RoleMap(role, (topic,), True, msgtype or None, fields, origin=f"{p}:{line}", line=line, path=p)
     problems.raise_if_any()
-    sources = (base.sources if base is not None else ("default",)) + (f"--topics {p}",)
+    sources = (base.sources if base is not None else ("default",)) + (f"{TOPICS_SOURCE}{p}",)
     return TopicMap(roles, sources)

@@ -41,7 +41,7 @@ from semnet_cli.io.sampling import Sample, SampleGrid
 from semnet_cli.io.topics import ACTION_TOPIC, ACTIVATION_TOPIC, CMD_TOPIC, CONTEXTS_TOPIC, RAW_TOPICS, RFID_TOPIC
 from semnet_cli.lowlevel.driver import LowLevelDriver, Tick
 from semnet_cli.pipelines.lowlevel_model import network_low_level
-from semnet_cli.pipelines.simulate import check_run_length, check_seed, load_checked_world, world_files
+from semnet_cli.pipelines.simulate import check_run_length, check_seed, read_world, world_files
 from semnet_cli.pipelines.stream import SampleActivation, activation_message
 from semnet_cli.sim.foxglove import FOXGLOVE_LASER_SCAN_SCHEMA, FOXGLOVE_SCAN_TOPIC
 from semnet_cli.sim.simulation import ACTIONS, Simulation
@@ -303,7 +303,7 @@ def run_closed_loop(
     read: the network's, the world's and its ontology's)."""
     check_seed(seed)
     check_run_length(max_duration, "--max-duration")
-    world = load_checked_world(world_path)
+    world, world_digest = read_world(world_path)
     inputs: list[str | Path] = [network.source, *world_files(world_path, world)]
     if out is not None:
         refuse_inputs(out, inputs)  # before the run, not after it
@@ -322,7 +322,7 @@ def run_closed_loop(
             CLOSED_LOOP_METADATA,
             {
                 "world": world.name,
-                "world_sha256": hashlib.sha256(Path(world_path).read_bytes()).hexdigest(),
+                "world_sha256": world_digest,
                 "network_sha256": _network_digest(network),
                 "situation": situation,
                 "task": result.task,

@@ -17,8 +17,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from semnet_cli.errors import SemnetError
+from semnet_cli.errors import ParameterError, SemnetError
 from semnet_cli.io.bags import KIND_NAMES, describe, open_log
+from semnet_cli.io.input_files import refuse_repeated, require_text_name
 from semnet_cli.io.jsonl import LineFaults, read_jsonl
 from semnet_cli.io.messages import LogMessage
 from semnet_cli.io.normalize import try_bind_roles
@@ -69,10 +70,29 @@ def _read_list(path: Path) -> list[str]:
     return [str(path.parent / line) for line in lines if line and not line.startswith("#")]
 
 
-def check_input_names(names: list[str]) -> None:
-    """Stdin can be read once: ``-`` given twice would make the second run empty."""
+def check_input_names(names: list[str], topic_map: TopicMap | None = None) -> None:
+    """The ``--input``s of one command, checked before any is opened (docs/model.md §8,
+    "Inputs"): stdin is read once (``-`` given twice would make the second run empty); a
+    file is given once, whatever the spelling of its path (it would be counted twice); a
+    file's name is text (it is stored in the session); and a topic map
+    (``--topic``/``--topics``) needs a log or bag to apply to: stdin's JSON lines carry
+    semnet's own topics, so a map given with stdin alone would be ignored without a word."""
     if names.count("-") > 1:
-        raise SemnetError("--input - (stdin) can be given once; it is read to its end the first time")
+        raise ParameterError("--input - (stdin) can be given once; it is read to its end the first time")
+    refuse_repeated(names, "--input")
+    for name in names:
+        if name != "-":
+            require_text_name(name)
+    if names and all(name == "-" for name in names) and topic_map is not None and not topic_map.is_default:
+        raise ParameterError(
+            f"{topic_map.sources[-1]}: a topic map applies to logs and bags; --input - (JSON lines on stdin) "
+            "carries semnet's own topics (/rfid, /cmd, /scan, /pose): drop the map, or convert the topics"
+        )
+
+
+def input_files(names: Sequence[str], topic_map: TopicMap | None = None) -> list[str]:
+    """Every file the ``--input``s and the topic map name: what no output may overwrite."""
+    return [*(name for name in names if name != "-"), *(topic_map.files if topic_map is not None else [])]
 
 
 def open_input(name: str, topic_map: TopicMap | None = None) -> InputRun:

@@ -26,6 +26,7 @@ from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.core.statistics import LearnSettings, PhaseAccumulator, PhaseSummary, load_tests
 from semnet_cli.errors import FitError, SemnetError
 from semnet_cli.io.atomic import locked, refuse_inputs, stamp
+from semnet_cli.io.input_files import InputStamps, refuse_repeated, require_text_name
 from semnet_cli.lowlevel.model import LowLevelSettings
 from semnet_cli.pipelines.cluster import open_cluster
 from semnet_cli.pipelines.sessions import read_session
@@ -230,7 +231,9 @@ def learn_network(
     with every test but ``paper``).
 
     ``out`` may be none of the files read (ontology, tags, sessions), whatever ``replace``
-    says. The update holds a lock (:func:`semnet_cli.io.atomic.locked`) from reading
+    says. Each session is given once (any spelling of its path: a repeat is refused, never
+    counted twice), under a name that is text, and none may change while it is read (its
+    size, modification time and identity are checked again before writing). The update holds a lock (:func:`semnet_cli.io.atomic.locked`) from reading
     ``out`` to writing it, so two ``learn`` runs adding contexts to one network file both
     land: the second waits, then adds to what the first wrote. Where the file system
     cannot lock, a network changed by someone else meanwhile is refused, never overwritten.
@@ -243,6 +246,9 @@ def learn_network(
         raise SemnetError("give at least one --history session")
     if not demos:
         raise SemnetError("give at least one --demo session")
+    refuse_repeated([*history, *demos], "session")  # it would be counted twice
+    for path in [*history, *demos]:
+        require_text_name(path)  # the network file lists the sessions by name
     ontology = load_ontology(ontology_path, tags_path)
     out_path = Path(out)
     inputs = [*ontology.files, *history, *demos]
@@ -268,7 +274,10 @@ def learn_network(
         )
 
 
-def _save_unless_changed(network: Network, out_path: Path, inputs: list[str], before: object) -> None:
+def _save_unless_changed(
+    network: Network, out_path: Path, inputs: list[str], before: object, read: InputStamps
+) -> None:
+    read.check()  # a session rewritten while it was read: neither the old nor the new one was learned
     if stamp(out_path) != before:
         raise SemnetError(
             "changed while this learn ran (another semnet learn?); nothing written: run it again", out_path
@@ -292,6 +301,7 @@ def _learn_into(
 ) -> LearnResult:
     """:func:`learn_network`'s work, with the lock on ``out_path`` held."""
     before = stamp(out_path)
+    read = InputStamps.of(inputs)
     existing = None
     if out_path.exists() and not replace:  # checked before the work of learning, not after
         if out_path.is_dir() or out_path.suffix.lower() not in (".yaml", ".yml") or not is_network_file(out_path):
@@ -325,7 +335,7 @@ def _learn_into(
     warnings += [f"replaced the existing context '{c.name}' in {out_path}" for c in contexts if c.name in base.contexts]
     contexts = [dataclasses.replace(context, psl=trained.psl[context.name]) for context in contexts]
     network = base.with_contexts(contexts, low_level=trained.low_level)
-    _save_unless_changed(network, out_path, inputs, before)
+    _save_unless_changed(network, out_path, inputs, before, read)
     return LearnResult(network, contexts, warnings + trained.warnings)
 
 

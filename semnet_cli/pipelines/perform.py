@@ -28,7 +28,7 @@ from semnet_cli.io.topics import ACTION_TOPIC, ACTIVATION_TOPIC, CMD_TOPIC, CONT
 from semnet_cli.lowlevel.driver import LowLevelDriver, Tick
 from semnet_cli.lowlevel.evaluation import ActionAccuracy
 from semnet_cli.lowlevel.model import LowLevelModel
-from semnet_cli.pipelines.inputs import InputRun, check_input_names, open_input
+from semnet_cli.pipelines.inputs import InputRun, check_input_names, input_files, open_input
 from semnet_cli.pipelines.lowlevel_model import network_low_level
 from semnet_cli.pipelines.stream import SEMNET_TOPIC_PREFIX, RunStats, activation_message, activation_stream
 
@@ -294,13 +294,13 @@ def perform_log(
     ``out``, log every sample there (atomically; ``out`` may be neither an input nor the
     network file), its raw topics as semnet's JSON messages. A signal ends the input as its
     end would (:mod:`semnet_cli.io.stop`): what was performed is kept, and summarised."""
-    check_input_names(inputs)
+    check_input_names(inputs, topic_map)
     runs = (open_input(name, topic_map) for name in inputs)
     with stop_input_on_signals():
         if out is None:
             summary = perform_runs(network, runs, None, on_sample)
         else:
-            with LogWriter(out, inputs=[network.source, *inputs], keep_on_interrupt=True) as writer:
+            with LogWriter(out, inputs=[network.source, *input_files(inputs, topic_map)], keep_on_interrupt=True) as writer:
                 summary = perform_runs(network, runs, writer, on_sample)
         if stop_requested():
             summary.warnings.append(f"interrupted ({stop_requested()}): performed the {summary.samples} sample(s) read")

@@ -17,25 +17,25 @@ recorded in parallel processes, each as if recorded alone (docs/scaling.md).
 from __future__ import annotations
 
 import json
-import multiprocessing
 import os
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from contextlib import nullcontext
 from dataclasses import dataclass
 from pathlib import Path
 
 from semnet_cli._version import __version__
 from semnet_cli.core.ontology import Ontology
 from semnet_cli.core.parameters import ActivationParams
-from semnet_cli.errors import SemnetError
-from semnet_cli.io.atomic import refuse_inputs
+from semnet_cli.errors import ParameterError, SemnetError
+from semnet_cli.io.atomic import refuse_inputs, stamp
 from semnet_cli.io.mcap_log import SESSION_METADATA, LogWriter
-from semnet_cli.io.stop import stop_input_on_signals, stop_requested
+from semnet_cli.io.stop import Interrupted, stop_input_on_signals, stop_requested
 from semnet_cli.io.topic_map import TopicMap, default_map
 from semnet_cli.io.topics import ACTIVATION_TOPIC
-from semnet_cli.pipelines.inputs import check_input_names, open_input
+from semnet_cli.pipelines.inputs import check_input_names, input_files, open_input
 from semnet_cli.pipelines.sessions import SESSION_KINDS
 from semnet_cli.pipelines.stream import SEMNET_TOPIC_PREFIX, RunStats, activation_message, activation_stream
+from semnet_cli.pipelines.workers import WorkerPool
 
 
 def session_record(
@@ -75,6 +75,7 @@ def record_session(
     on_sample: Callable[[int, int, int | None], None] | None = None,
     topic_map: TopicMap | None = None,
     protect: Sequence[str] = (),
+    whole_only: bool = False,
 ) -> RunStats:
     """Record a session log from raw inputs; returns its counts.
 
@@ -83,16 +84,19 @@ def record_session(
     laid one after the other in time (see :func:`activation_stream`). On bad input nothing is
     left at ``out``; on a signal or the end of stdin the samples so far are kept, as a valid
     log (module docstring). ``inputs`` other than ``-`` (and the ontology's files) are never
-    overwritten: ``out`` may not be any of them, nor any of ``protect`` (the other inputs
-    of a batch, :func:`record_sessions`).
+    overwritten: ``out`` may not be any of them, nor the topic map's file, nor any of
+    ``protect`` (the other inputs of a batch, :func:`record_sessions`). ``whole_only`` (a
+    batch's session): a signal aborts the session instead of ending its input, so that no
+    session is left under its final name cut short.
     """
     if kind not in SESSION_KINDS:
         raise ValueError(f"unknown session kind {kind!r}")
-    check_input_names(inputs)
+    check_input_names(inputs, topic_map)
     stats = RunStats()
     runs = (open_input(name, topic_map) for name in inputs)
-    protected = [*ontology.files, *(name for name in [*inputs, *protect] if name != "-")]
-    with stop_input_on_signals(), LogWriter(out, inputs=protected, keep_on_interrupt=True) as writer:
+    protected = [*ontology.files, *input_files([*inputs, *protect], topic_map)]
+    signals = nullcontext() if whole_only else stop_input_on_signals()
+    with signals, LogWriter(out, inputs=protected, keep_on_interrupt=not whole_only) as writer:
         try:
             for item in activation_stream(ontology, params, runs, stats, on_sample):
                 for message in item.sample.window:
@@ -100,6 +104,8 @@ def record_session(
                         writer.write_data(message.topic, message.t_ns + item.offset_ns, message.data)
                 writer.write(ACTIVATION_TOPIC, item.pooled_ns, activation_message(ontology, item, stats.samples - 1))
         except KeyboardInterrupt as exc:  # a second signal, or one the readers did not see
+            if whole_only:
+                raise
             stats.warnings.append(f"interrupted ({exc}): kept the {stats.samples} sample(s) recorded so far")
         else:
             if stop_requested():
@@ -121,17 +127,22 @@ def session_names(inputs: Sequence[str]) -> list[str]:
     """One session file name per input: its name without suffix (``run3.mcap`` ->
     ``run3.mcap``, a rosbag2 folder ``day1/`` -> ``day1.mcap``); when two inputs share a
     name, every name is the input's path from the inputs' common folder, ``-`` for ``/``
-    (``robot1/day1.mcap`` -> ``robot1-day1.mcap``)."""
+    (``robot1/day1.mcap`` -> ``robot1-day1.mcap``), and when that is still shared, with
+    its suffix (``tour.bag``, ``tour.db3`` -> ``tour.bag.mcap``, ``tour.db3.mcap``)."""
     stems = [Path(name).stem for name in inputs]
     if len(set(stems)) < len(stems):
         paths = [Path(os.path.abspath(name)) for name in inputs]
         common = Path(os.path.commonpath([str(p) for p in paths]))
         relative = [p.relative_to(common) for p in paths]
         stems = ["-".join(r.with_suffix("").parts) if r.parts else p.stem for r, p in zip(relative, paths)]
+        if len(set(stems)) < len(stems):  # tour.bag and tour.db3: the suffix tells them apart
+            stems = ["-".join(r.parts) if r.parts else p.name for r, p in zip(relative, paths)]
     seen: dict[str, str] = {}
     for name, stem in zip(inputs, stems):
         if stem in seen:
-            raise SemnetError(f"given twice (also as {seen[stem]})", name)
+            if os.path.abspath(seen[stem]) == os.path.abspath(name):
+                raise ParameterError(f"given twice (also as {seen[stem]})", name)
+            raise ParameterError(f"would be recorded to the same session as {seen[stem]}: rename one of them", name)
         seen[stem] = name
     return [f"{stem}.mcap" for stem in stems]
 
@@ -166,22 +177,35 @@ def _record_one(item: BatchItem) -> RunStats:
     job = _JOB
     assert job is not None
     return record_session(
-        job.ontology, job.params, [item.input], item.out, job.kind, job.behavior, None, job.topic_map, job.protect
+        job.ontology,
+        job.params,
+        [item.input],
+        item.out,
+        job.kind,
+        job.behavior,
+        None,
+        job.topic_map,
+        job.protect,
+        whole_only=True,
     )
 
 
-def plan_batch(ontology: Ontology, inputs: Sequence[str], out_dir: str | Path) -> list[BatchItem]:
+def plan_batch(
+    ontology: Ontology, inputs: Sequence[str], out_dir: str | Path, topic_map: TopicMap | None = None
+) -> list[BatchItem]:
     """The sessions a batch writes (:func:`session_names`), checked before any is recorded:
-    stdin cannot be one of many, and no session may be an input or the ontology."""
+    stdin cannot be one of many, each input is given once, and no session may be an input,
+    the ontology or the topic map's file."""
     if "-" in inputs:
-        raise SemnetError("--input - (stdin) cannot be recorded with --out-dir; give files")
+        raise ParameterError("--input - (stdin) cannot be recorded with --out-dir; give files")
     if not inputs:
-        raise SemnetError("give at least one --input (an MCAP log or a ROS bag, a glob, or @LIST)")
+        raise ParameterError("give at least one --input (an MCAP log or a ROS bag, a glob, or @LIST)")
+    check_input_names(list(inputs), topic_map)
     folder = Path(out_dir)
     if folder.exists() and not folder.is_dir():
-        raise SemnetError("is not a folder; --out-dir needs a folder for the sessions", folder)
+        raise ParameterError("is not a folder; --out-dir needs a folder for the sessions", folder)
     items = [BatchItem(name, str(folder / out)) for name, out in zip(inputs, session_names(inputs))]
-    protected = [*ontology.files, *inputs]
+    protected = [*ontology.files, *input_files(inputs, topic_map)]
     for item in items:
         refuse_inputs(item.out, protected)
     return items
@@ -197,25 +221,45 @@ def record_sessions(
     jobs: int = 1,
 ) -> Iterator[tuple[BatchItem, RunStats]]:
     """Record each item's input as a session of its own, in ``jobs`` processes; yields each
-    item with its counts, in order, as they finish. An input that fails stops the batch
-    with its one-line error (its session is not written; the sessions already finished
-    are complete and stay)."""
+    item with its counts, in order, as they finish.
+
+    Only whole sessions get their final names (docs/scaling.md, "A batch that stops"): a
+    signal aborts the sessions being recorded (none is kept cut short) and the batch; an
+    input that fails stops the batch with its one-line error, and the sessions being
+    recorded meanwhile are aborted. The sessions finished by then are whole and stay, and
+    the error, or the interruption's report, says which they are.
+    """
+    for item in items:  # a batch planned without the map: the map's file is an input too
+        refuse_inputs(item.out, topic_map.files if topic_map is not None else [])
     job = _BatchJob(ontology, params, kind, behavior, topic_map, tuple(item.input for item in items))
-    if jobs <= 1 or len(items) <= 1:
-        saved = _JOB
-        _set_job(job)
-        try:
-            for item in items:
-                yield item, _record_one(item)
-        finally:
-            _set_job(saved)
-        return
-    methods = multiprocessing.get_all_start_methods()
-    context = multiprocessing.get_context("fork" if "fork" in methods else None)
-    pool = ProcessPoolExecutor(
-        max_workers=min(jobs, len(items)), mp_context=context, initializer=_set_job, initargs=(job,)
-    )
+    before = {item.out: stamp(item.out) for item in items}
     try:
-        yield from zip(items, pool.map(_record_one, items))
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+        if jobs <= 1 or len(items) <= 1:
+            saved = _JOB
+            _set_job(job)
+            try:
+                for item in items:
+                    yield item, _record_one(item)
+            finally:
+                _set_job(saved)
+            return
+        with WorkerPool[BatchItem, RunStats](
+            min(jobs, len(items)), _set_job, (job,), lambda item: item.input
+        ) as pool:
+            yield from zip(items, pool.map(_record_one, items))
+    except SemnetError as exc:
+        exc.message = f"{exc.message}; {_written(items, before)}"
+        raise
+    except Interrupted as exc:
+        exc.notes.append(_written(items, before))
+        raise
+
+
+def _written(items: Sequence[BatchItem], before: dict[str, object]) -> str:
+    """Which sessions of a stopped batch were written (each whole): those whose file is
+    new or changed since the batch began."""
+    done = [item.out for item in items if stamp(item.out) is not None and stamp(item.out) != before[item.out]]
+    if not done:
+        return f"none of the {len(items)} session(s) was written"
+    shown = ", ".join(done[:3]) + (f" and {len(done) - 3} more" if len(done) > 3 else "")
+    return f"{len(done)} of {len(items)} session(s) were written, each whole ({shown}); the others were not"

@@ -16,12 +16,14 @@ from pathlib import Path
 from typing import Any
 
 from semnet_cli.core.ontology import load_ontology
-from semnet_cli.errors import SemnetError
+from semnet_cli.errors import InputFileError, SemnetError
+from semnet_cli.io.atomic import os_error
+from semnet_cli.io.input_files import require_regular
 from semnet_cli.io.mcap_log import LogWriter
 from semnet_cli.io.messages import NS_PER_S, LogMessage
 from semnet_cli.io.ros2_bag import Ros2BagWriter
 from semnet_cli.io.topics import CMD_TOPIC, RAW_TOPICS
-from semnet_cli.io.yamlfile import YamlDocument
+from semnet_cli.io.yamlfile import YamlDocument, parse_yaml
 from semnet_cli.lowlevel.coding import PERCEPT_CODING, EventCoding
 from semnet_cli.lowlevel.sampler import EventSampler
 from semnet_cli.sim.foxglove import FOXGLOVE_LASER_SCAN_SCHEMA, FOXGLOVE_SCAN_TOPIC
@@ -29,7 +31,7 @@ from semnet_cli.sim.sensors import Observation
 from semnet_cli.sim.simulation import ACTIONS, Simulation
 from semnet_cli.sim.tutors import SCRIPT_GOALS, SCRIPTS, Percepts, SensingTutor, Tutor, make_plan
 from semnet_cli.sim.world import World
-from semnet_cli.sim.world_file import load_world, world_from_file
+from semnet_cli.sim.world_file import world_from_file
 
 #: The longest simulated run, in seconds (an hour of the demo world takes about 40 s and 17 MB).
 MAX_SIM_DURATION_S = 3600.0
@@ -42,7 +44,23 @@ def _ontology_tags(path: Path) -> set[str]:
 def load_checked_world(path: str | Path) -> World:
     """Load a world file, its tags checked against the tag database of the ontology it names
     (docs/simulator.md, "World file"): the world ``semnet simulate`` and ``perform --sim`` run in."""
-    return load_world(path, _ontology_tags)
+    return read_world(path)[0]
+
+
+def read_world(path: str | Path) -> tuple[World, str]:
+    """:func:`load_checked_world` and the SHA-256 of the file's bytes, from one read of it
+    (a regular file only: a pipe would hang or give its bytes to one read of two)."""
+    require_regular(path, "world")
+    try:
+        data = Path(path).read_bytes()
+    except OSError as exc:
+        raise InputFileError(f"cannot read: {exc.strerror}", path) from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise InputFileError("not a text file (not UTF-8)", path) from None
+    world = world_from_file(parse_yaml(text, str(path)), _ontology_tags)
+    return world, hashlib.sha256(data).hexdigest()
 
 
 def checked_world_from_file(doc: YamlDocument) -> World:
@@ -176,7 +194,7 @@ def simulate(
     if duration is not None:
         check_run_length(duration, "--duration")
     check_seed(seed)
-    world = load_checked_world(world_path)
+    world, digest = read_world(world_path)
     situation = situation or SCRIPTS[script]
     sim = Simulation(world, situation, seed, SCRIPT_GOALS[script])
     obs = sim.reset(seed)
@@ -192,7 +210,6 @@ def simulate(
     idle_steps = max(0, round(idle_after * NS_PER_S / period))
     counts: dict[str, int] = {}
     tags: dict[str, int] = {}
-    digest = hashlib.sha256(Path(world_path).read_bytes()).hexdigest()
     last_ns = 0
 
     def emit(writer: LogWriter | Ros2BagWriter, o: Observation) -> None:
@@ -208,37 +225,43 @@ def simulate(
     writer: LogWriter | Ros2BagWriter
     protected = world_files(world_path, world)
     with LogWriter(out_path, inputs=protected) if fmt == "mcap" else Ros2BagWriter(out_path) as writer:
-        for topic in RAW_TOPICS:
-            writer.register(topic)
-        if foxglove and isinstance(writer, LogWriter):
-            writer.register(FOXGLOVE_SCAN_TOPIC, FOXGLOVE_LASER_SCAN_SCHEMA, "foxglove.LaserScan")
-        writer.add_metadata(
-            "semnet.simulation",
-            {
-                "world": world.name,
-                "world_sha256": digest,
-                "script": script,
-                "situation": situation,
-                "seed": str(seed),
-                "duration_s": "" if duration is None else str(duration),
-                "physics_rate": str(world.physics_rate),
-                "control_rate": str(world.control_rate),
-                "actions": ",".join(ACTIONS),
-                **({"tutor": tutor} if tutor != "plan" else {}),
-            },
-        )
-        emit(writer, obs)
-        idle = 0
-        while sim.t_ns + period < end_ns:
-            cmd = teacher.command(obs)
-            if teacher.done:
-                if duration is None and idle >= idle_steps:
-                    break
-                idle += 1
-            writer.write(CMD_TOPIC, sim.t_ns, cmd.to_msg())
-            counts[CMD_TOPIC] = counts.get(CMD_TOPIC, 0) + 1
-            obs = sim.step(cmd)
+        try:
+            for topic in RAW_TOPICS:
+                writer.register(topic)
+            if foxglove and isinstance(writer, LogWriter):
+                writer.register(FOXGLOVE_SCAN_TOPIC, FOXGLOVE_LASER_SCAN_SCHEMA, "foxglove.LaserScan")
+            writer.add_metadata(
+                "semnet.simulation",
+                {
+                    "world": world.name,
+                    "world_sha256": digest,
+                    "script": script,
+                    "situation": situation,
+                    "seed": str(seed),
+                    "duration_s": "" if duration is None else str(duration),
+                    "physics_rate": str(world.physics_rate),
+                    "control_rate": str(world.control_rate),
+                    "actions": ",".join(ACTIONS),
+                    **({"tutor": tutor} if tutor != "plan" else {}),
+                },
+            )
             emit(writer, obs)
+            idle = 0
+            while sim.t_ns + period < end_ns:
+                cmd = teacher.command(obs)
+                if teacher.done:
+                    if duration is None and idle >= idle_steps:
+                        break
+                    idle += 1
+                writer.write(CMD_TOPIC, sim.t_ns, cmd.to_msg())
+                counts[CMD_TOPIC] = counts.get(CMD_TOPIC, 0) + 1
+                obs = sim.step(cmd)
+                emit(writer, obs)
+        except BaseException as exc:  # an interrupted bag is dropped, not closed as if whole
+            writer.abort()
+            if isinstance(exc, OSError):  # a full disk, say: one line naming the output
+                raise os_error(exc, out_path) from None
+            raise
     return SimulationResult(
         out_path=str(out_path),
         world=world.name,

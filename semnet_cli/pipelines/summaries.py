@@ -25,9 +25,7 @@ computes the same summaries one after the other, so both write the same bytes.
 
 from __future__ import annotations
 
-import multiprocessing
 from collections.abc import Callable, Iterable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from itertools import takewhile
 from typing import Any, Protocol, TypeVar
@@ -48,6 +46,7 @@ from semnet_cli.lowlevel.model import LowLevelSettings
 from semnet_cli.lowlevel.sampler import iter_events
 from semnet_cli.pipelines.inputs import InputRun
 from semnet_cli.pipelines.stream import RunStats, activation_stream
+from semnet_cli.pipelines.workers import WorkerPool
 
 SUMMARY_VERSION = 2
 
@@ -332,18 +331,21 @@ class ProcessRunner:
     ) -> list[R]:
         if self.jobs <= 1 or len(tasks) <= 1:
             return [call_with_context(fn, task, ontology, network) for task in tasks]
-        methods = multiprocessing.get_all_start_methods()
-        context = multiprocessing.get_context("fork" if "fork" in methods else None)
-        with ProcessPoolExecutor(
-            max_workers=min(self.jobs, len(tasks)),
-            mp_context=context,
-            initializer=_set_context,
-            initargs=(ontology, network),
-        ) as pool:
+        # the workers end with this call, whatever ends it (pipelines/workers.py)
+        with WorkerPool[T, R](min(self.jobs, len(tasks)), _set_context, (ontology, network), task_path) as pool:
             results = pool.map(fn, tasks)
             if while_waiting is not None:
                 while_waiting()
             return list(results)
+
+
+def task_path(task: object) -> str | None:
+    """The session log a task reads (to name it when the task fails)."""
+    if isinstance(task, SessionTask):
+        return task.path
+    if isinstance(task, tuple) and task and isinstance(task[0], str):
+        return task[0]
+    return None
 
 
 def run_tasks(

@@ -9,7 +9,8 @@ missing from the ontology the world names.
 
 Bounds keep every world cheap to check and to simulate (docs/simulator.md, "World file"):
 at most :data:`MAX_BEAMS` laser beams, a physics rate of at most :data:`MAX_PHYSICS_RATE`
-Hz, and at most :data:`MAX_ITEMS` rooms, doors, pieces of furniture, objects or situations.
+Hz, at most :data:`MAX_ITEMS` rooms, doors, pieces of furniture, objects or situations,
+and no number larger in size than :data:`MAX_MAGNITUDE`.
 """
 
 from __future__ import annotations
@@ -45,6 +46,9 @@ MAX_BEAMS = 2048
 MAX_PHYSICS_RATE = 1000.0
 #: The most rooms, doors, furniture, objects or situations a world may list (the layout checks compare pairs).
 MAX_ITEMS = 1000
+#: The largest size of any number of a world (metres, m/s, rad/s, seconds): beyond it a
+#: world is not an apartment, and the simulation's arithmetic would overflow.
+MAX_MAGNITUDE = 1e6
 TOP_KEYS = {
     "semnet",
     "kind",
@@ -102,6 +106,9 @@ class _Reader:
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
             self.add(keys, f"{what} must be a number, got {value!r}")
             return default
+        if abs(value) > MAX_MAGNITUDE:
+            self.add(keys, f"{what} must be at most {MAX_MAGNITUDE:g} in size, got {value!r}")
+            return default
         v = float(value)
         if positive and v <= 0:
             self.add(keys, f"{what} must be positive, got {value!r}")
@@ -152,11 +159,14 @@ class _Reader:
         ok = (
             isinstance(value, list)
             and len(value) in lengths
-            and all(not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v) for v in value)
+            and all(
+                not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v) and abs(v) <= MAX_MAGNITUDE
+                for v in value
+            )
         )
         if not ok:
             want = " or ".join(str(n) for n in lengths)
-            self.add(keys, f"{what} must be a list of {want} numbers, got {value!r}")
+            self.add(keys, f"{what} must be a list of {want} numbers (each at most {MAX_MAGNITUDE:g} in size), got {value!r}")
             return None
         return [float(v) for v in value]
 

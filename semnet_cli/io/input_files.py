@@ -1,0 +1,87 @@
+"""The files a command reads, checked as a whole before any is read (docs/model.md §8, "Inputs").
+
+Every command names its inputs once, and the same rules hold for all of them:
+
+- **each input once**: the same file given twice (any spelling of its path, a symbolic or
+  hard link: compared as :func:`semnet_cli.io.atomic.same_file` compares outputs) is
+  refused, never counted twice (:func:`refuse_repeated`);
+- **a regular file where one is needed**: a world, a network or a session read in full is
+  a regular file; a FIFO, a device or a folder there is refused before it is opened, so
+  nothing waits on a pipe nobody writes (:func:`require_regular`);
+- **a name that goes into a file is text**: a session's name is stored in the files made
+  from it (network files list their sessions); a name that is not UTF-8 could be written
+  but not read back, so it is refused (:func:`require_text_name`);
+- **an input does not change while it is read**: :class:`InputStamps` notes each file's
+  identity, size and modification time before the work and checks them again before
+  anything is written; a file replaced or rewritten meanwhile fails the command.
+"""
+
+from __future__ import annotations
+
+import os
+import stat
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from semnet_cli.errors import InputFileError, ParameterError
+from semnet_cli.io.atomic import same_file, stamp
+
+
+def refuse_repeated(paths: Sequence[str | Path], what: str = "input") -> None:
+    """A one-line error when two of ``paths`` are one file (``-``, stdin, is left alone)."""
+    seen: list[str | Path] = []
+    for path in paths:
+        if str(path) == "-":
+            continue
+        for earlier in seen:
+            if same_file(path, earlier):
+                spelled = "" if os.path.normpath(earlier) == os.path.normpath(path) else f" (as {earlier})"
+                raise ParameterError(f"this {what} is given twice{spelled}; give each file once", path)
+        seen.append(path)
+
+
+def require_regular(path: str | Path, what: str) -> None:
+    """A one-line error unless ``path`` is a regular file (followed through symbolic links);
+    a missing file is left to the reader, which names it."""
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        return
+    if stat.S_ISDIR(mode):
+        raise InputFileError(f"is a folder; give a {what} file", path)
+    if not stat.S_ISREG(mode):
+        raise InputFileError(f"is not a regular file (a pipe or a device); give a {what} file", path)
+
+
+def require_text_name(path: str | Path) -> None:
+    """A one-line error unless the file's name is UTF-8 text (module docstring)."""
+    name = Path(path).name
+    try:
+        os.fsencode(name).decode("utf-8")
+        name.encode("utf-8")
+    except UnicodeError:
+        shown = name.encode("utf-8", "surrogateescape").decode("utf-8", "replace")
+        raise InputFileError(
+            f"the file name {shown!r} is not UTF-8 text: it is stored in the files made from it; rename the file",
+            os.fsencode(path).decode("utf-8", "replace"),
+        ) from None
+
+
+@dataclass
+class InputStamps:
+    """Each input's identity, size and modification time when the work began (module docstring)."""
+
+    paths: list[str] = field(default_factory=list)
+    before: list[tuple[int, int, int, int] | None] = field(default_factory=list)
+
+    @staticmethod
+    def of(paths: Iterable[str | Path]) -> InputStamps:
+        chosen = [str(p) for p in paths if str(p) != "-"]
+        return InputStamps(chosen, [stamp(p) for p in chosen])
+
+    def check(self) -> None:
+        """A one-line error naming the first input that changed since :meth:`of`."""
+        for path, before in zip(self.paths, self.before):
+            if stamp(path) != before:
+                raise InputFileError("changed while this command read it; nothing written: run it again", path)
