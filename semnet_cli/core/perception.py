@@ -10,7 +10,6 @@ latest window in which it was read (1 when the reader gives no strength).
 
 from __future__ import annotations
 
-import math
 from collections import Counter
 from dataclasses import dataclass, field
 
@@ -19,7 +18,7 @@ import numpy as np
 from semnet_cli.core.ontology import Ontology
 from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.messages import NS_PER_S, LogMessage
+from semnet_cli.io.messages import NS_PER_S, LogMessage, rfid_problem
 from semnet_cli.io.sampling import Sample
 from semnet_cli.io.topics import RFID_TOPIC
 
@@ -62,29 +61,16 @@ class Perception:
     def _scan_strengths(self, scan: LogMessage) -> list[tuple[str, float]]:
         msg = scan.msg
         tags = msg.get("tags")
-        if not isinstance(tags, list) or not all(isinstance(t, str) for t in tags):
-            raise SemnetError(f'{_where(scan)}: "tags" must be a list of tag ids', self.source_name)
         strength = msg.get("strength")
-        if strength is None:
-            return [(tag, 1.0) for tag in tags]
-        if not isinstance(strength, list) or len(strength) != len(tags):
-            raise SemnetError(f'{_where(scan)}: "strength" must be a list as long as "tags"', self.source_name)
-        out = []
-        for tag, value in zip(tags, strength):
-            if type(value) is float and 0.0 <= value <= 1.0:  # the usual read (NaN fails the comparison)
-                out.append((tag, value))
-                continue
-            if (
-                isinstance(value, bool)
-                or not isinstance(value, (int, float))
-                or not (0.0 <= value <= 1.0)
-                or math.isnan(value)
-            ):
-                raise SemnetError(
-                    f"{_where(scan)}: strength of {tag} must be in [0, 1], got {value!r}", self.source_name
-                )
-            out.append((tag, float(value)))
-        return out
+        if isinstance(tags, list) and all(isinstance(t, str) for t in tags):
+            if strength is None:
+                return [(tag, 1.0) for tag in tags]
+            if isinstance(strength, list) and len(strength) == len(tags):
+                if all(type(v) is float and 0.0 <= v <= 1.0 for v in strength):  # the usual read
+                    return list(zip(tags, strength))
+                if rfid_problem(msg) is None:  # whole numbers 0 and 1 among them
+                    return [(tag, float(value)) for tag, value in zip(tags, strength)]
+        raise SemnetError(f"{_where(scan)}: {rfid_problem(msg)}", self.source_name)
 
     def sources(self, sample: Sample) -> tuple[np.ndarray, np.ndarray]:
         """Source node positions (ascending) and their stimuli for this sample.

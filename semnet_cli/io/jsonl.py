@@ -6,7 +6,8 @@ raw MCAP log carries, so a robot bridge, a script or CI can pipe into ``--input 
 A live stream survives its faults: given a :class:`LineFaults`, a malformed line (not
 UTF-8, not JSON, nested too deeply, longer than :data:`MAX_LINE_BYTES`, a ``t`` that is not
 a finite time from 0 to :data:`~semnet_cli.io.sampling.MAX_TIME_NS`, or earlier than the
-line before, a topic that is not text, NaN or Infinity inside the message) is skipped and
+line before, a topic that is not text, NaN or Infinity inside the message, an ``/rfid``
+message wrong in meaning: :func:`semnet_cli.io.messages.rfid_problem`) is skipped and
 reported with its number, and a cut last line (the stream ended mid-line) is dropped with a
 warning: what was recorded before is kept. Reading also ends when a stop is requested
 (Ctrl-C, SIGTERM, SIGHUP: :mod:`semnet_cli.io.stop`), even while waiting for a line.
@@ -21,9 +22,10 @@ from dataclasses import dataclass, field
 from typing import IO, Any
 
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.messages import NS_PER_S, LogMessage, encode_json
+from semnet_cli.io.messages import NS_PER_S, LogMessage, encode_json, rfid_problem
 from semnet_cli.io.sampling import MAX_TIME_NS
 from semnet_cli.io.stop import InputStopped, blocking_read, stop_requested
+from semnet_cli.io.topics import RFID_TOPIC
 
 #: The longest line read whole (16 MiB); a longer one is skipped, never held in memory.
 MAX_LINE_BYTES = 16 * 1024 * 1024
@@ -51,6 +53,8 @@ class LineFaults:
         out = [f"{self.name}:{line}: {message}; line skipped" for line, message in self.first]
         if self.count > len(self.first):
             out.append(f"{self.name}: {self.count - len(self.first)} more malformed line(s) skipped")
+        if self.count > 1:
+            out.append(f"{self.name}: {self.count} malformed line(s) skipped in all")
         return out
 
     def error(self, what: str) -> SemnetError:
@@ -112,6 +116,9 @@ def _parse(text: str) -> tuple[int, str, dict[str, Any], bytes]:
         raise ValueError(f'"topic" is not valid text ({topic!r})') from None
     if not isinstance(msg, dict):
         raise ValueError('"msg" must be a JSON object')
+    problem = rfid_problem(msg) if topic == RFID_TOPIC else None
+    if problem is not None:  # wrong in meaning is skipped as wrong in syntax is
+        raise ValueError(f"{RFID_TOPIC}: {problem}")
     try:
         data = encode_json(msg)
     except (ValueError, RecursionError):

@@ -103,3 +103,22 @@ def decode_json_message(path: str | Path, topic: str, t_ns: int, data: bytes) ->
     if not isinstance(msg, dict):
         raise SemnetError(f"{topic} at {t_ns / NS_PER_S:.3f} s: message is not a JSON object", path)
     return msg
+
+
+def rfid_problem(msg: dict[str, Any]) -> str | None:
+    """What is wrong in meaning with an ``/rfid`` message (None: nothing): ``tags`` a list of
+    tag ids, ``strength`` (optional) a list as long, each a number in [0, 1]. One rule for
+    every reader: a log's bad read is an error, a live stream's is skipped
+    (:mod:`semnet_cli.io.jsonl`)."""
+    tags = msg.get("tags")
+    if not isinstance(tags, list) or not all(isinstance(t, str) for t in tags):
+        return '"tags" must be a list of tag ids'
+    strength = msg.get("strength")
+    if strength is None:
+        return None
+    if not isinstance(strength, list) or len(strength) != len(tags):
+        return '"strength" must be a list as long as "tags"'
+    for tag, value in zip(tags, strength):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
+            return f"strength of {tag} must be in [0, 1], got {value!r}"  # (NaN fails the comparison)
+    return None

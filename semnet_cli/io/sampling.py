@@ -12,7 +12,11 @@ lies in [:data:`MIN_RATE_HZ`, :data:`MAX_RATE_HZ`]; a message time may not excee
 :data:`MAX_TIME_NS`; and a silence longer than :data:`MAX_GAP_NS` (no message on any
 topic) ends the run and starts a new one at the next message (:attr:`Sample.segment`
 counts them), instead of one sample per period through the gap: a clock jump from 0 to
-1.7e9 s (seconds since the epoch) costs two samples, not seventeen billion.
+1.7e9 s (seconds since the epoch) costs two samples, not seventeen billion. Memory is
+bounded whatever the times do: a sample's window holds at most
+:data:`MAX_WINDOW_MESSAGES` messages and a run at most :data:`MAX_TOPICS` topics; a
+message beyond either is dropped and counted (:attr:`Sample.dropped`), so a live stream
+whose ``t`` stops advancing costs a bounded window, not all its messages.
 """
 
 from __future__ import annotations
@@ -33,6 +37,11 @@ MAX_RATE_HZ = 1000.0
 MAX_GAP_NS = 600 * NS_PER_S
 #: The latest message time semnet handles (2^62 ns, about 146 years after time 0).
 MAX_TIME_NS = 2**62
+#: The most messages one sample gathers (a 1 kHz topic at the lowest rate is 1,000,000 a
+#: sample: such a window is far beyond any robot's; module docstring).
+MAX_WINDOW_MESSAGES = 50_000
+#: The most distinct topics one run carries.
+MAX_TOPICS = 1024
 
 
 def rate_problem(rate_hz: object) -> str | None:
@@ -125,6 +134,7 @@ class Sample:
     window: list[LogMessage] = field(default_factory=list)
     segment: int = 0  #: which stretch of the input between gaps longer than MAX_GAP_NS (module docstring)
     gap_ns: int = 0  #: on a segment's first sample, the silence before it
+    dropped: int = 0  #: messages of its window dropped: beyond MAX_WINDOW_MESSAGES or MAX_TOPICS
 
 
 def iter_samples(messages: Iterable[LogMessage], period: int, max_gap_ns: int = MAX_GAP_NS) -> Iterator[Sample]:
@@ -140,7 +150,7 @@ def iter_samples(messages: Iterable[LogMessage], period: int, max_gap_ns: int = 
     latest: dict[str, LogMessage] = {}
     window: list[LogMessage] = []
     last_ns = 0
-    segment, gap_ns = 0, 0
+    segment, gap_ns, dropped = 0, 0, 0
     next_ns: int | None = None  # grid.next_ns, kept here: only a sample or a new segment moves it
     for message in messages:
         t_ns = message.t_ns
@@ -152,26 +162,36 @@ def iter_samples(messages: Iterable[LogMessage], period: int, max_gap_ns: int = 
         elif t_ns - last_ns > max_gap_ns:
             closing = grid.final(last_ns)
             if closing is not None:
-                yield _sample(grid.count - 1, closing, window, latest, segment, gap_ns)
-            window, latest = [], {}
+                yield _sample(grid.count - 1, closing, window, latest, segment, gap_ns, dropped)
+            window, latest, dropped = [], {}, 0
             segment, gap_ns = segment + 1, t_ns - last_ns
             grid.start(t_ns)
             next_ns = grid.next_ns
         while next_ns < t_ns:  # (most messages make no sample due)
-            yield _sample(grid.count, grid.emit(), window, latest, segment, gap_ns)
-            window, gap_ns = [], 0
+            yield _sample(grid.count, grid.emit(), window, latest, segment, gap_ns, dropped)
+            window, gap_ns, dropped = [], 0, 0
             next_ns = grid.next_ns
-        window.append(message)
-        latest[message.topic] = message
+        if len(window) >= MAX_WINDOW_MESSAGES or (len(latest) >= MAX_TOPICS and message.topic not in latest):
+            dropped += 1
+        else:
+            window.append(message)
+            latest[message.topic] = message
         last_ns = t_ns
         if stop_requested():
             break
     closing = grid.final(last_ns)
     if closing is not None:
-        yield _sample(grid.count - 1, closing, window, latest, segment, gap_ns)
+        yield _sample(grid.count - 1, closing, window, latest, segment, gap_ns, dropped)
 
 
 def _sample(
-    index: int, t_ns: int, window: list[LogMessage], latest: dict[str, LogMessage], segment: int, gap_ns: int
+    index: int,
+    t_ns: int,
+    window: list[LogMessage],
+    latest: dict[str, LogMessage],
+    segment: int,
+    gap_ns: int,
+    dropped: int,
 ) -> Sample:
-    return Sample(index, t_ns, [m for m in window if m.topic == RFID_TOPIC], dict(latest), window, segment, gap_ns)
+    scans = [m for m in window if m.topic == RFID_TOPIC]
+    return Sample(index, t_ns, scans, dict(latest), window, segment, gap_ns, dropped)

@@ -67,14 +67,14 @@ def reset_signal_state() -> None:
 
 
 @contextmanager
-def signals_held() -> Iterator[None]:
-    """Hold SIGINT, SIGTERM and SIGHUP back for the block (the main thread only): a step
-    that must not be cut in two (a temporary file registered, workers ended) runs whole,
-    and a signal that came meanwhile acts right after it."""
+def signals_held(signals: tuple[int, ...] = SIGNALS) -> Iterator[None]:
+    """Hold SIGINT, SIGTERM and SIGHUP (or ``signals``) back for the block (the main thread
+    only): a step that must not be cut in two (a temporary file registered, workers ended)
+    runs whole, and a signal that came meanwhile acts right after it."""
     if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
         yield
         return
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, SIGNALS)
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, signals)
     try:
         yield
     finally:

@@ -22,6 +22,7 @@ from __future__ import annotations
 import importlib
 import logging
 import os
+import threading
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, replace
@@ -31,12 +32,13 @@ from typing import Any, TypeVar
 from semnet_cli.core.network import Network
 from semnet_cli.core.ontology import Ontology
 from semnet_cli.errors import SemnetError
+from semnet_cli.io.stop import signals_held
 from semnet_cli.pipelines.summaries import SessionTask, call_with_context
 
 INSTALL = "pip install 'semnet[cluster]'"
 LOCAL, REMOTE = "local:", "dask://"
 #: Seconds to wait for a remote scheduler to answer.
-CONNECT_TIMEOUT = 10
+CONNECT_TIMEOUT = 6
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -113,7 +115,8 @@ class DaskRunner:
             **shared,
         )
         if while_waiting is not None:
-            while_waiting()
+            with signals_held():  # an import cut by a signal would be an ImportError, not an abort
+                while_waiting()
         try:
             return [_result(future, task) for future, task in zip(futures, tasks)]
         finally:
@@ -139,30 +142,66 @@ def _import_distributed() -> Any:
         raise SemnetError(f"--cluster needs Dask, which is not installed: {INSTALL}") from None
 
 
+def _connect(distributed: Any, address: str, spec: str) -> Any:
+    """A client of the scheduler at ``address``, within :data:`CONNECT_TIMEOUT` seconds
+    whatever answers there: Dask's own timeout does not cover a server that accepts the
+    connection and never speaks, and a server that speaks another protocol (HTTP, say)
+    makes Dask read a length from its bytes and try to allocate it. So the client is made
+    in a thread of its own, waited for a bounded time, and any failure is one line; a
+    thread still stuck is a daemon and ends with the command."""
+    box: dict[str, Any] = {}
+
+    def connect() -> None:
+        try:
+            box["client"] = distributed.Client(address, timeout=CONNECT_TIMEOUT - 1)
+        except BaseException as exc:  # noqa: BLE001  (reported below, in the caller's thread, as one line)
+            box["error"] = exc
+
+    thread = threading.Thread(target=connect, name="semnet-dask-connect", daemon=True)
+    thread.start()
+    thread.join(CONNECT_TIMEOUT)
+    if thread.is_alive():
+        raise SemnetError(
+            f"--cluster {spec}: no Dask scheduler answered within {CONNECT_TIMEOUT} s (is it one, and running?)"
+        )
+    error = box.get("error")
+    if isinstance(error, OSError):
+        raise SemnetError(f"--cluster {spec}: cannot reach the scheduler ({error})") from None
+    if error is not None:
+        raise SemnetError(
+            f"--cluster {spec}: what answers there is not a Dask scheduler ({type(error).__name__})"
+        ) from None
+    return box["client"]
+
+
 @contextmanager
 def open_cluster(spec: str) -> Iterator[DaskRunner]:
     """A runner on the cluster ``spec`` names (:func:`parse_cluster`), closed on leaving;
     a ``local:N`` cluster is started here and stopped on leaving."""
     parsed = parse_cluster(spec)
-    distributed = _import_distributed()
     cluster = None
+    distributed = _import_distributed()
     if parsed.workers:
-        cluster = distributed.LocalCluster(
-            n_workers=parsed.workers,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=":0",
-            silence_logs=logging.CRITICAL,
-        )
+        cluster = _local_cluster(distributed, parsed.workers)
         client = distributed.Client(cluster)
     else:
-        try:
-            client = distributed.Client(parsed.address, timeout=CONNECT_TIMEOUT)
-        except OSError as exc:
-            raise SemnetError(f"--cluster {spec}: cannot reach the scheduler ({exc})") from None
+        client = _connect(distributed, parsed.address, spec)
     try:
         yield DaskRunner(client)
     finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+        with signals_held():  # stopping the cluster is not cut short by a second signal
+            client.close()
+            if cluster is not None:
+                cluster.close()
+
+
+def _local_cluster(distributed: Any, workers: int) -> Any:
+    """A ``LocalCluster`` of ``workers`` processes, one thread each."""
+    return distributed.LocalCluster(
+        n_workers=workers,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=":0",
+        silence_logs=logging.CRITICAL,
+    )
+

@@ -246,7 +246,8 @@ def learn_network(
         raise SemnetError("give at least one --history session")
     if not demos:
         raise SemnetError("give at least one --demo session")
-    refuse_repeated([*history, *demos], "session")  # it would be counted twice
+    refuse_repeated(history, "--history session")  # it would be counted twice
+    refuse_repeated(demos, "--demo session")
     for path in [*history, *demos]:
         require_text_name(path)  # the network file lists the sessions by name
     ontology = load_ontology(ontology_path, tags_path)

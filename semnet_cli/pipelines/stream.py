@@ -21,7 +21,7 @@ from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.core.perception import Perception
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.messages import NS_PER_S, LogMessage
-from semnet_cli.io.sampling import MAX_GAP_NS, MAX_TIME_NS, Sample, iter_samples
+from semnet_cli.io.sampling import MAX_GAP_NS, MAX_TIME_NS, MAX_TOPICS, MAX_WINDOW_MESSAGES, Sample, iter_samples
 from semnet_cli.io.stop import stop_requested
 from semnet_cli.io.topics import RFID_TOPIC
 from semnet_cli.pipelines.inputs import InputRun
@@ -82,7 +82,11 @@ def activation_stream(
         seen_rfid = False
         first_ns = offset_ns = 0
         segment = -1
+        dropped, first_dropped_ns = 0, 0
         for sample in iter_samples(run.messages, params.period_ns, MAX_GAP_NS):
+            if sample.dropped:
+                first_dropped_ns = first_dropped_ns if dropped else sample.t_ns
+                dropped += sample.dropped
             if sample.segment != segment:  # a new run: an input's start, or after a gap
                 if segment >= 0:
                     stats.warnings.append(
@@ -111,6 +115,12 @@ def activation_stream(
                     run.name,
                 )
             yield SampleActivation(run_no, sample, sources, activation, engine.activation, offset_ns)
+        if dropped:
+            stats.warnings.append(
+                f"{run.name}: {dropped} message(s) dropped, the first in the sample at {first_dropped_ns / NS_PER_S:.6g} s: "
+                f"more than {MAX_WINDOW_MESSAGES} in one sample, or more than {MAX_TOPICS} topics "
+                "(do its times advance?)"
+            )
         if run.faults is not None:
             if not seen_rfid and run.faults.count:
                 raise run.faults.error(f"no valid {RFID_TOPIC} message to perceive")

@@ -40,6 +40,7 @@ from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.core.statistics import BatchSums, PhaseAccumulator, PhaseSummary
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import read_messages, summarize
+from semnet_cli.io.stop import signals_held
 from semnet_cli.io.topics import ACTIVATION_TOPIC, CMD_TOPIC, RAW_TOPICS
 from semnet_cli.lowlevel.events import EventRun, iter_changes, iter_trim_idle
 from semnet_cli.lowlevel.model import LowLevelSettings
@@ -335,7 +336,8 @@ class ProcessRunner:
         with WorkerPool[T, R](min(self.jobs, len(tasks)), _set_context, (ontology, network), task_path) as pool:
             results = pool.map(fn, tasks)
             if while_waiting is not None:
-                while_waiting()
+                with signals_held():  # an import cut by a signal would be an ImportError, not an abort
+                    while_waiting()
             return list(results)
 
 

@@ -5,9 +5,9 @@ A pool of :class:`WorkerPool` keeps four promises whatever happens to the comman
 
 - **a signal is the command's, not the workers'**: the workers ignore SIGINT and SIGHUP
   (Ctrl-C reaches the whole process group), so only the command decides; it cancels the
-  work not started and ends the workers with SIGTERM, on which a worker aborts its task
-  the way a command aborts (:class:`semnet_cli.io.stop.Interrupted`: a file being written
-  is removed), then, after :data:`GRACE_S`, with SIGKILL;
+  work not started and ends the workers with SIGTERM, on which a worker leaves its task
+  as on any error (``SystemExit``: a file being written is removed), then, after
+  :data:`GRACE_S`, with SIGKILL;
 - **a worker that dies fails the command** at once with one line naming its task, instead
   of a pool waiting for it (:class:`concurrent.futures.process.BrokenProcessPool`);
 - **a worker never outlives the command**: each watches its parent, and when the parent
@@ -27,7 +27,7 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
-from types import TracebackType
+from types import FrameType, TracebackType
 from typing import Any, Generic, TypeVar
 
 from semnet_cli.errors import SemnetError
@@ -50,12 +50,19 @@ def _watch_parent(parent: int) -> None:
     os._exit(128 + signal.SIGTERM)
 
 
+def _quit(signum: int, frame: FrameType | None) -> None:
+    """A worker's SIGTERM: leave quietly (SystemExit: the task's ``with`` blocks remove
+    what they were writing, and an idle worker exits without a traceback)."""
+    raise SystemExit(128 + signum)
+
+
 def _start_worker(parent: int, initializer: Callable[..., None] | None, initargs: tuple[Any, ...]) -> None:
     """A worker's first act: the signals as the module docstring says, the parent watched."""
     reset_signal_state()
     for signum in (signal.SIGINT, getattr(signal, "SIGHUP", None)):
         if signum is not None:
             signal.signal(signum, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, _quit)
     threading.Thread(target=_watch_parent, args=(parent,), name="semnet-parent-watch", daemon=True).start()
     if initializer is not None:
         initializer(*initargs)

@@ -106,9 +106,6 @@ class _Reader:
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
             self.add(keys, f"{what} must be a number, got {value!r}")
             return default
-        if abs(value) > MAX_MAGNITUDE:
-            self.add(keys, f"{what} must be at most {MAX_MAGNITUDE:g} in size, got {value!r}")
-            return default
         v = float(value)
         if positive and v <= 0:
             self.add(keys, f"{what} must be positive, got {value!r}")
@@ -118,6 +115,9 @@ class _Reader:
             return default
         if maximum is not None and v > maximum:
             self.add(keys, f"{what} must be <= {maximum:g}, got {value!r}")
+            return default
+        if abs(v) > MAX_MAGNITUDE:
+            self.add(keys, f"{what} must be at most {MAX_MAGNITUDE:g} in size, got {value!r}")
             return default
         return v
 
