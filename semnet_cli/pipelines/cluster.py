@@ -182,8 +182,9 @@ def open_cluster(spec: str) -> Iterator[DaskRunner]:
     cluster = None
     distributed = _import_distributed()
     if parsed.workers:
-        cluster = _local_cluster(distributed, parsed.workers)
-        client = distributed.Client(cluster)
+        with signals_held():  # a cluster cut halfway through its start could not be stopped
+            cluster = _local_cluster(distributed, parsed.workers)
+            client = distributed.Client(cluster)
     else:
         client = _connect(distributed, parsed.address, spec)
     try:
