@@ -832,8 +832,9 @@ def main(argv: list[str] | None = None) -> int:
             if debug:
                 raise
             signum = getattr(exc, "signum", last_abort() or signal.SIGINT)
+            notes = "".join(f"; {note}" for note in getattr(exc, "notes", []))
             stderr.print(
-                f"semnet: interrupted ({signal.Signals(signum).name}); nothing half-written was left",
+                f"semnet: interrupted ({signal.Signals(signum).name}); nothing half-written was left{notes}",
                 highlight=False,
                 markup=False,
             )
