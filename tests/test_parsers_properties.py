@@ -15,7 +15,7 @@ from semnet_cli.core.activation import SparseActivation
 from semnet_cli.core.ontology import load_ontology, ontology_from_dict
 from semnet_cli.core.perception import Perception
 from semnet_cli.core.statistics import PhaseAccumulator
-from semnet_cli.io.jsonl import read_jsonl
+from semnet_cli.io.jsonl import LineFaults, read_jsonl
 from semnet_cli.io.messages import LogMessage
 from semnet_cli.io.sampling import iter_samples
 from semnet_cli.io.yamlfile import dump_yaml, parse_yaml
@@ -73,11 +73,15 @@ def test_apartment_round_trip(tmp_path):
     assert load_ontology(path).digest == o.digest
 
 
+#: A message that is right in meaning on its topic, or (``False``) an /rfid message that is
+#: not: its "tags" an integer, or missing.
+GOOD_RFID = st.fixed_dictionaries({"tags": st.lists(st.sampled_from(["a", "b"]), max_size=3)})
+ANY_MSG = st.dictionaries(st.sampled_from(["a", "tags", "v"]), st.integers(-5, 5), max_size=3)
 RECORDS = st.lists(
-    st.tuples(
-        st.integers(0, 10_000),
-        st.sampled_from(["/rfid", "/cmd", "/x"]),
-        st.dictionaries(st.sampled_from(["a", "tags", "v"]), st.integers(-5, 5), max_size=3),
+    st.one_of(
+        st.tuples(st.integers(0, 10_000), st.sampled_from(["/cmd", "/x"]), ANY_MSG, st.just(True)),
+        st.tuples(st.integers(0, 10_000), st.just("/rfid"), GOOD_RFID, st.just(True)),
+        st.tuples(st.integers(0, 10_000), st.just("/rfid"), ANY_MSG, st.just(False)),  # no list of tags
     ),
     max_size=30,
 )
@@ -86,10 +90,15 @@ RECORDS = st.lists(
 @settings(max_examples=100, deadline=None)
 @given(RECORDS)
 def test_json_lines_round_trip(records):
+    """Every line right in meaning comes back as written; an /rfid line wrong in meaning is
+    skipped and counted, as a line wrong in syntax is (live input never ends on one)."""
     records = sorted(records, key=lambda r: r[0])
-    text = "".join(json.dumps({"t": t / 1000, "topic": topic, "msg": msg}) + "\n\n" for t, topic, msg in records)
-    got = list(read_jsonl(io.StringIO(text)))
-    assert [(m.t_ns, m.topic, m.msg) for m in got] == [(t * 1_000_000, topic, msg) for t, topic, msg in records]
+    text = "".join(json.dumps({"t": t / 1000, "topic": topic, "msg": msg}) + "\n\n" for t, topic, msg, _ in records)
+    faults = LineFaults("<stdin>")
+    got = list(read_jsonl(io.StringIO(text), faults=faults))
+    kept = [(t * 1_000_000, topic, msg) for t, topic, msg, good in records if good]
+    assert [(m.t_ns, m.topic, m.msg) for m in got] == kept
+    assert faults.count == len(records) - len(kept)
 
 
 @settings(max_examples=200, deadline=None)

@@ -61,7 +61,8 @@ def test_a_batch_never_overwrites_a_topic_map_in_its_folder(tmp_path: Path) -> N
 def test_perform_never_overwrites_its_topic_map(steady_workflow: SteadyWorkflow, tmp_path: Path) -> None:
     topics = _map(tmp_path / "m.yaml")
     proc = run_semnet(
-        "perform", "-n", steady_workflow.network, "-i", steady_workflow.raw_red_ball, "--topics", topics, "--out", topics
+        "perform", "-n", steady_workflow.network, "-i", steady_workflow.raw_red_ball,
+        "--topics", topics, "--out", topics,
     )  # fmt: skip
     assert_one_line_error(proc, "this output is an input of the command")
     assert topics.read_text(encoding="utf-8") == MAP
@@ -77,7 +78,11 @@ def test_a_topic_map_with_stdin_alone_is_an_error(
 ) -> None:
     option = [str(_map(tmp_path / "m.yaml")) if o == "MAP" else o for o in option]
     line = '{"t": 0.0, "topic": "/rfid", "msg": {"tags": ["tag_sofa"]}}\n'
-    head = ["record-history", "--ontology", ONTOLOGY] if command == "record-history" else ["perform", "-n", steady_workflow.network]
+    head = (
+        ["record-history", "--ontology", ONTOLOGY]
+        if command == "record-history"
+        else ["perform", "-n", steady_workflow.network]
+    )
     proc = run_semnet(*head, "-i", "-", *option, "--out", tmp_path / "o.mcap", input=line)
     assert_one_line_error(proc, "a topic map applies to logs and bags", option[0])
     assert not (tmp_path / "o.mcap").exists()
@@ -91,10 +96,12 @@ def _sessions(tmp_path: Path) -> tuple[Path, Path]:
     s.mkdir()
     write_raw_log(tmp_path / "h.raw.mcap", ROOM_AND_SOFA, seconds=3.0)
     write_raw_log(tmp_path / "d.raw.mcap", [*ROOM_AND_SOFA, BLUE_BOX], seconds=3.0)
-    run_semnet("record-history", "--ontology", ONTOLOGY, "-i", tmp_path / "h.raw.mcap", "--out", s / "h.mcap", check=True)
     run_semnet(
-        "record-demo", "--ontology", ONTOLOGY, "--behavior", "fetch", "-i", tmp_path / "d.raw.mcap", "--out", s / "d.mcap",
-        check=True,
+        "record-history", "--ontology", ONTOLOGY, "-i", tmp_path / "h.raw.mcap", "--out", s / "h.mcap", check=True
+    )
+    run_semnet(
+        "record-demo", "--ontology", ONTOLOGY, "--behavior", "fetch", "-i", tmp_path / "d.raw.mcap",
+        "--out", s / "d.mcap", check=True,
     )  # fmt: skip
     return s / "h.mcap", s / "d.mcap"
 
@@ -193,7 +200,8 @@ def test_a_session_changed_while_learn_reads_it_fails_learn(
 
     monkeypatch.setattr(learn_module, "train_low_level", train_then_change)
     proc = run_semnet(
-        "learn", "--ontology", ONTOLOGY, "--history", history, "--demo", demo, "--out", tmp_path / "n.yaml", "--jobs", jobs
+        "learn", "--ontology", ONTOLOGY, "--history", history, "--demo", demo,
+        "--out", tmp_path / "n.yaml", "--jobs", jobs,
     )  # fmt: skip
     assert_one_line_error(proc, str(history), "changed while this command read it; nothing written")
     assert not (tmp_path / "n.yaml").exists()
@@ -225,7 +233,9 @@ def test_a_failed_run_leaves_no_folder_it_made(tmp_path: Path, command: str) -> 
     write_raw_log(empty, [], seconds=0.0, cmd=None)
     deep = tmp_path / "new" / "deeper"
     if command == "record":
-        proc = run_semnet("record-history", "--ontology", ONTOLOGY, "-i", tmp_path / "missing.mcap", "--out", deep / "h.mcap")
+        proc = run_semnet(
+            "record-history", "--ontology", ONTOLOGY, "-i", tmp_path / "missing.mcap", "--out", deep / "h.mcap"
+        )
     elif command == "batch":
         bad = tmp_path / "bad.mcap"
         bad.write_bytes(b"not mcap")
@@ -257,7 +267,17 @@ def test_a_world_that_is_a_pipe_is_refused_at_once(
     if command == "simulate":
         proc = run_semnet("simulate", "--world", fifo, "-s", "explore", "--out", tmp_path / "r.mcap")
     else:
-        proc = run_semnet("perform", "-n", steady_workflow.network, "--sim", fifo, "--situation", "red-ball", "--out", tmp_path / "r.mcap")
+        proc = run_semnet(
+            "perform",
+            "-n",
+            steady_workflow.network,
+            "--sim",
+            fifo,
+            "--situation",
+            "red-ball",
+            "--out",
+            tmp_path / "r.mcap",
+        )
     assert_one_line_error(proc, "is not a regular file (a pipe or a device); give a world file")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["world.yaml"]
 

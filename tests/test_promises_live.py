@@ -81,7 +81,9 @@ SCALARS = st.one_of(st.none(), st.booleans(), st.integers(-3, 3), st.floats(allo
 
 
 @given(
-    tags=st.one_of(st.lists(st.sampled_from(["tag_sofa", "tag_x"]), max_size=3), SCALARS, st.lists(SCALARS, max_size=2)),
+    tags=st.one_of(
+        st.lists(st.sampled_from(["tag_sofa", "tag_x"]), max_size=3), SCALARS, st.lists(SCALARS, max_size=2)
+    ),
     strength=st.one_of(st.none(), SCALARS, st.lists(SCALARS, max_size=3), st.lists(st.floats(0, 1), max_size=3)),
 )
 def test_perception_accepts_a_read_exactly_when_the_live_reader_does(tags: object, strength: object) -> None:

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import signal
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from types import FrameType
 from typing import Any
@@ -41,7 +41,7 @@ class InputStopped(Interrupted):
     """Raised into a blocking read when a stop is requested; the reader ends its stream."""
 
 
-_state: dict[str, Any] = {"armed": 0, "requested": None, "blocking": False, "aborted": None}
+_state: dict[str, Any] = {"armed": 0, "requested": None, "blocking": False, "aborted": None, "held": 0, "pending": None}
 
 
 def stop_requested() -> str | None:
@@ -50,6 +50,23 @@ def stop_requested() -> str | None:
     return None if requested is None else signal.Signals(requested).name
 
 
+Handler = Callable[[int, FrameType | None], None]
+
+
+def held_back(handler: Handler) -> Handler:
+    """``handler`` made to wait, when its signal comes during :func:`signals_held`, for the
+    hold to end (the first such signal is kept, the rest of the hold's are one Ctrl-C)."""
+
+    def holding(signum: int, frame: FrameType | None) -> None:
+        if _state["held"]:
+            _state["pending"] = _state["pending"] or (handler, signum)
+            return
+        handler(signum, frame)
+
+    return holding
+
+
+@held_back
 def _on_signal(signum: int, frame: FrameType | None) -> None:
     if _state["armed"] and _state["requested"] is None:
         _state["requested"] = signum
@@ -61,24 +78,38 @@ def _on_signal(signum: int, frame: FrameType | None) -> None:
 
 
 def reset_signal_state() -> None:
-    """Forget any stop asked or armed (a forked worker starts afresh: its parent's state is
-    not its own)."""
-    _state.update(armed=0, requested=None, blocking=False, aborted=None)
+    """Forget any stop asked or armed, any hold and its mask (a forked worker starts afresh:
+    its parent's state, made while it forked, is not its own)."""
+    _state.update(armed=0, requested=None, blocking=False, aborted=None, held=0, pending=None)
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, SIGNALS)
 
 
 @contextmanager
 def signals_held(signals: tuple[int, ...] = SIGNALS) -> Iterator[None]:
     """Hold SIGINT, SIGTERM and SIGHUP (or ``signals``) back for the block (the main thread
     only): a step that must not be cut in two (a temporary file registered, workers ended)
-    runs whole, and a signal that came meanwhile acts right after it."""
+    runs whole, and a signal that came meanwhile acts right after it.
+
+    Two holds, because a mask alone is not enough: the main thread's mask keeps the kernel
+    from running a handler there, but a signal to the process (the terminal's, to the whole
+    group) may land in another thread (a BLAS pool's) and Python still runs the handler in
+    the main thread; so a handler made by :func:`held_back` (semnet's) also keeps a signal
+    that comes during a hold for its end."""
     if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
         yield
         return
     previous = signal.pthread_sigmask(signal.SIG_BLOCK, signals)
+    _state["held"] += 1
     try:
         yield
     finally:
+        _state["held"] -= 1
         signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+        pending: tuple[Handler, int] | None = _state["pending"]
+        if pending is not None and not _state["held"]:
+            _state["pending"] = None
+            pending[0](pending[1], None)
 
 
 def last_abort() -> int | None:
@@ -92,7 +123,7 @@ def handle_signals() -> Iterator[None]:
     """Route SIGINT, SIGTERM and SIGHUP through this module while the block runs (the
     main thread only; elsewhere, or where a signal is missing, nothing changes)."""
     previous: dict[int, Any] = {}
-    _state.update(armed=0, requested=None, blocking=False, aborted=None)
+    _state.update(armed=0, requested=None, blocking=False, aborted=None, held=0, pending=None)
     try:
         for signum in SIGNALS:
             try:
@@ -103,7 +134,7 @@ def handle_signals() -> Iterator[None]:
     finally:
         for signum, handler in previous.items():
             signal.signal(signum, handler)
-        _state.update(armed=0, requested=None, blocking=False)  # "aborted" stays, for the exit code
+        _state.update(armed=0, requested=None, blocking=False, pending=None)  # "aborted" stays, for the exit code
 
 
 @contextmanager

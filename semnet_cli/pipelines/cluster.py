@@ -154,7 +154,7 @@ def _connect(distributed: Any, address: str, spec: str) -> Any:
     def connect() -> None:
         try:
             box["client"] = distributed.Client(address, timeout=CONNECT_TIMEOUT - 1)
-        except BaseException as exc:  # noqa: BLE001  (reported below, in the caller's thread, as one line)
+        except BaseException as exc:
             box["error"] = exc
 
     thread = threading.Thread(target=connect, name="semnet-dask-connect", daemon=True)
@@ -205,4 +205,3 @@ def _local_cluster(distributed: Any, workers: int) -> Any:
         dashboard_address=":0",
         silence_logs=logging.CRITICAL,
     )
-

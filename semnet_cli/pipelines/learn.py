@@ -233,7 +233,8 @@ def learn_network(
     ``out`` may be none of the files read (ontology, tags, sessions), whatever ``replace``
     says. Each session is given once (any spelling of its path: a repeat is refused, never
     counted twice), under a name that is text, and none may change while it is read (its
-    size, modification time and identity are checked again before writing). The update holds a lock (:func:`semnet_cli.io.atomic.locked`) from reading
+    size, modification time and identity are checked again before writing). The update
+    holds a lock (:func:`semnet_cli.io.atomic.locked`) from reading
     ``out`` to writing it, so two ``learn`` runs adding contexts to one network file both
     land: the second waits, then adds to what the first wrote. Where the file system
     cannot lock, a network changed by someone else meanwhile is refused, never overwritten.

@@ -300,7 +300,9 @@ def perform_log(
         if out is None:
             summary = perform_runs(network, runs, None, on_sample)
         else:
-            with LogWriter(out, inputs=[network.source, *input_files(inputs, topic_map)], keep_on_interrupt=True) as writer:
+            with LogWriter(
+                out, inputs=[network.source, *input_files(inputs, topic_map)], keep_on_interrupt=True
+            ) as writer:
                 summary = perform_runs(network, runs, writer, on_sample)
         if stop_requested():
             summary.warnings.append(f"interrupted ({stop_requested()}): performed the {summary.samples} sample(s) read")

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import nullcontext
 from dataclasses import dataclass
 from pathlib import Path
@@ -243,9 +243,7 @@ def record_sessions(
             finally:
                 _set_job(saved)
             return
-        with WorkerPool[BatchItem, RunStats](
-            min(jobs, len(items)), _set_job, (job,), lambda item: item.input
-        ) as pool:
+        with WorkerPool[BatchItem, RunStats](min(jobs, len(items)), _set_job, (job,), lambda item: item.input) as pool:
             yield from zip(items, pool.map(_record_one, items))
     except SemnetError as exc:
         exc.message = f"{exc.message}; {_written(items, before)}"
@@ -255,7 +253,7 @@ def record_sessions(
         raise
 
 
-def _written(items: Sequence[BatchItem], before: dict[str, object]) -> str:
+def _written(items: Sequence[BatchItem], before: Mapping[str, object]) -> str:
     """Which sessions of a stopped batch were written (each whole): those whose file is
     new or changed since the batch began."""
     done = [item.out for item in items if stamp(item.out) is not None and stamp(item.out) != before[item.out]]

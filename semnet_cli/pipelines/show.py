@@ -193,7 +193,11 @@ def render(
     ``out_path`` may be neither of the files read."""
     out = Path(out_path)
     suffix = out.suffix.lower()
-    inputs = [path_in, *([activation_log] if activation_log is not None else []), *(topic_map.files if topic_map else [])]
+    inputs = [
+        path_in,
+        *([activation_log] if activation_log is not None else []),
+        *(topic_map.files if topic_map else []),
+    ]
     refuse_inputs(out, inputs)
     if suffix not in FORMATS:
         raise SemnetError(f"--out must end in {', '.join(FORMATS)} (the format is taken from the extension)", out)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -22,6 +23,7 @@ from semnet_cli.io.input_files import require_regular
 from semnet_cli.io.mcap_log import LogWriter
 from semnet_cli.io.messages import NS_PER_S, LogMessage
 from semnet_cli.io.ros2_bag import Ros2BagWriter
+from semnet_cli.io.stop import signals_held
 from semnet_cli.io.topics import CMD_TOPIC, RAW_TOPICS
 from semnet_cli.io.yamlfile import YamlDocument, parse_yaml
 from semnet_cli.lowlevel.coding import PERCEPT_CODING, EventCoding
@@ -61,6 +63,21 @@ def read_world(path: str | Path) -> tuple[World, str]:
         raise InputFileError("not a text file (not UTF-8)", path) from None
     world = world_from_file(parse_yaml(text, str(path)), _ontology_tags)
     return world, hashlib.sha256(data).hexdigest()
+
+
+def _writer_made_whole(make: Callable[[], LogWriter | Ros2BagWriter]) -> LogWriter | Ros2BagWriter:
+    """``make()`` with signals held: a writer cut halfway through its making (its temporary
+    folder made, not yet its own) could not be dropped; a signal that came meanwhile
+    drops the writer once made."""
+    made: list[LogWriter | Ros2BagWriter] = []
+    try:
+        with signals_held():
+            made.append(make())
+    except BaseException:
+        if made:
+            made[0].abort()
+        raise
+    return made[0]
 
 
 def checked_world_from_file(doc: YamlDocument) -> World:
@@ -224,7 +241,10 @@ def simulate(
 
     writer: LogWriter | Ros2BagWriter
     protected = world_files(world_path, world)
-    with LogWriter(out_path, inputs=protected) if fmt == "mcap" else Ros2BagWriter(out_path) as writer:
+    made = _writer_made_whole(
+        lambda: LogWriter(out_path, inputs=protected) if fmt == "mcap" else Ros2BagWriter(out_path)
+    )
+    with made as writer:
         try:
             for topic in RAW_TOPICS:
                 writer.register(topic)

@@ -117,7 +117,8 @@ def activation_stream(
             yield SampleActivation(run_no, sample, sources, activation, engine.activation, offset_ns)
         if dropped:
             stats.warnings.append(
-                f"{run.name}: {dropped} message(s) dropped, the first in the sample at {first_dropped_ns / NS_PER_S:.6g} s: "
+                f"{run.name}: {dropped} message(s) dropped, "
+                f"the first in the sample at {first_dropped_ns / NS_PER_S:.6g} s: "
                 f"more than {MAX_WINDOW_MESSAGES} in one sample, or more than {MAX_TOPICS} topics "
                 "(do its times advance?)"
             )

@@ -31,7 +31,7 @@ from types import FrameType, TracebackType
 from typing import Any, Generic, TypeVar
 
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.stop import reset_signal_state, signals_held
+from semnet_cli.io.stop import held_back, reset_signal_state, signals_held
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -50,9 +50,12 @@ def _watch_parent(parent: int) -> None:
     os._exit(128 + signal.SIGTERM)
 
 
+@held_back
 def _quit(signum: int, frame: FrameType | None) -> None:
     """A worker's SIGTERM: leave quietly (SystemExit: the task's ``with`` blocks remove
-    what they were writing, and an idle worker exits without a traceback)."""
+    what they were writing, and an idle worker exits without a traceback). Once: a second
+    SIGTERM (the group's, then the command's) must not cut that cleaning short."""
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
     raise SystemExit(128 + signum)
 
 

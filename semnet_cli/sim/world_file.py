@@ -166,7 +166,9 @@ class _Reader:
         )
         if not ok:
             want = " or ".join(str(n) for n in lengths)
-            self.add(keys, f"{what} must be a list of {want} numbers (each at most {MAX_MAGNITUDE:g} in size), got {value!r}")
+            self.add(
+                keys, f"{what} must be a list of {want} numbers (each at most {MAX_MAGNITUDE:g} in size), got {value!r}"
+            )
             return None
         return [float(v) for v in value]
 
