@@ -12,6 +12,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from mcap.writer import IndexType
+from mcap.writer import Writer as McapWriter
 from rosbags.rosbag1 import Writer as Ros1Writer
 from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer as Ros2Writer
@@ -153,4 +155,109 @@ def write_bag(path: Path, messages: list[Message], storage: str = "mcap", **kwar
             if topic not in conns:
                 conns[topic] = writer2.add_connection(topic, msgtype, typestore=store)
             writer2.write(conns[topic], t_ns, store.serialize_cdr(msg, msgtype))
+    return path
+
+
+def plain(message: Any) -> Any:
+    """A rosbags message object as the dicts and lists the mcap writer libraries take."""
+    if isinstance(message, np.ndarray):
+        return message.tolist()
+    if hasattr(message, "__dataclass_fields__"):
+        return {name: plain(getattr(message, name)) for name in message.__dataclass_fields__ if name != "__msgtype__"}
+    return message
+
+
+def write_mcap_ros2(path: Path, messages: list[Message], lag_ns: Any = None, **kwargs: Any) -> Path:
+    """The scenario as a ROS 2 MCAP file written by mcap-ros2-support (its own CDR encoder,
+    ``ros2msg`` schemas). ``lag_ns(i)``: the record time lags the header stamp and the
+    publish time by that much (transport latency)."""
+    from mcap_ros2.writer import Writer as Ros2McapWriter
+
+    store, ros = ros_messages(messages, **kwargs)
+    schemas: dict[str, Any] = {}
+    with path.open("wb") as f:
+        writer = Ros2McapWriter(f)
+        for i, (topic, msgtype, t_ns, msg) in enumerate(ros):
+            if msgtype not in schemas:
+                schemas[msgtype] = writer.register_msgdef(msgtype, store.generate_msgdef(msgtype, ros_version=2)[0])
+            log_ns = t_ns + (lag_ns(i) if lag_ns is not None else 0)
+            writer.write_message(topic, schemas[msgtype], plain(msg), log_time=log_ns, publish_time=t_ns)
+        writer.finish()
+    return path
+
+
+def write_mcap_ros1(path: Path, messages: list[Message], **kwargs: Any) -> Path:
+    """The scenario as a ROS 1 MCAP file written by mcap-ros1-support (genpy message classes
+    made from Noetic's definitions, ``ros1msg`` schemas named ``pkg/Name``)."""
+    from mcap_ros1._vendor.genpy.dynamic import generate_dynamic
+    from mcap_ros1.writer import Writer as Ros1McapWriter
+
+    store, ros = ros_messages(messages, ros1=True, **kwargs)
+    classes: dict[str, Any] = {}
+
+    def genpy(msgtype: str, value: Any) -> Any:
+        if not hasattr(value, "__dataclass_fields__"):
+            return value.tolist() if isinstance(value, np.ndarray) else value
+        name = value.__msgtype__.replace("/msg/", "/")
+        if name not in classes:
+            classes[name] = generate_dynamic(name, store.generate_msgdef(value.__msgtype__, ros_version=1)[0])[name]
+        fields = {n: genpy(msgtype, getattr(value, n)) for n in value.__dataclass_fields__ if n != "__msgtype__"}
+        if name == "std_msgs/Header":
+            fields["stamp"] = _ros1_time(fields["stamp"])
+        return classes[name](**fields)
+
+    with path.open("wb") as f:
+        writer = Ros1McapWriter(f)
+        for topic, msgtype, t_ns, msg in ros:
+            writer.write_message(topic, genpy(msgtype, msg), log_time=t_ns, publish_time=t_ns)
+        writer.finish()
+    return path
+
+
+def _ros1_time(stamp: Any) -> Any:
+    from mcap_ros1._vendor.genpy import Time
+
+    return Time(stamp.sec, stamp.nanosec)
+
+
+def write_mcap_raw(
+    path: Path,
+    messages: list[Message],
+    *,
+    empty_schemas: tuple[str, ...] = (),
+    summary_channels: bool = True,
+    chunked: bool = True,
+    reverse_ties: bool = False,
+    metadata: dict[str, dict[str, str]] | None = None,
+    **kwargs: Any,
+) -> Path:
+    """The scenario as a ROS 2 MCAP file written with the mcap library's own writer (rosbags'
+    CDR), with the quirks other recorders have: ``empty_schemas`` types get a schema with no
+    definition (Humble's rosbag2 without one), ``summary_channels=False`` leaves the channels
+    out of the summary (only in the data section), ``chunked=False`` writes no chunks, and
+    ``reverse_ties`` writes the messages of each time in the opposite order."""
+    store, ros = ros_messages(messages, **kwargs)
+    if reverse_ties:
+        ros = sorted(reversed(ros), key=lambda m: m[2])  # (a stable sort: each time's messages reversed)
+    with path.open("wb") as f:
+        writer = McapWriter(
+            f,
+            use_chunking=chunked,
+            repeat_channels=summary_channels,
+            repeat_schemas=summary_channels,
+            index_types=IndexType.ALL if chunked else IndexType.NONE,
+        )
+        writer.start(profile="ros2", library="semnet-tests")
+        channels: dict[str, int] = {}
+        for topic, msgtype, t_ns, msg in ros:
+            if topic not in channels:
+                empty = msgtype in empty_schemas
+                text = "" if empty else store.generate_msgdef(msgtype, ros_version=2)[0]
+                schema = writer.register_schema(msgtype, "" if empty else "ros2msg", text.encode())
+                channels[topic] = writer.register_channel(topic, "cdr", schema)
+            data = bytes(store.serialize_cdr(msg, msgtype))
+            writer.add_message(channels[topic], log_time=t_ns, data=data, publish_time=t_ns)
+        for name, data in (metadata or {}).items():
+            writer.add_metadata(name, data)
+        writer.finish()
     return path

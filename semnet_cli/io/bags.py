@@ -17,8 +17,9 @@ one sqlite3 cursor page at a time, so memory stays bounded however long the bag 
 
 from __future__ import annotations
 
-import json
-from collections.abc import Iterator
+import heapq
+import struct
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, cast
@@ -31,11 +32,13 @@ from rosbags.serde import SerdeError
 from rosbags.typesys import Stores, TypesysError, get_types_from_idl, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
-from semnet_cli.errors import SemnetError
+from semnet_cli.errors import LogFormatError, SemnetError
 from semnet_cli.io.mcap_log import MCAP_MAGIC, iter_records, read_contents, require_regular_file
-from semnet_cli.io.messages import NS_PER_S, LogMessage
+from semnet_cli.io.messages import NS_PER_S, LogMessage, decode_json
 from semnet_cli.io.normalize import JSON, Bindings, ChannelInfo, Decoder, InputTypes, Normalizer, bind
-from semnet_cli.io.topic_map import TopicMap, default_map
+from semnet_cli.io.sampling import MAX_TIME_NS
+from semnet_cli.io.topic_map import HEADER, TopicMap, default_map
+from semnet_cli.io.yamlfile import load_yaml
 
 MCAP = "mcap"
 ROSBAG2 = "rosbag2"
@@ -51,7 +54,15 @@ SUPPORTED = "an MCAP log, a rosbag2 folder (with metadata.yaml), a .db3 file or 
 
 _SQLITE_MAGIC = b"SQLite format 3\x00"
 _ROS1_MAGIC = b"#ROSBAG V2.0"
-_ROSBAGS_ERRORS = (AnyReaderError, Ros1ReaderError, Ros2ReaderError, TypesysError, OSError, KeyError, ValueError)
+#: What rosbags raises for a bag it cannot read (its own errors, a type system error, the
+#: file system's): nothing broader, so that a bug of ours is never reported as a bad bag.
+_ROSBAGS_ERRORS = (AnyReaderError, Ros1ReaderError, Ros2ReaderError, TypesysError, SerdeError, OSError)
+
+
+def _first_line(exc: BaseException) -> str:
+    """An exception's text as one line (rosbags' YAML and SQL errors span several)."""
+    text = str(exc).strip()
+    return text.splitlines()[0][:300] if text else type(exc).__name__
 
 
 def detect_kind(path: str | Path) -> str:
@@ -97,6 +108,29 @@ class LogInfo:
 # ----------------------------------------------------------------------------- message types
 
 
+def ros2_name(msgtype: str) -> str:
+    """A type name as ROS 2 spells it: ROS 1's ``std_msgs/String`` is ``std_msgs/msg/String``
+    (the name rosbags registers a ROS 1 definition under, and the one the topic map reads)."""
+    parts = msgtype.split("/")
+    return f"{parts[0]}/msg/{parts[1]}" if len(parts) == 2 and all(parts) else msgtype
+
+
+#: The standard types of each distro a bag may name (rosbags' stores); Humble for a ROS 2
+#: bag that names none or an unknown one, Noetic for ROS 1.
+_DISTRO_STORES = {store.value.split("_", 1)[1]: store for store in Stores if "_" in store.value}
+
+
+def standard_types(kind: str, distro: str | None) -> tuple[Typestore, str]:
+    """The standard types a bag without a stored definition is read with, and their distro."""
+    if kind == ROS1:
+        return get_typestore(Stores.ROS1_NOETIC), "noetic"
+    name = (distro or "").strip().lower()
+    store = _DISTRO_STORES.get(name)
+    if store is None or store == Stores.ROS1_NOETIC:
+        return get_typestore(Stores.ROS2_HUMBLE), "humble"
+    return get_typestore(store), name
+
+
 def _register_definition(store: Typestore, msgtype: str, fmt: str, data: str) -> str | None:
     """Register one stored message definition; the reason it cannot be, else None."""
     try:
@@ -110,43 +144,68 @@ def _register_definition(store: Typestore, msgtype: str, fmt: str, data: str) ->
                 store.register(get_types_from_idl(idl))
         else:
             return f"its schema encoding {fmt or 'none'!r} is not a ROS message definition"
-    except (TypesysError, ValueError, KeyError, IndexError) as exc:
-        return f"its {fmt} definition does not parse ({exc})"
+    except TypesysError as exc:
+        return f"its {fmt} definition does not parse ({_first_line(exc)})"
     return None
 
 
 class _Types(InputTypes):
-    """Decoders from a typestore (the bag's stored definitions) and the channels' encodings."""
+    """Decoders from the bag's stored definitions, else the standard types of its distro
+    (a channel with an empty or missing schema), and the channels' encodings."""
 
-    def __init__(self, store: Typestore, path: str, unknown: dict[str, str] | None = None) -> None:
+    def __init__(self, store: Typestore, fallback: Typestore, path: str, unknown: dict[str, str] | None = None) -> None:
         self.store = store
+        self.fallback = fallback
         self.path = path
-        self.unknown = unknown or {}  #: msgtype -> why its definition is missing
+        self.unknown = unknown or {}  #: msgtype -> why its stored definition cannot be read
+
+    def _store_of(self, msgtype: str) -> Typestore | None:
+        if msgtype in self.store.fielddefs:
+            return self.store
+        if msgtype in self.unknown:  # a stored definition that does not parse is not replaced by a guess
+            return None
+        return self.fallback if msgtype in self.fallback.fielddefs else None
 
     def decoder(self, channel: ChannelInfo) -> tuple[Decoder | None, str]:
         encoding, msgtype = channel.encoding, channel.msgtype
         if encoding == JSON:
-            return json.loads, ""
+            return decode_json, ""
         if encoding not in ("cdr", ROS1):
             return None, f"message encoding {encoding or 'none'!r}"
-        if msgtype not in self.store.fielddefs:
+        store = self._store_of(msgtype)
+        if store is None:
             return None, self.unknown.get(msgtype, f"no definition of {msgtype or 'its type'} in the bag")
-        deserialize, wire = (
-            (self.store.deserialize_cdr, "CDR") if encoding == "cdr" else (self.store.deserialize_ros1, "ROS 1")
-        )
+        deserialize, wire = (store.deserialize_cdr, "CDR") if encoding == "cdr" else (store.deserialize_ros1, "ROS 1")
 
         def decode(data: bytes) -> Any:
             try:
                 return deserialize(data, msgtype)
-            except (SerdeError, KeyError, IndexError) as exc:
-                raise ValueError(f"not a valid {wire} {msgtype} ({exc})") from None
+            except (SerdeError, struct.error, IndexError) as exc:
+                raise ValueError(f"not a valid {wire} {msgtype} ({_first_line(exc)})") from None
 
         return decode, ""
 
+    def stamp_reader(self, channel: ChannelInfo) -> Callable[[bytes], int] | None:
+        """Reads a message's header stamp (ns) from its bytes, for a type whose first field is
+        a ``std_msgs/msg/Header``; None for other types and encodings (``--time header``)."""
+        store = self._store_of(channel.msgtype) if channel.encoding in ("cdr", ROS1) else None
+        defs = store.fielddefs.get(channel.msgtype) if store is not None else None
+        if not defs or not defs[1]:
+            return None
+        name, (node, desc) = defs[1][0]
+        if name != "header" or node != Nodetype.NAME or desc != "std_msgs/msg/Header":
+            return None
+        if channel.encoding == ROS1:  # uint32 seq, then time: uint32 sec, uint32 nsec
+            ros1 = struct.Struct("<II")
+            return lambda data: _stamp_ns(*ros1.unpack_from(data, 4))
+        little, big = struct.Struct("<iI"), struct.Struct(">iI")  # after the 4-byte encapsulation header
+        return lambda data: _stamp_ns(*(little if data[1:2] == b"\x01" else big).unpack_from(data, 4))
+
     def field_type(self, msgtype: str, path: tuple[str, ...]) -> tuple[str | None, str]:
+        store = self._store_of(msgtype) or self.store
         current = msgtype
         for i, part in enumerate(path):
-            defs = self.store.fielddefs.get(current)
+            defs = store.fielddefs.get(current)
             if defs is None:
                 return None, f"no definition of {current}"
             fields = dict(defs[1])
@@ -172,6 +231,10 @@ class _Types(InputTypes):
         return "", ""
 
 
+def _stamp_ns(sec: int, nanosec: int) -> int:
+    return sec * NS_PER_S + nanosec
+
+
 # ----------------------------------------------------------------------------- MCAP files
 
 
@@ -180,14 +243,18 @@ def _mcap_info(path: Path) -> tuple[LogInfo, _Types]:
     store = get_typestore(Stores.EMPTY)
     unknown: dict[str, str] = {}
     per_topic: dict[str, list[tuple[str, str, int]]] = {}
+    ros1 = False
     for channel in contents.channels:
-        msgtype = channel.schema_name
+        msgtype = ros2_name(channel.schema_name) if channel.encoding == ROS1 else channel.schema_name
+        ros1 = ros1 or channel.encoding == ROS1
         if channel.encoding in ("cdr", ROS1) and channel.schema_data and msgtype not in store.fielddefs:
             data = channel.schema_data.decode("utf-8", "replace")
             why = _register_definition(store, msgtype, channel.schema_encoding, data)
             if why is not None:
                 unknown[msgtype] = why
         per_topic.setdefault(channel.topic, []).append((msgtype, channel.encoding, channel.count))
+    distro = contents.metadata.get("rosbag2", {}).get("ros_distro")
+    fallback, _ = standard_types(ROS1 if ros1 else MCAP, distro)
     info = LogInfo(
         str(path),
         MCAP,
@@ -197,7 +264,7 @@ def _mcap_info(path: Path) -> tuple[LogInfo, _Types]:
         contents.end_ns,
         contents.metadata,
     )
-    return info, _Types(store, str(path), unknown)
+    return info, _Types(store, fallback, str(path), unknown)
 
 
 def _channels(per_topic: dict[str, list[tuple[str, str, int]]]) -> list[ChannelInfo]:
@@ -211,16 +278,57 @@ def _channels(per_topic: dict[str, list[tuple[str, str, int]]]) -> list[ChannelI
     return out
 
 
-def _mcap_messages(path: Path, topics: list[str]) -> Iterator[tuple[str, int, bytes]]:
+#: One encoded message of an input: topic, record time (ns), bytes, and the publish time
+#: the storage keeps (MCAP), else None.
+RawMessage = tuple[str, int, bytes, int | None]
+
+
+def _mcap_messages(path: Path, topics: list[str]) -> Iterator[RawMessage]:
     for _schema, channel, message in iter_records(path, topics):  # the one MCAP reading loop
-        yield channel.topic, message.log_time, message.data
+        yield channel.topic, message.log_time, message.data, message.publish_time
 
 
 # ----------------------------------------------------------------------------- ROS bags (rosbags)
 
 
-def _default_store(kind: str) -> Typestore:
-    return get_typestore(Stores.ROS1_NOETIC if kind == ROS1 else Stores.ROS2_HUMBLE)
+def _check_time(t_ns: Any, topic: str, path: Path) -> int:
+    """A record time as semnet reads it: an integer number of ns in [0, 2^62] (a hand-made
+    sqlite3 bag may hold text or a negative number there)."""
+    if type(t_ns) is not int or not 0 <= t_ns <= MAX_TIME_NS:
+        raise LogFormatError(
+            f"{topic}: message time {t_ns!r} is not a time in integer nanoseconds in [0, 2^62]", path
+        ) from None
+    return t_ns
+
+
+@dataclass(frozen=True)
+class _BagFolder:
+    """What semnet reads of a rosbag2 folder's metadata.yaml before rosbags opens it."""
+
+    distro: str | None
+    files: tuple[Path, ...]
+
+
+def _bag_folder(path: Path) -> _BagFolder:
+    """metadata.yaml read with semnet's safe loader (a syntax error is one line with its
+    line number), and its storage files checked to be regular files: a FIFO would hang."""
+    doc = load_yaml(path / "metadata.yaml")
+    data = doc.data.get("rosbag2_bagfile_information") if isinstance(doc.data, dict) else None
+    if not isinstance(data, dict):
+        raise LogFormatError(
+            "no rosbag2_bagfile_information mapping: not a rosbag2 metadata file", path / "metadata.yaml"
+        )
+    names = data.get("relative_file_paths")
+    files = tuple(path / n for n in names if isinstance(n, str)) if isinstance(names, list) else ()
+    for file in files:
+        if file.exists():
+            require_regular_file(file)
+    distro = data.get("ros_distro")
+    return _BagFolder(distro if isinstance(distro, str) else None, files)
+
+
+def _bag_distro(path: Path, kind: str) -> str | None:
+    return _bag_folder(path).distro if kind == ROSBAG2 else None
 
 
 def _encoding(connection: Connection) -> str:
@@ -230,11 +338,12 @@ def _encoding(connection: Connection) -> str:
 def _bag_info(path: Path, kind: str) -> tuple[LogInfo, _Types]:
     suffix = {ROS1: ".bag", DB3: ".db3"}.get(kind)
     if suffix is not None and path.suffix != suffix:
-        raise SemnetError(
+        raise LogFormatError(
             f"is a {KIND_NAMES[kind]}, but not named *{suffix}: rename it so that it is read as one", path
         )
+    fallback, _ = standard_types(kind, _bag_distro(path, kind))
     try:
-        with AnyReader([path], default_typestore=_default_store(kind)) as reader:
+        with AnyReader([path], default_typestore=fallback) as reader:
             per_topic: dict[str, list[tuple[str, str, int]]] = {}
             for c in reader.connections:
                 per_topic.setdefault(c.topic, []).append((c.msgtype, _encoding(c), c.msgcount))
@@ -242,22 +351,33 @@ def _bag_info(path: Path, kind: str) -> tuple[LogInfo, _Types]:
             count = reader.message_count
             start, end = (reader.start_time, reader.end_time) if count else (0, 0)
     except _ROSBAGS_ERRORS as exc:
-        raise SemnetError(f"cannot read this {KIND_NAMES[kind]} ({type(exc).__name__}: {exc})", path) from None
+        raise LogFormatError(
+            f"cannot read this {KIND_NAMES[kind]} ({type(exc).__name__}: {_first_line(exc)})", path
+        ) from None
+    if count:
+        _check_time(start, "the first message", path)
+        _check_time(end - 1 if type(end) is int else end, "the last message", path)
     # rosbags' end_time is one past the last message; semnet's spans end at it
-    return LogInfo(str(path), kind, _channels(per_topic), count, start, max(start, end - 1)), _Types(store, str(path))
+    info = LogInfo(str(path), kind, _channels(per_topic), count, start, max(start, end - 1))
+    return info, _Types(store, fallback, str(path))
 
 
-def _bag_messages(path: Path, kind: str, topics: list[str]) -> Iterator[tuple[str, int, bytes]]:
+def _bag_messages(path: Path, kind: str, topics: list[str]) -> Iterator[RawMessage]:
     wanted = set(topics)
+    fallback, _ = standard_types(kind, _bag_distro(path, kind))
     try:
-        with AnyReader([path], default_typestore=_default_store(kind)) as reader:
+        with AnyReader([path], default_typestore=fallback) as reader:
             connections = [c for c in reader.connections if c.topic in wanted]
             if not connections:
                 return
             for connection, t_ns, data in reader.messages(connections=connections):
-                yield connection.topic, t_ns, data
+                if type(t_ns) is not int or not 0 <= t_ns <= MAX_TIME_NS:
+                    _check_time(t_ns, connection.topic, path)
+                yield connection.topic, t_ns, data, None
     except _ROSBAGS_ERRORS as exc:
-        raise SemnetError(f"cannot read this {KIND_NAMES[kind]} ({type(exc).__name__}: {exc})", path) from None
+        raise LogFormatError(
+            f"cannot read this {KIND_NAMES[kind]} ({type(exc).__name__}: {_first_line(exc)})", path
+        ) from None
 
 
 # ----------------------------------------------------------------------------- any input
@@ -267,15 +387,90 @@ def describe(path: str | Path) -> tuple[LogInfo, InputTypes]:
     """What a raw log holds, and how its messages are decoded (opens and closes it)."""
     p = Path(path)
     kind = detect_kind(p)
+    if kind == ROSBAG2:
+        _bag_folder(p)  # metadata.yaml and the storage files checked before rosbags opens them
     return _mcap_info(p) if kind == MCAP else _bag_info(p, kind)
 
 
-def raw_messages(info: LogInfo, topics: list[str]) -> Iterator[tuple[str, int, bytes]]:
-    """The encoded messages of ``topics`` in time order: (topic, t_ns, bytes); streaming."""
+def raw_messages(info: LogInfo, topics: list[str]) -> Iterator[RawMessage]:
+    """The encoded messages of ``topics`` in record-time order (file order for equal times);
+    streaming. :func:`ordered` puts them in semnet's order."""
     p = Path(info.path)
     if info.kind == MCAP:
         return _mcap_messages(p, topics)
     return _bag_messages(p, info.kind, topics)
+
+
+# ----------------------------------------------------------------------------- message order and time
+
+#: With ``--time header``, how far a header stamp may lie before its record time (the
+#: transport latency a reorder buffer of this span absorbs; docs/model.md §8).
+HEADER_WINDOW_NS = NS_PER_S
+
+
+def ordered(
+    messages: Iterable[RawMessage],
+    time_of: Callable[[RawMessage], int] | None,
+    path: str,
+    window_ns: int = 0,
+) -> Iterator[tuple[str, int, bytes]]:
+    """Messages in semnet's order (docs/model.md §8): by message time, then topic name, then
+    payload bytes, so that equal times never depend on how the file was written.
+
+    ``time_of`` gives a message's time (None: its record time). The input comes in record
+    time order; a message's time may lie up to ``window_ns`` before its record time (header
+    stamps), so a message is let out once every later one must come after it. A message
+    further back than that is a one-line error (its clock is not the record clock).
+    """
+    heap: list[tuple[int, str, bytes]] = []
+    last: tuple[int, str, bytes] | None = None
+    for message in messages:
+        topic, record_ns, data, _publish = message
+        t_ns = record_ns if time_of is None else time_of(message)
+        item = (t_ns, topic, bytes(data))
+        if last is not None and item < last:
+            raise LogFormatError(
+                f"{topic} at {t_ns / NS_PER_S:.3f} s (recorded at {record_ns / NS_PER_S:.3f} s) comes after a "
+                f"message at {last[0] / NS_PER_S:.3f} s: its time lies more than {window_ns / NS_PER_S:g} s before "
+                "its record time (read with --time record)",
+                path,
+            )
+        heapq.heappush(heap, item)
+        horizon = record_ns - window_ns  # every later message has a time at or after this
+        while heap and heap[0][0] < horizon:
+            last = heapq.heappop(heap)
+            yield last[1], last[0], last[2]
+    while heap:
+        t_ns, topic, data = heapq.heappop(heap)
+        yield topic, t_ns, data
+
+
+def _time_of(types: InputTypes, channels: dict[str, ChannelInfo], path: str) -> Callable[[RawMessage], int]:
+    """``--time header``: a message's header stamp, else the publish time its storage keeps,
+    else its record time (docs/model.md §8)."""
+    readers: dict[str, Callable[[bytes], int] | None] = {}
+    for topic, channel in channels.items():
+        stamp = types.stamp_reader(channel) if isinstance(types, _Types) else None
+        readers[topic] = stamp
+
+    def time_of(message: RawMessage) -> int:
+        topic, record_ns, data, publish_ns = message
+        read = readers.get(topic)
+        if read is None:
+            return record_ns if publish_ns is None else publish_ns
+        try:
+            t_ns = read(data)
+        except struct.error:
+            raise LogFormatError(
+                f"{topic} at {record_ns / NS_PER_S:.3f} s: message too short for its header stamp", path
+            ) from None
+        if not 0 <= t_ns <= MAX_TIME_NS:
+            raise LogFormatError(
+                f"{topic} at {record_ns / NS_PER_S:.3f} s: header stamp {t_ns} ns is not a time in [0, 2^62]", path
+            )
+        return t_ns
+
+    return time_of
 
 
 @dataclass
@@ -285,16 +480,40 @@ class OpenedLog:
     info: LogInfo
     bindings: Bindings
     topic_map: TopicMap
+    types: InputTypes | None = None
+
+    def _ordered_raw(self, topics: list[str]) -> Iterator[tuple[str, int, bytes]]:
+        """The bound topics' messages in semnet's order and time (:func:`ordered`). A log of
+        semnet's own JSON messages is read in its file order: one writer wrote it in time
+        order, and its only time is its record time."""
+        raw = raw_messages(self.info, topics)
+        wanted = set(topics)
+        channels = {c.topic: c for c in self.info.channels if c.topic in wanted}
+        if all(c.encoding == JSON for c in channels.values()):
+            return ((topic, t_ns, data) for topic, t_ns, data, _ in raw)
+        if self.topic_map.time == HEADER and self.types is not None:
+            return ordered(raw, _time_of(self.types, channels, self.info.path), self.info.path, HEADER_WINDOW_NS)
+        return ordered(raw, None, self.info.path)
 
     def messages(self) -> Iterator[LogMessage]:
-        """semnet's messages (docs/model.md §8) from the bound topics, in time order."""
+        """semnet's messages (docs/model.md §8) from the bound topics, in semnet's order."""
         normalizer = Normalizer(self.bindings, self.info.path)
         topics = [b.channel.topic for b in self.bindings.roles.values()] + [c.topic for c in self.bindings.passthrough]
         take = normalizer.message
-        for topic, t_ns, data in raw_messages(self.info, topics):
+        for topic, t_ns, data in self._ordered_raw(topics):
             message = take(topic, t_ns, data)
             if message is not None:
                 yield message
+
+    def notices(self) -> list[str]:
+        """What the user is told about the binding: roles bound by type, topics ignored."""
+        out = [
+            f"{self.info.path}: {role} read from {topic}, the one {msgtype} topic (choose another with --topic "
+            f"{role}=TOPIC)"
+            for role, (topic, msgtype) in self.bindings.by_type.items()
+        ]
+        ignored = self.ignored_warning()
+        return [*out, *([ignored] if ignored else [])]
 
     def ignored_warning(self) -> str | None:
         """The topics no role reads, with their counts (reported, never decoded)."""
@@ -311,4 +530,4 @@ def open_log(path: str | Path, topic_map: TopicMap | None = None) -> OpenedLog:
     """Open a raw log and bind the topic map to it (every check made before any message is read)."""
     info, types = describe(path)
     topic_map = topic_map or default_map()
-    return OpenedLog(info, bind(topic_map, info.channels, types, info.path), topic_map)
+    return OpenedLog(info, bind(topic_map, info.channels, types, info.path), topic_map, types)

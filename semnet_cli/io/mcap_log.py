@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from mcap.data_stream import ReadDataStream
-from mcap.reader import make_reader
+from mcap.reader import McapReader, NonSeekingReader, make_reader
 from mcap.records import Chunk, ChunkIndex, Message
 from mcap.stream_reader import breakup_chunk
 from mcap.summary import Summary
@@ -342,8 +342,11 @@ def iter_records(
     wanted = list(topics) if topics is not None else None
     with p.open("rb") as f:
         try:
-            reader = make_reader(f, validate_crcs=True)
+            reader: McapReader = make_reader(f, validate_crcs=True)
             summary = reader.get_summary()
+            if summary is not None and not _summary_has_channels(summary):
+                f.seek(0)  # channels only in the data section: read it as a stream, as the library does
+                reader, summary = NonSeekingReader(f, validate_crcs=True), None
             indexed = summary is not None and len(summary.chunk_indexes) > 0
             last_ns = 0
             if summary is not None and _chunks_follow_in_time(summary.chunk_indexes):
@@ -514,7 +517,7 @@ def read_contents(path: str | Path) -> McapContents:
             raise SemnetError(f"cannot read: {exc.strerror or exc}", p) from None
         except Exception as exc:  # whatever the MCAP library trips over (module docstring)
             raise _corrupt(exc, p) from None
-    if summary is None or summary.statistics is None:
+    if summary is None or summary.statistics is None or not _summary_has_channels(summary):
         return _count_messages(p, metadata)
     stats = summary.statistics
     channels = [
@@ -522,6 +525,17 @@ def read_contents(path: str | Path) -> McapContents:
         for cid, channel in sorted(summary.channels.items())
     ]
     return McapContents(channels, stats.message_count, stats.message_start_time, stats.message_end_time, metadata)
+
+
+def _summary_has_channels(summary: Summary) -> bool:
+    """Whether the summary names every channel its statistics count: a writer may leave
+    channels out of the summary (they are then only in the data section, where the MCAP
+    reader finds them; such a log is counted message by message)."""
+    stats = summary.statistics
+    counted = {cid for cid, n in stats.channel_message_counts.items() if n} if stats is not None else set()
+    if stats is not None and stats.message_count and not counted:
+        counted = {-1}  # messages counted, none named: no channel to trust
+    return counted <= set(summary.channels)
 
 
 def _channel_record(channel: Any, schema: Any, count: int) -> ChannelRecord:

@@ -47,7 +47,7 @@ from typing import Any
 
 import numpy as np
 
-from semnet_cli.errors import SemnetError
+from semnet_cli.errors import LogFormatError, SemnetError
 from semnet_cli.io.messages import NS_PER_S, LogMessage
 from semnet_cli.io.topic_map import ROLE_TOPICS, ROLES, FieldSpec, RoleMap, TopicMap
 from semnet_cli.io.topics import CMD_TOPIC
@@ -64,6 +64,12 @@ BUILTIN_TYPES: dict[str, tuple[str, ...]] = {
     "pose": ("nav_msgs/msg/Odometry", "geometry_msgs/msg/PoseStamped", "geometry_msgs/msg/PoseWithCovarianceStamped"),
     "gripper": ("std_msgs/msg/String", "std_msgs/msg/Bool"),
 }
+
+#: Roles bound by type when none of their default topics is present (docs/model.md §8):
+#: their types say what they are (a String could be anything), and for those the coding
+#: needs, several candidates are an error rather than a guess.
+BY_TYPE_ROLES = ("cmd", "scan", "pose")
+NEEDED_BY_CODING = ("cmd", "scan")
 
 _TAG_SEPARATORS = re.compile(r"[,\s]+")
 
@@ -103,6 +109,21 @@ def f32(value: float) -> float:
     if value == 0 or not math.isfinite(value):
         return value
     return round(value, 6 - math.floor(math.log10(abs(value))))
+
+
+def finite(value: float) -> float | None:
+    """A number as semnet's JSON writes it: itself, or None (``null``) for inf and NaN.
+
+    JSON has no such numbers; every reader of semnet's messages takes ``null`` as the
+    field being absent (a scan's ``range_max``: no limit; a beam: nothing seen), so a bag
+    holding them is written and read back by every command alike (docs/model.md §8).
+    """
+    return value if math.isfinite(value) else None
+
+
+def f32_finite(value: float) -> float | None:
+    """:func:`f32` of a float32 field, None for inf and NaN (:func:`finite`)."""
+    return f32(value) if math.isfinite(value) else None
 
 
 def f32_list(values: np.ndarray) -> list[float | None]:
@@ -181,20 +202,20 @@ def _rfid_string(m: Any) -> dict[str, Any]:
 
 
 def _twist(t: Any) -> dict[str, Any]:
-    return {"linear": float(t.linear.x), "angular": float(t.angular.z)}
+    return {"linear": finite(float(t.linear.x)), "angular": finite(float(t.angular.z))}
 
 
 def _scan(m: Any) -> dict[str, Any]:
     return {
         "ranges": f32_list(np.asarray(m.ranges, dtype=np.float32)),
-        "angle_min": f32(m.angle_min),
-        "angle_increment": f32(m.angle_increment),
-        "range_max": f32(m.range_max),
+        "angle_min": f32_finite(m.angle_min),
+        "angle_increment": f32_finite(m.angle_increment),
+        "range_max": f32_finite(m.range_max),
     }
 
 
 def _pose(p: Any) -> dict[str, Any]:
-    return {"x": float(p.position.x), "y": float(p.position.y), "theta": yaw(p.orientation)}
+    return {"x": finite(float(p.position.x)), "y": finite(float(p.position.y)), "theta": finite(yaw(p.orientation))}
 
 
 _BUILTIN: dict[tuple[str, str], Callable[[Any], dict[str, Any]]] = {
@@ -251,7 +272,7 @@ def _field_value(role: str, name: str, value: Any, spec: FieldSpec, is_f32: bool
     if role == "scan" and name == "ranges":
         return number_list(value, is_f32)
     if role == "pose" and name == "theta" and all(hasattr(value, a) for a in ("x", "y", "z", "w")):
-        return yaw(value)
+        return finite(yaw(value))
     if (role == "cmd" and name == "gripper") or (role == "gripper" and name == "state"):
         return gripper_state(value)
     if name in ("action", "room"):
@@ -259,7 +280,7 @@ def _field_value(role: str, name: str, value: Any, spec: FieldSpec, is_f32: bool
             raise TypeError(f"a {type(value).__name__} (a string is needed)")
         return value
     num = _number(value)
-    return f32(num) if is_f32 else num
+    return f32_finite(num) if is_f32 else finite(num)
 
 
 def _custom(role: str, fields: dict[str, tuple[FieldSpec, bool]]) -> Callable[[Any], dict[str, Any]]:
@@ -313,6 +334,7 @@ class Bindings:
     problems: dict[str, str] = field(default_factory=dict)  #: topic -> why its role cannot read it
     passthrough: list[ChannelInfo] = field(default_factory=list)  #: other JSON topics, copied as they are
     ignored: list[ChannelInfo] = field(default_factory=list)
+    by_type: dict[str, tuple[str, str]] = field(default_factory=dict)  #: role -> (topic, type) found by type
 
     def role_of(self, topic: str) -> str | None:
         for role, binding in self.roles.items():
@@ -363,6 +385,29 @@ def _bind_role(spec: RoleMap, channel: ChannelInfo, types: InputTypes) -> Bindin
     return Binding(role, channel, decode, normalise, "built-in")
 
 
+def _by_type(topic_map: TopicMap, role: str, channels: list[ChannelInfo], source: str) -> ChannelInfo | None:
+    """The one topic of the role's built-in types when none of its topics is present and
+    the user named none (:data:`BY_TYPE_ROLES`); several are an error for a role the
+    coding needs (listing them and the option that chooses), else left unread."""
+    spec = topic_map[role]
+    if role not in BY_TYPE_ROLES or spec.explicit or not spec.topics:
+        return None
+    named = {t for r in ROLES for t in topic_map[r].topics}
+    found = [
+        c
+        for c in channels
+        if c.msgtype in BUILTIN_TYPES[role] and c.encoding != JSON and c.count > 0 and c.topic not in named
+    ]
+    if len(found) > 1 and role in NEEDED_BY_CODING:
+        listed = ", ".join(f"{c.topic} ({c.msgtype})" for c in found)
+        raise SemnetError(
+            f"{role}: no {' or '.join(spec.topics)}, and {len(found)} topics of its types: {listed}; "
+            f"choose one with --topic {role}={found[0].topic}",
+            source,
+        )
+    return found[0] if len(found) == 1 else None
+
+
 def bind(topic_map: TopicMap, channels: list[ChannelInfo], types: InputTypes, source: str) -> Bindings:
     """Bind every role of the map to the input's topics (first candidate present wins).
 
@@ -379,6 +424,10 @@ def bind(topic_map: TopicMap, channels: list[ChannelInfo], types: InputTypes, so
         if role == "rfid" and not spec.explicit and (found is None or found.count == 0):
             listed = ", ".join(sorted(by_topic)) or "none"
             raise SemnetError(f"no /rfid messages in this log (topics: {listed}): nothing to perceive", source)
+        if found is None:
+            found = _by_type(topic_map, role, channels, source)
+            if found is not None:
+                out.by_type[role] = (found.topic, found.msgtype)
         if found is None:
             if spec.topics and (spec.explicit or role == "rfid"):
                 listed = ", ".join(sorted(by_topic)) or "none"
@@ -417,6 +466,14 @@ def try_bind_roles(topic_map: TopicMap, channels: list[ChannelInfo], types: Inpu
     for role in ROLES:
         spec = topic_map[role]
         found = next((by_topic[t] for t in spec.topics if t in by_topic), None)
+        if found is None:
+            try:
+                found = _by_type(topic_map, role, channels, "")
+            except SemnetError as exc:
+                for c in channels:
+                    if c.msgtype in BUILTIN_TYPES[role] and c.topic not in out:
+                        out[c.topic] = f"{role}? ({exc.message.split('; ')[-1]})"
+                continue
         if found is None:
             continue
         try:
@@ -466,12 +523,14 @@ class Normalizer:
         out_topic = b.out_topic if b.role else topic
         if b.decode is None and not (self.merge_gripper and b.role == "cmd"):
             return LogMessage(out_topic, t_ns, data=data, origin=self.source)
-        decoded = b.decode(data) if b.decode is not None else LogMessage(topic, t_ns, data=data, origin=self.source).msg
-        try:
+        c = b.channel
+        try:  # the decoders raise ValueError for a payload that is not a valid message of its type
+            decoded = (
+                b.decode(data) if b.decode is not None else LogMessage(topic, t_ns, data=data, origin=self.source).msg
+            )
             msg = b.normalise(decoded) if b.normalise is not None else decoded
         except (LookupError, ValueError, TypeError, AttributeError) as exc:
-            c = b.channel
-            raise SemnetError(
+            raise LogFormatError(
                 f"{c.topic} ({c.msgtype or 'no type'}, {c.encoding}) at {t_ns / NS_PER_S:.3f} s: {exc}", self.source
             ) from None
         if b.role == "gripper":

@@ -35,7 +35,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from semnet_cli.errors import ProblemList, SemnetError
+from semnet_cli.errors import ParameterError, ProblemList, SemnetError
 from semnet_cli.io.topics import CMD_TOPIC, POSE_TOPIC, RFID_TOPIC, SCAN_TOPIC
 from semnet_cli.io.yamlfile import load_yaml
 
@@ -73,6 +73,12 @@ REQUIRED_FIELDS: dict[str, tuple[str, ...]] = {
 }
 
 MAP_KIND = "topic-map"
+
+#: ``--time``: a message's time is its record time (the default), or its header stamp
+#: (docs/model.md §8: for types with a ``std_msgs/Header``; the publish time, else the
+#: record time, for the others).
+RECORD, HEADER = "record", "header"
+TIME_CHOICES = (RECORD, HEADER)
 
 
 @dataclass(frozen=True)
@@ -118,13 +124,22 @@ class TopicMap:
 
     roles: dict[str, RoleMap] = field(default_factory=dict)
     sources: tuple[str, ...] = ("default",)  #: the layers it was built from
+    time: str = RECORD  #: which time a message is taken at (:data:`TIME_CHOICES`)
 
     def __getitem__(self, role: str) -> RoleMap:
         return self.roles[role]
 
     def to_json(self) -> dict[str, Any]:
-        """The map as stored in a session record (roles in :data:`ROLES` order)."""
-        return {"sources": list(self.sources), "roles": {role: self.roles[role].to_json() for role in ROLES}}
+        """The map as stored in a session record (roles in :data:`ROLES` order; the time
+        choice only when it is not the default, so that records of record-time runs keep
+        their bytes)."""
+        out: dict[str, Any] = {
+            "sources": list(self.sources),
+            "roles": {role: self.roles[role].to_json() for role in ROLES},
+        }
+        if self.time != RECORD:
+            out["time"] = self.time
+        return out
 
     def to_record(self) -> str:
         return json.dumps(self.to_json(), sort_keys=True)
@@ -157,17 +172,22 @@ def parse_topic_option(option: str) -> tuple[str, str]:
     return role, _check_topic(topic, f"--topic {option}")
 
 
-def build_topic_map(options: list[str] | None = None, map_file: str | Path | None = None) -> TopicMap:
-    """The map of a command: defaults, then ``--topics`` (a map file), then ``--topic`` options."""
-    topic_map = default_map()
+def build_topic_map(
+    options: list[str] | None = None, map_file: str | Path | None = None, time: str = RECORD
+) -> TopicMap:
+    """The map of a command: defaults, then ``--topics`` (a map file), then ``--topic``
+    options; ``time`` is ``--time`` (:data:`TIME_CHOICES`)."""
+    if time not in TIME_CHOICES:
+        raise ParameterError(f"--time {time}: give record or header")
+    topic_map = replace(default_map(), time=time)
     if map_file is not None:
-        topic_map = load_topic_map(map_file, topic_map)
+        topic_map = replace(load_topic_map(map_file, topic_map), time=time)
     if options:
         roles = dict(topic_map.roles)
         for option in options:
             role, topic = parse_topic_option(option)
             roles[role] = replace(roles[role], topics=(topic,) if topic else (), explicit=True, origin="--topic")
-        topic_map = TopicMap(roles, (*topic_map.sources, *(f"--topic {o}" for o in options)))
+        topic_map = TopicMap(roles, (*topic_map.sources, *(f"--topic {o}" for o in options)), time)
     return topic_map
 
 

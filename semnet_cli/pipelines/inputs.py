@@ -84,14 +84,13 @@ def open_input(name: str, topic_map: TopicMap | None = None) -> InputRun:
         stream = read_jsonl(getattr(sys.stdin, "buffer", sys.stdin), "<stdin>", faults)
         return InputRun("<stdin>", stream, faults=faults)
     opened = open_log(name, topic_map or default_map())
-    warning = opened.ignored_warning()
     return InputRun(
         name,
         opened.messages(),
         opened.info.end_ns - opened.info.start_ns,
         opened.info.kind,
         opened.bindings.to_json(),
-        [warning] if warning else [],
+        opened.notices(),
     )
 
 
