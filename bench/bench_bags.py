@@ -8,7 +8,8 @@ A rosbag2 folder (MCAP storage, CDR) of a robot publishing at 10 Hz each: /rfid
   floor of any Python tool that reads such a bag;
 - ``semnet record-history`` on the same bag through the real CLI (process start included):
   reading, decoding, normalising to semnet's JSON, perception, activation and writing the
-  session log, messages/s, and its ratio to rosbags' (target: at least 0.5);
+  session log, messages/s, and its ratio to rosbags' (target: at least 0.5), in wall and
+  in CPU time, the median of three alternating rounds (the machine is shared);
 - peak memory of record-history on a 10^5- and a 10^6-message bag (target: flat).
 
 Run alone with ``python bench/bench_bags.py [--quick]`` (``--quick`` skips 10^6).
@@ -22,9 +23,10 @@ import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
+from statistics import median
 
 import numpy as np
-from measure import run_cli
+from measure import CliRun, cli_run, run_cli
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
@@ -105,19 +107,24 @@ def write_bag(path: Path, n_messages: int, seed: int = 0) -> None:
                 writer.write(conn, t0 + k * 100_000_000 + i * 1000, data[(k * 7 + i) % len(data)])
 
 
-def rosbags_read(path: Path) -> tuple[int, float]:
-    """rosbags' own read and deserialisation of every message: (count, seconds)."""
-    t = time.perf_counter()
+def rosbags_read(path: Path) -> tuple[int, float, float]:
+    """rosbags' own read and deserialisation of every message: (count, wall s, CPU s)."""
+    t, c = time.perf_counter(), time.process_time()
     count = 0
     with AnyReader([path]) as reader:
         for connection, _, raw in reader.messages():
             reader.deserialize(raw, connection.msgtype)
             count += 1
-    return count, time.perf_counter() - t
+    return count, time.perf_counter() - t, time.process_time() - c
 
 
 def record(bag: Path, out: Path) -> tuple[float, float]:
     return run_cli(["record-history", "--ontology", ONTOLOGY, "--input", str(bag), "--out", str(out)])
+
+
+def record_run(bag: Path, out: Path) -> CliRun:
+    out.unlink(missing_ok=True)
+    return cli_run(["record-history", "--ontology", ONTOLOGY, "--input", str(bag), "--out", str(out)])
 
 
 def run(emit: Callable[[str], None], million: bool = True) -> None:
@@ -127,18 +134,30 @@ def run(emit: Callable[[str], None], million: bool = True) -> None:
         n = 100_000
         bag = tmp / "robot"
         write_bag(bag, n)
-        count, secs = rosbags_read(bag)
-        base = count / secs
-        rows.append((f"rosbags read + deserialise, {count:,} messages", f"{base:,.0f} messages/s ({secs:.1f} s)"))
-        secs, mem = record(bag, tmp / "h.mcap")
-        ours = count / secs
+        theirs: list[tuple[float, float]] = []
+        ours_runs: list[CliRun] = []
+        count = 0
+        for _ in range(3):  # alternating, so that a burst of load hits both alike
+            count, wall, cpu = rosbags_read(bag)
+            theirs.append((wall, cpu))
+            ours_runs.append(record_run(bag, tmp / "h.mcap"))
+        wall_r, cpu_r = median(w for w, _ in theirs), median(c for _, c in theirs)
+        wall_s, cpu_s = median(r.wall for r in ours_runs), median(r.cpu for r in ours_runs)
+        mem = max(r.peak_mib for r in ours_runs)
+        rows.append(
+            (
+                f"rosbags read + deserialise, {count:,} messages",
+                f"{count / wall_r:,.0f} messages/s ({wall_r:.1f} s wall, {cpu_r:.1f} s CPU)",
+            )
+        )
         rows.append(
             (
                 "semnet record-history on the same bag (CLI, process start included)",
-                f"{ours:,.0f} messages/s ({secs:.1f} s, peak {mem:.0f} MiB)",
+                f"{count / wall_s:,.0f} messages/s ({wall_s:.1f} s wall, {cpu_s:.1f} s CPU, peak {mem:.0f} MiB)",
             )
         )
-        rows.append(("ratio record-history / rosbags (target >= 0.5)", f"{ours / base:.2f}"))
+        rows.append(("ratio record-history / rosbags, wall (target >= 0.5)", f"{wall_r / wall_s:.2f}"))
+        rows.append(("ratio record-history / rosbags, CPU (target >= 0.5)", f"{cpu_r / cpu_s:.2f}"))
         if million:
             big = tmp / "robot_1m"
             write_bag(big, 1_000_000, seed=1)

@@ -158,11 +158,11 @@ def _bodies(session: Path) -> list[tuple[str, int, bytes]]:
 
 
 def test_the_order_of_equal_times_is_time_topic_payload():
-    messages = [
+    messages = [  # in record-time order, as every reader gives them; equal times in any order
+        ("/rfid", 3, b"", None),
         ("/scan", 5, b"b", None),
         ("/cmd", 5, b"z", None),
-        ("/scan", 5, b"a", None),
-        ("/rfid", 3, b"", None),
+        ("/scan", 5, memoryview(b"a"), None),
         ("/cmd", 7, b"", None),
     ]
     assert list(ordered(messages, None, "x")) == [

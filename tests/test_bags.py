@@ -316,3 +316,39 @@ def test_topic_options_parse(role, topic):
     assert topic_map[role].topics == (topic,) and topic_map[role].explicit
     with pytest.raises(SemnetError):
         parse_topic_option(f"{role}={topic[1:]} x")
+
+
+_JSON_VALUES = st.recursive(
+    st.none()
+    | st.booleans()
+    | st.integers(min_value=-(2**70), max_value=2**70)
+    | st.floats(allow_nan=False, allow_infinity=False)
+    | st.floats(min_value=1e-6, max_value=1e-3)
+    | st.text(),
+    lambda inner: st.lists(inner, max_size=6) | st.dictionaries(st.text(max_size=6), inner, max_size=6),
+    max_leaves=30,
+)
+
+
+@given(_JSON_VALUES, st.booleans())
+def test_encode_json_writes_exactly_what_json_dumps_writes(value, finite):
+    """orjson writes the bytes only where they are json's (exponents, [1e-5, 1e-4), non-ASCII, DEL)."""
+    from semnet_cli.io.messages import encode_json
+
+    expected = json.dumps(value, separators=(",", ":"), sort_keys=True, allow_nan=False).encode()
+    assert encode_json(value, finite=finite) == expected
+
+
+@pytest.mark.parametrize("value", [1e-05, 1.5e-07, 1e16, 1e22, 2.5e-300, "é", "\x7f", "😀", 2**64, {"a": [0.00001]}])
+def test_encode_json_where_orjson_differs(value):
+    from semnet_cli.io.messages import encode_json
+
+    assert encode_json({"v": value}) == json.dumps({"v": value}, separators=(",", ":"), sort_keys=True).encode()
+
+
+def test_encode_json_refuses_nan_as_json_does_unless_the_numbers_are_known_finite():
+    from semnet_cli.io.messages import encode_json
+
+    with pytest.raises(ValueError):
+        encode_json({"v": [1.0, math.nan]})
+    assert encode_json({"v": [1.0, None]}) == b'{"v":[1.0,null]}'

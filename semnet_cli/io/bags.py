@@ -422,6 +422,9 @@ def ordered(
     stamps), so a message is let out once every later one must come after it. A message
     further back than that is a one-line error (its clock is not the record clock).
     """
+    if time_of is None and window_ns == 0:
+        yield from _by_record_time(messages)
+        return
     heap: list[tuple[int, str, bytes]] = []
     last: tuple[int, str, bytes] | None = None
     for message in messages:
@@ -443,6 +446,29 @@ def ordered(
     while heap:
         t_ns, topic, data = heapq.heappop(heap)
         yield topic, t_ns, data
+
+
+def _by_record_time(messages: Iterable[RawMessage]) -> Iterator[tuple[str, int, bytes]]:
+    """:func:`ordered` for record times, which the readers give in order: only a run of
+    equal times is sorted (the common case, one message a time, costs no sort)."""
+    group: list[tuple[str, int, bytes]] = []
+    group_ns = -1
+    for topic, t_ns, data, _publish in messages:
+        if t_ns != group_ns:
+            if len(group) > 1:
+                group.sort(key=_topic_and_payload)
+            yield from group
+            group = [(topic, t_ns, data)]
+            group_ns = t_ns
+        else:
+            group.append((topic, t_ns, data))
+    if len(group) > 1:
+        group.sort(key=_topic_and_payload)
+    yield from group
+
+
+def _topic_and_payload(message: tuple[str, int, bytes]) -> tuple[str, bytes]:
+    return message[0], bytes(message[2])
 
 
 def _time_of(types: InputTypes, channels: dict[str, ChannelInfo], path: str) -> Callable[[RawMessage], int]:

@@ -24,7 +24,7 @@ class LogMessage:
     kept in :attr:`data`, so copying a /scan message into a session log costs no JSON work.
     """
 
-    __slots__ = ("_data", "_msg", "origin", "t_ns", "topic")
+    __slots__ = ("_data", "_msg", "finite", "origin", "t_ns", "topic")
 
     def __init__(
         self,
@@ -34,6 +34,7 @@ class LogMessage:
         *,
         data: bytes | None = None,
         origin: str = "<input>",
+        finite: bool = False,
     ) -> None:
         if msg is None and data is None:
             raise ValueError("a LogMessage needs msg or data")
@@ -42,6 +43,8 @@ class LogMessage:
         self._msg = msg
         self._data = data
         self.origin = origin
+        #: every number in ``msg`` is finite (a normaliser's message): :func:`encode_json` may take its fast path
+        self.finite = finite
 
     @property
     def msg(self) -> dict[str, Any]:
@@ -52,7 +55,7 @@ class LogMessage:
     @property
     def data(self) -> bytes:
         if self._data is None:
-            self._data = encode_json(self._msg)
+            self._data = encode_json(self._msg, finite=self.finite)
         return self._data
 
     def __repr__(self) -> str:
@@ -66,14 +69,37 @@ class LogMessage:
         )
 
 
-def encode_json(msg: Any) -> bytes:
-    """Compact, key-sorted JSON: the one encoding of every message semnet writes."""
+def encode_json(msg: Any, *, finite: bool = False) -> bytes:
+    """Compact, key-sorted JSON: the one encoding of every message semnet writes.
+
+    The bytes are those of ``json.dumps(msg, separators=(",", ":"), sort_keys=True,
+    allow_nan=False)``, always. Encoding is a large part of reading a bag (every message
+    is written to the session log), so orjson (5-10x faster) writes it first, and its
+    bytes are kept only when nothing in them can differ from json's
+    (:func:`_orjson_writes_as_json`, non-ASCII, and ``null``, which may be a NaN json refuses,
+    unless the caller says every number is finite); else json writes it, as before.
+    """
+    try:
+        data = orjson.dumps(msg, option=orjson.OPT_SORT_KEYS)
+    except TypeError:  # (orjson.JSONEncodeError) an integer beyond 64 bits, a key that is no string
+        data = b""
+    if data and data.isascii() and (finite or b"null" not in data) and _orjson_writes_as_json(data):
+        return data
     return json.dumps(msg, separators=(",", ":"), sort_keys=True, allow_nan=False).encode()
 
 
 #: Maps every digit to ``0``: a run of 19 zeros after it is an integer orjson might read as a float.
 _DIGITS = bytes.maketrans(b"123456789", b"000000000")
 _LONG_NUMBER = b"0" * 19
+
+
+def _orjson_writes_as_json(data: bytes) -> bool:
+    """Whether orjson's ASCII output holds nothing it writes otherwise than ``json.dumps``:
+    a number with an exponent (``1e-7`` against ``1e-07``), one in [1e-5, 1e-4) without one
+    (``0.00001`` against ``1e-05``), DEL (raw against ``\\u007f``). Found by substrings (a
+    digit before ``e`` is ``0e`` once every digit is ``0``): a string that merely looks
+    like one sends the message to json, which costs time only."""
+    return b"0.0000" not in data and b"\x7f" not in data and b"0e" not in data.translate(_DIGITS)
 
 
 def decode_json(data: bytes) -> Any:

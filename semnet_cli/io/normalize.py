@@ -502,6 +502,8 @@ class Normalizer:
         self.source = source
         self.merge_gripper = "gripper" in bindings.roles
         self.cmd_binding = bindings.roles.get("cmd")
+        #: the velocities a gripper message repeats come from a normaliser (finite numbers only)
+        self.cmd_finite = self.cmd_binding is None or self.cmd_binding.normalise is not None
         self.gripper: str | None = None
         self.velocities: dict[str, Any] = {}
         #: topic -> semnet topic, for the topics whose messages are copied as they are (their
@@ -538,9 +540,9 @@ class Normalizer:
             cmd = {**self.velocities, "gripper": self.gripper}
             if previous is not None and previous != self.gripper:
                 cmd["action"] = GRASP if self.gripper == "closed" else RELEASE
-            return LogMessage(CMD_TOPIC, t_ns, cmd, origin=self.source)
+            return LogMessage(CMD_TOPIC, t_ns, cmd, origin=self.source, finite=self.cmd_finite)
         if b.role == "cmd" and self.merge_gripper:
             self.velocities = {k: msg[k] for k in ("linear", "angular") if k in msg}
             if self.gripper is not None:
                 msg = {**msg, "gripper": self.gripper}
-        return LogMessage(out_topic, t_ns, msg, origin=self.source)
+        return LogMessage(out_topic, t_ns, msg, origin=self.source, finite=b.normalise is not None)
