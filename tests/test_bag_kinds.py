@@ -221,3 +221,57 @@ def test_header_stamps_on_another_clock_are_one_line(tmp_path, capsys):
     one_line_error(capsys, code, str(bag), "before its record time", "--time record")
     assert not (tmp_path / "x.mcap").exists()
     assert math.isfinite(1.0)
+
+
+# ----------------------------------------------------------------------------- RFID strength
+
+
+def test_rfid_strings_carry_strength_as_tag_rssi_items():
+    from semnet_cli.io.normalize import rfid_items, rssi_strength
+
+    assert rfid_items("E200-1:-30, E200-2:-55 E200-3:-80,E200-4:-95") == {
+        "tags": ["E200-1", "E200-2", "E200-3", "E200-4"],
+        "strength": [1.0, 0.5, 0.0, 0.0],
+    }
+    assert rfid_items("E200-1,E200-2") == {"tags": ["E200-1", "E200-2"]}
+    assert rssi_strength(-40.0) == 0.8 and rssi_strength(-20.0) == 1.0
+    for text in ("E200-1:-40,E200-2", "E200-1:strong", ":-40", "E200-1:nan"):
+        with pytest.raises(ValueError, match="TAG:RSSI"):
+            rfid_items(text)
+
+
+def test_a_simulated_run_as_a_bag_perceives_exactly_what_its_json_log_does(tmp_path, semnet):
+    """The strengths travel in the bag's /rfid String: the activation of every sample (and
+    so recognition timing and node statistics) is the JSON log's."""
+    world = "demos/moving_object/world.yaml"
+    json_log, bag = tmp_path / "run.mcap", tmp_path / "run"
+    for fmt, out in (("mcap", json_log), ("ros2", bag)):
+        semnet("simulate", "-w", world, "-s", "explore", "--duration", 8, "--format", fmt, "--out", out, check=True)
+    sessions = []
+    for name, source in (("j", json_log), ("b", bag)):
+        out = tmp_path / f"{name}-h.mcap"
+        assert run("record-history", "--ontology", ONT, "-i", source, "--out", out) == 0
+        sessions.append(out)
+    reads = [[_no_empty_strength(m.msg) for m in read_messages(s, ["/rfid"])] for s in sessions]
+    assert reads[0] == reads[1] and any("strength" in r for r in reads[0])
+    acts = [[m.msg for m in read_messages(s, ["/semnet/activation"])] for s in sessions]
+    assert acts[0] == acts[1]
+
+
+def _no_empty_strength(msg: dict) -> dict:
+    """An empty read cycle: no tags, and the JSON log's empty strength list (the String has none)."""
+    return {"tags": []} if msg == {"tags": [], "strength": []} else msg
+
+
+def test_a_custom_reader_message_is_read_by_its_field_names(tmp_path, json_contexts):
+    """A TagReads message (ids, rssi in dBm) needs no map: tags from ids, strength from rssi."""
+    h = write_bag(tmp_path / "h", HISTORY, custom_rfid=True)
+    d = write_bag(tmp_path / "d", DEMO, custom_rfid=True)
+    out = tmp_path / "s.mcap"
+    assert run("record-demo", "--ontology", ONT, "-b", "moving_object", "-i", d, "--out", out) == 0
+    first = next(m.msg for m in read_messages(out, ["/rfid"]))
+    assert first == {"tags": [*ROOM_AND_SOFA, BLUE_BOX], "strength": [0.8, 0.8, 0.8]}  # -40 dBm
+    assert (
+        learn(tmp_path, h, d, "reader")["moving_object"]["nodes"].keys()
+        == json_contexts["moving_object"]["nodes"].keys()
+    )

@@ -197,8 +197,49 @@ def gripper_state(value: Any) -> str:
 # ----------------------------------------------------------------------------- built-in types
 
 
+#: The RSSI curve (docs/model.md §8): an RSSI in dBm is a strength rising linearly from 0
+#: at -80 dBm (a read at the edge of a UHF reader's range) to 1 at -30 dBm (a tag at the
+#: antenna), clipped to [0, 1] and rounded to 6 decimals.
+RSSI_DBM_RANGE = (-80.0, -30.0)
+
+
+def rssi_strength(dbm: float) -> float:
+    """A strength in [0, 1] from an RSSI in dBm (:data:`RSSI_DBM_RANGE`)."""
+    lo, hi = RSSI_DBM_RANGE
+    return round(min(1.0, max(0.0, (dbm - lo) / (hi - lo))), 6)
+
+
+def strength_rssi(strength: float) -> float:
+    """The RSSI in dBm a strength is written as (the inverse of :func:`rssi_strength`)."""
+    lo, hi = RSSI_DBM_RANGE
+    return round(lo + (hi - lo) * strength, 4)
+
+
+def rfid_items(text: str) -> dict[str, Any]:
+    """An RFID String's tags, and their strengths when it gives them: items separated by
+    commas or whitespace, each ``TAG`` or ``TAG:RSSI`` (RSSI in dBm, :func:`rssi_strength`).
+    Either every item has an RSSI or none has (a ValueError otherwise)."""
+    items = split_tags(text)
+    if not any(":" in item for item in items):
+        return {"tags": items}
+    tags, strengths = [], []
+    for item in items:
+        tag, sep, rssi = item.rpartition(":")
+        try:
+            value = float(rssi) if sep and tag else math.nan
+        except ValueError:
+            value = math.nan
+        if not math.isfinite(value):
+            raise ValueError(
+                f"RFID item {item!r}: give every item as TAG:RSSI (RSSI in dBm, e.g. E200-0001:-45) or none"
+            )
+        tags.append(tag)
+        strengths.append(rssi_strength(value))
+    return {"tags": tags, "strength": strengths}
+
+
 def _rfid_string(m: Any) -> dict[str, Any]:
-    return {"tags": split_tags(m.data)}
+    return rfid_items(m.data)
 
 
 def _twist(t: Any) -> dict[str, Any]:
@@ -267,7 +308,7 @@ def _field_value(role: str, name: str, value: Any, spec: FieldSpec, is_f32: bool
         values = number_list(value, is_f32)
         if spec.scale is not None:
             lo, hi = spec.scale
-            values = [None if v is None else min(1.0, max(0.0, (v - lo) / (hi - lo))) for v in values]
+            values = [None if v is None else round(min(1.0, max(0.0, (v - lo) / (hi - lo))), 6) for v in values]
         return values
     if role == "scan" and name == "ranges":
         return number_list(value, is_f32)
@@ -302,6 +343,30 @@ def _custom(role: str, fields: dict[str, tuple[FieldSpec, bool]]) -> Callable[[A
         return out
 
     return normalise
+
+
+# ----------------------------------------------------------------------------- RFID reader messages
+
+#: The fields a custom RFID reader message is read from without a field map (the first
+#: present of each): its tags (a string or a string[]) and, optionally, their RSSI in dBm
+#: (a number or a number[], :func:`rssi_strength`).
+READER_TAG_FIELDS = ("tags", "ids", "tag_ids", "epcs", "epc", "tag_id", "id")
+READER_RSSI_FIELDS = ("rssi", "rssis", "rssi_dbm")
+
+
+def reader_fields(msgtype: str, types: InputTypes) -> dict[str, tuple[FieldSpec, bool]] | None:
+    """The field map of a custom RFID reader message named by its fields
+    (:data:`READER_TAG_FIELDS`, :data:`READER_RSSI_FIELDS`), or None when it has no tag field."""
+    tag = next((name for name in READER_TAG_FIELDS if types.field_type(msgtype, (name,))[0] == "string"), None)
+    if tag is None:
+        return None
+    fields: dict[str, tuple[FieldSpec, bool]] = {"tags": (FieldSpec((tag,)), False)}
+    for name in READER_RSSI_FIELDS:
+        base, _ = types.field_type(msgtype, (name,))
+        if base not in (None, "", "string", "bool"):
+            fields["strength"] = (FieldSpec((name,), RSSI_DBM_RANGE), base == "float32")
+            break
+    return fields
 
 
 # ----------------------------------------------------------------------------- binding
@@ -380,6 +445,10 @@ def _bind_role(spec: RoleMap, channel: ChannelInfo, types: InputTypes) -> Bindin
             return Binding(role, channel, decode, _json_gripper, "semnet JSON")
         return Binding(role, channel, None, None, "semnet JSON")
     normalise = _BUILTIN.get((role, channel.msgtype))
+    if normalise is None and role == "rfid":
+        fields = reader_fields(channel.msgtype, types)
+        if fields is not None:
+            return Binding(role, channel, decode, _custom(role, fields), "reader fields")
     if normalise is None:
         raise SemnetError(f"{where}: this type is not supported for {role} (supported: {_supported(role)}); {hint}")
     return Binding(role, channel, decode, normalise, "built-in")

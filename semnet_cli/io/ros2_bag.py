@@ -9,8 +9,8 @@ the same bag). Reading it back with the default map gives semnet's messages agai
 ==============  =================================  ==================================================
 semnet topic    bag topic, type                    what is kept
 ==============  =================================  ==================================================
-/rfid           /rfid ``std_msgs/msg/String``      the tags of a read cycle, comma-separated (a
-                                                   String has no strengths: they are dropped)
+/rfid           /rfid ``std_msgs/msg/String``      the tags of a read cycle, comma-separated, each
+                                                   ``TAG:RSSI`` (the strength as an RSSI in dBm)
 /cmd            /cmd_vel ``geometry_msgs/Twist``   linear.x, angular.z (the tutor's action name is
                 /gripper ``std_msgs/msg/String``   dropped); the gripper state, when it changes
                                                    (read back as the action grasp or release)
@@ -37,6 +37,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.messages import NS_PER_S
+from semnet_cli.io.normalize import strength_rssi
 from semnet_cli.io.topics import CMD_TOPIC, POSE_TOPIC, RFID_TOPIC, SCAN_TOPIC
 
 #: The wall clock of the simulated robot: 2024-06-10 06:13:20 UTC, plus the simulated time.
@@ -54,6 +55,17 @@ BAG_TOPICS: dict[str, tuple[tuple[str, str], ...]] = {
     SCAN_TOPIC: (("/scan", LASER_SCAN),),
     POSE_TOPIC: (("/odom", ODOMETRY),),
 }
+
+
+def rfid_text(msg: dict[str, Any]) -> str:
+    """A semnet /rfid message as a ``std_msgs/String``: ``TAG:RSSI`` items, comma-separated,
+    RSSI in dBm by the curve the reader inverts (:func:`semnet_cli.io.normalize.rssi_strength`);
+    only the tags when the message has no strengths."""
+    tags = [str(tag) for tag in msg.get("tags", [])]
+    strengths = msg.get("strength")
+    if not isinstance(strengths, list) or len(strengths) != len(tags):
+        return ",".join(tags)
+    return ",".join(f"{tag}:{strength_rssi(float(s)):g}" for tag, s in zip(tags, strengths))
 
 
 class Ros2BagWriter:
@@ -113,7 +125,7 @@ class Ros2BagWriter:
         t = self._types
         stamp_ns = t_ns + self.offset_ns
         if topic == RFID_TOPIC:
-            self._put("/rfid", STRING, stamp_ns, t[STRING](data=",".join(msg.get("tags", []))))
+            self._put("/rfid", STRING, stamp_ns, t[STRING](data=rfid_text(msg)))
         elif topic == CMD_TOPIC:
             vector = t["geometry_msgs/msg/Vector3"]
             twist = t[TWIST](
