@@ -275,3 +275,43 @@ def test_a_custom_reader_message_is_read_by_its_field_names(tmp_path, json_conte
         learn(tmp_path, h, d, "reader")["moving_object"]["nodes"].keys()
         == json_contexts["moving_object"]["nodes"].keys()
     )
+
+
+# ----------------------------------------------------------------------------- Foxglove's laser scan
+
+
+def _schemas(log: Path) -> dict[str, tuple[str, dict]]:
+    from mcap.reader import make_reader
+
+    with log.open("rb") as f:
+        summary = make_reader(f).get_summary()
+    assert summary is not None
+    return {
+        c.topic: (summary.schemas[c.schema_id].name, json.loads(summary.schemas[c.schema_id].data))
+        for c in summary.channels.values()
+    }
+
+
+def test_session_logs_and_perform_logs_keep_the_foxglove_laser_scan(tmp_path, semnet):
+    from semnet_cli.io.foxglove import FOXGLOVE_LASER_SCAN_SCHEMA
+
+    world = "demos/moving_object/world.yaml"
+    sim = tmp_path / "run.mcap"
+    semnet("simulate", "-w", world, "-s", "explore", "--duration", 3, "--out", sim, check=True)
+    bag = write_bag(tmp_path / "bag", DEMO)
+    logs = []
+    for name, source in (("sim", sim), ("bag", bag)):
+        out = tmp_path / f"{name}-d.mcap"
+        assert run("record-demo", "--ontology", ONT, "-b", "moving_object", "-i", source, "--out", out) == 0
+        logs.append(out)
+    learn(tmp_path, write_bag(tmp_path / "hb", HISTORY), write_bag(tmp_path / "db", DEMO), "net")
+    for name, source in (("sim", sim), ("bag", bag)):
+        out = tmp_path / f"{name}-p.mcap"
+        assert run("perform", "-n", tmp_path / "net.yaml", "-i", source, "--out", out) == 0
+        logs.append(out)
+    for log in logs:
+        assert _schemas(log)["/scan/foxglove"] == ("foxglove.LaserScan", FOXGLOVE_LASER_SCAN_SCHEMA), log
+    scans = [m.msg for m in read_messages(logs[1], ["/scan/foxglove"])]
+    assert len(scans) == 61 and scans[0]["frame_id"] == "laser"
+    assert scans[0]["ranges"] == [1.0, 2.5, 0.999, None, 7.25]
+    assert (scans[0]["start_angle"], scans[0]["end_angle"]) == (-1.0, 1.0)

@@ -33,6 +33,7 @@ from rosbags.typesys import Stores, TypesysError, get_types_from_idl, get_types_
 from rosbags.typesys.store import Typestore
 
 from semnet_cli.errors import LogFormatError, SemnetError
+from semnet_cli.io.foxglove import FOXGLOVE_SCAN_TOPIC, bag_scan_message
 from semnet_cli.io.mcap_log import MCAP_MAGIC, iter_records, read_contents, require_regular_file
 from semnet_cli.io.messages import NS_PER_S, LogMessage, decode_json
 from semnet_cli.io.normalize import JSON, Bindings, ChannelInfo, Decoder, InputTypes, Normalizer, bind
@@ -522,14 +523,23 @@ class OpenedLog:
         return ordered(raw, None, self.info.path)
 
     def messages(self) -> Iterator[LogMessage]:
-        """semnet's messages (docs/model.md §8) from the bound topics, in semnet's order."""
+        """semnet's messages (docs/model.md §8) from the bound topics, in semnet's order; a
+        scan decoded from a bag is followed by its ``foxglove.LaserScan`` on
+        ``/scan/foxglove`` (unless the input has that topic), so Foxglove draws it."""
         normalizer = Normalizer(self.bindings, self.info.path)
         topics = [b.channel.topic for b in self.bindings.roles.values()] + [c.topic for c in self.bindings.passthrough]
         take = normalizer.message
+        scan = self.bindings.roles.get("scan")
+        has_foxglove = any(c.topic == FOXGLOVE_SCAN_TOPIC for c in self.info.channels)
+        bag_scan = scan.channel.topic if scan is not None and scan.decode is not None and not has_foxglove else None
+        origin = self.info.path
         for topic, t_ns, data in self._ordered_raw(topics):
             message = take(topic, t_ns, data)
             if message is not None:
                 yield message
+                if topic == bag_scan:
+                    body = bag_scan_message(t_ns, normalizer.scan_frame, message.msg)
+                    yield LogMessage(FOXGLOVE_SCAN_TOPIC, t_ns, body, origin=origin, finite=True)
 
     def notices(self) -> list[str]:
         """What the user is told about the binding: roles bound by type, topics ignored."""

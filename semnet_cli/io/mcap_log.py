@@ -35,6 +35,7 @@ from mcap.writer import CompressionType, Writer
 
 from semnet_cli.errors import SemnetError, existing_file
 from semnet_cli.io.atomic import AtomicFile, os_error
+from semnet_cli.io.foxglove import FOXGLOVE_LASER_SCAN_SCHEMA, FOXGLOVE_SCAN_TOPIC
 from semnet_cli.io.messages import NS_PER_S, LogMessage, encode_json
 from semnet_cli.io.topics import (
     ACTION_TOPIC,
@@ -120,6 +121,7 @@ TOPIC_SCHEMAS: dict[str, dict[str, Any]] = {
             },
         },
     },
+    FOXGLOVE_SCAN_TOPIC: FOXGLOVE_LASER_SCAN_SCHEMA,  # a copied channel keeps Foxglove's type (docs/model.md §8)
     ACTION_TOPIC: {
         "title": "semnet.Action",
         "type": "object",

@@ -575,6 +575,8 @@ class Normalizer:
         self.cmd_finite = self.cmd_binding is None or self.cmd_binding.normalise is not None
         self.gripper: str | None = None
         self.velocities: dict[str, Any] = {}
+        #: the ``header.frame_id`` of the latest scan decoded from a bag (its Foxglove frame)
+        self.scan_frame = ""
         #: topic -> semnet topic, for the topics whose messages are copied as they are (their
         #: bytes are semnet's JSON and nothing is merged into them): most messages of a log
         self.copied = {
@@ -600,6 +602,8 @@ class Normalizer:
                 b.decode(data) if b.decode is not None else LogMessage(topic, t_ns, data=data, origin=self.source).msg
             )
             msg = b.normalise(decoded) if b.normalise is not None else decoded
+            if b.role == "scan" and b.normalise is not None:
+                self.scan_frame = str(getattr(getattr(decoded, "header", None), "frame_id", ""))
         except (LookupError, ValueError, TypeError, AttributeError) as exc:
             raise LogFormatError(
                 f"{c.topic} ({c.msgtype or 'no type'}, {c.encoding}) at {t_ns / NS_PER_S:.3f} s: {exc}", self.source

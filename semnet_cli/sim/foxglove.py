@@ -1,9 +1,10 @@
-"""Foxglove's view of the laser: the ``foxglove.LaserScan`` JSON schema, its topic, and the message.
+"""Foxglove's view of the simulated laser: the ``foxglove.LaserScan`` message of a scan.
 
 Besides the raw ``/scan`` of docs/model.md §8, simulated logs carry every scan on
 :data:`FOXGLOVE_SCAN_TOPIC` as a ``foxglove.LaserScan`` placed at the robot's pose in the
 world frame, so that Foxglove's 3D panel draws the scans in the apartment without a
-transform tree (docs/simulator.md, "The log"). Everything Foxglove-specific is here.
+transform tree (docs/simulator.md, "The log"). The schema and topic are io's
+(:mod:`semnet_cli.io.foxglove`): semnet's logs keep that channel whatever wrote it.
 """
 
 from __future__ import annotations
@@ -13,53 +14,13 @@ from typing import Any
 
 import numpy as np
 
+from semnet_cli.io.foxglove import FOXGLOVE_LASER_SCAN_SCHEMA, FOXGLOVE_SCAN_TOPIC
 from semnet_cli.io.messages import NS_PER_S
 
-FOXGLOVE_SCAN_TOPIC = "/scan/foxglove"
+__all__ = ["FOXGLOVE_LASER_SCAN_SCHEMA", "FOXGLOVE_SCAN_TOPIC", "FRAME_ID", "laser_scan_message"]
+
 #: The frame every scan is placed in: the world's (the scan's pose is the robot's).
 FRAME_ID = "world"
-
-FOXGLOVE_LASER_SCAN_SCHEMA: dict[str, Any] = {
-    "title": "foxglove.LaserScan",
-    "description": "A single scan from a planar laser range-finder",
-    "type": "object",
-    "properties": {
-        "timestamp": {
-            "type": "object",
-            "title": "time",
-            "properties": {
-                "sec": {"type": "integer", "minimum": 0},
-                "nsec": {"type": "integer", "minimum": 0, "maximum": 999999999},
-            },
-        },
-        "frame_id": {"type": "string"},
-        "pose": {
-            "type": "object",
-            "title": "foxglove.Pose",
-            "properties": {
-                "position": {
-                    "type": "object",
-                    "title": "foxglove.Vector3",
-                    "properties": {"x": {"type": "number"}, "y": {"type": "number"}, "z": {"type": "number"}},
-                },
-                "orientation": {
-                    "type": "object",
-                    "title": "foxglove.Quaternion",
-                    "properties": {
-                        "x": {"type": "number"},
-                        "y": {"type": "number"},
-                        "z": {"type": "number"},
-                        "w": {"type": "number"},
-                    },
-                },
-            },
-        },
-        "start_angle": {"type": "number"},
-        "end_angle": {"type": "number"},
-        "ranges": {"type": "array", "items": {"type": "number"}},
-        "intensities": {"type": "array", "items": {"type": "number"}},
-    },
-}
 
 
 def laser_scan_message(
