@@ -28,7 +28,7 @@ from typing import Any
 
 from mcap.data_stream import ReadDataStream
 from mcap.reader import McapReader, NonSeekingReader, make_reader
-from mcap.records import Chunk, ChunkIndex, Message
+from mcap.records import Chunk, ChunkIndex, Message, MessageIndex
 from mcap.stream_reader import breakup_chunk
 from mcap.summary import Summary
 from mcap.writer import CompressionType, Writer
@@ -275,15 +275,15 @@ def _fast_add_message(writer: Writer) -> Callable[[int, int, bytes, int], None] 
     check) without building a record object and nine small writes per message: writing is
     a third of ``record``'s time otherwise (docs/performance.md). None when this mcap
     version's writer does not have the parts it relies on (the library's call is used
-    then); tests/test_mcap_reader.py compares the bytes of both."""
+    then); tests/test_mcap_reader.py compares the bytes of both. These are the writer's
+    private names, so pyproject.toml pins mcap to the minor version they are tested with
+    (it saves 1.4 s of 8.9 s CPU of record-history on a 10^5-message bag)."""
     stats = getattr(writer, "_Writer__statistics", None)
     chunks = getattr(writer, "_Writer__chunk_builder", None)
     finalize = getattr(writer, "_Writer__maybe_finalize_chunk", None)
     buffer = getattr(getattr(chunks, "record_writer", None), "_buffer", None)
     if stats is None or chunks is None or finalize is None or buffer is None:
         return None
-    from mcap.records import MessageIndex
-
     pack = _MESSAGE_RECORD.pack
     counts = stats.channel_message_counts
     indices = chunks.message_indices
