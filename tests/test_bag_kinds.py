@@ -183,7 +183,7 @@ def test_the_order_of_equal_times_is_time_topic_payload():
 LAGS = [5_000_000 + (i * 37_000_000) % 90_000_001 for i in range(10_000)]  # 5-95 ms
 
 
-def test_time_header_undoes_transport_latency(tmp_path):
+def test_time_header_undoes_transport_latency(tmp_path, capsys):
     def lag(i: int) -> int:
         return LAGS[i % len(LAGS)]
 
@@ -196,6 +196,14 @@ def test_time_header_undoes_transport_latency(tmp_path):
     assert _bodies(tmp_path / "header-d.mcap") == _bodies(tmp_path / "plain-d.mcap")
     record = _bodies_after(tmp_path, late_d)
     assert record != _bodies(tmp_path / "plain-d.mcap")  # record times: the lag is in the session
+    net = tmp_path / "plain.yaml"
+    summaries = []
+    for demo, extra in ((tmp_path / "d.mcap", ()), (late_d, ("--time", "header"))):
+        capsys.readouterr()
+        assert run("perform", "-n", net, "-i", demo, "--json", *extra) == 0
+        summaries.append(json.loads(capsys.readouterr().out))
+    assert summaries[0] == summaries[1]
+    assert run("show", ONT, "--activation", late_d, "--time", "header", "-o", tmp_path / "f.dot") == 0
 
 
 def _bodies_after(d: Path, demo: Path) -> list[tuple[str, int, bytes]]:
