@@ -113,6 +113,12 @@ TopicOpt = Annotated[
 TopicsOpt = Annotated[
     Path | None, typer.Option("--topics", help="Topic map YAML: roles to topics, custom types field by field.")
 ]
+TimeOpt = Annotated[
+    str,
+    typer.Option(
+        "--time", help="A raw message's time: record (when the bag recorded it) or header (its header stamp)."
+    ),
+]
 RateOpt = Annotated[float | None, typer.Option("--rate", help="Samples per second (default: the ontology's, else 10).")]
 EnergyOpt = Annotated[
     int | None, typer.Option("--energy", help="Link levels activation spreads (overrides the ontology default).")
@@ -137,11 +143,11 @@ def _overrides(
     return {k: v for k, v in given.items() if v is not None}
 
 
-def _topic_map(topic: list[str], topics: Path | None) -> TopicMap:
+def _topic_map(topic: list[str], topics: Path | None, time_choice: str = "record") -> TopicMap:
     """The topic map of a command that reads raw logs (docs/model.md §8)."""
     from semnet_cli.io.topic_map import build_topic_map
 
-    return build_topic_map(topic, topics)
+    return build_topic_map(topic, topics, time_choice)
 
 
 def _progress(quiet: bool = False) -> Progress:
@@ -302,9 +308,10 @@ def record_history(
     combine: CombineOpt = None,
     topic: TopicOpt = [],
     topics: TopicsOpt = None,
+    time_choice: TimeOpt = "record",
 ) -> None:
     """Sample the high-level sensors in the world's normal state: a history session."""
-    topic_map = _topic_map(topic, topics)
+    topic_map = _topic_map(topic, topics, time_choice)
     overrides = _overrides(rate, energy, decay_delay, half_life, combine)
     _record("history", ontology, input, out, None, tags, overrides, topic_map, BatchOptions(out_dir, jobs, quiet))
 
@@ -328,11 +335,12 @@ def record_demo(
     combine: CombineOpt = None,
     topic: TopicOpt = [],
     topics: TopicsOpt = None,
+    time_choice: TimeOpt = "record",
 ) -> None:
     """Sample the sensors while the tutor demonstrates a behaviour: a demonstration session."""
     if not behavior.strip() or not behavior.replace("_", "").replace("-", "").isalnum():
         raise SemnetError(f"--behavior must be a name of letters, digits, _ or -, got {behavior!r}")
-    topic_map = _topic_map(topic, topics)
+    topic_map = _topic_map(topic, topics, time_choice)
     overrides = _overrides(rate, energy, decay_delay, half_life, combine)
     _record(
         "demonstration", ontology, input, out, behavior, tags, overrides, topic_map, BatchOptions(out_dir, jobs, quiet)
@@ -543,6 +551,7 @@ def perform(
     ] = 120.0,
     topic: TopicOpt = [],
     topics: TopicsOpt = None,
+    time_choice: TimeOpt = "record",
 ) -> None:
     """Stream a sensor log through activation, context recognition and PSL, or (--sim) run
     the simulated robot in closed loop under the network's control."""
@@ -563,7 +572,7 @@ def perform(
         raise SemnetError("--sim needs --situation NAME (e.g. red-ball)")
     if sim is not None and (topic or topics is not None):
         raise SemnetError("--topic and --topics go with --input (a log); the closed loop has no topics to map")
-    topic_map = _topic_map(topic, topics)
+    topic_map = _topic_map(topic, topics, time_choice)
     net = load_network_checked(network)
     unknown = [name for name in expect if name not in net.contexts]
     if unknown:
@@ -784,12 +793,13 @@ def show(
     ] = None,
     topic: TopicOpt = [],
     topics: TopicsOpt = None,
+    time_choice: TimeOpt = "record",
 ) -> None:
     """Draw an ontology or network: nodes, typed links, context weights, activation levels
     (from a session or perform log, or derived from a raw log or bag)."""
     from semnet_cli.pipelines.show import render
 
-    result = render(path, out, activation, at, _topic_map(topic, topics))
+    result = render(path, out, activation, at, _topic_map(topic, topics, time_choice))
     when = f", activation at {result.at_s:.1f} s (sample {result.sample})" if result.at_s is not None else ""
     stderr.print(
         f"wrote {out}: {result.nodes} nodes, {result.links} links, {result.contexts} context(s){when}", highlight=False
