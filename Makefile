@@ -6,7 +6,7 @@ STAMP  := $(VENV)/.installed
 # Test workers: the suite runs in parallel processes (pytest-xdist), one per core.
 JOBS   ?= auto
 
-.PHONY: install lint format test demo bench clean
+.PHONY: install lint format test test-fast demo bench clean
 
 install: $(STAMP)
 
@@ -27,6 +27,10 @@ format: $(STAMP)
 
 test: lint
 	$(BIN)/python -m pytest -n $(JOBS)
+
+# The edit loop's tier: no lint, no end-to-end scripts, no slow tests (pyproject's markers).
+test-fast: $(STAMP)
+	$(BIN)/python -m pytest -n $(JOBS) -m "not slow and not e2e"
 
 demo: $(STAMP)
 	PATH="$(CURDIR)/$(BIN):$$PATH" bash demos/moving_object/run.sh
