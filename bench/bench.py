@@ -47,7 +47,8 @@ from generate import large_ontology_yaml, robot_raw_log
 from measure import cli_run, run_cli
 
 from semnet_cli.core.activation import ActivationEngine, spread
-from semnet_cli.core.ontology import InhibitoryLinks, PassingGraph, load_ontology
+from semnet_cli.core.ontology import InhibitoryLinks, PassingGraph
+from semnet_cli.core.ontology_file import load_ontology
 from semnet_cli.core.parameters import ActivationParams
 
 ROOT = Path(__file__).resolve().parent.parent

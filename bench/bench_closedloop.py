@@ -31,7 +31,7 @@ from typing import Any
 
 from semnet_cli.core.network import Network
 from semnet_cli.core.network_file import load_network
-from semnet_cli.core.ontology import load_ontology
+from semnet_cli.core.ontology_file import load_ontology
 from semnet_cli.core.statistics import LearnSettings
 from semnet_cli.lowlevel.control import ContextController
 from semnet_cli.lowlevel.evaluation import evaluate_actions

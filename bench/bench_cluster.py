@@ -27,7 +27,7 @@ from generate import robot_raw_log
 from measure import run_cli
 
 from semnet_cli.core.network import Network
-from semnet_cli.core.ontology import load_ontology
+from semnet_cli.core.ontology_file import load_ontology
 from semnet_cli.pipelines.sessions import read_session
 from semnet_cli.pipelines.summaries import SessionTask, run_tasks, summarise_session
 from semnet_cli.pipelines.train_lowlevel import network_settings

@@ -34,7 +34,8 @@ import numpy as np
 from semnet_cli.core.context import Context
 from semnet_cli.core.moments import SessionMoments, session_means
 from semnet_cli.core.network import Network
-from semnet_cli.core.ontology import Ontology, load_ontology
+from semnet_cli.core.ontology import Ontology
+from semnet_cli.core.ontology_file import load_ontology
 from semnet_cli.core.statistics import LearnSettings, critical_alphas, holm_step_down
 from semnet_cli.io.mcap_log import read_messages
 from semnet_cli.io.topics import RAW_TOPICS

@@ -25,7 +25,8 @@ if TYPE_CHECKING:
     from semnet_cli.core.learner import ContextLearner
     from semnet_cli.core.network import Network
     from semnet_cli.core.network_file import load_network
-    from semnet_cli.core.ontology import Ontology, load_ontology, ontology_from_dict
+    from semnet_cli.core.ontology import Ontology
+    from semnet_cli.core.ontology_file import load_ontology, ontology_from_dict
     from semnet_cli.core.parameters import ActivationParams
     from semnet_cli.core.statistics import NodeTest
     from semnet_cli.errors import FitError, InputFileError, LogFormatError, ParameterError, SemnetError
@@ -60,8 +61,8 @@ _EXPORTS: dict[str, tuple[str, str]] = {
     "activations": ("semnet_cli.pipelines.stream", "activations"),
     "learn_network": ("semnet_cli.pipelines.learn", "learn_network"),
     "load_network": ("semnet_cli.core.network_file", "load_network"),
-    "load_ontology": ("semnet_cli.core.ontology", "load_ontology"),
-    "ontology_from_dict": ("semnet_cli.core.ontology", "ontology_from_dict"),
+    "load_ontology": ("semnet_cli.core.ontology_file", "load_ontology"),
+    "ontology_from_dict": ("semnet_cli.core.ontology_file", "ontology_from_dict"),
     "perform": ("semnet_cli.pipelines.perform", "perform_messages"),
     "perform_log": ("semnet_cli.pipelines.perform", "perform_log"),
     "read_messages": ("semnet_cli.io.mcap_log", "read_messages"),

@@ -26,7 +26,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from rawlogs import BLUE_BOX, RED_BALL, ROOM_AND_SOFA, write_raw_log  # noqa: E402
 
 from semnet_cli.cli import main  # noqa: E402
-from semnet_cli.core.ontology import load_ontology  # noqa: E402
+from semnet_cli.core.ontology_file import load_ontology  # noqa: E402
 from semnet_cli.core.statistics import LearnSettings  # noqa: E402
 from semnet_cli.pipelines.learn import learn_network  # noqa: E402
 from semnet_cli.pipelines.record import record_session  # noqa: E402

@@ -14,7 +14,8 @@ from hypothesis import strategies as st
 
 from semnet_cli.core import activation as act
 from semnet_cli.core.activation import ActivationEngine, spread
-from semnet_cli.core.ontology import PassingGraph, load_ontology, ontology_from_dict
+from semnet_cli.core.ontology import PassingGraph
+from semnet_cli.core.ontology_file import load_ontology, ontology_from_dict
 from semnet_cli.core.parameters import ActivationParams
 
 APARTMENT = "ontologies/apartment.yaml"

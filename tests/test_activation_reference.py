@@ -11,7 +11,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from semnet_cli.core.activation import EMPTY_INDEX, ActivationEngine, SparseActivation, spread
-from semnet_cli.core.ontology import PassingGraph, load_ontology
+from semnet_cli.core.ontology import PassingGraph
+from semnet_cli.core.ontology_file import load_ontology
 from semnet_cli.core.parameters import ActivationParams
 
 

@@ -61,7 +61,7 @@ def test_yaml_numbers_with_an_exponent_are_numbers_and_a_few_aliases_are_fine(tm
     path.write_text("semnet: 1\nname: t\ndefaults: {rate: 1e1, half_life: 5.0E-1}\nnodes: {a: &x {label: A}, b: *x}\n")
     proc = semnet("validate", path)
     assert proc.returncode == 0, proc.stderr
-    from semnet_cli.core.ontology import load_ontology
+    from semnet_cli.core.ontology_file import load_ontology
     from semnet_cli.io.yamlfile import dump_yaml, parse_yaml
 
     assert load_ontology(path).params().rate == 10.0

@@ -15,7 +15,7 @@ import pytest
 import yaml
 
 from semnet_cli.core.network_file import load_network
-from semnet_cli.core.ontology import load_ontology
+from semnet_cli.core.ontology_file import load_ontology
 from semnet_cli.core.statistics import LearnSettings
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import read_messages, summarize

@@ -15,7 +15,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from semnet_cli.core.ontology import load_ontology
+from semnet_cli.core.ontology_file import load_ontology
 from semnet_cli.core.statistics import LearnSettings
 from semnet_cli.io.mcap_log import read_messages
 from semnet_cli.io.messages import LogMessage

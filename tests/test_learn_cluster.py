@@ -16,7 +16,7 @@ from conftest import run_semnet
 from distributed import Client, LocalCluster
 from rawlogs import BLUE_BOX, RED_BALL, ROOM_AND_SOFA, write_raw_log
 
-from semnet_cli.core.ontology import load_ontology
+from semnet_cli.core.ontology_file import load_ontology
 from semnet_cli.errors import SemnetError
 from semnet_cli.pipelines.cluster import DaskRunner, parse_cluster
 from semnet_cli.pipelines.record import record_session

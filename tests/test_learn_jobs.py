@@ -11,7 +11,7 @@ import pytest
 from rawlogs import BLUE_BOX, ROOM_AND_SOFA, write_raw_log
 
 from semnet_cli.core.activation import SparseActivation
-from semnet_cli.core.ontology import load_ontology
+from semnet_cli.core.ontology_file import load_ontology
 from semnet_cli.core.statistics import BatchSums, LearnSettings, PhaseAccumulator
 from semnet_cli.pipelines.learn import learn_network
 from semnet_cli.pipelines.record import record_session

@@ -14,7 +14,7 @@ from semnet_cli.core.activation import SparseActivation
 from semnet_cli.core.effective import compare_effective, standardised_difference
 from semnet_cli.core.learner import ContextLearner
 from semnet_cli.core.moments import SessionMoments, effective_size, lag1_autocorrelation, session_means
-from semnet_cli.core.ontology import load_ontology
+from semnet_cli.core.ontology_file import load_ontology
 from semnet_cli.core.statistics import LearnSettings, PhaseSummary
 
 ONTOLOGY = "ontologies/apartment.yaml"

@@ -16,7 +16,7 @@ from semnet_cli.core.activation import ActivationEngine, SparseActivation, inhib
 from semnet_cli.core.inhibition import inhibitor_weights, inhibitors_enabled
 from semnet_cli.core.learner import ContextLearner
 from semnet_cli.core.network_file import load_network
-from semnet_cli.core.ontology import load_ontology, ontology_from_dict
+from semnet_cli.core.ontology_file import load_ontology, ontology_from_dict
 from semnet_cli.core.quantity import class_counts
 from semnet_cli.core.statistics import PhaseSummary
 from semnet_cli.errors import SemnetError

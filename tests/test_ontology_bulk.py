@@ -1,5 +1,6 @@
-"""Large ontologies load through whole-block checks (core/ontology.py LinkTable, io/yamlfile.py
-bulk blocks): the same ontology, graph, digest and errors as the per-link path."""
+"""Large ontologies load through whole-block checks (io/yamlfile.py bulk blocks, checked by
+core/ontology_file.py's bulk_links into a core/ontology.py LinkTable): the same ontology,
+graph, digest and errors as the per-link path."""
 
 from __future__ import annotations
 
@@ -8,7 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from semnet_cli.core.ontology import LinkTable, PassingGraph, load_ontology, ontology_from_dict
+from semnet_cli.core.ontology import LinkTable, PassingGraph
+from semnet_cli.core.ontology_file import load_ontology, ontology_from_dict
 from semnet_cli.errors import SemnetError
 
 

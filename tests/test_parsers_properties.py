@@ -12,7 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from semnet_cli.core.activation import SparseActivation
-from semnet_cli.core.ontology import load_ontology, ontology_from_dict
+from semnet_cli.core.ontology_file import load_ontology, ontology_from_dict
 from semnet_cli.core.perception import Perception
 from semnet_cli.core.statistics import PhaseAccumulator
 from semnet_cli.io.jsonl import read_jsonl

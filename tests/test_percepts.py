@@ -182,7 +182,7 @@ def test_psl_drives_the_demonstrated_task_in_closed_loop(tmp_path: Path) -> None
     """Sensing-tutor tours and demonstrations, learned with the percept coding: PSL alone
     delivers the box from a start pose no demonstration had (bench_closedloop in small)."""
     from semnet_cli.core.network_file import load_network
-    from semnet_cli.core.ontology import load_ontology
+    from semnet_cli.core.ontology_file import load_ontology
     from semnet_cli.core.statistics import LearnSettings
     from semnet_cli.pipelines.closedloop import run_closed_loop
     from semnet_cli.pipelines.learn import learn_network

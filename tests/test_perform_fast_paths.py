@@ -14,7 +14,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from semnet_cli.core.ontology import load_ontology
+from semnet_cli.core.ontology_file import load_ontology
 from semnet_cli.core.perception import Perception
 from semnet_cli.io.messages import NS_PER_S, LogMessage
 from semnet_cli.io.sampling import Sample, SampleGrid, iter_samples

@@ -12,7 +12,7 @@ from rawlogs import T0_NS
 
 from semnet_cli.cli import main
 from semnet_cli.core.network_file import load_network
-from semnet_cli.core.ontology import load_ontology, ontology_from_dict
+from semnet_cli.core.ontology_file import load_ontology, ontology_from_dict
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import LogWriter
 from semnet_cli.io.messages import NS_PER_S

@@ -16,7 +16,7 @@ sys.path.insert(0, str(WORDNET))
 import convert  # noqa: E402
 
 from semnet_cli.core.activation import ActivationEngine  # noqa: E402
-from semnet_cli.core.ontology import load_ontology  # noqa: E402
+from semnet_cli.core.ontology_file import load_ontology  # noqa: E402
 from semnet_cli.errors import SemnetError  # noqa: E402
 
 SOURCE = WORDNET / "excerpt" / "data.noun.excerpt"

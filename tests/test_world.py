@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from semnet_cli.core.ontology import load_ontology
+from semnet_cli.core.ontology_file import load_ontology
 from semnet_cli.errors import SemnetError
 from semnet_cli.pipelines.simulate import load_checked_world
 from semnet_cli.sim.geometry import Rect, point_segment_distance

@@ -41,7 +41,8 @@ import convert  # noqa: E402
 from bench import NetworkxEngine, median, once  # noqa: E402
 from semnet_cli.core.activation import ActivationEngine, SparseActivation  # noqa: E402
 from semnet_cli.core.learner import ContextLearner  # noqa: E402
-from semnet_cli.core.ontology import Ontology, PassingGraph, load_ontology  # noqa: E402
+from semnet_cli.core.ontology import Ontology, PassingGraph  # noqa: E402
+from semnet_cli.core.ontology_file import load_ontology  # noqa: E402
 from semnet_cli.core.parameters import ActivationParams  # noqa: E402
 
 DATA = Path("/usr/share/wordnet/data.noun")

@@ -15,7 +15,8 @@ from typing import Any
 
 from semnet_cli.core.context import Context
 from semnet_cli.core.network import NETWORK_KIND, NETWORK_VERSION, Network
-from semnet_cli.core.ontology import FORMAT_VERSION, Ontology, ontology_from_document
+from semnet_cli.core.ontology import FORMAT_VERSION, Ontology
+from semnet_cli.core.ontology_file import ontology_from_document
 from semnet_cli.core.parameters import params_from_dict
 from semnet_cli.core.statistics import OPTIONAL_COLUMNS, LearnSettings, NodeTest
 from semnet_cli.errors import ProblemList, SemnetError

@@ -21,7 +21,8 @@ from semnet_cli.core.learner import ContextLearner
 from semnet_cli.core.moments import MomentTap, SessionMoments
 from semnet_cli.core.network import Network
 from semnet_cli.core.network_file import is_network_file, load_network
-from semnet_cli.core.ontology import Ontology, load_ontology
+from semnet_cli.core.ontology import Ontology
+from semnet_cli.core.ontology_file import load_ontology
 from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.core.statistics import LearnSettings, PhaseAccumulator, PhaseSummary, load_tests
 from semnet_cli.errors import FitError, SemnetError

@@ -26,7 +26,8 @@ from pathlib import Path
 from typing import Any
 
 from semnet_cli.core.network_file import is_network_document, network_from_document
-from semnet_cli.core.ontology import Ontology, ontology_from_file
+from semnet_cli.core.ontology import Ontology
+from semnet_cli.core.ontology_file import ontology_from_file
 from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.atomic import refuse_inputs, write_atomic, write_text_atomic

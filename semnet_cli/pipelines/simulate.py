@@ -15,7 +15,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from semnet_cli.core.ontology import load_ontology
+from semnet_cli.core.ontology_file import load_ontology
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import LogWriter
 from semnet_cli.io.messages import NS_PER_S, LogMessage

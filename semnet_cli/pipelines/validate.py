@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from semnet_cli.core.network_file import is_network_document, network_from_document
-from semnet_cli.core.ontology import ontology_from_file
+from semnet_cli.core.ontology_file import ontology_from_file
 from semnet_cli.errors import SemnetError, existing_file
 from semnet_cli.io.mcap_log import MCAP_MAGIC
 from semnet_cli.io.yamlfile import load_yaml
