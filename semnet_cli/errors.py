@@ -69,7 +69,7 @@ class ProblemList:
         self.problems.append((line, message))
 
     def raise_if_any(self) -> None:
-        """Raise one SemnetError listing every problem (first one on the error line)."""
+        """Raise one :class:`InputFileError` listing every problem (first one on the error line)."""
         if not self.problems:
             return
         self.problems.sort(key=lambda p: p[0] or 0)
@@ -77,7 +77,7 @@ class ProblemList:
         if len(self.problems) > 1:
             rest = "; ".join(f"line {ln}: {msg}" if ln else msg for ln, msg in self.problems[1:])
             message = f"{message} (and {len(self.problems) - 1} more: {rest})"
-        raise SemnetError(message, self.path, line)
+        raise InputFileError(message, self.path, line)
 
 
 def existing_file(path: str | Path, kind: str) -> Path:

@@ -33,6 +33,10 @@ NODE_ID = re.compile(r"^[a-z][a-z0-9_]*$")
 TOP_KEYS = {"semnet", "name", "defaults", "nodes", "links", "tags", "description"}
 NODE_KEYS = {"label", "energy", "description"}
 LINK_KEYS = {"a", "b", "type", "weight", "directed"}
+#: The link types with a meaning of their own (docs/model.md §9), spelled exactly as here:
+#: any other type is a positive link whatever it is called, so ``Inhibits`` would silently
+#: excite what it was written to inhibit.
+SPECIAL_LINK_TYPES = (INHIBITS,)
 #: The largest link weight (docs/model.md §3): shares w_uv / W_u stay exact far beyond any
 #: weight a hand-made ontology needs, where two weights of 1e308 would overflow W_u.
 MAX_LINK_WEIGHT = 1e6
@@ -124,6 +128,13 @@ def _parse_nodes(
     return node_ids, labels, energy, descriptions
 
 
+def misspelt_link_type(link_type: str) -> str | None:
+    """The special link type that ``link_type`` spells otherwise (in other case, or with
+    spaces around it), or None: the one a user meant, for the error that says so."""
+    folded = link_type.strip().casefold()
+    return next((known for known in SPECIAL_LINK_TYPES if folded == known and link_type != known), None)
+
+
 def _parse_link(doc: YamlDocument, item: Any, where: tuple[Any, ...], problems: ProblemList) -> Link | None:
     """One link in its short ``[a, b, type]`` or long mapping form (lines looked up only on error)."""
     if (
@@ -132,7 +143,7 @@ def _parse_link(doc: YamlDocument, item: Any, where: tuple[Any, ...], problems: 
         and all(isinstance(x, str) for x in item)
         and item[0] != item[1]
         and item[2]
-        and item[2] != INHIBITS
+        and item[2].strip().casefold() != INHIBITS  # (inhibits, and its misspellings: the checks below)
     ):
         return Link(item[0], item[1], item[2])  # the common short form, already valid
     if isinstance(item, list):
@@ -161,6 +172,11 @@ def _parse_link(doc: YamlDocument, item: Any, where: tuple[Any, ...], problems: 
         errors.append(f"link ends must be node ids, got {a!r} and {b!r}")
     if not isinstance(link_type, str) or not link_type:
         errors.append(f"link type must be a non-empty string, got {link_type!r}")
+    elif (known := misspelt_link_type(link_type)) is not None:
+        errors.append(
+            f"unknown link type {link_type!r}: did you mean {known!r}? (link types are case-exact; "
+            "any other type is a positive link)"
+        )
     if isinstance(weight, bool) or not isinstance(weight, (int, float)):
         errors.append(f"link weight must be a number, got {weight!r}")
     elif not 0 < weight <= MAX_LINK_WEIGHT:  # NaN fails too
@@ -187,7 +203,8 @@ def bulk_links(doc: YamlDocument, raw: Any, node_ids: list[str]) -> LinkTable | 
     index = {node: i for i, node in enumerate(node_ids)}
     ia = np.fromiter(map(index.get, a, repeat(-1)), dtype=np.int64, count=len(a))
     ib = np.fromiter(map(index.get, b, repeat(-1)), dtype=np.int64, count=len(b))
-    if (ia < 0).any() or (ib < 0).any() or (ia == ib).any() or INHIBITS in types:
+    special = any(t.casefold() == INHIBITS for t in set(types))  # (or misspelt: the per-link checks say so)
+    if (ia < 0).any() or (ib < 0).any() or (ia == ib).any() or special:
         return None
     pair = np.sort(np.minimum(ia, ib) * len(node_ids) + np.maximum(ia, ib))
     if (pair[1:] == pair[:-1]).any():
