@@ -29,7 +29,14 @@ if TYPE_CHECKING:
     from semnet_cli.core.ontology_file import load_ontology, ontology_from_dict
     from semnet_cli.core.parameters import ActivationParams
     from semnet_cli.core.statistics import NodeTest
-    from semnet_cli.errors import FitError, InputFileError, LogFormatError, ParameterError, SemnetError
+    from semnet_cli.errors import (
+        FitError,
+        InputFileError,
+        LogFormatError,
+        NotFittedError,
+        ParameterError,
+        SemnetError,
+    )
     from semnet_cli.io.mcap_log import LogWriter, read_messages
     from semnet_cli.io.messages import LogMessage
     from semnet_cli.lowlevel.psl import PSL
@@ -57,6 +64,7 @@ _EXPORTS: dict[str, tuple[str, str]] = {
     "LogFormatError": ("semnet_cli.errors", "LogFormatError"),
     "ParameterError": ("semnet_cli.errors", "ParameterError"),
     "FitError": ("semnet_cli.errors", "FitError"),
+    "NotFittedError": ("semnet_cli.errors", "NotFittedError"),
     "SparseActivation": ("semnet_cli.core.activation", "SparseActivation"),
     "activations": ("semnet_cli.pipelines.stream", "activations"),
     "learn_network": ("semnet_cli.pipelines.learn", "learn_network"),
@@ -82,6 +90,7 @@ __all__ = [
     "LogWriter",
     "Network",
     "NodeTest",
+    "NotFittedError",
     "Ontology",
     "ParameterError",
     "PerformSummary",

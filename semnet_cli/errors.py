@@ -44,14 +44,33 @@ class ParameterError(SemnetError):
 
 
 class FitError(SemnetError):
-    """Learning cannot go on with these samples; ``behavior`` is None for the history."""
+    """Learning cannot go on with these samples; ``behavior`` is None for the history. The
+    place (``path``) is the phase's first session file, when the caller knows it."""
 
-    def __init__(self, message: str, behavior: str | None = None) -> None:
-        super().__init__(message)
+    def __init__(
+        self, message: str, behavior: str | None = None, path: str | Path | None = None, line: int | None = None
+    ) -> None:
+        super().__init__(message, path, line)
         self.behavior = behavior
 
-    def __reduce__(self) -> tuple[type[FitError], tuple[str, str | None]]:  # type: ignore[override]
-        return (type(self), (self.message, self.behavior))
+    def __reduce__(self) -> tuple[type[FitError], tuple[str, str | None, str | None, int | None]]:  # type: ignore[override]
+        return (type(self), (self.message, self.behavior, self.path, self.line))
+
+
+class NotFittedError(SemnetError, ValueError, AttributeError):
+    """An estimator (``ContextLearner``) was asked to predict before it was fitted.
+
+    As scikit-learn defines its own: a ValueError and an AttributeError (so that
+    ``hasattr`` on a learned attribute is False before ``fit``), with scikit-learn's
+    message; and a SemnetError, so the CLI would print it as one line."""
+
+    @classmethod
+    def of(cls, estimator: object) -> NotFittedError:
+        """The error for ``estimator``, in scikit-learn's words."""
+        return cls(
+            f"This {type(estimator).__name__} instance is not fitted yet. Call 'fit' with appropriate arguments "
+            "before using this estimator."
+        )
 
 
 class CheckFailed(Exception):

@@ -62,7 +62,7 @@ def test_parameters_are_only_stored_until_fit_checks_them(samples: tuple[list, l
     with pytest.raises(SemnetError, match="alpha must be between 0 and 1"):
         learner.fit(*samples)
     assert learner.set_params(alpha=0.05) is learner
-    with pytest.raises(ValueError, match="unknown parameter 'beta'"):
+    with pytest.raises(ValueError, match="Invalid parameter 'beta' for estimator ContextLearner"):
         learner.set_params(beta=1)
     learner.fit(samples[0], {"moving_object": samples[1]})
     assert list(learner.contexts_) == ["moving_object"]

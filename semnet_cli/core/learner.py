@@ -14,6 +14,7 @@ node id to activation (nodes left out are 0).
 from __future__ import annotations
 
 import dataclasses
+import inspect
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
@@ -27,7 +28,7 @@ from semnet_cli.core.network import Network
 from semnet_cli.core.ontology import Ontology
 from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.core.statistics import LearnSettings, NodeTest, PhaseAccumulator, PhaseSummary
-from semnet_cli.errors import FitError, SemnetError
+from semnet_cli.errors import FitError, NotFittedError, ParameterError, SemnetError
 
 #: One sample's activation: sparse, dense (one value per node) or by node id.
 ActivationSample = SparseActivation | np.ndarray | Mapping[str, float]
@@ -53,8 +54,15 @@ class ContextLearner:
 
     Learned attributes, after :meth:`fit`: ``contexts_`` (behaviour -> :class:`Context`),
     ``table_`` (behaviour -> its Table-1 rows), ``history_`` and ``demonstrations_`` (the
-    phases' per-node statistics) and ``network_`` (a :class:`Network` ready to perform or
-    save).
+    phases' per-node statistics), ``network_`` (a :class:`Network` ready to perform or
+    save) and ``recognizer_`` (equation 6 over the learned contexts). Before :meth:`fit`
+    there are none, and :meth:`predict`, :meth:`ratio`, :meth:`activation`,
+    :meth:`evaluate` and :meth:`score` raise :class:`~semnet_cli.errors.NotFittedError`.
+
+    As a scikit-learn estimator: :meth:`get_params` / :meth:`set_params` read the
+    parameters from the constructor's signature, ``sklearn.base.clone`` makes an unfitted
+    copy, and the repr shows the parameters that differ from their defaults; scikit-learn
+    itself is not needed for any of it.
     """
 
     def __init__(
@@ -80,29 +88,78 @@ class ContextLearner:
         self.params = params
         self.inhibitors = inhibitors
 
-    _PARAMS = (
-        "ontology",
-        "alpha",
-        "test",
-        "correction",
-        "threshold",
-        "min_effect",
-        "min_difference",
-        "params",
-        "inhibitors",
-    )
+    @classmethod
+    def _get_param_names(cls) -> list[str]:
+        """The constructor's parameters, read from its signature (scikit-learn's rule: every
+        parameter is a named argument of ``__init__``, stored under its own name), sorted."""
+        parameters = inspect.signature(cls.__init__).parameters.values()
+        if any(p.kind is inspect.Parameter.VAR_POSITIONAL for p in parameters):
+            raise TypeError(f"{cls.__name__}.__init__ may not take *args: its parameters must have names")
+        return sorted(p.name for p in parameters if p.name != "self" and p.kind is not inspect.Parameter.VAR_KEYWORD)
 
-    def get_params(self) -> dict[str, Any]:
-        """The constructor's parameters, by name."""
-        return {name: getattr(self, name) for name in self._PARAMS}
+    def get_params(self, deep: bool = True) -> dict[str, Any]:
+        """The constructor's parameters, by name; with ``deep``, also those of any parameter
+        that is an estimator itself, as ``name__param`` (scikit-learn's ``get_params``)."""
+        out: dict[str, Any] = {}
+        for name in self._get_param_names():
+            value = getattr(self, name)
+            if deep and hasattr(value, "get_params") and not isinstance(value, type):
+                out.update((f"{name}__{key}", item) for key, item in value.get_params().items())
+            out[name] = value
+        return out
 
     def set_params(self, **params: Any) -> ContextLearner:
-        """Change parameters (checked by the next :meth:`fit`); returns the learner."""
-        for name, value in params.items():
-            if name not in self._PARAMS:
-                raise ValueError(f"unknown parameter {name!r} (known: {', '.join(self._PARAMS)})")
-            setattr(self, name, value)
+        """Change parameters (``name`` or ``name__param`` of an estimator parameter), checked
+        by the next :meth:`fit`; returns the learner. An unknown name is a ValueError, as in
+        scikit-learn (a programming error, not a user's input)."""
+        valid = self.get_params(deep=True)
+        nested: dict[str, dict[str, Any]] = {}
+        for key, value in params.items():
+            name, delimiter, sub_key = key.partition("__")
+            if name not in valid:
+                known = self._get_param_names()
+                raise ValueError(f"Invalid parameter {name!r} for estimator {self}. Valid parameters are: {known!r}.")
+            if delimiter:
+                if not hasattr(valid[name], "set_params"):
+                    raise ValueError(f"Invalid parameter {key!r} for estimator {self}: {name!r} has no parameters.")
+                nested.setdefault(name, {})[sub_key] = value
+            else:
+                setattr(self, name, value)
+                valid[name] = value
+        for name, sub_params in nested.items():
+            valid[name].set_params(**sub_params)
         return self
+
+    def __repr__(self) -> str:
+        """``ContextLearner(alpha=0.01, ontology=..., test='paper')``: the parameters that
+        differ from their defaults (all that have none), by name, as scikit-learn shows them."""
+        defaults = {
+            p.name: p.default for p in inspect.signature(type(self).__init__).parameters.values() if p.name != "self"
+        }
+        shown = (
+            f"{name}={value!r}"
+            for name, value in self.get_params(deep=False).items()
+            if defaults.get(name, inspect.Parameter.empty) is inspect.Parameter.empty
+            or repr(value) != repr(defaults[name])
+        )
+        return f"{type(self).__name__}({', '.join(shown)})"
+
+    def __sklearn_is_fitted__(self) -> bool:
+        """Whether :meth:`fit` has run (what scikit-learn's ``check_is_fitted`` asks)."""
+        return hasattr(self, "contexts_")
+
+    def __sklearn_tags__(self) -> Any:
+        """scikit-learn's tags (its ``check_is_fitted`` and checks ask for them): fitting
+        needs the demonstrations (its ``y``), and takes samples, not a numeric matrix it
+        could validate. Only scikit-learn calls this, so scikit-learn is imported here, on
+        that call: semnet does not depend on it."""
+        from sklearn.utils import Tags, TargetTags
+
+        return Tags(estimator_type=None, target_tags=TargetTags(required=True), no_validation=True)
+
+    def _check_fitted(self) -> None:
+        if not self.__sklearn_is_fitted__():
+            raise NotFittedError.of(self)
 
     @property
     def settings(self) -> LearnSettings:
@@ -125,16 +182,25 @@ class ContextLearner:
         samples; a plain iterable of samples is one behaviour named ``"context"``).
 
         Raises :class:`FitError` when a phase has fewer than two samples or a behaviour
-        changed no node significantly, and :class:`SemnetError` for bad parameters or samples.
+        changed no node significantly, :class:`ParameterError` for bad parameters and
+        :class:`SemnetError` for bad samples.
         """
-        settings = self.settings
-        problems = settings.problems()
-        if problems:
-            raise SemnetError(problems[0])
+        self._check_params()
         phases = demonstrations if isinstance(demonstrations, Mapping) else {DEFAULT_BEHAVIOR: demonstrations}
         return self.fit_summaries(
             self.summarize(history), ((behavior, self.summarize(samples)) for behavior, samples in phases.items())
         )
+
+    def _check_params(self) -> bool:
+        """Refuse bad parameters (scikit-learn checks them in ``fit``, not in the
+        constructor); returns whether inhibitors are learned."""
+        problems = self.settings.problems()
+        if problems:
+            raise ParameterError(problems[0])
+        try:
+            return inhibitors_enabled(self.inhibitors, self.test)
+        except ValueError as exc:
+            raise ParameterError(str(exc)) from exc
 
     def fit_summaries(
         self,
@@ -144,13 +210,7 @@ class ContextLearner:
         """:meth:`fit` from the phases' statistics, already summarised (as ``learn --jobs``
         merges them from per-session summaries; docs/performance.md). Raises as :meth:`fit`."""
         settings = self.settings
-        problems = settings.problems()
-        if problems:
-            raise SemnetError(problems[0])
-        try:
-            with_inhibitors = inhibitors_enabled(self.inhibitors, settings.test)
-        except ValueError as exc:
-            raise SemnetError(str(exc)) from None
+        with_inhibitors = self._check_params()
         history_stats = history
         if history_stats.n < 2:
             raise FitError(f"the history has {history_stats.n} sample(s); the t-test needs at least 2", None)
@@ -177,7 +237,7 @@ class ContextLearner:
         self.table_: dict[str, tuple[NodeTest, ...]] = {name: ctx.rows for name, ctx in contexts.items()}
         params = self.params if self.params is not None else self.ontology.params()
         self.network_ = Network(self.ontology, params).with_contexts(contexts.values())
-        self._recognizer = ContextRecognizer(contexts, self.ontology.index)
+        self.recognizer_ = ContextRecognizer(contexts, self.ontology.index)
         return self
 
     def summarize(self, samples: Iterable[ActivationSample]) -> PhaseSummary:
@@ -208,8 +268,10 @@ class ContextLearner:
         )
 
     def evaluate(self, sample: ActivationSample) -> list[ContextState]:
-        """Every learned context's A_c (equation 6), ratio and candidacy in one sample."""
-        return self._recognizer.evaluate(self.sparse(sample).to_dense(self.ontology.size))
+        """Every learned context's A_c (equation 6), ratio and candidacy in one sample;
+        :class:`NotFittedError` before :meth:`fit`."""
+        self._check_fitted()
+        return self.recognizer_.evaluate(self.sparse(sample).to_dense(self.ontology.size))
 
     def activation(self, sample: ActivationSample) -> dict[str, float]:
         """A_c of each learned context in one sample (equation 6)."""
@@ -221,6 +283,7 @@ class ContextLearner:
 
     def predict(self, samples: Iterable[ActivationSample]) -> list[str | None]:
         """The context selected in each sample: the candidate with the highest ratio, or None."""
+        self._check_fitted()
         return [ContextRecognizer.select_by_ratio(self.evaluate(sample)) for sample in samples]
 
     def score(self, samples: Iterable[ActivationSample], expected: str | Sequence[str | None] | None) -> float:

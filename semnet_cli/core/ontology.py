@@ -97,6 +97,12 @@ class Ontology:
     descriptions: dict[str, str] = field(default_factory=dict)
     files: tuple[str, ...] = ()  #: the files it was read from (its own, a --tags file): no output may overwrite them
 
+    def __repr__(self) -> str:
+        """Its name, source and size (the generated repr would list every node and link: an
+        estimator's repr shows its ontology this way, docs/model.md §5)."""
+        counts = f"{self.size} nodes, {len(self.links)} links, {len(self.tags)} tags"
+        return f"<Ontology {self.name!r} from {self.source}: {counts}>"
+
     @cached_property
     def index(self) -> dict[str, int]:
         """Node id -> position in every per-node array."""
