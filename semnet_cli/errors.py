@@ -103,7 +103,7 @@ def existing_file(path: str | Path, kind: str) -> Path:
     """``path`` as a Path, or a one-line error if it is missing or a folder (``kind``: what it should be)."""
     p = Path(path)
     if not p.exists():
-        raise SemnetError("no such file", p)
+        raise InputFileError("no such file", p)
     if p.is_dir():
-        raise SemnetError(f"is a folder, not {kind}", p)
+        raise InputFileError(f"is a folder, not {kind}", p)
     return p

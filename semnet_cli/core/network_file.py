@@ -19,7 +19,7 @@ from semnet_cli.core.ontology import FORMAT_VERSION, Ontology
 from semnet_cli.core.ontology_file import ontology_from_document
 from semnet_cli.core.parameters import params_from_dict
 from semnet_cli.core.statistics import OPTIONAL_COLUMNS, LearnSettings, NodeTest
-from semnet_cli.errors import ProblemList, SemnetError
+from semnet_cli.errors import InputFileError, ProblemList
 from semnet_cli.io.yamlfile import YamlDocument, load_yaml
 
 NETWORK_KEYS = {"semnet", "kind", "ontology", "parameters", "low_level", "contexts"}
@@ -128,67 +128,83 @@ def _row_from_dict(node: str, data: Any) -> NodeTest:
     return NodeTest(**values)
 
 
+def _context_settings(data: dict[str, Any]) -> tuple[float, float, LearnSettings]:
+    """A context's threshold, A_max and learning settings; ValueError naming the bad one."""
+    threshold = _float(data.get("threshold"))
+    if not 0 < threshold <= 1:
+        raise ValueError(f"threshold must be in (0, 1], got {threshold}")
+    amax = _float(data.get("a_max"))
+    if not (amax > 0 and math.isfinite(amax)):
+        raise ValueError(f"a_max must be positive, got {amax}")
+    learning = data.get("learning") or {}
+    if not isinstance(learning, dict):
+        raise ValueError("'learning' must be a mapping of how the context was learned")
+    settings = LearnSettings(
+        alpha=_float(learning.get("alpha", 0.05)),
+        test=str(learning.get("test", "paper")),
+        correction=str(learning.get("correction", "holm")),
+        threshold=threshold,
+        min_effect=_float(learning.get("min_effect", LearnSettings.min_effect)),
+        min_difference=_float(learning.get("min_difference", LearnSettings.min_difference)),
+    )
+    bad = settings.problems()
+    if bad:
+        raise ValueError(bad[0])
+    return threshold, amax, settings
+
+
 def _context_from_dict(
     doc: YamlDocument, name: str, data: Any, ontology: Ontology, problems: ProblemList, version: int = FORMAT_VERSION
 ) -> Context | None:
+    """One context, every problem added to ``problems`` (None when it cannot be built)."""
     where = ("contexts", name)
+
+    def refuse(message: str) -> None:
+        problems.add(doc.line(*where), f"context {name!r}: {message}")
+
     if not isinstance(data, dict):
-        problems.add(doc.line(*where), f"context {name!r}: expected a mapping")
+        refuse("expected a mapping")
         return None
     for key in sorted(set(data) - CONTEXT_KEYS, key=str):
         problems.add(doc.line(*where, key), f"context {name!r}: unknown key {key!r}")
     try:
-        threshold = _float(data.get("threshold"))
-        if not 0 < threshold <= 1:
-            raise ValueError(f"threshold must be in (0, 1], got {threshold}")
-        amax = _float(data.get("a_max"))
-        if not (amax > 0 and math.isfinite(amax)):
-            raise ValueError(f"a_max must be positive, got {amax}")
-        learning = data.get("learning") or {}
-        settings = LearnSettings(
-            alpha=_float(learning.get("alpha", 0.05)),
-            test=str(learning.get("test", "paper")),
-            correction=str(learning.get("correction", "holm")),
-            threshold=threshold,
-            min_effect=_float(learning.get("min_effect", LearnSettings.min_effect)),
-            min_difference=_float(learning.get("min_difference", LearnSettings.min_difference)),
-        )
-        bad = settings.problems()
-        if bad:
-            raise ValueError(bad[0])
-        nodes = data.get("nodes")
-        if not isinstance(nodes, dict) or not nodes:
-            raise ValueError("'nodes' must map node ids to their Table-1 columns")
-        rows = []
-        for node, row in nodes.items():
-            if node not in ontology.index:
-                problems.add(doc.line(*where, "nodes", node), f"context {name!r} names unknown node {node!r}")
-                continue
-            try:
-                rows.append(_row_from_dict(node, row))
-            except ValueError as exc:
-                problems.add(doc.line(*where, "nodes", node), f"context {name!r}: {exc}")
-        weights = data.get("weights") or {}
-        if not isinstance(weights, dict):
-            raise ValueError("'weights' must map node ids to weights")
-        by_node = {r.node: r for r in rows}
-        for node, w in weights.items():
-            if node not in by_node:
-                problems.add(
-                    doc.line(*where, "weights", node), f"context {name!r}: weight for unknown or missing node {node!r}"
-                )
-                continue
-            try:
-                by_node[node] = replace(by_node[node], weight=_weight(w))
-            except ValueError as exc:
-                problems.add(doc.line(*where, "weights", node), f"context {name!r}: node {node!r}: {exc}")
-        inhibitors = _inhibitors_from_dict(doc, name, data, by_node, version, problems)
-        sessions = data.get("sessions") or {}
-        psl = data.get("psl")
-        if psl is not None and not isinstance(psl, dict):
-            raise ValueError("'psl' must be a mapping")
+        threshold, amax, settings = _context_settings(data)
     except ValueError as exc:
-        problems.add(doc.line(*where), f"context {name!r}: {exc}")
+        refuse(str(exc))
+        return None
+    nodes = data.get("nodes")
+    if not isinstance(nodes, dict) or not nodes:
+        refuse("'nodes' must map node ids to their Table-1 columns")
+        return None
+    rows = []
+    for node, row in nodes.items():
+        if node not in ontology.index:
+            problems.add(doc.line(*where, "nodes", node), f"context {name!r} names unknown node {node!r}")
+            continue
+        try:
+            rows.append(_row_from_dict(node, row))
+        except ValueError as exc:
+            problems.add(doc.line(*where, "nodes", node), f"context {name!r}: {exc}")
+    weights = data.get("weights") or {}
+    if not isinstance(weights, dict):
+        refuse("'weights' must map node ids to weights")
+        return None
+    by_node = {r.node: r for r in rows}
+    for node, w in weights.items():
+        if node not in by_node:
+            problems.add(
+                doc.line(*where, "weights", node), f"context {name!r}: weight for unknown or missing node {node!r}"
+            )
+            continue
+        try:
+            by_node[node] = replace(by_node[node], weight=_weight(w))
+        except ValueError as exc:
+            problems.add(doc.line(*where, "weights", node), f"context {name!r}: node {node!r}: {exc}")
+    inhibitors = _inhibitors_from_dict(doc, name, data, by_node, version, problems)
+    sessions = data.get("sessions") or {}
+    psl = data.get("psl")
+    if psl is not None and not isinstance(psl, dict):
+        refuse("'psl' must be a mapping")
         return None
     return Context(name, threshold, amax, settings, tuple(by_node.values()), sessions, psl, inhibitors)
 
@@ -202,26 +218,26 @@ def network_from_document(doc: YamlDocument) -> Network:
     """Validate a parsed network file (read once, so a pipe can be given too)."""
     data = doc.data
     if not isinstance(data, dict) or data.get("kind") != NETWORK_KIND:
-        raise SemnetError(
+        raise InputFileError(
             "not a network file (no 'kind: network'); learn one with semnet learn", doc.path, doc.line("kind")
         )
     version = data.get("semnet")
     if isinstance(version, int) and not isinstance(version, bool) and version > NETWORK_VERSION:
-        raise SemnetError(
+        raise InputFileError(
             f"network format version {version} is newer than this semnet supports ({NETWORK_VERSION}); upgrade semnet",
             doc.path,
             doc.line("semnet"),
         )
     if version not in (FORMAT_VERSION, NETWORK_VERSION) or isinstance(version, bool):
-        raise SemnetError(f"unknown network format version {version!r}", doc.path, doc.line("semnet"))
+        raise InputFileError(f"unknown network format version {version!r}", doc.path, doc.line("semnet"))
     problems = ProblemList(doc.path)
     for key in sorted(set(data) - NETWORK_KEYS, key=str):
         problems.add(doc.line(key), f"unknown key {key!r}")
     ontology = ontology_from_document(doc, ("ontology",))
     try:
         params = params_from_dict(data.get("parameters") or {})
-    except ValueError as exc:
-        raise SemnetError(f"parameters: {exc}", doc.path, doc.line("parameters")) from None
+    except ValueError as exc:  # (params_from_dict's documented error: one bad parameter)
+        raise InputFileError(f"parameters: {exc}", doc.path, doc.line("parameters")) from exc
     contexts_raw = data.get("contexts") or {}
     contexts: dict[str, Context] = {}
     if not isinstance(contexts_raw, dict):

@@ -18,7 +18,7 @@ import numpy as np
 
 from semnet_cli.core.ontology import Ontology
 from semnet_cli.core.parameters import ActivationParams
-from semnet_cli.errors import SemnetError
+from semnet_cli.errors import LogFormatError
 from semnet_cli.io.messages import NS_PER_S, LogMessage
 from semnet_cli.io.sampling import Sample
 from semnet_cli.io.topics import RFID_TOPIC
@@ -63,12 +63,12 @@ class Perception:
         msg = scan.msg
         tags = msg.get("tags")
         if not isinstance(tags, list) or not all(isinstance(t, str) for t in tags):
-            raise SemnetError(f'{_where(scan)}: "tags" must be a list of tag ids', self.source_name)
+            raise LogFormatError(f'{_where(scan)}: "tags" must be a list of tag ids', self.source_name)
         strength = msg.get("strength")
         if strength is None:
             return [(tag, 1.0) for tag in tags]
         if not isinstance(strength, list) or len(strength) != len(tags):
-            raise SemnetError(f'{_where(scan)}: "strength" must be a list as long as "tags"', self.source_name)
+            raise LogFormatError(f'{_where(scan)}: "strength" must be a list as long as "tags"', self.source_name)
         out = []
         for tag, value in zip(tags, strength):
             if type(value) is float and 0.0 <= value <= 1.0:  # the usual read (NaN fails the comparison)
@@ -80,7 +80,7 @@ class Perception:
                 or not (0.0 <= value <= 1.0)
                 or math.isnan(value)
             ):
-                raise SemnetError(
+                raise LogFormatError(
                     f"{_where(scan)}: strength of {tag} must be in [0, 1], got {value!r}", self.source_name
                 )
             out.append((tag, float(value)))

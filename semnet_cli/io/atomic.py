@@ -33,7 +33,7 @@ from pathlib import Path
 from types import TracebackType
 from typing import IO, Literal
 
-from semnet_cli.errors import SemnetError
+from semnet_cli.errors import ParameterError, SemnetError
 from semnet_cli.io.stop import SIGNALS
 
 TEMP_SUFFIX = ".part"
@@ -100,7 +100,7 @@ def refuse_inputs(target: str | Path, inputs: Iterable[str | Path]) -> None:
     for item in inputs:
         if str(item) != "-" and same_file(target, item):
             shown = f" ({item})" if os.path.normpath(item) != os.path.normpath(target) else ""
-            raise SemnetError(f"this output is an input of the command{shown}; choose another output file", target)
+            raise ParameterError(f"this output is an input of the command{shown}; choose another output file", target)
 
 
 def stamp(path: str | Path) -> tuple[int, int, int, int] | None:
@@ -136,8 +136,13 @@ def file_mode() -> int:
     return 0o666 & ~_umask()
 
 
+#: The file-system errors that say the output's name is wrong (a ParameterError, as the
+#: option that named it is); the others (permission, read-only, space) are the system's.
+_NAME_ERRNOS = (errno.EISDIR, errno.ENOTDIR, errno.ENAMETOOLONG)
+
+
 def os_error(exc: OSError, target: str | Path) -> SemnetError:
-    """A file-system error while writing ``target`` as a one-line error."""
+    """A file-system error while writing ``target`` as a one-line error (raise it ``from exc``)."""
     reasons = {
         errno.EISDIR: "is a folder; give a file name",
         errno.ENOTDIR: "a part of this path is a file, not a folder",
@@ -148,7 +153,8 @@ def os_error(exc: OSError, target: str | Path) -> SemnetError:
         errno.EDQUOT: "cannot write: disk quota exceeded",
         errno.ENAMETOOLONG: "file name too long",
     }
-    return SemnetError(reasons.get(exc.errno or 0, f"cannot write: {exc.strerror or exc}"), target)
+    kind = ParameterError if exc.errno in _NAME_ERRNOS else SemnetError
+    return kind(reasons.get(exc.errno or 0, f"cannot write: {exc.strerror or exc}"), target)
 
 
 class AtomicFile:
@@ -166,9 +172,9 @@ class AtomicFile:
         self.inputs = [Path(p) for p in inputs if str(p) != "-"]
         refuse_inputs(self.target, self.inputs)
         if self.target.is_dir():
-            raise SemnetError("is a folder; give a file name", self.target)
+            raise ParameterError("is a folder; give a file name", self.target)
         if self.target.exists() and not self.target.is_file():  # renaming over /dev/full, say, as root
-            raise SemnetError("is not a regular file (a device or a pipe); give a file name", self.target)
+            raise ParameterError("is not a regular file (a device or a pipe); give a file name", self.target)
         self._real = Path(os.path.realpath(self.target))  # write through a symbolic link
         suffix = TEMP_SUFFIX + (self.target.suffix if keep_suffix else "")
         try:
@@ -177,7 +183,7 @@ class AtomicFile:
                 fd, temp = tempfile.mkstemp(prefix=f".{self._real.name}.", suffix=suffix, dir=self._real.parent)
                 _UNFINISHED.add(Path(temp))
         except OSError as exc:
-            raise os_error(exc, self.target) from None
+            raise os_error(exc, self.target) from exc
         self.temp_path = Path(temp)
         self.done = False
         try:
@@ -198,7 +204,7 @@ class AtomicFile:
                 _UNFINISHED.discard(self.temp_path)
             except OSError as exc:
                 self.abort()
-                raise os_error(exc, self.target) from None
+                raise os_error(exc, self.target) from exc
             except BaseException:
                 self.abort()
                 raise
@@ -223,7 +229,7 @@ class AtomicFile:
             return False
         self.abort()
         if isinstance(exc, OSError):
-            raise os_error(exc, self.target) from None
+            raise os_error(exc, self.target) from exc
         return False
 
 
@@ -266,13 +272,13 @@ def locked(target: str | Path) -> Iterator[bool]:
     try:
         fd = os.open(folder, os.O_RDONLY)
     except OSError as exc:
-        raise os_error(exc, target) from None
+        raise os_error(exc, target) from exc
     try:
         try:
             fcntl.flock(fd, fcntl.LOCK_EX)
         except OSError as exc:
             if exc.errno not in (errno.ENOLCK, errno.EOPNOTSUPP, errno.EBADF, errno.EINVAL):
-                raise SemnetError(f"cannot lock its folder ({exc.strerror})", target) from None
+                raise SemnetError(f"cannot lock its folder ({exc.strerror})", target) from exc
             yield False
             return
         yield True

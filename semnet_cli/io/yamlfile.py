@@ -25,7 +25,7 @@ from typing import Any
 
 import yaml
 
-from semnet_cli.errors import SemnetError, existing_file
+from semnet_cli.errors import InputFileError, existing_file
 
 YamlPath = tuple[Any, ...]
 
@@ -241,7 +241,7 @@ def _key_duplicates(bulk: BulkBlock) -> list[tuple[YamlPath, int]]:
 
 
 def parse_yaml(text: str, path: str = "<string>") -> YamlDocument:
-    """Parse YAML text safely; a syntax error becomes a SemnetError with its line."""
+    """Parse YAML text safely; a syntax error becomes an InputFileError with its line."""
     text, fast = _fast_blocks(text) if len(text) > 200_000 else (text, {})
     doc = _parse_with_loader(text, path)
     if fast and isinstance(doc.data, dict):
@@ -284,7 +284,7 @@ def _check_structure(root: yaml.Node, path: str) -> None:
             spelled += 1
             size = expanded[id(node)] = 1 + sum(expanded[id(c)] for c in _children(node))
             if size > spelled + MAX_ALIAS_EXPANSION:
-                raise SemnetError(
+                raise InputFileError(
                     f"aliases expand this to {size:,} nodes, more than {MAX_ALIAS_EXPANSION:,} beyond "
                     "what the file spells out (a YAML alias bomb?)",
                     path,
@@ -292,7 +292,7 @@ def _check_structure(root: yaml.Node, path: str) -> None:
                 )
             continue
         if id(child) in visiting:
-            raise SemnetError(
+            raise InputFileError(
                 f"recursive alias: the node anchored at line {child.start_mark.line + 1} contains itself",
                 path,
                 node.start_mark.line + 1,
@@ -300,7 +300,7 @@ def _check_structure(root: yaml.Node, path: str) -> None:
         if id(child) in expanded:
             continue  # an alias of a node already measured
         if len(stack) >= MAX_DEPTH:
-            raise SemnetError(f"nested more than {MAX_DEPTH} levels deep", path, child.start_mark.line + 1)
+            raise InputFileError(f"nested more than {MAX_DEPTH} levels deep", path, child.start_mark.line + 1)
         visiting.add(id(child))
         stack.append((child, iter(_children(child))))
 
@@ -315,11 +315,11 @@ def _parse_with_loader(text: str, path: str) -> YamlDocument:
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         line = mark.line + 1 if mark is not None else None
-        raise SemnetError(f"malformed YAML: {exc.problem or exc.context}", path, line) from None
+        raise InputFileError(f"malformed YAML: {exc.problem or exc.context}", path, line) from exc
     except yaml.YAMLError as exc:
-        raise SemnetError(f"malformed YAML: {exc}", path) from None
+        raise InputFileError(f"malformed YAML: {exc}", path) from exc
     except RecursionError:  # the pure-Python composer, without libyaml, recurses per level
-        raise SemnetError(f"malformed YAML: nested more than {MAX_DEPTH} levels deep", path) from None
+        raise InputFileError(f"malformed YAML: nested more than {MAX_DEPTH} levels deep", path) from None
     finally:
         loader.dispose()
     doc = YamlDocument(path=path, data=data)
@@ -347,10 +347,10 @@ def load_yaml(path: str | Path) -> YamlDocument:
     p = existing_file(path, "a YAML file")
     try:
         text = p.read_text(encoding="utf-8")
-    except UnicodeDecodeError:
-        raise SemnetError("not a text file (not UTF-8)", p) from None
+    except UnicodeDecodeError as exc:
+        raise InputFileError("not a text file (not UTF-8)", p) from exc
     except OSError as exc:
-        raise SemnetError(f"cannot read: {exc.strerror}", p) from None
+        raise InputFileError(f"cannot read: {exc.strerror}", p) from exc
     return parse_yaml(text, str(p))
 
 

@@ -25,7 +25,7 @@ from semnet_cli.core.ontology import Ontology
 from semnet_cli.core.ontology_file import load_ontology
 from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.core.statistics import LearnSettings, PhaseAccumulator, PhaseSummary, load_tests
-from semnet_cli.errors import FitError, SemnetError
+from semnet_cli.errors import FitError, InputFileError, ParameterError, SemnetError
 from semnet_cli.io.atomic import locked, refuse_inputs, stamp
 from semnet_cli.lowlevel.model import LowLevelSettings
 from semnet_cli.pipelines.cluster import open_cluster
@@ -65,9 +65,9 @@ def check_sessions(ontology: Ontology, history: list[str], demos: list[str], ove
     for path, info, expected in infos:
         if info.kind != expected:
             option = "--history" if expected == "history" else "--demo"
-            raise SemnetError(f"this is a {info.kind} session, but it was given to {option}", path)
+            raise ParameterError(f"this is a {info.kind} session, but it was given to {option}", path)
         if info.ontology_digest != ontology.digest:
-            raise SemnetError(
+            raise InputFileError(
                 f"recorded with a different ontology ({info.ontology_digest[:19]}…, "
                 f"this one is {ontology.digest[:19]}…); "
                 "record it again with this ontology",
@@ -76,7 +76,7 @@ def check_sessions(ontology: Ontology, history: list[str], demos: list[str], ove
         if first_params is None:
             first_params = info.params
         elif info.params != first_params and not overrides:
-            raise SemnetError(
+            raise InputFileError(
                 f"recorded with other activation parameters than {infos[0][0]} "
                 f"({_param_diff(first_params, info.params)}); "
                 "record the sessions alike, or override the parameters on the command line",
@@ -84,7 +84,7 @@ def check_sessions(ontology: Ontology, history: list[str], demos: list[str], ove
             )
         if expected == "demonstration":
             if not info.behavior:
-                raise SemnetError(
+                raise InputFileError(
                     "demonstration session without a behaviour name (record it with --behavior NAME)", path
                 )
             by_behavior.setdefault(info.behavior, []).append(path)
@@ -92,7 +92,7 @@ def check_sessions(ontology: Ontology, history: list[str], demos: list[str], ove
     params = first_params.with_overrides(**overrides)
     bad = params.problems()
     if bad:
-        raise SemnetError(f"--{bad[0][0].replace('_', '-')} {bad[0][1]}")
+        raise ParameterError(f"--{bad[0][0].replace('_', '-')} {bad[0][1]}")
     recompute = any(info.params != params for _, info, _ in infos)
     samples = {} if params.rate != first_params.rate else {path: info.samples for path, info, _ in infos}
     return SessionSet(history, by_behavior, params, recompute, samples)
@@ -148,7 +148,7 @@ def learn_contexts(
     ``low_level`` is given, for the low-level learner)."""
     bad = settings.problems()
     if bad:
-        raise SemnetError(bad[0])
+        raise ParameterError(bad[0])
     sessions = check_sessions(ontology, history, demos, overrides or {})
     learner = ContextLearner(ontology, **dataclasses.asdict(settings), params=sessions.params, inhibitors=inhibitors)
     phases: dict[str | None, list[str]] = {None: history}
@@ -181,10 +181,9 @@ def learn_contexts(
     assert history_stats is not None
     try:
         learner.fit_summaries(history_stats, {b: m for b, m in merged.items() if b is not None})
-    except FitError as exc:
-        raise SemnetError(
-            exc.message, history[0] if exc.behavior is None else sessions.demos[exc.behavior][0]
-        ) from None
+    except FitError as exc:  # with its place: the phase's first session
+        path = history[0] if exc.behavior is None else sessions.demos[exc.behavior][0]
+        raise FitError(exc.message, exc.behavior, path) from exc
     contexts = [
         dataclasses.replace(
             context,
@@ -241,17 +240,17 @@ def learn_network(
     network file is the same bytes whichever runs them.
     """
     if not history:
-        raise SemnetError("give at least one --history session")
+        raise ParameterError("give at least one --history session")
     if not demos:
-        raise SemnetError("give at least one --demo session")
+        raise ParameterError("give at least one --demo session")
     ontology = load_ontology(ontology_path, tags_path)
     out_path = Path(out)
     inputs = [*ontology.files, *history, *demos]
     refuse_inputs(out_path, inputs)  # before the work of learning, not after
     if jobs < 1:
-        raise SemnetError(f"--jobs must be at least 1, got {jobs}")
+        raise ParameterError(f"--jobs must be at least 1, got {jobs}")
     if cluster is not None and jobs != 1:
-        raise SemnetError("give --jobs or --cluster, not both (the cluster's workers are its processes)")
+        raise ParameterError("give --jobs or --cluster, not both (the cluster's workers are its processes)")
     with locked(out_path):
         return _learn_into(
             ontology,
@@ -296,17 +295,17 @@ def _learn_into(
     existing = None
     if out_path.exists() and not replace:  # checked before the work of learning, not after
         if out_path.is_dir() or out_path.suffix.lower() not in (".yaml", ".yml") or not is_network_file(out_path):
-            raise SemnetError(
+            raise ParameterError(
                 "exists and is not a network file; use --replace to overwrite it, or another --out", out_path
             )
         existing = load_network(out_path)
         if existing.ontology.digest != ontology.digest:
-            raise SemnetError(
+            raise ParameterError(
                 "exists with a different ontology; use --replace to overwrite it or another --out", out_path
             )
     bad = settings.problems()
     if bad:
-        raise SemnetError(bad[0])
+        raise ParameterError(bad[0])
     first = check_sessions(ontology, history, demos, overrides or {})
     base = existing if existing is not None else Network(ontology, first.params)
     low_settings, _current = network_settings(base, psl_rate)
@@ -315,7 +314,7 @@ def _learn_into(
             ontology, history, demos, settings, overrides, runner, low_settings, inhibitors
         )
         if existing is not None and existing.params != params:
-            raise SemnetError(
+            raise ParameterError(
                 "exists with other activation parameters; use --replace to overwrite it or another --out", out_path
             )
         learned = base.with_contexts(contexts)

@@ -29,7 +29,7 @@ from semnet_cli.core.network_file import is_network_document, network_from_docum
 from semnet_cli.core.ontology import Ontology
 from semnet_cli.core.ontology_file import ontology_from_file
 from semnet_cli.core.parameters import ActivationParams
-from semnet_cli.errors import SemnetError
+from semnet_cli.errors import InputFileError, LogFormatError, ParameterError
 from semnet_cli.io.atomic import refuse_inputs, write_atomic, write_text_atomic
 from semnet_cli.io.bags import MCAP, detect_kind
 from semnet_cli.io.mcap_log import read_messages, summarize
@@ -130,14 +130,14 @@ def read_activation(
             start_ns = t_ns
         found = True
         if not isinstance(nodes, list) or not isinstance(values, list) or len(nodes) != len(values):
-            raise SemnetError(
+            raise LogFormatError(
                 f"{ACTIVATION_TOPIC} at {(t_ns - start_ns) / NS_PER_S:.3f} s: "
                 "'nodes' and 'values' must be lists of equal length",
                 log,
             )
         unknown = [n for n in nodes if n not in known]
         if unknown:
-            raise SemnetError(
+            raise InputFileError(
                 f"activation of node {unknown[0]!r}, which the ontology {ontology.name!r} does not have: "
                 "was the log recorded with another ontology?",
                 log,
@@ -152,7 +152,7 @@ def read_activation(
         if best is None or score > best[0]:
             best = (score, t_ns, sample_no, {n: float(v) for n, v in zip(nodes, values)})
     if not found or best is None:
-        raise SemnetError(
+        raise InputFileError(
             f"no {ACTIVATION_TOPIC} messages: give a session log (record-history, record-demo) "
             "or a log written by perform --out",
             log,
@@ -168,9 +168,9 @@ def build_scene(
 ) -> Scene:
     """Load what ``render`` draws: the ontology, its contexts, and optionally one activation sample."""
     if at_s is not None and activation_log is None:
-        raise SemnetError("--at needs --activation LOG.mcap (the log whose activation to show)")
+        raise ParameterError("--at needs --activation LOG.mcap (the log whose activation to show)")
     if at_s is not None and (not math.isfinite(at_s) or at_s < 0):
-        raise SemnetError(f"--at must be a time in seconds from the log's start, got {at_s}")
+        raise ParameterError(f"--at must be a time in seconds from the log's start, got {at_s}")
     ontology, contexts, params = _load(path_in)
     title = f"{'network' if contexts else 'ontology'} {ontology.name!r}"
     scene = Scene(title, ontology, contexts)
@@ -197,14 +197,14 @@ def render(
     inputs = [path_in, *([activation_log] if activation_log is not None else [])]
     refuse_inputs(out, inputs)
     if suffix not in FORMATS:
-        raise SemnetError(f"--out must end in {', '.join(FORMATS)} (the format is taken from the extension)", out)
+        raise ParameterError(f"--out must end in {', '.join(FORMATS)} (the format is taken from the extension)", out)
     scene = build_scene(path_in, activation_log, at_s, topic_map)
     if suffix == ".dot":
         text = to_dot(scene)
         write_text_atomic(out, text, inputs=inputs)
     else:
         if scene.ontology.size > MAX_DRAWN_NODES:
-            raise SemnetError(
+            raise ParameterError(
                 f"{scene.ontology.size} nodes are too many to draw legibly (at most {MAX_DRAWN_NODES}); "
                 "write .dot and use a graph viewer",
                 path_in,
