@@ -35,9 +35,9 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from semnet_cli.errors import ProblemList, SemnetError
+from semnet_cli.errors import InputFileError, ParameterError, ProblemList, SemnetError
 from semnet_cli.io.topics import CMD_TOPIC, POSE_TOPIC, RFID_TOPIC, SCAN_TOPIC
-from semnet_cli.io.yamlfile import load_yaml
+from semnet_cli.io.yamlfile import YamlDocument, load_yaml
 
 #: semnet's inputs, in the order they are listed.
 ROLES = ("rfid", "cmd", "scan", "pose", "gripper")
@@ -140,9 +140,12 @@ def default_map() -> TopicMap:
 
 
 def _check_topic(topic: str, where: str, path: str | None = None, line: int | None = None) -> str:
+    """The topic name, stripped; a bad one is an InputFileError in a map file (``path``),
+    a ParameterError in a ``--topic`` option."""
     topic = topic.strip()
     if topic and (not topic.startswith("/") or any(c.isspace() for c in topic)):
-        raise SemnetError(f"{where}: a topic is a name starting with '/', got {topic!r}", path, line)
+        kind: type[SemnetError] = InputFileError if path is not None else ParameterError
+        raise kind(f"{where}: a topic is a name starting with '/', got {topic!r}", path, line)
     return topic
 
 
@@ -151,9 +154,9 @@ def parse_topic_option(option: str) -> tuple[str, str]:
     role, sep, topic = option.partition("=")
     role = role.strip()
     if not sep:
-        raise SemnetError(f"--topic {option}: give ROLE=TOPIC, e.g. --topic rfid=/reader/tags")
+        raise ParameterError(f"--topic {option}: give ROLE=TOPIC, e.g. --topic rfid=/reader/tags")
     if role not in ROLES:
-        raise SemnetError(f"--topic {option}: unknown role {role!r} (roles: {', '.join(ROLES)})")
+        raise ParameterError(f"--topic {option}: unknown role {role!r} (roles: {', '.join(ROLES)})")
     return role, _check_topic(topic, f"--topic {option}")
 
 
@@ -200,11 +203,28 @@ def _field_spec(value: Any, role: str, name: str, problems: ProblemList, line: i
     return FieldSpec(tuple(value.strip().split(".")), scale, line)
 
 
+def is_topic_map_document(doc: YamlDocument) -> bool:
+    """Whether parsed YAML is a topic map: it says ``kind: topic-map``, or says no kind, has
+    no ontology's ``nodes`` and names a role (a misspelt role beside it is then reported
+    as the map's problem, not as an ontology's)."""
+    data = doc.data
+    if not isinstance(data, dict):
+        return False
+    if "kind" in data:
+        return bool(data["kind"] == MAP_KIND)
+    return "nodes" not in data and any(role in data for role in ROLES)
+
+
 def load_topic_map(path: str | Path, base: TopicMap | None = None) -> TopicMap:
     """Read a map file (module docstring) over ``base`` (the defaults); every problem is
     reported at once, each with its line."""
-    doc = load_yaml(path)
-    p = str(path)
+    return topic_map_from_document(load_yaml(path), base, str(path))
+
+
+def topic_map_from_document(doc: YamlDocument, base: TopicMap | None = None, path: str | None = None) -> TopicMap:
+    """:func:`load_topic_map` on a file already read (once, so that a pipe can be given
+    too); ``path`` is the file's name as the user gave it (default: the document's)."""
+    p = doc.path if path is None else path
     problems = ProblemList(p)
     for key_path, dup_line in doc.duplicates:
         problems.add(dup_line, f"duplicate key {'.'.join(map(str, key_path))}")
@@ -212,7 +232,7 @@ def load_topic_map(path: str | Path, base: TopicMap | None = None) -> TopicMap:
     if data is None:
         data = {}
     if not isinstance(data, dict):
-        raise SemnetError("a topic map is a mapping from roles (rfid, cmd, scan, pose, gripper) to topics", p, 1)
+        raise InputFileError("a topic map is a mapping from roles (rfid, cmd, scan, pose, gripper) to topics", p, 1)
     roles = dict((base or default_map()).roles)
     kind = data.get("kind", MAP_KIND)
     if kind != MAP_KIND:
@@ -244,7 +264,7 @@ def load_topic_map(path: str | Path, base: TopicMap | None = None) -> TopicMap:
             continue
         try:
             topic = _check_topic(topic_value, where, p, doc.line(role, "topic"))
-        except SemnetError as exc:
+        except InputFileError as exc:
             problems.add(exc.line, exc.message)
             continue
         msgtype = entry.get("type")

@@ -3,7 +3,8 @@
 A YAML file is read once (so a pipe can be validated too) and checked by its kind
 (docs/model.md §2): a network (``kind: network``) as ``perform`` reads it, low-level (PSL)
 blocks included; a world (``kind: world``) as ``simulate`` reads it, its tags checked
-against the ontology it names; otherwise an ontology, with an optional ``--tags`` database.
+against the ontology it names; a topic map (``kind: topic-map``, or roles alone) as
+``--topics`` reads it; otherwise an ontology, with an optional ``--tags`` database.
 A tag database alone, or an MCAP log, is named as such, with the command that checks it.
 """
 
@@ -14,9 +15,10 @@ from pathlib import Path
 
 from semnet_cli.core.network_file import is_network_document, network_from_document
 from semnet_cli.core.ontology_file import ontology_from_file
-from semnet_cli.errors import SemnetError, existing_file
+from semnet_cli.errors import InputFileError, ParameterError, existing_file
 from semnet_cli.io.mcap_log import MCAP_MAGIC
-from semnet_cli.io.yamlfile import load_yaml
+from semnet_cli.io.topic_map import MAP_KIND, ROLES, is_topic_map_document, topic_map_from_document
+from semnet_cli.io.yamlfile import YamlDocument, load_yaml
 from semnet_cli.pipelines.lowlevel_model import check_low_level
 from semnet_cli.pipelines.simulate import checked_world_from_file
 
@@ -25,7 +27,7 @@ from semnet_cli.pipelines.simulate import checked_world_from_file
 class Validation:
     """What ``validate`` found: the file's kind and a one-line description of it."""
 
-    kind: str  #: ontology | network | world
+    kind: str  #: ontology | network | world | topic-map
     description: str
 
 
@@ -40,11 +42,11 @@ def validate_file(path: str | Path, tags: str | Path | None = None) -> Validatio
     """Check a file by its kind (module docstring); every problem is a one-line error."""
     p = existing_file(path, "a YAML file")
     if _starts_like_mcap(p):
-        raise SemnetError("an MCAP log, not a YAML file: semnet inspect shows what it holds", p)
+        raise InputFileError("an MCAP log, not a YAML file: semnet inspect shows what it holds", p)
     doc = load_yaml(p)
     kind = doc.data.get("kind") if isinstance(doc.data, dict) else None
-    if tags is not None and kind in ("network", "world"):
-        raise SemnetError(f"--tags goes with an ontology; this is a {kind} file", p, doc.line("kind"))
+    if tags is not None and kind in ("network", "world", MAP_KIND):
+        raise ParameterError(f"--tags goes with an ontology; this is a {kind} file", p, doc.line("kind"))
     if is_network_document(doc):
         network = network_from_document(doc)
         check_low_level(network, doc)
@@ -63,8 +65,12 @@ def validate_file(path: str | Path, tags: str | Path | None = None) -> Validatio
             f"{len(world.furniture)} furniture, {len(world.objects)} objects, "
             f"{len(world.situations)} situations — valid",
         )
+    if is_topic_map_document(doc):
+        if tags is not None:
+            raise ParameterError(f"--tags goes with an ontology; this is a {MAP_KIND} file", p, doc.line())
+        return _topic_map_validation(doc)
     if isinstance(doc.data, dict) and "tags" in doc.data and "nodes" not in doc.data:
-        raise SemnetError(
+        raise InputFileError(
             f"a tag database, not an ontology: check it against one with semnet validate ONTOLOGY.yaml --tags {p}",
             p,
             doc.line("tags"),
@@ -73,3 +79,14 @@ def validate_file(path: str | Path, tags: str | Path | None = None) -> Validatio
     return Validation(
         "ontology", f"ontology '{o.name}': {o.size} nodes, {len(o.links)} links, {len(o.tags)} tags — valid"
     )
+
+
+def _topic_map_validation(doc: YamlDocument) -> Validation:
+    """A topic map checked as ``--topics`` reads it: each role it sets, and what to."""
+    topic_map = topic_map_from_document(doc)
+    named = [role for role in ROLES if role in doc.data]
+    shown = ", ".join(
+        f"{role} {' '.join(topic_map[role].topics) or 'off'}" + (" (custom fields)" if topic_map[role].fields else "")
+        for role in named
+    )
+    return Validation("topic-map", f"topic map: {shown} — valid")
