@@ -83,9 +83,11 @@ def test_effective_test_and_floors_by_hand() -> None:
     rows = {r.node: r for r in compare_effective(nodes, h, d, LearnSettings())}
     # no session moments: n' = n (the paper's assumption)
     assert rows["a"].n_eff_h == 4000 and rows["a"].n_eff_l == 6000
-    assert rows["a"].t == pytest.approx(0.05 / np.sqrt(0.09 / 4000 + 0.09 / 6000), rel=1e-9)
+    # t is History minus Learning, as equation 1 signs it: a rise is negative
+    assert rows["a"].t == pytest.approx(-0.05 / np.sqrt(0.09 / 4000 + 0.09 / 6000), rel=1e-9)
     assert rows["a"].effect == pytest.approx(0.05 / 0.3, rel=1e-9)
-    assert rows["b"].t == pytest.approx(0.8 / np.sqrt(0.04 / 6000), rel=1e-9)
+    assert rows["b"].t == pytest.approx(-0.8 / np.sqrt(0.04 / 6000), rel=1e-9)
+    assert rows["c"].t == pytest.approx(0.4 / np.sqrt(0.01 / 4000 + 0.01 / 6000), rel=1e-9)  # a fall: positive
     assert rows["b"].df == pytest.approx(5999, rel=1e-9)  # Welch-Satterthwaite: all of it from the demonstration
     assert rows["b"].effect == pytest.approx(0.8 / np.sqrt(0.02), rel=1e-9)
     assert rows["e"].effect == pytest.approx(0.4, rel=1e-9)
@@ -225,3 +227,25 @@ def test_the_verdict_does_not_depend_on_the_scale_of_activation(nodes, scale) ->
         assert y.t == pytest.approx(x.t, rel=1e-9, abs=1e-12)
         assert y.effect == pytest.approx(x.effect, rel=1e-9, abs=1e-12)
         assert y.weight == pytest.approx(x.weight, rel=1e-9, abs=1e-12)
+
+
+def test_every_test_signs_t_as_equation_1_history_minus_learning() -> None:
+    """One sign for t whatever the test: History minus Learning (equation 1), so a node that
+    rose has t < 0 under --test paper and the default alike (and +-inf alike for a change of
+    a constant node); only the effect size d and the direction are signed by the rise."""
+    rng = np.random.default_rng(5)
+    history = _series(rng, 400, 0.5, None)
+    demo = _series(rng, 600, 0.62, 0)  # the box in every sample: constant in both phases
+    ontology = load_ontology(ONTOLOGY)
+    tables = {
+        test: {r.node: r for r in ContextLearner(ontology, test=test).fit(history, demo).table_["context"]}
+        for test in ("paper", "student", "welch", "effective")
+    }
+    rows = tables["effective"]
+    assert rows["box1"].t == -np.inf and tables["paper"]["box1"].t == -np.inf and rows["box1"].direction == 1
+    assert rows["living_room"].mu_l > rows["living_room"].mu_h and rows["living_room"].t < 0
+    for test, table in tables.items():
+        for node, row in table.items():
+            if row.tested:
+                assert np.sign(row.t) == np.sign(rows[node].t), (test, node, row.t, rows[node].t)
+                assert np.sign(row.t) == -np.sign(row.mu_l - row.mu_h), (test, node)

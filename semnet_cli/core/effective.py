@@ -7,8 +7,10 @@ Per node, from the phases' statistics and their sessions' moments (:mod:`semnet_
   of successive samples under the null hypothesis that the demonstration behaves like
   the history); n'_H = n_H (1 - r) / (1 + r) and n'_L = n_L (1 - r) / (1 + r), the
   effective numbers of independent samples (at least one per session);
-- t = (mu_L - mu_H) / sqrt(s_H^2 / n'_H + s_L^2 / n'_L), Welch-Satterthwaite DF on n' - 1;
-  Holm's step-down over the nodes active in either phase, at ``alpha``;
+- t = (mu_H - mu_L) / sqrt(s_H^2 / n'_H + s_L^2 / n'_L), Welch-Satterthwaite DF on n' - 1;
+  Holm's step-down over the nodes active in either phase, at ``alpha``. History minus
+  Learning, as equation 1 and every other test (:mod:`semnet_cli.core.statistics`) sign
+  it: a rise has a negative t (docs/learning.md, "The sign of t"); the verdict reads |t|;
 - d = (mu_L - mu_H) / sqrt((s_H^2 + s_L^2) / 2), the standardised difference (an effect
   size, free of the number of samples);
 - kept: significant, rising (mu_L > mu_H), d >= ``min_effect`` and mu_L - mu_H >=
@@ -74,12 +76,12 @@ def compare_effective(node_ids: list[str], h: PhaseSummary, d: PhaseSummary, set
     r = null_autocorrelation(h, len(node_ids))
     neff_h, neff_l = _effective_n(h, r), _effective_n(d, r)
     vh, vl = h.std**2 / neff_h, d.std**2 / neff_l
-    diff = d.mean - h.mean
+    diff = d.mean - h.mean  # the rise: direction, effect size and weights are signed by it
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = diff / np.sqrt(vh + vl)
+        t = (h.mean - d.mean) / np.sqrt(vh + vl)  # equation 1's sign: History minus Learning
         df = (vh + vl) ** 2 / (vh**2 / np.maximum(neff_h - 1, 1) + vl**2 / np.maximum(neff_l - 1, 1))
     degenerate = (vh + vl) == 0
-    t = np.where(degenerate, _signed_infinity(diff), t)
+    t = np.where(degenerate, _signed_infinity(h.mean - d.mean), t)
     df = np.where(np.isfinite(df) & (df > 0), df, np.maximum(neff_h + neff_l - 2, 1))
     tested, p, t_crit, significant = significance(h, d, t, df, settings)
     effect = standardised_difference(h, d)
