@@ -39,7 +39,8 @@ INHIBITOR_MODES = ("auto", "on", "off")
 
 def inhibitors_enabled(mode: bool | str, test: str) -> bool:
     """Whether to learn inhibitors: ``auto`` means for every test but the paper's (which
-    keeps the paper's method bit for bit); ``on``/``off`` (or True/False) say so."""
+    keeps the paper's method bit for bit); ``on``/``off`` (or True/False) say so. Another
+    mode is a ValueError (the learner raises it as a ParameterError)."""
     if isinstance(mode, bool):
         return mode
     if mode not in INHIBITOR_MODES:

@@ -4,6 +4,10 @@ The format is written by :meth:`semnet_cli.core.network.Network.to_dict`; a file
 format version is refused with a message saying so. A context's weights must be numbers
 from 0 to :data:`MAX_CONTEXT_WEIGHT` (equations 2-3 make them sum to 1): a NaN, an
 infinity or a negative weight is refused, never silently dropped from equation 6.
+
+The helpers that check one value (``_float``, ``_weight``, ``_row_from_dict``,
+``_context_settings``) raise ValueError with the reason; their callers add it, with its
+line, to the file's problems, raised as one InputFileError.
 """
 
 from __future__ import annotations
