@@ -24,7 +24,7 @@ from sklearn.utils import estimator_checks
 from sklearn.utils.validation import check_is_fitted
 
 import semnet_cli
-from semnet_cli import ActivationParams, ContextLearner, LogMessage, NotFittedError, SemnetError, activations
+from semnet_cli import PSL, ActivationParams, ContextLearner, LogMessage, NotFittedError, SemnetError, activations
 from semnet_cli.core.ontology_file import load_ontology
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -151,3 +151,11 @@ def test_sklearn_estimator_checks_that_apply(name: str) -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # set_params fuzzing warns about parameters checked only in fit
         getattr(estimator_checks, name)("ContextLearner", learner())
+
+
+def test_sklearn_clone_of_psl() -> None:
+    """PSL (lowlevel/psl.py) takes get_params(deep) as scikit-learn calls it, so its clone works."""
+    model = PSL(max_length=3, seed=7).fit([["a", "b", "c"], ["a", "b", "d"]])
+    copy = clone(model)
+    assert type(copy) is PSL and copy.get_params() == model.get_params() == model.get_params(deep=False)
+    assert not hasattr(copy, "library_") and hasattr(model, "library_")

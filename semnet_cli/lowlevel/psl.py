@@ -281,8 +281,9 @@ class PSL:
         self.seed = seed
         self.fallback_action = fallback_action
 
-    def get_params(self) -> dict[str, Any]:
-        """The parameters, as ``__init__`` takes them."""
+    def get_params(self, deep: bool = True) -> dict[str, Any]:
+        """The parameters, as ``__init__`` takes them (``deep`` as in scikit-learn: no
+        parameter is an estimator, so there is nothing deeper)."""
         return {"max_length": self.max_length, "seed": self.seed, "fallback_action": self.fallback_action}
 
     def set_params(self, **params: Any) -> PSL:
