@@ -178,9 +178,9 @@ def _warn(warnings: list[str]) -> None:
 
 @app.command()
 def validate(
-    path: Annotated[Path, typer.Argument(help="Ontology, network or world YAML.")], tags: TagsOpt = None
+    path: Annotated[Path, typer.Argument(help="Ontology, network, world or topic map YAML.")], tags: TagsOpt = None
 ) -> None:
-    """Check an ontology, network or world file as its reader would; report every problem with its line."""
+    """Check an ontology, network, world or topic map file as its reader would; report every problem with its line."""
     from semnet_cli.pipelines.validate import validate_file
 
     result = validate_file(path, tags)
@@ -198,7 +198,7 @@ def _record(
     topic_map: TopicMap | None = None,
     batch: BatchOptions | None = None,
 ) -> None:
-    from semnet_cli.core.ontology import load_ontology
+    from semnet_cli.core.ontology_file import load_ontology
     from semnet_cli.pipelines.inputs import expand_inputs
     from semnet_cli.pipelines.record import record_session
 
