@@ -78,9 +78,9 @@ def _root(
 
 @app.command(short_help="Check an ontology, network or world file.")
 def validate(
-    path: Annotated[Path, typer.Argument(help="Ontology, network or world YAML.")], tags: TagsOpt = None
+    path: Annotated[Path, typer.Argument(help="Ontology, network, world or topic map YAML.")], tags: TagsOpt = None
 ) -> None:
-    """Check an ontology, network or world file as its reader would; report every problem with its line."""
+    """Check an ontology, network, world or topic map file as its reader would; report every problem with its line."""
     from semnet_cli.pipelines.validate import validate_file
 
     result = validate_file(path, tags)

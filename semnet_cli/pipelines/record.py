@@ -25,7 +25,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from semnet_cli._version import __version__
-from semnet_cli.core.ontology import Ontology, load_ontology
+from semnet_cli.core.ontology import Ontology
+from semnet_cli.core.ontology_file import load_ontology
 from semnet_cli.core.parameters import ActivationOverrides, ActivationParams
 from semnet_cli.errors import ParameterError, SemnetError
 from semnet_cli.io.atomic import refuse_inputs
