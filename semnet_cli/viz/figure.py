@@ -148,7 +148,9 @@ def render_scene(scene: Scene) -> Drawn:
         ax.set_ylim(min(ys) - 0.8, max(ys) + 0.6)
 
         def inches(x: float, y: float) -> np.ndarray:
-            return np.asarray(ax.transData.transform((x, y))) / fig.dpi
+            pixels = np.asarray(ax.transData.transform((x, y)), dtype=float)
+            at_inches: np.ndarray = pixels / float(fig.dpi)
+            return at_inches
 
         def to_data(point: np.ndarray) -> tuple[float, float]:
             x, y = ax.transData.inverted().transform(point * fig.dpi)
