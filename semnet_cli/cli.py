@@ -271,6 +271,8 @@ def perform(
         raise ParameterError("--sim needs --situation NAME (e.g. red-ball)")
     if sim is not None and not topic_map.is_default:
         raise ParameterError("--topic and --topics go with --input (a log); the closed loop has no topics to map")
+    if sim is not None and topic_map.time != "record":
+        raise ParameterError("--time header goes with --input (a log); the closed loop's times are its own")
     net = load_network_checked(network)
     unknown = [name for name in expect if name not in net.contexts]
     if unknown:

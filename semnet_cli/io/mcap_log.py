@@ -27,14 +27,15 @@ from pathlib import Path
 from typing import Any
 
 from mcap.data_stream import ReadDataStream
-from mcap.reader import make_reader
-from mcap.records import Chunk, ChunkIndex, Message
+from mcap.reader import McapReader, NonSeekingReader, make_reader
+from mcap.records import Chunk, ChunkIndex, Message, MessageIndex
 from mcap.stream_reader import breakup_chunk
 from mcap.summary import Summary
 from mcap.writer import CompressionType, Writer
 
 from semnet_cli.errors import SemnetError, existing_file
 from semnet_cli.io.atomic import AtomicFile, os_error
+from semnet_cli.io.foxglove import FOXGLOVE_LASER_SCAN_SCHEMA, FOXGLOVE_SCAN_TOPIC
 from semnet_cli.io.messages import NS_PER_S, LogMessage, encode_json
 from semnet_cli.io.topics import (
     ACTION_TOPIC,
@@ -120,6 +121,7 @@ TOPIC_SCHEMAS: dict[str, dict[str, Any]] = {
             },
         },
     },
+    FOXGLOVE_SCAN_TOPIC: FOXGLOVE_LASER_SCAN_SCHEMA,  # a copied channel keeps Foxglove's type (docs/model.md §8)
     ACTION_TOPIC: {
         "title": "semnet.Action",
         "type": "object",
@@ -273,15 +275,15 @@ def _fast_add_message(writer: Writer) -> Callable[[int, int, bytes, int], None] 
     check) without building a record object and nine small writes per message: writing is
     a third of ``record``'s time otherwise (docs/performance.md). None when this mcap
     version's writer does not have the parts it relies on (the library's call is used
-    then); tests/test_mcap_reader.py compares the bytes of both."""
+    then); tests/test_mcap_reader.py compares the bytes of both. These are the writer's
+    private names, so pyproject.toml pins mcap to the minor version they are tested with
+    (it saves 1.4 s of 8.9 s CPU of record-history on a 10^5-message bag)."""
     stats = getattr(writer, "_Writer__statistics", None)
     chunks = getattr(writer, "_Writer__chunk_builder", None)
     finalize = getattr(writer, "_Writer__maybe_finalize_chunk", None)
     buffer = getattr(getattr(chunks, "record_writer", None), "_buffer", None)
     if stats is None or chunks is None or finalize is None or buffer is None:
         return None
-    from mcap.records import MessageIndex
-
     pack = _MESSAGE_RECORD.pack
     counts = stats.channel_message_counts
     indices = chunks.message_indices
@@ -342,8 +344,11 @@ def iter_records(
     wanted = list(topics) if topics is not None else None
     with p.open("rb") as f:
         try:
-            reader = make_reader(f, validate_crcs=True)
+            reader: McapReader = make_reader(f, validate_crcs=True)
             summary = reader.get_summary()
+            if summary is not None and not _summary_has_channels(summary):
+                f.seek(0)  # channels only in the data section: read it as a stream, as the library does
+                reader, summary = NonSeekingReader(f, validate_crcs=True), None
             indexed = summary is not None and len(summary.chunk_indexes) > 0
             last_ns = 0
             if summary is not None and _chunks_follow_in_time(summary.chunk_indexes):
@@ -514,7 +519,7 @@ def read_contents(path: str | Path) -> McapContents:
             raise SemnetError(f"cannot read: {exc.strerror or exc}", p) from None
         except Exception as exc:  # whatever the MCAP library trips over (module docstring)
             raise _corrupt(exc, p) from None
-    if summary is None or summary.statistics is None:
+    if summary is None or summary.statistics is None or not _summary_has_channels(summary):
         return _count_messages(p, metadata)
     stats = summary.statistics
     channels = [
@@ -522,6 +527,17 @@ def read_contents(path: str | Path) -> McapContents:
         for cid, channel in sorted(summary.channels.items())
     ]
     return McapContents(channels, stats.message_count, stats.message_start_time, stats.message_end_time, metadata)
+
+
+def _summary_has_channels(summary: Summary) -> bool:
+    """Whether the summary names every channel its statistics count: a writer may leave
+    channels out of the summary (they are then only in the data section, where the MCAP
+    reader finds them; such a log is counted message by message)."""
+    stats = summary.statistics
+    counted = {cid for cid, n in stats.channel_message_counts.items() if n} if stats is not None else set()
+    if stats is not None and stats.message_count and not counted:
+        counted = {-1}  # messages counted, none named: no channel to trust
+    return counted <= set(summary.channels)
 
 
 def _channel_record(channel: Any, schema: Any, count: int) -> ChannelRecord:
