@@ -71,12 +71,20 @@ HELD_OUT_SEED = 1000
 CLOSED_LOOP_SEED0 = 100
 
 
-def build(tmp: Path, demos: int = DEMOS, settings: LearnSettings | None = None) -> Path:
-    """Simulate, record and learn the two-behaviour network; returns its path."""
+def build(
+    tmp: Path,
+    demos: int = DEMOS,
+    settings: LearnSettings | None = None,
+    seed0: int = 0,
+    behaviours: tuple[str, ...] | None = None,
+) -> Path:
+    """Simulate, record and learn the two-behaviour network (or only ``behaviours``) from
+    the tours and demonstrations of seeds ``seed0 .. seed0 + demos - 1``; returns its path."""
     ontology = load_ontology(ONTOLOGY)
     params = ontology.params(rate=ACTIVATION_RATE)
     histories = []
-    for seed in range(demos):  # the tours also train the normal-state library: as many as demonstrations
+    seeds = range(seed0, seed0 + demos)
+    for seed in seeds:  # the tours also train the normal-state library: as many as demonstrations
         simulate(WORLD, "explore", tmp / f"raw_history_{seed}.mcap", seed=seed, duration=39.0, tutor=TUTOR)
         record_session(
             ontology, params, [str(tmp / f"raw_history_{seed}.mcap")], str(tmp / f"history_{seed}.mcap"), "history"
@@ -84,13 +92,15 @@ def build(tmp: Path, demos: int = DEMOS, settings: LearnSettings | None = None) 
         histories.append(str(tmp / f"history_{seed}.mcap"))
     sessions = []
     for behaviour, (script, situation, seconds) in BEHAVIOURS.items():
-        for seed in range(demos):
+        if behaviours is not None and behaviour not in behaviours:
+            continue
+        for seed in seeds:
             raw = tmp / f"raw_{behaviour}_{seed}.mcap"
             simulate(WORLD, script, raw, seed=seed, duration=seconds, situation=situation, tutor=TUTOR)
             session = tmp / f"{behaviour}_{seed}.mcap"
             record_session(ontology, params, [str(raw)], str(session), "demonstration", behaviour)
             sessions.append(str(session))
-    net = tmp / "network.yaml"
+    net = tmp / ("network.yaml" if behaviours is None else f"network-{'-'.join(behaviours)}.yaml")
     learn_network(
         ONTOLOGY,
         histories,
@@ -114,7 +124,7 @@ def controller_accuracy(library: PSL, test: list[Any], unknown: str) -> float:
     return correct / max(1, len(test) - 1)
 
 
-def held_out_accuracy(tmp: Path, network: Network, demos: int) -> dict[str, dict[str, Any]]:
+def held_out_accuracy(tmp: Path, network: Network, demos: int, seed0: int = 0) -> dict[str, dict[str, Any]]:
     """Each behaviour's library on a demonstration it was not trained on."""
     settings = LowLevelSettings.from_dict(network.low_level, network.params.rate, network.source)
     coding, rate, mode = settings.coding, settings.rate, settings.events
@@ -123,7 +133,10 @@ def held_out_accuracy(tmp: Path, network: Network, demos: int) -> dict[str, dict
         raw = tmp / f"held_out_{behaviour}.mcap"
         simulate(WORLD, script, raw, seed=HELD_OUT_SEED, duration=seconds, situation=situation, tutor=TUTOR)
         test = session_events(str(raw), rate, coding, mode)
-        train = [session_events(str(tmp / f"raw_{behaviour}_{s}.mcap"), rate, coding, mode) for s in range(demos)]
+        train = [
+            session_events(str(tmp / f"raw_{behaviour}_{s}.mcap"), rate, coding, mode)
+            for s in range(seed0, seed0 + demos)
+        ]
         library = PSL(max_length=settings.max_length).fit(train)
         plain = evaluate_actions(library, train, test).to_dict()
         plain["psl_plain"] = plain.pop("psl")

@@ -230,3 +230,61 @@ def test_action_accuracy_scores_each_proposal_against_the_next_command() -> None
     tracker.observe(log[0], "left", None)
     tracker.observe(log[1], "left", baselines)
     assert tracker.summary()["predictions"] == 0
+
+
+def held(sectors: tuple[int, int], action: str) -> Event:
+    return Event(sectors, "closed", action)
+
+
+# Two behaviours that grasp at the same obstacle, then carry the object away differently.
+CARRY_LEFT = [ev(FAR, "forward"), ev(NEAR, "grasp"), held(NEAR, "left"), held(FAR, "left")] * 2
+CARRY_RIGHT = [ev(FAR, "forward"), ev(NEAR, "grasp"), held(NEAR, "right"), held(FAR, "right")] * 2
+
+
+def test_recognition_prefers_a_context_whose_ratio_is_far_higher(libraries: dict[str, PSL]) -> None:
+    recognizer = BehaviourRecognizer(libraries, half_life=5.0, dominance=1.5)
+    for event in AVOID_RIGHT[:7]:
+        recognizer.observe(event)
+    assert recognizer.recognise({"go_left": 0.9, "go_right": 0.7}) == "go_right"  # 0.9 < 1.5 x 0.7: PSL decides
+    assert recognizer.recognise({"go_left": 1.0, "go_right": 0.6}) == "go_left"  # far higher: the ratio decides
+    assert BehaviourRecognizer(libraries, half_life=5.0).recognise({"go_left": 1.0, "go_right": 0.6}) == "go_left"
+    with pytest.raises(ValueError, match="dominance"):
+        BehaviourRecognizer(libraries, dominance=0.5)
+
+
+def test_a_behaviour_that_grasped_keeps_control_until_it_releases() -> None:
+    libraries = {"left": PSL().fit([CARRY_LEFT]), "right": PSL().fit([CARRY_RIGHT])}
+    controller = ContextController(libraries, half_life=2.0, hold_grace=3)
+    both = {"left": 0.8, "right": 0.7}
+    for event in (ev(FAR, "forward"), ev(NEAR, "grasp")):
+        assert controller.step(event, {"left": 0.8}).selected == "left"
+    # the events now are the right behaviour's: without the hold it would be recognised
+    free = ContextController(libraries, half_life=2.0, hold_grace=None)
+    for event in (ev(FAR, "forward"), ev(NEAR, "grasp")):
+        free.step(event, {"left": 0.8})
+    for event in (held(NEAR, "right"), held(FAR, "right"), held(NEAR, "right")):
+        assert free.step(event, both).selected == "right"
+        decision = controller.step(event, both)
+        assert decision.selected == "left" and decision.action != "right"  # the left library proposes
+    assert controller.hold.holder == "left"
+    # below threshold for up to hold_grace events it still holds; then it lets go
+    for _ in range(3):
+        assert controller.step(held(FAR, "right"), {"right": 0.7}).selected == "left"
+    assert controller.step(held(NEAR, "right"), {"right": 0.7}).selected == "right"
+    assert controller.hold.holder is None
+
+
+def test_a_far_stronger_context_takes_over_and_opening_the_gripper_ends_the_hold() -> None:
+    libraries = {"left": PSL().fit([CARRY_LEFT]), "right": PSL().fit([CARRY_RIGHT])}
+    controller = ContextController(libraries, half_life=2.0)
+    for event in (ev(FAR, "forward"), ev(NEAR, "grasp"), held(NEAR, "left")):
+        controller.step(event, {"left": 0.6})
+    assert controller.hold.holder == "left"
+    assert controller.step(held(FAR, "left"), {"left": 0.6, "right": 0.85}).selected == "left"  # < 1.5 x 0.6
+    assert controller.step(held(NEAR, "left"), {"left": 0.6, "right": 0.95}).selected == "right"  # >= 1.5 x 0.6
+    assert controller.hold.holder is None
+    again = ContextController(libraries, half_life=2.0)
+    for event in (ev(FAR, "forward"), ev(NEAR, "grasp"), held(NEAR, "left"), ev(NEAR, "release")):
+        again.step(event, {"left": 0.6})
+    assert again.hold.holder is None
+    assert again.step(ev(FAR, "forward"), {"left": 0.6, "right": 0.6}).selected in ("left", "right")

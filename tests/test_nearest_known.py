@@ -31,3 +31,22 @@ def test_nearest_known_is_the_first_closest_known_event(demos: list[list[Event]]
             else:
                 expected = min(known, key=lambda e: distance(event, e)) if known else None
             assert psl.nearest_known(event, sensory) == expected
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.lists(events, min_size=2, max_size=30), min_size=1, max_size=3), st.lists(events, max_size=10))
+def test_a_substitute_that_keeps_the_object_percept_is_the_first_closest_by_its_distance(
+    demos: list[list[Event]], queries: list[Event]
+) -> None:
+    psl = PSL(max_length=3).fit(demos)
+    lib = psl.library_
+    known = [e for i, e in enumerate(lib.events) if lib._predicts(i)]
+    for event in queries:
+        if event in lib.index and lib._predicts(lib.index[event]):
+            assert psl.nearest_known(event, True, (-1,)) == event
+            assert psl.nearest_known(event, True, (-1,), refuse=True) == event
+            continue
+        best = min(known, key=lambda e: sensory_distance(event, e, (-1,))) if known else None
+        assert psl.nearest_known(event, True, (-1,)) == best
+        kept = best is not None and sensory_distance(event, best, (-1,))[:2] == (0, 0)
+        assert psl.nearest_known(event, True, (-1,), refuse=True) == (best if kept else None)

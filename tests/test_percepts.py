@@ -207,3 +207,52 @@ def test_psl_drives_the_demonstrated_task_in_closed_loop(tmp_path: Path) -> None
     assert network.low_level["coding"]["nearest"] and network.low_level["unknown"] == "nearest_sensory"
     result = run_closed_loop(network, WORLD, "blue-box", 104, task="moving-object")
     assert result.succeeded and result.actions.get("grasp", 0) >= 1
+
+
+def test_a_substitute_never_erases_nor_invents_the_object_while_one_that_keeps_it_exists() -> None:
+    # the traced failure: the ball seen (last value 1) at a bearing never shown; the known
+    # event one bin away has no object, the known event with the object is two bins away
+    no_object = Event((1, 2, 0), "open", "forward")
+    object_far_bins = Event((1, 0, 1), "open", "left")
+    unseen = Event((1, 2, 1), "open", "forward")
+    assert sensory_distance(unseen, no_object) == (0, 0, 1, 1, 0)  # without kept: one bin, as cheap as a turn
+    assert sensory_distance(unseen, no_object, (-1,)) == (0, 1, 1, 1, 0)
+    assert sensory_distance(unseen, object_far_bins, (-1,)) == (0, 0, 1, 2, 1)
+    library = PSL().fit([[object_far_bins, no_object, object_far_bins, no_object]])
+    assert library.nearest_known(unseen, sensory=True) == no_object  # the older choice: the object erased
+    assert library.nearest_known(unseen, sensory=True, kept=(-1,)) == object_far_bins
+    invented = Event((1, 3, 0), "open", "forward")  # nothing seen: the substitute must not see the ball
+    assert library.nearest_known(invented, sensory=True, kept=(-1,)) == no_object
+    closed = Event((1, 2, 1), "closed", "forward")  # no known event holds: refused, or the gripper changes
+    assert library.nearest_known(closed, sensory=True, kept=(-1,), refuse=True) is None
+    assert library.nearest_known(closed, sensory=True, kept=(-1,)).gripper == "open"
+
+
+def test_the_controller_keeps_the_object_in_its_substitutes_by_default() -> None:
+    seen, other = Event((0, 1), "open", "forward"), Event((1, 0), "open", "left")
+    library = PSL().fit([[seen, other, seen, other]])
+    unseen = Event((1, 1), "open", "forward")  # one bin from both: the object decides
+    looks = ContextController({"c": library}, unknown="nearest_looks", kept=(-1,))
+    keeps = ContextController({"c": library}, kept=(-1,))
+    looks.step(unseen, {"c": 1.0})
+    keeps.step(unseen, {"c": 1.0})
+    assert looks.recognizer.histories["c"][-1] == seen  # first known on ties: here by luck
+    assert keeps.recognizer.histories["c"][-1] == seen
+    unseen = Event((1, 2), "open", "forward")  # other: 2 bins and the object lost; seen: 2 values off
+    looks.step(unseen, {"c": 1.0})
+    keeps.step(unseen, {"c": 1.0})
+    assert looks.recognizer.histories["c"][-1] == other
+    assert keeps.recognizer.histories["c"][-1] == seen
+
+
+def test_refuse_lets_the_normal_state_propose_when_no_substitute_keeps_the_object() -> None:
+    a, b = Event((0, 1), "open", "forward"), Event((1, 1), "open", "left")
+    behaviour = PSL().fit([[a, b, a, b]])
+    normal = PSL().fit([[Event((0, 0), "closed", "right"), Event((1, 0), "closed", "forward")] * 2])
+    refusing = ContextController({"c": behaviour}, unknown="refuse", normal=normal, kept=(-1,))
+    decision = refusing.step(Event((0, 0), "closed", "forward"), {"c": 1.0})  # no known event is closed
+    assert decision.selected == "c" and decision.proposal is not None
+    assert [v.context for v in decision.proposal.votes] == ["(normal)"] and decision.action == "forward"
+    keeping = ContextController({"c": behaviour}, normal=normal, kept=(-1,))  # the default: the gripper changes
+    decision = keeping.step(Event((0, 0), "closed", "forward"), {"c": 1.0})
+    assert decision.proposal is not None and [v.context for v in decision.proposal.votes] == ["c"]

@@ -29,10 +29,17 @@ unseen state, so it stays stopped. ``unknown="nearest"`` is an extension for clo
 control: each library reads the history with every event it has never seen replaced by
 the most similar one it has (:meth:`semnet_cli.lowlevel.psl.PSL.nearest_known`: same action and
 gripper state first, then the fewest laser bins apart); ``unknown="nearest_sensory"``
-does the same by :func:`semnet_cli.lowlevel.events.sensory_distance` (the fewest percepts
-different first, the action last), which suits the percept codings. It is the default,
-:data:`DEFAULT_UNKNOWN` (docs/psl.md, docs/closed_loop.md). Recognition still scores every
-prediction against the event that really came.
+does the same by :func:`semnet_cli.lowlevel.events.sensory_distance`, which suits the
+percept codings: the gripper state first, then whether an object is seen (the ``kept``
+percepts, 0 or not), then the fewest percepts different, the action last. So a substitute
+never erases an object the robot sees, never invents one, and never changes a grasp or a
+held object while a known event keeps them. It is the default, :data:`DEFAULT_UNKNOWN`
+(docs/psl.md, docs/closed_loop.md). Two others are kept to measure the choice:
+``"nearest_looks"``, the same without ``kept`` (object seen -> not seen cost as much as
+one bearing bin: the ball was erased and the robot drove past it), and ``"refuse"``: a
+substitute must keep the gripper state and the kept percepts, else there is none, the
+library proposes nothing and the normal-state library proposes instead. Recognition
+still scores every prediction against the event that really came.
 """
 
 from __future__ import annotations
@@ -47,7 +54,16 @@ from semnet_cli.lowlevel.events import STOP, action_of
 from semnet_cli.lowlevel.psl import PSL
 
 ARBITRATIONS = ("recognised", "weighted")
-UNKNOWN_POLICIES = ("stop", "nearest", "nearest_sensory")
+#: Recognition weighs the context ratios: a candidate whose ratio is this many times
+#: another's is preferred outright (:meth:`BehaviourRecognizer.recognise`), and takes
+#: control from a behaviour that grasped (:class:`Hold`).
+DOMINANCE = 1.5
+#: Events in a row a behaviour that grasped keeps control while its context is no
+#: candidate (:class:`Hold`): at 10 Hz and one event per change, a few seconds of driving.
+HOLD_GRACE = 30
+UNKNOWN_POLICIES = ("stop", "nearest", "nearest_sensory", "nearest_looks", "refuse")
+#: The policies that stand a known event in for an unseen one by what the robot perceives.
+SENSORY_POLICIES = ("nearest_sensory", "nearest_looks", "refuse")
 #: The one default of the ``unknown`` policy: of the controller here, of a network's
 #: ``low_level`` block when new, and when a block does not say (module docstring).
 DEFAULT_UNKNOWN = "nearest_sensory"
@@ -140,7 +156,14 @@ class BehaviourRecognizer:
     event in place of every event it has never seen.
     """
 
-    def __init__(self, libraries: Mapping[str, PSL], half_life: float = 10.0, unknown: str = DEFAULT_UNKNOWN) -> None:
+    def __init__(
+        self,
+        libraries: Mapping[str, PSL],
+        half_life: float = 10.0,
+        unknown: str = DEFAULT_UNKNOWN,
+        kept: tuple[int, ...] = (),
+        dominance: float | None = None,
+    ) -> None:
         if not (math.isfinite(half_life) and half_life > 0):
             raise ValueError(f"half_life must be a positive number of samples, got {half_life}")
         if unknown not in UNKNOWN_POLICIES:
@@ -148,6 +171,12 @@ class BehaviourRecognizer:
         self.libraries = dict(libraries)
         self.half_life = half_life
         self.unknown = unknown
+        #: positions of the percepts a substitute must keep (module docstring); only the
+        #: policies that weigh them use them
+        self.kept = kept if unknown in ("nearest_sensory", "refuse") else ()
+        if dominance is not None and not (math.isfinite(dominance) and dominance >= 1):
+            raise ValueError(f"dominance must be a number >= 1, got {dominance}")
+        self.dominance = dominance
         self.decay = 2.0 ** (-1.0 / half_life)
         longest = max((m.max_length for m in self.libraries.values()), default=1)
         self.history: deque[Hashable] = deque(maxlen=longest)
@@ -164,8 +193,9 @@ class BehaviourRecognizer:
         self.history.append(event)
         for name, model in self.libraries.items():
             seen = event
-            if self.unknown in ("nearest", "nearest_sensory"):
-                seen = model.nearest_known(event, self.unknown == "nearest_sensory")
+            if self.unknown != "stop":
+                sensory = self.unknown in SENSORY_POLICIES
+                seen = model.nearest_known(event, sensory, self.kept, self.unknown == "refuse")
                 if seen is None:
                     seen = event
             own = self.histories[name]
@@ -185,11 +215,17 @@ class BehaviourRecognizer:
         """The candidate whose library predicted best.
 
         Ties go to the larger candidate weight when ``candidates`` is a mapping of
-        weights, then to the name; candidates without a library score 0.
+        weights, then to the name; candidates without a library score 0. With
+        ``dominance`` and weights (the context ratios), only the candidates whose ratio is
+        at least the best ratio / ``dominance`` compete: a situation that matches one
+        context far better than another is done as that one, whatever PSL predicted.
         """
         weights = dict(candidates) if isinstance(candidates, Mapping) else {c: 0.0 for c in candidates}
         if not weights:
             return None
+        if self.dominance is not None and len(weights) > 1:
+            best = max(weights.values())
+            weights = {c: w for c, w in weights.items() if w * self.dominance >= best}
         scores = self.scores
         return max(sorted(weights), key=lambda c: (scores.get(c, 0.0), weights[c]))
 
@@ -240,6 +276,9 @@ class ContextController:
         unknown: str = DEFAULT_UNKNOWN,
         normal: PSL | None = None,
         attend: int = 0,
+        kept: tuple[int, ...] = (),
+        dominance: float | None = DOMINANCE,
+        hold_grace: int | None = HOLD_GRACE,
     ) -> None:
         if arbitration not in ARBITRATIONS:
             raise ValueError(f"arbitration must be one of {', '.join(ARBITRATIONS)}, got {arbitration!r}")
@@ -249,7 +288,14 @@ class ContextController:
         self.has_normal = normal is not None
         self.arbitration = arbitration
         self.fallback_action = fallback_action
-        self.recognizer = BehaviourRecognizer(self.libraries, half_life, unknown)
+        self.unknown = unknown
+        self.recognizer = BehaviourRecognizer(self.libraries, half_life, unknown, kept, dominance)
+        if hold_grace is not None and (isinstance(hold_grace, bool) or hold_grace < 0):
+            raise ValueError(f"hold_grace must be a whole number of events >= 0, got {hold_grace!r}")
+        #: ``hold_grace`` not None: a behaviour that grasped keeps control until the gripper
+        #: opens (:class:`Hold`); None: every decision recognises afresh (the older controller)
+        self.hold_grace = hold_grace
+        self.hold = Hold()
         #: ``attend`` > 0: the last ``attend`` sensory values of an event are percepts the
         #: normal state must know (semnet: whether an object's tag is read); an event whose
         #: values there the normal-state library never saw stops the robot (it attends to
@@ -266,13 +312,35 @@ class ContextController:
     def step(self, event: Hashable, candidates: Mapping[str, float]) -> Decision:
         """Take this sample's event and the candidate contexts (name -> weight)."""
         self.recognizer.observe(event)
+        if self.hold_grace is not None:
+            self.hold.observe(_gripper_of(event), candidates, self.hold_grace)
         return self.decide(candidates)
 
     def decide(self, candidates: Mapping[str, float]) -> Decision:
         """Decide again on the events seen so far, for a new set of candidates (no new event:
         with one event per change, the candidates can change while the event does not)."""
+        decision = self._decide({name: w for name, w in candidates.items() if name != NORMAL})
+        self.hold.last_selected = decision.selected
+        return decision
+
+    def _holder(self, candidates: Mapping[str, float]) -> str | None:
+        """The behaviour that holds control (:class:`Hold`), unless a candidate whose ratio
+        is ``dominance`` times the holder's takes over (then no one holds)."""
+        hold = self.hold
+        if self.hold_grace is None or hold.holder is None:
+            return None
+        if hold.holder in candidates:
+            hold.ratio = candidates[hold.holder]
+        factor = self.recognizer.dominance or 1.0
+        if any(c != hold.holder and w >= factor * hold.ratio and w > hold.ratio for c, w in candidates.items()):
+            hold.holder = None
+        return hold.holder
+
+    def _decide(self, candidates: dict[str, float]) -> Decision:
         recognition = self.recognizer.scores
-        candidates = {name: w for name, w in candidates.items() if name != NORMAL}
+        holder = self._holder(candidates)
+        if holder is not None:
+            return self._proposed(holder, {holder: candidates.get(holder, self.hold.ratio)}, recognition)
         if not candidates:
             if not self.has_normal:
                 return Decision(None, self.fallback_action, True, None, recognition)
@@ -287,8 +355,55 @@ class ContextController:
         selected = self.recognizer.recognise(candidates)
         assert selected is not None  # there are candidates
         voters = candidates if self.arbitration == "weighted" else {selected: candidates[selected]}
+        return self._proposed(selected, voters, recognition)
+
+    def _proposed(self, selected: str, voters: Mapping[str, float], recognition: dict[str, float]) -> Decision:
+        """The voters' proposal, with ``selected`` in control."""
         proposal = propose_action(self.libraries, voters, self.recognizer.histories, self.fallback_action)
+        if proposal.fallback and self.unknown == "refuse" and self.has_normal:
+            # the behaviour had no substitute that keeps what matters: the normal state proposes
+            proposal = propose_action(self.libraries, {NORMAL: 1.0}, self.recognizer.histories, self.fallback_action)
         return Decision(selected, proposal.action, proposal.fallback, proposal, recognition)
 
     def reset(self) -> None:
         self.recognizer.reset()
+        self.hold = Hold()
+
+
+def _gripper_of(event: Any) -> Any:
+    """The gripper state of an :class:`~semnet_cli.lowlevel.events.Event` (or a tuple of
+    its layout), None for any other event."""
+    return event[1] if isinstance(event, tuple) and len(event) == 3 else None
+
+
+@dataclass
+class Hold:
+    """Which behaviour holds control because it grasped (docs/closed_loop.md).
+
+    When the gripper state of the events turns to ``closed`` while a context is in control,
+    that context holds control until the gripper opens again: its library goes on
+    proposing even while another candidate's library predicts better, and even while its
+    own ratio is below threshold, for up to ``hold_grace`` events in a row (then it lets
+    go: the context is gone, not flickering). Only a candidate whose ratio is at least
+    ``dominance`` times the holder's last ratio takes over. Without it, a behaviour that
+    had grasped the red ball lost control to the other behaviour, which carried the ball
+    to its own room.
+    """
+
+    holder: str | None = None
+    ratio: float = 0.0  #: the holder's ratio when it was last a candidate
+    away: int = 0  #: events in a row the holder was no candidate
+    gripper: Any = None  #: the gripper state of the last event
+    last_selected: str | None = None  #: the context the last decision put in control
+
+    def observe(self, gripper: Any, candidates: Mapping[str, float], grace: int) -> None:
+        """One new event's gripper state, with the candidates of the moment."""
+        if gripper != "closed":
+            self.holder = None
+        elif self.gripper != "closed" and self.last_selected is not None:
+            self.holder, self.ratio, self.away = self.last_selected, candidates.get(self.last_selected, 0.0), 0
+        elif self.holder is not None:
+            self.away = 0 if self.holder in candidates else self.away + 1
+            if self.away > grace:
+                self.holder = None
+        self.gripper = gripper

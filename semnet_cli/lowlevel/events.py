@@ -71,16 +71,25 @@ def event_distance(a: Event, b: Event) -> tuple[int, int, int]:
     )
 
 
-def sensory_distance(a: Event, b: Event) -> tuple[int, int, int, int]:
+def sensory_distance(a: Event, b: Event, kept: Sequence[int] = ()) -> tuple[int, int, int, int, int]:
     """How unlike two events are in what the robot perceived, compared lexicographically: a
-    different gripper state, then how many sensory values differ, then their summed bin
+    different gripper state, then how many of the ``kept`` sensory values differ in whether
+    they are 0 or not, then how many sensory values differ, then their summed bin
     difference, and a different action last. For percept codings, whose values are
     categories (a room, a bearing) more than distances, an unseen event then stands for
-    the known event that looks most alike, whatever the robot was doing."""
+    the known event that looks most alike, whatever the robot was doing.
+
+    ``kept`` are the positions of percepts whose presence means something no bin does: an
+    object's tag read (0: none). Counted above every bin, a substitute never erases an
+    object the robot sees, nor invents one, while a known event that keeps it exists; the
+    gripper state (a grasp, a held object) weighs above that. Without ``kept`` the second
+    value is 0 (the older ordering: object seen -> not seen cost one bin)."""
     if len(a.sectors) != len(b.sectors):
-        return (int(a.gripper != b.gripper), 1 << 30, 1 << 30, int(a.action != b.action))
+        far = 1 << 30
+        return (int(a.gripper != b.gripper), far if kept else 0, far, far, int(a.action != b.action))
     diff = [abs(x - y) for x, y in zip(a.sectors, b.sectors)]
-    return (int(a.gripper != b.gripper), sum(1 for d in diff if d), sum(diff), int(a.action != b.action))
+    presence = sum(1 for i in kept if (a.sectors[i] > 0) != (b.sectors[i] > 0))
+    return (int(a.gripper != b.gripper), presence, sum(1 for d in diff if d), sum(diff), int(a.action != b.action))
 
 
 def derive_action(linear: float, angular: float, linear_threshold: float, angular_threshold: float) -> str:

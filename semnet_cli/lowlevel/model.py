@@ -58,6 +58,9 @@ DEFAULT_RATE = 10.0
 DEFAULT_MAX_LENGTH = 10
 DEFAULT_HALF_LIFE = 10.0
 EVENT_MODES = ("changes", "samples")
+#: Where the object percept sits in a percept coding's event (its last sensory value: an
+#: object's tag read lately, 0 for none): what a substitute must keep (lowlevel.control).
+OBJECT_PERCEPT = (-1,)
 #: The key of the normal-state library in the ``low_level`` block.
 NORMAL_KEY = "normal"
 
@@ -280,6 +283,7 @@ class LowLevelModel:
             unknown=settings.unknown,
             normal=None if self.normal is None else self.normal.psl,
             attend=1 if settings.attend and settings.coding.object_edges else 0,
+            kept=OBJECT_PERCEPT if settings.coding.object_edges else (),
         )
 
     def to_dict(self) -> dict[str, Any]:

@@ -131,7 +131,9 @@ class Library:
             self.index[event] = i
         return i
 
-    def nearest_known(self, event: Any, sensory: bool = False) -> Any | None:
+    def nearest_known(
+        self, event: Any, sensory: bool = False, kept: tuple[int, ...] = (), refuse: bool = False
+    ) -> Any | None:
         """See :meth:`PSL.nearest_known`. The cache is emptied whenever the codebook grows."""
         if event in self.index and (not sensory or self._predicts(self.index[event])):
             return event
@@ -139,9 +141,9 @@ class Library:
             return None
         if self.nearest_for != len(self.events):
             self.nearest, self.nearest_for = {}, len(self.events)
-        key = (event, sensory)
+        key = (event, sensory, kept, refuse)
         if key not in self.nearest:
-            self.nearest[key] = self._candidates(sensory).nearest(event, sensory)
+            self.nearest[key] = self._candidates(sensory).nearest(event, sensory, kept, refuse)
         return self.nearest[key]
 
     def _candidates(self, sensory: bool) -> _Candidates:
@@ -240,7 +242,10 @@ class _Candidates:
             for d, r in rows.items()
         }
 
-    def nearest(self, event: Event, sensory: bool) -> Event | None:
+    def nearest(self, event: Event, sensory: bool, kept: tuple[int, ...] = (), refuse: bool = False) -> Event | None:
+        """The first closest known event; ``refuse``: None when even that one has another
+        gripper state or another presence at ``kept`` (the first two keys of
+        :func:`~semnet_cli.lowlevel.events.sensory_distance`)."""
         k = len(self.events)
         if k == 0:
             return None
@@ -248,20 +253,28 @@ class _Candidates:
         gripper = (self.grippers != self.gripper_code.get(event.gripper, -1)).astype(np.int64)
         total = np.full(k, self.FAR, dtype=np.int64)
         differing = np.full(k, self.FAR, dtype=np.int64)
+        presence = np.full(k, self.FAR if kept else 0, dtype=np.int64)
         same = self.by_length.get(len(event.sectors))
         if same is not None:
             rows, matrix = same
-            diff = np.abs(matrix - np.array(event.sectors, dtype=np.int64).reshape(1, -1))
+            seen = np.array(event.sectors, dtype=np.int64).reshape(1, -1)
+            diff = np.abs(matrix - seen)
             total[rows] = diff.sum(axis=1)
             differing[rows] = (diff != 0).sum(axis=1)
-        keys = (gripper, differing, total, action) if sensory else (action, gripper, total)
+            if kept:
+                columns = list(kept)
+                presence[rows] = ((matrix[:, columns] > 0) != (seen[:, columns] > 0)).sum(axis=1)
+        keys = (gripper, presence, differing, total, action) if sensory else (action, gripper, total)
         chosen = np.arange(k)
         for key in keys:
             values = key[chosen]
             chosen = chosen[values == values.min()]
             if len(chosen) == 1:
                 break
-        return self.events[int(chosen[0])]
+        best = int(chosen[0])
+        if refuse and (gripper[best] or presence[best]):
+            return None
+        return self.events[best]
 
 
 class PSL:
@@ -453,7 +466,9 @@ class PSL:
             out.append(event)
         return out
 
-    def nearest_known(self, event: Hashable, sensory: bool = False) -> Any | None:
+    def nearest_known(
+        self, event: Hashable, sensory: bool = False, kept: tuple[int, ...] = (), refuse: bool = False
+    ) -> Any | None:
         """``event`` if the library has seen it, else the most similar event it has seen.
 
         Similarity is :func:`semnet_cli.lowlevel.events.event_distance` (same action and gripper
@@ -463,8 +478,11 @@ class PSL:
         ``sensory``: :func:`semnet_cli.lowlevel.events.sensory_distance` instead (what the robot
         perceives first, the action last), among the events that predict something (a
         known event that predicts nothing, e.g. a demonstration's last, is replaced too).
+        ``kept``: with ``sensory``, the positions of percepts whose presence (0 or not) a
+        substitute must keep, weighed above every bin (sensory_distance); ``refuse``: None
+        when no known event keeps them and the gripper state.
         """
-        return self.fitted_library().nearest_known(event, sensory)
+        return self.fitted_library().nearest_known(event, sensory, kept, refuse)
 
     @property
     def size(self) -> int:

@@ -39,6 +39,7 @@ from semnet_cli.io.mcap_log import LogWriter
 from semnet_cli.io.messages import NS_PER_S, LogMessage
 from semnet_cli.io.sampling import Sample, SampleGrid
 from semnet_cli.io.topics import ACTION_TOPIC, ACTIVATION_TOPIC, CMD_TOPIC, CONTEXTS_TOPIC, RAW_TOPICS, RFID_TOPIC
+from semnet_cli.lowlevel.control import NORMAL
 from semnet_cli.lowlevel.driver import LowLevelDriver, Tick
 from semnet_cli.pipelines.lowlevel_model import network_low_level
 from semnet_cli.pipelines.simulate import check_run_length, check_seed, load_checked_world, world_files
@@ -59,6 +60,24 @@ def task_of(situation: str) -> str:
         if default == situation and SCRIPT_GOALS.get(script) is not None:
             return script
     return "moving-object"
+
+
+@dataclass(frozen=True)
+class Handling:
+    """One grasp or release of an object during a run: when, which object, the room the
+    object was in at that moment (None outside every room), and the context in control
+    (None: the normal state). The bench reads from these whether the object was ever
+    held and where it was let go (docs/closed_loop.md)."""
+
+    t_s: float
+    kind: str  #: ``grasp`` or ``release``
+    object: str
+    room: str | None
+    context: str | None
+
+    def to_json(self) -> dict[str, Any]:
+        return {"t_s": round(self.t_s, 9), "kind": self.kind, "object": self.object, "room": self.room,
+                "context": self.context}  # fmt: skip
 
 
 @dataclass
@@ -84,8 +103,29 @@ class ClosedLoopResult:
     blocked_steps: int
     holding: str | None
     object_at: list[float] | None
+    control: dict[str, int] = field(default_factory=dict)  #: ticks each context was in control
+    handling: list[Handling] = field(default_factory=list)
     out: str | None = None
     warnings: list[str] = field(default_factory=list)
+
+    @property
+    def ever_held(self) -> bool:
+        """Whether the robot grasped an object at some point of the run."""
+        return any(h.kind == "grasp" for h in self.handling)
+
+    @property
+    def ran(self) -> str | None:
+        """The behaviour that ran: the context in control at the first grasp, else the one
+        in control the most ticks (None: no context was ever in control)."""
+        grasp = next((h for h in self.handling if h.kind == "grasp"), None)
+        if grasp is not None and grasp.context is not None:
+            return grasp.context
+        named = {c: n for c, n in self.control.items() if c != NORMAL}
+        return max(sorted(named), key=lambda c: named[c]) if named else None
+
+    @property
+    def releases(self) -> list[Handling]:
+        return [h for h in self.handling if h.kind == "release"]
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -109,6 +149,9 @@ class ClosedLoopResult:
             "blocked_steps": self.blocked_steps,
             "holding": self.holding,
             "object_at": self.object_at,
+            "ran": self.ran,
+            "control": dict(sorted(self.control.items())),
+            "handling": [h.to_json() for h in self.handling],
             "out": self.out,
         }
 
@@ -164,6 +207,9 @@ class ClosedLoop:
         self.actions: Counter[str] = Counter()
         self.fallbacks = 0
         self.normal_ticks = 0
+        self.control: Counter[str] = Counter()
+        self.handling: list[Handling] = []
+        self.in_control: str | None = None
         self.samples = 0
         self.ticks = 0
 
@@ -224,7 +270,9 @@ class ClosedLoop:
             self.driver.take(LogMessage(CMD_TOPIC, t_ns, command.to_msg()))  # the events carry the robot's own commands
             if writer is not None:
                 writer.write(CMD_TOPIC, t_ns, command.to_msg())
+            held = self.sim.holding
             obs = self.sim.step(command)
+            self._handled(held, obs.t_ns)
         return self._result(success_ns, obs.t_ns)
 
     def _activation(
@@ -238,8 +286,21 @@ class ClosedLoop:
         self.samples += 1
         return states, {s.name: s.ratio for s in states if s.candidate}, item
 
+    def _handled(self, before: str | None, t_ns: int) -> None:
+        """Note a grasp or a release that the last step made."""
+        after = self.sim.holding
+        if after == before:
+            return
+        for kind, name in (("release", before), ("grasp", after)):
+            if name is not None:
+                x, y, _ = self.sim.object_pose(name)
+                room = self.world.room_at(x, y)
+                self.handling.append(Handling(t_ns / NS_PER_S, kind, name, room, self.in_control))
+
     def _tick(self, t_ns: int, candidates: dict[str, float]) -> Tick:
         tick = self.driver.tick(t_ns, candidates)
+        self.in_control = tick.decision.selected
+        self.control[tick.decision.selected or NORMAL] += 1
         self.ticks += 1
         self.actions[str(tick.decision.action)] += 1
         self.fallbacks += bool(tick.decision.fallback)
@@ -286,6 +347,8 @@ class ClosedLoop:
             blocked_steps=sim.blocked_steps,
             holding=sim.holding,
             object_at=None if body is None else [round(body.x, 3), round(body.y, 3)],
+            control=dict(self.control),
+            handling=list(self.handling),
         )
 
 
