@@ -11,11 +11,15 @@ with PSL at its own 10 Hz, then measure
   the event and on the action);
 - library size in hypotheses for each behaviour (and the normal-state library);
 - closed-loop success over ``SEEDS`` seeds (none of them a demonstration's) in the
-  demonstrated situations (blue box, ball in the bed room) and in the paper's red-ball
-  test, with the mean time to success;
+  demonstrated situations (blue box, ball in the bed room), in the paper's red-ball test
+  with a network that holds only Moving Object, and on the red ball with both behaviours
+  learned (fetch_ball's own object: it should run as fetch_ball), with the mean time to
+  success; per run, the behaviour that ran, whether the object was ever held and where
+  it was released (``--runs`` prints them);
+- with ``--seed-sets``, all of it for several sets of demonstration seeds, and the spread;
 - targets: accuracy above both baselines; success in the demonstrated situation >= 80 %.
 
-Run alone (``python bench/bench_closedloop.py [--seeds N] [--demos N]``) or through
+Run alone (``python bench/bench_closedloop.py [--seeds N] [--demos N] [--seed-sets 0,50,60,70] [--runs]``) or through
 ``bench/bench.py``, which calls :func:`run`.
 """
 
@@ -58,11 +62,16 @@ BEHAVIOURS: dict[str, tuple[str, str, float]] = {
     "moving_object": ("moving-object", "blue-box", 59.0),
     "fetch_ball": ("fetch-ball", "ball-in-bed-room", 49.0),
 }
-#: closed-loop situations: name -> (situation, task judged)
-CLOSED_LOOP: dict[str, tuple[str, str]] = {
-    "blue box (demonstrated, Moving Object)": ("blue-box", "moving-object"),
-    "ball in the bed room (demonstrated, fetch_ball)": ("ball-in-bed-room", "fetch-ball"),
-    "red ball (the paper's test, Moving Object)": ("red-ball", "moving-object"),
+#: the networks learned from the same sessions: name -> the behaviours it holds
+NETWORKS: dict[str, tuple[str, ...]] = {"both": ("moving_object", "fetch_ball"), "moving_object": ("moving_object",)}
+#: closed-loop rows: name -> (network, situation, task judged, the behaviour that should run)
+CLOSED_LOOP: dict[str, tuple[str, str, str, str]] = {
+    "blue box (demonstrated, Moving Object)": ("both", "blue-box", "moving-object", "moving_object"),
+    "ball in the bed room (demonstrated, fetch_ball)": ("both", "ball-in-bed-room", "fetch-ball", "fetch_ball"),
+    # the paper's test: only Moving Object learned, the red ball must go to its room
+    "red ball, Moving Object alone (the paper's test)": ("moving_object", "red-ball", "moving-object", "moving_object"),
+    # both learned: the red ball is fetch_ball's own object (ratio 1.0 against 0.61)
+    "red ball, both learned (fetch_ball's object)": ("both", "red-ball", "fetch-ball", "fetch_ball"),
 }
 #: the demonstrations' tutor: "sensing" (every command a function of the percepts,
 #: simulate.SensingTutor) or "plan" (waypoints on the pose, the CLI's)
@@ -80,6 +89,18 @@ def build(
 ) -> Path:
     """Simulate, record and learn the two-behaviour network (or only ``behaviours``) from
     the tours and demonstrations of seeds ``seed0 .. seed0 + demos - 1``; returns its path."""
+    return build_networks(tmp, demos, settings, seed0, {"net": behaviours or tuple(BEHAVIOURS)})["net"]
+
+
+def build_networks(
+    tmp: Path,
+    demos: int,
+    settings: LearnSettings | None,
+    seed0: int,
+    networks: dict[str, tuple[str, ...]],
+) -> dict[str, Path]:
+    """Simulate and record the sessions of seeds ``seed0 ..`` once, then learn one network
+    per entry of ``networks`` (name -> the behaviours it learns) from them."""
     ontology = load_ontology(ONTOLOGY)
     params = ontology.params(rate=ACTIVATION_RATE)
     histories = []
@@ -90,28 +111,32 @@ def build(
             ontology, params, [str(tmp / f"raw_history_{seed}.mcap")], str(tmp / f"history_{seed}.mcap"), "history"
         )
         histories.append(str(tmp / f"history_{seed}.mcap"))
-    sessions = []
+    wanted = {b for bs in networks.values() for b in bs}
+    sessions: dict[str, list[str]] = {}
     for behaviour, (script, situation, seconds) in BEHAVIOURS.items():
-        if behaviours is not None and behaviour not in behaviours:
+        if behaviour not in wanted:
             continue
         for seed in seeds:
             raw = tmp / f"raw_{behaviour}_{seed}.mcap"
             simulate(WORLD, script, raw, seed=seed, duration=seconds, situation=situation, tutor=TUTOR)
             session = tmp / f"{behaviour}_{seed}.mcap"
             record_session(ontology, params, [str(raw)], str(session), "demonstration", behaviour)
-            sessions.append(str(session))
-    net = tmp / ("network.yaml" if behaviours is None else f"network-{'-'.join(behaviours)}.yaml")
-    learn_network(
-        ONTOLOGY,
-        histories,
-        sessions,
-        net,
-        settings or LearnSettings(),
-        {"rate": ACTIVATION_RATE},
-        replace=True,
-        psl_rate=PSL_RATE,
-    )
-    return net
+            sessions.setdefault(behaviour, []).append(str(session))
+    out = {}
+    for name, learned in networks.items():
+        net = tmp / f"network-{name}.yaml"
+        learn_network(
+            ONTOLOGY,
+            histories,
+            [path for behaviour in BEHAVIOURS if behaviour in learned for path in sessions[behaviour]],
+            net,
+            settings or LearnSettings(),
+            {"rate": ACTIVATION_RATE},
+            replace=True,
+            psl_rate=PSL_RATE,
+        )
+        out[name] = net
+    return out
 
 
 def controller_accuracy(library: PSL, test: list[Any], unknown: str) -> float:
@@ -148,51 +173,85 @@ def held_out_accuracy(tmp: Path, network: Network, demos: int, seed0: int = 0) -
     return out
 
 
-def closed_loop(network: Network, seeds: int) -> dict[str, dict[str, Any]]:
-    """Success rate and time to success over ``seeds`` seeds, per situation."""
+def run_row(network: Network, situation: str, task: str, seeds: int) -> list[dict[str, Any]]:
+    """One row's runs over the held-out seeds: per run, whether and when it succeeded, the
+    behaviour that ran, whether the object was ever held, and where it was let go."""
+    runs = []
+    for k in range(seeds):
+        r = run_closed_loop(network, WORLD, situation, CLOSED_LOOP_SEED0 + k, task=task)
+        runs.append(
+            {
+                "seed": r.seed,
+                "deliver_to": r.deliver_to,
+                "succeeded": r.succeeded,
+                "success_s": r.success_s,
+                "ran": r.ran,
+                "ever_held": r.ever_held,
+                "released_in": [h.room for h in r.releases],
+                "holding": r.holding,
+                "object_at": r.object_at,
+                "control": dict(sorted(r.control.items())),
+            }
+        )
+    return runs
+
+
+def closed_loop(networks: dict[str, Network], seeds: int) -> dict[str, dict[str, Any]]:
+    """Per row: success rate, time to success, the behaviour that ran and the releases over
+    ``seeds`` seeds, with every run's trace."""
     out: dict[str, dict[str, Any]] = {}
-    for label, (situation, task) in CLOSED_LOOP.items():
-        runs = [run_closed_loop(network, WORLD, situation, CLOSED_LOOP_SEED0 + k, task=task) for k in range(seeds)]
-        times = [r.success_s for r in runs if r.success_s is not None]
-        recognised = {}
-        for r in runs:
-            for segment in r.recognition:
-                recognised[segment.context] = recognised.get(segment.context, 0) + segment.samples
+    for label, (net, situation, task, expected) in CLOSED_LOOP.items():
+        runs = run_row(networks[net], situation, task, seeds)
+        times = [r["success_s"] for r in runs if r["success_s"] is not None]
+        deliver_to = runs[0]["deliver_to"] if runs else None
         out[label] = {
+            "network": net,
             "situation": situation,
             "task": task,
+            "expected": expected,
             "runs": seeds,
             "successes": len(times),
             "success_rate": len(times) / seeds if seeds else 0.0,
             "mean_success_s": statistics.fmean(times) if times else None,
-            "grasped": sum(r.holding is not None or r.succeeded for r in runs),
-            "recognised_samples": recognised,
-            "failures": [
-                {"seed": r.seed, "object_at": r.object_at, "holding": r.holding} for r in runs if not r.succeeded
-            ][:5],
+            "ran_expected": sum(r["ran"] == expected for r in runs),
+            "ever_held": sum(r["ever_held"] for r in runs),
+            "wrong_room_releases": sum(any(room != deliver_to for room in r["released_in"]) for r in runs),
+            "deliver_to": deliver_to,
+            "per_run": runs,
         }
     return out
 
 
-def run(
-    print_fn: Callable[[str], Any] = print,
-    seeds: int = SEEDS,
-    demos: int = DEMOS,
-    settings: LearnSettings | None = None,
+def print_runs(print_fn: Callable[[str], Any], label: str, row: dict[str, Any]) -> None:
+    """The row's runs, one line each: what the bench tells (docs/closed_loop.md)."""
+    print_fn(f"    {label}: seed: result, behaviour that ran, ever held, released in")
+    for r in row["per_run"]:
+        result = f"{r['success_s']:.1f} s" if r["succeeded"] else "FAIL"
+        released = ", ".join(str(room) for room in r["released_in"]) or "-"
+        print_fn(
+            f"      {r['seed']}: {result}, {r['ran']}, {'held' if r['ever_held'] else 'never held'}, "
+            f"released in {released}"
+            + ("" if r["succeeded"] else f", holding {r['holding']}, object at {r['object_at']}")
+        )
+
+
+def measure_set(
+    print_fn: Callable[[str], Any], seeds: int, demos: int, settings: LearnSettings | None, seed0: int, verbose: bool
 ) -> dict[str, Any]:
-    """Build, measure, print a summary and return every number (see the module docstring)."""
-    started = time.perf_counter()
+    """One set of demonstrations (seeds ``seed0 ..``): build, measure and print."""
     with tempfile.TemporaryDirectory(prefix="semnet-closedloop-") as tmpdir:
         tmp = Path(tmpdir)
-        network = load_network(build(tmp, demos, settings))
+        paths = build_networks(tmp, demos, settings, seed0, NETWORKS)
+        networks = {name: load_network(path) for name, path in paths.items()}
+        network = networks["both"]
         libraries = {name: ctx.psl["hypotheses"] for name, ctx in network.contexts.items() if ctx.psl}
         normal = (network.low_level or {}).get("normal", {}).get("hypotheses")
-        accuracy = held_out_accuracy(tmp, network, demos)
-        loops = closed_loop(network, seeds)
+        accuracy = held_out_accuracy(tmp, network, demos, seed0)
+        loops = closed_loop(networks, seeds)
     kept = {name: sorted(n for n, w in ctx.weights.items() if w > 0) for name, ctx in network.contexts.items()}
     print_fn(
-        f"closed loop: {len(BEHAVIOURS)} behaviours x {demos} demonstrations ({TUTOR} tutor), PSL at {PSL_RATE:g} Hz, "
-        f"activation at {ACTIVATION_RATE:g} Hz, {seeds} seeds per situation"
+        f"closed loop: {len(BEHAVIOURS)} behaviours x {demos} demonstrations (seeds {seed0}-{seed0 + demos - 1}, "
+        f"{TUTOR} tutor), PSL at {PSL_RATE:g} Hz, activation at {ACTIVATION_RATE:g} Hz, {seeds} seeds per row"
     )
     for name, nodes in kept.items():
         print_fn(f"  context {name}: {', '.join(nodes)}")
@@ -210,11 +269,38 @@ def run(
         mean = f", mean {r['mean_success_s']:.1f} s" if r["mean_success_s"] is not None else ""
         print_fn(
             f"  closed loop, {label}: {r['successes']}/{r['runs']} succeeded ({r['success_rate']:.0%}{mean}); "
-            f"object grasped in {r['grasped']}"
+            f"ran as {r['expected']} {r['ran_expected']}/{r['runs']}; object ever held in {r['ever_held']}; "
+            f"runs with a release outside {r['deliver_to']}: {r['wrong_room_releases']}"
         )
-    demonstrated = [r for label, r in loops.items() if "demonstrated" in label]
+        if verbose:
+            print_runs(print_fn, label, r)
+    return {"seed0": seed0, "contexts": kept, "library_size": libraries, "normal_library_size": normal,
+            "accuracy": accuracy, "closed_loop": loops}  # fmt: skip
+
+
+def run(
+    print_fn: Callable[[str], Any] = print,
+    seeds: int = SEEDS,
+    demos: int = DEMOS,
+    settings: LearnSettings | None = None,
+    seed_sets: tuple[int, ...] = (0,),
+    verbose: bool = False,
+) -> dict[str, Any]:
+    """Build, measure, print a summary and return every number (see the module docstring),
+    for each set of demonstration seeds (``seed_sets``: each set's first seed); with more
+    than one set, the spread of each row over the sets."""
+    started = time.perf_counter()
+    sets = [measure_set(print_fn, seeds, demos, settings, seed0, verbose) for seed0 in seed_sets]
+    first = sets[0]
+    loops, accuracy = first["closed_loop"], first["accuracy"]
+    if len(sets) > 1:
+        print_fn(f"  spread over the {len(sets)} sets of demonstration seeds ({', '.join(map(str, seed_sets))}):")
+        for label in CLOSED_LOOP:
+            counts = [s["closed_loop"][label]["successes"] for s in sets]
+            print_fn(f"    {label}: {min(counts)}-{max(counts)} / {seeds} ({', '.join(map(str, counts))})")
+    demonstrated = [s["closed_loop"][label] for s in sets for label in CLOSED_LOOP if "demonstrated" in label]
     ok_success = all(r["success_rate"] >= TARGET_SUCCESS for r in demonstrated)
-    ok_accuracy = all(a["above_baselines"] for a in accuracy.values())
+    ok_accuracy = all(a["above_baselines"] for s in sets for a in s["accuracy"].values())
     print_fn(
         f"  target: success >= {TARGET_SUCCESS:.0%} in the demonstrated situations: "
         f"{'met' if ok_success else 'MISSED'}; "
@@ -226,11 +312,12 @@ def run(
         "tutor": TUTOR,
         "psl_rate": PSL_RATE,
         "activation_rate": ACTIVATION_RATE,
-        "contexts": kept,
-        "library_size": libraries,
-        "normal_library_size": normal,
+        "contexts": first["contexts"],
+        "library_size": first["library_size"],
+        "normal_library_size": first["normal_library_size"],
         "accuracy": accuracy,
         "closed_loop": loops,
+        "sets": sets,
         "ok_success": ok_success,
         "ok_accuracy": ok_accuracy,
     }
@@ -247,9 +334,15 @@ def main() -> None:
         default=TUTOR,
         help="the tutor of the history tours and demonstrations (default: sensing)",
     )
+    parser.add_argument(
+        "--seed-sets",
+        default="0",
+        help="first seeds of the sets of demonstrations, comma-separated (default 0: seeds 0..demos-1)",
+    )
+    parser.add_argument("--runs", action="store_true", help="print every run: result, behaviour, held, released in")
     args = parser.parse_args()
     TUTOR = args.tutor
-    run(print, args.seeds, args.demos)
+    run(print, args.seeds, args.demos, seed_sets=tuple(int(x) for x in args.seed_sets.split(",")), verbose=args.runs)
 
 
 if __name__ == "__main__":

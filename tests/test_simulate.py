@@ -383,3 +383,25 @@ def test_cli_simulate_prints_json_and_bad_worlds_exit_2(tmp_path: Path, capsys):
     assert err.startswith(f"semnet: error: {bad}:") and "\n" not in err
     assert "does not fit" in err and "and 1 more" in err and "cannot use ontology" in err
     assert not (tmp_path / "no.mcap").exists()
+
+
+def test_cli_scripts_take_their_situation_and_room_from_the_world_file(tmp_path: Path, capsys):
+    import json
+
+    from semnet_cli.cli import main
+
+    workshop = Path("demos/workshop/world.yaml")
+    out = tmp_path / "fetch.mcap"
+    args = ["simulate", "--world", str(workshop), "--script", "fetch-ball", "--duration", "1", "--json"]
+    assert main([*args, "--out", str(out)]) == 0
+    assert json.loads(capsys.readouterr().out)["situation"] == "can-in-hall"
+    # a world without a scripts block has no blue-box: one line naming the file and what to set
+    plain = tmp_path / "plain.yaml"
+    text = workshop.read_text().replace("ontology: ../../ontologies/", f"ontology: {Path.cwd()}/ontologies/")
+    plain.write_text(text.split("\nscripts:")[0] + "\n" + text.split("office}\n", 1)[1])
+    assert (
+        main(["simulate", "--world", str(plain), "--script", "moving-object", "--out", str(tmp_path / "n.mcap")]) == 2
+    )
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"semnet: error: {plain}") and "scripts.moving-object.situation" in err and "\n" not in err
+    assert not (tmp_path / "n.mcap").exists()

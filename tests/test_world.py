@@ -183,3 +183,45 @@ def test_door_normal_points_out_of_the_room():
     assert door.normal_from(world.rooms["living_room"]) == (1.0, 0.0)
     assert door.normal_from(world.rooms["kitchen"]) == (-1.0, 0.0)
     assert math.isclose(door.center[0], 4.0)
+
+
+def test_a_world_says_what_its_scripts_run_in_and_deliver_to():
+    from semnet_cli.pipelines.closedloop import task_of
+    from semnet_cli.sim.tutors import script_goal, script_situation
+    from semnet_cli.sim.world import ScriptSpec
+
+    world = world_from_text(
+        MINIMAL + "scripts:\n  moving-object: {situation: cube}\n  fetch-ball: {situation: cube, deliver_to: b}\n"
+    )
+    assert world.scripts == {"moving-object": ScriptSpec("cube", None), "fetch-ball": ScriptSpec("cube", "b")}
+    assert script_situation(world, "fetch-ball") == "cube" and script_goal(world, "fetch-ball") == "b"
+    assert script_goal(world, "moving-object") is None  # the task's room
+    assert task_of("cube", world) == "fetch-ball" and task_of("empty", world) == "moving-object"
+    plain = world_from_text(MINIMAL)  # the built-in defaults are the apartment's: named errors elsewhere
+    with pytest.raises(SemnetError, match=r"scripts\.moving-object\.situation"):
+        script_situation(plain, "moving-object")
+    with pytest.raises(SemnetError, match=r"scripts\.fetch-ball\.deliver_to"):
+        script_goal(plain, "fetch-ball")
+    apartment = load_world(DEMO_WORLD)
+    assert (
+        script_situation(apartment, "fetch-ball") == "ball-in-bed-room"
+        and script_goal(apartment, "fetch-ball") == "kitchen"
+    )
+    workshop = load_world(Path("demos/workshop/world.yaml"))
+    assert (
+        script_situation(workshop, "moving-object") == "metal-crate" and script_goal(workshop, "fetch-ball") == "office"
+    )
+
+
+@pytest.mark.parametrize(
+    "block, fragment",
+    [
+        ("scripts:\n  dance: {situation: cube}\n", "unknown script 'dance'"),
+        ("scripts:\n  fetch-ball: {situation: nowhere}\n", "unknown situation 'nowhere'"),
+        ("scripts:\n  fetch-ball: {deliver_to: attic}\n", "unknown room 'attic'"),
+        ("scripts:\n  fetch-ball: {room: a}\n", "room"),
+    ],
+)
+def test_a_bad_scripts_block_is_named_at_its_line(block, fragment):
+    error = _error(MINIMAL + block)
+    assert fragment in error.render() and error.render().startswith("w.yaml:19: ")  # the script's line

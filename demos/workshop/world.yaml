@@ -42,8 +42,15 @@ situations:
   metal-can:   [{object: metal_can, at: [7.0, 1.0]}]
   wood-only:   [{object: wood_thing, at: [7.0, 1.0]}]
   can-only:    [{object: plain_can, at: [7.0, 1.0]}]
+  # the second behaviour's: the metal can in the hall, fetched to the office
+  can-in-hall: [{object: metal_can, at: [6.0, 4.5]}]
 
 task: {deliver_to: loading_bay, spot: [7.0, 1.0]}
+# what the tutor scripts run in and deliver to in this world (the apartment's built-in
+# defaults, blue-box and the kitchen, do not exist here)
+scripts:
+  moving-object: {situation: metal-crate}
+  fetch-ball: {situation: can-in-hall, deliver_to: office}
 
 robot:
   start: [2.0, 2.0, 0.0]

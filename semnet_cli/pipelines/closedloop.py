@@ -46,18 +46,25 @@ from semnet_cli.pipelines.simulate import check_run_length, check_seed, load_che
 from semnet_cli.pipelines.stream import SampleActivation, activation_message
 from semnet_cli.sim.foxglove import FOXGLOVE_LASER_SCAN_SCHEMA, FOXGLOVE_SCAN_TOPIC
 from semnet_cli.sim.simulation import ACTIONS, Simulation
-from semnet_cli.sim.tutors import SCRIPT_GOALS, SCRIPTS
+from semnet_cli.sim.tutors import SCRIPTS, script_goal
 from semnet_cli.sim.world import World
 
 DEFAULT_MAX_DURATION = 120.0
 CLOSED_LOOP_METADATA = "semnet.closed_loop"
 
 
-def task_of(situation: str) -> str:
-    """The task a situation is judged by: the script whose default situation it is, else
-    Moving Object (the demo's test situations put their object in the box's place)."""
+def task_of(situation: str, world: World | None = None) -> str:
+    """The task a situation is judged by: the script whose default situation it is (the
+    world file's ``scripts`` first, then the built-in defaults) and that delivers elsewhere
+    than the task's room, else Moving Object (the demo's test situations put their object
+    in the box's place)."""
     for script, default in SCRIPTS.items():
-        if default == situation and SCRIPT_GOALS.get(script) is not None:
+        if script in ("explore", "moving-object"):
+            continue
+        spec = world.scripts.get(script) if world is not None else None
+        if spec is not None and spec.situation is not None:
+            default = spec.situation
+        if default == situation:
             return script
     return "moving-object"
 
@@ -187,11 +194,11 @@ class ClosedLoop:
                 "the network has no PSL library for every context: learn it from demonstrations with /cmd",
                 network.source,
             )
-        self.task = task or task_of(situation)
-        if self.task not in SCRIPT_GOALS or self.task == "explore":
+        self.task = task or task_of(situation, world)
+        if self.task not in SCRIPTS or self.task == "explore":
             raise SemnetError(f"unknown task {self.task!r} (known: {', '.join(s for s in SCRIPTS if s != 'explore')})")
         self.network, self.world, self.low, self.seed = network, world, low, seed
-        self.sim = Simulation(world, situation, seed, SCRIPT_GOALS[self.task])
+        self.sim = Simulation(world, situation, seed, script_goal(world, self.task))
         control_ns = self.sim.control_period_ns
         _check_rate(network.params.period_ns, control_ns, "activation", network.params.rate, world.control_rate)
         _check_rate(low.period_ns, control_ns, "PSL", low.rate, world.control_rate)

@@ -27,7 +27,15 @@ from semnet_cli.lowlevel.sampler import EventSampler
 from semnet_cli.sim.foxglove import FOXGLOVE_LASER_SCAN_SCHEMA, FOXGLOVE_SCAN_TOPIC
 from semnet_cli.sim.sensors import Observation
 from semnet_cli.sim.simulation import ACTIONS, Simulation
-from semnet_cli.sim.tutors import SCRIPT_GOALS, SCRIPTS, Percepts, SensingTutor, Tutor, make_plan
+from semnet_cli.sim.tutors import (
+    SCRIPTS,
+    Percepts,
+    SensingTutor,
+    Tutor,
+    make_plan,
+    script_goal,
+    script_situation,
+)
 from semnet_cli.sim.world import World
 from semnet_cli.sim.world_file import load_world, world_from_file
 
@@ -177,8 +185,8 @@ def simulate(
         check_run_length(duration, "--duration")
     check_seed(seed)
     world = load_checked_world(world_path)
-    situation = situation or SCRIPTS[script]
-    sim = Simulation(world, situation, seed, SCRIPT_GOALS[script])
+    situation = situation or script_situation(world, script)
+    sim = Simulation(world, situation, seed, script_goal(world, script))
     obs = sim.reset(seed)
     teacher: Tutor | SensingTutor
     if tutor == "sensing":

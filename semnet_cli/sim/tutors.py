@@ -8,7 +8,9 @@ world file for either script (``red-ball``, ``red-box``, ``blue-ball``, ``red-on
 ``ball-only``, ``no-object``, ``blue-box`` in the demo world); with no object placed the
 tutor drives the same route through the task's spot without grasping. ``fetch-ball`` is the
 demo world's second behaviour: the same kind of plan, but the object is delivered to the
-kitchen (:data:`SCRIPT_GOALS`), by default in the situation ``ball-in-bed-room``.
+kitchen (:data:`SCRIPT_GOALS`), by default in the situation ``ball-in-bed-room``. A world
+file's ``scripts`` block overrides both per script (:func:`script_situation`,
+:func:`script_goal`), so that the scripts run in any world.
 
 The waypoint :class:`Tutor` follows such a plan on the robot's pose; the
 :class:`SensingTutor` runs the same scripts from percepts alone, so that a learner can
@@ -35,6 +37,39 @@ from semnet_cli.sim.world import Door, Placement, World
 SCRIPTS: dict[str, str] = {"explore": "no-object", "moving-object": "blue-box", "fetch-ball": "ball-in-bed-room"}
 #: Where a script delivers the object (None: the world's ``task.deliver_to``).
 SCRIPT_GOALS: dict[str, str | None] = {"explore": None, "moving-object": None, "fetch-ball": "kitchen"}
+
+
+def script_situation(world: World, script: str) -> str:
+    """The situation ``script`` runs in by default: the world file's
+    ``scripts.<script>.situation``, else the built-in default (:data:`SCRIPTS`, the
+    apartment's names), which a world without it is told to declare."""
+    spec = world.scripts.get(script)
+    if spec is not None and spec.situation is not None:
+        return spec.situation
+    default = SCRIPTS[script]
+    if default not in world.situations:
+        raise SemnetError(
+            f"script {script!r} has no default situation in world {world.name!r}: give --situation "
+            f"or set scripts.{script}.situation in the world file",
+            world.source,
+        )
+    return default
+
+
+def script_goal(world: World, script: str) -> str | None:
+    """The room ``script`` delivers to: the world file's ``scripts.<script>.deliver_to``,
+    else the built-in one (:data:`SCRIPT_GOALS`; None: the world's ``task.deliver_to``)."""
+    spec = world.scripts.get(script)
+    if spec is not None and spec.deliver_to is not None:
+        return spec.deliver_to
+    goal = SCRIPT_GOALS[script]
+    if goal is not None and goal not in world.rooms:
+        raise SemnetError(
+            f"script {script!r} delivers to {goal!r}, which world {world.name!r} has not: "
+            f"set scripts.{script}.deliver_to in the world file",
+            world.source,
+        )
+    return goal
 
 
 @dataclass(frozen=True)

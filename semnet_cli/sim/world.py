@@ -185,6 +185,16 @@ class TaskSpec:
     spot: tuple[float, float]
 
 
+@dataclass(frozen=True)
+class ScriptSpec:
+    """What a world file says of one tutor script (its ``scripts`` block): the situation
+    it runs in by default and the room it delivers the object to (None: not said, the
+    built-in default of the script applies)."""
+
+    situation: str | None = None
+    deliver_to: str | None = None
+
+
 @dataclass
 class World:
     """A validated world. Rooms, furniture and objects keep the file's order."""
@@ -203,6 +213,7 @@ class World:
     physics_rate: float = 20.0
     control_rate: float = 10.0
     ontology: str | None = None
+    scripts: dict[str, ScriptSpec] = field(default_factory=dict)  #: script name -> what the world says of it
     _walls: np.ndarray | None = field(default=None, repr=False)
 
     # ----------------------------------------------------------------------------- geometry

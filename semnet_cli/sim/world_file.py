@@ -34,6 +34,7 @@ from semnet_cli.sim.world import (
     RfidSpec,
     RobotSpec,
     Room,
+    ScriptSpec,
     TaskSpec,
     World,
 )
@@ -60,8 +61,11 @@ TOP_KEYS = {
     "laser",
     "rfid",
     "task",
+    "scripts",
     "physics",
 }
+#: The tutor scripts a world's ``scripts`` block may speak of (sim.tutors.SCRIPTS).
+SCRIPT_NAMES = ("explore", "moving-object", "fetch-ball")
 
 
 class _Reader:
@@ -465,6 +469,26 @@ def _check_layout(r: _Reader, world: World) -> None:
         r.add(("task", "spot"), "task spot is outside every room")
 
 
+def _parse_scripts(r: _Reader, raw: Any, rooms: dict[str, Any], situations: dict[str, Any]) -> dict[str, ScriptSpec]:
+    """The ``scripts`` block: per tutor script, its default ``situation`` and the room it
+    delivers to (``deliver_to``), both optional, both checked against the world."""
+    out: dict[str, ScriptSpec] = {}
+    for name, spec in r.mapping(raw, ("scripts",), "'scripts'").items():
+        keys = ("scripts", name)
+        if name not in SCRIPT_NAMES:
+            r.add(keys, f"unknown script {name!r} (known: {', '.join(SCRIPT_NAMES)})")
+            continue
+        fields_ = r.mapping(spec, keys, f"script {name!r}", {"situation", "deliver_to"})
+        situation = r.string(fields_.get("situation"), (*keys, "situation"), "script situation", "") or None
+        if situation is not None and situation not in situations:
+            r.add((*keys, "situation"), f"script {name!r} names unknown situation {situation!r}")
+        deliver_to = r.string(fields_.get("deliver_to"), (*keys, "deliver_to"), "script deliver_to", "") or None
+        if deliver_to is not None and rooms and deliver_to not in rooms:
+            r.add((*keys, "deliver_to"), f"script {name!r} delivers to unknown room {deliver_to!r}")
+        out[str(name)] = ScriptSpec(situation, deliver_to)
+    return out
+
+
 def world_from_document(doc: YamlDocument, ontology_check: Callable[[str], set[str]] | None = None) -> World:
     """Validate a parsed world document and build the World (every problem reported at once)."""
     r = _Reader(doc)
@@ -510,6 +534,7 @@ def world_from_document(doc: YamlDocument, ontology_check: Callable[[str], set[s
         r.add(("task", "deliver_to"), f"task deliver_to names unknown room {deliver_to!r}")
     spot = r.numbers(task_raw.get("spot"), ("task", "spot"), "task spot", (2,))
     ontology = r.string(data.get("ontology"), ("ontology",), "'ontology'", "") or None
+    scripts = _parse_scripts(r, data.get("scripts"), rooms, situations)
     if robot is None or deliver_to is None or spot is None or deliver_to not in rooms:
         r.problems.raise_if_any()
         raise SemnetError("incomplete world", doc.path)  # unreachable: each None above added a problem
@@ -528,6 +553,7 @@ def world_from_document(doc: YamlDocument, ontology_check: Callable[[str], set[s
         physics_rate=physics_rate,
         control_rate=control_rate,
         ontology=ontology,
+        scripts=scripts,
     )
     _check_layout(r, world)
     known: set[str] | None = None
