@@ -230,3 +230,48 @@ def test_before_sample_timing_pairs_each_scan_with_the_command_that_led_to_it():
     assert drop_repeats([1, 1, 2, 2, 2, 1, 3, 3]) == [1, 2, 1, 3]
     with pytest.raises(SemnetError, match="command_timing"):
         EventCoding.from_dict({"command_timing": "later"})
+
+
+def test_the_run_records_each_grasp_and_release_with_its_room_and_behaviour(two_behaviours):
+    from semnet_cli.pipelines.closedloop import ClosedLoop
+
+    _, net_path = two_behaviours
+    world = load_world(WORLD)
+    loop = ClosedLoop(load_network(net_path), world, "blue-box", 0)
+    sim = loop.sim
+    box = sim.bodies[0]
+    sim.x, sim.y, sim.theta = box.x - (world.robot.radius + box.radius + 0.05), box.y, 0.0
+    loop.in_control = "moving_object"
+    for action in ("grasp", "release"):
+        before = sim.holding
+        sim.step(sim.command(action))
+        loop._handled(before, sim.t_ns)
+    room = world.room_at(box.x, box.y)
+    assert room is not None
+    assert [(h.kind, h.object, h.room, h.context) for h in loop.handling] == [
+        ("grasp", "box1", room, "moving_object"),
+        ("release", "box1", room, "moving_object"),
+    ]
+    result = loop._result(None, sim.t_ns)
+    assert result.ever_held and [h.kind for h in result.releases] == ["release"]
+    doc = result.to_json()
+    assert doc["handling"][0] == {
+        "t_s": 0.1,
+        "kind": "grasp",
+        "object": "box1",
+        "room": room,
+        "context": "moving_object",
+    }
+    assert doc["ran"] is None and doc["control"] == {}  # no tick ran: nothing was in control
+
+
+def test_the_behaviour_that_ran_is_the_one_that_carried_the_object_last():
+    from semnet_cli.pipelines.closedloop import ClosedLoopResult
+
+    result = ClosedLoopResult(
+        "w", "s", "moving-object", "storage_room", 0, False, None, 1.0, 1, 10, {}, [], {}, 0, 0, 0.0, 0, None, None,
+        control={"(normal)": 6, "moving_object": 3, "fetch_ball": 1},
+    )  # fmt: skip
+    assert result.ran == "moving_object" and not result.ever_held  # never held: the most ticks in control
+    result.carried_by = "fetch_ball"
+    assert result.ran == "fetch_ball"

@@ -281,8 +281,8 @@ def test_a_far_stronger_context_takes_over_and_opening_the_gripper_ends_the_hold
         controller.step(event, {"left": 0.6})
     assert controller.hold.holder == "left"
     assert controller.step(held(FAR, "left"), {"left": 0.6, "right": 0.85}).selected == "left"  # < 1.5 x 0.6
-    assert controller.step(held(NEAR, "left"), {"left": 0.6, "right": 0.95}).selected == "right"  # >= 1.5 x 0.6
-    assert controller.hold.holder is None
+    decision = controller.step(held(NEAR, "left"), {"left": 0.6, "right": 0.95})  # >= 1.5 x 0.6: the hold ends
+    assert controller.hold.holder is None and decision.selected == "left"  # recognition decides: left predicts
     again = ContextController(libraries, half_life=2.0)
     for event in (ev(FAR, "forward"), ev(NEAR, "grasp"), held(NEAR, "left"), ev(NEAR, "release")):
         again.step(event, {"left": 0.6})

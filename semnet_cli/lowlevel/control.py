@@ -54,9 +54,11 @@ from semnet_cli.lowlevel.events import STOP, action_of
 from semnet_cli.lowlevel.psl import PSL
 
 ARBITRATIONS = ("recognised", "weighted")
-#: Recognition weighs the context ratios: a candidate whose ratio is this many times
-#: another's is preferred outright (:meth:`BehaviourRecognizer.recognise`), and takes
-#: control from a behaviour that grasped (:class:`Hold`).
+#: A candidate whose ratio is this many times the ratio of the behaviour that grasped
+#: takes control from it (:class:`Hold`). Recognition could prefer it outright as well
+#: (:class:`BehaviourRecognizer`'s ``dominance``), but measured, that hands the red ball to
+#: fetch_ball in the living room, which its demonstrations never showed it, and it stops
+#: there (docs/closed_loop.md); the controller leaves that off.
 DOMINANCE = 1.5
 #: Events in a row a behaviour that grasped keeps control while its context is no
 #: candidate (:class:`Hold`): at 10 Hz and one event per change, a few seconds of driving.
@@ -289,7 +291,11 @@ class ContextController:
         self.arbitration = arbitration
         self.fallback_action = fallback_action
         self.unknown = unknown
-        self.recognizer = BehaviourRecognizer(self.libraries, half_life, unknown, kept, dominance)
+        self.recognizer = BehaviourRecognizer(self.libraries, half_life, unknown, kept)
+        if dominance is not None and not (math.isfinite(dominance) and dominance >= 1):
+            raise ValueError(f"dominance must be a number >= 1, got {dominance}")
+        #: a candidate with this many times the holder's ratio takes control from it (:class:`Hold`)
+        self.dominance = dominance
         if hold_grace is not None and (isinstance(hold_grace, bool) or hold_grace < 0):
             raise ValueError(f"hold_grace must be a whole number of events >= 0, got {hold_grace!r}")
         #: ``hold_grace`` not None: a behaviour that grasped keeps control until the gripper
@@ -325,13 +331,13 @@ class ContextController:
 
     def _holder(self, candidates: Mapping[str, float]) -> str | None:
         """The behaviour that holds control (:class:`Hold`), unless a candidate whose ratio
-        is ``dominance`` times the holder's takes over (then no one holds)."""
+        is ``dominance`` times the holder's ends the hold (recognition decides again)."""
         hold = self.hold
         if self.hold_grace is None or hold.holder is None:
             return None
         if hold.holder in candidates:
             hold.ratio = candidates[hold.holder]
-        factor = self.recognizer.dominance or 1.0
+        factor = self.dominance or 1.0
         if any(c != hold.holder and w >= factor * hold.ratio and w > hold.ratio for c, w in candidates.items()):
             hold.holder = None
         return hold.holder
@@ -385,9 +391,14 @@ class Hold:
     proposing even while another candidate's library predicts better, and even while its
     own ratio is below threshold, for up to ``hold_grace`` events in a row (then it lets
     go: the context is gone, not flickering). Only a candidate whose ratio is at least
-    ``dominance`` times the holder's last ratio takes over. Without it, a behaviour that
-    had grasped the red ball lost control to the other behaviour, which carried the ball
-    to its own room.
+    ``dominance`` times the holder's last ratio ends the hold, and recognition decides
+    again among the candidates: the situation is that context's far more than the
+    holder's. (Handing control straight to the stronger context was measured too: on the
+    red ball, fetch_ball then carried from the living room, which its demonstrations
+    never showed it, and delivered 1 and 3 of 10 runs against 3 and 10 of 10; docs/closed_loop.md.)
+    Without the hold, the
+    behaviour that had grasped lost control whenever the other library predicted the
+    carrying better, and the object went to whichever room the last one chose.
     """
 
     holder: str | None = None

@@ -111,6 +111,7 @@ class ClosedLoopResult:
     holding: str | None
     object_at: list[float] | None
     control: dict[str, int] = field(default_factory=dict)  #: ticks each context was in control
+    carried_by: str | None = None  #: the context in control at the last tick an object was held
     handling: list[Handling] = field(default_factory=list)
     out: str | None = None
     warnings: list[str] = field(default_factory=list)
@@ -122,11 +123,11 @@ class ClosedLoopResult:
 
     @property
     def ran(self) -> str | None:
-        """The behaviour that ran: the context in control at the first grasp, else the one
-        in control the most ticks (None: no context was ever in control)."""
-        grasp = next((h for h in self.handling if h.kind == "grasp"), None)
-        if grasp is not None and grasp.context is not None:
-            return grasp.context
+        """The behaviour that ran: the one that carried the object last (in control at the
+        last tick it was held: it decides where the object goes), else the one in control
+        the most ticks (None: no context was ever in control)."""
+        if self.carried_by is not None:
+            return self.carried_by
         named = {c: n for c, n in self.control.items() if c != NORMAL}
         return max(sorted(named), key=lambda c: named[c]) if named else None
 
@@ -217,6 +218,7 @@ class ClosedLoop:
         self.control: Counter[str] = Counter()
         self.handling: list[Handling] = []
         self.in_control: str | None = None
+        self.carried_by: str | None = None
         self.samples = 0
         self.ticks = 0
 
@@ -307,6 +309,8 @@ class ClosedLoop:
     def _tick(self, t_ns: int, candidates: dict[str, float]) -> Tick:
         tick = self.driver.tick(t_ns, candidates)
         self.in_control = tick.decision.selected
+        if self.sim.holding is not None:
+            self.carried_by = self.in_control
         self.control[tick.decision.selected or NORMAL] += 1
         self.ticks += 1
         self.actions[str(tick.decision.action)] += 1
@@ -355,6 +359,7 @@ class ClosedLoop:
             holding=sim.holding,
             object_at=None if body is None else [round(body.x, 3), round(body.y, 3)],
             control=dict(self.control),
+            carried_by=self.carried_by,
             handling=list(self.handling),
         )
 
