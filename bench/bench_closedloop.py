@@ -35,7 +35,8 @@ from typing import Any
 
 from semnet_cli.core.network import Network
 from semnet_cli.core.network_file import load_network
-from semnet_cli.core.ontology import load_ontology
+from semnet_cli.core.ontology_file import load_ontology
+from semnet_cli.core.parameters import ActivationOverrides
 from semnet_cli.core.statistics import LearnSettings
 from semnet_cli.lowlevel.control import ContextController
 from semnet_cli.lowlevel.evaluation import evaluate_actions
@@ -131,7 +132,7 @@ def build_networks(
             [path for behaviour in BEHAVIOURS if behaviour in learned for path in sessions[behaviour]],
             net,
             settings or LearnSettings(),
-            {"rate": ACTIVATION_RATE},
+            overrides=ActivationOverrides(rate=ACTIVATION_RATE),
             replace=True,
             psl_rate=PSL_RATE,
         )

@@ -25,10 +25,18 @@ if TYPE_CHECKING:
     from semnet_cli.core.learner import ContextLearner
     from semnet_cli.core.network import Network
     from semnet_cli.core.network_file import load_network
-    from semnet_cli.core.ontology import Ontology, load_ontology, ontology_from_dict
-    from semnet_cli.core.parameters import ActivationParams
+    from semnet_cli.core.ontology import Ontology
+    from semnet_cli.core.ontology_file import load_ontology, ontology_from_dict
+    from semnet_cli.core.parameters import ActivationOverrides, ActivationParams
     from semnet_cli.core.statistics import NodeTest
-    from semnet_cli.errors import FitError, InputFileError, LogFormatError, ParameterError, SemnetError
+    from semnet_cli.errors import (
+        FitError,
+        InputFileError,
+        LogFormatError,
+        NotFittedError,
+        ParameterError,
+        SemnetError,
+    )
     from semnet_cli.io.mcap_log import LogWriter, read_messages
     from semnet_cli.io.messages import LogMessage
     from semnet_cli.lowlevel.psl import PSL
@@ -41,6 +49,7 @@ if TYPE_CHECKING:
 #: public name -> (module, name in the module)
 _EXPORTS: dict[str, tuple[str, str]] = {
     "ActivationEngine": ("semnet_cli.core.activation", "ActivationEngine"),
+    "ActivationOverrides": ("semnet_cli.core.parameters", "ActivationOverrides"),
     "ActivationParams": ("semnet_cli.core.parameters", "ActivationParams"),
     "Context": ("semnet_cli.core.context", "Context"),
     "ContextLearner": ("semnet_cli.core.learner", "ContextLearner"),
@@ -56,12 +65,13 @@ _EXPORTS: dict[str, tuple[str, str]] = {
     "LogFormatError": ("semnet_cli.errors", "LogFormatError"),
     "ParameterError": ("semnet_cli.errors", "ParameterError"),
     "FitError": ("semnet_cli.errors", "FitError"),
+    "NotFittedError": ("semnet_cli.errors", "NotFittedError"),
     "SparseActivation": ("semnet_cli.core.activation", "SparseActivation"),
     "activations": ("semnet_cli.pipelines.stream", "activations"),
     "learn_network": ("semnet_cli.pipelines.learn", "learn_network"),
     "load_network": ("semnet_cli.core.network_file", "load_network"),
-    "load_ontology": ("semnet_cli.core.ontology", "load_ontology"),
-    "ontology_from_dict": ("semnet_cli.core.ontology", "ontology_from_dict"),
+    "load_ontology": ("semnet_cli.core.ontology_file", "load_ontology"),
+    "ontology_from_dict": ("semnet_cli.core.ontology_file", "ontology_from_dict"),
     "perform": ("semnet_cli.pipelines.perform", "perform_messages"),
     "perform_log": ("semnet_cli.pipelines.perform", "perform_log"),
     "read_messages": ("semnet_cli.io.mcap_log", "read_messages"),
@@ -71,6 +81,7 @@ _EXPORTS: dict[str, tuple[str, str]] = {
 __all__ = [
     "PSL",
     "ActivationEngine",
+    "ActivationOverrides",
     "ActivationParams",
     "Context",
     "ContextLearner",
@@ -81,6 +92,7 @@ __all__ = [
     "LogWriter",
     "Network",
     "NodeTest",
+    "NotFittedError",
     "Ontology",
     "ParameterError",
     "PerformSummary",
