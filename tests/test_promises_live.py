@@ -13,7 +13,7 @@ from conftest import SteadyWorkflow, run_semnet
 from hypothesis import given
 from hypothesis import strategies as st
 
-from semnet_cli.core.ontology import load_ontology
+from semnet_cli.core.ontology_file import load_ontology
 from semnet_cli.core.perception import Perception
 from semnet_cli.errors import SemnetError
 from semnet_cli.io import sampling

@@ -17,7 +17,7 @@ import numpy as np
 
 from semnet_cli.core.ontology import Ontology
 from semnet_cli.core.parameters import ActivationParams
-from semnet_cli.errors import SemnetError
+from semnet_cli.errors import LogFormatError
 from semnet_cli.io.messages import NS_PER_S, LogMessage, rfid_problem
 from semnet_cli.io.sampling import Sample
 from semnet_cli.io.topics import RFID_TOPIC
@@ -70,7 +70,7 @@ class Perception:
                     return list(zip(tags, strength))
                 if rfid_problem(msg) is None:  # whole numbers 0 and 1 among them
                     return [(tag, float(value)) for tag, value in zip(tags, strength)]
-        raise SemnetError(f"{_where(scan)}: {rfid_problem(msg)}", self.source_name)
+        raise LogFormatError(f"{_where(scan)}: {rfid_problem(msg)}", self.source_name)
 
     def sources(self, sample: Sample) -> tuple[np.ndarray, np.ndarray]:
         """Source node positions (ascending) and their stimuli for this sample.

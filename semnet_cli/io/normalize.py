@@ -47,7 +47,7 @@ from typing import Any
 
 import numpy as np
 
-from semnet_cli.errors import SemnetError
+from semnet_cli.errors import LogFormatError, SemnetError
 from semnet_cli.io.messages import NS_PER_S, LogMessage
 from semnet_cli.io.topic_map import ROLE_TOPICS, ROLES, FieldSpec, RoleMap, TopicMap
 from semnet_cli.io.topics import CMD_TOPIC
@@ -64,6 +64,12 @@ BUILTIN_TYPES: dict[str, tuple[str, ...]] = {
     "pose": ("nav_msgs/msg/Odometry", "geometry_msgs/msg/PoseStamped", "geometry_msgs/msg/PoseWithCovarianceStamped"),
     "gripper": ("std_msgs/msg/String", "std_msgs/msg/Bool"),
 }
+
+#: Roles bound by type when none of their default topics is present (docs/model.md §8):
+#: their types say what they are (a String could be anything), and for those the coding
+#: needs, several candidates are an error rather than a guess.
+BY_TYPE_ROLES = ("cmd", "scan", "pose")
+NEEDED_BY_CODING = ("cmd", "scan")
 
 _TAG_SEPARATORS = re.compile(r"[,\s]+")
 
@@ -103,6 +109,21 @@ def f32(value: float) -> float:
     if value == 0 or not math.isfinite(value):
         return value
     return round(value, 6 - math.floor(math.log10(abs(value))))
+
+
+def finite(value: float) -> float | None:
+    """A number as semnet's JSON writes it: itself, or None (``null``) for inf and NaN.
+
+    JSON has no such numbers; every reader of semnet's messages takes ``null`` as the
+    field being absent (a scan's ``range_max``: no limit; a beam: nothing seen), so a bag
+    holding them is written and read back by every command alike (docs/model.md §8).
+    """
+    return value if math.isfinite(value) else None
+
+
+def f32_finite(value: float) -> float | None:
+    """:func:`f32` of a float32 field, None for inf and NaN (:func:`finite`)."""
+    return f32(value) if math.isfinite(value) else None
 
 
 def f32_list(values: np.ndarray) -> list[float | None]:
@@ -176,25 +197,66 @@ def gripper_state(value: Any) -> str:
 # ----------------------------------------------------------------------------- built-in types
 
 
+#: The RSSI curve (docs/model.md §8): an RSSI in dBm is a strength rising linearly from 0
+#: at -80 dBm (a read at the edge of a UHF reader's range) to 1 at -30 dBm (a tag at the
+#: antenna), clipped to [0, 1] and rounded to 6 decimals.
+RSSI_DBM_RANGE = (-80.0, -30.0)
+
+
+def rssi_strength(dbm: float) -> float:
+    """A strength in [0, 1] from an RSSI in dBm (:data:`RSSI_DBM_RANGE`)."""
+    lo, hi = RSSI_DBM_RANGE
+    return round(min(1.0, max(0.0, (dbm - lo) / (hi - lo))), 6)
+
+
+def strength_rssi(strength: float) -> float:
+    """The RSSI in dBm a strength is written as (the inverse of :func:`rssi_strength`)."""
+    lo, hi = RSSI_DBM_RANGE
+    return round(lo + (hi - lo) * strength, 4)
+
+
+def rfid_items(text: str) -> dict[str, Any]:
+    """An RFID String's tags, and their strengths when it gives them: items separated by
+    commas or whitespace, each ``TAG`` or ``TAG:RSSI`` (RSSI in dBm, :func:`rssi_strength`).
+    Either every item has an RSSI or none has (a ValueError otherwise)."""
+    items = split_tags(text)
+    if not any(":" in item for item in items):
+        return {"tags": items}
+    tags, strengths = [], []
+    for item in items:
+        tag, sep, rssi = item.rpartition(":")
+        try:
+            value = float(rssi) if sep and tag else math.nan
+        except ValueError:
+            value = math.nan
+        if not math.isfinite(value):
+            raise ValueError(
+                f"RFID item {item!r}: give every item as TAG:RSSI (RSSI in dBm, e.g. E200-0001:-45) or none"
+            )
+        tags.append(tag)
+        strengths.append(rssi_strength(value))
+    return {"tags": tags, "strength": strengths}
+
+
 def _rfid_string(m: Any) -> dict[str, Any]:
-    return {"tags": split_tags(m.data)}
+    return rfid_items(m.data)
 
 
 def _twist(t: Any) -> dict[str, Any]:
-    return {"linear": float(t.linear.x), "angular": float(t.angular.z)}
+    return {"linear": finite(float(t.linear.x)), "angular": finite(float(t.angular.z))}
 
 
 def _scan(m: Any) -> dict[str, Any]:
     return {
         "ranges": f32_list(np.asarray(m.ranges, dtype=np.float32)),
-        "angle_min": f32(m.angle_min),
-        "angle_increment": f32(m.angle_increment),
-        "range_max": f32(m.range_max),
+        "angle_min": f32_finite(m.angle_min),
+        "angle_increment": f32_finite(m.angle_increment),
+        "range_max": f32_finite(m.range_max),
     }
 
 
 def _pose(p: Any) -> dict[str, Any]:
-    return {"x": float(p.position.x), "y": float(p.position.y), "theta": yaw(p.orientation)}
+    return {"x": finite(float(p.position.x)), "y": finite(float(p.position.y)), "theta": finite(yaw(p.orientation))}
 
 
 _BUILTIN: dict[tuple[str, str], Callable[[Any], dict[str, Any]]] = {
@@ -246,12 +308,12 @@ def _field_value(role: str, name: str, value: Any, spec: FieldSpec, is_f32: bool
         values = number_list(value, is_f32)
         if spec.scale is not None:
             lo, hi = spec.scale
-            values = [None if v is None else min(1.0, max(0.0, (v - lo) / (hi - lo))) for v in values]
+            values = [None if v is None else round(min(1.0, max(0.0, (v - lo) / (hi - lo))), 6) for v in values]
         return values
     if role == "scan" and name == "ranges":
         return number_list(value, is_f32)
     if role == "pose" and name == "theta" and all(hasattr(value, a) for a in ("x", "y", "z", "w")):
-        return yaw(value)
+        return finite(yaw(value))
     if (role == "cmd" and name == "gripper") or (role == "gripper" and name == "state"):
         return gripper_state(value)
     if name in ("action", "room"):
@@ -259,7 +321,7 @@ def _field_value(role: str, name: str, value: Any, spec: FieldSpec, is_f32: bool
             raise TypeError(f"a {type(value).__name__} (a string is needed)")
         return value
     num = _number(value)
-    return f32(num) if is_f32 else num
+    return f32_finite(num) if is_f32 else finite(num)
 
 
 def _custom(role: str, fields: dict[str, tuple[FieldSpec, bool]]) -> Callable[[Any], dict[str, Any]]:
@@ -281,6 +343,30 @@ def _custom(role: str, fields: dict[str, tuple[FieldSpec, bool]]) -> Callable[[A
         return out
 
     return normalise
+
+
+# ----------------------------------------------------------------------------- RFID reader messages
+
+#: The fields a custom RFID reader message is read from without a field map (the first
+#: present of each): its tags (a string or a string[]) and, optionally, their RSSI in dBm
+#: (a number or a number[], :func:`rssi_strength`).
+READER_TAG_FIELDS = ("tags", "ids", "tag_ids", "epcs", "epc", "tag_id", "id")
+READER_RSSI_FIELDS = ("rssi", "rssis", "rssi_dbm")
+
+
+def reader_fields(msgtype: str, types: InputTypes) -> dict[str, tuple[FieldSpec, bool]] | None:
+    """The field map of a custom RFID reader message named by its fields
+    (:data:`READER_TAG_FIELDS`, :data:`READER_RSSI_FIELDS`), or None when it has no tag field."""
+    tag = next((name for name in READER_TAG_FIELDS if types.field_type(msgtype, (name,))[0] == "string"), None)
+    if tag is None:
+        return None
+    fields: dict[str, tuple[FieldSpec, bool]] = {"tags": (FieldSpec((tag,)), False)}
+    for name in READER_RSSI_FIELDS:
+        base, _ = types.field_type(msgtype, (name,))
+        if base not in (None, "", "string", "bool"):
+            fields["strength"] = (FieldSpec((name,), RSSI_DBM_RANGE), base == "float32")
+            break
+    return fields
 
 
 # ----------------------------------------------------------------------------- binding
@@ -313,6 +399,7 @@ class Bindings:
     problems: dict[str, str] = field(default_factory=dict)  #: topic -> why its role cannot read it
     passthrough: list[ChannelInfo] = field(default_factory=list)  #: other JSON topics, copied as they are
     ignored: list[ChannelInfo] = field(default_factory=list)
+    by_type: dict[str, tuple[str, str]] = field(default_factory=dict)  #: role -> (topic, type) found by type
 
     def role_of(self, topic: str) -> str | None:
         for role, binding in self.roles.items():
@@ -358,9 +445,36 @@ def _bind_role(spec: RoleMap, channel: ChannelInfo, types: InputTypes) -> Bindin
             return Binding(role, channel, decode, _json_gripper, "semnet JSON")
         return Binding(role, channel, None, None, "semnet JSON")
     normalise = _BUILTIN.get((role, channel.msgtype))
+    if normalise is None and role == "rfid":
+        fields = reader_fields(channel.msgtype, types)
+        if fields is not None:
+            return Binding(role, channel, decode, _custom(role, fields), "reader fields")
     if normalise is None:
         raise SemnetError(f"{where}: this type is not supported for {role} (supported: {_supported(role)}); {hint}")
     return Binding(role, channel, decode, normalise, "built-in")
+
+
+def _by_type(topic_map: TopicMap, role: str, channels: list[ChannelInfo], source: str) -> ChannelInfo | None:
+    """The one topic of the role's built-in types when none of its topics is present and
+    the user named none (:data:`BY_TYPE_ROLES`); several are an error for a role the
+    coding needs (listing them and the option that chooses), else left unread."""
+    spec = topic_map[role]
+    if role not in BY_TYPE_ROLES or spec.explicit or not spec.topics:
+        return None
+    named = {t for r in ROLES for t in topic_map[r].topics}
+    found = [
+        c
+        for c in channels
+        if c.msgtype in BUILTIN_TYPES[role] and c.encoding != JSON and c.count > 0 and c.topic not in named
+    ]
+    if len(found) > 1 and role in NEEDED_BY_CODING:
+        listed = ", ".join(f"{c.topic} ({c.msgtype})" for c in found)
+        raise SemnetError(
+            f"{role}: no {' or '.join(spec.topics)}, and {len(found)} topics of its types: {listed}; "
+            f"choose one with --topic {role}={found[0].topic}",
+            source,
+        )
+    return found[0] if len(found) == 1 else None
 
 
 def bind(topic_map: TopicMap, channels: list[ChannelInfo], types: InputTypes, source: str) -> Bindings:
@@ -379,6 +493,10 @@ def bind(topic_map: TopicMap, channels: list[ChannelInfo], types: InputTypes, so
         if role == "rfid" and not spec.explicit and (found is None or found.count == 0):
             listed = ", ".join(sorted(by_topic)) or "none"
             raise SemnetError(f"no /rfid messages in this log (topics: {listed}): nothing to perceive", source)
+        if found is None:
+            found = _by_type(topic_map, role, channels, source)
+            if found is not None:
+                out.by_type[role] = (found.topic, found.msgtype)
         if found is None:
             if spec.topics and (spec.explicit or role == "rfid"):
                 listed = ", ".join(sorted(by_topic)) or "none"
@@ -418,6 +536,14 @@ def try_bind_roles(topic_map: TopicMap, channels: list[ChannelInfo], types: Inpu
         spec = topic_map[role]
         found = next((by_topic[t] for t in spec.topics if t in by_topic), None)
         if found is None:
+            try:
+                found = _by_type(topic_map, role, channels, "")
+            except SemnetError as exc:
+                for c in channels:
+                    if c.msgtype in BUILTIN_TYPES[role] and c.topic not in out:
+                        out[c.topic] = f"{role}? ({exc.message.split('; ')[-1]})"
+                continue
+        if found is None:
             continue
         try:
             _bind_role(spec, found, types)
@@ -445,8 +571,12 @@ class Normalizer:
         self.source = source
         self.merge_gripper = "gripper" in bindings.roles
         self.cmd_binding = bindings.roles.get("cmd")
+        #: the velocities a gripper message repeats come from a normaliser (finite numbers only)
+        self.cmd_finite = self.cmd_binding is None or self.cmd_binding.normalise is not None
         self.gripper: str | None = None
         self.velocities: dict[str, Any] = {}
+        #: the ``header.frame_id`` of the latest scan decoded from a bag (its Foxglove frame)
+        self.scan_frame = ""
         #: topic -> semnet topic, for the topics whose messages are copied as they are (their
         #: bytes are semnet's JSON and nothing is merged into them): most messages of a log
         self.copied = {
@@ -466,12 +596,16 @@ class Normalizer:
         out_topic = b.out_topic if b.role else topic
         if b.decode is None and not (self.merge_gripper and b.role == "cmd"):
             return LogMessage(out_topic, t_ns, data=data, origin=self.source)
-        decoded = b.decode(data) if b.decode is not None else LogMessage(topic, t_ns, data=data, origin=self.source).msg
-        try:
+        c = b.channel
+        try:  # the decoders raise ValueError for a payload that is not a valid message of its type
+            decoded = (
+                b.decode(data) if b.decode is not None else LogMessage(topic, t_ns, data=data, origin=self.source).msg
+            )
             msg = b.normalise(decoded) if b.normalise is not None else decoded
+            if b.role == "scan" and b.normalise is not None:
+                self.scan_frame = str(getattr(getattr(decoded, "header", None), "frame_id", ""))
         except (LookupError, ValueError, TypeError, AttributeError) as exc:
-            c = b.channel
-            raise SemnetError(
+            raise LogFormatError(
                 f"{c.topic} ({c.msgtype or 'no type'}, {c.encoding}) at {t_ns / NS_PER_S:.3f} s: {exc}", self.source
             ) from None
         if b.role == "gripper":
@@ -479,9 +613,9 @@ class Normalizer:
             cmd = {**self.velocities, "gripper": self.gripper}
             if previous is not None and previous != self.gripper:
                 cmd["action"] = GRASP if self.gripper == "closed" else RELEASE
-            return LogMessage(CMD_TOPIC, t_ns, cmd, origin=self.source)
+            return LogMessage(CMD_TOPIC, t_ns, cmd, origin=self.source, finite=self.cmd_finite)
         if b.role == "cmd" and self.merge_gripper:
             self.velocities = {k: msg[k] for k in ("linear", "angular") if k in msg}
             if self.gripper is not None:
                 msg = {**msg, "gripper": self.gripper}
-        return LogMessage(out_topic, t_ns, msg, origin=self.source)
+        return LogMessage(out_topic, t_ns, msg, origin=self.source, finite=b.normalise is not None)
