@@ -78,9 +78,9 @@ def _root(
 
 @app.command(short_help="Check an ontology, network or world file.")
 def validate(
-    path: Annotated[Path, typer.Argument(help="Ontology, network or world YAML.")], tags: TagsOpt = None
+    path: Annotated[Path, typer.Argument(help="Ontology, network, world or topic map YAML.")], tags: TagsOpt = None
 ) -> None:
-    """Check an ontology, network or world file as its reader would; report every problem with its line."""
+    """Check an ontology, network, world or topic map file as its reader would; report every problem with its line."""
     from semnet_cli.pipelines.validate import validate_file
 
     result = validate_file(path, tags)
@@ -271,6 +271,8 @@ def perform(
         raise ParameterError("--sim needs --situation NAME (e.g. red-ball)")
     if sim is not None and not topic_map.is_default:
         raise ParameterError("--topic and --topics go with --input (a log); the closed loop has no topics to map")
+    if sim is not None and topic_map.time != "record":
+        raise ParameterError("--time header goes with --input (a log); the closed loop's times are its own")
     net = load_network_checked(network)
     unknown = [name for name in expect if name not in net.contexts]
     if unknown:

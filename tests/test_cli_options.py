@@ -62,6 +62,17 @@ def test_topic_options_arrive_as_a_map(received: dict[str, Any]) -> None:
     assert main(["record-history", "--ontology", "o.yaml", "-i", "raw.mcap", "--topic", "scan=/front/scan"]) == 0
     topic_map = received["history"]["topic_map"]
     assert topic_map.roles["scan"].topics == ("/front/scan",) and not topic_map.is_default
+    assert topic_map.time == "record"
+
+
+def test_time_arrives_in_the_topic_map(received: dict[str, Any]) -> None:
+    from semnet_cli.io.topic_map import TIME_CHOICES
+    from semnet_cli.terminal.options import TIMES
+
+    assert TIMES == TIME_CHOICES
+    assert main(["record-demo", "--ontology", "o.yaml", "-b", "go", "-i", "raw.mcap", "--time", "header", "-q"]) == 0
+    topic_map = received["demonstration"]["topic_map"]
+    assert topic_map.time == "header" and topic_map.is_default
 
 
 @pytest.mark.parametrize(

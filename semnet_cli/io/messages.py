@@ -24,7 +24,7 @@ class LogMessage:
     kept in :attr:`data`, so copying a /scan message into a session log costs no JSON work.
     """
 
-    __slots__ = ("_data", "_msg", "origin", "t_ns", "topic")
+    __slots__ = ("_data", "_msg", "finite", "origin", "t_ns", "topic")
 
     def __init__(
         self,
@@ -34,6 +34,7 @@ class LogMessage:
         *,
         data: bytes | None = None,
         origin: str = "<input>",
+        finite: bool = False,
     ) -> None:
         if msg is None and data is None:
             raise ValueError("a LogMessage needs msg or data")
@@ -42,6 +43,8 @@ class LogMessage:
         self._msg = msg
         self._data = data
         self.origin = origin
+        #: every number in ``msg`` is finite (a normaliser's message): :func:`encode_json` may take its fast path
+        self.finite = finite
 
     @property
     def msg(self) -> dict[str, Any]:
@@ -52,7 +55,7 @@ class LogMessage:
     @property
     def data(self) -> bytes:
         if self._data is None:
-            self._data = encode_json(self._msg)
+            self._data = encode_json(self._msg, finite=self.finite)
         return self._data
 
     def __repr__(self) -> str:
@@ -66,14 +69,37 @@ class LogMessage:
         )
 
 
-def encode_json(msg: Any) -> bytes:
-    """Compact, key-sorted JSON: the one encoding of every message semnet writes."""
+def encode_json(msg: Any, *, finite: bool = False) -> bytes:
+    """Compact, key-sorted JSON: the one encoding of every message semnet writes.
+
+    The bytes are those of ``json.dumps(msg, separators=(",", ":"), sort_keys=True,
+    allow_nan=False)``, always. Encoding is a large part of reading a bag (every message
+    is written to the session log), so orjson (5-10x faster) writes it first, and its
+    bytes are kept only when nothing in them can differ from json's
+    (:func:`_orjson_writes_as_json`, non-ASCII, and ``null``, which may be a NaN json refuses,
+    unless the caller says every number is finite); else json writes it, as before.
+    """
+    try:
+        data = orjson.dumps(msg, option=orjson.OPT_SORT_KEYS)
+    except TypeError:  # (orjson.JSONEncodeError) an integer beyond 64 bits, a key that is no string
+        data = b""
+    if data and data.isascii() and (finite or b"null" not in data) and _orjson_writes_as_json(data):
+        return data
     return json.dumps(msg, separators=(",", ":"), sort_keys=True, allow_nan=False).encode()
 
 
 #: Maps every digit to ``0``: a run of 19 zeros after it is an integer orjson might read as a float.
 _DIGITS = bytes.maketrans(b"123456789", b"000000000")
 _LONG_NUMBER = b"0" * 19
+
+
+def _orjson_writes_as_json(data: bytes) -> bool:
+    """Whether orjson's ASCII output holds nothing it writes otherwise than ``json.dumps``:
+    a number with an exponent (``1e-7`` against ``1e-07``), one in [1e-5, 1e-4) without one
+    (``0.00001`` against ``1e-05``), DEL (raw against ``\\u007f``). Found by substrings (a
+    digit before ``e`` is ``0e`` once every digit is ``0``): a string that merely looks
+    like one sends the message to json, which costs time only."""
+    return b"0.0000" not in data and b"\x7f" not in data and b"0e" not in data.translate(_DIGITS)
 
 
 def decode_json(data: bytes) -> Any:
@@ -103,3 +129,22 @@ def decode_json_message(path: str | Path, topic: str, t_ns: int, data: bytes) ->
     if not isinstance(msg, dict):
         raise SemnetError(f"{topic} at {t_ns / NS_PER_S:.3f} s: message is not a JSON object", path)
     return msg
+
+
+def rfid_problem(msg: dict[str, Any]) -> str | None:
+    """What is wrong in meaning with an ``/rfid`` message (None: nothing): ``tags`` a list of
+    tag ids, ``strength`` (optional) a list as long, each a number in [0, 1]. One rule for
+    every reader: a log's bad read is an error, a live stream's is skipped
+    (:mod:`semnet_cli.io.jsonl`)."""
+    tags = msg.get("tags")
+    if not isinstance(tags, list) or not all(isinstance(t, str) for t in tags):
+        return '"tags" must be a list of tag ids'
+    strength = msg.get("strength")
+    if strength is None:
+        return None
+    if not isinstance(strength, list) or len(strength) != len(tags):
+        return '"strength" must be a list as long as "tags"'
+    for tag, value in zip(tags, strength):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
+            return f"strength of {tag} must be in [0, 1], got {value!r}"  # (NaN fails the comparison)
+    return None

@@ -20,11 +20,13 @@ from semnet_cli.core.learner import ContextLearner
 from semnet_cli.core.moments import MomentTap, SessionMoments
 from semnet_cli.core.network import Network
 from semnet_cli.core.network_file import is_network_file, load_network
-from semnet_cli.core.ontology import Ontology, load_ontology
+from semnet_cli.core.ontology import Ontology
+from semnet_cli.core.ontology_file import load_ontology
 from semnet_cli.core.parameters import ActivationOverrides, ActivationParams
 from semnet_cli.core.statistics import LearnSettings, PhaseAccumulator, PhaseSummary, load_tests
-from semnet_cli.errors import FitError, SemnetError
+from semnet_cli.errors import FitError, InputFileError, ParameterError, SemnetError
 from semnet_cli.io.atomic import locked, refuse_inputs, stamp
+from semnet_cli.io.input_files import InputStamps, refuse_repeated, require_text_name
 from semnet_cli.lowlevel.model import LowLevelSettings
 from semnet_cli.pipelines.cluster import open_cluster
 from semnet_cli.pipelines.sessions import read_session
@@ -66,9 +68,9 @@ def check_sessions(
     for path, info, expected in infos:
         if info.kind != expected:
             option = "--history" if expected == "history" else "--demo"
-            raise SemnetError(f"this is a {info.kind} session, but it was given to {option}", path)
+            raise ParameterError(f"this is a {info.kind} session, but it was given to {option}", path)
         if info.ontology_digest != ontology.digest:
-            raise SemnetError(
+            raise InputFileError(
                 f"recorded with a different ontology ({info.ontology_digest[:19]}…, "
                 f"this one is {ontology.digest[:19]}…); "
                 "record it again with this ontology",
@@ -77,7 +79,7 @@ def check_sessions(
         if first_params is None:
             first_params = info.params
         elif info.params != first_params and not overrides:
-            raise SemnetError(
+            raise InputFileError(
                 f"recorded with other activation parameters than {infos[0][0]} "
                 f"({_param_diff(first_params, info.params)}); "
                 "record the sessions alike, or override the parameters on the command line",
@@ -85,7 +87,7 @@ def check_sessions(
             )
         if expected == "demonstration":
             if not info.behavior:
-                raise SemnetError(
+                raise InputFileError(
                     "demonstration session without a behaviour name (record it with --behavior NAME)", path
                 )
             by_behavior.setdefault(info.behavior, []).append(path)
@@ -146,7 +148,7 @@ def learn_contexts(
     ``low_level`` is given, for the low-level learner)."""
     bad = settings.problems()
     if bad:
-        raise SemnetError(bad[0])
+        raise ParameterError(bad[0])
     sessions = check_sessions(ontology, history, demos, overrides or ActivationOverrides())
     learner = ContextLearner(ontology, **dataclasses.asdict(settings), params=sessions.params, inhibitors=inhibitors)
     phases: dict[str | None, list[str]] = {None: history}
@@ -179,10 +181,9 @@ def learn_contexts(
     assert history_stats is not None
     try:
         learner.fit_summaries(history_stats, {b: m for b, m in merged.items() if b is not None})
-    except FitError as exc:
-        raise SemnetError(
-            exc.message, history[0] if exc.behavior is None else sessions.demos[exc.behavior][0]
-        ) from None
+    except FitError as exc:  # with its place: the phase's first session
+        path = history[0] if exc.behavior is None else sessions.demos[exc.behavior][0]
+        raise FitError(exc.message, exc.behavior, path) from exc
     contexts = [
         dataclasses.replace(
             context,
@@ -230,7 +231,10 @@ def learn_network(
     with every test but ``paper``).
 
     ``out`` may be none of the files read (ontology, tags, sessions), whatever ``replace``
-    says. The update holds a lock (:func:`semnet_cli.io.atomic.locked`) from reading
+    says. Each session is given once (any spelling of its path: a repeat is refused, never
+    counted twice), under a name that is text, and none may change while it is read (its
+    size, modification time and identity are checked again before writing). The update
+    holds a lock (:func:`semnet_cli.io.atomic.locked`) from reading
     ``out`` to writing it, so two ``learn`` runs adding contexts to one network file both
     land: the second waits, then adds to what the first wrote. Where the file system
     cannot lock, a network changed by someone else meanwhile is refused, never overwritten.
@@ -242,17 +246,21 @@ def learn_network(
     settings = settings or LearnSettings()
     overrides = overrides or ActivationOverrides()
     if not history:
-        raise SemnetError("give at least one --history session")
+        raise ParameterError("give at least one --history session")
     if not demos:
-        raise SemnetError("give at least one --demo session")
+        raise ParameterError("give at least one --demo session")
+    refuse_repeated(history, "--history session")  # it would be counted twice
+    refuse_repeated(demos, "--demo session")
+    for path in [*history, *demos]:
+        require_text_name(path)  # the network file lists the sessions by name
     ontology = load_ontology(ontology_path, tags_path)
     out_path = Path(out)
     inputs = [*ontology.files, *history, *demos]
     refuse_inputs(out_path, inputs)  # before the work of learning, not after
     if jobs < 1:
-        raise SemnetError(f"--jobs must be at least 1, got {jobs}")
+        raise ParameterError(f"--jobs must be at least 1, got {jobs}")
     if cluster is not None and jobs != 1:
-        raise SemnetError("give --jobs or --cluster, not both (the cluster's workers are its processes)")
+        raise ParameterError("give --jobs or --cluster, not both (the cluster's workers are its processes)")
     with locked(out_path):
         return _learn_into(
             ontology,
@@ -270,7 +278,10 @@ def learn_network(
         )
 
 
-def _save_unless_changed(network: Network, out_path: Path, inputs: list[str], before: object) -> None:
+def _save_unless_changed(
+    network: Network, out_path: Path, inputs: list[str], before: object, read: InputStamps
+) -> None:
+    read.check()  # a session rewritten while it was read: neither the old nor the new one was learned
     if stamp(out_path) != before:
         raise SemnetError(
             "changed while this learn ran (another semnet learn?); nothing written: run it again", out_path
@@ -295,20 +306,21 @@ def _learn_into(
 ) -> LearnResult:
     """:func:`learn_network`'s work, with the lock on ``out_path`` held."""
     before = stamp(out_path)
+    read = InputStamps.of(inputs)
     existing = None
     if out_path.exists() and not replace:  # checked before the work of learning, not after
         if out_path.is_dir() or out_path.suffix.lower() not in (".yaml", ".yml") or not is_network_file(out_path):
-            raise SemnetError(
+            raise ParameterError(
                 "exists and is not a network file; use --replace to overwrite it, or another --out", out_path
             )
         existing = load_network(out_path)
         if existing.ontology.digest != ontology.digest:
-            raise SemnetError(
+            raise ParameterError(
                 "exists with a different ontology; use --replace to overwrite it or another --out", out_path
             )
     bad = settings.problems()
     if bad:
-        raise SemnetError(bad[0])
+        raise ParameterError(bad[0])
     first = check_sessions(ontology, history, demos, overrides)
     base = existing if existing is not None else Network(ontology, first.params)
     low_settings, _current = network_settings(base, psl_rate)
@@ -317,7 +329,7 @@ def _learn_into(
             ontology, history, demos, settings, overrides, runner, low_settings, inhibitors
         )
         if existing is not None and existing.params != params:
-            raise SemnetError(
+            raise ParameterError(
                 "exists with other activation parameters; use --replace to overwrite it or another --out", out_path
             )
         learned = base.with_contexts(contexts)
@@ -328,7 +340,7 @@ def _learn_into(
     warnings += [f"replaced the existing context '{c.name}' in {out_path}" for c in contexts if c.name in base.contexts]
     contexts = [dataclasses.replace(context, psl=trained.psl[context.name]) for context in contexts]
     network = base.with_contexts(contexts, low_level=trained.low_level)
-    _save_unless_changed(network, out_path, inputs, before)
+    _save_unless_changed(network, out_path, inputs, before, read)
     return LearnResult(network, contexts, warnings + trained.warnings)
 
 

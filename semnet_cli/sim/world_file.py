@@ -9,7 +9,8 @@ missing from the ontology the world names.
 
 Bounds keep every world cheap to check and to simulate (docs/simulator.md, "World file"):
 at most :data:`MAX_BEAMS` laser beams, a physics rate of at most :data:`MAX_PHYSICS_RATE`
-Hz, and at most :data:`MAX_ITEMS` rooms, doors, pieces of furniture, objects or situations.
+Hz, at most :data:`MAX_ITEMS` rooms, doors, pieces of furniture, objects or situations,
+and no number larger in size than :data:`MAX_MAGNITUDE`.
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ from semnet_cli.sim.world import (
     RfidSpec,
     RobotSpec,
     Room,
+    ScriptSpec,
     TaskSpec,
     World,
 )
@@ -45,6 +47,9 @@ MAX_BEAMS = 2048
 MAX_PHYSICS_RATE = 1000.0
 #: The most rooms, doors, furniture, objects or situations a world may list (the layout checks compare pairs).
 MAX_ITEMS = 1000
+#: The largest size of any number of a world (metres, m/s, rad/s, seconds): beyond it a
+#: world is not an apartment, and the simulation's arithmetic would overflow.
+MAX_MAGNITUDE = 1e6
 TOP_KEYS = {
     "semnet",
     "kind",
@@ -60,8 +65,11 @@ TOP_KEYS = {
     "laser",
     "rfid",
     "task",
+    "scripts",
     "physics",
 }
+#: The tutor scripts a world's ``scripts`` block may speak of (sim.tutors.SCRIPTS).
+SCRIPT_NAMES = ("explore", "moving-object", "fetch-ball")
 
 
 class _Reader:
@@ -112,6 +120,9 @@ class _Reader:
         if maximum is not None and v > maximum:
             self.add(keys, f"{what} must be <= {maximum:g}, got {value!r}")
             return default
+        if abs(v) > MAX_MAGNITUDE:
+            self.add(keys, f"{what} must be at most {MAX_MAGNITUDE:g} in size, got {value!r}")
+            return default
         return v
 
     def integer(
@@ -152,11 +163,16 @@ class _Reader:
         ok = (
             isinstance(value, list)
             and len(value) in lengths
-            and all(not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v) for v in value)
+            and all(
+                not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v) and abs(v) <= MAX_MAGNITUDE
+                for v in value
+            )
         )
         if not ok:
             want = " or ".join(str(n) for n in lengths)
-            self.add(keys, f"{what} must be a list of {want} numbers, got {value!r}")
+            self.add(
+                keys, f"{what} must be a list of {want} numbers (each at most {MAX_MAGNITUDE:g} in size), got {value!r}"
+            )
             return None
         return [float(v) for v in value]
 
@@ -465,6 +481,26 @@ def _check_layout(r: _Reader, world: World) -> None:
         r.add(("task", "spot"), "task spot is outside every room")
 
 
+def _parse_scripts(r: _Reader, raw: Any, rooms: dict[str, Any], situations: dict[str, Any]) -> dict[str, ScriptSpec]:
+    """The ``scripts`` block: per tutor script, its default ``situation`` and the room it
+    delivers to (``deliver_to``), both optional, both checked against the world."""
+    out: dict[str, ScriptSpec] = {}
+    for name, spec in r.mapping(raw, ("scripts",), "'scripts'").items():
+        keys = ("scripts", name)
+        if name not in SCRIPT_NAMES:
+            r.add(keys, f"unknown script {name!r} (known: {', '.join(SCRIPT_NAMES)})")
+            continue
+        fields_ = r.mapping(spec, keys, f"script {name!r}", {"situation", "deliver_to"})
+        situation = r.string(fields_.get("situation"), (*keys, "situation"), "script situation", "") or None
+        if situation is not None and situation not in situations:
+            r.add((*keys, "situation"), f"script {name!r} names unknown situation {situation!r}")
+        deliver_to = r.string(fields_.get("deliver_to"), (*keys, "deliver_to"), "script deliver_to", "") or None
+        if deliver_to is not None and rooms and deliver_to not in rooms:
+            r.add((*keys, "deliver_to"), f"script {name!r} delivers to unknown room {deliver_to!r}")
+        out[str(name)] = ScriptSpec(situation, deliver_to)
+    return out
+
+
 def world_from_document(doc: YamlDocument, ontology_check: Callable[[str], set[str]] | None = None) -> World:
     """Validate a parsed world document and build the World (every problem reported at once)."""
     r = _Reader(doc)
@@ -510,6 +546,7 @@ def world_from_document(doc: YamlDocument, ontology_check: Callable[[str], set[s
         r.add(("task", "deliver_to"), f"task deliver_to names unknown room {deliver_to!r}")
     spot = r.numbers(task_raw.get("spot"), ("task", "spot"), "task spot", (2,))
     ontology = r.string(data.get("ontology"), ("ontology",), "'ontology'", "") or None
+    scripts = _parse_scripts(r, data.get("scripts"), rooms, situations)
     if robot is None or deliver_to is None or spot is None or deliver_to not in rooms:
         r.problems.raise_if_any()
         raise SemnetError("incomplete world", doc.path)  # unreachable: each None above added a problem
@@ -528,6 +565,7 @@ def world_from_document(doc: YamlDocument, ontology_check: Callable[[str], set[s
         physics_rate=physics_rate,
         control_rate=control_rate,
         ontology=ontology,
+        scripts=scripts,
     )
     _check_layout(r, world)
     known: set[str] | None = None

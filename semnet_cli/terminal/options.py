@@ -33,6 +33,9 @@ CORRECTIONS = ("none", "holm", "bonferroni")
 INHIBITOR_MODES = ("auto", "on", "off")
 TUTORS = ("plan", "sensing")
 LOG_FORMATS = ("mcap", "ros2")
+#: ``--time`` (as io/topic_map.TIME_CHOICES; a test checks they agree: the CLI does not
+#: import the topic map's reader to show its help)
+TIMES = ("record", "header")
 
 _INPUT_HELP = "Raw log: MCAP, rosbag2 folder, .db3 or ROS 1 .bag (or - for JSON lines on stdin)"
 
@@ -85,8 +88,16 @@ _TOPICS: dict[str, Any] = {
     "topics": Annotated[
         Path | None, typer.Option("--topics", help="Topic map YAML: roles to topics, custom types field by field.")
     ],
+    "time": Annotated[
+        str,
+        one_of(
+            "--time",
+            TIMES,
+            "A raw message's time: record (when it was recorded) or header (its header stamp).",
+        ),
+    ],
 }
-_TOPIC_DEFAULTS: dict[str, Any] = {"topic": [], "topics": None}
+_TOPIC_DEFAULTS: dict[str, Any] = {"topic": [], "topics": None, "time": "record"}
 
 
 def _overrides(values: Mapping[str, Any]) -> ActivationOverrides:
@@ -96,7 +107,7 @@ def _overrides(values: Mapping[str, Any]) -> ActivationOverrides:
 def _topic_map(values: Mapping[str, Any]) -> TopicMap:
     from semnet_cli.io.topic_map import build_topic_map  # the topic map's reader, on use only
 
-    return build_topic_map(values["topic"], values["topics"])
+    return build_topic_map(values["topic"], values["topics"], values["time"])
 
 
 #: The options of the record commands (their inputs and outputs), as one :class:`Recording`.
@@ -251,8 +262,10 @@ def activation_options(command: F) -> F:
 
 
 def topic_options(command: F) -> F:
-    """Gives ``command`` the options ``--topic`` and ``--topics``; it receives the map they
-    make as its ``topic_map`` parameter (:func:`semnet_cli.io.topic_map.build_topic_map`)."""
+    """Gives ``command`` the options ``--topic``, ``--topics`` and ``--time``; it receives
+    the map they make as its ``topic_map`` parameter
+    (:func:`semnet_cli.io.topic_map.build_topic_map`), whose ``time`` is the ``--time``
+    choice (``record`` or ``header``) every reader of the command takes times by."""
     return _grouped(command, "topic_map", _TOPICS, _TOPIC_DEFAULTS, _topic_map)
 
 
