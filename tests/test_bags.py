@@ -339,6 +339,25 @@ def test_encode_json_writes_exactly_what_json_dumps_writes(value, finite):
     assert encode_json(value, finite=finite) == expected
 
 
+@given(st.dictionaries(st.text(max_size=6), _JSON_VALUES, max_size=6), st.text(max_size=6), _JSON_VALUES)
+def test_a_shared_value_is_written_as_json_dumps_writes_the_whole(rest, key, value):
+    """A message whose field's JSON is made once for several messages (a scan's beams in
+    /scan and in its foxglove.LaserScan) has json.dumps' bytes, the field set in anywhere
+    among the others."""
+    from semnet_cli.io.messages import LogMessage, SharedJson
+
+    msg = {**rest, key: value}
+    expected = json.dumps(msg, separators=(",", ":"), sort_keys=True, allow_nan=False).encode()
+    shared = SharedJson(value)
+    for _ in range(2):  # the second message takes the value's JSON made for the first
+        message = LogMessage("/scan", 0, msg)
+        message.share(key, shared)
+        assert message.data == expected
+    other = LogMessage("/scan", 0, {**rest, key: [value]})  # not the shared value: encoded whole
+    other.share(key, shared)
+    assert other.data == json.dumps({**rest, key: [value]}, separators=(",", ":"), sort_keys=True).encode()
+
+
 @pytest.mark.parametrize("value", [1e-05, 1.5e-07, 1e16, 1e22, 2.5e-300, "é", "\x7f", "😀", 2**64, {"a": [0.00001]}])
 def test_encode_json_where_orjson_differs(value):
     from semnet_cli.io.messages import encode_json

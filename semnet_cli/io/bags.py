@@ -35,7 +35,7 @@ from rosbags.typesys.store import Typestore
 from semnet_cli.errors import LogFormatError, SemnetError
 from semnet_cli.io.foxglove import FOXGLOVE_SCAN_TOPIC, bag_scan_message
 from semnet_cli.io.mcap_log import MCAP_MAGIC, iter_records, read_contents, require_regular_file
-from semnet_cli.io.messages import NS_PER_S, LogMessage, decode_json
+from semnet_cli.io.messages import NS_PER_S, LogMessage, SharedJson, decode_json
 from semnet_cli.io.normalize import JSON, Bindings, ChannelInfo, Decoder, InputTypes, Normalizer, bind
 from semnet_cli.io.sampling import MAX_TIME_NS
 from semnet_cli.io.topic_map import HEADER, TopicMap, default_map
@@ -536,10 +536,16 @@ class OpenedLog:
         for topic, t_ns, data in self._ordered_raw(topics):
             message = take(topic, t_ns, data)
             if message is not None:
-                yield message
-                if topic == bag_scan:
+                if topic == bag_scan:  # the beams' JSON is written once for both messages
+                    beams = SharedJson(message.msg["ranges"], finite=message.finite)
+                    message.share("ranges", beams)
+                    yield message
                     body = bag_scan_message(t_ns, normalizer.scan_frame, message.msg)
-                    yield LogMessage(FOXGLOVE_SCAN_TOPIC, t_ns, body, origin=origin, finite=True)
+                    foxglove = LogMessage(FOXGLOVE_SCAN_TOPIC, t_ns, body, origin=origin, finite=True)
+                    foxglove.share("ranges", beams)
+                    yield foxglove
+                else:
+                    yield message
 
     def notices(self) -> list[str]:
         """What the user is told about the binding: roles bound by type, topics ignored."""

@@ -24,7 +24,7 @@ class LogMessage:
     kept in :attr:`data`, so copying a /scan message into a session log costs no JSON work.
     """
 
-    __slots__ = ("_data", "_msg", "finite", "origin", "t_ns", "topic")
+    __slots__ = ("_data", "_msg", "_shared", "finite", "origin", "t_ns", "topic")
 
     def __init__(
         self,
@@ -45,6 +45,13 @@ class LogMessage:
         self.origin = origin
         #: every number in ``msg`` is finite (a normaliser's message): :func:`encode_json` may take its fast path
         self.finite = finite
+        #: a field whose JSON other messages hold too, encoded once (:meth:`share`)
+        self._shared: tuple[str, SharedJson] | None = None
+
+    def share(self, key: str, shared: SharedJson) -> None:
+        """Say that ``msg[key]`` is ``shared.value``, whose JSON is written once for every
+        message that holds it (a scan's beams, in /scan and in its foxglove.LaserScan)."""
+        self._shared = (key, shared)
 
     @property
     def msg(self) -> dict[str, Any]:
@@ -55,7 +62,10 @@ class LogMessage:
     @property
     def data(self) -> bytes:
         if self._data is None:
-            self._data = encode_json(self._msg, finite=self.finite)
+            if self._shared is not None and self._msg is not None:
+                self._data = encode_json_with(self._msg, *self._shared, finite=self.finite)
+            else:
+                self._data = encode_json(self._msg, finite=self.finite)
         return self._data
 
     def __repr__(self) -> str:
@@ -86,6 +96,42 @@ def encode_json(msg: Any, *, finite: bool = False) -> bytes:
     if data and data.isascii() and (finite or b"null" not in data) and _orjson_writes_as_json(data):
         return data
     return json.dumps(msg, separators=(",", ":"), sort_keys=True, allow_nan=False).encode()
+
+
+class SharedJson:
+    """One value several messages hold, and its JSON (:func:`encode_json`'s bytes), made on
+    first use: a scan's beams are most of the bytes of /scan and of its foxglove.LaserScan."""
+
+    __slots__ = ("_data", "finite", "value")
+
+    def __init__(self, value: Any, *, finite: bool = False) -> None:
+        self.value = value
+        self.finite = finite
+        self._data: bytes | None = None
+
+    @property
+    def data(self) -> bytes:
+        if self._data is None:
+            self._data = encode_json(self.value, finite=self.finite)
+        return self._data
+
+
+def encode_json_with(msg: dict[str, Any], key: str, shared: SharedJson, *, finite: bool = False) -> bytes:
+    """:func:`encode_json` of ``msg``, whose ``msg[key]`` is ``shared.value``: the rest is
+    encoded (and checked) with the key alone and ``shared.data`` set in as it is. The bytes are
+    json.dumps' all the same: its compact, key-sorted output of an object is its members'
+    outputs in key order, and each part is json's (else the whole goes to encode_json)."""
+    if msg.get(key) is not shared.value:
+        return encode_json(msg, finite=finite)
+    rest = {**msg, key: 0}  # the other members and the key, checked as encode_json checks a message
+    try:
+        head = orjson.dumps(rest, option=orjson.OPT_SORT_KEYS)
+    except TypeError:
+        return encode_json(msg, finite=finite)
+    if not (head.isascii() and (finite or b"null" not in head) and _orjson_writes_as_json(head)):
+        return encode_json(msg, finite=finite)
+    rest[key] = orjson.Fragment(shared.data)
+    return orjson.dumps(rest, option=orjson.OPT_SORT_KEYS)
 
 
 #: Maps every digit to ``0``: a run of 19 zeros after it is an integer orjson might read as a float.
