@@ -33,6 +33,7 @@ from rosbags.typesys import Stores, TypesysError, get_types_from_idl, get_types_
 from rosbags.typesys.store import Typestore
 
 from semnet_cli.errors import LogFormatError, SemnetError
+from semnet_cli.io.cdr_fast import fast_decoder, standard_layout
 from semnet_cli.io.foxglove import FOXGLOVE_SCAN_TOPIC, bag_scan_message
 from semnet_cli.io.mcap_log import MCAP_MAGIC, iter_records, read_contents, require_regular_file
 from semnet_cli.io.messages import NS_PER_S, LogMessage, SharedJson, decode_json
@@ -121,6 +122,11 @@ def ros2_name(msgtype: str) -> str:
 _DISTRO_STORES = {store.value.split("_", 1)[1]: store for store in Stores if "_" in store.value}
 
 
+#: The definitions io/cdr_fast's readers are written for (the same in every ROS 2 distro
+#: rosbags knows: a bag's own definition is compared with them).
+_STANDARD_CDR = get_typestore(Stores.ROS2_HUMBLE)
+
+
 def standard_types(kind: str, distro: str | None) -> tuple[Typestore, str]:
     """The standard types a bag without a stored definition is read with, and their distro."""
     if kind == ROS1:
@@ -185,6 +191,13 @@ class _Types(InputTypes):
                 raise ValueError(f"not a valid {wire} {msgtype} ({_first_line(exc)})") from None
 
         return decode, ""
+
+    def fast_decoder(self, channel: ChannelInfo, decode: Decoder) -> Decoder | None:
+        """io/cdr_fast's reader for a CDR channel of a type defined as the standard one."""
+        store = self._store_of(channel.msgtype) if channel.encoding == "cdr" else None
+        if store is None or not standard_layout(store.fielddefs, _STANDARD_CDR.fielddefs, channel.msgtype):
+            return None
+        return fast_decoder(channel.msgtype, decode)
 
     def stamp_reader(self, channel: ChannelInfo) -> Callable[[bytes], int] | None:
         """Reads a message's header stamp (ns) from its bytes, for a type whose first field is

@@ -100,6 +100,11 @@ class InputTypes:
         """The base type name at ``path`` in ``msgtype`` (``""`` for a message), or None and why not."""
         raise NotImplementedError
 
+    def fast_decoder(self, channel: ChannelInfo, decode: Decoder) -> Decoder | None:
+        """A faster decoder of the channel's messages for a built-in normaliser, which reads
+        only the fields those read and gives ``decode`` what it cannot read; None: none."""
+        return None
+
 
 # ----------------------------------------------------------------------------- numbers
 
@@ -451,7 +456,7 @@ def _bind_role(spec: RoleMap, channel: ChannelInfo, types: InputTypes) -> Bindin
             return Binding(role, channel, decode, _custom(role, fields), "reader fields")
     if normalise is None:
         raise SemnetError(f"{where}: this type is not supported for {role} (supported: {_supported(role)}); {hint}")
-    return Binding(role, channel, decode, normalise, "built-in")
+    return Binding(role, channel, types.fast_decoder(channel, decode) or decode, normalise, "built-in")
 
 
 def _by_type(topic_map: TopicMap, role: str, channels: list[ChannelInfo], source: str) -> ChannelInfo | None:

@@ -1,0 +1,174 @@
+"""Direct CDR readers of the standard messages semnet's built-in normalisers read.
+
+rosbags decodes a message into its full object tree, one generated function and one class
+per nested type; for the four types of nearly every robot's bag (LaserScan, Odometry,
+Twist, String) that is most of the cost of decoding. These readers walk the same CDR
+layout (XCDR1: a 4-byte encapsulation header, then each field aligned to its size from
+the body's start) and build only the attributes the normalisers read (io/normalize), as
+plain namespaces with the values rosbags gives (Python floats, a float32 array of beams).
+
+They are used only where the bag's definition of the type, and of every type in it, is
+the standard one (:func:`standard_layout`), and a payload they cannot read (cut short,
+not UTF-8, a size that does not match) goes to rosbags' decoder, whose error it raises:
+they change how fast a message is read, never what is read or which error is said.
+"""
+
+from __future__ import annotations
+
+import struct
+from collections.abc import Callable
+from types import SimpleNamespace
+from typing import Any
+
+import numpy as np
+
+#: The types read here, and the nested types whose definitions they rely on.
+FAST_TYPES: dict[str, tuple[str, ...]] = {
+    "std_msgs/msg/String": (),
+    "geometry_msgs/msg/Twist": ("geometry_msgs/msg/Vector3",),
+    "sensor_msgs/msg/LaserScan": ("std_msgs/msg/Header", "builtin_interfaces/msg/Time"),
+    "nav_msgs/msg/Odometry": (
+        "std_msgs/msg/Header",
+        "builtin_interfaces/msg/Time",
+        "geometry_msgs/msg/PoseWithCovariance",
+        "geometry_msgs/msg/Pose",
+        "geometry_msgs/msg/Point",
+        "geometry_msgs/msg/Quaternion",
+        "geometry_msgs/msg/TwistWithCovariance",
+        "geometry_msgs/msg/Twist",
+        "geometry_msgs/msg/Vector3",
+    ),
+}
+
+_U32 = {"<": struct.Struct("<I"), ">": struct.Struct(">I")}
+_I32_U32 = {"<": struct.Struct("<iI"), ">": struct.Struct(">iI")}
+_F32X7 = {"<": struct.Struct("<7f"), ">": struct.Struct(">7f")}
+_F64X6 = {"<": struct.Struct("<6d"), ">": struct.Struct(">6d")}
+_F64X7 = {"<": struct.Struct("<7d"), ">": struct.Struct(">7d")}
+_BEAM = {"<": np.dtype("<f4"), ">": np.dtype(">f4")}
+_COVARIANCE = 36 * 8
+_NATIVE = "<" if np.little_endian else ">"
+
+
+def standard_layout(fielddefs: dict[str, Any], standard: dict[str, Any], msgtype: str) -> bool:
+    """Whether ``msgtype`` and every type in it are defined in ``fielddefs`` (the bag's
+    types) exactly as in ``standard`` (rosbags' store of a distro)."""
+    if msgtype not in FAST_TYPES:
+        return False
+    return all(
+        name in fielddefs and name in standard and fielddefs[name] == standard[name]
+        for name in (msgtype, *FAST_TYPES[msgtype])
+    )
+
+
+def _string(body: bytes, pos: int, end: str) -> tuple[str, int]:
+    """A CDR string at ``pos`` (4-aligned): its length counts the terminating NUL."""
+    pos = (pos + 3) & -4
+    (size,) = _U32[end].unpack_from(body, pos)
+    stop = pos + 4 + size
+    if size < 1 or stop > len(body) or body[stop - 1] != 0:
+        raise ValueError("bad string")
+    return body[pos + 4 : stop - 1].decode(), stop
+
+
+def _header(body: bytes, end: str) -> tuple[SimpleNamespace, int]:
+    sec, nanosec = _I32_U32[end].unpack_from(body, 0)
+    frame_id, pos = _string(body, 8, end)
+    return SimpleNamespace(stamp=SimpleNamespace(sec=sec, nanosec=nanosec), frame_id=frame_id), pos
+
+
+def _check_size(pos: int, body: bytes) -> None:
+    """As rosbags checks: at most 3 bytes of padding after the last field."""
+    if pos + 3 < len(body):
+        raise ValueError("size mismatch")
+
+
+def _read_string(body: bytes, end: str) -> Any:
+    data, pos = _string(body, 0, end)
+    _check_size(pos, body)
+    return SimpleNamespace(data=data)
+
+
+def _read_twist(body: bytes, end: str) -> Any:
+    lx, ly, lz, ax, ay, az = _F64X6[end].unpack_from(body, 0)
+    _check_size(48, body)
+    return SimpleNamespace(linear=SimpleNamespace(x=lx, y=ly, z=lz), angular=SimpleNamespace(x=ax, y=ay, z=az))
+
+
+def _read_scan(body: bytes, end: str) -> Any:
+    header, pos = _header(body, end)
+    pos = (pos + 3) & -4
+    angle_min, angle_max, angle_increment, time_increment, scan_time, range_min, range_max = _F32X7[end].unpack_from(
+        body, pos
+    )
+    pos += 28
+    ranges, pos = _beams(body, pos, end)
+    intensities, pos = _beams(body, pos, end)
+    _check_size(pos, body)
+    return SimpleNamespace(
+        header=header,
+        angle_min=angle_min,
+        angle_max=angle_max,
+        angle_increment=angle_increment,
+        time_increment=time_increment,
+        scan_time=scan_time,
+        range_min=range_min,
+        range_max=range_max,
+        ranges=ranges,
+        intensities=intensities,
+    )
+
+
+def _beams(body: bytes, pos: int, end: str) -> tuple[np.ndarray, int]:
+    """A float32 sequence at ``pos`` (4-aligned), in the machine's byte order as rosbags gives it."""
+    (count,) = _U32[end].unpack_from(body, pos)
+    values = np.frombuffer(body, dtype=_BEAM[end], count=count, offset=pos + 4)
+    return (values if end == _NATIVE else values.astype(np.float32)), pos + 4 + 4 * count
+
+
+def _read_odometry(body: bytes, end: str) -> Any:
+    header, pos = _header(body, end)
+    child_frame_id, pos = _string(body, pos, end)
+    pos = (pos + 7) & -8
+    px, py, pz, qx, qy, qz, qw = _F64X7[end].unpack_from(body, pos)
+    pos += 56 + _COVARIANCE
+    lx, ly, lz, ax, ay, az = _F64X6[end].unpack_from(body, pos)  # (8-aligned already)
+    pos += 48 + _COVARIANCE
+    if pos > len(body):
+        raise ValueError("cut short")
+    _check_size(pos, body)
+    pose = SimpleNamespace(
+        position=SimpleNamespace(x=px, y=py, z=pz), orientation=SimpleNamespace(x=qx, y=qy, z=qz, w=qw)
+    )
+    twist = SimpleNamespace(linear=SimpleNamespace(x=lx, y=ly, z=lz), angular=SimpleNamespace(x=ax, y=ay, z=az))
+    return SimpleNamespace(
+        header=header,
+        child_frame_id=child_frame_id,
+        pose=SimpleNamespace(pose=pose),
+        twist=SimpleNamespace(twist=twist),
+    )
+
+
+_READERS: dict[str, Callable[[bytes, str], Any]] = {
+    "std_msgs/msg/String": _read_string,
+    "geometry_msgs/msg/Twist": _read_twist,
+    "sensor_msgs/msg/LaserScan": _read_scan,
+    "nav_msgs/msg/Odometry": _read_odometry,
+}
+
+
+def fast_decoder(msgtype: str, full: Callable[[bytes], Any]) -> Callable[[bytes], Any]:
+    """A decoder of ``msgtype``'s CDR messages (one of :data:`FAST_TYPES`) that reads them
+    directly, and hands a payload it cannot read to ``full`` (rosbags' decoder)."""
+    read = _READERS[msgtype]
+
+    def decode(data: bytes) -> Any:
+        head = data[:2]
+        if len(data) >= 4 and (head == b"\x00\x01" or head == b"\x00\x00"):
+            try:
+                return read(data[4:], "<" if head == b"\x00\x01" else ">")
+            except (struct.error, ValueError, IndexError):  # UnicodeDecodeError is a ValueError
+                pass
+        return full(data)
+
+    return decode
