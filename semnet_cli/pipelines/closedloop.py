@@ -39,26 +39,52 @@ from semnet_cli.io.mcap_log import LogWriter
 from semnet_cli.io.messages import NS_PER_S, LogMessage
 from semnet_cli.io.sampling import Sample, SampleGrid
 from semnet_cli.io.topics import ACTION_TOPIC, ACTIVATION_TOPIC, CMD_TOPIC, CONTEXTS_TOPIC, RAW_TOPICS, RFID_TOPIC
+from semnet_cli.lowlevel.control import NORMAL
 from semnet_cli.lowlevel.driver import LowLevelDriver, Tick
 from semnet_cli.pipelines.lowlevel_model import network_low_level
 from semnet_cli.pipelines.simulate import check_run_length, check_seed, load_checked_world, world_files
 from semnet_cli.pipelines.stream import SampleActivation, activation_message
 from semnet_cli.sim.foxglove import FOXGLOVE_LASER_SCAN_SCHEMA, FOXGLOVE_SCAN_TOPIC
 from semnet_cli.sim.simulation import ACTIONS, Simulation
-from semnet_cli.sim.tutors import SCRIPT_GOALS, SCRIPTS
+from semnet_cli.sim.tutors import SCRIPTS, script_goal
 from semnet_cli.sim.world import World
 
 DEFAULT_MAX_DURATION = 120.0
 CLOSED_LOOP_METADATA = "semnet.closed_loop"
 
 
-def task_of(situation: str) -> str:
-    """The task a situation is judged by: the script whose default situation it is, else
-    Moving Object (the demo's test situations put their object in the box's place)."""
+def task_of(situation: str, world: World | None = None) -> str:
+    """The task a situation is judged by: the script whose default situation it is (the
+    world file's ``scripts`` first, then the built-in defaults) and that delivers elsewhere
+    than the task's room, else Moving Object (the demo's test situations put their object
+    in the box's place)."""
     for script, default in SCRIPTS.items():
-        if default == situation and SCRIPT_GOALS.get(script) is not None:
+        if script in ("explore", "moving-object"):
+            continue
+        spec = world.scripts.get(script) if world is not None else None
+        if spec is not None and spec.situation is not None:
+            default = spec.situation
+        if default == situation:
             return script
     return "moving-object"
+
+
+@dataclass(frozen=True)
+class Handling:
+    """One grasp or release of an object during a run: when, which object, the room the
+    object was in at that moment (None outside every room), and the context in control
+    (None: the normal state). The bench reads from these whether the object was ever
+    held and where it was let go (docs/closed_loop.md)."""
+
+    t_s: float
+    kind: str  #: ``grasp`` or ``release``
+    object: str
+    room: str | None
+    context: str | None
+
+    def to_json(self) -> dict[str, Any]:
+        return {"t_s": round(self.t_s, 9), "kind": self.kind, "object": self.object, "room": self.room,
+                "context": self.context}  # fmt: skip
 
 
 @dataclass
@@ -84,8 +110,30 @@ class ClosedLoopResult:
     blocked_steps: int
     holding: str | None
     object_at: list[float] | None
+    control: dict[str, int] = field(default_factory=dict)  #: ticks each context was in control
+    carried_by: str | None = None  #: the context in control at the last tick an object was held
+    handling: list[Handling] = field(default_factory=list)
     out: str | None = None
     warnings: list[str] = field(default_factory=list)
+
+    @property
+    def ever_held(self) -> bool:
+        """Whether the robot grasped an object at some point of the run."""
+        return any(h.kind == "grasp" for h in self.handling)
+
+    @property
+    def ran(self) -> str | None:
+        """The behaviour that ran: the one that carried the object last (in control at the
+        last tick it was held: it decides where the object goes), else the one in control
+        the most ticks (None: no context was ever in control)."""
+        if self.carried_by is not None:
+            return self.carried_by
+        named = {c: n for c, n in self.control.items() if c != NORMAL}
+        return max(sorted(named), key=lambda c: named[c]) if named else None
+
+    @property
+    def releases(self) -> list[Handling]:
+        return [h for h in self.handling if h.kind == "release"]
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -109,6 +157,9 @@ class ClosedLoopResult:
             "blocked_steps": self.blocked_steps,
             "holding": self.holding,
             "object_at": self.object_at,
+            "ran": self.ran,
+            "control": dict(sorted(self.control.items())),
+            "handling": [h.to_json() for h in self.handling],
             "out": self.out,
         }
 
@@ -144,11 +195,11 @@ class ClosedLoop:
                 "the network has no PSL library for every context: learn it from demonstrations with /cmd",
                 network.source,
             )
-        self.task = task or task_of(situation)
-        if self.task not in SCRIPT_GOALS or self.task == "explore":
+        self.task = task or task_of(situation, world)
+        if self.task not in SCRIPTS or self.task == "explore":
             raise SemnetError(f"unknown task {self.task!r} (known: {', '.join(s for s in SCRIPTS if s != 'explore')})")
         self.network, self.world, self.low, self.seed = network, world, low, seed
-        self.sim = Simulation(world, situation, seed, SCRIPT_GOALS[self.task])
+        self.sim = Simulation(world, situation, seed, script_goal(world, self.task))
         control_ns = self.sim.control_period_ns
         _check_rate(network.params.period_ns, control_ns, "activation", network.params.rate, world.control_rate)
         _check_rate(low.period_ns, control_ns, "PSL", low.rate, world.control_rate)
@@ -164,6 +215,10 @@ class ClosedLoop:
         self.actions: Counter[str] = Counter()
         self.fallbacks = 0
         self.normal_ticks = 0
+        self.control: Counter[str] = Counter()
+        self.handling: list[Handling] = []
+        self.in_control: str | None = None
+        self.carried_by: str | None = None
         self.samples = 0
         self.ticks = 0
 
@@ -224,7 +279,9 @@ class ClosedLoop:
             self.driver.take(LogMessage(CMD_TOPIC, t_ns, command.to_msg()))  # the events carry the robot's own commands
             if writer is not None:
                 writer.write(CMD_TOPIC, t_ns, command.to_msg())
+            held = self.sim.holding
             obs = self.sim.step(command)
+            self._handled(held, obs.t_ns)
         return self._result(success_ns, obs.t_ns)
 
     def _activation(
@@ -238,8 +295,23 @@ class ClosedLoop:
         self.samples += 1
         return states, {s.name: s.ratio for s in states if s.candidate}, item
 
+    def _handled(self, before: str | None, t_ns: int) -> None:
+        """Note a grasp or a release that the last step made."""
+        after = self.sim.holding
+        if after == before:
+            return
+        for kind, name in (("release", before), ("grasp", after)):
+            if name is not None:
+                x, y, _ = self.sim.object_pose(name)
+                room = self.world.room_at(x, y)
+                self.handling.append(Handling(t_ns / NS_PER_S, kind, name, room, self.in_control))
+
     def _tick(self, t_ns: int, candidates: dict[str, float]) -> Tick:
         tick = self.driver.tick(t_ns, candidates)
+        self.in_control = tick.decision.selected
+        if self.sim.holding is not None:
+            self.carried_by = self.in_control
+        self.control[tick.decision.selected or NORMAL] += 1
         self.ticks += 1
         self.actions[str(tick.decision.action)] += 1
         self.fallbacks += bool(tick.decision.fallback)
@@ -286,6 +358,9 @@ class ClosedLoop:
             blocked_steps=sim.blocked_steps,
             holding=sim.holding,
             object_at=None if body is None else [round(body.x, 3), round(body.y, 3)],
+            control=dict(self.control),
+            carried_by=self.carried_by,
+            handling=list(self.handling),
         )
 
 
