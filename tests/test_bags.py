@@ -363,6 +363,7 @@ def test_encode_json_where_orjson_differs(value):
     from semnet_cli.io.messages import encode_json
 
     assert encode_json({"v": value}) == json.dumps({"v": value}, separators=(",", ":"), sort_keys=True).encode()
+    assert encode_json([value, 0.5]) == json.dumps([value, 0.5], separators=(",", ":"), sort_keys=True).encode()
 
 
 def test_encode_json_refuses_nan_as_json_does_unless_the_numbers_are_known_finite():

@@ -144,8 +144,11 @@ def _orjson_writes_as_json(data: bytes) -> bool:
     a number with an exponent (``1e-7`` against ``1e-07``), one in [1e-5, 1e-4) without one
     (``0.00001`` against ``1e-05``), DEL (raw against ``\\u007f``). Found by substrings (a
     digit before ``e`` is ``0e`` once every digit is ``0``): a string that merely looks
-    like one sends the message to json, which costs time only."""
-    return b"0.0000" not in data and b"\x7f" not in data and b"0e" not in data.translate(_DIGITS)
+    like one sends the message to json, which costs time only. Text without any ``e`` (a
+    scan's beams, shared) has no exponent and skips the translation."""
+    if b"0.0000" in data or b"\x7f" in data:
+        return False
+    return b"e" not in data or b"0e" not in data.translate(_DIGITS)
 
 
 def decode_json(data: bytes) -> Any:
