@@ -120,7 +120,11 @@ class RoleMap:
 
 @dataclass(frozen=True)
 class TopicMap:
-    """The whole map: one :class:`RoleMap` per role."""
+    """The whole map: one :class:`RoleMap` per role, and ``time``, the ``--time`` choice.
+
+    ``time`` is :data:`RECORD` (the default: a message is taken at its record time) or
+    :data:`HEADER` (at its header stamp, docs/model.md §8); every reader of raw messages
+    takes its times by it, so a command that gets the map gets the choice with it."""
 
     roles: dict[str, RoleMap] = field(default_factory=dict)
     sources: tuple[str, ...] = ("default",)  #: the layers it was built from
