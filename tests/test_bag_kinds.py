@@ -16,7 +16,7 @@ from bagfiles import scenario, write_bag, write_json_log, write_mcap_raw, write_
 from rawlogs import BLUE_BOX, ROOM_AND_SOFA
 from test_bags import DEMO, HISTORY, ONT, learn, one_line_error, run
 
-from semnet_cli.io.bags import ordered
+from semnet_cli.io.bags import ordered, tie_ranks
 from semnet_cli.io.mcap_log import read_messages
 
 LASER = "sensor_msgs/msg/LaserScan"
@@ -157,7 +157,7 @@ def _bodies(session: Path) -> list[tuple[str, int, bytes]]:
     return [(m.topic, m.t_ns, m.data) for m in read_messages(session)]
 
 
-def test_the_order_of_equal_times_is_time_topic_payload():
+def test_the_order_of_equal_times_is_time_role_topic_payload():
     messages = [  # in record-time order, as every reader gives them; equal times in any order
         ("/rfid", 3, b"", None),
         ("/scan", 5, b"b", None),
@@ -172,6 +172,13 @@ def test_the_order_of_equal_times_is_time_topic_payload():
         ("/scan", 5, b"b"),
         ("/cmd", 7, b""),
     ]
+    # roles before topic names: the sensors, then the command (as semnet's own logs are written)
+    ranks = tie_ranks({"/rfid": "rfid", "/cmd": "cmd", "/scan": "scan"})
+    with_other = [*messages[:2], ("/other", 5, b"", None), *messages[2:]]
+    expected = [("/rfid", 3), ("/scan", 5), ("/scan", 5), ("/cmd", 5), ("/other", 5), ("/cmd", 7)]
+    assert [m[:2] for m in ordered(with_other, None, "x", ranks=ranks)] == expected
+    assert [m[:2] for m in ordered(with_other, lambda m: m[1], "x", 100, ranks)] == expected  # (the heap's path)
+    assert [m[2] for m in ordered(with_other, None, "x", ranks=ranks)][1:3] == [b"a", b"b"]
     # header times up to the window before the record time are put in their place; further is an error
     stamped = [("/a", 100, b"", None), ("/b", 150, b"", None), ("/c", 400, b"", None)]
     stamps = {"/a": 90, "/b": 60, "/c": 395}

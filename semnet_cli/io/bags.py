@@ -422,29 +422,44 @@ def raw_messages(info: LogInfo, topics: list[str]) -> Iterator[RawMessage]:
 HEADER_WINDOW_NS = NS_PER_S
 
 
+#: Equal times are taken role by role in this order (docs/model.md §8): the sensors, then
+#: the command that answers them, as semnet's own logs are written (so a bag of a run and
+#: its JSON log give the same sessions); a topic no role reads comes after them all.
+TIE_ORDER = ("rfid", "scan", "pose", "cmd", "gripper")
+
+
+def tie_ranks(roles: dict[str, str]) -> dict[str, int]:
+    """Each topic's rank among equal times, from ``roles`` (topic -> the role it feeds)."""
+    return {topic: TIE_ORDER.index(role) for topic, role in roles.items() if role in TIE_ORDER}
+
+
 def ordered(
     messages: Iterable[RawMessage],
     time_of: Callable[[RawMessage], int] | None,
     path: str,
     window_ns: int = 0,
+    ranks: dict[str, int] | None = None,
 ) -> Iterator[tuple[str, int, bytes]]:
-    """Messages in semnet's order (docs/model.md §8): by message time, then topic name, then
-    payload bytes, so that equal times never depend on how the file was written.
+    """Messages in semnet's order (docs/model.md §8): by message time, then role
+    (:data:`TIE_ORDER`; ``ranks``: topic -> its role's place, :func:`tie_ranks`), then topic
+    name, then payload bytes, so that equal times never depend on how the file was written.
 
     ``time_of`` gives a message's time (None: its record time). The input comes in record
     time order; a message's time may lie up to ``window_ns`` before its record time (header
     stamps), so a message is let out once every later one must come after it. A message
     further back than that is a one-line error (its clock is not the record clock).
     """
+    rank = (ranks or {}).get
+    last_rank = len(TIE_ORDER)
     if time_of is None and window_ns == 0:
-        yield from _by_record_time(messages)
+        yield from _by_record_time(messages, rank, last_rank)
         return
-    heap: list[tuple[int, str, bytes]] = []
-    last: tuple[int, str, bytes] | None = None
+    heap: list[tuple[int, int, str, bytes]] = []
+    last: tuple[int, int, str, bytes] | None = None
     for message in messages:
         topic, record_ns, data, _publish = message
         t_ns = record_ns if time_of is None else time_of(message)
-        item = (t_ns, topic, bytes(data))
+        item = (t_ns, rank(topic, last_rank), topic, bytes(data))
         if last is not None and item < last:
             raise LogFormatError(
                 f"{topic} at {t_ns / NS_PER_S:.3f} s (recorded at {record_ns / NS_PER_S:.3f} s) comes after a "
@@ -456,33 +471,35 @@ def ordered(
         horizon = record_ns - window_ns  # every later message has a time at or after this
         while heap and heap[0][0] < horizon:
             last = heapq.heappop(heap)
-            yield last[1], last[0], last[2]
+            yield last[2], last[0], last[3]
     while heap:
-        t_ns, topic, data = heapq.heappop(heap)
+        t_ns, _rank, topic, data = heapq.heappop(heap)
         yield topic, t_ns, data
 
 
-def _by_record_time(messages: Iterable[RawMessage]) -> Iterator[tuple[str, int, bytes]]:
+def _by_record_time(
+    messages: Iterable[RawMessage], rank: Callable[[str, int], int], last_rank: int
+) -> Iterator[tuple[str, int, bytes]]:
     """:func:`ordered` for record times, which the readers give in order: only a run of
     equal times is sorted (the common case, one message a time, costs no sort)."""
+
+    def key(message: tuple[str, int, bytes]) -> tuple[int, str, bytes]:
+        return rank(message[0], last_rank), message[0], bytes(message[2])
+
     group: list[tuple[str, int, bytes]] = []
     group_ns = -1
     for topic, t_ns, data, _publish in messages:
         if t_ns != group_ns:
             if len(group) > 1:
-                group.sort(key=_topic_and_payload)
+                group.sort(key=key)
             yield from group
             group = [(topic, t_ns, data)]
             group_ns = t_ns
         else:
             group.append((topic, t_ns, data))
     if len(group) > 1:
-        group.sort(key=_topic_and_payload)
+        group.sort(key=key)
     yield from group
-
-
-def _topic_and_payload(message: tuple[str, int, bytes]) -> tuple[str, bytes]:
-    return message[0], bytes(message[2])
 
 
 def _time_of(types: InputTypes, channels: dict[str, ChannelInfo], path: str) -> Callable[[RawMessage], int]:
@@ -531,9 +548,11 @@ class OpenedLog:
         channels = {c.topic: c for c in self.info.channels if c.topic in wanted}
         if all(c.encoding == JSON for c in channels.values()):
             return ((topic, t_ns, data) for topic, t_ns, data, _ in raw)
+        ranks = tie_ranks({b.channel.topic: role for role, b in self.bindings.roles.items()})
         if self.topic_map.time == HEADER and self.types is not None:
-            return ordered(raw, _time_of(self.types, channels, self.info.path), self.info.path, HEADER_WINDOW_NS)
-        return ordered(raw, None, self.info.path)
+            time_of = _time_of(self.types, channels, self.info.path)
+            return ordered(raw, time_of, self.info.path, HEADER_WINDOW_NS, ranks)
+        return ordered(raw, None, self.info.path, ranks=ranks)
 
     def messages(self) -> Iterator[LogMessage]:
         """semnet's messages (docs/model.md §8) from the bound topics, in semnet's order; a
