@@ -231,7 +231,7 @@ def _without_sessions(network: dict[str, Any]) -> dict[str, Any]:
 
 def ros2_leg(out: Path) -> dict[str, Any] | None:
     """run.sh step 2c: the networks learned from the ROS 2 bags and from the same runs' JSON
-    logs (read with tags-only.yaml), compared context by context and whole."""
+    logs, compared context by context and whole."""
     bag_path, json_path = out / "ros2" / "network.yaml", out / "ros2" / "network-json.yaml"
     if not bag_path.exists() or not json_path.exists():
         return None

@@ -99,10 +99,10 @@ paper_sessions() {
 
 ros2_leg() {
     step "2c. the same runs as ROS 2 bags (rosbag2, MCAP storage, standard types): record and learn from them"
-    # The bags hold what a ROS 2 robot publishes: /rfid std_msgs/String (tags, no strengths),
-    # /cmd_vel Twist, /gripper String, /scan LaserScan, /odom Odometry. The context learned from
-    # them must equal the one learned from the JSON logs of the same runs, read with a topic map
-    # that leaves the strengths out (a String has none): report.py checks it.
+    # The bags hold what a ROS 2 robot publishes: /rfid std_msgs/String (TAG:RSSI items, the
+    # strengths in dBm), /cmd_vel Twist, /gripper String, /scan LaserScan, /odom Odometry. The
+    # network learned from them must equal the one learned from the JSON logs of the same runs
+    # (step 2's sessions are those logs' at the same rate): report.py checks it.
     mkdir -p "$OUT/ros2"
     $SEMNET simulate --world "$WORLD" --script explore --seed "$SEED" --duration "$HISTORY_S" \
         --format ros2 --out "$OUT/ros2/history-bag" > /dev/null
@@ -115,10 +115,9 @@ ros2_leg() {
         --input "$OUT/ros2/demonstration-bag" --out "$OUT/ros2/demonstration.mcap"
     $SEMNET learn --test paper --ontology "$ONT" --history "$OUT/ros2/history.mcap" --demo "$OUT/ros2/demonstration.mcap" \
         --out "$OUT/ros2/network.yaml" --replace > /dev/null
-    MAP=demos/moving_object/tags-only.yaml
-    $SEMNET record-history --ontology "$ONT" --rate "$RATE" --topics "$MAP" --input "$OUT/raw/history.mcap" \
+    $SEMNET record-history --ontology "$ONT" --rate "$RATE" --input "$OUT/raw/history.mcap" \
         --out "$OUT/ros2/history-json.mcap" 2> /dev/null
-    $SEMNET record-demo --ontology "$ONT" --rate "$RATE" --topics "$MAP" --behavior moving_object \
+    $SEMNET record-demo --ontology "$ONT" --rate "$RATE" --behavior moving_object \
         --input "$OUT/raw/demonstration.mcap" --out "$OUT/ros2/demonstration-json.mcap" 2> /dev/null
     $SEMNET learn --test paper --ontology "$ONT" --history "$OUT/ros2/history-json.mcap" \
         --demo "$OUT/ros2/demonstration-json.mcap" --out "$OUT/ros2/network-json.yaml" --replace > /dev/null
