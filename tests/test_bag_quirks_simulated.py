@@ -1,0 +1,133 @@
+"""The bag kinds of issue 21's table made from semnet's own simulated runs: the storage file
+of a ``simulate --format ros2`` bag rewritten as other recorders write it (no channels in
+the summary, no chunks, an empty LaserScan schema, another order of equal times, the laser
+on /front/scan, record times 5-95 ms after the stamps) gives the network and the perform
+ratios of the bag as simulated (``--time header`` for the lagged one)."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+from mcap.reader import make_reader
+from mcap.writer import IndexType
+from mcap.writer import Writer as McapWriter
+
+from semnet_cli.cli import main
+
+ONT = "ontologies/apartment.yaml"
+WORLD = "demos/moving_object/world.yaml"
+LASER = "sensor_msgs/msg/LaserScan"
+
+pytestmark = pytest.mark.slow
+
+
+def run(*args: object) -> int:
+    return main([str(a) for a in args])
+
+
+def _rewrite(
+    source: Path,
+    out: Path,
+    *,
+    summary_channels: bool = True,
+    chunked: bool = True,
+    empty_schema: str | None = None,
+    reverse_ties: bool = False,
+    rename: dict[str, str] | None = None,
+    lag_ns: Callable[[int], int] | None = None,
+) -> Path:
+    """``source``'s messages, the same bytes, written again with a recorder's quirks."""
+    with source.open("rb") as f:
+        reader = make_reader(f)
+        header = reader.get_header()
+        items = [(schema, channel, message) for schema, channel, message in reader.iter_messages(log_time_order=False)]
+    if reverse_ties:  # each time's messages in the opposite file order (a stable sort)
+        items = sorted(reversed(items), key=lambda item: item[2].log_time)
+    with out.open("wb") as g:
+        writer = McapWriter(
+            g,
+            use_chunking=chunked,
+            repeat_channels=summary_channels,
+            repeat_schemas=summary_channels,
+            index_types=IndexType.ALL if chunked else IndexType.NONE,
+        )
+        writer.start(header.profile, "a recorder with quirks")
+        schemas: dict[int, int] = {}
+        channels: dict[int, int] = {}
+        for i, (schema, channel, message) in enumerate(items):
+            if channel.id not in channels:
+                assert schema is not None
+                if schema.id not in schemas:
+                    empty = schema.name == empty_schema
+                    schemas[schema.id] = writer.register_schema(
+                        schema.name, "" if empty else schema.encoding, b"" if empty else schema.data
+                    )
+                topic = (rename or {}).get(channel.topic, channel.topic)
+                channels[channel.id] = writer.register_channel(
+                    topic, channel.message_encoding, schemas[schema.id], channel.metadata
+                )
+            log_time = message.log_time + (lag_ns(i) if lag_ns is not None else 0)
+            writer.add_message(channels[channel.id], log_time, message.data, message.publish_time, message.sequence)
+        writer.finish()
+    return out
+
+
+KINDS: dict[str, tuple[dict[str, Any], tuple[str, ...]]] = {
+    "no-summary-channels": ({"summary_channels": False, "chunked": False}, ()),
+    "no-summary-channels-chunked": ({"summary_channels": False}, ()),
+    "empty-laser-schema": ({"empty_schema": LASER}, ()),
+    "other-order-of-equal-times": ({"reverse_ties": True}, ()),
+    "laser-on-front-scan": ({"rename": {"/scan": "/front/scan"}}, ()),
+    "record-times-lag-5-95-ms": (
+        {"lag_ns": lambda i: 5_000_000 + (i * 37_000_000) % 90_000_001},
+        ("--time", "header"),
+    ),
+}
+
+
+def _learn_and_perform(d: Path, history: Path, demo: Path, extra: tuple[str, ...], capsys: Any) -> tuple[Any, Any]:
+    """The network (less its session paths) and perform --json on the demonstration."""
+    hs, ds, net = d / "h.mcap", d / "d.mcap", d / "n.yaml"
+    assert run("record-history", "--ontology", ONT, "--rate", 2, "-i", history, "--out", hs, "-q", *extra) == 0
+    demo_args = ("-b", "moving_object", "-i", demo, "--out", ds, "-q")
+    assert run("record-demo", "--ontology", ONT, "--rate", 2, *demo_args, *extra) == 0
+    assert run("learn", "--ontology", ONT, "--history", hs, "--demo", ds, "--out", net) == 0
+    network = yaml.safe_load(net.read_text())
+    for context in network["contexts"].values():
+        context.pop("sessions", None)
+    capsys.readouterr()
+    assert run("perform", "-n", net, "-i", demo, "--json", *extra) == 0
+    summary = json.loads(capsys.readouterr().out)
+    return network, summary
+
+
+@pytest.fixture(scope="module")
+def simulated(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
+    d = tmp_path_factory.mktemp("simulated")
+    history, demo = d / "history", d / "demo"
+    assert run("simulate", "-w", WORLD, "-s", "explore", "--duration", 12, "--format", "ros2", "--out", history) == 0
+    demo_args = ("-s", "moving-object", "--situation", "blue-box", "--duration", 30)
+    assert run("simulate", "-w", WORLD, *demo_args, "--format", "ros2", "--out", demo) == 0
+    return history, demo
+
+
+@pytest.mark.parametrize("kind", sorted(KINDS))
+def test_a_recorder_quirk_gives_the_network_and_ratios_of_the_bag_as_simulated(
+    tmp_path: Path, simulated: tuple[Path, Path], kind: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    history, demo = simulated
+    (tmp_path / "plain").mkdir()
+    plain = _learn_and_perform(tmp_path / "plain", history, demo, (), capsys)
+    options, extra = KINDS[kind]
+    (storage_h,), (storage_d,) = history.glob("*.mcap"), demo.glob("*.mcap")
+    quirky_h = _rewrite(storage_h, tmp_path / "h-quirk.mcap", **options)
+    quirky_d = _rewrite(storage_d, tmp_path / "d-quirk.mcap", **options)
+    (tmp_path / "quirk").mkdir()
+    network, summary = _learn_and_perform(tmp_path / "quirk", quirky_h, quirky_d, extra, capsys)
+    assert network == plain[0]
+    assert summary == plain[1]
