@@ -189,10 +189,16 @@ def write_mcap_ros2(path: Path, messages: list[Message], lag_ns: Any = None, **k
 def write_mcap_ros1(path: Path, messages: list[Message], **kwargs: Any) -> Path:
     """The scenario as a ROS 1 MCAP file written by mcap-ros1-support (genpy message classes
     made from Noetic's definitions, ``ros1msg`` schemas named ``pkg/Name``)."""
+    store, ros = ros_messages(messages, ros1=True, **kwargs)
+    return write_ros1_mcap_messages(path, store, ros)
+
+
+def write_ros1_mcap_messages(path: Path, store: Any, ros: list[tuple[str, str, int, Any]]) -> Path:
+    """ROS 1 messages (rosbags objects of ``store``, Noetic's) as a ROS 1 MCAP file written by
+    mcap-ros1-support."""
     from mcap_ros1._vendor.genpy.dynamic import generate_dynamic
     from mcap_ros1.writer import Writer as Ros1McapWriter
 
-    store, ros = ros_messages(messages, ros1=True, **kwargs)
     classes: dict[str, Any] = {}
 
     def genpy(msgtype: str, value: Any) -> Any:

@@ -1,8 +1,9 @@
 """The bag kinds of issue 21's table made from semnet's own simulated runs: the storage file
 of a ``simulate --format ros2`` bag rewritten as other recorders write it (no channels in
 the summary, no chunks, an empty LaserScan schema, another order of equal times, the laser
-on /front/scan, record times 5-95 ms after the stamps) gives the network and the perform
-ratios of the bag as simulated (``--time header`` for the lagged one)."""
+on /front/scan, record times 5-95 ms after the stamps), or its messages written as a ROS 1
+MCAP file by mcap-ros1-support, gives the network and the perform ratios of the bag as
+simulated (``--time header`` for the lagged one)."""
 
 from __future__ import annotations
 
@@ -114,6 +115,45 @@ def simulated(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
     demo_args = ("-s", "moving-object", "--situation", "blue-box", "--duration", 30)
     assert run("simulate", "-w", WORLD, *demo_args, "--format", "ros2", "--out", demo) == 0
     return history, demo
+
+
+def _as_ros1_mcap(bag: Path, out: Path) -> Path:
+    """A rosbag2 folder's messages as a ROS 1 MCAP file (mcap-ros1-support): each message
+    copied field by field into Noetic's type of the same name (a Header gains its seq)."""
+    from bagfiles import write_ros1_mcap_messages
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import Stores, get_typestore
+
+    noetic = get_typestore(Stores.ROS1_NOETIC)
+
+    def convert(value: Any) -> Any:
+        if not hasattr(value, "__dataclass_fields__"):
+            return value
+        cls = noetic.types[value.__msgtype__]
+        names = [n for n in cls.__dataclass_fields__ if n != "__msgtype__"]
+        return cls(**{n: convert(getattr(value, n)) if hasattr(value, n) else 0 for n in names})
+
+    with AnyReader([bag]) as reader:
+        ros = [
+            (c.topic, c.msgtype, t_ns, convert(reader.deserialize(data, c.msgtype)))
+            for c, t_ns, data in reader.messages()
+        ]
+    write_ros1_mcap_messages(out, noetic, ros)
+    with out.open("rb") as f:
+        summary = make_reader(f).get_summary()
+    assert summary is not None and {c.message_encoding for c in summary.channels.values()} == {"ros1"}
+    return out
+
+
+def test_a_ros1_mcap_of_the_run_gives_the_network_and_ratios_of_the_bag_as_simulated(
+    tmp_path: Path, simulated: tuple[Path, Path], capsys: pytest.CaptureFixture[str]
+) -> None:
+    history, demo = simulated
+    (tmp_path / "plain").mkdir()
+    plain = _learn_and_perform(tmp_path / "plain", history, demo, (), capsys)
+    ros1_h, ros1_d = _as_ros1_mcap(history, tmp_path / "h1.mcap"), _as_ros1_mcap(demo, tmp_path / "d1.mcap")
+    (tmp_path / "ros1").mkdir()
+    assert _learn_and_perform(tmp_path / "ros1", ros1_h, ros1_d, (), capsys) == plain
 
 
 @pytest.mark.parametrize("kind", sorted(KINDS))
