@@ -21,6 +21,7 @@ import heapq
 import struct
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
+from itertools import islice
 from pathlib import Path
 from typing import Any, cast
 
@@ -565,8 +566,8 @@ class OpenedLog:
         has_foxglove = any(c.topic == FOXGLOVE_SCAN_TOPIC for c in self.info.channels)
         bag_scan = scan.channel.topic if scan is not None and scan.decode is not None and not has_foxglove else None
         origin = self.info.path
-        for topic, t_ns, data in self._ordered_raw(topics):
-            message = take(topic, t_ns, data)
+        for topic, t_ns, data, prepared in _with_scans_prepared(self._ordered_raw(topics), normalizer, bag_scan):
+            message = take(topic, t_ns, data, prepared)
             if message is not None:
                 if topic == bag_scan:  # the beams' JSON is written once for both messages
                     beams = SharedJson(message.msg["ranges"], finite=message.finite)
@@ -598,6 +599,26 @@ class OpenedLog:
         more = f" and {len(ignored) - 8} more" if len(ignored) > 8 else ""
         total = sum(c.count for c in ignored)
         return f"{self.info.path}: {total} message(s) on {len(ignored)} topic(s) no role reads, ignored: {listed}{more}"
+
+
+#: How many input messages are read ahead so that their scans are normalised together.
+SCAN_BLOCK = 256
+
+
+def _with_scans_prepared(
+    raw: Iterator[tuple[str, int, bytes]], normalizer: Normalizer, bag_scan: str | None
+) -> Iterator[tuple[str, int, bytes, tuple[Any, dict[str, Any]] | None]]:
+    """The raw messages, each with its scan decoded and normalised ahead (or None), taken
+    :data:`SCAN_BLOCK` at a time (:meth:`Normalizer.prepare_scans`): the same messages
+    in the same order, the scans' beams rounded per block instead of per scan."""
+    if bag_scan is None:
+        for topic, t_ns, data in raw:
+            yield topic, t_ns, data, None
+        return
+    while block := list(islice(raw, SCAN_BLOCK)):
+        prepared = normalizer.prepare_scans(block)
+        for i, (topic, t_ns, data) in enumerate(block):
+            yield topic, t_ns, data, prepared.get(i)
 
 
 def open_log(path: str | Path, topic_map: TopicMap | None = None) -> OpenedLog:

@@ -149,6 +149,21 @@ def f32_list(values: np.ndarray) -> list[float | None]:
     return out
 
 
+def f32_lists(arrays: Sequence[np.ndarray]) -> list[list[float | None]]:
+    """:func:`f32_list` of each float32 array, made by one :func:`f32_list` of them all joined:
+    every step is element by element, so the values are the same, and a scan's 181 beams
+    no longer pay a dozen numpy calls of their own (most of their cost)."""
+    if not arrays:
+        return []
+    joined = f32_list(np.concatenate(arrays))
+    out: list[list[float | None]] = []
+    start = 0
+    for a in arrays:
+        out.append(joined[start : start + a.size])
+        start += a.size
+    return out
+
+
 def number_list(values: Any, is_f32: bool) -> list[float | None]:
     """A sequence of numbers as JSON numbers (None for inf/nan); raises TypeError otherwise."""
     if isinstance(values, np.ndarray):
@@ -252,8 +267,13 @@ def _twist(t: Any) -> dict[str, Any]:
 
 
 def _scan(m: Any) -> dict[str, Any]:
+    return _scan_with(m, f32_list(np.asarray(m.ranges, dtype=np.float32)))
+
+
+def _scan_with(m: Any, ranges: list[float | None]) -> dict[str, Any]:
+    """:func:`_scan` of ``m`` whose beams are ``ranges`` (:func:`f32_list` of ``m.ranges``)."""
     return {
-        "ranges": f32_list(np.asarray(m.ranges, dtype=np.float32)),
+        "ranges": ranges,
         "angle_min": f32_finite(m.angle_min),
         "angle_increment": f32_finite(m.angle_increment),
         "range_max": f32_finite(m.range_max),
@@ -582,6 +602,9 @@ class Normalizer:
         self.velocities: dict[str, Any] = {}
         #: the ``header.frame_id`` of the latest scan decoded from a bag (its Foxglove frame)
         self.scan_frame = ""
+        scan = bindings.roles.get("scan")
+        #: the topic of the scan role, whose messages :meth:`prepare_scans` takes in blocks
+        self.scan_topic = scan.channel.topic if scan is not None else None
         #: topic -> semnet topic, for the topics whose messages are copied as they are (their
         #: bytes are semnet's JSON and nothing is merged into them): most messages of a log
         self.copied = {
@@ -590,8 +613,35 @@ class Normalizer:
             if b.decode is None and not (self.merge_gripper and b.role == "cmd")
         }
 
-    def message(self, topic: str, t_ns: int, data: bytes) -> LogMessage | None:
-        """The semnet message of one input message (None: not one semnet reads)."""
+    def prepare_scans(self, block: Sequence[tuple[str, int, bytes]]) -> dict[int, tuple[Any, dict[str, Any]]]:
+        """The decoded and normalised scans of a block of input messages (built-in LaserScan
+        binding), by position in the block, their beams rounded together (:func:`f32_lists`).
+        A scan that fails to decode or normalise is left out: :meth:`message` then meets it
+        in its turn and says what is wrong, as without this step."""
+        scan = self.by_topic.get(self.scan_topic) if self.scan_topic is not None else None
+        if scan is None or scan.decode is None or scan.normalise is not _scan:
+            return {}
+        found: list[tuple[int, Any, np.ndarray]] = []
+        for i, (topic, _, data) in enumerate(block):
+            if topic == self.scan_topic:
+                try:
+                    decoded = scan.decode(data)
+                    found.append((i, decoded, np.asarray(decoded.ranges, dtype=np.float32)))
+                except Exception:
+                    continue
+        out: dict[int, tuple[Any, dict[str, Any]]] = {}
+        for (i, decoded, _), ranges in zip(found, f32_lists([a for _, _, a in found])):
+            try:
+                out[i] = (decoded, _scan_with(decoded, ranges))
+            except Exception:
+                continue
+        return out
+
+    def message(
+        self, topic: str, t_ns: int, data: bytes, prepared: tuple[Any, dict[str, Any]] | None = None
+    ) -> LogMessage | None:
+        """The semnet message of one input message (None: not one semnet reads); ``prepared``:
+        the message decoded and normalised already (:meth:`prepare_scans`)."""
         copied = self.copied.get(topic)
         if copied is not None:
             return LogMessage(copied, t_ns, data=data, origin=self.source)
@@ -603,10 +653,15 @@ class Normalizer:
             return LogMessage(out_topic, t_ns, data=data, origin=self.source)
         c = b.channel
         try:  # the decoders raise ValueError for a payload that is not a valid message of its type
-            decoded = (
-                b.decode(data) if b.decode is not None else LogMessage(topic, t_ns, data=data, origin=self.source).msg
-            )
-            msg = b.normalise(decoded) if b.normalise is not None else decoded
+            if prepared is not None:
+                decoded, msg = prepared
+            else:
+                decoded = (
+                    b.decode(data)
+                    if b.decode is not None
+                    else LogMessage(topic, t_ns, data=data, origin=self.source).msg
+                )
+                msg = b.normalise(decoded) if b.normalise is not None else decoded
             if b.role == "scan" and b.normalise is not None:
                 self.scan_frame = str(getattr(getattr(decoded, "header", None), "frame_id", ""))
         except (LookupError, ValueError, TypeError, AttributeError) as exc:
