@@ -282,9 +282,10 @@ def _fast_add_message(writer: Writer) -> Callable[[int, int, bytes, int], None] 
     chunks = getattr(writer, "_Writer__chunk_builder", None)
     finalize = getattr(writer, "_Writer__maybe_finalize_chunk", None)
     buffer = getattr(getattr(chunks, "record_writer", None), "_buffer", None)
-    if stats is None or chunks is None or finalize is None or buffer is None:
+    chunk_size = getattr(writer, "_Writer__chunk_size", None)
+    if stats is None or chunks is None or finalize is None or buffer is None or not isinstance(chunk_size, int):
         return None
-    pack = _MESSAGE_RECORD.pack
+    pack, head = _MESSAGE_RECORD.pack, _MESSAGE_RECORD.size
     counts = stats.channel_message_counts
     indices = chunks.message_indices
 
@@ -303,11 +304,13 @@ def _fast_add_message(writer: Writer) -> Callable[[int, int, bytes, int], None] 
         if not index:
             index = indices[channel_id] = MessageIndex(channel_id=channel_id, records=[])
         out = chunks.record_writer._buffer  # (a new buffer after each chunk)
-        index.records.append((t_ns, out.tell()))
+        start = out.tell()
+        index.records.append((t_ns, start))
         chunks.num_messages += 1
         out.write(pack(0x05, 22 + len(data), channel_id, sequence, t_ns, t_ns))
         out.write(data)
-        finalize()
+        if start + head + len(data) > chunk_size:  # the chunk's size, as the library checks it
+            finalize()
 
     return add
 
