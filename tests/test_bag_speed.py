@@ -1,10 +1,12 @@
 """The fast paths of reading a bag (docs/performance.md) give what the slow ones give:
 beams rounded per block of scans equal those rounded scan by scan (inf, NaN, negative zero,
 subnormals, negatives), and a bag read with its scans prepared in blocks yields the same
-messages, the same bytes and the same errors as one read message by message."""
+messages, the same bytes and the same errors as one read message by message; activation
+values rounded through a table are ``round``'s."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +20,7 @@ from semnet_cli.errors import LogFormatError
 from semnet_cli.io import bags
 from semnet_cli.io.bags import open_log
 from semnet_cli.io.normalize import Normalizer, f32_list, f32_lists
+from semnet_cli.pipelines.stream import rounded_values
 
 #: float32 values where rounding or JSON could go wrong
 SPECIAL = [
@@ -114,3 +117,19 @@ def test_a_bad_scan_in_a_block_is_said_where_it_is(tmp_path: Path, monkeypatch: 
         errors.append(str(exc.value))
     assert seen[0] == seen[1] and len(seen[0]) == 7  # three reads, two good scans and their foxglove scans
     assert errors[0] == errors[1] and "/scan" in errors[0]
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.lists(
+        st.one_of(
+            st.sampled_from([0.0, -0.0, math.nan, math.inf, -math.inf, 1e-13, -4e-13, 5e-13, 0.1 + 0.2, 1 / 3]),
+            st.floats(allow_nan=True, allow_infinity=True),
+        ),
+        max_size=30,
+    )
+)
+def test_activation_values_round_as_round_does(values: list[float]) -> None:
+    twice = values + values  # the second time from the table
+    assert _exact(rounded_values(twice)) == _exact([round(v, 12) for v in twice])
+    assert _exact(rounded_values([-0.0, 0.0, -0.0])) == ["-0.0", "0.0", "-0.0"]

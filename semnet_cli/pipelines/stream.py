@@ -137,6 +137,30 @@ def activation_stream(
             break
 
 
+#: value -> ``round(value, 12)``, for the values met so far (at most :data:`_ROUNDED_MAX`).
+_ROUNDED: dict[float, float] = {}
+_ROUNDED_MAX = 4096
+
+
+def _round12(value: float) -> float:
+    """``round(value, 12)``, remembered unless it is 0 (so that ``-0.0``, equal to ``0.0`` as
+    a key, is never given another zero's result) or the table is full."""
+    rounded = round(value, 12)
+    if rounded and len(_ROUNDED) < _ROUNDED_MAX:
+        _ROUNDED[value] = rounded
+    return rounded
+
+
+def rounded_values(values: list[float]) -> list[float]:
+    """Each value rounded to 12 decimals, exactly ``round(v, 12)``. Python's rounding to
+    digits goes through a decimal conversion (about a microsecond), and an activation
+    takes few distinct values (16 in 575,000 over the bench's 10^5-message bag), so each
+    result is looked up once computed; a hit is a key equal to the value, and equal floats
+    other than zeros (never kept) round alike."""
+    get = _ROUNDED.get
+    return [get(v) or _round12(v) for v in values]
+
+
 def activation_message(ontology: Ontology, item: SampleActivation, sample_no: int) -> dict[str, Any]:
     """The /semnet/activation message of one sample."""
     ids = ontology.node_ids
@@ -144,7 +168,7 @@ def activation_message(ontology: Ontology, item: SampleActivation, sample_no: in
         "sample": sample_no,
         "run": item.run,
         "nodes": [ids[i] for i in item.activation.index.tolist()],
-        "values": [round(v, 12) for v in item.activation.values.tolist()],
+        "values": rounded_values(item.activation.values.tolist()),
         "sources": [ids[i] for i in item.sources.tolist()],
     }
 
