@@ -395,13 +395,15 @@ def test_cli_scripts_take_their_situation_and_room_from_the_world_file(tmp_path:
     args = ["simulate", "--world", str(workshop), "--script", "fetch-ball", "--duration", "1", "--json"]
     assert main([*args, "--out", str(out)]) == 0
     assert json.loads(capsys.readouterr().out)["situation"] == "can-in-hall"
-    # a world without a scripts block has no blue-box: one line naming the file and what to set
+    # a world without a scripts block: Moving Object runs in the situation whose object
+    # stands at the task's spot; fetch-ball has no default: one line naming what to set
     plain = tmp_path / "plain.yaml"
     text = workshop.read_text().replace("ontology: ../../ontologies/", f"ontology: {Path.cwd()}/ontologies/")
     plain.write_text(text.split("\nscripts:")[0] + "\n" + text.split("office}\n", 1)[1])
-    assert (
-        main(["simulate", "--world", str(plain), "--script", "moving-object", "--out", str(tmp_path / "n.mcap")]) == 2
-    )
+    base = ["simulate", "--world", str(plain), "--duration", "1", "--json"]
+    assert main([*base, "--script", "moving-object", "--out", str(tmp_path / "m.mcap")]) == 0
+    assert json.loads(capsys.readouterr().out)["situation"] == "metal-crate"
+    assert main([*base, "--script", "fetch-ball", "--out", str(tmp_path / "n.mcap")]) == 2
     err = capsys.readouterr().err.strip()
-    assert err.startswith(f"semnet: error: {plain}") and "scripts.moving-object.situation" in err and "\n" not in err
+    assert err.startswith(f"semnet: error: {plain}") and "scripts.fetch-ball.situation" in err and "\n" not in err
     assert not (tmp_path / "n.mcap").exists()

@@ -121,7 +121,11 @@ def test_minimal_world_loads():
         (("[{object: cube, at: [6.0, 2.0]}]", "[{object: cube, at: [9.0, 2.0]}]"), 15, "outside every room"),
         (("robot: {start: [2.0, 2.0, 0.0]}", "robot: {start: [1.0, 0.7, 0.0]}"), 17, "overlaps furniture 'desk'"),
         (("[{object: cube, at: [6.0, 2.0]}]", "[{object: cube, at: [2.2, 2.0]}]"), 15, "overlaps the robot's start"),
-        (("task: {deliver_to: a,", "task: {deliver_to: c,"), 16, "unknown room 'c'"),
+        (
+            ("task: {deliver_to: a,", "task: {deliver_to: c,"),
+            16,
+            "delivers to 'c', neither a room nor a piece of furniture",
+        ),
         (("semnet: 1", "semnet: 2"), 1, "format version"),
         (("shape: box", "shape: cone"), 12, "object shape must be one of"),
         (("robot: {start: [2.0, 2.0, 0.0]}", "robot: {start: [2.0, 2.0]}"), 17, "robot start"),
@@ -197,9 +201,10 @@ def test_a_world_says_what_its_scripts_run_in_and_deliver_to():
     assert script_situation(world, "fetch-ball") == "cube" and script_goal(world, "fetch-ball") == "b"
     assert script_goal(world, "moving-object") is None  # the task's room
     assert task_of("cube", world) == "fetch-ball" and task_of("empty", world) == "moving-object"
-    plain = world_from_text(MINIMAL)  # the built-in defaults are the apartment's: named errors elsewhere
-    with pytest.raises(SemnetError, match=r"scripts\.moving-object\.situation"):
-        script_situation(plain, "moving-object")
+    plain = world_from_text(MINIMAL)  # Moving Object: the situation at the task's spot; fetch-ball: named errors
+    assert script_situation(plain, "moving-object") == "cube"
+    with pytest.raises(SemnetError, match=r"scripts\.fetch-ball\.situation"):
+        script_situation(plain, "fetch-ball")
     with pytest.raises(SemnetError, match=r"scripts\.fetch-ball\.deliver_to"):
         script_goal(plain, "fetch-ball")
     apartment = load_world(DEMO_WORLD)
@@ -218,7 +223,7 @@ def test_a_world_says_what_its_scripts_run_in_and_deliver_to():
     [
         ("scripts:\n  dance: {situation: cube}\n", "unknown script 'dance'"),
         ("scripts:\n  fetch-ball: {situation: nowhere}\n", "unknown situation 'nowhere'"),
-        ("scripts:\n  fetch-ball: {deliver_to: attic}\n", "unknown room 'attic'"),
+        ("scripts:\n  fetch-ball: {deliver_to: attic}\n", "delivers to 'attic', neither a room"),
         ("scripts:\n  fetch-ball: {room: a}\n", "room"),
     ],
 )

@@ -46,7 +46,7 @@ from semnet_cli.pipelines.simulate import check_run_length, check_seed, load_che
 from semnet_cli.pipelines.stream import SampleActivation, activation_message
 from semnet_cli.sim.foxglove import FOXGLOVE_LASER_SCAN_SCHEMA, FOXGLOVE_SCAN_TOPIC
 from semnet_cli.sim.simulation import ACTIONS, Simulation
-from semnet_cli.sim.tutors import SCRIPTS, script_goal
+from semnet_cli.sim.tutors import SCRIPTS, script_goal, script_radius
 from semnet_cli.sim.world import World
 
 DEFAULT_MAX_DURATION = 120.0
@@ -199,7 +199,7 @@ class ClosedLoop:
         if self.task not in SCRIPTS or self.task == "explore":
             raise SemnetError(f"unknown task {self.task!r} (known: {', '.join(s for s in SCRIPTS if s != 'explore')})")
         self.network, self.world, self.low, self.seed = network, world, low, seed
-        self.sim = Simulation(world, situation, seed, script_goal(world, self.task))
+        self.sim = Simulation(world, situation, seed, script_goal(world, self.task), script_radius(world, self.task))
         control_ns = self.sim.control_period_ns
         _check_rate(network.params.period_ns, control_ns, "activation", network.params.rate, world.control_rate)
         _check_rate(low.period_ns, control_ns, "PSL", low.rate, world.control_rate)

@@ -34,6 +34,7 @@ from semnet_cli.sim.tutors import (
     Tutor,
     make_plan,
     script_goal,
+    script_radius,
     script_situation,
 )
 from semnet_cli.sim.world import World
@@ -102,6 +103,12 @@ def sensing_tutor(sim: Simulation, script: str, coding: EventCoding) -> SensingT
         event = coding.encode(sampler.scan, None, obs.gripper, sampler.room, sampler.reads, sampler.mask)
         return Percepts(*event.sectors[coding.n_sectors :])
 
+    if sim.deliver_to not in sim.world.rooms:
+        raise SemnetError(
+            f"the sensing tutor delivers to rooms, and {sim.deliver_to!r} is a piece of furniture "
+            "(it reads no percept of furniture): use the plan tutor",
+            sim.world.source,
+        )
     goal_tag = sim.world.rooms[sim.deliver_to].tag
     goal_room = 1 + coding.room_tags.index(goal_tag) if coding.room_tags else 0
     return SensingTutor(sim, script, percepts, goal_room)
@@ -186,7 +193,7 @@ def simulate(
     check_seed(seed)
     world = load_checked_world(world_path)
     situation = situation or script_situation(world, script)
-    sim = Simulation(world, situation, seed, script_goal(world, script))
+    sim = Simulation(world, situation, seed, script_goal(world, script), script_radius(world, script))
     obs = sim.reset(seed)
     teacher: Tutor | SensingTutor
     if tutor == "sensing":

@@ -49,6 +49,12 @@ class Rect:
         dy = max(self.y0 - y, 0.0, y - self.y1)
         return math.hypot(dx, dy)
 
+    def edge_distance(self, x: float, y: float) -> float:
+        """Distance from a point inside the rectangle to its nearest edge (0 outside)."""
+        if not self.contains(x, y):
+            return 0.0
+        return min(x - self.x0, self.x1 - x, y - self.y0, self.y1 - y)
+
     def edges(self) -> np.ndarray:
         """The four edges as a (4, 4) array of segments [x_a, y_a, x_b, y_b]."""
         return np.array(

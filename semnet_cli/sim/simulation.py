@@ -83,6 +83,8 @@ class _Body:
     shape: str
     graspable: bool
     pushable: bool
+    on: str | None = None  #: the piece of furniture it stands on (above the laser's plane)
+    lifted: bool = False  #: taken off a piece of furniture: carried above the furniture
 
 
 class Simulation:
@@ -90,22 +92,35 @@ class Simulation:
 
     An external controller (a tutor, PSL's closed loop) reads the :class:`Observation` and
     answers with a command; ``task_succeeded`` says whether the situation's first object is
-    inside the delivery room.
+    delivered: inside the delivery room, or within ``deliver_radius`` of the delivery's
+    piece of furniture.
+
+    An object standing on a piece of furniture is above the laser's plane (the laser sees
+    the piece, not the object; its tag is read as any other) and out of the robot's way;
+    taken off, it is carried lifted, clear of furniture but not of walls, and released
+    over a piece of furniture it stands on it, else on the floor.
     """
 
     def __init__(
-        self, world: World, situation: str = "no-object", seed: int = 0, deliver_to: str | None = None
+        self,
+        world: World,
+        situation: str = "no-object",
+        seed: int = 0,
+        deliver_to: str | None = None,
+        deliver_radius: float | None = None,
     ) -> None:
         if situation not in world.situations:
             known = ", ".join(sorted(world.situations)) or "none"
             raise SemnetError(f"unknown situation {situation!r} (the world has: {known})", world.source)
-        if deliver_to is not None and deliver_to not in world.rooms:
+        if deliver_to is not None and deliver_to not in world.rooms and deliver_to not in world.furniture:
+            places = ", ".join(sorted([*world.rooms, *world.furniture]))
             raise SemnetError(
-                f"no room {deliver_to!r} to deliver to (rooms: {', '.join(sorted(world.rooms))})", world.source
+                f"no room or furniture {deliver_to!r} to deliver to (the world has: {places})", world.source
             )
         self.world = world
         self.situation = situation
         self.deliver_to = deliver_to or world.task.deliver_to
+        self.deliver_radius = world.task.radius if deliver_radius is None else deliver_radius
         self.physics_dt = 1.0 / world.physics_rate
         self.physics_dt_ns = round(NS_PER_S / world.physics_rate)
         self.substeps = round(world.physics_rate / world.control_rate)
@@ -140,7 +155,7 @@ class Simulation:
         for p in self.world.situations[self.situation]:
             kind = self.world.objects[p.object]
             self.bodies.append(
-                _Body(p.object, p.x, p.y, p.theta, kind.radius, kind.shape, kind.graspable, kind.pushable)
+                _Body(p.object, p.x, p.y, p.theta, kind.radius, kind.shape, kind.graspable, kind.pushable, p.on)
             )
         self.gripper = "open"
         self.held: int | None = None
@@ -170,12 +185,13 @@ class Simulation:
         raise KeyError(kind)
 
     def task_succeeded(self) -> bool:
-        """The situation's first object lies wholly inside the delivery room (``deliver_to``:
-        the world's task room for Moving Object, the kitchen for fetch-ball)."""
+        """The situation's first object is delivered to ``deliver_to`` (the world's task
+        target for Moving Object, the script's for fetch-ball): wholly inside the room, or
+        within ``deliver_radius`` of the piece of furniture (World.delivered)."""
         if not self.bodies:
             return False
         b = self.bodies[0]
-        return self.world.rooms[self.deliver_to].rect.contains(b.x, b.y, margin=b.radius)
+        return self.world.delivered(self.deliver_to, b.x, b.y, b.radius, self.deliver_radius)
 
     # -------------------------------------------------------------------------- commands
     def command(self, action: str) -> Command:
@@ -247,10 +263,13 @@ class Simulation:
         return Observation(self.t_ns, self.pose(), scans, reads, self.gripper, self.holding)
 
     # -------------------------------------------------------------------------- physics
-    def _blocked_static(self, x: float, y: float, radius: float) -> bool:
-        if self._static.shape[0] and float(point_segment_distance(np.array([[x, y]]), self._static).min()) < radius:
+    def _blocked_static(self, x: float, y: float, radius: float, furniture: bool = True) -> bool:
+        """Whether a disc at (x, y) hits a wall or (unless ``furniture`` is False: a lifted
+        object) a piece of furniture."""
+        statics = self._static if furniture else self._static[self._static_surface == WALL]
+        if statics.shape[0] and float(point_segment_distance(np.array([[x, y]]), statics).min()) < radius:
             return True
-        return any(f.rect.contains(x, y) for f in self.world.furniture.values())
+        return furniture and any(f.rect.contains(x, y) for f in self.world.furniture.values())
 
     def _held_pose(self, x: float, y: float, th: float) -> tuple[float, float, float]:
         dx, dy, dth = self._held_offset
@@ -276,15 +295,18 @@ class Simulation:
         nth = wrap_angle(th + w * dt)
         movers: list[tuple[float, float, float]] = [(nx, ny, spec.radius)]
         held_pose = None
+        blocked = self._blocked_static(nx, ny, spec.radius)
         if self.held is not None:
+            held = self.bodies[self.held]
             held_pose = self._held_pose(nx, ny, nth)
-            movers.append((held_pose[0], held_pose[1], self.bodies[self.held].radius))
-        if any(self._blocked_static(mx, my, mr) for mx, my, mr in movers):
+            movers.append((held_pose[0], held_pose[1], held.radius))
+            blocked = blocked or self._blocked_static(held_pose[0], held_pose[1], held.radius, not held.lifted)
+        if blocked:
             self.blocked_steps += 1
             return
         pushes: dict[int, tuple[float, float]] = {}
         for j, body in enumerate(self.bodies):
-            if j == self.held:
+            if j == self.held or body.on is not None:  # an object on furniture is above the robot's way
                 continue
             px, py = body.x, body.y
             for mx, my, mr in movers:
@@ -316,6 +338,10 @@ class Simulation:
     def _set_gripper(self, state: str) -> None:
         self.gripper = state
         if state == "open":
+            if self.held is not None and self.bodies[self.held].lifted:
+                body = self.bodies[self.held]
+                body.lifted = False
+                body.on = next((f.id for f in self.world.furniture.values() if f.rect.contains(body.x, body.y)), None)
             self.held = None
             return
         spec = self.world.robot
@@ -331,6 +357,8 @@ class Simulation:
             return
         j = best[1]
         body = self.bodies[j]
+        if body.on is not None:
+            body.on, body.lifted = None, True
         c, s = math.cos(self.theta), math.sin(self.theta)
         dx, dy = body.x - self.x, body.y - self.y
         self.held = j
@@ -341,6 +369,8 @@ class Simulation:
         segs: list[np.ndarray] = []
         circles: list[list[float]] = []
         for b in self.bodies:
+            if b.on is not None:
+                continue  # above the laser's plane
             if b.shape == "ball":
                 circles.append([b.x, b.y, b.radius])
                 continue

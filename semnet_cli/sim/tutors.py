@@ -28,7 +28,7 @@ from typing import NamedTuple
 
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.messages import NS_PER_S
-from semnet_cli.sim.geometry import wrap_angle
+from semnet_cli.sim.geometry import Rect, wrap_angle
 from semnet_cli.sim.sensors import Observation
 from semnet_cli.sim.simulation import Command, Simulation
 from semnet_cli.sim.world import Door, Placement, World
@@ -47,6 +47,8 @@ def script_situation(world: World, script: str) -> str:
     if spec is not None and spec.situation is not None:
         return spec.situation
     default = SCRIPTS[script]
+    if default not in world.situations and script == "moving-object":
+        default = _spot_situation(world) or default
     if default not in world.situations:
         raise SemnetError(
             f"script {script!r} has no default situation in world {world.name!r}: give --situation "
@@ -54,6 +56,23 @@ def script_situation(world: World, script: str) -> str:
             world.source,
         )
     return default
+
+
+def _spot_situation(world: World) -> str | None:
+    """The first situation (file order) whose object stands at the task's spot: the one
+    Moving Object's task is demonstrated in when the world file names none."""
+    sx, sy = world.task.spot
+    for name, placed in world.situations.items():
+        if placed and math.hypot(placed[0].x - sx, placed[0].y - sy) < 1e-6:
+            return name
+    return None
+
+
+def script_radius(world: World, script: str) -> float:
+    """How near a piece of furniture ``script``'s delivery must lie (the world file's
+    ``scripts.<script>.radius``, else the task's)."""
+    spec = world.scripts.get(script)
+    return spec.radius if spec is not None and spec.radius is not None else world.task.radius
 
 
 def script_goal(world: World, script: str) -> str | None:
@@ -149,8 +168,11 @@ def moving_object_plan(
     world: World, start: tuple[float, float], placed: tuple[Placement, ...], deliver_to: str | None = None
 ) -> list[Step]:
     """Drive to the object (or the task's spot), grasp it, push it into the delivery room
-    (``deliver_to``, by default the task's room; fetch-ball gives the kitchen)."""
-    goal = deliver_to or world.task.deliver_to
+    (``deliver_to``, by default the task's; fetch-ball gives the kitchen), or to the front
+    of the piece of furniture it names. An object on furniture is approached square to the
+    piece's nearest edge, up to that edge."""
+    target_name = deliver_to or world.task.deliver_to
+    goal = world.goal_room(target_name)
     start_room = world.room_at(*start)
     if start_room is None:
         raise SemnetError("the robot starts outside every room", world.source)
@@ -169,17 +191,52 @@ def moving_object_plan(
     dx, dy = tx - last[0], ty - last[1]
     norm = math.hypot(dx, dy) or 1.0
     stand_off = world.robot.radius + radius + 0.03
+    contact = world.robot.radius + radius + world.robot.reach / 2
+    piece = world.furniture[placed[0].on] if placed and placed[0].on is not None else None
+    if piece is not None:  # square to the nearest edge, the bumper stopping at it
+        (dx, dy), edge = _edge_normal(piece.rect, tx, ty)
+        norm = 1.0
+        stand_off = max(stand_off, edge + world.robot.radius + 0.1)
+        contact = max(contact, edge + world.robot.radius + 0.01)
     steps.append(Step("goto", tx - dx / norm * stand_off, ty - dy / norm * stand_off, note="approach the object"))
     steps.append(Step("face", tx, ty, note="face the object"))
-    contact = world.robot.radius + radius + world.robot.reach / 2
     steps.append(Step("close_in", tx, ty, stop_at=contact, note="inch forward until the gripper is at the object"))
     if placed:
         steps.append(Step("grasp", note="grasp"))
     steps += _route(world, target_room, goal)
+    if target_name in world.furniture:
+        steps += _furniture_front(world, target_name, goal, radius)
     if placed:
-        steps.append(Step("release", note=f"release in {goal}"))
+        steps.append(Step("release", note=f"release at {target_name}"))
     steps.append(Step("wait", seconds=0.0, note="task done"))
     return steps
+
+
+def _edge_normal(rect: Rect, x: float, y: float) -> tuple[tuple[float, float], float]:
+    """The inward unit normal of the rectangle's edge nearest (x, y) inside it, and the distance to it."""
+    sides = (
+        (x - rect.x0, (1.0, 0.0)),
+        (rect.x1 - x, (-1.0, 0.0)),
+        (y - rect.y0, (0.0, 1.0)),
+        (rect.y1 - y, (0.0, -1.0)),
+    )
+    edge, normal = min(sides, key=lambda side: side[0])
+    return normal, edge
+
+
+def _furniture_front(world: World, piece_id: str, room: str, radius: float) -> list[Step]:
+    """Drive from the middle of ``room`` to face the piece's side nearest that middle, stopping
+    where the held object (``radius``, carried at the gripper) is just short of it."""
+    rect = world.furniture[piece_id].rect
+    cx, cy = world.rooms[room].rect.center
+    px, py = min(max(cx, rect.x0), rect.x1), min(max(cy, rect.y0), rect.y1)  # nearest point of the piece
+    dx, dy = cx - px, cy - py
+    norm = math.hypot(dx, dy) or 1.0
+    stand = world.robot.radius + 2 * radius + world.robot.reach + 0.05
+    return [
+        Step("goto", px + dx / norm * stand, py + dy / norm * stand, note=f"in front of {piece_id}"),
+        Step("face", px, py, note=f"face {piece_id}"),
+    ]
 
 
 def make_plan(script: str, sim: Simulation) -> list[Step]:

@@ -100,12 +100,15 @@ class ObjectKind:
 
 @dataclass(frozen=True)
 class Placement:
-    """One object of a situation, where it stands at the start."""
+    """One object of a situation, where it stands at the start: on the floor, or on the
+    piece of furniture ``on`` (above the laser's plane, near enough to an edge to be
+    grasped from the floor; docs/simulator.md)."""
 
     object: str
     x: float
     y: float
     theta: float = 0.0
+    on: str | None = None
 
 
 @dataclass(frozen=True)
@@ -173,26 +176,35 @@ class RfidSpec:
         return 1.0 - (1.0 - self.min_strength) * frac
 
 
+#: How near a piece of furniture an object delivered to it must lie (metres from its outline).
+DELIVERY_RADIUS = 0.5
+
+
 @dataclass(frozen=True)
 class TaskSpec:
     """The Moving Object task: where objects are delivered, and the object's spot.
 
-    ``spot`` is where a situation's object stands (and where the tutor drives when a
-    situation places nothing, so that every test run follows the same route).
+    ``deliver_to`` names a room (the object must lie wholly inside it) or a piece of
+    furniture (the object's centre within ``radius`` of its outline, or on it). ``spot`` is
+    where a situation's object stands (and where the tutor drives when a situation places
+    nothing, so that every test run follows the same route).
     """
 
     deliver_to: str
     spot: tuple[float, float]
+    radius: float = DELIVERY_RADIUS
 
 
 @dataclass(frozen=True)
 class ScriptSpec:
     """What a world file says of one tutor script (its ``scripts`` block): the situation
-    it runs in by default and the room it delivers the object to (None: not said, the
-    built-in default of the script applies)."""
+    it runs in by default and the room or piece of furniture it delivers the object to,
+    with the radius of a furniture delivery (None: not said, the built-in default of the
+    script applies)."""
 
     situation: str | None = None
     deliver_to: str | None = None
+    radius: float | None = None
 
 
 @dataclass
@@ -228,6 +240,22 @@ class World:
         if not self.furniture:
             return np.zeros((0, 4))
         return np.concatenate([f.rect.edges() for f in self.furniture.values()])
+
+    def goal_room(self, target: str) -> str:
+        """The room a delivery target is in: the room itself, or the room of the piece of
+        furniture's centre (a world file's target is one or the other, world_file.py checks)."""
+        if target in self.rooms:
+            return target
+        room = self.room_at(*self.furniture[target].rect.center)
+        assert room is not None  # world_file.py checked that every piece stands in a room
+        return room
+
+    def delivered(self, target: str, x: float, y: float, radius: float, within: float) -> bool:
+        """Whether an object of ``radius`` at (x, y) is delivered to ``target``: wholly
+        inside the room, or its centre ``within`` metres of the furniture's outline."""
+        if target in self.rooms:
+            return self.rooms[target].rect.contains(x, y, margin=radius)
+        return self.furniture[target].rect.distance(x, y) <= within
 
     def room_at(self, x: float, y: float) -> str | None:
         """The room whose floor contains (x, y) (the first in file order on a shared edge)."""

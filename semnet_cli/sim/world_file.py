@@ -25,6 +25,7 @@ from semnet_cli.errors import ProblemList, SemnetError
 from semnet_cli.io.yamlfile import YamlDocument, load_yaml, parse_yaml
 from semnet_cli.sim.geometry import EPS, Rect, point_segment_distance
 from semnet_cli.sim.world import (
+    DELIVERY_RADIUS,
     SHAPES,
     Door,
     Furniture,
@@ -300,8 +301,9 @@ def _parse_situations(r: _Reader, raw: Any, objects: dict[str, ObjectKind]) -> d
         placed: list[Placement] = []
         for i, item in enumerate(spec):
             ik = (*keys, i)
-            item = r.mapping(item, ik, "a placement", {"object", "at"})
+            item = r.mapping(item, ik, "a placement", {"object", "at", "furniture"})
             oid = r.string(item.get("object"), (*ik, "object"), "placement object")
+            on = r.string(item.get("furniture"), (*ik, "furniture"), "placement 'furniture'", "") or None
             at = r.numbers(item.get("at"), (*ik, "at"), "placement 'at' ([x, y] or [x, y, theta])", (2, 3))
             if oid is None or at is None:
                 continue
@@ -311,7 +313,7 @@ def _parse_situations(r: _Reader, raw: Any, objects: dict[str, ObjectKind]) -> d
             if any(p.object == oid for p in placed):
                 r.add((*ik, "object"), f"situation {name!r} places object {oid!r} twice")
                 continue
-            placed.append(Placement(oid, at[0], at[1], at[2] if len(at) == 3 else 0.0))
+            placed.append(Placement(oid, at[0], at[1], at[2] if len(at) == 3 else 0.0, on))
         out[str(name)] = tuple(placed)
     return out
 
@@ -457,7 +459,7 @@ def _check_layout(r: _Reader, world: World) -> None:
     for name, placed in world.situations.items():
         for i, p in enumerate(placed):
             radius = world.objects[p.object].radius
-            problem = free(p.x, p.y, radius)
+            problem = free(p.x, p.y, radius) if p.on is None else _on_furniture(world, p, radius)
             if problem is None and math.hypot(p.x - sx, p.y - sy) < radius + world.robot.radius:
                 problem = "overlaps the robot's start"
             for q in placed[:i]:
@@ -469,23 +471,54 @@ def _check_layout(r: _Reader, world: World) -> None:
         r.add(("task", "spot"), "task spot is outside every room")
 
 
-def _parse_scripts(r: _Reader, raw: Any, rooms: dict[str, Any], situations: dict[str, Any]) -> dict[str, ScriptSpec]:
-    """The ``scripts`` block: per tutor script, its default ``situation`` and the room it
-    delivers to (``deliver_to``), both optional, both checked against the world."""
+def _on_furniture(world: World, p: Placement, radius: float) -> str | None:
+    """What is wrong with an object standing on a piece of furniture: the piece unknown,
+    the object not on its top, or too far from every edge for a gripper on the floor
+    (the robot's bumper at the edge, the object's centre within ``radius + reach / 2``)."""
+    assert p.on is not None
+    piece = world.furniture.get(p.on)
+    if piece is None:
+        return f"stands on unknown furniture {p.on!r}"
+    if not piece.rect.contains(p.x, p.y):
+        return f"is not on furniture {p.on!r}'s top"
+    reach = radius + world.robot.reach / 2
+    if piece.rect.edge_distance(p.x, p.y) > reach:
+        return f"stands more than {reach:g} m from every edge of {p.on!r}: no gripper on the floor reaches it"
+    return None
+
+
+def _delivery(
+    r: _Reader, fields_: dict[str, Any], keys: tuple[Any, ...], what: str, places: set[str], required: bool
+) -> tuple[str | None, float | None]:
+    """A ``deliver_to`` (a room or a piece of furniture of the world) and its ``radius``
+    (how near the furniture the object must lie), both checked at their lines."""
+    deliver_to = r.string(
+        fields_.get("deliver_to"), (*keys, "deliver_to"), f"{what} deliver_to", None if required else ""
+    )
+    if deliver_to and places and deliver_to not in places:
+        r.add((*keys, "deliver_to"), f"{what} delivers to {deliver_to!r}, neither a room nor a piece of furniture")
+    radius = fields_.get("radius")
+    if radius is not None:
+        radius = r.number(radius, (*keys, "radius"), f"{what} radius", DELIVERY_RADIUS, positive=True)
+    return deliver_to or None, radius
+
+
+def _parse_scripts(r: _Reader, raw: Any, places: set[str], situations: dict[str, Any]) -> dict[str, ScriptSpec]:
+    """The ``scripts`` block: per tutor script, its default ``situation``, the room or piece
+    of furniture it delivers to (``deliver_to``) and that delivery's ``radius``, all
+    optional, all checked against the world."""
     out: dict[str, ScriptSpec] = {}
     for name, spec in r.mapping(raw, ("scripts",), "'scripts'").items():
         keys = ("scripts", name)
         if name not in SCRIPT_NAMES:
             r.add(keys, f"unknown script {name!r} (known: {', '.join(SCRIPT_NAMES)})")
             continue
-        fields_ = r.mapping(spec, keys, f"script {name!r}", {"situation", "deliver_to"})
+        fields_ = r.mapping(spec, keys, f"script {name!r}", {"situation", "deliver_to", "radius"})
         situation = r.string(fields_.get("situation"), (*keys, "situation"), "script situation", "") or None
         if situation is not None and situation not in situations:
             r.add((*keys, "situation"), f"script {name!r} names unknown situation {situation!r}")
-        deliver_to = r.string(fields_.get("deliver_to"), (*keys, "deliver_to"), "script deliver_to", "") or None
-        if deliver_to is not None and rooms and deliver_to not in rooms:
-            r.add((*keys, "deliver_to"), f"script {name!r} delivers to unknown room {deliver_to!r}")
-        out[str(name)] = ScriptSpec(situation, deliver_to)
+        deliver_to, radius = _delivery(r, fields_, keys, f"script {name!r}", places, required=False)
+        out[str(name)] = ScriptSpec(situation, deliver_to, radius)
     return out
 
 
@@ -528,14 +561,13 @@ def world_from_document(doc: YamlDocument, ontology_check: Callable[[str], set[s
     _check_rate(r, ("physics", "control_rate"), "control rate", control_rate, physics_rate)
     _check_rate(r, ("laser", "rate"), "laser rate", laser.rate, physics_rate)
     _check_rate(r, ("rfid", "rate"), "rfid rate", rfid.rate, physics_rate)
-    task_raw = r.mapping(data.get("task"), ("task",), "'task'", {"deliver_to", "spot"})
-    deliver_to = r.string(task_raw.get("deliver_to"), ("task", "deliver_to"), "task deliver_to")
-    if deliver_to is not None and rooms and deliver_to not in rooms:
-        r.add(("task", "deliver_to"), f"task deliver_to names unknown room {deliver_to!r}")
+    task_raw = r.mapping(data.get("task"), ("task",), "'task'", {"deliver_to", "spot", "radius"})
+    places = set(rooms) | set(furniture)
+    deliver_to, radius = _delivery(r, task_raw, ("task",), "task", places if rooms else set(), required=True)
     spot = r.numbers(task_raw.get("spot"), ("task", "spot"), "task spot", (2,))
     ontology = r.string(data.get("ontology"), ("ontology",), "'ontology'", "") or None
-    scripts = _parse_scripts(r, data.get("scripts"), rooms, situations)
-    if robot is None or deliver_to is None or spot is None or deliver_to not in rooms:
+    scripts = _parse_scripts(r, data.get("scripts"), places if rooms else set(), situations)
+    if robot is None or deliver_to is None or spot is None or deliver_to not in places:
         r.problems.raise_if_any()
         raise SemnetError("incomplete world", doc.path)  # unreachable: each None above added a problem
     world = World(
@@ -549,7 +581,7 @@ def world_from_document(doc: YamlDocument, ontology_check: Callable[[str], set[s
         robot=robot,
         laser=laser,
         rfid=rfid,
-        task=TaskSpec(deliver_to, (spot[0], spot[1])),
+        task=TaskSpec(deliver_to, (spot[0], spot[1]), DELIVERY_RADIUS if radius is None else radius),
         physics_rate=physics_rate,
         control_rate=control_rate,
         ontology=ontology,
