@@ -19,7 +19,10 @@ with PSL at its own 10 Hz, then measure
 - with ``--seed-sets``, all of it for several sets of demonstration seeds, and the spread;
 - targets: accuracy above both baselines; success in the demonstrated situation >= 80 %.
 
-Run alone (``python bench/bench_closedloop.py [--seeds N] [--demos N] [--seed-sets 0,50,60,70] [--runs]``) or through
+With ``--world workshop``, the same for the workshop world's two behaviours (:data:`SETUPS`).
+
+Run alone (``python bench/bench_closedloop.py [--world apartment|workshop] [--seeds N] [--demos N]
+[--seed-sets 0,50,60,70] [--runs]``) or through
 ``bench/bench.py``, which calls :func:`run`.
 """
 
@@ -30,6 +33,7 @@ import statistics
 import tempfile
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -74,6 +78,50 @@ CLOSED_LOOP: dict[str, tuple[str, str, str, str]] = {
     # both learned: the red ball is fetch_ball's own object (ratio 1.0 against 0.61)
     "red ball, both learned (fetch_ball's object)": ("both", "red-ball", "fetch-ball", "fetch_ball"),
 }
+HISTORY_S = 39.0  #: seconds logged per history tour (40 samples at 1 Hz)
+WORLD_NAME = "apartment"
+
+
+@dataclass(frozen=True)
+class Setup:
+    """One world's closed-loop bench: the files, the behaviours and the rows it measures."""
+
+    world: Path
+    ontology: Path
+    behaviours: dict[str, tuple[str, str, float]]
+    closed_loop: dict[str, tuple[str, str, str, str]]
+    history_s: float
+
+
+#: ``--world``: the apartment (the rows above) and the workshop, with its own Moving Object
+#: task (the metal crate from the corridor to the loading bay) and the second behaviour
+#: its world file names (fetch-ball: the metal can from the hall to the office); the wood
+#: can takes the crate's place for Moving Object alone (the paper's generalisation test).
+SETUPS: dict[str, Setup] = {
+    "apartment": Setup(WORLD, ONTOLOGY, BEHAVIOURS, CLOSED_LOOP, HISTORY_S),
+    "workshop": Setup(
+        ROOT / "demos" / "workshop" / "world.yaml",
+        ROOT / "ontologies" / "workshop.yaml",
+        {"moving_object": ("moving-object", "metal-crate", 59.0), "fetch_ball": ("fetch-ball", "can-in-hall", 59.0)},
+        {
+            "metal crate (demonstrated, Moving Object)": ("both", "metal-crate", "moving-object", "moving_object"),
+            "metal can in the hall (demonstrated, fetch_ball)": ("both", "can-in-hall", "fetch-ball", "fetch_ball"),
+            "wood can, Moving Object alone": ("moving_object", "wood-can", "moving-object", "moving_object"),
+        },
+        41.0,
+    ),
+}
+
+
+def use(name: str) -> None:
+    """Measure world ``name`` of :data:`SETUPS` (the module's settings are its own)."""
+    global WORLD_NAME, WORLD, ONTOLOGY, BEHAVIOURS, CLOSED_LOOP, HISTORY_S
+    setup = SETUPS[name]
+    WORLD_NAME = name
+    WORLD, ONTOLOGY, BEHAVIOURS = setup.world, setup.ontology, setup.behaviours
+    CLOSED_LOOP, HISTORY_S = setup.closed_loop, setup.history_s
+
+
 #: the demonstrations' tutor: "sensing" (every command a function of the percepts,
 #: simulate.SensingTutor) or "plan" (waypoints on the pose, the CLI's)
 TUTOR = "sensing"
@@ -107,7 +155,7 @@ def build_networks(
     histories = []
     seeds = range(seed0, seed0 + demos)
     for seed in seeds:  # the tours also train the normal-state library: as many as demonstrations
-        simulate(WORLD, "explore", tmp / f"raw_history_{seed}.mcap", seed=seed, duration=39.0, tutor=TUTOR)
+        simulate(WORLD, "explore", tmp / f"raw_history_{seed}.mcap", seed=seed, duration=HISTORY_S, tutor=TUTOR)
         record_session(
             ontology, params, [str(tmp / f"raw_history_{seed}.mcap")], str(tmp / f"history_{seed}.mcap"), "history"
         )
@@ -251,7 +299,8 @@ def measure_set(
         loops = closed_loop(networks, seeds)
     kept = {name: sorted(n for n, w in ctx.weights.items() if w > 0) for name, ctx in network.contexts.items()}
     print_fn(
-        f"closed loop: {len(BEHAVIOURS)} behaviours x {demos} demonstrations (seeds {seed0}-{seed0 + demos - 1}, "
+        f"closed loop ({WORLD_NAME}): {len(BEHAVIOURS)} behaviours x {demos} demonstrations "
+        f"(seeds {seed0}-{seed0 + demos - 1}, "
         f"{TUTOR} tutor), PSL at {PSL_RATE:g} Hz, activation at {ACTIVATION_RATE:g} Hz, {seeds} seeds per row"
     )
     for name, nodes in kept.items():
@@ -341,8 +390,10 @@ def main() -> None:
         help="first seeds of the sets of demonstrations, comma-separated (default 0: seeds 0..demos-1)",
     )
     parser.add_argument("--runs", action="store_true", help="print every run: result, behaviour, held, released in")
+    parser.add_argument("--world", choices=tuple(SETUPS), default="apartment", help="the world measured")
     args = parser.parse_args()
     TUTOR = args.tutor
+    use(args.world)
     run(print, args.seeds, args.demos, seed_sets=tuple(int(x) for x in args.seed_sets.split(",")), verbose=args.runs)
 
 
