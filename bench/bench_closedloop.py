@@ -52,6 +52,7 @@ from semnet_cli.pipelines.learn import learn_network
 from semnet_cli.pipelines.record import record_session
 from semnet_cli.pipelines.simulate import simulate
 from semnet_cli.pipelines.train_lowlevel import session_events
+from semnet_cli.sim.world_file import load_world
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -253,6 +254,8 @@ def closed_loop(networks: dict[str, Network], seeds: int) -> dict[str, dict[str,
         runs = run_row(networks[net], situation, task, seeds)
         times = [r["success_s"] for r in runs if r["success_s"] is not None]
         deliver_to = runs[0]["deliver_to"] if runs else None
+        # a piece of furniture's room is where its deliveries are let go
+        deliver_room = load_world(WORLD).goal_room(deliver_to) if deliver_to is not None else None
         out[label] = {
             "network": net,
             "situation": situation,
@@ -264,8 +267,9 @@ def closed_loop(networks: dict[str, Network], seeds: int) -> dict[str, dict[str,
             "mean_success_s": statistics.fmean(times) if times else None,
             "ran_expected": sum(r["ran"] == expected for r in runs),
             "ever_held": sum(r["ever_held"] for r in runs),
-            "wrong_room_releases": sum(any(room != deliver_to for room in r["released_in"]) for r in runs),
+            "wrong_room_releases": sum(any(room != deliver_room for room in r["released_in"]) for r in runs),
             "deliver_to": deliver_to,
+            "deliver_room": deliver_room,
             "per_run": runs,
         }
     return out
@@ -320,7 +324,7 @@ def measure_set(
         print_fn(
             f"  closed loop, {label}: {r['successes']}/{r['runs']} succeeded ({r['success_rate']:.0%}{mean}); "
             f"ran as {r['expected']} {r['ran_expected']}/{r['runs']}; object ever held in {r['ever_held']}; "
-            f"runs with a release outside {r['deliver_to']}: {r['wrong_room_releases']}"
+            f"runs with a release outside {r['deliver_room']}: {r['wrong_room_releases']}"
         )
         if verbose:
             print_runs(print_fn, label, r)
