@@ -85,3 +85,17 @@ def point_segment_distance(points: np.ndarray, segments: np.ndarray) -> np.ndarr
 def wrap_angle(a: float) -> float:
     """Angle in [-pi, pi)."""
     return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def nearest_on_segments(x: float, y: float, segments: np.ndarray) -> tuple[float, float, float]:
+    """The point of the segments (S, 4) nearest (x, y) and its distance (inf with no segment)."""
+    if not len(segments):
+        return (x, y, math.inf)
+    a, b = segments[:, 0:2], segments[:, 2:4]
+    ab = b - a
+    denom = np.einsum("sk,sk->s", ab, ab)
+    t = np.clip(np.einsum("sk,sk->s", np.array([x, y]) - a, ab) / np.where(denom > 0, denom, 1.0), 0.0, 1.0)
+    closest = a + t[:, None] * ab
+    distances = np.hypot(closest[:, 0] - x, closest[:, 1] - y)
+    k = int(np.argmin(distances))
+    return (float(closest[k, 0]), float(closest[k, 1]), float(distances[k]))

@@ -31,7 +31,7 @@ import numpy as np
 
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.messages import NS_PER_S
-from semnet_cli.sim.geometry import point_segment_distance, wrap_angle
+from semnet_cli.sim.geometry import nearest_on_segments, point_segment_distance, wrap_angle
 from semnet_cli.sim.sensors import (
     FURNITURE,
     OBJECT,
@@ -293,6 +293,46 @@ class Simulation:
             nx = self.x + v * dt * math.cos(th)
             ny = self.y + v * dt * math.sin(th)
         nth = wrap_angle(th + w * dt)
+        if self._move_to(nx, ny, nth):
+            return
+        self.blocked_steps += 1
+        slide = self._slide(nx - self.x, ny - self.y, nx, ny, nth)
+        if slide is not None and self._move_to(self.x + slide[0], self.y + slide[1], nth):
+            return
+        if abs(w) > 1e-9:
+            self._move_to(self.x, self.y, nth)  # an arc against an obstacle pivots: the free wheel still turns
+
+    def _slide(self, dx: float, dy: float, nx: float, ny: float, nth: float) -> tuple[float, float] | None:
+        """The part of a blocked step (dx, dy) along the wall or furniture the robot, or what
+        it holds, grazes at the new pose (the step less its component into the contact's
+        normal), as a body rubbing along an obstacle slides; None without such a contact."""
+        spec = self.world.robot
+        discs = [(nx, ny, spec.radius, True)]
+        if self.held is not None:
+            held = self.bodies[self.held]
+            hx, hy, _ = self._held_pose(nx, ny, nth)
+            discs.append((hx, hy, held.radius, not held.lifted))
+        for x, y, radius, furniture in discs:
+            statics = self._static if furniture else self._static[self._static_surface == WALL]
+            qx, qy, distance = nearest_on_segments(x, y, statics)
+            if distance >= radius or distance < 1e-9:
+                continue
+            ux, uy = (x - qx) / distance, (y - qy) / distance
+            into = dx * ux + dy * uy
+            if into >= 0:
+                continue
+            # slid, the disc would stand at c; kept just clear of the contact point (a slide
+            # around a corner would otherwise sink into it at second order)
+            cx, cy = x - into * ux, y - into * uy
+            gap = math.hypot(cx - qx, cy - qy)
+            push = max(0.0, radius + 1e-4 - gap) / gap if gap > 1e-9 else 0.0
+            return (dx - into * ux + (cx - qx) * push, dy - into * uy + (cy - qy) * push)
+        return None
+
+    def _move_to(self, nx: float, ny: float, nth: float) -> bool:
+        """Move the robot (and what it holds, and the objects it pushes) to (nx, ny, nth);
+        False, nothing moved, when that hits a wall, furniture or an object it cannot push."""
+        spec = self.world.robot
         movers: list[tuple[float, float, float]] = [(nx, ny, spec.radius)]
         held_pose = None
         blocked = self._blocked_static(nx, ny, spec.radius)
@@ -302,8 +342,7 @@ class Simulation:
             movers.append((held_pose[0], held_pose[1], held.radius))
             blocked = blocked or self._blocked_static(held_pose[0], held_pose[1], held.radius, not held.lifted)
         if blocked:
-            self.blocked_steps += 1
-            return
+            return False
         pushes: dict[int, tuple[float, float]] = {}
         for j, body in enumerate(self.bodies):
             if j == self.held or body.on is not None:  # an object on furniture is above the robot's way
@@ -314,18 +353,15 @@ class Simulation:
                 need = mr + body.radius
                 if gap < need:
                     if not body.pushable:
-                        self.blocked_steps += 1
-                        return
+                        return False
                     ux, uy = ((px - mx) / gap, (py - my) / gap) if gap > 1e-9 else (math.cos(nth), math.sin(nth))
                     px, py = mx + ux * (need + 1e-4), my + uy * (need + 1e-4)
             if (px, py) != (body.x, body.y):
                 if self._blocked_static(px, py, body.radius):
-                    self.blocked_steps += 1
-                    return
+                    return False
                 for k, other in enumerate(self.bodies):
                     if k != j and math.hypot(px - other.x, py - other.y) < body.radius + other.radius:
-                        self.blocked_steps += 1
-                        return
+                        return False
                 pushes[j] = (px, py)
         self.distance += math.hypot(nx - self.x, ny - self.y)
         self.x, self.y, self.theta = nx, ny, nth
@@ -334,6 +370,7 @@ class Simulation:
             body.x, body.y, body.theta = held_pose
         for j, (px, py) in pushes.items():
             self.bodies[j].x, self.bodies[j].y = px, py
+        return True
 
     def _set_gripper(self, state: str) -> None:
         self.gripper = state
