@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from conftest import ROOT, assert_one_line_error
+from conftest import HANG_GUARD_S, ROOT, assert_one_line_error
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from mcap.writer import IndexType, Writer
@@ -261,7 +261,7 @@ def test_a_pipe_is_refused_as_a_log_and_read_once_as_yaml(tmp_path):
     exe = [sys.executable, "-m", "semnet_cli.cli"]
 
     def run(*args: object) -> subprocess.CompletedProcess[str]:
-        return subprocess.run([*exe, *map(str, args)], capture_output=True, text=True, cwd=ROOT, timeout=120)
+        return subprocess.run([*exe, *map(str, args)], capture_output=True, text=True, cwd=ROOT, timeout=HANG_GUARD_S)
 
     for args in (
         ["inspect", fifo],
@@ -276,7 +276,7 @@ def test_a_pipe_is_refused_as_a_log_and_read_once_as_yaml(tmp_path):
     writer = threading.Thread(target=feed)
     writer.start()
     proc = run("validate", fifo)
-    writer.join(timeout=60)
+    writer.join(timeout=HANG_GUARD_S)
     assert proc.returncode == 0 and "23 nodes" in proc.stdout, proc.stderr
 
 

@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import ROOT, assert_one_line_error
+from conftest import HANG_GUARD_S, ROOT, assert_one_line_error
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from rawlogs import BLUE_BOX
@@ -135,7 +135,7 @@ def _start(*args: object) -> subprocess.Popen[str]:
     )  # fmt: skip
 
 
-def _wait_until_idle(proc: subprocess.Popen[str], folder: Path, deadline_s: float = 120.0) -> None:
+def _wait_until_idle(proc: subprocess.Popen[str], folder: Path, deadline_s: float = HANG_GUARD_S) -> None:
     """Until the process is writing (its .part exists), has taken everything from its stdin,
     and sleeps waiting for more."""
     deadline = time.monotonic() + deadline_s
@@ -162,7 +162,7 @@ def test_a_signal_ends_a_live_recording_with_a_valid_log(tmp_path, signum):
     proc.stdin.flush()
     _wait_until_idle(proc, tmp_path)
     os.kill(proc.pid, signum)
-    _, err = proc.communicate(timeout=60)
+    _, err = proc.communicate(timeout=HANG_GUARD_S)
     assert proc.returncode == 0, err
     assert f"interrupted ({signum.name}): kept the 30 sample(s)" in err
     assert "30 samples at 10 Hz from 1 run(s), 30 RFID scans" in err  # the last sample kept, the scans counted
@@ -178,7 +178,7 @@ def test_ctrl_c_during_a_live_perform_keeps_what_was_performed(tmp_path, steady_
     proc.stdin.flush()
     _wait_until_idle(proc, tmp_path)
     os.kill(proc.pid, signal.SIGINT)
-    stdout, err = proc.communicate(timeout=60)
+    stdout, err = proc.communicate(timeout=HANG_GUARD_S)
     assert proc.returncode == 0, err
     assert "interrupted (SIGINT): performed the 20 sample(s) read" in err
     assert json.loads(stdout)["samples"] == 20
@@ -190,11 +190,11 @@ def test_a_signal_aborts_any_other_command_leaving_nothing(tmp_path):
     out = tmp_path / "raw.mcap"
     world = ROOT / "demos" / "moving_object" / "world.yaml"
     proc = _start("simulate", "--world", world, "--script", "explore", "--duration", "3600", "--out", out)
-    deadline = time.monotonic() + 120
+    deadline = time.monotonic() + HANG_GUARD_S
     while not list(tmp_path.glob(".*.part")) and time.monotonic() < deadline:
         time.sleep(0.05)
     os.kill(proc.pid, signal.SIGTERM)
-    _, err = proc.communicate(timeout=60)
+    _, err = proc.communicate(timeout=HANG_GUARD_S)
     assert proc.returncode == 128 + signal.SIGTERM, err
     assert err.strip() == "semnet: interrupted (SIGTERM); nothing half-written was left"
     assert list(tmp_path.iterdir()) == []

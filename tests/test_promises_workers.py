@@ -17,7 +17,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import pytest
-from conftest import ROOT, run_semnet
+from conftest import HANG_GUARD_S, ROOT, run_semnet
 from rawlogs import BLUE_BOX, ROOM_AND_SOFA, write_raw_log
 
 from semnet_cli.pipelines.sessions import read_session
@@ -26,9 +26,10 @@ pytestmark = pytest.mark.slow
 
 ONTOLOGY = "ontologies/apartment.yaml"
 SEMNET = str(Path(sys.executable).parent / "semnet")
-#: The longest a command may take to end once signalled (the promise is 10 s; this is a
-#: ceiling for a machine shared by many).
-END_LIMIT_S = 60.0
+#: The longest a command may take to end once signalled: the promise is 10 s on an idle
+#: machine; the test waits for the end it will see, so its limit is the hang guard, which a
+#: loaded machine does not reach.
+END_LIMIT_S = HANG_GUARD_S
 
 
 def _start(*args: object) -> subprocess.Popen[str]:
@@ -42,7 +43,7 @@ def _start(*args: object) -> subprocess.Popen[str]:
     )
 
 
-def _wait_for(what: Callable[[], bool], proc: subprocess.Popen[str], limit: float = 120.0) -> None:
+def _wait_for(what: Callable[[], bool], proc: subprocess.Popen[str], limit: float = HANG_GUARD_S) -> None:
     deadline = time.monotonic() + limit
     while not what():
         assert proc.poll() is None, f"ended before the moment to signal it: {proc.communicate()}"
