@@ -27,6 +27,7 @@ from semnet_cli.terminal.exits import run_command
 from semnet_cli.terminal.options import (
     INHIBITOR_MODES,
     LOG_FORMATS,
+    SCRIPTS,
     TUTORS,
     ClosedLoopOptions,
     InputOpt,
@@ -78,7 +79,8 @@ def _root(
 
 @app.command(short_help="Check an ontology, network or world file.")
 def validate(
-    path: Annotated[Path, typer.Argument(help="Ontology, network, world or topic map YAML.")], tags: TagsOpt = None
+    path: Annotated[Path, typer.Argument(metavar="PATH", help="Ontology, network, world or topic map YAML.")],
+    tags: TagsOpt = None,
 ) -> None:
     """Check an ontology, network, world or topic map file as its reader would; report every problem with its line."""
     from semnet_cli.pipelines.validate import validate_file
@@ -143,7 +145,9 @@ def record_history(
 @topic_options
 def record_demo(
     ontology: OntologyOpt,
-    behavior: Annotated[str, typer.Option("--behavior", "-b", help="Name of the demonstrated behaviour.")],
+    behavior: Annotated[
+        str, typer.Option("--behavior", "-b", metavar="NAME", help="Name of the demonstrated behaviour.")
+    ],
     recording: Recording,
     overrides: ActivationOverrides,
     topic_map: TopicMap,
@@ -314,7 +318,9 @@ def perform(
 @app.command(short_help="What a log or bag holds: topics, types, roles.")
 @topic_options
 def inspect(
-    log: Annotated[Path, typer.Argument(help="An MCAP log, a rosbag2 folder, a .db3 file or a ROS 1 .bag.")],
+    log: Annotated[
+        Path, typer.Argument(metavar="LOG", help="An MCAP log, a rosbag2 folder, a .db3 file or a ROS 1 .bag.")
+    ],
     topic_map: TopicMap,
     json_output: Annotated[bool, typer.Option("--json", help="Print JSON instead of a table.")] = False,
 ) -> None:
@@ -336,7 +342,7 @@ def simulate(
     world: Annotated[
         Path, typer.Option("--world", "-w", help="World YAML (rooms, doors, furniture, objects, situations).")
     ],
-    script: Annotated[str, typer.Option("--script", "-s", help="Tutor script: explore | moving-object | fetch-ball.")],
+    script: Annotated[str, one_of("--script", SCRIPTS, "Tutor script.", "-s")],
     out: Annotated[
         Path, typer.Option("--out", "-o", help="Raw log to write (MCAP, or a bag folder with --format ros2).")
     ],
@@ -393,7 +399,7 @@ def simulate(
 @app.command(short_help="Draw an ontology or network (.dot, .svg, .png).")
 @topic_options
 def show(
-    path: Annotated[Path, typer.Argument(help="Ontology or network YAML.")],
+    path: Annotated[Path, typer.Argument(metavar="PATH", help="Ontology or network YAML.")],
     out: Annotated[Path, typer.Option("--out", "-o", help="Figure to write: .dot, .svg or .png.")],
     topic_map: TopicMap,
     activation: Annotated[

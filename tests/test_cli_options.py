@@ -4,13 +4,15 @@ checked when made, the same for every command that takes them."""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
 
 import pytest
+from typer.testing import CliRunner
 
-from semnet_cli.cli import main
+from semnet_cli.cli import app, main
 from semnet_cli.core.parameters import ActivationOverrides, ActivationParams
 from semnet_cli.errors import ParameterError, SemnetError
 from semnet_cli.pipelines import learn as learn_pipeline
@@ -63,6 +65,22 @@ def test_topic_options_arrive_as_a_map(received: dict[str, Any]) -> None:
     topic_map = received["history"]["topic_map"]
     assert topic_map.roles["scan"].topics == ("/front/scan",) and not topic_map.is_default
     assert topic_map.time == "record"
+
+
+def test_help_lists_the_simulators_scripts_and_names_arguments() -> None:
+    from semnet_cli.sim.tutors import SCRIPTS as SIM_SCRIPTS
+    from semnet_cli.terminal.options import SCRIPTS
+
+    assert tuple(SIM_SCRIPTS) == SCRIPTS
+    runner = CliRunner()
+    simulate = runner.invoke(app, ["simulate", "--help"], env={"COLUMNS": "80"}).output
+    assert "--script explore|moving-object|fetch-ball" in simulate
+    for command, usage in (("validate", "PATH"), ("inspect", "LOG"), ("show", "PATH")):
+        output = runner.invoke(app, [command, "--help"], env={"COLUMNS": "80"}).output
+        assert f"[OPTIONS] {{{usage}}}" in output, output  # typer braces a required argument
+    for command in ("validate", "record-history", "record-demo", "learn", "perform", "inspect", "simulate", "show"):
+        output = runner.invoke(app, [command, "--help"], env={"COLUMNS": "80"}).output
+        assert not re.search(r"<(str|text|list)", output), (command, output)
 
 
 def test_time_arrives_in_the_topic_map(received: dict[str, Any]) -> None:

@@ -32,6 +32,9 @@ TESTS = ("effective", "paper", "student", "welch")
 CORRECTIONS = ("none", "holm", "bonferroni")
 INHIBITOR_MODES = ("auto", "on", "off")
 TUTORS = ("plan", "sensing")
+#: ``simulate --script`` (as sim/tutors.SCRIPTS; a test checks they agree: the CLI does not
+#: import the simulator to show its help)
+SCRIPTS = ("explore", "moving-object", "fetch-ball")
 LOG_FORMATS = ("mcap", "ros2")
 #: ``--time`` (as io/topic_map.TIME_CHOICES; a test checks they agree: the CLI does not
 #: import the topic map's reader to show its help)
@@ -50,10 +53,10 @@ JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON document o
 WideOpt = Annotated[bool, typer.Option("--wide", help="Every column of the tables (wider than 80 columns).")]
 
 
-def one_of(name: str, values: tuple[str, ...], help: str) -> Any:
+def one_of(name: str, values: tuple[str, ...], help: str, *aliases: str) -> Any:
     """An option that takes one of ``values``, which ``--help`` lists (``a|b|c``); the value
     is checked where it is used, with the message the Python API gives too."""
-    return typer.Option(name, metavar="|".join(values), help=help)
+    return typer.Option(name, *aliases, metavar="|".join(values), help=help)
 
 
 # ----------------------------------------------------------------------------- option groups
