@@ -99,7 +99,10 @@ def test_the_benchmark_without_wordnet_says_how_to_install_it_and_exits_2(tmp_pa
         text=True,
     )
     assert result.returncode == 2
-    assert result.stderr.strip().endswith("apt-get install wordnet-base") and result.stderr.count("\n") == 1
+    assert result.stderr.strip().endswith(
+        "apt-get update && apt-get install -y wordnet-base (as root, or with sudo before each apt-get)"
+    )
+    assert result.stderr.count("\n") == 1 and "sudo apt-get" not in result.stderr
 
 
 def test_a_missing_or_bad_file_is_a_one_line_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

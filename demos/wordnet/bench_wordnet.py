@@ -46,7 +46,7 @@ from semnet_cli.core.ontology_file import load_ontology  # noqa: E402
 from semnet_cli.core.parameters import ActivationParams  # noqa: E402
 
 DATA = Path("/usr/share/wordnet/data.noun")
-INSTALL = "sudo apt-get install wordnet-base"
+INSTALL = "apt-get update && apt-get install -y wordnet-base (as root, or with sudo before each apt-get)"
 #: The lemmas the synthetic demonstration always perceives.
 DEMO_LEMMAS = ("dog", "ball", "park")
 
