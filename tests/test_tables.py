@@ -4,13 +4,15 @@ no header or cell is cut, no row wraps; --wide has every column (docs/learning.m
 from __future__ import annotations
 
 import io
+from types import SimpleNamespace
+from typing import cast
 
 from rich.console import Console
 
 from semnet_cli.core.network_file import load_network
 from semnet_cli.core.table1 import NARROW_COLUMNS, WIDE_COLUMNS, table1
-from semnet_cli.pipelines.perform import perform_log
-from semnet_cli.terminal.tables import contexts_table
+from semnet_cli.pipelines.perform import PerformSummary, perform_log
+from semnet_cli.terminal.tables import accuracy_line, contexts_table
 from semnet_cli.terminal.tables import table1 as table1_view
 
 
@@ -43,3 +45,13 @@ def test_perform_table_fits_80_columns(steady_workflow) -> None:
     assert "max ratio" in lines[1] and "A_max" not in lines[1]
     wide = _rendered(contexts_table("a run", summary.contexts, wide=True), 200)
     assert "A_max" in wide[1] and "max A_c" in wide[1]
+
+
+def test_the_accuracy_line_fits_80_columns() -> None:
+    actions = {"predictions": 10_000, "psl": 1.0, "most_frequent": 1.0, "markov_event": 1.0, "markov_action": 1.0}
+    line = accuracy_line(cast(PerformSummary, SimpleNamespace(actions=actions)))
+    assert line is not None
+    lines = line.splitlines()
+    assert lines[0] == "next-action accuracy vs the tutor's /cmd over 10000 predictions:"
+    assert lines[1] == "PSL 100.0%, most frequent 100.0%, Markov (event) 100.0%, Markov (action) 100.0%"
+    assert max(len(x) for x in lines) <= 80

@@ -76,14 +76,15 @@ def recognition_line(segments: list[Segment], low_level: bool) -> str | None:
 
 
 def accuracy_line(summary: PerformSummary) -> str | None:
-    """Next-action accuracy of PSL and its baselines against the tutor's commands."""
+    """Next-action accuracy of PSL and its baselines against the tutor's commands, on two
+    lines that fit 80 columns."""
     a = summary.actions
     if not a or not a["predictions"]:
         return None
     return (
-        f"next-action accuracy vs the tutor's /cmd over {a['predictions']} predictions: PSL {a['psl']:.1%}, "
-        f"most frequent {a['most_frequent']:.1%}, Markov (event) {a['markov_event']:.1%}, "
-        f"Markov (action) {a['markov_action']:.1%}"
+        f"next-action accuracy vs the tutor's /cmd over {a['predictions']} predictions:\n"
+        f"PSL {a['psl']:.1%}, most frequent {a['most_frequent']:.1%}, "
+        f"Markov (event) {a['markov_event']:.1%}, Markov (action) {a['markov_action']:.1%}"
     )
 
 
