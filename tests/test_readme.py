@@ -221,9 +221,16 @@ def test_the_blocks_of_a_section_run_as_written(section: str, root_like: Path) -
         assert ran.returncode == 0, f"block {block.number} of {section!r}:\n{ran.stderr[-3000:]}"
         assert not ran.left_running, f"block {block.number} of {section!r} left running:\n{ran.left_running}"
         stdout, stderr = stdout + ran.stdout, stderr + ran.stderr
+    # every output is under out/, which make clean removes
+    assert {p.name for p in root_like.iterdir()} <= {"ontologies", "demos", "out"}, sorted(root_like.iterdir())
     check = CHECKS.get(section)
     if check is not None:
         check(Ran(0, stdout, stderr, ""), root_like)
+
+
+def test_readme_gives_no_count_of_tests() -> None:
+    """A count of tests is true for one commit only: pytest prints it."""
+    assert not re.search(r"\b\d+ tests\b", README), re.findall(r".{40}\b\d+ tests\b", README)
 
 
 @pytest.mark.slow
