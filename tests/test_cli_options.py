@@ -83,6 +83,14 @@ def test_help_lists_the_simulators_scripts_and_names_arguments() -> None:
         assert not re.search(r"<(str|text|list)", output), (command, output)
 
 
+def test_the_command_summaries_are_whole_at_80_columns() -> None:
+    output = CliRunner().invoke(app, ["--help"], env={"COLUMNS": "80"}).output
+    commands = output.split("Commands:", 1)[1]
+    assert "…" not in output and "..." not in commands, output
+    assert "  show            Draw an ontology or network (.dot, .svg, .png)." in output.splitlines()
+    assert max(len(line) for line in output.splitlines()) <= 80
+
+
 def test_time_arrives_in_the_topic_map(received: dict[str, Any]) -> None:
     from semnet_cli.io.topic_map import TIME_CHOICES
     from semnet_cli.terminal.options import TIMES

@@ -237,3 +237,23 @@ def test_readme_gives_no_count_of_tests() -> None:
 def test_a_block_that_leaves_a_process_running_is_caught(tmp_path: Path) -> None:
     ran = run("sleep 300 &", tmp_path)
     assert ran.returncode == 0 and "sleep 300" in ran.left_running
+
+
+@pytest.mark.slow
+def test_the_library_sizes_are_those_the_closed_loop_bench_learns(tmp_path: Path) -> None:
+    """README's PSL library sizes are counts, the same on every machine: the test learns the
+    bench's networks (bench/bench_closedloop.py, without its closed-loop runs) and compares."""
+    sys.path.insert(0, str(ROOT / "bench"))
+    import bench_closedloop
+
+    from semnet_cli.core.network_file import load_network
+
+    row = re.search(r"^\| library size \(hypotheses\); normal state: (\d+) \| \| (\d+) \| (\d+) \|$", README, re.M)
+    assert row is not None, "README's closed-loop table has no library-size row"
+    paths = bench_closedloop.build_networks(
+        tmp_path, bench_closedloop.DEMOS, None, 0, {"both": ("moving_object", "fetch_ball")}
+    )
+    network = load_network(paths["both"])
+    sizes = {name: ctx.psl["hypotheses"] for name, ctx in network.contexts.items() if ctx.psl}
+    normal = (network.low_level or {})["normal"]["hypotheses"]
+    assert (normal, sizes["moving_object"], sizes["fetch_ball"]) == tuple(int(x) for x in row.groups())
