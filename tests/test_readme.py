@@ -257,3 +257,16 @@ def test_the_library_sizes_are_those_the_closed_loop_bench_learns(tmp_path: Path
     sizes = {name: ctx.psl["hypotheses"] for name, ctx in network.contexts.items() if ctx.psl}
     normal = (network.low_level or {})["normal"]["hypotheses"]
     assert (normal, sizes["moving_object"], sizes["fetch_ball"]) == tuple(int(x) for x in row.groups())
+
+
+def test_no_install_line_names_another_projects_package() -> None:
+    """ "semnet" on PyPI is another project: the distribution is semnet-lfd, and an extra is
+    installed from the checkout. No README, doc or message says pip install 'semnet[...]'."""
+    import tomllib
+
+    assert tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["name"] == "semnet-lfd"
+    texts = [ROOT / "README.md", *ROOT.glob("docs/*.md"), *ROOT.glob("semnet_cli/**/*.py"), *ROOT.glob("bench/*.py")]
+    named = [
+        str(p.relative_to(ROOT)) for p in texts if re.search(r"install\s+['\"]?semnet(\[|['\"\s]|$)", p.read_text())
+    ]
+    assert not named, named
