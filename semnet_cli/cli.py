@@ -207,7 +207,7 @@ def learn(
     from semnet_cli.core.quantity import class_counts
     from semnet_cli.pipelines.inputs import expand_inputs
     from semnet_cli.pipelines.learn import learn_network
-    from semnet_cli.terminal.tables import table1
+    from semnet_cli.terminal.tables import print_table, table1
 
     result = learn_network(
         ontology,
@@ -226,7 +226,7 @@ def learn(
     warn(result.warnings)
     labels = dict(zip(result.network.ontology.node_ids, result.network.ontology.labels))
     for context in result.learned:
-        stdout.print(table1(context, labels, wide))
+        print_table(stdout, table1(context, labels, wide), wide)
         if result.network.params.combine == "sum":  # counts are in the activation only when sources add up
             for count in class_counts(result.network.ontology, context.rows):
                 stdout.print(count.describe(), highlight=False)
@@ -255,7 +255,7 @@ def perform(
     """Stream a sensor log through activation, context recognition and PSL, or (--sim) run
     the simulated robot in closed loop under the network's control."""
     from semnet_cli.pipelines.lowlevel_model import load_network_checked
-    from semnet_cli.terminal.tables import closed_loop_line, contexts_table, recognition_line
+    from semnet_cli.terminal.tables import closed_loop_line, contexts_table, print_table, recognition_line
 
     if old_script is not None:
         raise ParameterError(
@@ -304,7 +304,7 @@ def perform(
     if json_output:
         print(json.dumps(document, indent=2))
     else:
-        stdout.print(contexts_table(title, contexts, wide))
+        print_table(stdout, contexts_table(title, contexts, wide), wide)
         for line in lines:
             if line is not None:
                 stdout.print(line, highlight=False)

@@ -12,7 +12,7 @@ from rich.console import Console
 from semnet_cli.core.network_file import load_network
 from semnet_cli.core.table1 import NARROW_COLUMNS, WIDE_COLUMNS, table1
 from semnet_cli.pipelines.perform import PerformSummary, perform_log
-from semnet_cli.terminal.tables import accuracy_line, contexts_table
+from semnet_cli.terminal.tables import accuracy_line, contexts_table, print_table
 from semnet_cli.terminal.tables import table1 as table1_view
 
 
@@ -55,3 +55,20 @@ def test_the_accuracy_line_fits_80_columns() -> None:
     assert lines[0] == "next-action accuracy vs the tutor's /cmd over 10000 predictions:"
     assert lines[1] == "PSL 100.0%, most frequent 100.0%, Markov (event) 100.0%, Markov (action) 100.0%"
     assert max(len(x) for x in lines) <= 80
+
+
+def test_wide_tables_are_printed_whole_past_the_terminal(steady_workflow) -> None:
+    """--wide: one line a node however narrow the terminal (no "why" wrapped into a column);
+    the narrow table at the terminal's width."""
+    network = load_network(steady_workflow.network)
+    labels = dict(zip(network.ontology.node_ids, network.ontology.labels))
+    context = next(iter(network.contexts.values()))
+    for wide, width in ((True, 120), (True, 80), (False, 80)):
+        console = Console(file=io.StringIO(), width=width, color_system=None)
+        print_table(console, table1_view(context, labels, wide), wide)
+        lines = console.file.getvalue().splitlines()  # type: ignore[attr-defined]
+        assert len(lines) == len(context.rows) + 3, (wide, width)  # title, header, rule, one line a node
+        assert "…" not in "\n".join(lines)
+        assert (max(len(line.rstrip()) for line in lines) > width) == wide
+        if wide:
+            assert all(row[-1] in line for row, line in zip(table1(context, labels, wide=True).rows, lines[3:]))

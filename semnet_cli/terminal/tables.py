@@ -7,6 +7,8 @@ from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
 
 from rich import box
+from rich.console import Console
+from rich.measure import Measurement
 from rich.table import Table
 
 if TYPE_CHECKING:
@@ -56,6 +58,31 @@ def contexts_table(title: str, contexts: Mapping[str, ContextReport], wide: bool
         values = report.to_json()
         table.add_row(name, *(_cell(values[field], fmt) for _, field, fmt in columns))
     return table
+
+
+def print_table(console: Console, table: Table, wide: bool = False) -> None:
+    """Print ``table``: the narrow one to the terminal's width (it fits 80 columns); a wide
+    one at the width where no cell wraps, wider than the terminal if need be (its lines are
+    then as long as its rows, which ``less -S`` or a wider window shows whole), since a
+    "why" wrapped over a column of short lines is unreadable."""
+    if not wide:
+        console.print(table)
+        return
+    width = Measurement.get(console, console.options.update_width(_UNBOUNDED), table).maximum
+    if width <= console.width:
+        console.print(table)
+        return
+    # A console prints no wider than itself: one as wide as the table, on the same stream.
+    Console(
+        file=console.file,
+        width=width,
+        color_system=console.color_system,  # type: ignore[arg-type]  # one of the names it takes
+        force_terminal=console.is_terminal,
+    ).print(table)
+
+
+#: A width no table of semnet's reaches, to measure a table's natural width.
+_UNBOUNDED = 10_000
 
 
 def _cell(value: Any, fmt: str) -> str:
