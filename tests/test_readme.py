@@ -221,12 +221,52 @@ def test_the_blocks_of_a_section_run_as_written(section: str, root_like: Path) -
         assert ran.returncode == 0, f"block {block.number} of {section!r}:\n{ran.stderr[-3000:]}"
         assert not ran.left_running, f"block {block.number} of {section!r} left running:\n{ran.left_running}"
         stdout, stderr = stdout + ran.stdout, stderr + ran.stderr
+    # every output is under out/, which make clean removes
+    assert {p.name for p in root_like.iterdir()} <= {"ontologies", "demos", "out"}, sorted(root_like.iterdir())
     check = CHECKS.get(section)
     if check is not None:
         check(Ran(0, stdout, stderr, ""), root_like)
+
+
+def test_readme_gives_no_count_of_tests() -> None:
+    """A count of tests is true for one commit only: pytest prints it."""
+    assert not re.search(r"\b\d+ tests\b", README), re.findall(r".{40}\b\d+ tests\b", README)
 
 
 @pytest.mark.slow
 def test_a_block_that_leaves_a_process_running_is_caught(tmp_path: Path) -> None:
     ran = run("sleep 300 &", tmp_path)
     assert ran.returncode == 0 and "sleep 300" in ran.left_running
+
+
+@pytest.mark.slow
+def test_the_library_sizes_are_those_the_closed_loop_bench_learns(tmp_path: Path) -> None:
+    """README's PSL library sizes are counts, the same on every machine: the test learns the
+    bench's networks (bench/bench_closedloop.py, without its closed-loop runs) and compares."""
+    sys.path.insert(0, str(ROOT / "bench"))
+    import bench_closedloop
+
+    from semnet_cli.core.network_file import load_network
+
+    row = re.search(r"^\| library size \(hypotheses\); normal state: (\d+) \| \| (\d+) \| (\d+) \|$", README, re.M)
+    assert row is not None, "README's closed-loop table has no library-size row"
+    paths = bench_closedloop.build_networks(
+        tmp_path, bench_closedloop.DEMOS, None, 0, {"both": ("moving_object", "fetch_ball")}
+    )
+    network = load_network(paths["both"])
+    sizes = {name: ctx.psl["hypotheses"] for name, ctx in network.contexts.items() if ctx.psl}
+    normal = (network.low_level or {})["normal"]["hypotheses"]
+    assert (normal, sizes["moving_object"], sizes["fetch_ball"]) == tuple(int(x) for x in row.groups())
+
+
+def test_no_install_line_names_another_projects_package() -> None:
+    """ "semnet" on PyPI is another project: the distribution is semnet-lfd, and an extra is
+    installed from the checkout. No README, doc or message says pip install 'semnet[...]'."""
+    import tomllib
+
+    assert tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["name"] == "semnet-lfd"
+    texts = [ROOT / "README.md", *ROOT.glob("docs/*.md"), *ROOT.glob("semnet_cli/**/*.py"), *ROOT.glob("bench/*.py")]
+    named = [
+        str(p.relative_to(ROOT)) for p in texts if re.search(r"install\s+['\"]?semnet(\[|['\"\s]|$)", p.read_text())
+    ]
+    assert not named, named
