@@ -49,6 +49,12 @@ class Rect:
         dy = max(self.y0 - y, 0.0, y - self.y1)
         return math.hypot(dx, dy)
 
+    def edge_distance(self, x: float, y: float) -> float:
+        """Distance from a point inside the rectangle to its nearest edge (0 outside)."""
+        if not self.contains(x, y):
+            return 0.0
+        return min(x - self.x0, self.x1 - x, y - self.y0, self.y1 - y)
+
     def edges(self) -> np.ndarray:
         """The four edges as a (4, 4) array of segments [x_a, y_a, x_b, y_b]."""
         return np.array(
@@ -79,3 +85,17 @@ def point_segment_distance(points: np.ndarray, segments: np.ndarray) -> np.ndarr
 def wrap_angle(a: float) -> float:
     """Angle in [-pi, pi)."""
     return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def nearest_on_segments(x: float, y: float, segments: np.ndarray) -> tuple[float, float, float]:
+    """The point of the segments (S, 4) nearest (x, y) and its distance (inf with no segment)."""
+    if not len(segments):
+        return (x, y, math.inf)
+    a, b = segments[:, 0:2], segments[:, 2:4]
+    ab = b - a
+    denom = np.einsum("sk,sk->s", ab, ab)
+    t = np.clip(np.einsum("sk,sk->s", np.array([x, y]) - a, ab) / np.where(denom > 0, denom, 1.0), 0.0, 1.0)
+    closest = a + t[:, None] * ab
+    distances = np.hypot(closest[:, 0] - x, closest[:, 1] - y)
+    k = int(np.argmin(distances))
+    return (float(closest[k, 0]), float(closest[k, 1]), float(distances[k]))
