@@ -627,13 +627,13 @@ class Normalizer:
                 try:
                     decoded = scan.decode(data)
                     found.append((i, decoded, np.asarray(decoded.ranges, dtype=np.float32)))
-                except Exception:
+                except Exception:  # said by message() when it meets this scan
                     continue
         out: dict[int, tuple[Any, dict[str, Any]]] = {}
         for (i, decoded, _), ranges in zip(found, f32_lists([a for _, _, a in found])):
             try:
                 out[i] = (decoded, _scan_with(decoded, ranges))
-            except Exception:
+            except Exception:  # (as above)
                 continue
         return out
 
