@@ -43,7 +43,7 @@ from semnet_cli.sim.sensors import (
     read_rfid,
     scan_laser,
 )
-from semnet_cli.sim.world import World
+from semnet_cli.sim.world import RobotSpec, World
 
 #: The tele-operation actions (the ``action`` field of ``/cmd``), in a fixed order.
 ACTIONS: tuple[str, ...] = ("forward", "left", "right", "stop", "grasp", "release", "forward_left", "forward_right")
@@ -70,6 +70,28 @@ class Command:
             "action": self.action,
         }
 
+
+
+def action_command(spec: RobotSpec, action: str, gripper: str, loaded: bool) -> Command:
+    """The canonical command of a discrete action for a robot of ``spec`` whose gripper is
+    ``gripper`` (``loaded``: it holds an object, so it drives at ``loaded_speed``)."""
+    speed = spec.loaded_speed if loaded else spec.forward_speed
+    if action == "forward":
+        return Command(speed, 0.0, gripper, action)
+    if action == "left":
+        return Command(0.0, spec.turn_speed, gripper, action)
+    if action == "right":
+        return Command(0.0, -spec.turn_speed, gripper, action)
+    if action in ("forward_left", "forward_right"):
+        sign = 1.0 if action == "forward_left" else -1.0
+        return Command(speed, sign * STEER_FRACTION * spec.turn_speed, gripper, action)
+    if action == "stop":
+        return Command(0.0, 0.0, gripper, action)
+    if action == "grasp":
+        return Command(0.0, 0.0, "closed", action)
+    if action == "release":
+        return Command(0.0, 0.0, "open", action)
+    raise SemnetError(f"unknown action {action!r} (known: {', '.join(ACTIONS)})")
 
 @dataclass
 class _Body:
@@ -180,26 +202,7 @@ class Simulation:
     # -------------------------------------------------------------------------- commands
     def command(self, action: str) -> Command:
         """The canonical command of a discrete action (what PSL's actions execute as)."""
-        spec = self.world.robot
-        if action == "forward":
-            return Command(
-                spec.loaded_speed if self.held is not None else spec.forward_speed, 0.0, self.gripper, action
-            )
-        if action == "left":
-            return Command(0.0, spec.turn_speed, self.gripper, action)
-        if action == "right":
-            return Command(0.0, -spec.turn_speed, self.gripper, action)
-        if action in ("forward_left", "forward_right"):
-            sign = 1.0 if action == "forward_left" else -1.0
-            speed = spec.loaded_speed if self.held is not None else spec.forward_speed
-            return Command(speed, sign * STEER_FRACTION * spec.turn_speed, self.gripper, action)
-        if action == "stop":
-            return Command(0.0, 0.0, self.gripper, action)
-        if action == "grasp":
-            return Command(0.0, 0.0, "closed", action)
-        if action == "release":
-            return Command(0.0, 0.0, "open", action)
-        raise SemnetError(f"unknown action {action!r} (known: {', '.join(ACTIONS)})")
+        return action_command(self.world.robot, action, self.gripper, self.held is not None)
 
     def _coerce(self, command: Command | Mapping[str, Any] | str) -> Command:
         if isinstance(command, Command):

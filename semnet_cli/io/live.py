@@ -1,0 +1,282 @@
+"""The live source (docs/live.md): a running ROS 2 robot read over the Foxglove WebSocket protocol.
+
+``--live ws://HOST:PORT`` reads the robot through ``foxglove_bridge`` as a bag is read:
+the same topic map (defaults, ``--topic``, ``--topics``) binds semnet's roles to the
+advertised topics, the message types come from the advertised ``.msg`` schemas (through
+rosbags, as for an MCAP file), and the same normaliser makes semnet's messages.
+
+A message's time (``--time``) is its ``record`` time, by default: the receive time the
+server stamps on each data frame (what ``ros2 bag record`` would have logged), or its
+``header`` stamp (``std_msgs/Header``, the robot's clock); a message of a type without a
+header keeps its record time.
+
+A live stream survives its faults (:class:`LiveFaults`): a message that does not decode,
+whose normaliser refuses it, or whose time goes back before the message taken last, is
+skipped with a warning naming its topic, number and time, and counted. Memory stays
+bounded: the client's queue is bounded (dropped frames are counted) and nothing is held
+per message. The stream ends when a stop is requested (Ctrl-C, SIGTERM:
+:mod:`semnet_cli.io.stop`), at ``max_duration`` seconds of message time, or when the
+connection is lost and not regained within the reconnection window.
+"""
+
+from __future__ import annotations
+
+import struct
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from typing import Any
+
+from rosbags.typesys import Stores, get_typestore
+
+from semnet_cli.errors import ParameterError, SemnetError
+from semnet_cli.io.bags import _register_definition, _Types
+from semnet_cli.io.foxglove_ws import FoxgloveClient, Frame, LiveError, ServerChannel
+from semnet_cli.io.jsonl import LineFaults
+from semnet_cli.io.messages import NS_PER_S, LogMessage
+from semnet_cli.io.normalize import Bindings, ChannelInfo, Normalizer, bind, try_bind_roles
+from semnet_cli.io.stop import stop_requested
+from semnet_cli.io.topic_map import RoleMap, TopicMap, default_map
+
+RECORD, HEADER = "record", "header"
+TIME_MODES = (RECORD, HEADER)
+LIVE_PREFIXES = ("ws://", "wss://")
+#: How long the consumer waits for a frame before it checks for a stop request.
+POLL_S = 0.05
+
+
+def is_live(name: str) -> bool:
+    """Whether an ``--input`` / ``--live`` names a robot's server rather than a file."""
+    return name.startswith(LIVE_PREFIXES)
+
+
+def check_time_mode(mode: str) -> str:
+    if mode not in TIME_MODES:
+        raise ParameterError(f"--time must be one of {', '.join(TIME_MODES)}, got {mode!r}")
+    return mode
+
+
+class LiveFaults(LineFaults):
+    """The messages of a live stream that were skipped (place: message number, topic, time)."""
+
+    def warnings(self) -> list[str]:
+        out = [f"{self.name}: message {n}: {message}; message skipped" for n, message in self.first]
+        if self.count > len(self.first):
+            out.append(f"{self.name}: {self.count - len(self.first)} more bad message(s) skipped")
+        return out
+
+
+@dataclass
+class LiveStats:
+    """What a live stream did, reported at its end."""
+
+    messages: int = 0
+    time_frames: int = 0
+    end: str = ""  #: why the stream ended
+
+    def warnings(self, client: FoxgloveClient, name: str) -> list[str]:
+        out = []
+        s = client.stats
+        if s.dropped:
+            out.append(f"{name}: {s.dropped} frame(s) dropped: semnet read slower than the robot sent")
+        for gap in s.gaps_s:
+            out.append(f"{name}: the connection was lost for {gap:.3g} s and regained")
+        if s.bad_frames:
+            out.append(f"{name}: {s.bad_frames} binary frame(s) that are not the protocol's, skipped")
+        if self.end:
+            out.append(f"{name}: {self.end}")
+        return out
+
+
+def _channel_types(channels: list[ServerChannel], name: str) -> tuple[list[ChannelInfo], _Types]:
+    """The advertised channels as the normaliser's ChannelInfo (count 1: advertised) and a
+    typestore from their schemas."""
+    store = get_typestore(Stores.EMPTY)
+    unknown: dict[str, str] = {}
+    infos: dict[str, ChannelInfo] = {}
+    for c in sorted(channels, key=lambda c: c.id):
+        if c.topic in infos:
+            continue
+        if c.encoding == "cdr" and c.schema and c.schema_name not in store.fielddefs:
+            why = _register_definition(store, c.schema_name, c.schema_encoding or "ros2msg", c.schema)
+            if why is not None:
+                unknown[c.schema_name] = why
+        infos[c.topic] = ChannelInfo(c.topic, c.schema_name, c.encoding, 1)
+    return [infos[t] for t in sorted(infos)], _Types(store, name, unknown)
+
+
+def _stamp_reader(types: _Types, msgtype: str) -> bool:
+    """Whether a CDR message of this type starts with a std_msgs/Header (its stamp is then
+    the first 8 bytes after the encapsulation header)."""
+    defs = types.store.fielddefs.get(msgtype)
+    if not defs or not defs[1]:
+        return False
+    name, (_node, desc) = defs[1][0]
+    return name == "header" and str(desc) == "std_msgs/msg/Header"
+
+
+def header_stamp_ns(data: bytes) -> int | None:
+    """The header stamp of a CDR message whose first field is a std_msgs/Header."""
+    if len(data) < 12:
+        return None
+    little = data[1] & 1
+    sec, nanosec = struct.unpack_from("<iI" if little else ">iI", data, 4)
+    if sec < 0 or nanosec >= NS_PER_S:
+        return None
+    return sec * NS_PER_S + nanosec
+
+
+@dataclass
+class LiveSource:
+    """A robot's server with the topic map bound to its advertised topics."""
+
+    name: str
+    client: FoxgloveClient
+    bindings: Bindings
+    types: _Types
+    time_mode: str = RECORD
+    max_duration_ns: int | None = None
+    faults: LiveFaults = field(init=False)
+    stats: LiveStats = field(default_factory=LiveStats)
+    arrival_s: float = 0.0  #: when the frame of the event last given out arrived (perf_counter)
+
+    def __post_init__(self) -> None:
+        self.faults = LiveFaults(self.name)
+        self._stamped = {
+            b.channel.topic for b in self.bindings.roles.values() if _stamp_reader(self.types, b.channel.msgtype)
+        }
+
+    @property
+    def topics(self) -> list[str]:
+        return [b.channel.topic for b in self.bindings.roles.values()] + [c.topic for c in self.bindings.passthrough]
+
+    def start(self) -> None:
+        self.client.subscribe(self.topics)
+
+    def events(self) -> Iterator[LogMessage | int]:
+        """semnet's messages in time order, and the server's clock (an int, ns) where the
+        server has the ``time`` capability; ends as the module docstring says."""
+        normalizer = Normalizer(self.bindings, self.name)
+        last_ns: int | None = None
+        first_ns: int | None = None
+        number = 0
+        while True:
+            if stop_requested():
+                self.stats.end = f"stopped ({stop_requested()})"
+                return
+            frame = self.client.get(POLL_S)
+            if frame is None:
+                continue
+            if frame.kind == "closed":
+                self.stats.end = frame.reason
+                return
+            if frame.kind == "time":
+                self.stats.time_frames += 1
+                if last_ns is not None and frame.t_ns >= last_ns:
+                    self.arrival_s = frame.arrival_s
+                    yield frame.t_ns
+                continue
+            number += 1
+            t_ns = self._time(frame)
+            try:
+                if last_ns is not None and t_ns < last_ns:
+                    raise ValueError(f"its time goes back ({t_ns / NS_PER_S:.9g} s after {last_ns / NS_PER_S:.9g} s)")
+                message = normalizer.message(frame.topic, t_ns, frame.data)
+            except (SemnetError, ValueError) as exc:
+                reason = exc.message if isinstance(exc, SemnetError) else str(exc)
+                self.faults.add(number, f"{frame.topic} at {t_ns / NS_PER_S:.9g} s: {reason}")
+                continue
+            if message is None:
+                continue
+            if first_ns is None:
+                first_ns = t_ns
+            if self.max_duration_ns is not None and t_ns - first_ns > self.max_duration_ns:
+                self.stats.end = f"reached --max-duration ({self.max_duration_ns / NS_PER_S:g} s)"
+                return
+            last_ns = t_ns
+            self.stats.messages += 1
+            self.arrival_s = frame.arrival_s
+            yield message
+
+    def messages(self) -> Iterator[LogMessage]:
+        """semnet's messages only (the recording's and ``perform``'s stream)."""
+        for event in self.events():
+            if not isinstance(event, int):
+                yield event
+
+    def _time(self, frame: Frame) -> int:
+        if self.time_mode == HEADER and frame.topic in self._stamped:
+            stamp = header_stamp_ns(frame.data)
+            if stamp is not None:
+                return stamp
+        return frame.t_ns
+
+    def warnings(self) -> list[str]:
+        return self.stats.warnings(self.client, self.name)
+
+    def close(self) -> None:
+        self.client.close()
+
+
+def connect_live(
+    url: str, *, connect_timeout: float = 5.0, reconnect_s: float | None = None, queue_size: int | None = None
+) -> FoxgloveClient:
+    """Connect to a robot's server and wait for its advertisements (a one-line error if it does not answer)."""
+    kwargs: dict[str, Any] = {"connect_timeout": connect_timeout}
+    if reconnect_s is not None:
+        kwargs["reconnect_s"] = reconnect_s
+    if queue_size is not None:
+        kwargs["queue_size"] = queue_size
+    client = FoxgloveClient(url, **kwargs)
+    client.connect()
+    return client
+
+
+def open_live(
+    url: str,
+    topic_map: TopicMap | None = None,
+    time_mode: str = RECORD,
+    *,
+    skip_roles: tuple[str, ...] = (),
+    client: FoxgloveClient | None = None,
+    max_duration_s: float | None = None,
+    connect_timeout: float = 5.0,
+    reconnect_s: float | None = None,
+) -> LiveSource:
+    """Connect, bind the map to the advertised topics (every check before a message is read)
+    and subscribe. ``skip_roles`` are left unread (``perform --drive`` reads no command
+    topic: it knows what it commanded)."""
+    check_time_mode(time_mode)
+    client = client or connect_live(url, connect_timeout=connect_timeout, reconnect_s=reconnect_s)
+    try:
+        channels, types = _channel_types(list(client.channels.values()), url)
+        topic_map = topic_map or default_map()
+        if skip_roles:
+            roles = dict(topic_map.roles)
+            for role in skip_roles:
+                roles[role] = RoleMap(role, ())
+            topic_map = TopicMap(roles, topic_map.sources)
+        bindings = bind(topic_map, channels, types, url)
+        max_ns = None if max_duration_s is None else round(max_duration_s * NS_PER_S)
+        source = LiveSource(url, client, bindings, types, time_mode, max_ns)
+        source.start()
+    except BaseException:
+        client.close()
+        raise
+    return source
+
+
+def describe_live(url: str, topic_map: TopicMap | None = None, connect_timeout: float = 5.0) -> list[dict[str, Any]]:
+    """``semnet inspect --live``: the advertised topics with their types, encodings and the
+    role each feeds under the map (or why it cannot); nothing is subscribed."""
+    client = connect_live(url, connect_timeout=connect_timeout)
+    try:
+        channels, types = _channel_types(list(client.channels.values()), url)
+    finally:
+        client.close()
+    roles = try_bind_roles(topic_map or default_map(), channels, types)
+    return [
+        {"topic": c.topic, "type": c.msgtype, "encoding": c.encoding, "role": roles.get(c.topic, "")} for c in channels
+    ]
+
+
+__all__ = ["LiveError", "LiveSource", "describe_live", "is_live", "open_live"]
