@@ -20,6 +20,7 @@ from typing import Any
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.bags import KIND_NAMES, describe, open_log
 from semnet_cli.io.jsonl import LineFaults, read_jsonl
+from semnet_cli.io.live import RECORD, LiveSource, is_live, open_live
 from semnet_cli.io.messages import LogMessage
 from semnet_cli.io.normalize import try_bind_roles
 from semnet_cli.io.topic_map import TopicMap, default_map
@@ -75,10 +76,48 @@ def check_input_names(names: list[str]) -> None:
         raise SemnetError("--input - (stdin) can be given once; it is read to its end the first time")
 
 
-def open_input(name: str, topic_map: TopicMap | None = None) -> InputRun:
+@dataclass(frozen=True)
+class LiveOptions:
+    """How a live input (``ws://HOST:PORT``, docs/live.md) is read."""
+
+    time_mode: str = RECORD
+    connect_timeout: float = 5.0
+    reconnect_s: float | None = None
+    max_duration_s: float | None = None
+
+
+def _live_messages(source: LiveSource, run: InputRun) -> Iterator[LogMessage]:
+    """The live source's messages; at their end its report joins the run's warnings."""
+    try:
+        yield from source.messages()
+    finally:
+        run.warnings.extend(source.warnings())
+        source.close()
+
+
+def open_live_input(name: str, topic_map: TopicMap | None, live: LiveOptions | None) -> InputRun:
+    """A live input as a run: the robot's server, the map bound to its advertised topics."""
+    options = live or LiveOptions()
+    source = open_live(
+        name,
+        topic_map or default_map(),
+        options.time_mode,
+        max_duration_s=options.max_duration_s,
+        connect_timeout=options.connect_timeout,
+        reconnect_s=options.reconnect_s,
+    )
+    run = InputRun(name, iter(()), None, "live", source.bindings.to_json(), faults=source.faults)
+    run.messages = _live_messages(source, run)
+    return run
+
+
+def open_input(name: str, topic_map: TopicMap | None = None, live: LiveOptions | None = None) -> InputRun:
     """Open one ``--input`` with the topic map (default: the built-in one); ``-`` reads JSON
     lines of semnet's messages from stdin (the map does not apply to them), as bytes, so that
-    a line that is not UTF-8 spoils only itself."""
+    a line that is not UTF-8 spoils only itself; ``ws://HOST:PORT`` reads a live robot
+    (:mod:`semnet_cli.io.live`, with ``live``'s options)."""
+    if is_live(name):
+        return open_live_input(name, topic_map, live)
     if name == "-":
         faults = LineFaults("<stdin>")
         stream = read_jsonl(getattr(sys.stdin, "buffer", sys.stdin), "<stdin>", faults)

@@ -19,6 +19,7 @@ from semnet_cli.core.context import ContextState
 from semnet_cli.core.network import Network
 from semnet_cli.core.report import ContextReport, Segment, contexts_message, extend_recognition, update_reports
 from semnet_cli.errors import SemnetError
+from semnet_cli.io.live import is_live
 from semnet_cli.io.mcap_log import LogWriter
 from semnet_cli.io.messages import NS_PER_S, LogMessage
 from semnet_cli.io.sampling import Sample, SampleGrid
@@ -28,7 +29,7 @@ from semnet_cli.io.topics import ACTION_TOPIC, ACTIVATION_TOPIC, CMD_TOPIC, CONT
 from semnet_cli.lowlevel.driver import LowLevelDriver, Tick
 from semnet_cli.lowlevel.evaluation import ActionAccuracy
 from semnet_cli.lowlevel.model import LowLevelModel
-from semnet_cli.pipelines.inputs import InputRun, check_input_names, open_input
+from semnet_cli.pipelines.inputs import InputRun, LiveOptions, check_input_names, open_input
 from semnet_cli.pipelines.lowlevel_model import network_low_level
 from semnet_cli.pipelines.stream import SEMNET_TOPIC_PREFIX, RunStats, activation_message, activation_stream
 
@@ -289,18 +290,20 @@ def perform_log(
     out: str | None = None,
     on_sample: Callable[[int, int, int | None], None] | None = None,
     topic_map: TopicMap | None = None,
+    live: LiveOptions | None = None,
 ) -> PerformSummary:
     """Perform the ``--input``s (pooled; any raw log or bag, read with ``topic_map``); with
     ``out``, log every sample there (atomically; ``out`` may be neither an input nor the
     network file), its raw topics as semnet's JSON messages. A signal ends the input as its
     end would (:mod:`semnet_cli.io.stop`): what was performed is kept, and summarised."""
     check_input_names(inputs)
-    runs = (open_input(name, topic_map) for name in inputs)
+    runs = (open_input(name, topic_map, live) for name in inputs)
     with stop_input_on_signals():
         if out is None:
             summary = perform_runs(network, runs, None, on_sample)
         else:
-            with LogWriter(out, inputs=[network.source, *inputs], keep_on_interrupt=True) as writer:
+            files = [name for name in inputs if not is_live(name)]
+            with LogWriter(out, inputs=[network.source, *files], keep_on_interrupt=True) as writer:
                 summary = perform_runs(network, runs, writer, on_sample)
         if stop_requested():
             summary.warnings.append(f"interrupted ({stop_requested()}): performed the {summary.samples} sample(s) read")

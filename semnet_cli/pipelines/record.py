@@ -29,11 +29,12 @@ from semnet_cli.core.ontology import Ontology
 from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.atomic import refuse_inputs
+from semnet_cli.io.live import is_live
 from semnet_cli.io.mcap_log import SESSION_METADATA, LogWriter
 from semnet_cli.io.stop import stop_input_on_signals, stop_requested
 from semnet_cli.io.topic_map import TopicMap, default_map
 from semnet_cli.io.topics import ACTIVATION_TOPIC
-from semnet_cli.pipelines.inputs import check_input_names, open_input
+from semnet_cli.pipelines.inputs import LiveOptions, check_input_names, open_input
 from semnet_cli.pipelines.sessions import SESSION_KINDS
 from semnet_cli.pipelines.stream import SEMNET_TOPIC_PREFIX, RunStats, activation_message, activation_stream
 
@@ -75,6 +76,7 @@ def record_session(
     on_sample: Callable[[int, int, int | None], None] | None = None,
     topic_map: TopicMap | None = None,
     protect: Sequence[str] = (),
+    live: LiveOptions | None = None,
 ) -> RunStats:
     """Record a session log from raw inputs; returns its counts.
 
@@ -90,8 +92,8 @@ def record_session(
         raise ValueError(f"unknown session kind {kind!r}")
     check_input_names(inputs)
     stats = RunStats()
-    runs = (open_input(name, topic_map) for name in inputs)
-    protected = [*ontology.files, *(name for name in [*inputs, *protect] if name != "-")]
+    runs = (open_input(name, topic_map, live) for name in inputs)
+    protected = [*ontology.files, *(name for name in [*inputs, *protect] if name != "-" and not is_live(name))]
     with stop_input_on_signals(), LogWriter(out, inputs=protected, keep_on_interrupt=True) as writer:
         try:
             for item in activation_stream(ontology, params, runs, stats, on_sample):

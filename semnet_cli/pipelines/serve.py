@@ -343,10 +343,13 @@ class SimServer:
                 self._observe(obs)
                 started = time.monotonic()
                 while not stop_requested():
-                    if sim.task_succeeded() and self.task != "explore":
+                    if sim.task_succeeded() and success_ns is None and self.task != "explore":
                         success_ns = obs.t_ns
-                        break
-                    if sim.t_ns + period > end_ns:
+                        if tutor is None:  # a driven run ends with its task (as perform --sim's)
+                            break
+                    # a tutor's run covers [0, duration) as simulate's log does; a driven one
+                    # ends as perform --sim's
+                    if sim.t_ns + period > end_ns or (tutor is not None and sim.t_ns + period == end_ns):
                         break
                     if tutor is not None:
                         command = tutor.command(obs)

@@ -1,0 +1,239 @@
+"""The live source over the Foxglove WebSocket protocol (semnet_cli/io/foxglove_ws.py,
+io/live.py), the served simulator (pipelines/serve.py) and the drive loop
+(pipelines/drive.py). Only 127.0.0.1 and ports the system chooses (port 0)."""
+
+from __future__ import annotations
+
+import socket
+import struct
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+import foxglove
+import pytest
+from foxglove import Capability, Channel, Context, Schema
+from rosbags.typesys import Stores, get_typestore
+
+from semnet_cli.core.ontology import load_ontology
+from semnet_cli.io.foxglove_ws import FoxgloveClient, LiveError, client_message, parse_binary, parse_channel
+from semnet_cli.io.live import HEADER, header_stamp_ns, open_live
+from semnet_cli.io.mcap_log import read_messages
+from semnet_cli.pipelines.inputs import LiveOptions
+from semnet_cli.pipelines.record import record_session
+from semnet_cli.pipelines.serve import SimServer, parse_serve_url
+from semnet_cli.pipelines.simulate import simulate
+
+ROOT = Path(__file__).resolve().parent.parent
+WORLD = ROOT / "demos" / "moving_object" / "world.yaml"
+ONT = ROOT / "ontologies" / "apartment.yaml"
+STORE = get_typestore(Stores.ROS2_HUMBLE)
+BOUND = 200  # polls of the bounded waits below (each 0.05 s): far beyond what a loaded machine needs
+
+
+def _schema(msgtype: str) -> Schema:
+    text, _ = STORE.generate_msgdef(msgtype, ros_version=2)
+    return Schema(name=msgtype, encoding="ros2msg", data=text.encode())
+
+
+def _string(text: str) -> bytes:
+    return bytes(STORE.serialize_cdr(STORE.types["std_msgs/msg/String"](data=text), "std_msgs/msg/String"))
+
+
+class _Recorder:
+    """A server listener that keeps what clients publish."""
+
+    def __init__(self) -> None:
+        self.channels: dict[int, Any] = {}
+        self.messages: list[tuple[str, bytes]] = []
+
+    def on_client_advertise(self, client: Any, channel: Any) -> None:
+        self.channels[channel.id] = channel
+
+    def on_message_data(self, client: Any, channel_id: int, data: bytes) -> None:
+        self.messages.append((self.channels[channel_id].topic, bytes(data)))
+
+
+def _server(port: int = 0, listener: Any = None) -> tuple[Any, Context, Channel]:
+    ctx = Context()
+    rfid = Channel("/rfid", schema=_schema("std_msgs/msg/String"), message_encoding="cdr", context=ctx)
+    server = foxglove.start_server(
+        host="127.0.0.1",
+        port=port,
+        context=ctx,
+        capabilities=[Capability.ClientPublish, Capability.Time],
+        server_listener=listener,
+    )
+    return server, ctx, rfid
+
+
+def _wait(condition: Any) -> None:
+    for _ in range(BOUND):
+        if condition():
+            return
+        time.sleep(0.05)
+    raise AssertionError("condition not reached")
+
+
+# ----------------------------------------------------------------------------- the frames
+
+
+def test_frames_pinned_bytes():
+    frame = bytes([1]) + struct.pack("<IQ", 7, 12345) + b"abc"
+    assert parse_binary(frame) == (1, 7, 12345, b"abc")
+    assert parse_binary(bytes([2]) + struct.pack("<Q", 999)) == (2, 0, 999, b"")
+    assert parse_binary(b"\x01\x00") is None and parse_binary(b"\x09" + bytes(12)) is None and parse_binary(b"") is None
+    assert client_message(3, b"hi") == b"\x01\x03\x00\x00\x00hi"
+    assert parse_channel({"id": 1, "topic": "/a", "encoding": "cdr", "schemaName": "x/msg/Y", "schema": "int32 a"})
+    assert parse_channel({"id": True, "topic": "/a"}) is None and parse_channel({"id": 1, "topic": ""}) is None
+    assert parse_channel(["not", "a", "channel"]) is None
+
+
+def test_header_stamp_from_cdr_bytes():
+    t = STORE.types
+    header = t["std_msgs/msg/Header"](stamp=t["builtin_interfaces/msg/Time"](sec=17, nanosec=250), frame_id="f")
+    msg = t["geometry_msgs/msg/PoseStamped"](
+        header=header,
+        pose=t["geometry_msgs/msg/Pose"](
+            position=t["geometry_msgs/msg/Point"](x=0.0, y=0.0, z=0.0),
+            orientation=t["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0),
+        ),
+    )
+    data = bytes(STORE.serialize_cdr(msg, "geometry_msgs/msg/PoseStamped"))
+    assert header_stamp_ns(data) == 17_000_000_250
+    assert header_stamp_ns(data[:8]) is None
+
+
+def test_serve_url_checked():
+    assert parse_serve_url("ws://127.0.0.1:0") == ("127.0.0.1", 0)
+    for bad in ("http://127.0.0.1:1", "ws://127.0.0.1", "ws://127.0.0.1:1/x", "127.0.0.1:1"):
+        with pytest.raises(Exception, match="ws://HOST:PORT"):
+            parse_serve_url(bad)
+
+
+# ----------------------------------------------------------------------------- the client
+
+
+def test_a_server_that_never_answers_is_a_one_line_error():
+    listener = socket.socket()
+    listener.bind(("127.0.0.1", 0))
+    listener.listen(1)  # accepts the TCP connection, never the handshake
+    try:
+        url = f"ws://127.0.0.1:{listener.getsockname()[1]}"
+        with pytest.raises(LiveError, match="cannot connect to the robot's server") as info:
+            FoxgloveClient(url, connect_timeout=0.5).connect()
+        assert "\n" not in str(info.value) and url in str(info.value)
+    finally:
+        listener.close()
+
+
+def test_nothing_listening_is_a_one_line_error():
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    with pytest.raises(LiveError, match="cannot connect"):
+        FoxgloveClient(f"ws://127.0.0.1:{port}", connect_timeout=2.0).connect()
+
+
+def test_messages_time_and_a_bounded_queue_counting_drops():
+    server, _ctx, rfid = _server()
+    try:
+        client = FoxgloveClient(f"ws://127.0.0.1:{server.port}", queue_size=5)
+        client.connect()
+        assert client.subprotocol == "foxglove.sdk.v1" and "clientPublish" in client.capabilities
+        client.subscribe(["/rfid"])
+        _wait(lambda: rfid.base.has_sinks())
+        for i in range(20):
+            rfid.log(_string(f"T{i}"), log_time=1000 + i)
+        _wait(lambda: client.stats.dropped == 15)  # nothing consumed: 5 held, the rest dropped and counted
+        frames = [client.get(1.0) for _ in range(5)]
+        assert [f.t_ns for f in frames if f is not None] == [1000, 1001, 1002, 1003, 1004]
+        server.broadcast_time(77)
+        frame = client.get(5.0)
+        assert frame is not None and (frame.kind, frame.t_ns) == ("time", 77)
+        client.close()
+    finally:
+        server.stop()
+
+
+def test_a_dropped_connection_is_regained_and_reported():
+    server, _ctx, rfid = _server()
+    port = server.port
+    client = FoxgloveClient(f"ws://127.0.0.1:{port}", reconnect_s=30.0)
+    try:
+        client.connect()
+        client.subscribe(["/rfid"])
+        _wait(lambda: rfid.base.has_sinks())
+        rfid.log(_string("A"), log_time=1)
+        server.stop()
+        server, _ctx, rfid = _server(port)  # the robot's server restarted on the same port
+        _wait(lambda: rfid.base.has_sinks())  # subscribed again, by topic
+        rfid.log(_string("B"), log_time=2)
+        got = []
+        for _ in range(BOUND):
+            frame = client.get(0.05)
+            if frame is not None and frame.kind == "message":
+                got.append(frame.t_ns)
+            if got == [1, 2]:
+                break
+        assert got == [1, 2] and client.stats.reconnects == 1 and len(client.stats.gaps_s) == 1
+    finally:
+        client.close()
+        server.stop()
+
+
+def test_a_bad_message_is_skipped_counted_and_named():
+    server, ctx, rfid = _server()
+    scan = Channel("/scan", schema=_schema("sensor_msgs/msg/LaserScan"), message_encoding="cdr", context=ctx)
+    try:
+        source = open_live(f"ws://127.0.0.1:{server.port}", reconnect_s=0.2)
+        _wait(lambda: rfid.base.has_sinks() and scan.base.has_sinks())
+        rfid.log(_string("E200-1001"), log_time=10)
+        scan.log(b"\x00\x01\x00\x00garbage", log_time=11)
+        rfid.log(_string("E200-1002"), log_time=12)
+        rfid.log(_string("late"), log_time=5)  # time goes back: skipped
+        messages = []
+        for message in source.messages():
+            messages.append((message.topic, message.t_ns, message.msg))
+            if len(messages) == 2:
+                server.stop()
+        assert messages == [("/rfid", 10, {"tags": ["E200-1001"]}), ("/rfid", 12, {"tags": ["E200-1002"]})]
+        assert source.faults.count == 2
+        warnings = source.faults.warnings()
+        assert "message 2: /scan at 1.1e-08 s" in warnings[0] and "message skipped" in warnings[0]
+        assert "time goes back" in warnings[1]
+        assert any("not regained" in w for w in source.warnings())
+    finally:
+        server.stop()
+
+
+# ----------------------------------------------------------------------------- served simulator
+
+
+def _serve_in_thread(server: SimServer, **kwargs: Any) -> tuple[threading.Thread, dict[str, Any]]:
+    out: dict[str, Any] = {}
+    thread = threading.Thread(target=lambda: out.setdefault("result", server.run(**kwargs)), daemon=True)
+    thread.start()
+    return thread, out
+
+
+@pytest.mark.slow
+def test_a_live_recording_of_a_served_run_equals_the_bag_recording(tmp_path):
+    ontology = load_ontology(ONT)
+    params = ontology.params(rate=1.0)
+    simulate(WORLD, "moving-object", tmp_path / "bag", seed=0, duration=8.0, situation="blue-box", fmt="ros2")
+    record_session(ontology, params, [str(tmp_path / "bag")], str(tmp_path / "from_bag.mcap"), "demonstration", "mo")
+    server = SimServer(WORLD, "ws://127.0.0.1:0", situation="blue-box", seed=0, script="moving-object")
+    thread, out = _serve_in_thread(server, duration=8.0, speed=0.0)
+    live = LiveOptions(time_mode=HEADER, reconnect_s=0.3)
+    record_session(
+        ontology, params, [server.url], str(tmp_path / "live.mcap"), "demonstration", "mo", live=live
+    )
+    thread.join(60)
+    assert out["result"].steps == 79
+    topics = ["/rfid", "/cmd", "/scan", "/pose", "/semnet/activation"]
+    from_bag = [(m.topic, m.t_ns, m.msg) for m in read_messages(tmp_path / "from_bag.mcap", topics)]
+    from_live = [(m.topic, m.t_ns, m.msg) for m in read_messages(tmp_path / "live.mcap", topics)]
+    assert len(from_bag) > 300 and from_live == from_bag
