@@ -54,6 +54,15 @@ class _Recorder:
     def on_message_data(self, client: Any, channel_id: int, data: bytes) -> None:
         self.messages.append((self.channels[channel_id].topic, bytes(data)))
 
+    def on_subscribe(self, client: Any, channel: Any) -> None:
+        return None
+
+    def on_unsubscribe(self, client: Any, channel: Any) -> None:
+        return None
+
+    def on_client_unadvertise(self, client: Any, channel_id: int) -> None:
+        return None
+
 
 def _server(port: int = 0, listener: Any = None) -> tuple[Any, Context, Channel]:
     ctx = Context()
@@ -237,3 +246,108 @@ def test_a_live_recording_of_a_served_run_equals_the_bag_recording(tmp_path):
     from_bag = [(m.topic, m.t_ns, m.msg) for m in read_messages(tmp_path / "from_bag.mcap", topics)]
     from_live = [(m.topic, m.t_ns, m.msg) for m in read_messages(tmp_path / "live.mcap", topics)]
     assert len(from_bag) > 300 and from_live == from_bag
+
+
+# ----------------------------------------------------------------------------- driving
+
+
+@pytest.fixture(scope="module")
+def network(tmp_path_factory):
+    from semnet_cli.core.network_file import load_network
+    from semnet_cli.core.statistics import LearnSettings
+    from semnet_cli.pipelines.learn import learn_network
+
+    d = tmp_path_factory.mktemp("livenet")
+    ontology = load_ontology(ONT)
+    params = ontology.params(rate=1.0)
+    simulate(WORLD, "explore", d / "raw_history.mcap", seed=0, duration=39.0)
+    record_session(ontology, params, [str(d / "raw_history.mcap")], str(d / "history.mcap"), "history")
+    simulate(WORLD, "moving-object", d / "raw_demo.mcap", seed=0, situation="blue-box")
+    record_session(ontology, params, [str(d / "raw_demo.mcap")], str(d / "demo.mcap"), "demonstration", "mo")
+    learn_network(ONT, [str(d / "history.mcap")], [str(d / "demo.mcap")], d / "net.yaml", LearnSettings(), {})
+    return load_network(d / "net.yaml")
+
+
+def _zero(data: bytes) -> bool:
+    twist = STORE.deserialize_cdr(data, "geometry_msgs/msg/Twist")
+    return twist.linear.x == 0.0 and twist.angular.z == 0.0
+
+
+@pytest.mark.slow
+def test_the_served_robot_is_stepped_by_the_drive_and_obeys_it(network):
+    from semnet_cli.pipelines.drive import drive_live
+    from semnet_cli.sim.world_file import load_world
+
+    server = SimServer(WORLD, "ws://127.0.0.1:0", situation="blue-box", seed=2)
+    thread, out = _serve_in_thread(server, duration=3.0)
+    source = open_live(server.url, skip_roles=("cmd", "gripper"), reconnect_s=0.2)
+    result = drive_live(network, source, load_world(WORLD).robot)
+    thread.join(60)
+    served = out["result"]
+    # one command per step, none timed out: the run was stepped by the drive's answers
+    assert served.steps == 30 and served.commands == 30 and served.timeouts == 0
+    assert result.ticks == 31 and result.commands == 31 and result.samples == 4
+    assert served.distance_m > 0.1 and len(result.latency_ms) == 31
+
+
+def test_the_robot_is_stopped_when_the_drive_ends_or_fails(network, monkeypatch):
+    from semnet_cli.lowlevel.driver import LowLevelDriver
+    from semnet_cli.pipelines.drive import drive_live
+    from semnet_cli.sim.world_file import load_world
+
+    robot = load_world(WORLD).robot
+    for fail in (False, True):
+        recorder = _Recorder()
+        server, ctx, rfid = _server(listener=recorder)
+        scan = Channel("/scan", schema=_schema("sensor_msgs/msg/LaserScan"), message_encoding="cdr", context=ctx)
+        try:
+            source = open_live(
+                f"ws://127.0.0.1:{server.port}", skip_roles=("cmd", "gripper"), reconnect_s=0.2, max_duration_s=0.5
+            )
+            _wait(lambda: rfid.base.has_sinks() and scan.base.has_sinks())
+            if fail:
+                monkeypatch.setattr(LowLevelDriver, "tick", lambda *a: (_ for _ in ()).throw(RuntimeError("boom")))
+            done: dict[str, Any] = {}
+
+            def run() -> None:
+                try:
+                    done["result"] = drive_live(network, source, robot)
+                except RuntimeError as exc:
+                    done["error"] = exc
+
+            thread = threading.Thread(target=run, daemon=True)
+            thread.start()
+            _wait(lambda: len(recorder.channels) == 2)  # the drive advertised /gripper and /cmd_vel
+            for i in range(12):
+                rfid.log(_string("E200-1001"), log_time=i * 100_000_000)
+            thread.join(30)  # the stream ends at 0.6 s (past max_duration_s), or the first tick fails
+            assert ("error" in done) == fail
+            topic, data = recorder.messages[-1]
+            assert topic == "/cmd_vel" and _zero(data)
+        finally:
+            monkeypatch.undo()
+            server.stop()
+
+
+def test_without_drive_nothing_is_published(network):
+    from semnet_cli.pipelines.perform import perform_log
+
+    recorder = _Recorder()
+    srv, _ctx, rfid = _server(listener=recorder)
+    try:
+        live = LiveOptions(reconnect_s=0.2)
+        result: dict[str, Any] = {}
+        thread = threading.Thread(
+            target=lambda: result.setdefault("s", perform_log(network, [f"ws://127.0.0.1:{srv.port}"], live=live)),
+            daemon=True,
+        )
+        thread.start()
+        _wait(lambda: rfid.base.has_sinks())
+        for i in range(30):
+            rfid.log(_string("E200-1001"), log_time=i * 100_000_000)
+        time.sleep(0.3)  # (how many arrive before the server stops does not matter here)
+        srv.stop()
+        thread.join(30)
+        assert result["s"].samples >= 1 and recorder.channels == {} and recorder.messages == []
+    finally:
+        srv.stop()
