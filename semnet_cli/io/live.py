@@ -38,6 +38,9 @@ from semnet_cli.io.stop import stop_requested
 from semnet_cli.io.topic_map import RoleMap, TopicMap, default_map
 
 RECORD, HEADER = "record", "header"
+#: The ROS clock (``use_sim_time``): a simulated robot publishes its time there after each
+#: step's messages, so a clock message at t says that every message up to t has been sent.
+CLOCK_TOPIC, CLOCK_TYPE = "/clock", "rosgraph_msgs/msg/Clock"
 TIME_MODES = (RECORD, HEADER)
 LIVE_PREFIXES = ("ws://", "wss://")
 #: How long the consumer waits for a frame before it checks for a stop request.
@@ -115,7 +118,8 @@ def _stamp_reader(types: _Types, msgtype: str) -> bool:
 
 
 def header_stamp_ns(data: bytes) -> int | None:
-    """The header stamp of a CDR message whose first field is a std_msgs/Header."""
+    """The header stamp of a CDR message whose first field is a std_msgs/Header (or the
+    time of a rosgraph_msgs/Clock: the same first 8 bytes)."""
     if len(data) < 12:
         return None
     little = data[1] & 1
@@ -149,12 +153,19 @@ class LiveSource:
     def topics(self) -> list[str]:
         return [b.channel.topic for b in self.bindings.roles.values()] + [c.topic for c in self.bindings.passthrough]
 
+    @property
+    def has_clock(self) -> bool:
+        """Whether the robot publishes the ROS clock (:data:`CLOCK_TOPIC`)."""
+        return any(c.topic == CLOCK_TOPIC and c.schema_name == CLOCK_TYPE for c in self.client.channels.values())
+
     def start(self) -> None:
-        self.client.subscribe(self.topics)
+        self.client.subscribe(self.topics + ([CLOCK_TOPIC] if self.has_clock else []))
 
     def events(self) -> Iterator[LogMessage | int]:
-        """semnet's messages in time order, and the server's clock (an int, ns) where the
-        server has the ``time`` capability; ends as the module docstring says."""
+        """semnet's messages in time order, and the robot's clock (an int, ns: a message
+        on :data:`CLOCK_TOPIC`, which follows the messages up to it in the same ordered
+        stream; the protocol's ``time`` frames may overtake data, so they are only
+        counted); ends as the module docstring says."""
         normalizer = Normalizer(self.bindings, self.name)
         last_ns: int | None = None
         first_ns: int | None = None
@@ -171,9 +182,12 @@ class LiveSource:
                 return
             if frame.kind == "time":
                 self.stats.time_frames += 1
-                if last_ns is not None and frame.t_ns >= last_ns:
+                continue
+            if frame.topic == CLOCK_TOPIC:
+                clock_ns = header_stamp_ns(frame.data)  # (a Clock is one builtin_interfaces/Time)
+                if clock_ns is not None and last_ns is not None and clock_ns >= last_ns:
                     self.arrival_s = frame.arrival_s
-                    yield frame.t_ns
+                    yield clock_ns
                 continue
             number += 1
             t_ns = self._time(frame)

@@ -10,10 +10,12 @@ command (:func:`semnet_cli.sim.simulation.action_command`, the speeds of the rob
 changes, on the gripper role's topic (``std_msgs/msg/String``, or ``Bool``).
 
 A sample time g is taken once everything up to g has arrived: when a message later than
-g arrives, or, from a server with the ``time`` capability, when its clock reaches g
-(inclusive: the server sends its clock after the data). With that clock every clock tick
-gets a command (the current one repeated between two low-level samples), which is what a
-server stepping the robot by its clients' commands (``simulate --serve``) waits for.
+g arrives, or, from a robot that publishes the ROS clock (``/clock``, a simulated robot
+with ``use_sim_time``), when its clock reaches g (inclusive: the clock is published after
+the step's data, in the same ordered stream; the protocol's ``time`` frames may overtake
+data and are not used). With a clock every clock message gets a command (the current
+one repeated between two low-level samples), which is what a server stepping the robot
+by its clients' commands (``simulate --serve``) waits for.
 
 The controller sees what ``perform --sim``'s does: the laser, the RFID reads and the
 commands it gave itself (the robot's own command topics are not read). Whatever ends the
@@ -26,6 +28,7 @@ from __future__ import annotations
 import time
 from collections import Counter
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -36,7 +39,7 @@ from semnet_cli.core.network import Network
 from semnet_cli.core.perception import Perception
 from semnet_cli.core.report import ContextReport, Segment, extend_recognition, update_reports
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.live import LiveSource
+from semnet_cli.io.live import RECORD, LiveSource, open_live
 from semnet_cli.io.messages import NS_PER_S, LogMessage
 from semnet_cli.io.sampling import Sample, SampleGrid
 from semnet_cli.io.stop import stop_input_on_signals, stop_requested
@@ -44,6 +47,7 @@ from semnet_cli.io.topic_map import TopicMap, default_map
 from semnet_cli.io.topics import CMD_TOPIC, RFID_TOPIC, SCAN_TOPIC
 from semnet_cli.lowlevel.driver import LowLevelDriver, Tick
 from semnet_cli.pipelines.lowlevel_model import network_low_level
+from semnet_cli.pipelines.simulate import check_run_length, load_checked_world
 from semnet_cli.sim.simulation import ACTIONS, Command, action_command
 from semnet_cli.sim.world import RobotSpec
 
@@ -242,7 +246,7 @@ class Drive:
     def run(self) -> DriveResult:
         self.advertise()
         for event in self.source.events():
-            if isinstance(event, int):  # the server's clock: everything up to it has arrived
+            if isinstance(event, int):  # the robot's clock: everything up to it has arrived
                 if self.last_ns is None:
                     continue
                 self._advance(event, True)
@@ -304,3 +308,28 @@ def drive_live(network: Network, source: LiveSource, robot: RobotSpec, topic_map
         raise
     finally:
         source.close()
+
+
+def perform_live_drive(
+    network: Network,
+    url: str,
+    world_path: str | Path,
+    topic_map: TopicMap | None = None,
+    time_mode: str = RECORD,
+    max_duration: float | None = None,
+    reconnect_s: float | None = None,
+) -> DriveResult:
+    """``perform --live URL --drive --world WORLD``: drive the robot at ``url`` with the
+    speeds of ``world_path``'s robot (its forward, loaded and turn speeds)."""
+    robot = load_checked_world(world_path).robot
+    if max_duration is not None:
+        check_run_length(max_duration, "--max-duration")
+    source = open_live(
+        url,
+        topic_map,
+        time_mode,
+        skip_roles=("cmd", "gripper"),
+        max_duration_s=max_duration,
+        reconnect_s=reconnect_s,
+    )
+    return drive_live(network, source, robot, topic_map)

@@ -14,13 +14,20 @@ Who moves the robot: with ``script`` a tutor does, and its commands are publishe
 are; without, the robot obeys the clients (``clientPublish``): a Twist on ``/cmd_vel``
 and a String (``open`` / ``closed``) or Bool on ``/gripper``.
 
-Time: the server has the protocol's ``time`` capability and broadcasts the simulated
-clock after each control step's messages. When a client drives (it has advertised
+Besides, ``/rfid/reads`` (``semnet_msgs/msg/RfidReads``: ``string[] tags``, ``float32[]
+strength``) carries the reads with their strengths, which a String cannot
+(``demos/moving_object/live-topics.yaml`` maps it), and ``/clock``
+(``rosgraph_msgs/msg/Clock``, as a simulated ROS robot with ``use_sim_time`` publishes it)
+follows each control step's messages.
+
+Time: the server also has the protocol's ``time`` capability and broadcasts the simulated
+clock after each step (for Foxglove's playback bar). When a client drives (it has advertised
 ``/cmd_vel``) the run is stepped by its commands: each step waits for the client's Twist
 (at most ``step_timeout`` seconds, then the robot stops for the step), so a served run is
-as fast as the client answers and as deterministic as ``perform --sim``. With a tutor the
-run is paced at ``speed`` times real time (0: as fast as it goes). The run starts once a
-client is there (subscribed to ``/rfid``; without a tutor, also advertised ``/cmd_vel``)
+as fast as the client answers and as deterministic as ``perform --sim``. A run is paced
+at ``speed`` times real time at most (0: as fast as it goes). The run starts once a
+client is there (subscribed to ``/rfid`` or ``/rfid/reads``; without a tutor, also
+advertised ``/cmd_vel``)
 and ends when the task is done, at ``duration``, or on Ctrl-C / SIGTERM.
 """
 
@@ -37,16 +44,18 @@ from typing import Any
 from urllib.parse import urlsplit
 
 import foxglove
+import numpy as np
 from foxglove import Capability, Channel, Context, Schema
 from foxglove.websocket import ChannelView, Client, ClientChannel
 from rosbags.serde import SerdeError
-from rosbags.typesys import Stores, get_typestore
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from semnet_cli.errors import ParameterError, SemnetError
+from semnet_cli.io.live import CLOCK_TOPIC, CLOCK_TYPE
 from semnet_cli.io.messages import NS_PER_S
 from semnet_cli.io.ros2_bag import WALL_CLOCK_BASE_NS, Ros2BagWriter
 from semnet_cli.io.stop import stop_requested
-from semnet_cli.io.topics import CMD_TOPIC, RAW_TOPICS
+from semnet_cli.io.topics import CMD_TOPIC, RAW_TOPICS, RFID_TOPIC
 from semnet_cli.pipelines.closedloop import task_of
 from semnet_cli.pipelines.simulate import check_run_length, check_seed, load_checked_world
 from semnet_cli.sim.sensors import Observation
@@ -55,6 +64,11 @@ from semnet_cli.sim.tutors import SCRIPT_GOALS, SCRIPTS, Tutor, make_plan
 
 CMD_VEL = "/cmd_vel"
 STRING = "std_msgs/msg/String"
+#: The RFID reads with their strengths (a String has none), for a client that maps them
+#: (docs/live.md: ``demos/moving_object/live-topics.yaml``).
+READS_TOPIC = "/rfid/reads"
+READS_TYPE = "semnet_msgs/msg/RfidReads"
+READS_DEFINITION = "string[] tags\nfloat32[] strength\n"
 GRIPPER = "/gripper"
 #: How long a step waits for a driving client's command, in seconds.
 DEFAULT_STEP_TIMEOUT = 10.0
@@ -211,6 +225,7 @@ class SimServer:
         self.seed, self.script = seed, script
         self.sim = Simulation(self.world, self.situation, seed, SCRIPT_GOALS.get(self.task))
         self.store = get_typestore(Stores.ROS2_HUMBLE)
+        self.store.register(get_types_from_msg(READS_DEFINITION, READS_TYPE))
         self.listener = _Listener()
         self.context = Context()
         self.channels: dict[str, Channel] = {}
@@ -219,6 +234,8 @@ class SimServer:
             if topic != CMD_TOPIC or script is not None:
                 self.encoder.register(topic)
         self._channel(GRIPPER, STRING)
+        self._channel(READS_TOPIC, READS_TYPE)
+        self._channel(CLOCK_TOPIC, CLOCK_TYPE)
         try:
             self.server = foxglove.start_server(
                 name="semnet simulator",
@@ -239,7 +256,7 @@ class SimServer:
     def _channel(self, topic: str, msgtype: str) -> Channel:
         channel = self.channels.get(topic)
         if channel is None:
-            text, _ = self.store.generate_msgdef(msgtype, ros_version=2)
+            text = READS_DEFINITION if msgtype == READS_TYPE else self.store.generate_msgdef(msgtype, ros_version=2)[0]
             schema = Schema(name=msgtype, encoding="ros2msg", data=text.encode())
             channel = Channel(topic, schema=schema, message_encoding="cdr", context=self.context)
             self.channels[topic] = channel
@@ -253,9 +270,18 @@ class SimServer:
         stamp_ns = obs.t_ns + self.encoder.offset_ns
         for topic, t_ns, msg in obs.messages(foxglove=False):
             self.encoder.write(topic, t_ns, msg)
+            if topic == RFID_TOPIC:
+                reads = self.store.types[READS_TYPE](
+                    tags=list(msg["tags"]), strength=np.asarray(msg["strength"], dtype=np.float32)
+                )
+                data = bytes(self.store.serialize_cdr(reads, READS_TYPE))
+                self._publish(READS_TOPIC, READS_TYPE, t_ns + self.encoder.offset_ns, data)
         if self.script is None:  # the gripper's state, as the robot reports it (a tutor's run: its commands)
             state = self.store.types[STRING](data=obs.gripper)
             self._publish(GRIPPER, STRING, stamp_ns, bytes(self.store.serialize_cdr(state, STRING)))
+        sec, nanosec = divmod(stamp_ns, NS_PER_S)
+        clock = self.store.types[CLOCK_TYPE](clock=self.store.types["builtin_interfaces/msg/Time"](sec=sec, nanosec=nanosec))
+        self._publish(CLOCK_TOPIC, CLOCK_TYPE, stamp_ns, bytes(self.store.serialize_cdr(clock, CLOCK_TYPE)))
         self.server.broadcast_time(stamp_ns)
 
     # ------------------------------------------------------------------ commands
@@ -307,7 +333,7 @@ class SimServer:
     def _wait_for_client(self, timeout: float | None) -> bool:
         deadline = None if timeout is None else time.monotonic() + timeout
         while not stop_requested():
-            ready = "/rfid" in self.listener.subscribed and (self.script is not None or self.listener.drivers)
+            ready = bool({RFID_TOPIC, READS_TOPIC} & self.listener.subscribed) and (self.script is not None or self.listener.drivers)
             if ready:
                 return True
             if deadline is not None and time.monotonic() > deadline:
@@ -361,7 +387,7 @@ class SimServer:
                     obs = sim.step(command)
                     steps += 1
                     self._observe(obs)
-                    if speed > 0 and (tutor is not None or not self.listener.drivers):
+                    if speed > 0:
                         delay = started + obs.t_ns / NS_PER_S / speed - time.monotonic()
                         if delay > 0:
                             time.sleep(delay)
@@ -396,3 +422,23 @@ class SimServer:
 
     def stop(self) -> None:
         self.server.stop()
+
+
+def serve_simulation(
+    world_path: str | Path,
+    url: str,
+    situation: str | None = None,
+    seed: int = 0,
+    script: str | None = None,
+    duration: float = 120.0,
+    speed: float = 1.0,
+    task: str | None = None,
+    on_ready: Callable[[str], None] | None = None,
+) -> ServeResult:
+    """``semnet simulate --serve URL``: serve one run (module docstring); ``on_ready`` is
+    told the address served (the port chosen when the URL's is 0) before the run starts."""
+    check_run_length(duration, "--duration")
+    server = SimServer(world_path, url, situation, seed, script, task)
+    if on_ready is not None:
+        on_ready(server.url)
+    return server.run(duration, speed)
