@@ -113,6 +113,18 @@ TopicOpt = Annotated[
 TopicsOpt = Annotated[
     Path | None, typer.Option("--topics", help="Topic map YAML: roles to topics, custom types field by field.")
 ]
+LiveOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--live", metavar="ws://HOST:PORT", help="A running ROS 2 robot, through foxglove_bridge (docs/live.md)."
+    ),
+]
+TimeOpt = Annotated[
+    str,
+    typer.Option(
+        "--time", help="--live: message time, record (the data frame's receive time) | header (the header stamp)."
+    ),
+]
 RateOpt = Annotated[float | None, typer.Option("--rate", help="Samples per second (default: the ontology's, else 10).")]
 EnergyOpt = Annotated[
     int | None, typer.Option("--energy", help="Link levels activation spreads (overrides the ontology default).")
@@ -197,10 +209,17 @@ def _record(
     overrides: dict[str, Any],
     topic_map: TopicMap | None = None,
     batch: BatchOptions | None = None,
+    live: str | None = None,
+    time_mode: str = "record",
 ) -> None:
     from semnet_cli.core.ontology import load_ontology
-    from semnet_cli.pipelines.inputs import expand_inputs
+    from semnet_cli.io.live import check_time_mode
+    from semnet_cli.pipelines.inputs import LiveOptions, expand_inputs
     from semnet_cli.pipelines.record import record_session
+
+    live_options = LiveOptions(check_time_mode(time_mode))
+    if live is not None:
+        inputs = [*inputs, live]
 
     batch = batch or BatchOptions()
     if not inputs:
@@ -224,7 +243,15 @@ def _record(
     with _progress(batch.quiet) as progress:
         task = progress.add_task(f"recording {kind}", total=None, samples=0)
         stats = record_session(
-            o, params, inputs, str(out), kind, behavior, _progress_callback(progress, task, params.rate), topic_map
+            o,
+            params,
+            inputs,
+            str(out),
+            kind,
+            behavior,
+            _progress_callback(progress, task, params.rate),
+            topic_map,
+            live=live_options,
         )
     _warn(stats.warnings)
     if batch.quiet:
@@ -302,11 +329,25 @@ def record_history(
     combine: CombineOpt = None,
     topic: TopicOpt = [],
     topics: TopicsOpt = None,
+    live: LiveOpt = None,
+    time_mode: TimeOpt = "record",
 ) -> None:
     """Sample the high-level sensors in the world's normal state: a history session."""
     topic_map = _topic_map(topic, topics)
     overrides = _overrides(rate, energy, decay_delay, half_life, combine)
-    _record("history", ontology, input, out, None, tags, overrides, topic_map, BatchOptions(out_dir, jobs, quiet))
+    _record(
+        "history",
+        ontology,
+        input,
+        out,
+        None,
+        tags,
+        overrides,
+        topic_map,
+        BatchOptions(out_dir, jobs, quiet),
+        live,
+        time_mode,
+    )
 
 
 @app.command("record-demo")
@@ -328,6 +369,8 @@ def record_demo(
     combine: CombineOpt = None,
     topic: TopicOpt = [],
     topics: TopicsOpt = None,
+    live: LiveOpt = None,
+    time_mode: TimeOpt = "record",
 ) -> None:
     """Sample the sensors while the tutor demonstrates a behaviour: a demonstration session."""
     if not behavior.strip() or not behavior.replace("_", "").replace("-", "").isalnum():
@@ -335,7 +378,17 @@ def record_demo(
     topic_map = _topic_map(topic, topics)
     overrides = _overrides(rate, energy, decay_delay, half_life, combine)
     _record(
-        "demonstration", ontology, input, out, behavior, tags, overrides, topic_map, BatchOptions(out_dir, jobs, quiet)
+        "demonstration",
+        ontology,
+        input,
+        out,
+        behavior,
+        tags,
+        overrides,
+        topic_map,
+        BatchOptions(out_dir, jobs, quiet),
+        live,
+        time_mode,
     )
 
 
@@ -543,10 +596,23 @@ def perform(
     ] = 120.0,
     topic: TopicOpt = [],
     topics: TopicsOpt = None,
+    live: LiveOpt = None,
+    drive: Annotated[
+        bool, typer.Option("--drive", help="--live: publish the commands on the robot's cmd and gripper topics.")
+    ] = False,
+    world: Annotated[
+        Path | None, typer.Option("--world", help="--drive: the world file whose robot's speeds the actions command.")
+    ] = None,
+    time_mode: TimeOpt = "record",
 ) -> None:
     """Stream a sensor log through activation, context recognition and PSL, or (--sim) run
     the simulated robot in closed loop under the network's control."""
     from semnet_cli.pipelines.lowlevel_model import load_network_checked
+
+    if drive and (live is None or world is None):
+        raise SemnetError("--drive goes with --live ws://HOST:PORT and --world WORLD.yaml (the robot's speeds)")
+    if live is not None and not drive:
+        input = [*input, live]
 
     if old_script is not None:
         raise SemnetError(
@@ -557,7 +623,7 @@ def perform(
         raise SemnetError("--situation and --task go with --sim WORLD.yaml (the closed loop)")
     if sim is not None and input:
         raise SemnetError("give either --input (a log) or --sim (the closed loop), not both")
-    if sim is None and not input:
+    if sim is None and not input and live is None:
         raise SemnetError("give at least one --input (an MCAP log, or - for JSON lines on stdin), or --sim WORLD.yaml")
     if sim is not None and situation is None:
         raise SemnetError("--sim needs --situation NAME (e.g. red-ball)")
@@ -572,8 +638,10 @@ def perform(
         )
     if sim is not None:
         triggered = _perform_closed_loop(net, sim, situation or "", task, seed, max_duration, out, json_output)
+    elif drive:
+        triggered = _perform_drive(net, live or "", world or Path(), topic_map, time_mode, max_duration, json_output)
     else:
-        triggered = _perform_log(net, network, input, out, json_output, topic_map)
+        triggered = _perform_log(net, network, input, out, json_output, topic_map, time_mode)
     missed = [name for name in expect if not triggered[name]]
     if missed:
         raise CheckFailed(f"expected context(s) not triggered: {', '.join(missed)}")
@@ -613,13 +681,17 @@ def _perform_log(
     out: Path | None,
     json_output: bool,
     topic_map: TopicMap | None = None,
+    time_mode: str = "record",
 ) -> dict[str, bool]:
+    from semnet_cli.io.live import check_time_mode
+    from semnet_cli.pipelines.inputs import LiveOptions
     from semnet_cli.pipelines.perform import perform_log
 
+    live = LiveOptions(check_time_mode(time_mode))
     with _progress() as progress:
         task = progress.add_task("performing", total=None, samples=0)
         summary = perform_log(
-            net, input, str(out) if out else None, _progress_callback(progress, task, net.params.rate), topic_map
+            net, input, str(out) if out else None, _progress_callback(progress, task, net.params.rate), topic_map, live
         )
     _warn(summary.warnings)
     if json_output:
@@ -638,6 +710,34 @@ def _perform_log(
         if out is not None:
             stderr.print(f"wrote {out}", highlight=False)
     return {name: report.triggered for name, report in summary.contexts.items()}
+
+
+def _perform_drive(
+    net: Network,
+    url: str,
+    world: Path,
+    topic_map: TopicMap | None,
+    time_mode: str,
+    max_duration: float,
+    json_output: bool,
+) -> dict[str, bool]:
+    from semnet_cli.io.live import check_time_mode
+    from semnet_cli.pipelines.drive import perform_live_drive
+
+    result = perform_live_drive(net, url, world, topic_map, check_time_mode(time_mode), max_duration)
+    _warn(result.warnings)
+    if json_output:
+        print(json.dumps(result.to_json(), indent=2))
+    else:
+        stdout.print(_contexts_table(f"drove {url}: {result.samples} samples, {result.ticks} ticks", result.contexts))
+        _print_recognition(result.recognition, True)
+        lat = result.latency_summary()
+        stdout.print(
+            f"{result.commands} commands sent, latency scan -> command p50 {lat['p50']} ms, p99 {lat['p99']} ms; "
+            f"robot {'stopped' if result.stopped else 'NOT confirmed stopped'}",
+            highlight=False,
+        )
+    return {name: report.triggered for name, report in result.contexts.items()}
 
 
 def _perform_closed_loop(
@@ -681,14 +781,34 @@ def _perform_closed_loop(
 
 @app.command()
 def inspect(
-    log: Annotated[Path, typer.Argument(help="An MCAP log, a rosbag2 folder, a .db3 file or a ROS 1 .bag.")],
+    log: Annotated[
+        Path | None, typer.Argument(help="An MCAP log, a rosbag2 folder, a .db3 file or a ROS 1 .bag.")
+    ] = None,
     json_output: Annotated[bool, typer.Option("--json", help="Print JSON instead of a table.")] = False,
     topic: TopicOpt = [],
     topics: TopicsOpt = None,
+    live: LiveOpt = None,
 ) -> None:
     """What a log holds: topics, types, encodings, message counts, the role each topic feeds
     under the topic map, duration and session information."""
     from semnet_cli.pipelines.inputs import describe_input
+
+    if live is not None:
+        from semnet_cli.io.live import describe_live
+
+        advertised = describe_live(live, _topic_map(topic, topics))
+        if json_output:
+            print(json.dumps({"url": live, "topics": advertised}, indent=2, sort_keys=True))
+            return
+        live_table = Table(title=f"{live}: {len(advertised)} advertised topics", title_justify="left")
+        for header in ("topic", "type", "encoding", "role"):
+            live_table.add_column(header)
+        for t in advertised:
+            live_table.add_row(t["topic"], t["type"], t["encoding"], t["role"] or "-")
+        stdout.print(live_table)
+        return
+    if log is None:
+        raise SemnetError("give a log to inspect, or --live ws://HOST:PORT")
 
     summary = describe_input(str(log), _topic_map(topic, topics))
     if json_output:
@@ -718,10 +838,12 @@ def simulate(
     world: Annotated[
         Path, typer.Option("--world", "-w", help="World YAML (rooms, doors, furniture, objects, situations).")
     ],
-    script: Annotated[str, typer.Option("--script", "-s", help="Tutor script: explore | moving-object | fetch-ball.")],
+    script: Annotated[
+        str | None, typer.Option("--script", "-s", help="Tutor script: explore | moving-object | fetch-ball.")
+    ] = None,
     out: Annotated[
-        Path, typer.Option("--out", "-o", help="Raw log to write (MCAP, or a bag folder with --format ros2).")
-    ],
+        Path | None, typer.Option("--out", "-o", help="Raw log to write (MCAP, or a bag folder with --format ros2).")
+    ] = None,
     seed: Annotated[int, typer.Option("--seed", help="Start-pose jitter, wheel slip and sensor noise.")] = 0,
     duration: Annotated[
         float | None, typer.Option("--duration", help="Seconds to log (default: until the script is done).")
@@ -748,10 +870,42 @@ def simulate(
             help="mcap: semnet's JSON log | ros2: a rosbag2 folder (MCAP storage, CDR, standard ROS 2 types).",
         ),
     ] = "mcap",
+    serve: Annotated[
+        str | None,
+        typer.Option(
+            "--serve",
+            metavar="ws://127.0.0.1:PORT",
+            help="Serve the robot live as a ROS 2 robot (Foxglove WebSocket); without --script clients drive it.",
+        ),
+    ] = None,
+    speed: Annotated[
+        float, typer.Option("--speed", help="--serve: at most this many times real time (0: as fast as it goes).")
+    ] = 1.0,
 ) -> None:
     """Run a scripted tele-operator in the simulated apartment; write a raw sensor log."""
     from semnet_cli.pipelines.simulate import simulate as run_simulation
 
+    if serve is not None:
+        from semnet_cli.pipelines.serve import serve_simulation
+
+        if out is not None:
+            raise SemnetError("--serve serves the run live; record it with semnet record-demo --live, not --out")
+        served = serve_simulation(
+            world,
+            serve,
+            situation,
+            seed,
+            script,
+            duration or 120.0,
+            speed,
+            on_ready=lambda url: stderr.print(f"serving {url}", highlight=False),
+        )
+        _warn(served.warnings)
+        if json_output:
+            print(json.dumps(served.to_json(), indent=2))
+        return
+    if script is None or out is None:
+        raise SemnetError("give --script and --out (or --serve ws://127.0.0.1:PORT)")
     result = run_simulation(world, script, out, seed=seed, duration=duration, situation=situation, tutor=tutor, fmt=fmt)
     if json_output:
         print(json.dumps(result.to_dict(), indent=2))
