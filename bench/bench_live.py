@@ -31,16 +31,16 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-import bench_closedloop  # noqa: E402
+import bench_closedloop
 
-from semnet_cli.core.network import Network  # noqa: E402
-from semnet_cli.core.network_file import load_network  # noqa: E402
-from semnet_cli.io.live import open_live  # noqa: E402
-from semnet_cli.io.topic_map import load_topic_map  # noqa: E402
-from semnet_cli.pipelines.closedloop import run_closed_loop  # noqa: E402
-from semnet_cli.pipelines.drive import DriveResult, drive_live  # noqa: E402
-from semnet_cli.pipelines.serve import ServeResult, SimServer  # noqa: E402
-from semnet_cli.sim.world_file import load_world  # noqa: E402
+from semnet_cli.core.network import Network
+from semnet_cli.core.network_file import load_network
+from semnet_cli.io.live import open_live
+from semnet_cli.io.topic_map import load_topic_map
+from semnet_cli.pipelines.closedloop import run_closed_loop
+from semnet_cli.pipelines.drive import DriveResult, drive_live
+from semnet_cli.pipelines.serve import ServeResult, SimServer
+from semnet_cli.sim.world_file import load_world
 
 ROOT = Path(__file__).resolve().parent.parent
 WORLD = ROOT / "demos" / "moving_object" / "world.yaml"

@@ -237,9 +237,7 @@ def test_a_live_recording_of_a_served_run_equals_the_bag_recording(tmp_path):
     server = SimServer(WORLD, "ws://127.0.0.1:0", situation="blue-box", seed=0, script="moving-object")
     thread, out = _serve_in_thread(server, duration=8.0, speed=0.0)
     live = LiveOptions(time_mode=HEADER, reconnect_s=0.3)
-    record_session(
-        ontology, params, [server.url], str(tmp_path / "live.mcap"), "demonstration", "mo", live=live
-    )
+    record_session(ontology, params, [server.url], str(tmp_path / "live.mcap"), "demonstration", "mo", live=live)
     thread.join(60)
     assert out["result"].steps == 79
     topics = ["/rfid", "/cmd", "/scan", "/pose", "/semnet/activation"]
@@ -292,41 +290,48 @@ def test_the_served_robot_is_stepped_by_the_drive_and_obeys_it(network):
 
 def test_the_robot_is_stopped_when_the_drive_ends_or_fails(network, monkeypatch):
     from semnet_cli.lowlevel.driver import LowLevelDriver
-    from semnet_cli.pipelines.drive import drive_live
     from semnet_cli.sim.world_file import load_world
 
     robot = load_world(WORLD).robot
     for fail in (False, True):
-        recorder = _Recorder()
-        server, ctx, rfid = _server(listener=recorder)
-        scan = Channel("/scan", schema=_schema("sensor_msgs/msg/LaserScan"), message_encoding="cdr", context=ctx)
-        try:
-            source = open_live(
-                f"ws://127.0.0.1:{server.port}", skip_roles=("cmd", "gripper"), reconnect_s=0.2, max_duration_s=0.5
-            )
-            _wait(lambda: rfid.base.has_sinks() and scan.base.has_sinks())
-            if fail:
-                monkeypatch.setattr(LowLevelDriver, "tick", lambda *a: (_ for _ in ()).throw(RuntimeError("boom")))
-            done: dict[str, Any] = {}
+        if fail:
+            monkeypatch.setattr(LowLevelDriver, "tick", lambda *a: (_ for _ in ()).throw(RuntimeError("boom")))
+        done, recorder = _drive_briefly(network, robot)
+        monkeypatch.undo()
+        assert ("error" in done) == fail
+        topic, data = recorder.messages[-1]
+        assert topic == "/cmd_vel" and _zero(data)
 
-            def run() -> None:
-                try:
-                    done["result"] = drive_live(network, source, robot)
-                except RuntimeError as exc:
-                    done["error"] = exc
 
-            thread = threading.Thread(target=run, daemon=True)
-            thread.start()
-            _wait(lambda: len(recorder.channels) == 2)  # the drive advertised /gripper and /cmd_vel
-            for i in range(12):
-                rfid.log(_string("E200-1001"), log_time=i * 100_000_000)
-            thread.join(30)  # the stream ends at 0.6 s (past max_duration_s), or the first tick fails
-            assert ("error" in done) == fail
-            topic, data = recorder.messages[-1]
-            assert topic == "/cmd_vel" and _zero(data)
-        finally:
-            monkeypatch.undo()
-            server.stop()
+def _drive_briefly(network: Any, robot: Any) -> tuple[dict[str, Any], _Recorder]:
+    """Drive a server that publishes 1.2 s of RFID reads; the stream ends past 0.5 s."""
+    from semnet_cli.pipelines.drive import drive_live
+
+    recorder = _Recorder()
+    server, ctx, rfid = _server(listener=recorder)
+    scan = Channel("/scan", schema=_schema("sensor_msgs/msg/LaserScan"), message_encoding="cdr", context=ctx)
+    try:
+        source = open_live(
+            f"ws://127.0.0.1:{server.port}", skip_roles=("cmd", "gripper"), reconnect_s=0.2, max_duration_s=0.5
+        )
+        _wait(lambda: rfid.base.has_sinks() and scan.base.has_sinks())
+        done: dict[str, Any] = {}
+
+        def run() -> None:
+            try:
+                done["result"] = drive_live(network, source, robot)
+            except RuntimeError as exc:
+                done["error"] = exc
+
+        thread = threading.Thread(target=run, daemon=True)
+        thread.start()
+        _wait(lambda: len(recorder.channels) == 2)  # the drive advertised /gripper and /cmd_vel
+        for i in range(12):
+            rfid.log(_string("E200-1001"), log_time=i * 100_000_000)
+        thread.join(30)  # the stream ends at 0.6 s (past max_duration_s), or the first tick fails
+        return done, recorder
+    finally:
+        server.stop()
 
 
 def test_without_drive_nothing_is_published(network):

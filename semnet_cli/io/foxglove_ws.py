@@ -319,13 +319,11 @@ class FoxgloveClient:
                 self.stats.reconnects += 1
                 self.stats.gaps_s.append(time.monotonic() - lost_at)
             first = False
-            try:
+            with contextlib.suppress(ConnectionClosed):
                 await self._receive(ws)
-            except ConnectionClosed:
-                pass
             self._ws = None
-            if self._closing:
-                return
+            if self._closing:  # (set by close() from the consumer's thread meanwhile)
+                return  # type: ignore[unreachable]
             self._lost_at = time.monotonic()
             self._subscriptions.clear()
             self._subscribed_channels.clear()
@@ -366,8 +364,8 @@ class FoxgloveClient:
             self.server_name = str(message.get("name", ""))
             self._advertised_at = time.monotonic()
             self._ready.set()
-            for channel in self._client_channels.values():  # after a reconnection
-                await self._send_json({"op": "advertise", "channels": [channel.to_json()]})
+            for own in self._client_channels.values():  # after a reconnection
+                await self._send_json({"op": "advertise", "channels": [own.to_json()]})
         elif op == "advertise":
             for raw in message.get("channels") or []:
                 channel = parse_channel(raw)
@@ -377,8 +375,9 @@ class FoxgloveClient:
             await self._subscribe_wanted()
         elif op == "unadvertise":
             for cid in message.get("channelIds") or []:
-                self.channels.pop(cid, None) if isinstance(cid, int) else None
-                self._subscribed_channels.discard(cid)
+                if isinstance(cid, int):
+                    self.channels.pop(cid, None)
+                    self._subscribed_channels.discard(cid)
 
     def _on_binary(self, frame: bytes) -> None:
         parsed = parse_binary(frame)

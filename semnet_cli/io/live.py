@@ -24,7 +24,7 @@ from __future__ import annotations
 import struct
 from collections.abc import Iterator
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 from rosbags.typesys import Stores, get_typestore
 
@@ -123,7 +123,7 @@ def header_stamp_ns(data: bytes) -> int | None:
     if len(data) < 12:
         return None
     little = data[1] & 1
-    sec, nanosec = struct.unpack_from("<iI" if little else ">iI", data, 4)
+    sec, nanosec = cast("tuple[int, int]", struct.unpack_from("<iI" if little else ">iI", data, 4))
     if sec < 0 or nanosec >= NS_PER_S:
         return None
     return sec * NS_PER_S + nanosec

@@ -287,7 +287,9 @@ class Drive:
         )
 
 
-def drive_live(network: Network, source: LiveSource, robot: RobotSpec, topic_map: TopicMap | None = None) -> DriveResult:
+def drive_live(
+    network: Network, source: LiveSource, robot: RobotSpec, topic_map: TopicMap | None = None
+) -> DriveResult:
     """Drive the robot behind ``source`` until its stream ends; the robot is stopped on
     every way out (module docstring). A signal ends the drive as the end of the stream."""
     drive: Drive | None = None

@@ -243,7 +243,7 @@ class SimServer:
                 port=port,
                 capabilities=[Capability.ClientPublish, Capability.Time],
                 supported_encodings=["cdr"],
-                server_listener=self.listener,
+                server_listener=self.listener,  # type: ignore[arg-type]  # (a Protocol the SDK's stubs type nominally)
                 context=self.context,
             )
         except RuntimeError as exc:
@@ -280,14 +280,16 @@ class SimServer:
             state = self.store.types[STRING](data=obs.gripper)
             self._publish(GRIPPER, STRING, stamp_ns, bytes(self.store.serialize_cdr(state, STRING)))
         sec, nanosec = divmod(stamp_ns, NS_PER_S)
-        clock = self.store.types[CLOCK_TYPE](clock=self.store.types["builtin_interfaces/msg/Time"](sec=sec, nanosec=nanosec))
+        clock = self.store.types[CLOCK_TYPE](
+            clock=self.store.types["builtin_interfaces/msg/Time"](sec=sec, nanosec=nanosec)
+        )
         self._publish(CLOCK_TOPIC, CLOCK_TYPE, stamp_ns, bytes(self.store.serialize_cdr(clock, CLOCK_TYPE)))
         self.server.broadcast_time(stamp_ns)
 
     # ------------------------------------------------------------------ commands
     def _decode(self, received: _Received) -> tuple[str, Any] | None:
         try:
-            msg = self.store.deserialize_cdr(received.data, received.msgtype)
+            msg: Any = self.store.deserialize_cdr(received.data, received.msgtype)
         except (SerdeError, KeyError, IndexError, ValueError):
             self.bad += 1
             return None
@@ -333,7 +335,9 @@ class SimServer:
     def _wait_for_client(self, timeout: float | None) -> bool:
         deadline = None if timeout is None else time.monotonic() + timeout
         while not stop_requested():
-            ready = bool({RFID_TOPIC, READS_TOPIC} & self.listener.subscribed) and (self.script is not None or self.listener.drivers)
+            ready = bool({RFID_TOPIC, READS_TOPIC} & self.listener.subscribed) and (
+                self.script is not None or self.listener.drivers
+            )
             if ready:
                 return True
             if deadline is not None and time.monotonic() > deadline:

@@ -71,7 +71,6 @@ class Command:
         }
 
 
-
 def action_command(spec: RobotSpec, action: str, gripper: str, loaded: bool) -> Command:
     """The canonical command of a discrete action for a robot of ``spec`` whose gripper is
     ``gripper`` (``loaded``: it holds an object, so it drives at ``loaded_speed``)."""
@@ -92,6 +91,7 @@ def action_command(spec: RobotSpec, action: str, gripper: str, loaded: bool) -> 
     if action == "release":
         return Command(0.0, 0.0, "open", action)
     raise SemnetError(f"unknown action {action!r} (known: {', '.join(ACTIONS)})")
+
 
 @dataclass
 class _Body:
