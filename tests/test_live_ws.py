@@ -77,6 +77,16 @@ def _server(port: int = 0, listener: Any = None) -> tuple[Any, Context, Channel]
     return server, ctx, rfid
 
 
+def _restart(port: int) -> tuple[Any, Context, Channel]:
+    """A server on ``port`` again, once the stopped one has let it go (bounded retries)."""
+    for _ in range(BOUND):
+        try:
+            return _server(port)
+        except RuntimeError:  # the port is still held by the stopped server's socket
+            time.sleep(0.05)
+    raise AssertionError(f"port {port} was not freed")
+
+
 def _wait(condition: Any) -> None:
     for _ in range(BOUND):
         if condition():
@@ -177,7 +187,7 @@ def test_a_dropped_connection_is_regained_and_reported():
         _wait(lambda: rfid.base.has_sinks())
         rfid.log(_string("A"), log_time=1)
         server.stop()
-        server, _ctx, rfid = _server(port)  # the robot's server restarted on the same port
+        server, _ctx, rfid = _restart(port)  # the robot's server restarted on the same port
         _wait(lambda: rfid.base.has_sinks())  # subscribed again, by topic
         rfid.log(_string("B"), log_time=2)
         got = []
