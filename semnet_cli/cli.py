@@ -808,7 +808,7 @@ def inspect(
         stdout.print(live_table)
         return
     if log is None:
-        raise SemnetError("give a log to inspect, or --live ws://HOST:PORT")
+        raise SemnetError("Missing argument 'LOG': give a log to inspect, or --live ws://HOST:PORT")
 
     summary = describe_input(str(log), _topic_map(topic, topics))
     if json_output:
