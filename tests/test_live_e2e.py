@@ -65,3 +65,41 @@ def test_served_robot_driven_live_delivers_the_box(tmp_path):
     assert served["success_s"] == reference.success_s and served["timeouts"] == 0
     assert served["commands"] == served["steps"] and driven["commands"] == served["steps"] + 1
     assert driven["ticks"] == reference.ticks
+
+
+@pytest.mark.slow
+@pytest.mark.e2e
+def test_sigint_ends_a_live_recording_with_a_valid_log(tmp_path):
+    import signal
+    import threading
+    import time
+
+    from semnet_cli.io.mcap_log import read_messages
+    from semnet_cli.pipelines.serve import SimServer
+
+    server = SimServer(WORLD, "ws://127.0.0.1:0", situation="blue-box", seed=0, script="moving-object")
+    thread = threading.Thread(target=lambda: server.run(duration=600.0, speed=1.0), daemon=True)
+    thread.start()
+    out = tmp_path / "demo.mcap"
+    proc = subprocess.Popen(
+        [*SEMNET, "record-demo", "--ontology", str(ROOT / "ontologies" / "apartment.yaml"), "-b", "mo"]
+        + ["--live", server.url, "--rate", "1", "-o", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=ROOT,
+    )
+    try:
+        for _ in range(LIMIT_S * 10):  # until the robot has run 3 s for the recording
+            if server.sim.step_count >= 60 or proc.poll() is not None:
+                break
+            time.sleep(0.1)
+        proc.send_signal(signal.SIGINT)
+        _stdout, err = proc.communicate(timeout=LIMIT_S)
+    finally:
+        proc.kill()
+        server.stop()
+    assert proc.returncode == 0, err
+    assert "interrupted (SIGINT)" in err and "wrote" in err
+    samples = list(read_messages(out, ["/semnet/activation"]))
+    assert len(samples) >= 3 and not list(tmp_path.glob("*.part"))
