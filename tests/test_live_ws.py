@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 import foxglove
+import numpy as np
 import pytest
 from foxglove import Capability, Channel, Context, Schema
 from rosbags.typesys import Stores, get_typestore
@@ -366,3 +367,56 @@ def test_without_drive_nothing_is_published(network):
         assert result["s"].samples >= 1 and recorder.channels == {} and recorder.messages == []
     finally:
         srv.stop()
+
+
+def _odom(stamp_ns: int) -> bytes:
+    t = STORE.types
+    sec, nanosec = divmod(stamp_ns, 1_000_000_000)
+    header = t["std_msgs/msg/Header"](stamp=t["builtin_interfaces/msg/Time"](sec=sec, nanosec=nanosec), frame_id="o")
+    point, quat = (
+        t["geometry_msgs/msg/Point"](x=1.0, y=2.0, z=0.0),
+        t["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0),
+    )
+    vec = t["geometry_msgs/msg/Vector3"](x=0.0, y=0.0, z=0.0)
+    msg = t["nav_msgs/msg/Odometry"](
+        header=header,
+        child_frame_id="b",
+        pose=t["geometry_msgs/msg/PoseWithCovariance"](
+            pose=t["geometry_msgs/msg/Pose"](position=point, orientation=quat), covariance=np.zeros(36)
+        ),
+        twist=t["geometry_msgs/msg/TwistWithCovariance"](
+            twist=t["geometry_msgs/msg/Twist"](linear=vec, angular=vec), covariance=np.zeros(36)
+        ),
+    )
+    return bytes(STORE.serialize_cdr(msg, "nav_msgs/msg/Odometry"))
+
+
+@pytest.mark.parametrize(
+    ("mode", "expected", "skipped"),
+    [("record", [100, 200, 300, 400], 0), ("header", [5_000, 6_000], 2)],
+)
+def test_message_time_is_the_frames_or_the_header_stamp(mode, expected, skipped):
+    server, ctx, rfid = _server()
+    odom = Channel("/odom", schema=_schema("nav_msgs/msg/Odometry"), message_encoding="cdr", context=ctx)
+    guard = threading.Timer(30.0, server.stop)  # a hung stream ends: the test fails, never hangs
+    try:
+        source = open_live(f"ws://127.0.0.1:{server.port}", time_mode=mode, reconnect_s=0.2)
+        _wait(lambda: rfid.base.has_sinks() and odom.base.has_sinks())
+        guard.start()
+        odom.log(_odom(5_000), log_time=100)  # stamped later than received
+        rfid.log(_string("E200-1001"), log_time=200)  # a String has no header: its record time
+        odom.log(_odom(300), log_time=300)
+        odom.log(_odom(6_000), log_time=400)
+        times = []
+        for message in source.messages():
+            times.append(message.t_ns)
+            if len(times) == len(expected):
+                break
+        # header: the stamp at 5000 ns comes first; the String (record time 200) and the
+        # odometry stamped 300 go back in time and are skipped, counted as faults
+        assert times == expected
+        assert source.faults.count == skipped
+        source.close()
+    finally:
+        guard.cancel()
+        server.stop()
