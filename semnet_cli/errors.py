@@ -44,14 +44,33 @@ class ParameterError(SemnetError):
 
 
 class FitError(SemnetError):
-    """Learning cannot go on with these samples; ``behavior`` is None for the history."""
+    """Learning cannot go on with these samples; ``behavior`` is None for the history. The
+    place (``path``) is the phase's first session file, when the caller knows it."""
 
-    def __init__(self, message: str, behavior: str | None = None) -> None:
-        super().__init__(message)
+    def __init__(
+        self, message: str, behavior: str | None = None, path: str | Path | None = None, line: int | None = None
+    ) -> None:
+        super().__init__(message, path, line)
         self.behavior = behavior
 
-    def __reduce__(self) -> tuple[type[FitError], tuple[str, str | None]]:  # type: ignore[override]
-        return (type(self), (self.message, self.behavior))
+    def __reduce__(self) -> tuple[type[FitError], tuple[str, str | None, str | None, int | None]]:  # type: ignore[override]
+        return (type(self), (self.message, self.behavior, self.path, self.line))
+
+
+class NotFittedError(SemnetError, ValueError, AttributeError):
+    """An estimator (``ContextLearner``) was asked to predict before it was fitted.
+
+    As scikit-learn defines its own: a ValueError and an AttributeError (so that
+    ``hasattr`` on a learned attribute is False before ``fit``), with scikit-learn's
+    message; and a SemnetError, so the CLI would print it as one line."""
+
+    @classmethod
+    def of(cls, estimator: object) -> NotFittedError:
+        """The error for ``estimator``, in scikit-learn's words."""
+        return cls(
+            f"This {type(estimator).__name__} instance is not fitted yet. Call 'fit' with appropriate arguments "
+            "before using this estimator."
+        )
 
 
 class CheckFailed(Exception):
@@ -69,7 +88,7 @@ class ProblemList:
         self.problems.append((line, message))
 
     def raise_if_any(self) -> None:
-        """Raise one SemnetError listing every problem (first one on the error line)."""
+        """Raise one :class:`InputFileError` listing every problem (first one on the error line)."""
         if not self.problems:
             return
         self.problems.sort(key=lambda p: p[0] or 0)
@@ -77,14 +96,14 @@ class ProblemList:
         if len(self.problems) > 1:
             rest = "; ".join(f"line {ln}: {msg}" if ln else msg for ln, msg in self.problems[1:])
             message = f"{message} (and {len(self.problems) - 1} more: {rest})"
-        raise SemnetError(message, self.path, line)
+        raise InputFileError(message, self.path, line)
 
 
 def existing_file(path: str | Path, kind: str) -> Path:
     """``path`` as a Path, or a one-line error if it is missing or a folder (``kind``: what it should be)."""
     p = Path(path)
     if not p.exists():
-        raise SemnetError("no such file", p)
+        raise InputFileError("no such file", p)
     if p.is_dir():
-        raise SemnetError(f"is a folder, not {kind}", p)
+        raise InputFileError(f"is a folder, not {kind}", p)
     return p

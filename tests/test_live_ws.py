@@ -17,10 +17,11 @@ import pytest
 from foxglove import Capability, Channel, Context, Schema
 from rosbags.typesys import Stores, get_typestore
 
-from semnet_cli.core.ontology import load_ontology
+from semnet_cli.core.ontology_file import load_ontology
 from semnet_cli.io.foxglove_ws import FoxgloveClient, LiveError, client_message, parse_binary, parse_channel
-from semnet_cli.io.live import HEADER, header_stamp_ns, open_live
+from semnet_cli.io.live import header_stamp_ns, open_live
 from semnet_cli.io.mcap_log import read_messages
+from semnet_cli.io.topic_map import HEADER, build_topic_map
 from semnet_cli.pipelines.inputs import LiveOptions
 from semnet_cli.pipelines.record import record_session
 from semnet_cli.pipelines.serve import SimServer, parse_serve_url
@@ -186,18 +187,23 @@ def test_a_dropped_connection_is_regained_and_reported():
         client.connect()
         client.subscribe(["/rfid"])
         _wait(lambda: rfid.base.has_sinks())
+        got = []
+
+        def take(t_ns: int) -> None:  # (bounded: a frame sent is in hand before the server stops)
+            for _ in range(BOUND):
+                frame = client.get(0.05)
+                if frame is not None and frame.kind == "message":
+                    got.append(frame.t_ns)
+                if got and got[-1] == t_ns:
+                    return
+
         rfid.log(_string("A"), log_time=1)
+        take(1)
         server.stop()
         server, _ctx, rfid = _restart(port)  # the robot's server restarted on the same port
         _wait(lambda: rfid.base.has_sinks())  # subscribed again, by topic
         rfid.log(_string("B"), log_time=2)
-        got = []
-        for _ in range(BOUND):
-            frame = client.get(0.05)
-            if frame is not None and frame.kind == "message":
-                got.append(frame.t_ns)
-            if got == [1, 2]:
-                break
+        take(2)
         assert got == [1, 2] and client.stats.reconnects == 1 and len(client.stats.gaps_s) == 1
     finally:
         client.close()
@@ -207,13 +213,16 @@ def test_a_dropped_connection_is_regained_and_reported():
 def test_a_bad_message_is_skipped_counted_and_named():
     server, ctx, rfid = _server()
     scan = Channel("/scan", schema=_schema("sensor_msgs/msg/LaserScan"), message_encoding="cdr", context=ctx)
+    guard = threading.Timer(30.0, server.stop)  # a hung stream ends: the test fails, never hangs
     try:
         source = open_live(f"ws://127.0.0.1:{server.port}", reconnect_s=0.2)
         _wait(lambda: rfid.base.has_sinks() and scan.base.has_sinks())
+        guard.start()
         rfid.log(_string("E200-1001"), log_time=10)
         scan.log(b"\x00\x01\x00\x00garbage", log_time=11)
         rfid.log(_string("E200-1002"), log_time=12)
         rfid.log(_string("late"), log_time=5)  # time goes back: skipped
+        rfid.log(_string("E200-1003"), log_time=20)  # lets the one at 12 out (equal times wait for a later one)
         messages = []
         for message in source.messages():
             messages.append((message.topic, message.t_ns, message.msg))
@@ -226,6 +235,7 @@ def test_a_bad_message_is_skipped_counted_and_named():
         assert "time goes back" in warnings[1]
         assert any("not regained" in w for w in source.warnings())
     finally:
+        guard.cancel()
         server.stop()
 
 
@@ -247,8 +257,10 @@ def test_a_live_recording_of_a_served_run_equals_the_bag_recording(tmp_path):
     record_session(ontology, params, [str(tmp_path / "bag")], str(tmp_path / "from_bag.mcap"), "demonstration", "mo")
     server = SimServer(WORLD, "ws://127.0.0.1:0", situation="blue-box", seed=0, script="moving-object")
     thread, out = _serve_in_thread(server, duration=8.0, speed=0.0)
-    live = LiveOptions(time_mode=HEADER, reconnect_s=0.3)
-    record_session(ontology, params, [server.url], str(tmp_path / "live.mcap"), "demonstration", "mo", live=live)
+    live, stamps = LiveOptions(reconnect_s=0.3), build_topic_map(time=HEADER)  # the header stamps: the sim's clock
+    record_session(
+        ontology, params, [server.url], str(tmp_path / "live.mcap"), "demonstration", "mo", None, stamps, live=live
+    )
     thread.join(60)
     assert out["result"].steps == 79
     topics = ["/rfid", "/cmd", "/scan", "/pose", "/semnet/activation"]
@@ -273,7 +285,7 @@ def network(tmp_path_factory):
     record_session(ontology, params, [str(d / "raw_history.mcap")], str(d / "history.mcap"), "history")
     simulate(WORLD, "moving-object", d / "raw_demo.mcap", seed=0, situation="blue-box")
     record_session(ontology, params, [str(d / "raw_demo.mcap")], str(d / "demo.mcap"), "demonstration", "mo")
-    learn_network(ONT, [str(d / "history.mcap")], [str(d / "demo.mcap")], d / "net.yaml", LearnSettings(), {})
+    learn_network(ONT, [str(d / "history.mcap")], [str(d / "demo.mcap")], d / "net.yaml", LearnSettings())
     return load_network(d / "net.yaml")
 
 
@@ -391,31 +403,65 @@ def _odom(stamp_ns: int) -> bytes:
     return bytes(STORE.serialize_cdr(msg, "nav_msgs/msg/Odometry"))
 
 
+S = 1_000_000_000
+
+
 @pytest.mark.parametrize(
     ("mode", "expected", "skipped"),
-    [("record", [100, 200, 300, 400], 0), ("header", [5_000, 6_000], 2)],
+    [
+        ("record", [100, 200, 300, 400, 3 * S, 3 * S + 100], 0),
+        # header: within the reorder window (1 s) the stamps order the messages; the one
+        # stamped 1000 ns arrives after 6000 ns was let out: too late, skipped
+        ("header", [200, 300, 5_000, 6_000, 3 * S], 1),
+    ],
 )
 def test_message_time_is_the_frames_or_the_header_stamp(mode, expected, skipped):
     server, ctx, rfid = _server()
     odom = Channel("/odom", schema=_schema("nav_msgs/msg/Odometry"), message_encoding="cdr", context=ctx)
     guard = threading.Timer(30.0, server.stop)  # a hung stream ends: the test fails, never hangs
     try:
-        source = open_live(f"ws://127.0.0.1:{server.port}", time_mode=mode, reconnect_s=0.2)
+        source = open_live(f"ws://127.0.0.1:{server.port}", build_topic_map(time=mode), reconnect_s=0.2)
         _wait(lambda: rfid.base.has_sinks() and odom.base.has_sinks())
         guard.start()
         odom.log(_odom(5_000), log_time=100)  # stamped later than received
         rfid.log(_string("E200-1001"), log_time=200)  # a String has no header: its record time
         odom.log(_odom(300), log_time=300)
         odom.log(_odom(6_000), log_time=400)
+        rfid.log(_string("E200-1001"), log_time=3 * S)  # lets the first four out under both modes
+        odom.log(_odom(1_000), log_time=3 * S + 100)
+        rfid.log(_string("E200-1001"), log_time=5 * S)  # lets out what is due by then
         times = []
         for message in source.messages():
             times.append(message.t_ns)
             if len(times) == len(expected):
                 break
-        # header: the stamp at 5000 ns comes first; the String (record time 200) and the
-        # odometry stamped 300 go back in time and are skipped, counted as faults
         assert times == expected
         assert source.faults.count == skipped
+        source.close()
+    finally:
+        guard.cancel()
+        server.stop()
+
+
+def test_equal_times_come_out_by_topic_then_payload():
+    """As a bag's messages (io/bags.py: ordered): the order never depends on the sender's."""
+    server, ctx, rfid = _server()
+    odom = Channel("/odom", schema=_schema("nav_msgs/msg/Odometry"), message_encoding="cdr", context=ctx)
+    guard = threading.Timer(30.0, server.stop)
+    try:
+        source = open_live(f"ws://127.0.0.1:{server.port}", reconnect_s=0.2)
+        _wait(lambda: rfid.base.has_sinks() and odom.base.has_sinks())
+        guard.start()
+        rfid.log(_string("E200-1002"), log_time=S)
+        rfid.log(_string("E200-1001"), log_time=S)
+        odom.log(_odom(S), log_time=S)
+        rfid.log(_string("E200-1003"), log_time=2 * S)  # lets the three at 1 s out
+        got = []
+        for message in source.messages():
+            got.append((message.topic, message.msg.get("tags")))
+            if len(got) == 3:
+                break
+        assert got == [("/pose", None), ("/rfid", ["E200-1001"]), ("/rfid", ["E200-1002"])]  # (/odom first)
         source.close()
     finally:
         guard.cancel()

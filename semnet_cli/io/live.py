@@ -5,10 +5,11 @@ the same topic map (defaults, ``--topic``, ``--topics``) binds semnet's roles to
 advertised topics, the message types come from the advertised ``.msg`` schemas (through
 rosbags, as for an MCAP file), and the same normaliser makes semnet's messages.
 
-A message's time (``--time``) is its ``record`` time, by default: the receive time the
-server stamps on each data frame (what ``ros2 bag record`` would have logged), or its
-``header`` stamp (``std_msgs/Header``, the robot's clock); a message of a type without a
-header keeps its record time.
+A message's time is the topic map's time choice (``--time``, the same one choice a bag is
+read with: :attr:`~semnet_cli.io.topic_map.TopicMap.time`): ``record``, by default, is the
+receive time the server stamps on each data frame (what ``ros2 bag record`` would have
+logged); ``header`` is the message's header stamp (``std_msgs/Header``, the robot's
+clock); a message of a type without a header keeps its record time.
 
 A live stream survives its faults (:class:`LiveFaults`): a message that does not decode,
 whose normaliser refuses it, or whose time goes back before the message taken last, is
@@ -21,6 +22,7 @@ connection is lost and not regained within the reconnection window.
 
 from __future__ import annotations
 
+import heapq
 import struct
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -28,20 +30,19 @@ from typing import Any, cast
 
 from rosbags.typesys import Stores, get_typestore
 
-from semnet_cli.errors import ParameterError, SemnetError
-from semnet_cli.io.bags import _register_definition, _Types
+from semnet_cli.errors import SemnetError
+from semnet_cli.io.bags import HEADER_WINDOW_NS, MCAP, _register_definition, _Types, standard_types
 from semnet_cli.io.foxglove_ws import FoxgloveClient, Frame, LiveError, ServerChannel
 from semnet_cli.io.jsonl import LineFaults
 from semnet_cli.io.messages import NS_PER_S, LogMessage
 from semnet_cli.io.normalize import Bindings, ChannelInfo, Normalizer, bind, try_bind_roles
+from semnet_cli.io.sampling import MAX_TIME_NS
 from semnet_cli.io.stop import stop_requested
-from semnet_cli.io.topic_map import RoleMap, TopicMap, default_map
+from semnet_cli.io.topic_map import HEADER, RECORD, RoleMap, TopicMap, default_map
 
-RECORD, HEADER = "record", "header"
 #: The ROS clock (``use_sim_time``): a simulated robot publishes its time there after each
 #: step's messages, so a clock message at t says that every message up to t has been sent.
 CLOCK_TOPIC, CLOCK_TYPE = "/clock", "rosgraph_msgs/msg/Clock"
-TIME_MODES = (RECORD, HEADER)
 LIVE_PREFIXES = ("ws://", "wss://")
 #: How long the consumer waits for a frame before it checks for a stop request.
 POLL_S = 0.05
@@ -50,12 +51,6 @@ POLL_S = 0.05
 def is_live(name: str) -> bool:
     """Whether an ``--input`` / ``--live`` names a robot's server rather than a file."""
     return name.startswith(LIVE_PREFIXES)
-
-
-def check_time_mode(mode: str) -> str:
-    if mode not in TIME_MODES:
-        raise ParameterError(f"--time must be one of {', '.join(TIME_MODES)}, got {mode!r}")
-    return mode
 
 
 class LiveFaults(LineFaults):
@@ -94,6 +89,7 @@ def _channel_types(channels: list[ServerChannel], name: str) -> tuple[list[Chann
     """The advertised channels as the normaliser's ChannelInfo (count 1: advertised) and a
     typestore from their schemas."""
     store = get_typestore(Stores.EMPTY)
+    fallback, _distro = standard_types(MCAP, None)  # the standard types, for a channel without a schema
     unknown: dict[str, str] = {}
     infos: dict[str, ChannelInfo] = {}
     for c in sorted(channels, key=lambda c: c.id):
@@ -104,17 +100,7 @@ def _channel_types(channels: list[ServerChannel], name: str) -> tuple[list[Chann
             if why is not None:
                 unknown[c.schema_name] = why
         infos[c.topic] = ChannelInfo(c.topic, c.schema_name, c.encoding, 1)
-    return [infos[t] for t in sorted(infos)], _Types(store, name, unknown)
-
-
-def _stamp_reader(types: _Types, msgtype: str) -> bool:
-    """Whether a CDR message of this type starts with a std_msgs/Header (its stamp is then
-    the first 8 bytes after the encapsulation header)."""
-    defs = types.store.fielddefs.get(msgtype)
-    if not defs or not defs[1]:
-        return False
-    name, (_node, desc) = defs[1][0]
-    return name == "header" and str(desc) == "std_msgs/msg/Header"
+    return [infos[t] for t in sorted(infos)], _Types(store, fallback, name, unknown)
 
 
 def header_stamp_ns(data: bytes) -> int | None:
@@ -145,9 +131,12 @@ class LiveSource:
 
     def __post_init__(self) -> None:
         self.faults = LiveFaults(self.name)
-        self._stamped = {
-            b.channel.topic for b in self.bindings.roles.values() if _stamp_reader(self.types, b.channel.msgtype)
-        }
+        self._held: list[tuple[int, str, bytes, int, float]] = []  #: (time, topic, payload, number, arrival)
+        self._normalizer = Normalizer(self.bindings, self.name)
+        self._last: tuple[int, str, bytes] | None = None  #: the message let out last
+        self._first_ns: int | None = None
+        #: the header stamp's reader of each topic whose type has one (``--time header``)
+        self._stamps = {b.channel.topic: self.types.stamp_reader(b.channel) for b in self.bindings.roles.values()}
 
     @property
     def topics(self) -> list[str]:
@@ -162,53 +151,78 @@ class LiveSource:
         self.client.subscribe(self.topics + ([CLOCK_TOPIC] if self.has_clock else []))
 
     def events(self) -> Iterator[LogMessage | int]:
-        """semnet's messages in time order, and the robot's clock (an int, ns: a message
-        on :data:`CLOCK_TOPIC`, which follows the messages up to it in the same ordered
-        stream; the protocol's ``time`` frames may overtake data, so they are only
-        counted); ends as the module docstring says."""
-        normalizer = Normalizer(self.bindings, self.name)
-        last_ns: int | None = None
-        first_ns: int | None = None
+        """semnet's messages in semnet's order, and the robot's clock (an int, ns: a
+        message on :data:`CLOCK_TOPIC`, which follows the messages up to it in the same
+        ordered stream; the protocol's ``time`` frames may overtake data, so they are only
+        counted); ends as the module docstring says.
+
+        The order is a bag's (``io/bags.py``: ``ordered``): by message time, then topic, then
+        payload bytes. A message is let out once every later one must come after it: when a
+        message recorded later than its time (plus :data:`~semnet_cli.io.bags.HEADER_WINDOW_NS`
+        with ``--time header``) arrives, when the clock reaches it, or at the end. One that
+        comes too late for that order is skipped (a fault)."""
+        window = HEADER_WINDOW_NS if self.time_mode == HEADER else 0
         number = 0
         while True:
             if stop_requested():
                 self.stats.end = f"stopped ({stop_requested()})"
-                return
+                break
             frame = self.client.get(POLL_S)
             if frame is None:
                 continue
             if frame.kind == "closed":
                 self.stats.end = frame.reason
-                return
+                break
             if frame.kind == "time":
                 self.stats.time_frames += 1
                 continue
             if frame.topic == CLOCK_TOPIC:
                 clock_ns = header_stamp_ns(frame.data)  # (a Clock is one builtin_interfaces/Time)
-                if clock_ns is not None and last_ns is not None and clock_ns >= last_ns:
+                if clock_ns is None:
+                    continue
+                yield from self._release(clock_ns + 1)
+                if self._last is not None and clock_ns >= self._last[0]:
                     self.arrival_s = frame.arrival_s
                     yield clock_ns
                 continue
             number += 1
-            t_ns = self._time(frame)
+            t_ns = frame.t_ns
             try:
-                if last_ns is not None and t_ns < last_ns:
-                    raise ValueError(f"its time goes back ({t_ns / NS_PER_S:.9g} s after {last_ns / NS_PER_S:.9g} s)")
-                message = normalizer.message(frame.topic, t_ns, frame.data)
+                t_ns = self._time(frame)
+                if self._last is not None and (t_ns, frame.topic, frame.data) < self._last:
+                    raise ValueError(
+                        f"its time goes back ({t_ns / NS_PER_S:.9g} s after {self._last[0] / NS_PER_S:.9g} s)"
+                    )
+            except ValueError as exc:
+                self.faults.add(number, f"{frame.topic} at {t_ns / NS_PER_S:.9g} s: {exc}")
+                continue
+            heapq.heappush(self._held, (t_ns, frame.topic, frame.data, number, frame.arrival_s))
+            yield from self._release(frame.t_ns - window)
+            if self.stats.end:
+                return
+        yield from self._release(None)
+
+    def _release(self, horizon: int | None) -> Iterator[LogMessage]:
+        """The held messages whose time is before ``horizon`` (None: all), in order,
+        normalised; at ``max_duration`` the stream's end is set and nothing more let out."""
+        while self._held and (horizon is None or self._held[0][0] < horizon) and not self.stats.end:
+            t_ns, topic, data, number, arrival_s = heapq.heappop(self._held)
+            self._last = (t_ns, topic, data)
+            try:
+                message = self._normalizer.message(topic, t_ns, data)
             except (SemnetError, ValueError) as exc:
                 reason = exc.message if isinstance(exc, SemnetError) else str(exc)
-                self.faults.add(number, f"{frame.topic} at {t_ns / NS_PER_S:.9g} s: {reason}")
+                self.faults.add(number, f"{topic} at {t_ns / NS_PER_S:.9g} s: {reason}")
                 continue
             if message is None:
                 continue
-            if first_ns is None:
-                first_ns = t_ns
-            if self.max_duration_ns is not None and t_ns - first_ns > self.max_duration_ns:
+            if self._first_ns is None:
+                self._first_ns = t_ns
+            if self.max_duration_ns is not None and t_ns - self._first_ns > self.max_duration_ns:
                 self.stats.end = f"reached --max-duration ({self.max_duration_ns / NS_PER_S:g} s)"
                 return
-            last_ns = t_ns
             self.stats.messages += 1
-            self.arrival_s = frame.arrival_s
+            self.arrival_s = arrival_s
             yield message
 
     def messages(self) -> Iterator[LogMessage]:
@@ -218,11 +232,19 @@ class LiveSource:
                 yield event
 
     def _time(self, frame: Frame) -> int:
-        if self.time_mode == HEADER and frame.topic in self._stamped:
-            stamp = header_stamp_ns(frame.data)
-            if stamp is not None:
-                return stamp
-        return frame.t_ns
+        """The message's time: its record time, or (``header``) its header stamp when its
+        type has one, as a bag's message is timed (``io/bags.py``: ``_time_of``); a stamp
+        that cannot be read is the message's fault (ValueError)."""
+        read = self._stamps.get(frame.topic) if self.time_mode == HEADER else None
+        if read is None:
+            return frame.t_ns
+        try:
+            t_ns = read(frame.data)
+        except struct.error:
+            raise ValueError("message too short for its header stamp") from None
+        if not 0 <= t_ns <= MAX_TIME_NS:
+            raise ValueError(f"header stamp {t_ns} ns is not a time in [0, 2^62]")
+        return t_ns
 
     def warnings(self) -> list[str]:
         return self.stats.warnings(self.client, self.name)
@@ -248,7 +270,6 @@ def connect_live(
 def open_live(
     url: str,
     topic_map: TopicMap | None = None,
-    time_mode: str = RECORD,
     *,
     skip_roles: tuple[str, ...] = (),
     client: FoxgloveClient | None = None,
@@ -257,9 +278,8 @@ def open_live(
     reconnect_s: float | None = None,
 ) -> LiveSource:
     """Connect, bind the map to the advertised topics (every check before a message is read)
-    and subscribe. ``skip_roles`` are left unread (``perform --drive`` reads no command
-    topic: it knows what it commanded)."""
-    check_time_mode(time_mode)
+    and subscribe; message times by the map's time choice (module docstring). ``skip_roles``
+    are left unread (``perform --drive`` reads no command topic: it knows what it commanded)."""
     client = client or connect_live(url, connect_timeout=connect_timeout, reconnect_s=reconnect_s)
     try:
         channels, types = _channel_types(list(client.channels.values()), url)
@@ -268,10 +288,10 @@ def open_live(
             roles = dict(topic_map.roles)
             for role in skip_roles:
                 roles[role] = RoleMap(role, ())
-            topic_map = TopicMap(roles, topic_map.sources)
+            topic_map = TopicMap(roles, topic_map.sources, topic_map.time)
         bindings = bind(topic_map, channels, types, url)
         max_ns = None if max_duration_s is None else round(max_duration_s * NS_PER_S)
-        source = LiveSource(url, client, bindings, types, time_mode, max_ns)
+        source = LiveSource(url, client, bindings, types, topic_map.time, max_ns)
         source.start()
     except BaseException:
         client.close()

@@ -39,7 +39,7 @@ from semnet_cli.core.network import Network
 from semnet_cli.core.perception import Perception
 from semnet_cli.core.report import ContextReport, Segment, extend_recognition, update_reports
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.live import RECORD, LiveSource, open_live
+from semnet_cli.io.live import LiveSource, open_live
 from semnet_cli.io.messages import NS_PER_S, LogMessage
 from semnet_cli.io.sampling import Sample, SampleGrid
 from semnet_cli.io.stop import stop_input_on_signals, stop_requested
@@ -317,19 +317,18 @@ def perform_live_drive(
     url: str,
     world_path: str | Path,
     topic_map: TopicMap | None = None,
-    time_mode: str = RECORD,
     max_duration: float | None = None,
     reconnect_s: float | None = None,
 ) -> DriveResult:
     """``perform --live URL --drive --world WORLD``: drive the robot at ``url`` with the
-    speeds of ``world_path``'s robot (its forward, loaded and turn speeds)."""
+    speeds of ``world_path``'s robot (its forward, loaded and turn speeds); message times
+    by ``topic_map``'s time choice."""
     robot = load_checked_world(world_path).robot
     if max_duration is not None:
         check_run_length(max_duration, "--max-duration")
     source = open_live(
         url,
         topic_map,
-        time_mode,
         skip_roles=("cmd", "gripper"),
         max_duration_s=max_duration,
         reconnect_s=reconnect_s,

@@ -20,7 +20,8 @@ from typing import Any
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.bags import KIND_NAMES, describe, open_log
 from semnet_cli.io.jsonl import LineFaults, read_jsonl
-from semnet_cli.io.live import RECORD, LiveSource, is_live, open_live
+from semnet_cli.io.live import LiveSource, is_live, open_live
+from semnet_cli.io.live import describe_live as describe_live  # (``inspect --live``, beside describe_input)
 from semnet_cli.io.messages import LogMessage
 from semnet_cli.io.normalize import try_bind_roles
 from semnet_cli.io.topic_map import TopicMap, default_map
@@ -78,9 +79,9 @@ def check_input_names(names: list[str]) -> None:
 
 @dataclass(frozen=True)
 class LiveOptions:
-    """How a live input (``ws://HOST:PORT``, docs/live.md) is read."""
+    """How a live input (``ws://HOST:PORT``, docs/live.md) is read (its message times: the
+    topic map's time choice)."""
 
-    time_mode: str = RECORD
     connect_timeout: float = 5.0
     reconnect_s: float | None = None
     max_duration_s: float | None = None
@@ -101,7 +102,6 @@ def open_live_input(name: str, topic_map: TopicMap | None, live: LiveOptions | N
     source = open_live(
         name,
         topic_map or default_map(),
-        options.time_mode,
         max_duration_s=options.max_duration_s,
         connect_timeout=options.connect_timeout,
         reconnect_s=options.reconnect_s,
@@ -123,14 +123,13 @@ def open_input(name: str, topic_map: TopicMap | None = None, live: LiveOptions |
         stream = read_jsonl(getattr(sys.stdin, "buffer", sys.stdin), "<stdin>", faults)
         return InputRun("<stdin>", stream, faults=faults)
     opened = open_log(name, topic_map or default_map())
-    warning = opened.ignored_warning()
     return InputRun(
         name,
         opened.messages(),
         opened.info.end_ns - opened.info.start_ns,
         opened.info.kind,
         opened.bindings.to_json(),
-        [warning] if warning else [],
+        opened.notices(),
     )
 
 

@@ -18,7 +18,7 @@ Besides, ``/rfid/reads`` (``semnet_msgs/msg/RfidReads``: ``string[] tags``, ``fl
 strength``) carries the reads with their strengths, which a String cannot
 (``demos/moving_object/live-topics.yaml`` maps it), and ``/clock``
 (``rosgraph_msgs/msg/Clock``, as a simulated ROS robot with ``use_sim_time`` publishes it)
-follows each control step's messages.
+follows each control step's messages (with a tutor, its command of that step too).
 
 Time: the server also has the protocol's ``time`` capability and broadcasts the simulated
 clock after each step (for Foxglove's playback bar). When a client drives (it has advertised
@@ -70,6 +70,9 @@ READS_TOPIC = "/rfid/reads"
 READS_TYPE = "semnet_msgs/msg/RfidReads"
 READS_DEFINITION = "string[] tags\nfloat32[] strength\n"
 GRIPPER = "/gripper"
+#: How long a served run lasts at most without ``--duration``, in seconds (as ``perform --sim``'s
+#: ``--max-duration``).
+DEFAULT_DURATION = 120.0
 #: How long a step waits for a driving client's command, in seconds.
 DEFAULT_STEP_TIMEOUT = 10.0
 
@@ -266,7 +269,8 @@ class SimServer:
         self._channel(topic, msgtype).log(data, log_time=t_ns)
 
     def _observe(self, obs: Observation) -> None:
-        """One control step's messages, then the clock (all data up to it has been sent)."""
+        """One control step's messages; then, when no tutor's command is to follow at the
+        same time, the clock (:meth:`_clock`)."""
         stamp_ns = obs.t_ns + self.encoder.offset_ns
         for topic, t_ns, msg in obs.messages(foxglove=False):
             self.encoder.write(topic, t_ns, msg)
@@ -279,6 +283,12 @@ class SimServer:
         if self.script is None:  # the gripper's state, as the robot reports it (a tutor's run: its commands)
             state = self.store.types[STRING](data=obs.gripper)
             self._publish(GRIPPER, STRING, stamp_ns, bytes(self.store.serialize_cdr(state, STRING)))
+            self._clock(obs.t_ns)
+
+    def _clock(self, t_ns: int) -> None:
+        """The clock at ``t_ns``: every message up to it has been sent (a tutor's command at
+        ``t_ns`` included), so a client may take everything up to it."""
+        stamp_ns = t_ns + self.encoder.offset_ns
         sec, nanosec = divmod(stamp_ns, NS_PER_S)
         clock = self.store.types[CLOCK_TYPE](
             clock=self.store.types["builtin_interfaces/msg/Time"](sec=sec, nanosec=nanosec)
@@ -384,6 +394,7 @@ class SimServer:
                     if tutor is not None:
                         command = tutor.command(obs)
                         self.encoder.write(CMD_TOPIC, sim.t_ns, command.to_msg())
+                        self._clock(sim.t_ns)
                     elif self.listener.drivers:
                         command = self._wait_command(step_timeout)
                     else:
@@ -395,6 +406,8 @@ class SimServer:
                         delay = started + obs.t_ns / NS_PER_S / speed - time.monotonic()
                         if delay > 0:
                             time.sleep(delay)
+                if tutor is not None:
+                    self._clock(obs.t_ns)  # the last step's messages are out (no command follows them)
                 if stop_requested():
                     warnings.append(f"interrupted ({stop_requested()}) at {obs.t:.6g} s")
                 time.sleep(0.2)  # let the last frames reach the clients before the server closes
@@ -434,13 +447,15 @@ def serve_simulation(
     situation: str | None = None,
     seed: int = 0,
     script: str | None = None,
-    duration: float = 120.0,
+    duration: float | None = None,
     speed: float = 1.0,
     task: str | None = None,
     on_ready: Callable[[str], None] | None = None,
 ) -> ServeResult:
-    """``semnet simulate --serve URL``: serve one run (module docstring); ``on_ready`` is
-    told the address served (the port chosen when the URL's is 0) before the run starts."""
+    """``semnet simulate --serve URL``: serve one run (module docstring) of at most
+    ``duration`` seconds (default :data:`DEFAULT_DURATION`); ``on_ready`` is told the
+    address served (the port chosen when the URL's is 0) before the run starts."""
+    duration = DEFAULT_DURATION if duration is None else duration
     check_run_length(duration, "--duration")
     server = SimServer(world_path, url, situation, seed, script, task)
     if on_ready is not None:
