@@ -92,3 +92,25 @@ def test_inspect_live_lists_the_advertised_topics_with_their_roles(capsys) -> No
 def test_inspect_without_log_nor_live_names_the_missing_argument(capsys) -> None:
     assert main(["inspect"]) == 2
     assert "Missing argument 'LOG'" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_a_robot_that_never_answers_is_one_line_exit_2_within_the_timeout(tmp_path, capsys) -> None:
+    import socket
+    import time
+
+    listener = socket.socket()
+    listener.bind(("127.0.0.1", 0))
+    listener.listen(1)  # accepts the TCP connection, never answers the handshake
+    try:
+        url = f"ws://127.0.0.1:{listener.getsockname()[1]}"
+        ontology = ROOT / "ontologies" / "apartment.yaml"
+        out = tmp_path / "h.mcap"
+        started = time.monotonic()
+        assert main(["record-history", "--ontology", str(ontology), "--live", url, "-o", str(out), "-q"]) == 2
+        took = time.monotonic() - started
+    finally:
+        listener.close()
+    err = capsys.readouterr().err
+    assert err.startswith("semnet: error:") and err.count("\n") == 1 and "cannot connect" in err, err
+    assert took < 5.0 + 3.0 and not out.exists() and list(tmp_path.iterdir()) == []

@@ -326,13 +326,34 @@ def test_the_robot_is_stopped_when_the_drive_ends_or_fails(network, monkeypatch)
         assert topic == "/cmd_vel" and _zero(data)
 
 
-def _drive_briefly(network: Any, robot: Any) -> tuple[dict[str, Any], _Recorder]:
-    """Drive a server that publishes 1.2 s of RFID reads; the stream ends past 0.5 s."""
+def test_the_drive_publishes_twist_stamped_where_the_robot_has_that_type(network):
+    from semnet_cli.sim.world_file import load_world
+
+    done, recorder = _drive_briefly(network, load_world(WORLD).robot, "geometry_msgs/msg/TwistStamped")
+    assert "result" in done and done["result"].stopped
+    assert recorder.channels and {c.schema_name for c in recorder.channels.values() if c.topic == "/cmd_vel"} == {
+        "geometry_msgs/msg/TwistStamped"
+    }
+    commands = [
+        STORE.deserialize_cdr(d, "geometry_msgs/msg/TwistStamped") for t, d in recorder.messages if t == "/cmd_vel"
+    ]
+    assert len(commands) == done["result"].commands + 1  # every tick's command, then the zero one
+    last = commands[-1]
+    assert last.twist.linear.x == 0.0 and last.twist.angular.z == 0.0 and last.header.frame_id == "base_link"
+    stamps = [c.header.stamp.sec * 1_000_000_000 + c.header.stamp.nanosec for c in commands[:-1]]
+    assert stamps == sorted(stamps) and stamps[0] == 0  # each stamped at its tick, on the robot's clock
+
+
+def _drive_briefly(network: Any, robot: Any, cmd_type: str | None = None) -> tuple[dict[str, Any], _Recorder]:
+    """Drive a server that publishes 1.2 s of RFID reads (and, with ``cmd_type``, has
+    ``/cmd_vel`` of that type); the stream ends past 0.5 s."""
     from semnet_cli.pipelines.drive import drive_live
 
     recorder = _Recorder()
     server, ctx, rfid = _server(listener=recorder)
     scan = Channel("/scan", schema=_schema("sensor_msgs/msg/LaserScan"), message_encoding="cdr", context=ctx)
+    if cmd_type is not None:
+        Channel("/cmd_vel", schema=_schema(cmd_type), message_encoding="cdr", context=ctx)
     try:
         source = open_live(
             f"ws://127.0.0.1:{server.port}", skip_roles=("cmd", "gripper"), reconnect_s=0.2, max_duration_s=0.5
@@ -466,3 +487,47 @@ def test_equal_times_come_out_by_topic_then_payload():
     finally:
         guard.cancel()
         server.stop()
+
+
+def _plain_server(subprotocols: list[str]) -> tuple[Any, int]:
+    """A bare server of the protocol on websockets' own server (as bridge 2.x would answer):
+    it offers ``subprotocols``, says who it is and advertises one channel."""
+    from websockets.sync.server import serve
+    from websockets.typing import Subprotocol
+
+    def handler(ws: Any) -> None:
+        ws.send('{"op": "serverInfo", "name": "bridge-2", "capabilities": []}')
+        ws.send(
+            '{"op": "advertise", "channels": [{"id": 3, "topic": "/rfid", "encoding": "cdr", '
+            '"schemaName": "std_msgs/msg/String", "schema": "string data", "schemaEncoding": "ros2msg"}]}'
+        )
+        for _ in ws:  # (until the client goes)
+            pass
+
+    server = serve(handler, "127.0.0.1", 0, subprotocols=[Subprotocol(p) for p in subprotocols])
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    return server, server.socket.getsockname()[1]
+
+
+def test_a_bridge_2_server_is_spoken_to_in_foxglove_websocket_v1():
+    server, port = _plain_server(["foxglove.websocket.v1"])
+    try:
+        client = FoxgloveClient(f"ws://127.0.0.1:{port}", connect_timeout=10.0)
+        client.connect()
+        assert client.subprotocol == "foxglove.websocket.v1" and client.server_name == "bridge-2"
+        assert [(c.id, c.topic, c.schema_name) for c in client.channels.values()] == [
+            (3, "/rfid", "std_msgs/msg/String")
+        ]
+        client.close()
+    finally:
+        server.shutdown()
+
+
+def test_a_server_of_another_subprotocol_is_a_one_line_error():
+    server, port = _plain_server(["something.else.v1"])
+    try:
+        # (websockets' server refuses the handshake when no subprotocol is shared: HTTP 400)
+        with pytest.raises(LiveError, match=r"cannot connect to the robot's server \(not a Foxglove WebSocket server"):
+            FoxgloveClient(f"ws://127.0.0.1:{port}", connect_timeout=10.0).connect()
+    finally:
+        server.shutdown()

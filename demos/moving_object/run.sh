@@ -11,6 +11,8 @@
 #   3. simulate and perform the test situations (blue box, red box, blue ball, red ball,
 #      red alone, ball alone, no object) with a different seed than the demonstration;
 #      and run the red ball in closed loop (semnet perform --sim: PSL drives the robot);
+#      and the blue box again live (simulate --serve in one process, perform --live --drive
+#      in another, over the Foxglove WebSocket protocol on 127.0.0.1: the same outcome);
 #   4. re-learn with energy 1..6 and perform the red ball again (degree of generalisation);
 #   5. draw the paper's Figures 2-4 with `semnet show`;
 #   6. write the report (report.py) and check the targets: exit 1 when one fails.
@@ -167,6 +169,41 @@ closed_loop_runs() {  # learn from every seed's sessions, then PSL drives the ro
             --seed "$TEST_SEED" --out "$OUT/perform/closed-loop-$situation.mcap" --json \
             > "$OUT/perform/closed-loop-$situation.json"
     done
+    live_loop blue-box
+}
+
+live_loop() {  # the closed loop of situation $1 over the protocol (docs/live.md): served, driven live
+    if ! $PYTHON -c "import foxglove, websockets" 2> /dev/null; then
+        echo "live loop skipped: pip install 'semnet[live]' for it" >&2
+        return 0
+    fi
+    local served="$OUT/perform/live-served-$1.json" log="$OUT/perform/live-served-$1.log" url="" i pid
+    $SEMNET simulate --world "$WORLD" --serve ws://127.0.0.1:0 --situation "$1" --seed "$TEST_SEED" --speed 0 \
+        --json > "$served" 2> "$log" &
+    pid=$!
+    for ((i = 0; i < 600; i++)); do  # the first line on stderr names the port the system chose
+        url="$(sed -n 's/^serving //p' "$log")"
+        [[ -n "$url" ]] && break
+        sleep 0.1
+    done
+    if [[ -z "$url" ]]; then
+        kill "$pid"
+        echo "simulate --serve did not start: $(cat "$log")" >&2
+        return 1
+    fi
+    $SEMNET perform --network "$OUT/closed_loop/network.yaml" --live "$url" --drive --world "$WORLD" \
+        --topics demos/moving_object/live-topics.yaml --json > "$OUT/perform/live-$1.json"
+    wait "$pid"
+    $PYTHON - "$served" "$OUT/perform/closed-loop-$1.json" << 'EOF'
+import json
+import sys
+
+served, ref = (json.load(open(path)) for path in sys.argv[1:])
+live, sim = (served["succeeded"], served["success_s"]), (ref["succeeded"], ref["success_s"])
+if live != sim:
+    sys.exit(f"the live closed loop (succeeded, success_s) {live} differs from perform --sim's {sim}")
+print(f"live closed loop over the protocol: succeeded {live[0]} after {live[1]} s, as perform --sim", file=sys.stderr)
+EOF
 }
 
 default_leg() {  # the same two behaviours learned with the default test, and the test situations performed on it

@@ -206,7 +206,8 @@ _CLOSED_LOOP: dict[str, Any] = {
     ],
     "seed": Annotated[int, typer.Option("--seed", help="Closed loop: start-pose jitter, wheel slip and sensor noise.")],
     "max_duration": Annotated[
-        float, typer.Option("--max-duration", help="Closed loop: give up after this many seconds.")
+        float,
+        typer.Option("--max-duration", help="Closed loop (--sim, or --live --drive): give up after this many seconds."),
     ],
 }
 
