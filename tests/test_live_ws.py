@@ -228,7 +228,11 @@ def test_a_bad_message_is_skipped_counted_and_named():
             messages.append((message.topic, message.t_ns, message.msg))
             if len(messages) == 2:
                 server.stop()
-        assert messages == [("/rfid", 10, {"tags": ["E200-1001"]}), ("/rfid", 12, {"tags": ["E200-1002"]})]
+        assert messages == [
+            ("/rfid", 10, {"tags": ["E200-1001"]}),
+            ("/rfid", 12, {"tags": ["E200-1002"]}),
+            ("/rfid", 20, {"tags": ["E200-1003"]}),  # held for a later one, let out at the end
+        ]
         assert source.faults.count == 2
         warnings = source.faults.warnings()
         assert "message 2: /scan at 1.1e-08 s" in warnings[0] and "message skipped" in warnings[0]
@@ -531,3 +535,43 @@ def test_a_server_of_another_subprotocol_is_a_one_line_error():
             FoxgloveClient(f"ws://127.0.0.1:{port}", connect_timeout=10.0).connect()
     finally:
         server.shutdown()
+
+
+@pytest.mark.slow  # (the end waits out the 10 s reconnection window)
+def test_a_recording_survives_the_server_killed_and_restarted(tmp_path):
+    """The connection dropped mid-run: regained, the gap reported, the log valid with the
+    messages from before and after."""
+    ontology = load_ontology(ONT)
+    server, _ctx, rfid = _server()
+    port = server.port
+    out = tmp_path / "live.mcap"
+    done: dict[str, Any] = {}
+
+    def record() -> None:
+        live = LiveOptions(reconnect_s=10.0)
+        done["stats"] = record_session(
+            ontology, ontology.params(rate=1.0), [f"ws://127.0.0.1:{port}"], str(out), "history", live=live
+        )
+
+    thread = threading.Thread(target=record, daemon=True)
+    try:
+        thread.start()
+        _wait(lambda: rfid.base.has_sinks())
+        for i in range(5):
+            rfid.log(_string("E200-1001"), log_time=i * S)
+        time.sleep(0.3)
+        server.stop()  # killed mid-run
+        server, _ctx, rfid = _restart(port)
+        _wait(lambda: rfid.base.has_sinks())  # subscribed again
+        for i in range(5, 10):
+            rfid.log(_string("E200-1002"), log_time=i * S)
+        time.sleep(0.3)
+        server.stop()  # the end: not regained, the stream ends as an input's end
+        thread.join(60)
+    finally:
+        server.stop()
+    stats = done["stats"]
+    tags = [m.msg["tags"] for m in read_messages(out, ["/rfid"])]
+    assert tags == [["E200-1001"]] * 5 + [["E200-1002"]] * 5  # (the last, held for a later one, let out at the end)
+    gaps = [w for w in stats.warnings if "lost for" in w and "regained" in w]
+    assert len(gaps) == 1 and float(gaps[0].split("lost for ")[1].split(" s")[0]) < 2.0

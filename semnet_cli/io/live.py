@@ -135,6 +135,7 @@ class LiveSource:
         self._normalizer = Normalizer(self.bindings, self.name)
         self._last: tuple[int, str, bytes] | None = None  #: the message let out last
         self._first_ns: int | None = None
+        self._over = False  #: max_duration reached: nothing more is let out
         #: the header stamp's reader of each topic whose type has one (``--time header``)
         self._stamps = {b.channel.topic: self.types.stamp_reader(b.channel) for b in self.bindings.roles.values()}
 
@@ -198,14 +199,14 @@ class LiveSource:
                 continue
             heapq.heappush(self._held, (t_ns, frame.topic, frame.data, number, frame.arrival_s))
             yield from self._release(frame.t_ns - window)
-            if self.stats.end:
+            if self._over:
                 return
         yield from self._release(None)
 
     def _release(self, horizon: int | None) -> Iterator[LogMessage]:
         """The held messages whose time is before ``horizon`` (None: all), in order,
         normalised; at ``max_duration`` the stream's end is set and nothing more let out."""
-        while self._held and (horizon is None or self._held[0][0] < horizon) and not self.stats.end:
+        while self._held and (horizon is None or self._held[0][0] < horizon) and not self._over:
             t_ns, topic, data, number, arrival_s = heapq.heappop(self._held)
             self._last = (t_ns, topic, data)
             try:
@@ -220,6 +221,7 @@ class LiveSource:
                 self._first_ns = t_ns
             if self.max_duration_ns is not None and t_ns - self._first_ns > self.max_duration_ns:
                 self.stats.end = f"reached --max-duration ({self.max_duration_ns / NS_PER_S:g} s)"
+                self._over = True
                 return
             self.stats.messages += 1
             self.arrival_s = arrival_s
