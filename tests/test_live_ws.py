@@ -468,7 +468,7 @@ def test_message_time_is_the_frames_or_the_header_stamp(mode, expected, skipped)
         server.stop()
 
 
-def test_equal_times_come_out_by_topic_then_payload():
+def test_equal_times_come_out_by_role_then_payload():
     """As a bag's messages (io/bags.py: ordered): the order never depends on the sender's."""
     server, ctx, rfid = _server()
     odom = Channel("/odom", schema=_schema("nav_msgs/msg/Odometry"), message_encoding="cdr", context=ctx)
@@ -486,7 +486,8 @@ def test_equal_times_come_out_by_topic_then_payload():
             got.append((message.topic, message.msg.get("tags")))
             if len(got) == 3:
                 break
-        assert got == [("/pose", None), ("/rfid", ["E200-1001"]), ("/rfid", ["E200-1002"])]  # (/odom first)
+        # by role (rfid before pose, though /odom sorts before /rfid), then payload
+        assert got == [("/rfid", ["E200-1001"]), ("/rfid", ["E200-1002"]), ("/pose", None)]
         source.close()
     finally:
         guard.cancel()

@@ -101,10 +101,10 @@ paper_sessions() {
 
 ros2_leg() {
     step "2c. the same runs as ROS 2 bags (rosbag2, MCAP storage, standard types): record and learn from them"
-    # The bags hold what a ROS 2 robot publishes: /rfid std_msgs/String (tags, no strengths),
-    # /cmd_vel Twist, /gripper String, /scan LaserScan, /odom Odometry. The context learned from
-    # them must equal the one learned from the JSON logs of the same runs, read with a topic map
-    # that leaves the strengths out (a String has none): report.py checks it.
+    # The bags hold what a ROS 2 robot publishes: /rfid std_msgs/String (TAG:RSSI items, the
+    # strengths in dBm), /cmd_vel Twist, /gripper String, /scan LaserScan, /odom Odometry. The
+    # network learned from them must equal the one learned from the JSON logs of the same runs
+    # (step 2's sessions are those logs' at the same rate): report.py checks it.
     mkdir -p "$OUT/ros2"
     $SEMNET simulate --world "$WORLD" --script explore --seed "$SEED" --duration "$HISTORY_S" \
         --format ros2 --out "$OUT/ros2/history-bag" > /dev/null
@@ -117,10 +117,9 @@ ros2_leg() {
         --input "$OUT/ros2/demonstration-bag" --out "$OUT/ros2/demonstration.mcap"
     $SEMNET learn --test paper --ontology "$ONT" --history "$OUT/ros2/history.mcap" --demo "$OUT/ros2/demonstration.mcap" \
         --out "$OUT/ros2/network.yaml" --replace > /dev/null
-    MAP=demos/moving_object/tags-only.yaml
-    $SEMNET record-history --ontology "$ONT" --rate "$RATE" --topics "$MAP" --input "$OUT/raw/history.mcap" \
+    $SEMNET record-history --ontology "$ONT" --rate "$RATE" --input "$OUT/raw/history.mcap" \
         --out "$OUT/ros2/history-json.mcap" 2> /dev/null
-    $SEMNET record-demo --ontology "$ONT" --rate "$RATE" --topics "$MAP" --behavior moving_object \
+    $SEMNET record-demo --ontology "$ONT" --rate "$RATE" --behavior moving_object \
         --input "$OUT/raw/demonstration.mcap" --out "$OUT/ros2/demonstration-json.mcap" 2> /dev/null
     $SEMNET learn --test paper --ontology "$ONT" --history "$OUT/ros2/history-json.mcap" \
         --demo "$OUT/ros2/demonstration-json.mcap" --out "$OUT/ros2/network-json.yaml" --replace > /dev/null
@@ -174,7 +173,7 @@ closed_loop_runs() {  # learn from every seed's sessions, then PSL drives the ro
 
 live_loop() {  # the closed loop of situation $1 over the protocol (docs/live.md): served, driven live
     if ! $PYTHON -c "import foxglove, websockets" 2> /dev/null; then
-        echo "live loop skipped: pip install 'semnet[live]' for it" >&2
+        echo "live loop skipped: pip install 'semnet-lfd[live]' for it" >&2
         return 0
     fi
     local served="$OUT/perform/live-served-$1.json" log="$OUT/perform/live-served-$1.log" url="" i pid

@@ -31,7 +31,15 @@ from typing import Any, cast
 from rosbags.typesys import Stores, get_typestore
 
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.bags import HEADER_WINDOW_NS, MCAP, _register_definition, _Types, standard_types
+from semnet_cli.io.bags import (
+    HEADER_WINDOW_NS,
+    MCAP,
+    TIE_ORDER,
+    _register_definition,
+    _Types,
+    standard_types,
+    tie_ranks,
+)
 from semnet_cli.io.foxglove_ws import FoxgloveClient, Frame, LiveError, ServerChannel
 from semnet_cli.io.jsonl import LineFaults
 from semnet_cli.io.messages import NS_PER_S, LogMessage
@@ -131,9 +139,11 @@ class LiveSource:
 
     def __post_init__(self) -> None:
         self.faults = LiveFaults(self.name)
-        self._held: list[tuple[int, str, bytes, int, float]] = []  #: (time, topic, payload, number, arrival)
+        #: the messages held for the order: (time, role rank, topic, payload, number, arrival)
+        self._held: list[tuple[int, int, str, bytes, int, float]] = []
+        self._ranks = tie_ranks({b.channel.topic: role for role, b in self.bindings.roles.items()})
         self._normalizer = Normalizer(self.bindings, self.name)
-        self._last: tuple[int, str, bytes] | None = None  #: the message let out last
+        self._last: tuple[int, int, str, bytes] | None = None  #: the message let out last
         self._first_ns: int | None = None
         self._over = False  #: max_duration reached: nothing more is let out
         #: the header stamp's reader of each topic whose type has one (``--time header``)
@@ -157,11 +167,12 @@ class LiveSource:
         ordered stream; the protocol's ``time`` frames may overtake data, so they are only
         counted); ends as the module docstring says.
 
-        The order is a bag's (``io/bags.py``: ``ordered``): by message time, then topic, then
-        payload bytes. A message is let out once every later one must come after it: when a
-        message recorded later than its time (plus :data:`~semnet_cli.io.bags.HEADER_WINDOW_NS`
-        with ``--time header``) arrives, when the clock reaches it, or at the end. One that
-        comes too late for that order is skipped (a fault)."""
+        The order is a bag's (``io/bags.py``: ``ordered``): by message time, then role
+        (:data:`~semnet_cli.io.bags.TIE_ORDER`), then topic, then payload bytes. A message
+        is let out once every later one must come after it: when a message recorded later
+        than its time (plus :data:`~semnet_cli.io.bags.HEADER_WINDOW_NS` with ``--time
+        header``) arrives, when the clock reaches it, or at the end. One that comes too
+        late for that order is skipped (a fault)."""
         window = HEADER_WINDOW_NS if self.time_mode == HEADER else 0
         number = 0
         while True:
@@ -190,14 +201,15 @@ class LiveSource:
             t_ns = frame.t_ns
             try:
                 t_ns = self._time(frame)
-                if self._last is not None and (t_ns, frame.topic, frame.data) < self._last:
+                item = (t_ns, self._ranks.get(frame.topic, len(TIE_ORDER)), frame.topic, frame.data)
+                if self._last is not None and item < self._last:
                     raise ValueError(
                         f"its time goes back ({t_ns / NS_PER_S:.9g} s after {self._last[0] / NS_PER_S:.9g} s)"
                     )
             except ValueError as exc:
                 self.faults.add(number, f"{frame.topic} at {t_ns / NS_PER_S:.9g} s: {exc}")
                 continue
-            heapq.heappush(self._held, (t_ns, frame.topic, frame.data, number, frame.arrival_s))
+            heapq.heappush(self._held, (*item, number, frame.arrival_s))
             yield from self._release(frame.t_ns - window)
             if self._over:
                 return
@@ -207,8 +219,8 @@ class LiveSource:
         """The held messages whose time is before ``horizon`` (None: all), in order,
         normalised; at ``max_duration`` the stream's end is set and nothing more let out."""
         while self._held and (horizon is None or self._held[0][0] < horizon) and not self._over:
-            t_ns, topic, data, number, arrival_s = heapq.heappop(self._held)
-            self._last = (t_ns, topic, data)
+            t_ns, rank, topic, data, number, arrival_s = heapq.heappop(self._held)
+            self._last = (t_ns, rank, topic, data)
             try:
                 message = self._normalizer.message(topic, t_ns, data)
             except (SemnetError, ValueError) as exc:

@@ -1,7 +1,7 @@
 """``semnet simulate --serve ws://127.0.0.1:PORT``: the simulator as a live ROS 2 robot (docs/live.md).
 
 The simulated robot is served as ``foxglove_bridge`` serves a real one: a Foxglove
-WebSocket server (``foxglove-sdk``, the ``semnet[live]`` extra) advertising ``/rfid``
+WebSocket server (``foxglove-sdk``, the ``semnet-lfd[live]`` extra) advertising ``/rfid``
 (``std_msgs/msg/String``), ``/scan`` (``sensor_msgs/msg/LaserScan``), ``/odom``
 (``nav_msgs/msg/Odometry``) and ``/gripper`` (``std_msgs/msg/String``), CDR-encoded with
 their ``.msg`` schemas, exactly the messages ``simulate --format ros2`` writes to a bag

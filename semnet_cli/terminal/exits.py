@@ -50,8 +50,9 @@ def run_command(app: typer.Typer, args: list[str], debug: bool = False) -> int:
             if debug:
                 raise
             signum = getattr(exc, "signum", last_abort() or signal.SIGINT)
+            notes = "".join(f"; {note}" for note in getattr(exc, "notes", []))  # what it finished (a batch's)
             stderr.print(
-                f"semnet: interrupted ({signal.Signals(signum).name}); nothing half-written was left",
+                f"semnet: interrupted ({signal.Signals(signum).name}); nothing half-written was left{notes}",
                 highlight=False,
                 markup=False,
             )
