@@ -27,6 +27,7 @@ from semnet_cli.terminal.exits import run_command
 from semnet_cli.terminal.options import (
     INHIBITOR_MODES,
     LOG_FORMATS,
+    SCRIPTS,
     TUTORS,
     ClosedLoopOptions,
     InputOpt,
@@ -85,7 +86,8 @@ def _root(
 
 @app.command(short_help="Check an ontology, network or world file.")
 def validate(
-    path: Annotated[Path, typer.Argument(help="Ontology, network, world or topic map YAML.")], tags: TagsOpt = None
+    path: Annotated[Path, typer.Argument(metavar="PATH", help="Ontology, network, world or topic map YAML.")],
+    tags: TagsOpt = None,
 ) -> None:
     """Check an ontology, network, world or topic map file as its reader would; report every problem with its line."""
     from semnet_cli.pipelines.validate import validate_file
@@ -150,7 +152,9 @@ def record_history(
 @topic_options
 def record_demo(
     ontology: OntologyOpt,
-    behavior: Annotated[str, typer.Option("--behavior", "-b", help="Name of the demonstrated behaviour.")],
+    behavior: Annotated[
+        str, typer.Option("--behavior", "-b", metavar="NAME", help="Name of the demonstrated behaviour.")
+    ],
     recording: Recording,
     overrides: ActivationOverrides,
     topic_map: TopicMap,
@@ -210,7 +214,7 @@ def learn(
     from semnet_cli.core.quantity import class_counts
     from semnet_cli.pipelines.inputs import expand_inputs
     from semnet_cli.pipelines.learn import learn_network
-    from semnet_cli.terminal.tables import table1
+    from semnet_cli.terminal.tables import print_table, table1
 
     result = learn_network(
         ontology,
@@ -229,7 +233,7 @@ def learn(
     warn(result.warnings)
     labels = dict(zip(result.network.ontology.node_ids, result.network.ontology.labels))
     for context in result.learned:
-        stdout.print(table1(context, labels, wide))
+        print_table(stdout, table1(context, labels, wide), wide)
         if result.network.params.combine == "sum":  # counts are in the activation only when sources add up
             for count in class_counts(result.network.ontology, context.rows):
                 stdout.print(count.describe(), highlight=False)
@@ -257,11 +261,10 @@ def perform(
     old_script: Annotated[str | None, typer.Option("--script", hidden=True)] = None,
     wide: WideOpt = False,
 ) -> None:
-    """Stream a sensor log (or a --live robot) through activation, context recognition and
-    PSL, or run the simulated robot (--sim) or drive the live one (--live --drive) in closed
-    loop under the network's control."""
+    """Stream a sensor log or a --live robot through activation, context recognition and PSL,
+    or drive the simulated robot (--sim) or the live one (--live --drive) in closed loop."""
     from semnet_cli.pipelines.lowlevel_model import load_network_checked
-    from semnet_cli.terminal.tables import closed_loop_line, contexts_table, drive_line, recognition_line
+    from semnet_cli.terminal.tables import closed_loop_line, contexts_table, drive_line, print_table, recognition_line
 
     mode = perform_mode(closed_loop, robot, input, topic_map, out, old_script)
     sim, situation, seed = closed_loop.sim, closed_loop.situation, closed_loop.seed
@@ -300,7 +303,7 @@ def perform(
     if json_output:
         print(json.dumps(document, indent=2))
     else:
-        stdout.print(contexts_table(title, contexts, wide))
+        print_table(stdout, contexts_table(title, contexts, wide), wide)
         for line in lines:
             if line is not None:
                 stdout.print(line, highlight=False)
@@ -316,7 +319,8 @@ def perform(
 def inspect(
     topic_map: TopicMap,
     log: Annotated[
-        Path | None, typer.Argument(help="An MCAP log, a rosbag2 folder, a .db3 file or a ROS 1 .bag.")
+        Path | None,
+        typer.Argument(metavar="LOG", help="An MCAP log, a rosbag2 folder, a .db3 file or a ROS 1 .bag."),
     ] = None,
     json_output: Annotated[bool, typer.Option("--json", help="Print JSON instead of a table.")] = False,
     live: LiveOpt = None,
@@ -347,7 +351,7 @@ def inspect(
 def simulate(
     world: WorldOpt,
     script: Annotated[
-        str | None, typer.Option("--script", "-s", help="Tutor script: explore | moving-object | fetch-ball.")
+        str | None, one_of("--script", SCRIPTS, "Tutor script (--serve: none, clients drive).", "-s")
     ] = None,
     out: Annotated[
         Path | None, typer.Option("--out", "-o", help="Raw log to write (MCAP, or a bag folder with --format ros2).")
@@ -385,17 +389,14 @@ def simulate(
     serve: ServeOpt = None,
     speed: SpeedOpt = 1.0,
 ) -> None:
-    """Run a scripted tele-operator in the simulated apartment; write a raw sensor log, or
-    (--serve) serve the robot live, driven by its script or by a client."""
+    """Run a scripted tele-operator in the simulated apartment; write a raw log (or --serve it live)."""
     from semnet_cli.pipelines.simulate import simulate as run_simulation
     from semnet_cli.terminal.tables import serve_line, simulate_line
 
     if serve is not None:
         from semnet_cli.pipelines.serve import serve_simulation
 
-        if out is not None:
-            raise ParameterError("--serve serves the run live; record it with semnet record-demo --live, not --out")
-        served = serve_simulation(world, serve, situation, seed, script, duration, speed, on_ready=say_serving)
+        served = serve_simulation(world, serve, situation, seed, script, duration, speed, on_ready=say_serving, out=out)
         warn(served.warnings)
         if json_output:
             print(json.dumps(served.to_json(), indent=2))
@@ -414,7 +415,7 @@ def simulate(
 @app.command(short_help="Draw an ontology or network (.dot, .svg, .png).")
 @topic_options
 def show(
-    path: Annotated[Path, typer.Argument(help="Ontology or network YAML.")],
+    path: Annotated[Path, typer.Argument(metavar="PATH", help="Ontology or network YAML.")],
     out: Annotated[Path, typer.Option("--out", "-o", help="Figure to write: .dot, .svg or .png.")],
     topic_map: TopicMap,
     activation: Annotated[

@@ -451,10 +451,14 @@ def serve_simulation(
     speed: float = 1.0,
     task: str | None = None,
     on_ready: Callable[[str], None] | None = None,
+    out: str | Path | None = None,
 ) -> ServeResult:
     """``semnet simulate --serve URL``: serve one run (module docstring) of at most
     ``duration`` seconds (default :data:`DEFAULT_DURATION`); ``on_ready`` is told the
-    address served (the port chosen when the URL's is 0) before the run starts."""
+    address served (the port chosen when the URL's is 0) before the run starts. A served
+    run writes no log (``out`` must be None): a client records it."""
+    if out is not None:
+        raise ParameterError("--serve serves the run live; record it with semnet record-demo --live, not --out")
     duration = DEFAULT_DURATION if duration is None else duration
     check_run_length(duration, "--duration")
     server = SimServer(world_path, url, situation, seed, script, task)
