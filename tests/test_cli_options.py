@@ -75,9 +75,10 @@ def test_help_lists_the_simulators_scripts_and_names_arguments() -> None:
     runner = CliRunner()
     simulate = runner.invoke(app, ["simulate", "--help"], env={"COLUMNS": "80"}).output
     assert "--script explore|moving-object|fetch-ball" in simulate
-    for command, usage in (("validate", "PATH"), ("inspect", "LOG"), ("show", "PATH")):
+    for command, usage in (("validate", "{PATH}"), ("inspect", "[LOG]"), ("show", "{PATH}")):
         output = runner.invoke(app, [command, "--help"], env={"COLUMNS": "80"}).output
-        assert f"[OPTIONS] {{{usage}}}" in output, output  # typer braces a required argument
+        # typer braces a required argument, brackets an optional one (inspect --live needs no LOG)
+        assert f"[OPTIONS] {usage}" in output, output
     for command in ("validate", "record-history", "record-demo", "learn", "perform", "inspect", "simulate", "show"):
         output = runner.invoke(app, [command, "--help"], env={"COLUMNS": "80"}).output
         assert not re.search(r"<(str|text|list)", output), (command, output)

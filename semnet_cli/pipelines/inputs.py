@@ -21,6 +21,8 @@ from semnet_cli.errors import ParameterError, SemnetError
 from semnet_cli.io.bags import KIND_NAMES, describe, open_log
 from semnet_cli.io.input_files import refuse_repeated, require_text_name
 from semnet_cli.io.jsonl import LineFaults, read_jsonl
+from semnet_cli.io.live import LiveSource, is_live, open_live
+from semnet_cli.io.live import describe_live as describe_live  # (``inspect --live``, beside describe_input)
 from semnet_cli.io.messages import LogMessage
 from semnet_cli.io.normalize import try_bind_roles
 from semnet_cli.io.topic_map import TopicMap, default_map
@@ -91,14 +93,53 @@ def check_input_names(names: list[str], topic_map: TopicMap | None = None) -> No
 
 
 def input_files(names: Sequence[str], topic_map: TopicMap | None = None) -> list[str]:
-    """Every file the ``--input``s and the topic map name: what no output may overwrite."""
-    return [*(name for name in names if name != "-"), *(topic_map.files if topic_map is not None else [])]
+    """Every file the ``--input``s and the topic map name: what no output may overwrite
+    (stdin and a live robot are no files)."""
+    files = (name for name in names if name != "-" and not is_live(name))
+    return [*files, *(topic_map.files if topic_map is not None else [])]
 
 
-def open_input(name: str, topic_map: TopicMap | None = None) -> InputRun:
+@dataclass(frozen=True)
+class LiveOptions:
+    """How a live input (``ws://HOST:PORT``, docs/live.md) is read (its message times: the
+    topic map's time choice)."""
+
+    connect_timeout: float = 5.0
+    reconnect_s: float | None = None
+    max_duration_s: float | None = None
+
+
+def _live_messages(source: LiveSource, run: InputRun) -> Iterator[LogMessage]:
+    """The live source's messages; at their end its report joins the run's warnings."""
+    try:
+        yield from source.messages()
+    finally:
+        run.warnings.extend(source.warnings())
+        source.close()
+
+
+def open_live_input(name: str, topic_map: TopicMap | None, live: LiveOptions | None) -> InputRun:
+    """A live input as a run: the robot's server, the map bound to its advertised topics."""
+    options = live or LiveOptions()
+    source = open_live(
+        name,
+        topic_map or default_map(),
+        max_duration_s=options.max_duration_s,
+        connect_timeout=options.connect_timeout,
+        reconnect_s=options.reconnect_s,
+    )
+    run = InputRun(name, iter(()), None, "live", source.bindings.to_json(), faults=source.faults)
+    run.messages = _live_messages(source, run)
+    return run
+
+
+def open_input(name: str, topic_map: TopicMap | None = None, live: LiveOptions | None = None) -> InputRun:
     """Open one ``--input`` with the topic map (default: the built-in one); ``-`` reads JSON
     lines of semnet's messages from stdin (the map does not apply to them), as bytes, so that
-    a line that is not UTF-8 spoils only itself."""
+    a line that is not UTF-8 spoils only itself; ``ws://HOST:PORT`` reads a live robot
+    (:mod:`semnet_cli.io.live`, with ``live``'s options)."""
+    if is_live(name):
+        return open_live_input(name, topic_map, live)
     if name == "-":
         faults = LineFaults("<stdin>")
         stream = read_jsonl(getattr(sys.stdin, "buffer", sys.stdin), "<stdin>", faults)

@@ -23,6 +23,12 @@ def say(text: str) -> None:
     stderr.print(text, highlight=False, markup=False)
 
 
+def say_serving(url: str) -> None:
+    """``simulate --serve``: the address served, once its port is bound (a client, or a
+    test, reads this line to learn the port chosen for port 0)."""
+    say(f"serving {url}")
+
+
 def warn(warnings: list[str]) -> None:
     for warning in warnings:
         stderr.print(f"[yellow]semnet: warning:[/yellow] {warning}", highlight=False)

@@ -15,8 +15,11 @@ if TYPE_CHECKING:
     from semnet_cli.core.context import Context
     from semnet_cli.core.report import ContextReport, Segment
     from semnet_cli.pipelines.closedloop import ClosedLoopResult
+    from semnet_cli.pipelines.drive import DriveResult
     from semnet_cli.pipelines.inputs import InputDescription
     from semnet_cli.pipelines.perform import PerformSummary
+    from semnet_cli.pipelines.serve import ServeResult
+    from semnet_cli.pipelines.simulate import SimulationResult
 
 #: The columns of a run's contexts table: (header, the ``perform --json`` field it shows, its format).
 _CONTEXT_COLUMNS: tuple[tuple[str, str, str], ...] = (
@@ -148,3 +151,47 @@ def inspect_tables(log: str, summary: InputDescription) -> list[Table]:
             meta.add_row(key, value)
         tables.append(meta)
     return tables
+
+
+def live_table(url: str, advertised: list[dict[str, str]]) -> Table:
+    """What a live robot advertises (``inspect --live``): each topic's type, encoding and role."""
+    table = _table(
+        f"{url}: {len(advertised)} advertised topics", ("topic", "type", "encoding", "role"), ("topic", "type")
+    )
+    for t in advertised:
+        table.add_row(t["topic"], t["type"], t["encoding"], t["role"] or "-")
+    return table
+
+
+def drive_line(result: DriveResult) -> str:
+    """``perform --live --drive``: the commands sent, how fast they followed the scans, and
+    whether the robot was stopped at the end."""
+    lat = result.latency_summary()
+    return (
+        f"{result.commands} commands sent, latency scan -> command p50 {lat['p50']} ms, p99 {lat['p99']} ms; "
+        f"robot {'stopped' if result.stopped else 'NOT confirmed stopped'}"
+    )
+
+
+def simulate_line(out: object, result: SimulationResult) -> str:
+    """``simulate``: what was written, and how the script and its task went."""
+    task = (
+        "no task to judge (explore tours the rooms)"
+        if not result.has_task
+        else f"task {'succeeded' if result.task_succeeded else 'not achieved'}"
+    )
+    return (
+        f"wrote {out}: {result.script} in situation {result.situation!r}, seed {result.seed}, "
+        f"{result.duration_s:.1f} s, {result.distance_m:.1f} m driven, script "
+        f"{'completed' if result.script_completed else 'cut short'}, {task}"
+    )
+
+
+def serve_line(result: ServeResult) -> str:
+    """``simulate --serve``: how the served run ended."""
+    verdict = f"succeeded after {result.success_s:.1f} s" if result.success_s is not None else "not achieved"
+    return (
+        f"served {result.url}: {result.situation!r}, seed {result.seed}, task {result.task} {verdict}; "
+        f"{result.steps} steps in {result.duration_s:.1f} s, {result.commands} commands obeyed, "
+        f"{result.timeouts} steps without one"
+    )
