@@ -35,6 +35,7 @@ from semnet_cli.terminal.options import (
     LiveOpt,
     LiveRobot,
     OntologyOpt,
+    PslOptions,
     Recording,
     ServeOpt,
     SpeedOpt,
@@ -183,11 +184,8 @@ def learn(
     ],
     overrides: ActivationOverrides,
     settings: LearnSettings,
+    psl: PslOptions,
     replace: Annotated[bool, typer.Option("--replace", help="Write a new network even if --out exists.")] = False,
-    psl_rate: Annotated[
-        float | None,
-        typer.Option("--psl-rate", help="Samples per second of the low-level (PSL) events (default 10)."),
-    ] = None,
     tags: TagsOpt = None,
     jobs: Annotated[
         int, typer.Option("--jobs", "-j", help="Processes that summarise the sessions (the output is the same).")
@@ -225,7 +223,8 @@ def learn(
         overrides=overrides,
         tags_path=tags,
         replace=replace,
-        psl_rate=psl_rate,
+        psl_rate=psl.rate,
+        matching=psl.matching,
         jobs=jobs,
         inhibitors=inhibitors,
         cluster=cluster,

@@ -297,6 +297,18 @@ class EventCoding:
                 clean=not mask,
             )
 
+    def dimension_names(self) -> tuple[str, ...]:
+        """A name for each sensory value of an event, in order (``sector1`` ..., ``front``,
+        ``nearest``, ``nearest_range``, ``gap``, ``room``, ``object``, as configured): how
+        ``learn --psl-tolerance`` names a percept (:mod:`semnet_cli.lowlevel.fuzzy`)."""
+        names = [f"sector{i + 1}" for i in range(self.n_sectors)]
+        names += ["front"] if self.front_edges else []
+        names += (["nearest"] + (["nearest_range"] if self.nearest_edges else [])) if self.nearest else []
+        names += ["gap"] if self.gap else []
+        names += ["room"] if self.room_tags else []
+        names += ["object"] if self.object_edges else []
+        return tuple(names)
+
     @cached_property
     def uses_tags(self) -> bool:  # (cached, as uses_laser_features)
         return bool(self.room_tags) or bool(self.object_edges)

@@ -19,6 +19,10 @@ recognition, so the event coding is stored once, with the controller's settings:
 ``max_length``, ``half_life``, ``arbitration``, ``unknown``, ``attend``
     PSL's longest context, and the :class:`~semnet_cli.lowlevel.control.ContextController`'s
     settings.
+``matching``, ``tolerances``
+    how the libraries are read: only a block of ``fuzzy`` matching has them (its
+    tolerances, in bins, by percept name: :mod:`semnet_cli.lowlevel.fuzzy`); a block
+    without them is ``crisp``, PSL's equality of events.
 ``normal``
     the normal-state library, learned from the history sessions (where the tutor drove
     the robot with no task's object about): it drives the robot when no context is a
@@ -51,6 +55,7 @@ from semnet_cli.lowlevel import psl_format
 from semnet_cli.lowlevel.baselines import BaselineCounts, Baselines
 from semnet_cli.lowlevel.coding import EventCoding
 from semnet_cli.lowlevel.control import ARBITRATIONS, DEFAULT_UNKNOWN, UNKNOWN_POLICIES, ContextController
+from semnet_cli.lowlevel.fuzzy import MATCHINGS, FuzzyPSL, tolerances_for
 from semnet_cli.lowlevel.psl import PSL
 
 LOW_LEVEL_VERSION = 1
@@ -90,6 +95,8 @@ class LowLevelSettings:
     arbitration: str = ARBITRATIONS[0]  #: see :class:`~semnet_cli.lowlevel.control.ContextController`
     unknown: str = DEFAULT_UNKNOWN  #: what an unseen event does (:mod:`semnet_cli.lowlevel.control`)
     attend: bool = True  #: the normal state stops at an object percept it never saw
+    matching: str = MATCHINGS[0]  #: ``crisp`` or ``fuzzy`` (:mod:`semnet_cli.lowlevel.fuzzy`)
+    tolerances: tuple[tuple[str, float], ...] = ()  #: fuzzy: (percept name, bins), in coding order
     version: int = field(default=LOW_LEVEL_VERSION, repr=False)
 
     def __post_init__(self) -> None:
@@ -113,9 +120,28 @@ class LowLevelSettings:
             out.append(f"arbitration must be one of {', '.join(ARBITRATIONS)}, got {self.arbitration!r}")
         if self.unknown not in UNKNOWN_POLICIES:
             out.append(f"unknown must be one of {', '.join(UNKNOWN_POLICIES)}, got {self.unknown!r}")
+        if self.matching not in MATCHINGS:
+            out.append(f"matching must be one of {', '.join(MATCHINGS)}, got {self.matching!r}")
+        elif self.matching == "crisp" and self.tolerances:
+            out.append("tolerances are for fuzzy matching only")
+        try:
+            tolerances_for(self.coding.dimension_names(), dict(self.tolerances))
+        except ValueError as exc:
+            out.append(str(exc))
         if isinstance(self.version, bool) or not isinstance(self.version, int) or self.version < 1:
             out.append(f"version must be a whole number >= 1, got {self.version!r}")
         return out
+
+    def reader(self, psl: PSL) -> PSL:
+        """``psl`` as this network reads it: itself for crisp matching, a
+        :class:`~semnet_cli.lowlevel.fuzzy.FuzzyPSL` over its library for fuzzy."""
+        return psl if self.matching == "crisp" else FuzzyPSL.reading(psl, self.tolerance_vector())
+
+    def new_psl(self) -> PSL:
+        """An unfitted PSL of these settings (crisp or fuzzy matching)."""
+        if self.matching == "crisp":
+            return PSL(max_length=self.max_length)
+        return FuzzyPSL(max_length=self.max_length, tolerances=self.tolerance_vector())
 
     @property
     def period_ns(self) -> int:
@@ -139,7 +165,18 @@ class LowLevelSettings:
             "arbitration": self.arbitration,
             "unknown": self.unknown,
             "attend": self.attend,
-        }
+        } | self._matching_dict()
+
+    def _matching_dict(self) -> dict[str, Any]:
+        """``matching`` and ``tolerances`` for fuzzy matching; nothing for crisp (the
+        network files of crisp PSL stay as they were)."""
+        if self.matching == "crisp":
+            return {}
+        return {"matching": self.matching, "tolerances": {name: float(w) for name, w in self.tolerances}}
+
+    def tolerance_vector(self) -> tuple[float, ...]:
+        """The tolerance of every sensory value of an event, in order (0: crisp)."""
+        return tolerances_for(self.coding.dimension_names(), dict(self.tolerances))
 
     @classmethod
     def from_dict(cls, data: Any, activation_rate: float, source: str | None = None) -> LowLevelSettings:
@@ -165,6 +202,9 @@ class LowLevelSettings:
         check_rate(rate, "low_level rate")
         if "half_life" in data and not _is_number(data["half_life"]):
             raise SemnetError(f"low_level: half_life must be a number, got {data['half_life']!r}", source)
+        tolerances = data.get("tolerances", {})
+        if not isinstance(tolerances, Mapping):
+            raise SemnetError(f"low_level: tolerances must be a mapping, got {tolerances!r}", source)
         if not isinstance(data.get("attend", False), bool):
             raise SemnetError(f"low_level: attend must be true or false, got {data['attend']!r}", source)
         try:
@@ -177,6 +217,8 @@ class LowLevelSettings:
                 arbitration=data.get("arbitration", ARBITRATIONS[0]),
                 unknown=data.get("unknown", DEFAULT_UNKNOWN),
                 attend=data.get("attend", False),
+                matching=data.get("matching", MATCHINGS[0]),
+                tolerances=tuple((str(k), v) for k, v in tolerances.items()),
                 version=version,
             )
         except ValueError as exc:
@@ -193,11 +235,13 @@ class TrainedLibrary:
     events: int  #: how many events it was trained on
 
     @classmethod
-    def fit(cls, sequences: Iterable[Iterable[Hashable]], max_length: int) -> TrainedLibrary:
+    def fit(cls, sequences: Iterable[Iterable[Hashable]], max_length: int | PSL) -> TrainedLibrary:
         """PSL and the baselines fitted on the same event sequences (one per demonstration),
-        in one pass over each: a sequence may be an iterator, and is never held whole."""
+        in one pass over each: a sequence may be an iterator, and is never held whole.
+        ``max_length``: PSL's, or an unfitted PSL to fit (a fuzzy one, say)."""
         counts = BaselineCounts()
-        library = PSL(max_length=max_length).fit(counts.observe(sequence) for sequence in sequences)
+        model = PSL(max_length=max_length) if isinstance(max_length, int) else max_length
+        library = model.fit(counts.observe(sequence) for sequence in sequences)
         return cls(library, Baselines.from_counts(counts), counts.events)
 
     @property
@@ -248,8 +292,8 @@ class LowLevelModel:
         """One library per context from that context's demonstrations (event sequences,
         lists or iterators), and the normal-state library from ``normal`` (none when it is
         empty)."""
-        libraries = {name: TrainedLibrary.fit(seqs, settings.max_length) for name, seqs in demonstrations.items()}
-        return cls(settings, libraries, TrainedLibrary.fit(normal, settings.max_length) if normal else None)
+        libraries = {name: TrainedLibrary.fit(seqs, settings.new_psl()) for name, seqs in demonstrations.items()}
+        return cls(settings, libraries, TrainedLibrary.fit(normal, settings.new_psl()) if normal else None)
 
     @property
     def period_ns(self) -> int:
@@ -277,11 +321,11 @@ class LowLevelModel:
         percept: it is the last sensory value the normal state must know)."""
         settings = self.settings
         return ContextController(
-            {name: library.psl for name, library in self.libraries.items()},
+            {name: settings.reader(library.psl) for name, library in self.libraries.items()},
             settings.half_life,
             settings.arbitration,
             unknown=settings.unknown,
-            normal=None if self.normal is None else self.normal.psl,
+            normal=None if self.normal is None else settings.reader(self.normal.psl),
             attend=1 if settings.attend and settings.coding.object_edges else 0,
             kept=OBJECT_PERCEPT if settings.coding.object_edges else (),
         )

@@ -27,6 +27,7 @@ from semnet_cli.core.statistics import LearnSettings, PhaseAccumulator, PhaseSum
 from semnet_cli.errors import FitError, InputFileError, ParameterError, SemnetError
 from semnet_cli.io.atomic import locked, refuse_inputs, stamp
 from semnet_cli.io.input_files import InputStamps, refuse_repeated, require_text_name
+from semnet_cli.lowlevel.fuzzy import MatchingChoice
 from semnet_cli.lowlevel.model import LowLevelSettings
 from semnet_cli.pipelines.cluster import open_cluster
 from semnet_cli.pipelines.sessions import read_session
@@ -40,7 +41,7 @@ from semnet_cli.pipelines.summaries import (
     session_activations,
     summarise_session,
 )
-from semnet_cli.pipelines.train_lowlevel import network_settings, train_low_level
+from semnet_cli.pipelines.train_lowlevel import network_settings, train_low_level, with_matching
 
 
 @dataclass
@@ -220,6 +221,7 @@ def learn_network(
     jobs: int = 1,
     inhibitors: bool | str = "auto",
     cluster: str | None = None,
+    matching: MatchingChoice | None = None,
 ) -> LearnResult:
     """Learn contexts from sessions and write them to ``out``.
 
@@ -227,6 +229,9 @@ def learn_network(
     added to it; it must then have the same ontology and parameters, and a context of the
     same name is replaced (with a warning). ``psl_rate`` is the low-level (PSL) sampling
     rate of a new network (default 10 Hz); an existing network keeps its own.
+    ``matching``: how the PSL libraries are read (crisp or fuzzy, with tolerances:
+    :mod:`semnet_cli.lowlevel.fuzzy`); None, or a choice of neither, keeps the network's
+    (a new network's is crisp).
     ``inhibitors`` (auto | on | off) learns inhibitory weights (docs/model.md §9; ``auto``:
     with every test but ``paper``).
 
@@ -275,6 +280,7 @@ def learn_network(
             jobs=jobs,
             cluster=cluster,
             inhibitors=inhibitors,
+            matching=matching,
         )
 
 
@@ -303,6 +309,7 @@ def _learn_into(
     jobs: int,
     cluster: str | None,
     inhibitors: bool | str,
+    matching: MatchingChoice | None = None,
 ) -> LearnResult:
     """:func:`learn_network`'s work, with the lock on ``out_path`` held."""
     before = stamp(out_path)
@@ -324,6 +331,7 @@ def _learn_into(
     first = check_sessions(ontology, history, demos, overrides)
     base = existing if existing is not None else Network(ontology, first.params)
     low_settings, _current = network_settings(base, psl_rate)
+    with_matching(low_settings, matching)  # a choice the coding cannot take: refused before the work
     with _runner(jobs, cluster) as runner:
         params, contexts, demos_by_behavior, summaries = learn_contexts(
             ontology, history, demos, settings, overrides, runner, low_settings, inhibitors
@@ -334,7 +342,7 @@ def _learn_into(
             )
         learned = base.with_contexts(contexts)
         trained = train_low_level(
-            learned, contexts, demos_by_behavior, history, psl_rate, summaries=summaries, jobs=runner
+            learned, contexts, demos_by_behavior, history, psl_rate, summaries=summaries, jobs=runner, matching=matching
         )
     warnings: list[str] = []
     warnings += [f"replaced the existing context '{c.name}' in {out_path}" for c in contexts if c.name in base.contexts]

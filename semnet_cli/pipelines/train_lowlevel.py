@@ -25,11 +25,12 @@ from typing import Any
 from semnet_cli.core.context import Context
 from semnet_cli.core.network import Network
 from semnet_cli.core.ontology import Ontology
-from semnet_cli.errors import SemnetError
+from semnet_cli.errors import ParameterError, SemnetError
 from semnet_cli.io.mcap_log import read_messages
 from semnet_cli.io.topics import RAW_TOPICS
 from semnet_cli.lowlevel.coding import PERCEPT_CODING, SECTOR_CODING, EventCoding
 from semnet_cli.lowlevel.events import Event, EventRun, drop_repeats
+from semnet_cli.lowlevel.fuzzy import MatchingChoice
 from semnet_cli.lowlevel.model import DEFAULT_RATE, LowLevelModel, LowLevelSettings, check_rate
 from semnet_cli.lowlevel.sampler import events_from_messages
 from semnet_cli.pipelines.summaries import (
@@ -120,6 +121,20 @@ def network_settings(network: Network, rate: float | None) -> tuple[LowLevelSett
     return current.settings, current
 
 
+def with_matching(settings: LowLevelSettings, matching: MatchingChoice | None) -> LowLevelSettings:
+    """``settings`` with ``learn``'s choice of matching (none: as they are); a choice the
+    coding cannot take is a ParameterError."""
+    if matching is None:
+        return settings
+    try:
+        chosen = matching.resolve(settings.matching, settings.coding.dimension_names())
+    except ValueError as exc:
+        raise ParameterError(str(exc)) from None
+    if chosen is None:
+        return settings
+    return replace(settings, matching=chosen[0], tolerances=chosen[1])
+
+
 def train_low_level(
     network: Network,
     contexts: Sequence[Context],
@@ -128,6 +143,7 @@ def train_low_level(
     rate: float | None = None,
     summaries: Mapping[str, SessionSummary] | None = None,
     jobs: int | TaskRunner = 1,
+    matching: MatchingChoice | None = None,
 ) -> TrainedLowLevel:
     """Train the PSL library of each of ``contexts`` (newly learned, already in ``network``)
     from its demonstration sessions (``by_behavior``: behaviour -> session paths), and the
@@ -136,9 +152,11 @@ def train_low_level(
 
     The sessions' events come from their summaries (:mod:`semnet_cli.pipelines.summaries`:
     ``summaries``, when ``learn`` has them already, else computed here in ``jobs``
-    processes, or on a :class:`TaskRunner`), and PSL trains on them in session order, streaming."""
+    processes, or on a :class:`TaskRunner`), and PSL trains on them in session order, streaming.
+    ``matching``: how the libraries are to be read (:func:`with_matching`)."""
     warnings: list[str] = []
     settings, current = network_settings(network, rate)
+    settings = with_matching(settings, matching)
     history = list(history or [])
     demo_paths = [p for c in contexts for p in by_behavior.get(c.name, [])]
     summaries = dict(summaries or {})

@@ -24,6 +24,7 @@ from semnet_cli.errors import ParameterError
 if TYPE_CHECKING:
     from semnet_cli.core.statistics import LearnSettings
     from semnet_cli.io.topic_map import TopicMap
+    from semnet_cli.lowlevel.fuzzy import MatchingChoice
 
 #: ``--test effective``'s floors (as LearnSettings' defaults; a test checks they agree: the
 #: CLI does not import numpy to show its help)
@@ -333,11 +334,56 @@ def _learn_settings(values: Mapping[str, Any]) -> LearnSettings:
     return LearnSettings(**values)
 
 
+#: ``learn``'s low-level (PSL) options, as one :class:`PslOptions`.
+_PSL: dict[str, Any] = {
+    "psl_rate": Annotated[
+        float | None,
+        typer.Option("--psl-rate", help="Samples per second of the low-level (PSL) events (default 10)."),
+    ],
+    "psl_matching": Annotated[
+        str | None,
+        one_of(
+            "--psl-matching",
+            ("crisp", "fuzzy"),
+            "How PSL matches events: crisp (equal) or fuzzy (near bins match, docs/psl.md); "
+            "default: the network's own, crisp for a new one.",
+        ),
+    ],
+    "psl_tolerance": Annotated[
+        list[str],
+        typer.Option(
+            "--psl-tolerance",
+            metavar="NAME=BINS",
+            help="--psl-matching fuzzy: a percept's tolerance in bins (front, nearest, gap, ...); "
+            "repeat; default front=2 nearest=2 gap=2.",
+        ),
+    ],
+}
+
+
+@dataclass(frozen=True)
+class PslOptions:
+    """``learn``'s low-level options: the PSL sampling rate and how events are matched."""
+
+    rate: float | None
+    matching: MatchingChoice
+
+
+def _psl_options(values: Mapping[str, Any]) -> PslOptions:
+    from semnet_cli.lowlevel.fuzzy import MatchingChoice  # numpy, on use only
+
+    return PslOptions(values["psl_rate"], MatchingChoice(values["psl_matching"], tuple(values["psl_tolerance"])))
+
+
 def learn_options(command: F) -> F:
     """Gives ``command`` ``--alpha``, ``--test``, ``--correction``, ``--threshold``,
     ``--min-effect`` and ``--min-difference`` as its ``settings`` parameter (checked by
-    ``learn`` as the Python API checks them)."""
-    return _grouped(command, "settings", _LEARN, _LEARN_DEFAULTS, _learn_settings)
+    ``learn`` as the Python API checks them), and ``--psl-rate``, ``--psl-matching`` and
+    ``--psl-tolerance`` as its ``psl`` parameter (:class:`PslOptions`)."""
+    with_psl = _grouped(
+        command, "psl", _PSL, {"psl_rate": None, "psl_matching": None, "psl_tolerance": []}, _psl_options
+    )
+    return _grouped(with_psl, "settings", _LEARN, _LEARN_DEFAULTS, _learn_settings)
 
 
 def recording_options(command: F) -> F:
@@ -421,7 +467,7 @@ def _grouped(
 
 #: The parameters that option groups fill (a command's annotations of them may name types
 #: imported for type checking only: the CLI starts without the modules behind them).
-GROUP_TARGETS = frozenset({"overrides", "topic_map", "recording", "closed_loop", "settings", "robot"})
+GROUP_TARGETS = frozenset({"overrides", "topic_map", "recording", "closed_loop", "settings", "robot", "psl"})
 
 
 def _signature_without(command: Callable[..., Any]) -> inspect.Signature:
