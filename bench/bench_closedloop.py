@@ -45,6 +45,7 @@ from semnet_cli.core.statistics import LearnSettings
 from semnet_cli.lowlevel.control import ContextController
 from semnet_cli.lowlevel.evaluation import evaluate_actions
 from semnet_cli.lowlevel.events import action_of
+from semnet_cli.lowlevel.fuzzy import MATCHINGS, MatchingChoice
 from semnet_cli.lowlevel.model import LowLevelSettings
 from semnet_cli.lowlevel.psl import PSL
 from semnet_cli.pipelines.closedloop import run_closed_loop
@@ -127,6 +128,8 @@ def use(name: str) -> None:
 #: simulate.SensingTutor) or "plan" (waypoints on the pose, the CLI's)
 TUTOR = "sensing"
 HELD_OUT_SEED = 1000
+#: how the networks' PSL libraries match events (``--psl-matching``; default: crisp)
+MATCHING = MatchingChoice()
 CLOSED_LOOP_SEED0 = 100
 
 
@@ -184,6 +187,7 @@ def build_networks(
             overrides=ActivationOverrides(rate=ACTIVATION_RATE),
             replace=True,
             psl_rate=PSL_RATE,
+            matching=MATCHING,
         )
         out[name] = net
     return out
@@ -212,7 +216,7 @@ def held_out_accuracy(tmp: Path, network: Network, demos: int, seed0: int = 0) -
             session_events(str(tmp / f"raw_{behaviour}_{s}.mcap"), rate, coding, mode)
             for s in range(seed0, seed0 + demos)
         ]
-        library = PSL(max_length=settings.max_length).fit(train)
+        library = settings.new_psl().fit(train)  # crisp or fuzzy, as the network matches
         plain = evaluate_actions(library, train, test).to_dict()
         plain["psl_plain"] = plain.pop("psl")
         plain["psl"] = controller_accuracy(library, test, settings.unknown)
@@ -302,10 +306,13 @@ def measure_set(
         accuracy = held_out_accuracy(tmp, network, demos, seed0)
         loops = closed_loop(networks, seeds)
     kept = {name: sorted(n for n, w in ctx.weights.items() if w > 0) for name, ctx in network.contexts.items()}
+    block = network.low_level or {}
     print_fn(
         f"closed loop ({WORLD_NAME}): {len(BEHAVIOURS)} behaviours x {demos} demonstrations "
         f"(seeds {seed0}-{seed0 + demos - 1}, "
-        f"{TUTOR} tutor), PSL at {PSL_RATE:g} Hz, activation at {ACTIVATION_RATE:g} Hz, {seeds} seeds per row"
+        f"{TUTOR} tutor), PSL at {PSL_RATE:g} Hz ({block.get('matching', 'crisp')} matching "
+        f"{block.get('tolerances', {})}), "
+        f"activation at {ACTIVATION_RATE:g} Hz, {seeds} seeds per row"
     )
     for name, nodes in kept.items():
         print_fn(f"  context {name}: {', '.join(nodes)}")
@@ -378,7 +385,7 @@ def run(
 
 
 def main() -> None:
-    global TUTOR
+    global TUTOR, MATCHING
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=SEEDS)
     parser.add_argument("--demos", type=int, default=DEMOS)
@@ -395,8 +402,11 @@ def main() -> None:
     )
     parser.add_argument("--runs", action="store_true", help="print every run: result, behaviour, held, released in")
     parser.add_argument("--world", choices=tuple(SETUPS), default="apartment", help="the world measured")
+    parser.add_argument("--psl-matching", choices=MATCHINGS, default=None, help="crisp (default) or fuzzy PSL")
+    parser.add_argument("--psl-tolerance", action="append", default=[], metavar="NAME=BINS", help="fuzzy tolerances")
     args = parser.parse_args()
     TUTOR = args.tutor
+    MATCHING = MatchingChoice(args.psl_matching, tuple(args.psl_tolerance))
     use(args.world)
     run(print, args.seeds, args.demos, seed_sets=tuple(int(x) for x in args.seed_sets.split(",")), verbose=args.runs)
 

@@ -4,12 +4,15 @@ Sequences imitate what ``learn`` gives PSL: sensory-motor events sampled at 10 H
 one event persists for several samples (the robot drives on while the scan bins stay the
 same) and a run of the task repeats with variations. Each workload is timed for training
 (``fit``) and for prediction (``predict_sequence`` over the same events, one prediction
-per event), best of ``repeats`` runs. Run it alone (``python bench/bench_psl.py``) or
+per event), best of ``repeats`` runs. Fuzzy PSL (:mod:`semnet_cli.lowlevel.fuzzy`) is
+timed beside crisp PSL on the same robot-like events, as a ratio (its floor: 10,000
+events/s in training), with both held-out accuracies. Run it alone (``python bench/bench_psl.py``) or
 through ``bench/bench.py``, which calls :func:`run`.
 """
 
 from __future__ import annotations
 
+import functools
 import random
 import sys
 import time
@@ -20,9 +23,14 @@ from semnet_cli.lowlevel import psl_format
 from semnet_cli.lowlevel.control import ContextController
 from semnet_cli.lowlevel.evaluation import evaluate_actions
 from semnet_cli.lowlevel.events import Event
+from semnet_cli.lowlevel.fuzzy import FuzzyPSL
 from semnet_cli.lowlevel.psl import PSL
 
 TARGET_EVENTS_PER_S = 50_000
+#: fuzzy PSL's floor in training (issue 19)
+FUZZY_TARGET_EVENTS_PER_S = 10_000
+#: fuzzy tolerances (bins) of the robot-like events' five sectors
+FUZZY_TOLERANCES = (2.0,) * 5
 N_EVENTS = 100_000
 
 
@@ -102,12 +110,37 @@ def measure_controller(n_samples: int = 20_000) -> dict[str, Any]:
     return {"samples_per_s": n_samples / (time.perf_counter() - start), "libraries": 2}
 
 
-def measure_accuracy(n_runs: int = 6, run_length: int = 1_500) -> dict[str, Any]:
+def measure_accuracy(
+    n_runs: int = 6, run_length: int = 1_500, tolerances: tuple[float, ...] | None = None
+) -> dict[str, Any]:
     """Held-out next-action accuracy on robot-like data: one task, trained on the first
-    ``n_runs - 1`` runs (demonstrations), tested on the last one."""
+    ``n_runs - 1`` runs (demonstrations), tested on the last one (``tolerances``: fuzzy PSL)."""
     runs = [robot_like(run_length, seed=21, run=r) for r in range(n_runs)]
-    model = PSL().fit(runs[:-1])
+    model = PSL() if tolerances is None else FuzzyPSL(tolerances=tolerances)
+    model.fit(runs[:-1])
     return evaluate_actions(model, runs[:-1], runs[-1]).to_dict()
+
+
+def measure_fuzzy(
+    n: int = 20_000, repeats: int = 3, tolerances: tuple[float, ...] = FUZZY_TOLERANCES
+) -> dict[str, Any]:
+    """Fuzzy PSL beside crisp PSL on the same robot-like events: training and prediction
+    throughput of each and their ratio, and held-out next-action accuracy of each."""
+    events = robot_like(n, seed=3)
+    crisp, fuzzy = PSL(), FuzzyPSL(tolerances=tolerances)
+    out: dict[str, Any] = {"events": n, "tolerances": list(tolerances)}
+    probe = events[: n // 4]
+    for name, model in (("crisp", crisp), ("fuzzy", fuzzy)):
+        out[f"{name}_train_events_per_s"] = n / _best_time(functools.partial(model.fit, [events]), repeats)
+        predict = functools.partial(model.predict_sequence, probe)
+        out[f"{name}_predict_events_per_s"] = len(probe) / _best_time(predict, repeats)
+        out[f"{name}_hypotheses"] = model.size
+    out["train_ratio"] = out["fuzzy_train_events_per_s"] / out["crisp_train_events_per_s"]
+    out["predict_ratio"] = out["fuzzy_predict_events_per_s"] / out["crisp_predict_events_per_s"]
+    out["accuracy_crisp"] = measure_accuracy()["psl"]
+    out["accuracy_fuzzy"] = measure_accuracy(tolerances=tolerances)["psl"]
+    out["ok"] = out["fuzzy_train_events_per_s"] >= FUZZY_TARGET_EVENTS_PER_S
+    return out
 
 
 def workloads(n: int = N_EVENTS) -> list[tuple[str, list[Any], int]]:
@@ -148,12 +181,22 @@ def run(print_fn: Callable[[str], Any] = print, n: int = N_EVENTS, repeats: int 
         f"Markov on event {acc['markov_event']:.3f}, Markov on action {acc['markov_action']:.3f} "
         f"({acc['n_predictions']} predictions, {acc['library_size']} hypotheses)"
     )
+    fz = measure_fuzzy(repeats=repeats)
+    print_fn(
+        f"fuzzy PSL (tolerances {fz['tolerances']}) beside crisp, robot-like, {fz['events']:,} events: "
+        f"train {fz['fuzzy_train_events_per_s']:,.0f} ev/s ({fz['train_ratio']:.2f} x crisp's "
+        f"{fz['crisp_train_events_per_s']:,.0f}), predict {fz['fuzzy_predict_events_per_s']:,.0f} ev/s "
+        f"({fz['predict_ratio']:.2f} x crisp's), hypotheses {fz['fuzzy_hypotheses']} vs {fz['crisp_hypotheses']}; "
+        f"held-out accuracy fuzzy {fz['accuracy_fuzzy']:.3f} vs crisp {fz['accuracy_crisp']:.3f}; "
+        f"floor >= {FUZZY_TARGET_EVENTS_PER_S:,} ev/s in training: {'met' if fz['ok'] else 'MISSED'}"
+    )
     ok = all(
         r["train_events_per_s"] >= TARGET_EVENTS_PER_S and r["predict_events_per_s"] >= TARGET_EVENTS_PER_S
         for r in rows
     )
     print_fn(f"target >= {TARGET_EVENTS_PER_S:,} events/s in training and prediction: {'met' if ok else 'MISSED'}")
-    return {"target_events_per_s": TARGET_EVENTS_PER_S, "ok": ok, "rows": rows, "controller": ctl, "accuracy": acc}
+    return {"target_events_per_s": TARGET_EVENTS_PER_S, "ok": ok and fz["ok"], "rows": rows, "controller": ctl,
+            "accuracy": acc, "fuzzy": fz}  # fmt: skip
 
 
 if __name__ == "__main__":
