@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 
 import pytest
+from bagfiles import scenario, write_bag
 from conftest import SteadyWorkflow, assert_one_line_error, run_semnet
 from rawlogs import BLUE_BOX, ROOM_AND_SOFA, write_raw_log
 
@@ -56,6 +57,42 @@ def test_a_batch_never_overwrites_a_topic_map_in_its_folder(tmp_path: Path) -> N
     proc = run_semnet("record-history", "--ontology", ONTOLOGY, "-i", raw, "--topics", topics, "--out-dir", out_dir)
     assert_one_line_error(proc, "this output is an input of the command")
     assert topics.read_text(encoding="utf-8") == MAP
+
+
+@pytest.mark.parametrize("command", ["record", "batch", "learn"])
+def test_no_output_overwrites_an_input_list(tmp_path: Path, command: str) -> None:
+    """An ``@LIST`` file names inputs: it is one, as every file an option names is."""
+    raw = write_raw_log(tmp_path / "raw.mcap", ROOM_AND_SOFA, seconds=1.0)
+    listed = tmp_path / "list.txt"
+    text = f"{raw}\n"
+    if command == "learn":
+        run_semnet("record-history", "--ontology", ONTOLOGY, "-i", raw, "--out", tmp_path / "h.mcap", check=True)
+        run_semnet("record-demo", "--ontology", ONTOLOGY, "--behavior", "b", "-i", raw, "--out",
+                   tmp_path / "d.mcap", check=True)  # fmt: skip
+        text = f"{tmp_path / 'h.mcap'}\n"
+        listed.write_text(text, encoding="utf-8")
+        args = ["learn", "--ontology", ONTOLOGY, "--history", f"@{listed}", "--demo", tmp_path / "d.mcap"]
+        proc = run_semnet(*args, "--out", listed)
+    elif command == "record":
+        listed.write_text(text, encoding="utf-8")
+        proc = run_semnet("record-history", "--ontology", ONTOLOGY, "-i", f"@{listed}", "--out", listed)
+    else:  # the list lies where the batch's session of raw.mcap would go: s/raw.mcap
+        listed = tmp_path / "s" / "raw.mcap"
+        listed.parent.mkdir()
+        listed.write_text(text, encoding="utf-8")
+        proc = run_semnet("record-history", "--ontology", ONTOLOGY, "-i", f"@{listed}", "--out-dir", listed.parent)
+    assert_one_line_error(proc, "this output is an input of the command")
+    assert listed.read_text(encoding="utf-8") == text
+
+
+@pytest.mark.parametrize("inside", ["metadata.yaml", "bag.mcap", "new.mcap", "sub/new.mcap"])
+def test_no_output_goes_inside_an_input_bag_folder(tmp_path: Path, inside: str) -> None:
+    """A rosbag2 folder is an input with all its files: its metadata.yaml, its storage."""
+    bag = write_bag(tmp_path / "bag", scenario(["t1"], 1.0))
+    before = {p.name: p.read_bytes() for p in bag.iterdir()}
+    proc = run_semnet("record-history", "--ontology", ONTOLOGY, "-i", bag, "--out", bag / inside)
+    assert_one_line_error(proc, "this output is inside an input folder of the command")
+    assert {p.name: p.read_bytes() for p in bag.iterdir()} == before
 
 
 def test_perform_never_overwrites_its_topic_map(steady_workflow: SteadyWorkflow, tmp_path: Path) -> None:

@@ -53,6 +53,7 @@ def unfinished_files_removed() -> Iterator[None]:
         yield
     finally:
         remove_unfinished()
+        _NOTED_INPUTS.clear()
 
 
 def remove_unfinished() -> list[Path]:
@@ -81,12 +82,40 @@ def same_file(a: str | Path, b: str | Path) -> bool:
     return os.path.realpath(a) == os.path.realpath(b)
 
 
+#: Files the command read that no caller lists among a writer's ``inputs``: those named
+#: inside another input (an ``@LIST`` file of ``--input`` paths). :func:`refuse_inputs`
+#: protects them too, so that every file an option names is an input; the CLI forgets
+#: them when its command ends (:func:`unfinished_files_removed`).
+_NOTED_INPUTS: list[Path] = []
+
+
+def note_input(path: str | Path) -> None:
+    """Count ``path`` among the command's inputs for every output check (see :data:`_NOTED_INPUTS`)."""
+    _NOTED_INPUTS.append(Path(path))
+
+
+def _inside(target: str | Path, folder: str | Path) -> bool:
+    """Whether ``target`` lies in the folder ``folder`` (at any depth, links resolved)."""
+    if not os.path.isdir(folder):
+        return False
+    real_target, real_folder = os.path.realpath(target), os.path.realpath(folder)
+    return os.path.commonpath([real_target, real_folder]) == real_folder and real_target != real_folder
+
+
 def refuse_inputs(target: str | Path, inputs: Iterable[str | Path]) -> None:
-    """A one-line error if ``target`` is the same file as any of ``inputs`` (module docstring)."""
-    for item in inputs:
-        if str(item) != "-" and same_file(target, item):
+    """A one-line error if ``target`` is the same file as any of ``inputs`` or of the noted
+    inputs, or lies inside an input that is a folder (a rosbag2 bag: its metadata.yaml and
+    storage files are the input) (module docstring)."""
+    for item in [*inputs, *_NOTED_INPUTS]:
+        if str(item) == "-":
+            continue
+        if same_file(target, item):
             shown = f" ({item})" if os.path.normpath(item) != os.path.normpath(target) else ""
             raise ParameterError(f"this output is an input of the command{shown}; choose another output file", target)
+        if _inside(target, item):
+            raise ParameterError(
+                f"this output is inside an input folder of the command ({item}); choose another output file", target
+            )
 
 
 def stamp(path: str | Path) -> tuple[int, int, int, int] | None:

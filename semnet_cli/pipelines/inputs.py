@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from semnet_cli.errors import ParameterError, SemnetError
+from semnet_cli.io.atomic import note_input
 from semnet_cli.io.bags import KIND_NAMES, describe, open_log
 from semnet_cli.io.input_files import refuse_repeated, require_text_name
 from semnet_cli.io.jsonl import LineFaults, read_jsonl
@@ -62,6 +63,7 @@ def expand_inputs(names: Sequence[str]) -> list[str]:
 
 
 def _read_list(path: Path) -> list[str]:
+    note_input(path)  # an input of the command as the files it lists are: no output may replace it
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
