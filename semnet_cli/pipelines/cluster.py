@@ -22,6 +22,7 @@ from __future__ import annotations
 import importlib
 import logging
 import os
+import signal
 import threading
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
@@ -197,11 +198,23 @@ def open_cluster(spec: str) -> Iterator[DaskRunner]:
 
 
 def _local_cluster(distributed: Any, workers: int) -> Any:
-    """A ``LocalCluster`` of ``workers`` processes, one thread each."""
+    """A ``LocalCluster`` of ``workers`` processes, one thread each, each with this module
+    preloaded (:func:`dask_setup`)."""
     return distributed.LocalCluster(
         n_workers=workers,
         threads_per_worker=1,
         processes=True,
         dashboard_address=":0",
         silence_logs=logging.CRITICAL,
+        preload=[__name__],
     )
+
+
+def dask_setup(worker: object) -> None:
+    """A ``local:N`` worker process's start (Dask's preload hook): it ignores SIGINT and
+    SIGHUP. Ctrl-C reaches the whole process group; the command decides, and stops its
+    cluster (its workers with it), instead of each worker printing a KeyboardInterrupt
+    traceback of its own (as :mod:`semnet_cli.pipelines.workers` does for ``--jobs``)."""
+    for signum in (signal.SIGINT, getattr(signal, "SIGHUP", None)):
+        if signum is not None:
+            signal.signal(signum, signal.SIG_IGN)
