@@ -17,6 +17,7 @@ file order (its messages must then be in time order), never loaded whole to sort
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import stat
@@ -24,7 +25,7 @@ import struct
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 from mcap.data_stream import ReadDataStream
 from mcap.reader import McapReader, NonSeekingReader, make_reader
@@ -134,6 +135,14 @@ TOPIC_SCHEMAS: dict[str, dict[str, Any]] = {
 }
 
 
+def _close_dropping(stream: IO[bytes]) -> None:
+    """Close a temporary file being dropped: the rest of its buffer cannot always be
+    written (a full disk: the very error being handled), and need not be; the file is
+    closed all the same (io closes it after a failed flush)."""
+    with contextlib.suppress(OSError):
+        stream.close()
+
+
 class LogWriter:
     """Writes an MCAP log of JSON messages atomically (:class:`~semnet_cli.io.atomic.AtomicFile`:
     ``inputs`` are the files the writing command reads, which ``path`` may not be).
@@ -162,7 +171,7 @@ class LogWriter:
             self._writer.start(profile=profile, library=library)
         except BaseException:
             if hasattr(self, "_stream"):
-                self._stream.close()
+                _close_dropping(self._stream)
             self._file.abort()
             raise
         self._channels: dict[str, int] = {}
@@ -238,7 +247,7 @@ class LogWriter:
         """Drop everything written so far: no file is left behind."""
         if not self._closed:
             self._closed = True
-            self._stream.close()
+            _close_dropping(self._stream)
             self._file.abort()
 
     def __enter__(self) -> LogWriter:

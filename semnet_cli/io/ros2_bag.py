@@ -36,6 +36,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
 from rosbags.typesys import Stores, get_typestore
 
 from semnet_cli.errors import SemnetError
+from semnet_cli.io.atomic import make_folders, os_error, remove_empty_folders
 from semnet_cli.io.messages import NS_PER_S
 from semnet_cli.io.normalize import strength_rssi
 from semnet_cli.io.topics import CMD_TOPIC, POSE_TOPIC, RFID_TOPIC, SCAN_TOPIC
@@ -85,13 +86,24 @@ class Ros2BagWriter:
         self._tmp_dir = self.path.with_name(f".{self.path.name}.tmp-{os.getpid()}")
         if self._tmp_dir.exists():
             shutil.rmtree(self._tmp_dir)
-        self._tmp_dir.mkdir(parents=True)
+        try:
+            self._made_folders = make_folders(self._tmp_dir.parent)  # removed again if the bag fails
+            self._tmp_dir.mkdir()
+        except OSError as exc:
+            raise os_error(exc, self.path) from exc
         self._tmp = self._tmp_dir / self.path.name
         self.offset_ns = stamp_offset_ns
         self.store = get_typestore(Stores.ROS2_HUMBLE)
         self._types = self.store.types
-        self._writer = Writer(self._tmp, version=9, storage_plugin=StoragePlugin.MCAP)
-        self._writer.open()
+        try:
+            self._writer = Writer(self._tmp, version=9, storage_plugin=StoragePlugin.MCAP)
+            self._writer.open()
+        except OSError as exc:
+            self._drop()
+            raise os_error(exc, self.path) from exc
+        except BaseException:
+            self._drop()
+            raise
         self._connections: dict[str, Connection] = {}
         self._gripper: str | None = None
         self._closed = False
@@ -185,8 +197,14 @@ class Ros2BagWriter:
             try:
                 self._writer.close()
             except WriterError as exc:
-                shutil.rmtree(self._tmp_dir, ignore_errors=True)
+                self._drop()
                 raise SemnetError(f"cannot write the bag ({exc})", self.path) from None
+            except OSError as exc:  # a full disk, say: one line naming the bag, nothing left
+                self._drop()
+                raise os_error(exc, self.path) from exc
+            except BaseException:
+                self._drop()
+                raise
             if self.path.exists():
                 shutil.rmtree(self.path)
             self._tmp.rename(self.path)
@@ -199,7 +217,12 @@ class Ros2BagWriter:
             self._closed = True
             with contextlib.suppress(Exception):
                 self._writer.abort()
-            shutil.rmtree(self._tmp_dir, ignore_errors=True)
+            self._drop()
+
+    def _drop(self) -> None:
+        """Remove the temporary folder and the folders made for the bag (none is left)."""
+        shutil.rmtree(self._tmp_dir, ignore_errors=True)
+        remove_empty_folders(self._made_folders)
 
     def __enter__(self) -> Ros2BagWriter:
         return self
