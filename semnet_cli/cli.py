@@ -260,7 +260,7 @@ def perform(
         )
     sim, situation, seed = closed_loop.sim, closed_loop.situation, closed_loop.seed
     if sim is None and closed_loop.given:
-        raise ParameterError("--situation and --task go with --sim WORLD.yaml (the closed loop)")
+        raise ParameterError(f"{', '.join(closed_loop.given)}: goes with --sim WORLD.yaml (the closed loop)")
     if sim is not None and input:
         raise ParameterError("give either --input (a log) or --sim (the closed loop), not both")
     if sim is None and not input:

@@ -143,6 +143,15 @@ def _sessions(tmp_path: Path) -> tuple[Path, Path]:
     return s / "h.mcap", s / "d.mcap"
 
 
+@pytest.mark.parametrize("command", ["record-history", "perform"])
+def test_time_with_stdin_alone_is_an_error(steady_workflow: SteadyWorkflow, command: str) -> None:
+    """JSON lines carry their time in "t": a --time choice for them would be ignored."""
+    line = '{"t": 0, "topic": "/rfid", "msg": {"tags": []}}\n'
+    args = ["-n", steady_workflow.network] if command == "perform" else ["--ontology", ONTOLOGY]
+    proc = run_semnet(command, *args, "-i", "-", "--time", "header", input=line)
+    assert_one_line_error(proc, "--time header applies to logs and bags", 'in "t": drop --time')
+
+
 @pytest.mark.parametrize("spelling", ["dot", "symlink", "hardlink", "same"])
 @pytest.mark.parametrize("option", ["--history", "--demo"])
 def test_learn_refuses_a_session_given_twice(tmp_path: Path, spelling: str, option: str) -> None:

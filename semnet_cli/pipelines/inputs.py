@@ -24,7 +24,7 @@ from semnet_cli.io.input_files import refuse_repeated, require_text_name
 from semnet_cli.io.jsonl import LineFaults, read_jsonl
 from semnet_cli.io.messages import LogMessage
 from semnet_cli.io.normalize import try_bind_roles
-from semnet_cli.io.topic_map import TopicMap, default_map
+from semnet_cli.io.topic_map import RECORD, TopicMap, default_map
 
 
 @dataclass
@@ -85,10 +85,17 @@ def check_input_names(names: list[str], topic_map: TopicMap | None = None) -> No
     for name in names:
         if name != "-":
             require_text_name(name)
-    if names and all(name == "-" for name in names) and topic_map is not None and not topic_map.is_default:
+    if not names or any(name != "-" for name in names) or topic_map is None:
+        return
+    if not topic_map.is_default:
         raise ParameterError(
             f"{topic_map.sources[-1]}: a topic map applies to logs and bags; --input - (JSON lines on stdin) "
             "carries semnet's own topics (/rfid, /cmd, /scan, /pose): drop the map, or convert the topics"
+        )
+    if topic_map.time != RECORD:
+        raise ParameterError(
+            f"--time {topic_map.time} applies to logs and bags; --input - (JSON lines on stdin) gives each "
+            'message its time in "t": drop --time'
         )
 
 

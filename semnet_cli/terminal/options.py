@@ -172,9 +172,12 @@ _CLOSED_LOOP: dict[str, Any] = {
             help="Closed loop: the task judged (moving-object | fetch-ball; default: the situation's).",
         ),
     ],
-    "seed": Annotated[int, typer.Option("--seed", help="Closed loop: start-pose jitter, wheel slip and sensor noise.")],
-    "max_duration": Annotated[
-        float, typer.Option("--max-duration", help="Closed loop: give up after this many seconds.")
+    "seed_given": Annotated[
+        int | None,
+        typer.Option("--seed", help="Closed loop: start-pose jitter, wheel slip and sensor noise (default 0)."),
+    ],
+    "max_duration_given": Annotated[
+        float | None, typer.Option("--max-duration", help="Closed loop: give up after this many seconds (default 120).")
     ],
 }
 
@@ -186,13 +189,32 @@ class ClosedLoopOptions:
     sim: Path | None
     situation: str | None
     task: str | None
-    seed: int
-    max_duration: float
+    seed_given: int | None
+    max_duration_given: float | None
+
+    #: The closed loop's defaults (applied only with ``--sim``).
+    SEED = 0
+    MAX_DURATION_S = 120.0
 
     @property
-    def given(self) -> bool:
-        """Whether any closed-loop option but --sim was given."""
-        return self.situation is not None or self.task is not None
+    def seed(self) -> int:
+        return self.SEED if self.seed_given is None else self.seed_given
+
+    @property
+    def max_duration(self) -> float:
+        return self.MAX_DURATION_S if self.max_duration_given is None else self.max_duration_given
+
+    @property
+    def given(self) -> list[str]:
+        """The closed-loop options given besides --sim (each an error without it: it
+        would be ignored without a word)."""
+        values = {
+            "--situation": self.situation,
+            "--task": self.task,
+            "--seed": self.seed_given,
+            "--max-duration": self.max_duration_given,
+        }
+        return [name for name, value in values.items() if value is not None]
 
 
 #: ``learn``'s test settings (docs/learning.md), as one :class:`~semnet_cli.core.statistics.LearnSettings`.
@@ -250,7 +272,13 @@ def recording_options(command: F) -> F:
 def closed_loop_options(command: F) -> F:
     """Gives ``command`` ``--sim``, ``--situation``, ``--task``, ``--seed`` and
     ``--max-duration`` as its ``closed_loop`` parameter."""
-    defaults: dict[str, Any] = {"sim": None, "situation": None, "task": None, "seed": 0, "max_duration": 120.0}
+    defaults: dict[str, Any] = {
+        "sim": None,
+        "situation": None,
+        "task": None,
+        "seed_given": None,
+        "max_duration_given": None,
+    }
     return _grouped(command, "closed_loop", _CLOSED_LOOP, defaults, lambda values: ClosedLoopOptions(**values))
 
 
