@@ -135,3 +135,62 @@ def test_a_live_stream_whose_time_stops_is_recorded_with_a_warning(
     assert proc.returncode == 0, proc.stderr
     assert "<stdin>: 350 message(s) dropped, the first in the sample at 1 s: more than" in proc.stderr
     assert read_session(tmp_path / "h.mcap").samples == 11
+
+
+def _rss_mb(pid: int) -> float:
+    with open(f"/proc/{pid}/status", encoding="ascii") as status:
+        for line in status:
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1]) / 1024
+    return 0.0
+
+
+@pytest.mark.slow
+def test_a_real_stream_whose_time_stops_stays_bounded_and_ends_on_ctrl_c(tmp_path: Path) -> None:
+    """The issue's case end to end: 300,000 lines at one time (unbounded, the window held
+    them all, 1.5 GB), then Ctrl-C to the group: the recording ends with its sample kept."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import threading
+
+    out = tmp_path / "h.mcap"
+    semnet = str(Path(sys.executable).parent / "semnet")
+    args = [semnet, "record-history", "--ontology", ONTOLOGY, "-i", "-", "--out", str(out)]
+    proc = subprocess.Popen(args, stdin=subprocess.PIPE, stderr=subprocess.PIPE, stdout=subprocess.DEVNULL,
+                            start_new_session=True)  # fmt: skip
+    assert proc.stdin is not None
+    block = (json.dumps({"t": 1.0, "topic": "/rfid", "msg": {"tags": ["tag_sofa"]}}) + "\n").encode() * 1000
+    fed = threading.Event()
+
+    def feed() -> None:
+        assert proc.stdin is not None
+        try:
+            for _ in range(300):
+                proc.stdin.write(block)
+            proc.stdin.flush()
+            fed.set()
+            while True:  # a stream that goes on: only the signal ends the recording
+                proc.stdin.write(block)
+        except (BrokenPipeError, ValueError, OSError):
+            fed.set()
+
+    feeder = threading.Thread(target=feed, daemon=True)
+    feeder.start()
+    peak = 0.0
+    while not fed.wait(0.1):
+        assert proc.poll() is None, proc.communicate()
+        peak = max(peak, _rss_mb(proc.pid))
+    peak = max(peak, _rss_mb(proc.pid))
+    os.killpg(proc.pid, signal.SIGINT)
+    try:
+        _, err = proc.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate()
+        raise AssertionError("a SIGINT did not end the recording") from None
+    assert proc.returncode == 0, err
+    assert peak < 800, f"{peak:.0f} MB for a window bounded to {sampling.MAX_WINDOW_MESSAGES} messages"
+    assert b"message(s) dropped" in err and b"interrupted (SIGINT)" in err
+    assert read_session(out).samples >= 1
