@@ -100,21 +100,24 @@ def test_a_scheduler_address_that_is_not_dask_ends_in_bounded_time(
     assert not out.exists()
 
 
-@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGHUP])
+@pytest.mark.parametrize(
+    ("signum", "delay"),
+    [(signal.SIGINT, 0.0), (signal.SIGINT, 1.5), (signal.SIGHUP, 1.5)],  # 0: workers still starting
+)
 def test_a_signal_to_the_group_ends_a_local_cluster_cleanly(
-    tmp_path: Path, long_sessions: list[str], signum: int
+    tmp_path: Path, long_sessions: list[str], signum: int, delay: float
 ) -> None:
     out = tmp_path / "net.yaml"
     proc = _start("learn", "--ontology", ONTOLOGY, *long_sessions, "--out", out, "--rate", "10", "--cluster", "local:2")
     # the moment: both worker processes of the cluster started, and past their start
     _wait_for(lambda: len(_workers(proc.pid)) >= 2, proc)
-    time.sleep(1.5)
+    time.sleep(delay)
     below = _descendants(proc.pid)
     os.killpg(proc.pid, signum)
     code, err = _end(proc)
     assert code == 128 + signum, err
     name = signal.Signals(signum).name
-    assert err.strip().splitlines() == [f"semnet: interrupted ({name}); nothing half-written was left"]
+    assert err.strip().splitlines() == [f"semnet: interrupted ({name}); nothing half-written was left"], err
     _no_orphans(below)
     assert not any(_alive(p) for p in below)
     assert not out.exists()

@@ -23,6 +23,7 @@ import importlib
 import logging
 import os
 import signal
+import sys
 import threading
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
@@ -199,15 +200,34 @@ def open_cluster(spec: str) -> Iterator[DaskRunner]:
 
 def _local_cluster(distributed: Any, workers: int) -> Any:
     """A ``LocalCluster`` of ``workers`` processes, one thread each, each with this module
-    preloaded (:func:`dask_setup`)."""
-    return distributed.LocalCluster(
-        n_workers=workers,
-        threads_per_worker=1,
-        processes=True,
-        dashboard_address=":0",
-        silence_logs=logging.CRITICAL,
-        preload=[__name__],
-    )
+    preloaded (:func:`dask_setup`) and its standard error on the null device: a worker's
+    failure comes back to the command as its task's error (one line), and a Ctrl-C that
+    reaches a worker still starting (before :func:`dask_setup` runs) prints no traceback."""
+    with _stderr_for_children(os.devnull):
+        return distributed.LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=":0",
+            silence_logs=logging.CRITICAL,
+            preload=[__name__],
+        )
+
+
+@contextmanager
+def _stderr_for_children(path: str) -> Iterator[None]:
+    """File descriptor 2 on ``path`` while the block runs (the processes it starts keep it),
+    then back on the command's standard error."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    target = os.open(path, os.O_WRONLY)
+    try:
+        os.dup2(target, 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(target)
 
 
 def dask_setup(worker: object) -> None:
