@@ -173,6 +173,44 @@ def test_learn_refuses_a_session_given_twice(tmp_path: Path, spelling: str, opti
     assert not (tmp_path / "net.yaml").exists()
 
 
+@pytest.mark.parametrize("option", ["--history", "--demo"])
+def test_learn_refuses_a_copy_of_a_session(tmp_path: Path, option: str) -> None:
+    """A copy (the same bytes under another name) would be counted twice as the file would."""
+    history, demo = _sessions(tmp_path)
+    first = history if option == "--history" else demo
+    copy = shutil.copy(first, tmp_path / "copy.mcap")
+    proc = run_semnet(
+        "learn", "--ontology", ONTOLOGY, "--history", history, "--demo", demo, option, copy,
+        "--out", tmp_path / "net.yaml",
+    )  # fmt: skip
+    assert_one_line_error(proc, str(copy), f"holds the same bytes as {first} (a copy?)")
+    assert not (tmp_path / "net.yaml").exists()
+
+
+def test_copies_are_refused_when_pooled_and_kept_in_a_batch(tmp_path: Path) -> None:
+    raw = write_raw_log(tmp_path / "raw.mcap", ROOM_AND_SOFA, seconds=1.0)
+    copy = shutil.copy(raw, tmp_path / "copy.mcap")
+    proc = run_semnet("record-history", "--ontology", ONTOLOGY, "-i", raw, "-i", copy, "--out", tmp_path / "h.mcap")
+    assert_one_line_error(proc, "holds the same bytes as")
+    batch = run_semnet("record-history", "--ontology", ONTOLOGY, "-i", raw, "-i", copy, "--out-dir", tmp_path / "s")
+    assert batch.returncode == 0, batch.stderr  # each its own session: nothing counted twice
+    assert sorted(p.name for p in (tmp_path / "s").iterdir()) == ["copy.mcap", "raw.mcap"]
+
+
+def test_refuse_copies_reads_only_files_of_equal_size(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from semnet_cli.io import input_files
+
+    a, b, c = tmp_path / "a", tmp_path / "b", tmp_path / "c"
+    a.write_bytes(b"12345")
+    b.write_bytes(b"123456")
+    c.write_bytes(b"54321")  # a's size, other bytes
+    read: list[str] = []
+    real = input_files._digest
+    monkeypatch.setattr(input_files, "_digest", lambda path: read.append(str(path)) or real(path))
+    input_files.refuse_copies(["-", a, b, c])
+    assert read == [str(a), str(c)]
+
+
 @pytest.mark.parametrize("spelling", ["dot", "symlink"])
 def test_record_refuses_an_input_given_twice(tmp_path: Path, spelling: str) -> None:
     raw = write_raw_log(tmp_path / "raw.mcap", ROOM_AND_SOFA, seconds=1.0)

@@ -118,6 +118,32 @@ def test_an_interrupted_batch_leaves_only_whole_sessions(
     assert (f"{len(left)} of 4 session(s) were written" if left else "none of the 4 session(s) was written") in err
 
 
+@pytest.mark.parametrize("victim", ["worker", "main"])
+def test_a_batch_whose_process_is_killed_leaves_only_whole_sessions(
+    tmp_path: Path, long_raw_logs: tuple[list[Path], int], victim: str
+) -> None:
+    """SIGKILL of one worker: the batch fails with one line; SIGKILL of the main process:
+    its workers notice alone and end. Either way no worker is left and every file under a
+    session's name is whole (no ``.part`` file either, once the workers are gone)."""
+    logs, whole = long_raw_logs
+    out = tmp_path / "s"
+    args = ["--ontology", ONTOLOGY, *[a for log in logs for a in ("-i", log)], "--out-dir", out, "--jobs", "2"]
+    proc = _start("record-history", *args)
+    _wait_for(lambda: out.is_dir() and any(".part" in p.name for p in out.iterdir()), proc)
+    workers = _children(proc.pid)
+    os.kill(workers[0] if victim == "worker" else proc.pid, signal.SIGKILL)
+    code, err = _end(proc)
+    if victim == "worker":
+        lines = [ln for ln in err.splitlines() if ln.strip()]
+        assert code == 2 and len(lines) == 1 and "a worker process died" in lines[0], err
+        assert "session(s) w" in lines[0], err  # and what was written
+    _no_orphans(workers)
+    left = sorted(p.name for p in out.iterdir())
+    assert not [n for n in left if ".part" in n], left
+    for name in left:
+        assert read_session(out / name).samples == whole, name
+
+
 @pytest.mark.parametrize("jobs", ["1", "2"])
 def test_a_batch_failing_on_one_input_says_which_sessions_were_written(tmp_path: Path, jobs: str) -> None:
     good = [write_raw_log(tmp_path / f"g{k}.mcap", ROOM_AND_SOFA, seconds=2.0) for k in range(2)]

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import errno
 import fcntl
+import glob
 import os
 import sys
 import tempfile
@@ -176,6 +177,22 @@ def _is_utf8(data: bytes) -> bool:
     except UnicodeDecodeError:
         return False
     return True
+
+
+def remove_temporaries_of(target: str | Path) -> list[Path]:
+    """Remove the temporary files :class:`AtomicFile` made for ``target`` in another process
+    that died before it could (a batch's worker killed: its ``.part`` file has no owner
+    left); returns them. Only for a target no living process is writing."""
+    real = Path(os.path.realpath(target))
+    stem = _temp_stem(real.name, TEMP_SUFFIX)
+    left = sorted(
+        p
+        for p in real.parent.glob(f".{glob.escape(stem)}.*{TEMP_SUFFIX}")
+        if len(p.name) == len(stem) + _TEMP_EXTRA + len(TEMP_SUFFIX)
+    )
+    for path in left:
+        path.unlink(missing_ok=True)
+    return left
 
 
 def make_folders(folder: Path) -> list[Path]:

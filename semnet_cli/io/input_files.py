@@ -4,7 +4,8 @@ Every command names its inputs once, and the same rules hold for all of them:
 
 - **each input once**: the same file given twice (any spelling of its path, a symbolic or
   hard link: compared as :func:`semnet_cli.io.atomic.same_file` compares outputs) is
-  refused, never counted twice (:func:`refuse_repeated`);
+  refused, never counted twice (:func:`refuse_repeated`), and so is a copy of a file given
+  beside it (the same bytes: :func:`refuse_copies`);
 - **a regular file where one is needed**: a world, a network or a session read in full is
   a regular file; a FIFO, a device or a folder there is refused before it is opened, so
   nothing waits on a pipe nobody writes (:func:`require_regular`);
@@ -18,6 +19,7 @@ Every command names its inputs once, and the same rules hold for all of them:
 
 from __future__ import annotations
 
+import hashlib
 import os
 import stat
 from collections.abc import Iterable, Sequence
@@ -39,6 +41,40 @@ def refuse_repeated(paths: Sequence[str | Path], what: str = "input") -> None:
                 spelled = "" if os.path.normpath(earlier) == os.path.normpath(path) else f" (as {earlier})"
                 raise ParameterError(f"this {what} is given twice{spelled}; give each file once", path)
         seen.append(path)
+
+
+def refuse_copies(paths: Sequence[str | Path], what: str = "input") -> None:
+    """A one-line error when two of ``paths`` are regular files with the same bytes (a copy
+    given beside its original would be counted twice as surely as the file given twice).
+    Only files of equal size are compared, by SHA-256, so distinct inputs cost a stat."""
+    by_size: dict[int, list[str | Path]] = {}
+    for path in paths:
+        try:
+            st = os.stat(path)
+        except (OSError, ValueError):
+            continue  # stdin, or a file the reader will name as missing
+        if stat.S_ISREG(st.st_mode):
+            by_size.setdefault(st.st_size, []).append(path)
+    for group in by_size.values():
+        seen: dict[str, str | Path] = {}
+        for path in group if len(group) > 1 else ():
+            digest = _digest(path)
+            if digest in seen:
+                raise ParameterError(
+                    f"this {what} holds the same bytes as {seen[digest]} (a copy?); give each once", path
+                )
+            seen[digest] = path
+
+
+def _digest(path: str | Path) -> str:
+    sha = hashlib.sha256()
+    try:
+        with open(path, "rb") as f:
+            for block in iter(lambda: f.read(1 << 20), b""):
+                sha.update(block)
+    except OSError as exc:
+        raise InputFileError(f"cannot read: {exc.strerror}", path) from exc
+    return sha.hexdigest()
 
 
 def require_regular(path: str | Path, what: str) -> None:

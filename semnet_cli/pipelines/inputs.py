@@ -20,7 +20,7 @@ from typing import Any
 from semnet_cli.errors import ParameterError, SemnetError
 from semnet_cli.io.atomic import note_input
 from semnet_cli.io.bags import KIND_NAMES, describe, open_log
-from semnet_cli.io.input_files import refuse_repeated, require_text_name
+from semnet_cli.io.input_files import refuse_copies, refuse_repeated, require_text_name
 from semnet_cli.io.jsonl import LineFaults, read_jsonl
 from semnet_cli.io.messages import LogMessage
 from semnet_cli.io.normalize import try_bind_roles
@@ -72,16 +72,19 @@ def _read_list(path: Path) -> list[str]:
     return [str(path.parent / line) for line in lines if line and not line.startswith("#")]
 
 
-def check_input_names(names: list[str], topic_map: TopicMap | None = None) -> None:
+def check_input_names(names: list[str], topic_map: TopicMap | None = None, pooled: bool = True) -> None:
     """The ``--input``s of one command, checked before any is opened (docs/model.md §8,
     "Inputs"): stdin is read once (``-`` given twice would make the second run empty); a
-    file is given once, whatever the spelling of its path (it would be counted twice); a
-    file's name is text (it is stored in the session); and a topic map
+    file is given once, whatever the spelling of its path (it would be counted twice), nor
+    beside a copy of itself when the inputs are ``pooled`` into one session; a file's name
+    is text (it is stored in the session); and a topic map
     (``--topic``/``--topics``) needs a log or bag to apply to: stdin's JSON lines carry
     semnet's own topics, so a map given with stdin alone would be ignored without a word."""
     if names.count("-") > 1:
         raise ParameterError("--input - (stdin) can be given once; it is read to its end the first time")
     refuse_repeated(names, "--input")
+    if pooled:  # inputs pooled into one session: a copy's runs would be counted twice
+        refuse_copies(names, "--input")
     for name in names:
         if name != "-":
             require_text_name(name)

@@ -26,7 +26,7 @@ from semnet_cli.core.parameters import ActivationOverrides, ActivationParams
 from semnet_cli.core.statistics import LearnSettings, PhaseAccumulator, PhaseSummary, load_tests
 from semnet_cli.errors import FitError, InputFileError, ParameterError, SemnetError
 from semnet_cli.io.atomic import locked, refuse_inputs, stamp
-from semnet_cli.io.input_files import InputStamps, refuse_repeated, require_text_name
+from semnet_cli.io.input_files import InputStamps, refuse_copies, refuse_repeated, require_text_name
 from semnet_cli.lowlevel.model import LowLevelSettings
 from semnet_cli.pipelines.cluster import open_cluster
 from semnet_cli.pipelines.sessions import read_session
@@ -231,8 +231,8 @@ def learn_network(
     with every test but ``paper``).
 
     ``out`` may be none of the files read (ontology, tags, sessions), whatever ``replace``
-    says. Each session is given once (any spelling of its path: a repeat is refused, never
-    counted twice), under a name that is text, and none may change while it is read (its
+    says. Each session is given once (any spelling of its path, or a copy of its bytes: a
+    repeat is refused, never counted twice), under a name that is text, and none may change while it is read (its
     size, modification time and identity are checked again before writing). The update
     holds a lock (:func:`semnet_cli.io.atomic.locked`) from reading
     ``out`` to writing it, so two ``learn`` runs adding contexts to one network file both
@@ -251,6 +251,7 @@ def learn_network(
         raise ParameterError("give at least one --demo session")
     refuse_repeated(history, "--history session")  # it would be counted twice
     refuse_repeated(demos, "--demo session")
+    refuse_copies([*history, *demos], "session")  # so would a copy of one
     for path in [*history, *demos]:
         require_text_name(path)  # the network file lists the sessions by name
     ontology = load_ontology(ontology_path, tags_path)

@@ -294,7 +294,7 @@ def perform_log(
     ``out``, log every sample there (atomically; ``out`` may be neither an input nor the
     network file), its raw topics as semnet's JSON messages. A signal ends the input as its
     end would (:mod:`semnet_cli.io.stop`): what was performed is kept, and summarised."""
-    check_input_names(inputs, topic_map)
+    check_input_names(inputs, topic_map, pooled=False)  # runs recognised one by one
     runs = (open_input(name, topic_map) for name in inputs)
     with stop_input_on_signals():
         if out is None:

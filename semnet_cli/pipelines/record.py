@@ -28,7 +28,7 @@ from semnet_cli.core.ontology import Ontology
 from semnet_cli.core.ontology_file import load_ontology
 from semnet_cli.core.parameters import ActivationOverrides, ActivationParams
 from semnet_cli.errors import ParameterError, SemnetError
-from semnet_cli.io.atomic import refuse_inputs, stamp
+from semnet_cli.io.atomic import refuse_inputs, remove_temporaries_of, stamp
 from semnet_cli.io.mcap_log import SESSION_METADATA, LogWriter
 from semnet_cli.io.stop import Interrupted, stop_input_on_signals, stop_requested
 from semnet_cli.io.topic_map import TopicMap, default_map
@@ -201,7 +201,7 @@ def plan_batch(
         raise ParameterError("--input - (stdin) cannot be recorded with --out-dir; give files")
     if not inputs:
         raise ParameterError("give at least one --input (an MCAP log or a ROS bag, a glob, or @LIST)")
-    check_input_names(list(inputs), topic_map)
+    check_input_names(list(inputs), topic_map, pooled=False)  # each its own session: copies may be
     folder = Path(out_dir)
     if folder.exists() and not folder.is_dir():
         raise ParameterError("is not a folder; --out-dir needs a folder for the sessions", folder)
@@ -247,11 +247,20 @@ def record_sessions(
         with WorkerPool[BatchItem, RunStats](min(jobs, len(items)), _set_job, (job,), lambda item: item.input) as pool:
             yield from zip(items, pool.map(_record_one, items))
     except SemnetError as exc:
+        _drop_orphans(items)
         exc.message = f"{exc.message}; {_written(items, before)}"
         raise
     except Interrupted as exc:
+        _drop_orphans(items)
         exc.notes.append(_written(items, before))
         raise
+
+
+def _drop_orphans(items: Sequence[BatchItem]) -> None:
+    """The temporary files of a stopped batch's sessions that a worker killed mid-session
+    left behind (its own cleaning never ran); every worker has ended by now."""
+    for item in items:
+        remove_temporaries_of(item.out)
 
 
 def _written(items: Sequence[BatchItem], before: Mapping[str, object]) -> str:
