@@ -251,7 +251,8 @@ def learn_network(
         raise ParameterError("give at least one --demo session")
     refuse_repeated(history, "--history session")  # it would be counted twice
     refuse_repeated(demos, "--demo session")
-    refuse_copies([*history, *demos], "session")  # so would a copy of one
+    refuse_copies(history, "--history session")  # so would a copy of one (across the two,
+    refuse_copies(demos, "--demo session")  # a session's kind tells: read_session says so)
     for path in [*history, *demos]:
         require_text_name(path)  # the network file lists the sessions by name
     ontology = load_ontology(ontology_path, tags_path)
