@@ -27,6 +27,7 @@ from semnet_cli.terminal.exits import run_command
 from semnet_cli.terminal.options import (
     INHIBITOR_MODES,
     LOG_FORMATS,
+    SCRIPTS,
     TUTORS,
     ClosedLoopOptions,
     InputOpt,
@@ -78,7 +79,8 @@ def _root(
 
 @app.command(short_help="Check an ontology, network or world file.")
 def validate(
-    path: Annotated[Path, typer.Argument(help="Ontology, network, world or topic map YAML.")], tags: TagsOpt = None
+    path: Annotated[Path, typer.Argument(metavar="PATH", help="Ontology, network, world or topic map YAML.")],
+    tags: TagsOpt = None,
 ) -> None:
     """Check an ontology, network, world or topic map file as its reader would; report every problem with its line."""
     from semnet_cli.pipelines.validate import validate_file
@@ -143,7 +145,9 @@ def record_history(
 @topic_options
 def record_demo(
     ontology: OntologyOpt,
-    behavior: Annotated[str, typer.Option("--behavior", "-b", help="Name of the demonstrated behaviour.")],
+    behavior: Annotated[
+        str, typer.Option("--behavior", "-b", metavar="NAME", help="Name of the demonstrated behaviour.")
+    ],
     recording: Recording,
     overrides: ActivationOverrides,
     topic_map: TopicMap,
@@ -203,7 +207,7 @@ def learn(
     from semnet_cli.core.quantity import class_counts
     from semnet_cli.pipelines.inputs import expand_inputs
     from semnet_cli.pipelines.learn import learn_network
-    from semnet_cli.terminal.tables import table1
+    from semnet_cli.terminal.tables import print_table, table1
 
     result = learn_network(
         ontology,
@@ -222,7 +226,7 @@ def learn(
     warn(result.warnings)
     labels = dict(zip(result.network.ontology.node_ids, result.network.ontology.labels))
     for context in result.learned:
-        stdout.print(table1(context, labels, wide))
+        print_table(stdout, table1(context, labels, wide), wide)
         if result.network.params.combine == "sum":  # counts are in the activation only when sources add up
             for count in class_counts(result.network.ontology, context.rows):
                 stdout.print(count.describe(), highlight=False)
@@ -251,7 +255,7 @@ def perform(
     """Stream a sensor log through activation, context recognition and PSL, or (--sim) run
     the simulated robot in closed loop under the network's control."""
     from semnet_cli.pipelines.lowlevel_model import load_network_checked
-    from semnet_cli.terminal.tables import closed_loop_line, contexts_table, recognition_line
+    from semnet_cli.terminal.tables import closed_loop_line, contexts_table, print_table, recognition_line
 
     if old_script is not None:
         raise ParameterError(
@@ -300,7 +304,7 @@ def perform(
     if json_output:
         print(json.dumps(document, indent=2))
     else:
-        stdout.print(contexts_table(title, contexts, wide))
+        print_table(stdout, contexts_table(title, contexts, wide), wide)
         for line in lines:
             if line is not None:
                 stdout.print(line, highlight=False)
@@ -314,7 +318,9 @@ def perform(
 @app.command(short_help="What a log or bag holds: topics, types, roles.")
 @topic_options
 def inspect(
-    log: Annotated[Path, typer.Argument(help="An MCAP log, a rosbag2 folder, a .db3 file or a ROS 1 .bag.")],
+    log: Annotated[
+        Path, typer.Argument(metavar="LOG", help="An MCAP log, a rosbag2 folder, a .db3 file or a ROS 1 .bag.")
+    ],
     topic_map: TopicMap,
     json_output: Annotated[bool, typer.Option("--json", help="Print JSON instead of a table.")] = False,
 ) -> None:
@@ -336,7 +342,7 @@ def simulate(
     world: Annotated[
         Path, typer.Option("--world", "-w", help="World YAML (rooms, doors, furniture, objects, situations).")
     ],
-    script: Annotated[str, typer.Option("--script", "-s", help="Tutor script: explore | moving-object | fetch-ball.")],
+    script: Annotated[str, one_of("--script", SCRIPTS, "Tutor script.", "-s")],
     out: Annotated[
         Path, typer.Option("--out", "-o", help="Raw log to write (MCAP, or a bag folder with --format ros2).")
     ],
@@ -393,7 +399,7 @@ def simulate(
 @app.command(short_help="Draw an ontology or network (.dot, .svg, .png).")
 @topic_options
 def show(
-    path: Annotated[Path, typer.Argument(help="Ontology or network YAML.")],
+    path: Annotated[Path, typer.Argument(metavar="PATH", help="Ontology or network YAML.")],
     out: Annotated[Path, typer.Option("--out", "-o", help="Figure to write: .dot, .svg or .png.")],
     topic_map: TopicMap,
     activation: Annotated[
