@@ -22,7 +22,7 @@ import typer
 from semnet_cli._version import __version__
 from semnet_cli.core.parameters import ActivationOverrides
 from semnet_cli.errors import CheckFailed, ParameterError
-from semnet_cli.terminal.console import count_progress, sample_progress, say, stdout, warn
+from semnet_cli.terminal.console import count_progress, sample_progress, say, say_serving, stdout, warn
 from semnet_cli.terminal.exits import run_command
 from semnet_cli.terminal.options import (
     INHIBITOR_MODES,
@@ -32,14 +32,21 @@ from semnet_cli.terminal.options import (
     ClosedLoopOptions,
     InputOpt,
     JsonOpt,
+    LiveOpt,
+    LiveRobot,
     OntologyOpt,
     Recording,
+    ServeOpt,
+    SpeedOpt,
     TagsOpt,
     WideOpt,
+    WorldOpt,
     activation_options,
     closed_loop_options,
     learn_options,
+    live_options,
     one_of,
+    perform_mode,
     recording_options,
     topic_options,
 )
@@ -105,7 +112,7 @@ def _record(
     with bar as on_sample, batch_bar as on_session:
         done = record(
             ontology,
-            recording.input,
+            recording.inputs,
             kind,
             out=recording.out,
             behavior=behavior,
@@ -233,13 +240,15 @@ def learn(
     say(f"wrote {out}: {len(result.network.contexts)} context(s): {', '.join(result.network.contexts)}")
 
 
-@app.command(short_help="Recognise contexts in a log, or drive the simulator.")
+@app.command(short_help="Recognise contexts in a log, or drive the simulator or a live robot.")
 @closed_loop_options
 @topic_options
+@live_options
 def perform(
     network: Annotated[Path, typer.Option("--network", "-n", help="Network file written by semnet learn.")],
     topic_map: TopicMap,
     closed_loop: ClosedLoopOptions,
+    robot: LiveRobot,
     input: InputOpt = [],
     out: Annotated[
         Path | None, typer.Option("--out", "-o", help="Write per-sample contexts (and actions) to this MCAP log.")
@@ -252,31 +261,13 @@ def perform(
     old_script: Annotated[str | None, typer.Option("--script", hidden=True)] = None,
     wide: WideOpt = False,
 ) -> None:
-    """Stream a sensor log through activation, context recognition and PSL, or (--sim) run
-    the simulated robot in closed loop under the network's control."""
+    """Stream a sensor log or a --live robot through activation, context recognition and PSL,
+    or drive the simulated robot (--sim) or the live one (--live --drive) in closed loop."""
     from semnet_cli.pipelines.lowlevel_model import load_network_checked
-    from semnet_cli.terminal.tables import closed_loop_line, contexts_table, print_table, recognition_line
+    from semnet_cli.terminal.tables import closed_loop_line, contexts_table, drive_line, print_table, recognition_line
 
-    if old_script is not None:
-        raise ParameterError(
-            f"perform --script is now --situation (--situation {old_script}: the objects placed for the closed "
-            "loop); --script names a tutor script, in semnet simulate"
-        )
+    mode = perform_mode(closed_loop, robot, input, topic_map, out, old_script)
     sim, situation, seed = closed_loop.sim, closed_loop.situation, closed_loop.seed
-    if sim is None and closed_loop.given:
-        raise ParameterError(f"{', '.join(closed_loop.given)}: goes with --sim WORLD.yaml (the closed loop)")
-    if sim is not None and input:
-        raise ParameterError("give either --input (a log) or --sim (the closed loop), not both")
-    if sim is None and not input:
-        raise ParameterError(
-            "give at least one --input (an MCAP log, or - for JSON lines on stdin), or --sim WORLD.yaml"
-        )
-    if sim is not None and situation is None:
-        raise ParameterError("--sim needs --situation NAME (e.g. red-ball)")
-    if sim is not None and not topic_map.is_default:
-        raise ParameterError("--topic and --topics go with --input (a log); the closed loop has no topics to map")
-    if sim is not None and topic_map.time != "record":
-        raise ParameterError("--time header goes with --input (a log); the closed loop's times are its own")
     net = load_network_checked(network)
     unknown = [name for name in expect if name not in net.contexts]
     if unknown:
@@ -291,12 +282,20 @@ def perform(
         lines = [recognition_line(result.recognition, True), closed_loop_line(result)]
         document = result.to_json()
         title += f", {result.ticks} PSL ticks"
+    elif mode == "drive":
+        from semnet_cli.pipelines.drive import perform_live_drive
+
+        drove = perform_live_drive(net, robot.live or "", robot.world or Path(), topic_map, closed_loop.max_duration)
+        warn(drove.warnings)
+        contexts, title = drove.contexts, f"drove {robot.live}: {drove.samples} samples, {drove.ticks} ticks"
+        lines, document = [recognition_line(drove.recognition, True), drive_line(drove)], drove.to_json()
     else:
         from semnet_cli.pipelines.perform import perform_log
         from semnet_cli.terminal.tables import accuracy_line
 
+        inputs = [*input, *([robot.live] if robot.live is not None else [])]
         with sample_progress("performing") as on_sample:
-            summary = perform_log(net, input, str(out) if out else None, on_sample, topic_map)
+            summary = perform_log(net, inputs, str(out) if out else None, on_sample, topic_map)
         warn(summary.warnings)
         contexts, title = summary.contexts, f"{summary.samples} samples, {summary.duration_s:.1f} s"
         lines = [recognition_line(summary.recognition, summary.low_level), accuracy_line(summary)]
@@ -318,17 +317,28 @@ def perform(
 @app.command(short_help="What a log or bag holds: topics, types, roles.")
 @topic_options
 def inspect(
-    log: Annotated[
-        Path, typer.Argument(metavar="LOG", help="An MCAP log, a rosbag2 folder, a .db3 file or a ROS 1 .bag.")
-    ],
     topic_map: TopicMap,
+    log: Annotated[
+        Path | None,
+        typer.Argument(metavar="LOG", help="An MCAP log, a rosbag2 folder, a .db3 file or a ROS 1 .bag."),
+    ] = None,
     json_output: Annotated[bool, typer.Option("--json", help="Print JSON instead of a table.")] = False,
+    live: LiveOpt = None,
 ) -> None:
     """What a log holds: topics, types, encodings, message counts, the role each topic feeds
-    under the topic map, duration and session information."""
-    from semnet_cli.pipelines.inputs import describe_input
-    from semnet_cli.terminal.tables import inspect_tables
+    under the topic map, duration and session information; or (--live) what a robot advertises."""
+    from semnet_cli.pipelines.inputs import describe_input, describe_live
+    from semnet_cli.terminal.tables import inspect_tables, live_table
 
+    if live is not None:
+        advertised = describe_live(live, topic_map)
+        if json_output:
+            print(json.dumps({"url": live, "topics": advertised}, indent=2, sort_keys=True))
+        else:
+            stdout.print(live_table(live, advertised))
+        return
+    if log is None:
+        raise ParameterError("Missing argument 'LOG': give a log to inspect, or --live ws://HOST:PORT")
     summary = describe_input(str(log), topic_map)
     if json_output:
         print(json.dumps(summary.to_json(), indent=2, sort_keys=True))
@@ -339,13 +349,13 @@ def inspect(
 
 @app.command(short_help="Simulate a tutor in a world; write a raw log.")
 def simulate(
-    world: Annotated[
-        Path, typer.Option("--world", "-w", help="World YAML (rooms, doors, furniture, objects, situations).")
-    ],
-    script: Annotated[str, one_of("--script", SCRIPTS, "Tutor script.", "-s")],
+    world: WorldOpt,
+    script: Annotated[
+        str | None, one_of("--script", SCRIPTS, "Tutor script (--serve: none, clients drive).", "-s")
+    ] = None,
     out: Annotated[
-        Path, typer.Option("--out", "-o", help="Raw log to write (MCAP, or a bag folder with --format ros2).")
-    ],
+        Path | None, typer.Option("--out", "-o", help="Raw log to write (MCAP, or a bag folder with --format ros2).")
+    ] = None,
     seed: Annotated[int, typer.Option("--seed", help="Start-pose jitter, wheel slip and sensor noise.")] = 0,
     duration: Annotated[
         float | None, typer.Option("--duration", help="Seconds to log (default: until the script is done).")
@@ -376,24 +386,30 @@ def simulate(
             "mcap: semnet's JSON log; ros2: a rosbag2 folder (MCAP storage, CDR, standard ROS 2 types).",
         ),
     ] = "mcap",
+    serve: ServeOpt = None,
+    speed: SpeedOpt = 1.0,
 ) -> None:
-    """Run a scripted tele-operator in the simulated apartment; write a raw sensor log."""
+    """Run a scripted tele-operator in the simulated apartment; write a raw log (or --serve it live)."""
     from semnet_cli.pipelines.simulate import simulate as run_simulation
+    from semnet_cli.terminal.tables import serve_line, simulate_line
 
+    if serve is not None:
+        from semnet_cli.pipelines.serve import serve_simulation
+
+        served = serve_simulation(world, serve, situation, seed, script, duration, speed, on_ready=say_serving, out=out)
+        warn(served.warnings)
+        if json_output:
+            print(json.dumps(served.to_json(), indent=2))
+        else:
+            say(serve_line(served))
+        return
+    if script is None or out is None:
+        raise ParameterError("give --script and --out (or --serve ws://127.0.0.1:PORT)")
     result = run_simulation(world, script, out, seed=seed, duration=duration, situation=situation, tutor=tutor, fmt=fmt)
     if json_output:
         print(json.dumps(result.to_dict(), indent=2))
-        return
-    task = (
-        "no task to judge (explore tours the rooms)"
-        if not result.has_task
-        else f"task {'succeeded' if result.task_succeeded else 'not achieved'}"
-    )
-    say(
-        f"wrote {out}: {result.script} in situation {result.situation!r}, seed {result.seed}, "
-        f"{result.duration_s:.1f} s, {result.distance_m:.1f} m driven, script "
-        f"{'completed' if result.script_completed else 'cut short'}, {task}"
-    )
+    else:
+        say(simulate_line(out, result))
 
 
 @app.command(short_help="Draw an ontology or network (.dot, .svg, .png).")

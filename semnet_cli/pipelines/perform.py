@@ -28,7 +28,7 @@ from semnet_cli.io.topics import ACTION_TOPIC, ACTIVATION_TOPIC, CMD_TOPIC, CONT
 from semnet_cli.lowlevel.driver import LowLevelDriver, Tick
 from semnet_cli.lowlevel.evaluation import ActionAccuracy
 from semnet_cli.lowlevel.model import LowLevelModel
-from semnet_cli.pipelines.inputs import InputRun, check_input_names, input_files, open_input
+from semnet_cli.pipelines.inputs import InputRun, LiveOptions, check_input_names, input_files, open_input
 from semnet_cli.pipelines.lowlevel_model import network_low_level
 from semnet_cli.pipelines.stream import SEMNET_TOPIC_PREFIX, RunStats, activation_message, activation_stream
 
@@ -289,13 +289,14 @@ def perform_log(
     out: str | None = None,
     on_sample: Callable[[int, int, int | None], None] | None = None,
     topic_map: TopicMap | None = None,
+    live: LiveOptions | None = None,
 ) -> PerformSummary:
     """Perform the ``--input``s (pooled; any raw log or bag, read with ``topic_map``); with
     ``out``, log every sample there (atomically; ``out`` may be neither an input nor the
     network file), its raw topics as semnet's JSON messages. A signal ends the input as its
     end would (:mod:`semnet_cli.io.stop`): what was performed is kept, and summarised."""
     check_input_names(inputs, topic_map, pooled=False)  # runs recognised one by one
-    runs = (open_input(name, topic_map) for name in inputs)
+    runs = (open_input(name, topic_map, live) for name in inputs)
     with stop_input_on_signals():
         if out is None:
             summary = perform_runs(network, runs, None, on_sample)

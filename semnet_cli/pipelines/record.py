@@ -29,11 +29,12 @@ from semnet_cli.core.ontology_file import load_ontology
 from semnet_cli.core.parameters import ActivationOverrides, ActivationParams
 from semnet_cli.errors import ParameterError, SemnetError
 from semnet_cli.io.atomic import refuse_inputs, remove_temporaries_of, stamp
+from semnet_cli.io.live import is_live
 from semnet_cli.io.mcap_log import SESSION_METADATA, LogWriter
 from semnet_cli.io.stop import Interrupted, stop_input_on_signals, stop_requested
 from semnet_cli.io.topic_map import TopicMap, default_map
 from semnet_cli.io.topics import ACTIVATION_TOPIC
-from semnet_cli.pipelines.inputs import check_input_names, expand_inputs, input_files, open_input
+from semnet_cli.pipelines.inputs import LiveOptions, check_input_names, expand_inputs, input_files, open_input
 from semnet_cli.pipelines.sessions import SESSION_KINDS
 from semnet_cli.pipelines.stream import SEMNET_TOPIC_PREFIX, RunStats, activation_message, activation_stream
 from semnet_cli.pipelines.workers import WorkerPool
@@ -77,6 +78,7 @@ def record_session(
     topic_map: TopicMap | None = None,
     protect: Sequence[str] = (),
     whole_only: bool = False,
+    live: LiveOptions | None = None,
 ) -> RunStats:
     """Record a session log from raw inputs; returns its counts.
 
@@ -94,7 +96,7 @@ def record_session(
         raise ValueError(f"unknown session kind {kind!r}")
     check_input_names(inputs, topic_map)
     stats = RunStats()
-    runs = (open_input(name, topic_map) for name in inputs)
+    runs = (open_input(name, topic_map, live) for name in inputs)
     protected = [*ontology.files, *input_files([*inputs, *protect], topic_map)]
     signals = nullcontext() if whole_only else stop_input_on_signals()
     with signals, LogWriter(out, inputs=protected, keep_on_interrupt=not whole_only) as writer:
@@ -330,6 +332,8 @@ def record(
     if jobs > 1 and out_dir is None:
         raise ParameterError("--jobs records inputs in parallel, one session each: it needs --out-dir")
     names = expand_inputs(list(inputs))
+    if out_dir is not None and any(is_live(name) for name in names):
+        raise ParameterError("--live records one session from the robot: give --out, not --out-dir")
     ontology = load_ontology(ontology_path, tags_path)
     params = ontology.params(overrides)
     if out_dir is not None:

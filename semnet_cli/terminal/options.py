@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Annotated, Any, TypeVar
 import typer
 
 from semnet_cli.core.parameters import COMBINE_MODES, ActivationOverrides
+from semnet_cli.errors import ParameterError
 
 if TYPE_CHECKING:
     from semnet_cli.core.statistics import LearnSettings
@@ -51,6 +52,30 @@ InputOpt = Annotated[
 ]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON document on stdout and nothing else.")]
 WideOpt = Annotated[bool, typer.Option("--wide", help="Every column of the tables (wider than 80 columns).")]
+LiveOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--live",
+        metavar="ws://HOST:PORT",
+        help="A running ROS 2 robot, through foxglove_bridge (docs/live.md); --time record is the data "
+        "frame's receive time.",
+    ),
+]
+_WORLD = typer.Option(
+    "--world", "-w", help="World YAML (rooms, doors, furniture, objects, situations; --drive: the robot's speeds)."
+)
+WorldOpt = Annotated[Path, _WORLD]
+ServeOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--serve",
+        metavar="ws://127.0.0.1:PORT",
+        help="Serve the robot live as a ROS 2 robot (Foxglove WebSocket); without --script clients drive it.",
+    ),
+]
+SpeedOpt = Annotated[
+    float, typer.Option("--speed", help="--serve: at most this many times real time (0: as fast as it goes).")
+]
 
 
 def one_of(name: str, values: tuple[str, ...], help: str, *aliases: str) -> Any:
@@ -140,6 +165,7 @@ _RECORDING: dict[str, Any] = {
         bool, typer.Option("--quiet", "-q", help="No progress bar and no summary line (warnings stay).")
     ],
     "tags": TagsOpt,
+    "live": LiveOpt,
 }
 
 
@@ -153,6 +179,12 @@ class Recording:
     jobs: int
     quiet: bool
     tags: Path | None
+    live: str | None = None
+
+    @property
+    def inputs(self) -> list[str]:
+        """The ``--input``\\ s, then the ``--live`` robot (an input like the others)."""
+        return [*self.input, *([self.live] if self.live is not None else [])]
 
 
 #: The closed loop's options of ``perform`` (``--sim`` and what goes with it), as one :class:`ClosedLoopOptions`.
@@ -175,12 +207,10 @@ _CLOSED_LOOP: dict[str, Any] = {
             help="Closed loop: the task judged (moving-object | fetch-ball; default: the situation's).",
         ),
     ],
-    "seed_given": Annotated[
-        int | None,
-        typer.Option("--seed", help="Closed loop: start-pose jitter, wheel slip and sensor noise (default 0)."),
-    ],
-    "max_duration_given": Annotated[
-        float | None, typer.Option("--max-duration", help="Closed loop: give up after this many seconds (default 120).")
+    "seed": Annotated[int, typer.Option("--seed", help="Closed loop: start-pose jitter, wheel slip and sensor noise.")],
+    "max_duration": Annotated[
+        float,
+        typer.Option("--max-duration", help="Closed loop (--sim, or --live --drive): give up after this many seconds."),
     ],
 }
 
@@ -192,32 +222,77 @@ class ClosedLoopOptions:
     sim: Path | None
     situation: str | None
     task: str | None
-    seed_given: int | None
-    max_duration_given: float | None
-
-    #: The closed loop's defaults (applied only with ``--sim``).
-    SEED = 0
-    MAX_DURATION_S = 120.0
+    seed: int
+    max_duration: float
 
     @property
-    def seed(self) -> int:
-        return self.SEED if self.seed_given is None else self.seed_given
+    def given(self) -> bool:
+        """Whether any closed-loop option but --sim was given."""
+        return self.situation is not None or self.task is not None
 
-    @property
-    def max_duration(self) -> float:
-        return self.MAX_DURATION_S if self.max_duration_given is None else self.max_duration_given
 
-    @property
-    def given(self) -> list[str]:
-        """The closed-loop options given besides --sim (each an error without it: it
-        would be ignored without a word)."""
-        values = {
-            "--situation": self.situation,
-            "--task": self.task,
-            "--seed": self.seed_given,
-            "--max-duration": self.max_duration_given,
-        }
-        return [name for name, value in values.items() if value is not None]
+#: ``perform``'s live robot (docs/live.md), as one :class:`LiveRobot`.
+_LIVE: dict[str, Any] = {
+    "live": LiveOpt,
+    "drive": Annotated[
+        bool, typer.Option("--drive", help="--live: publish the commands on the robot's cmd and gripper topics.")
+    ],
+    "world": Annotated[Path | None, _WORLD],
+}
+
+
+@dataclass(frozen=True)
+class LiveRobot:
+    """``perform --live URL`` (read the robot as an input), with ``--drive --world WORLD``
+    (drive it: the world file gives its robot's speeds)."""
+
+    live: str | None
+    drive: bool
+    world: Path | None
+
+
+def perform_mode(
+    closed_loop: ClosedLoopOptions,
+    robot: LiveRobot,
+    inputs: list[str],
+    topic_map: TopicMap,
+    out: Path | None = None,
+    old_script: str | None = None,
+) -> str:
+    """Which ``perform`` runs (``sim``: the closed loop, ``drive``: the live robot driven,
+    ``log``: the inputs and the live robot read), the options checked to go together."""
+    if old_script is not None:
+        raise ParameterError(
+            f"perform --script is now --situation (--situation {old_script}: the objects placed for the closed "
+            "loop); --script names a tutor script, in semnet simulate"
+        )
+    if robot.drive and out is not None:
+        raise ParameterError("--drive writes no --out: record the run with semnet record-demo --live")
+    sim = closed_loop.sim
+    if robot.drive and (robot.live is None or robot.world is None):
+        raise ParameterError("--drive goes with --live ws://HOST:PORT and --world WORLD.yaml (the robot's speeds)")
+    if robot.world is not None and not robot.drive:
+        raise ParameterError("--world goes with --live ws://HOST:PORT --drive (the robot's speeds)")
+    if sim is None and closed_loop.given:
+        raise ParameterError("--situation and --task go with --sim WORLD.yaml (the closed loop)")
+    if sim is not None and (inputs or robot.live is not None):
+        raise ParameterError("give either --input (a log) or --live (a robot) or --sim (the closed loop), not two")
+    if robot.drive and inputs:
+        raise ParameterError("--drive drives the --live robot alone: give no --input")
+    if sim is None and not inputs and robot.live is None:
+        raise ParameterError(
+            "give at least one --input (an MCAP log, or - for JSON lines on stdin), --live ws://HOST:PORT, "
+            "or --sim WORLD.yaml"
+        )
+    if sim is None:
+        return "drive" if robot.drive else "log"
+    if closed_loop.situation is None:
+        raise ParameterError("--sim needs --situation NAME (e.g. red-ball)")
+    if not topic_map.is_default:
+        raise ParameterError("--topic and --topics go with --input (a log); the closed loop has no topics to map")
+    if topic_map.time != "record":
+        raise ParameterError("--time header goes with --input (a log); the closed loop's times are its own")
+    return "sim"
 
 
 #: ``learn``'s test settings (docs/learning.md), as one :class:`~semnet_cli.core.statistics.LearnSettings`.
@@ -267,22 +342,30 @@ def learn_options(command: F) -> F:
 
 def recording_options(command: F) -> F:
     """Gives ``command`` the record commands' inputs and outputs (``--input``, ``--out``,
-    ``--out-dir``, ``--jobs``, ``--quiet``, ``--tags``) as its ``recording`` parameter."""
-    defaults: dict[str, Any] = {"input": [], "out": None, "out_dir": None, "jobs": 1, "quiet": False, "tags": None}
+    ``--out-dir``, ``--jobs``, ``--quiet``, ``--tags``, ``--live``) as its ``recording`` parameter."""
+    defaults: dict[str, Any] = {
+        "input": [],
+        "out": None,
+        "out_dir": None,
+        "jobs": 1,
+        "quiet": False,
+        "tags": None,
+        "live": None,
+    }
     return _grouped(command, "recording", _RECORDING, defaults, lambda values: Recording(**values))
 
 
 def closed_loop_options(command: F) -> F:
     """Gives ``command`` ``--sim``, ``--situation``, ``--task``, ``--seed`` and
     ``--max-duration`` as its ``closed_loop`` parameter."""
-    defaults: dict[str, Any] = {
-        "sim": None,
-        "situation": None,
-        "task": None,
-        "seed_given": None,
-        "max_duration_given": None,
-    }
+    defaults: dict[str, Any] = {"sim": None, "situation": None, "task": None, "seed": 0, "max_duration": 120.0}
     return _grouped(command, "closed_loop", _CLOSED_LOOP, defaults, lambda values: ClosedLoopOptions(**values))
+
+
+def live_options(command: F) -> F:
+    """Gives ``command`` ``--live``, ``--drive`` and ``--world`` as its ``robot`` parameter."""
+    defaults: dict[str, Any] = {"live": None, "drive": False, "world": None}
+    return _grouped(command, "robot", _LIVE, defaults, lambda values: LiveRobot(**values))
 
 
 def activation_options(command: F) -> F:
@@ -338,7 +421,7 @@ def _grouped(
 
 #: The parameters that option groups fill (a command's annotations of them may name types
 #: imported for type checking only: the CLI starts without the modules behind them).
-GROUP_TARGETS = frozenset({"overrides", "topic_map", "recording", "closed_loop", "settings"})
+GROUP_TARGETS = frozenset({"overrides", "topic_map", "recording", "closed_loop", "settings", "robot"})
 
 
 def _signature_without(command: Callable[..., Any]) -> inspect.Signature:
