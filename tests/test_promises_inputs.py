@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 
 import pytest
+from bagfiles import scenario, write_bag
 from conftest import SteadyWorkflow, assert_one_line_error, run_semnet
 from rawlogs import BLUE_BOX, ROOM_AND_SOFA, write_raw_log
 
@@ -56,6 +57,42 @@ def test_a_batch_never_overwrites_a_topic_map_in_its_folder(tmp_path: Path) -> N
     proc = run_semnet("record-history", "--ontology", ONTOLOGY, "-i", raw, "--topics", topics, "--out-dir", out_dir)
     assert_one_line_error(proc, "this output is an input of the command")
     assert topics.read_text(encoding="utf-8") == MAP
+
+
+@pytest.mark.parametrize("command", ["record", "batch", "learn"])
+def test_no_output_overwrites_an_input_list(tmp_path: Path, command: str) -> None:
+    """An ``@LIST`` file names inputs: it is one, as every file an option names is."""
+    raw = write_raw_log(tmp_path / "raw.mcap", ROOM_AND_SOFA, seconds=1.0)
+    listed = tmp_path / "list.txt"
+    text = f"{raw}\n"
+    if command == "learn":
+        run_semnet("record-history", "--ontology", ONTOLOGY, "-i", raw, "--out", tmp_path / "h.mcap", check=True)
+        run_semnet("record-demo", "--ontology", ONTOLOGY, "--behavior", "b", "-i", raw, "--out",
+                   tmp_path / "d.mcap", check=True)  # fmt: skip
+        text = f"{tmp_path / 'h.mcap'}\n"
+        listed.write_text(text, encoding="utf-8")
+        args = ["learn", "--ontology", ONTOLOGY, "--history", f"@{listed}", "--demo", tmp_path / "d.mcap"]
+        proc = run_semnet(*args, "--out", listed)
+    elif command == "record":
+        listed.write_text(text, encoding="utf-8")
+        proc = run_semnet("record-history", "--ontology", ONTOLOGY, "-i", f"@{listed}", "--out", listed)
+    else:  # the list lies where the batch's session of raw.mcap would go: s/raw.mcap
+        listed = tmp_path / "s" / "raw.mcap"
+        listed.parent.mkdir()
+        listed.write_text(text, encoding="utf-8")
+        proc = run_semnet("record-history", "--ontology", ONTOLOGY, "-i", f"@{listed}", "--out-dir", listed.parent)
+    assert_one_line_error(proc, "this output is an input of the command")
+    assert listed.read_text(encoding="utf-8") == text
+
+
+@pytest.mark.parametrize("inside", ["metadata.yaml", "bag.mcap", "new.mcap", "sub/new.mcap"])
+def test_no_output_goes_inside_an_input_bag_folder(tmp_path: Path, inside: str) -> None:
+    """A rosbag2 folder is an input with all its files: its metadata.yaml, its storage."""
+    bag = write_bag(tmp_path / "bag", scenario(["t1"], 1.0))
+    before = {p.name: p.read_bytes() for p in bag.iterdir()}
+    proc = run_semnet("record-history", "--ontology", ONTOLOGY, "-i", bag, "--out", bag / inside)
+    assert_one_line_error(proc, "this output is inside an input folder of the command")
+    assert {p.name: p.read_bytes() for p in bag.iterdir()} == before
 
 
 def test_perform_never_overwrites_its_topic_map(steady_workflow: SteadyWorkflow, tmp_path: Path) -> None:
@@ -106,6 +143,15 @@ def _sessions(tmp_path: Path) -> tuple[Path, Path]:
     return s / "h.mcap", s / "d.mcap"
 
 
+@pytest.mark.parametrize("command", ["record-history", "perform"])
+def test_time_with_stdin_alone_is_an_error(steady_workflow: SteadyWorkflow, command: str) -> None:
+    """JSON lines carry their time in "t": a --time choice for them would be ignored."""
+    line = '{"t": 0, "topic": "/rfid", "msg": {"tags": []}}\n'
+    args = ["-n", steady_workflow.network] if command == "perform" else ["--ontology", ONTOLOGY]
+    proc = run_semnet(command, *args, "-i", "-", "--time", "header", input=line)
+    assert_one_line_error(proc, "--time header applies to logs and bags", 'in "t": drop --time')
+
+
 @pytest.mark.parametrize("spelling", ["dot", "symlink", "hardlink", "same"])
 @pytest.mark.parametrize("option", ["--history", "--demo"])
 def test_learn_refuses_a_session_given_twice(tmp_path: Path, spelling: str, option: str) -> None:
@@ -125,6 +171,44 @@ def test_learn_refuses_a_session_given_twice(tmp_path: Path, spelling: str, opti
     proc = run_semnet("learn", "--ontology", ONTOLOGY, *args, "--out", tmp_path / "net.yaml")
     assert_one_line_error(proc, "is given twice", "give each file once")
     assert not (tmp_path / "net.yaml").exists()
+
+
+@pytest.mark.parametrize("option", ["--history", "--demo"])
+def test_learn_refuses_a_copy_of_a_session(tmp_path: Path, option: str) -> None:
+    """A copy (the same bytes under another name) would be counted twice as the file would."""
+    history, demo = _sessions(tmp_path)
+    first = history if option == "--history" else demo
+    copy = shutil.copy(first, tmp_path / "copy.mcap")
+    proc = run_semnet(
+        "learn", "--ontology", ONTOLOGY, "--history", history, "--demo", demo, option, copy,
+        "--out", tmp_path / "net.yaml",
+    )  # fmt: skip
+    assert_one_line_error(proc, str(copy), f"holds the same bytes as {first} (a copy?)")
+    assert not (tmp_path / "net.yaml").exists()
+
+
+def test_copies_are_refused_when_pooled_and_kept_in_a_batch(tmp_path: Path) -> None:
+    raw = write_raw_log(tmp_path / "raw.mcap", ROOM_AND_SOFA, seconds=1.0)
+    copy = shutil.copy(raw, tmp_path / "copy.mcap")
+    proc = run_semnet("record-history", "--ontology", ONTOLOGY, "-i", raw, "-i", copy, "--out", tmp_path / "h.mcap")
+    assert_one_line_error(proc, "holds the same bytes as")
+    batch = run_semnet("record-history", "--ontology", ONTOLOGY, "-i", raw, "-i", copy, "--out-dir", tmp_path / "s")
+    assert batch.returncode == 0, batch.stderr  # each its own session: nothing counted twice
+    assert sorted(p.name for p in (tmp_path / "s").iterdir()) == ["copy.mcap", "raw.mcap"]
+
+
+def test_refuse_copies_reads_only_files_of_equal_size(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from semnet_cli.io import input_files
+
+    a, b, c = tmp_path / "a", tmp_path / "b", tmp_path / "c"
+    a.write_bytes(b"12345")
+    b.write_bytes(b"123456")
+    c.write_bytes(b"54321")  # a's size, other bytes
+    read: list[str] = []
+    real = input_files._digest
+    monkeypatch.setattr(input_files, "_digest", lambda path: read.append(str(path)) or real(path))
+    input_files.refuse_copies(["-", a, b, c])
+    assert read == [str(a), str(c)]
 
 
 @pytest.mark.parametrize("spelling", ["dot", "symlink"])

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import errno
 import fcntl
+import glob
 import os
 import sys
 import tempfile
@@ -53,6 +54,7 @@ def unfinished_files_removed() -> Iterator[None]:
         yield
     finally:
         remove_unfinished()
+        _NOTED_INPUTS.clear()
 
 
 def remove_unfinished() -> list[Path]:
@@ -81,12 +83,40 @@ def same_file(a: str | Path, b: str | Path) -> bool:
     return os.path.realpath(a) == os.path.realpath(b)
 
 
+#: Files the command read that no caller lists among a writer's ``inputs``: those named
+#: inside another input (an ``@LIST`` file of ``--input`` paths). :func:`refuse_inputs`
+#: protects them too, so that every file an option names is an input; the CLI forgets
+#: them when its command ends (:func:`unfinished_files_removed`).
+_NOTED_INPUTS: list[Path] = []
+
+
+def note_input(path: str | Path) -> None:
+    """Count ``path`` among the command's inputs for every output check (see :data:`_NOTED_INPUTS`)."""
+    _NOTED_INPUTS.append(Path(path))
+
+
+def _inside(target: str | Path, folder: str | Path) -> bool:
+    """Whether ``target`` lies in the folder ``folder`` (at any depth, links resolved)."""
+    if not os.path.isdir(folder):
+        return False
+    real_target, real_folder = os.path.realpath(target), os.path.realpath(folder)
+    return os.path.commonpath([real_target, real_folder]) == real_folder and real_target != real_folder
+
+
 def refuse_inputs(target: str | Path, inputs: Iterable[str | Path]) -> None:
-    """A one-line error if ``target`` is the same file as any of ``inputs`` (module docstring)."""
-    for item in inputs:
-        if str(item) != "-" and same_file(target, item):
+    """A one-line error if ``target`` is the same file as any of ``inputs`` or of the noted
+    inputs, or lies inside an input that is a folder (a rosbag2 bag: its metadata.yaml and
+    storage files are the input) (module docstring)."""
+    for item in [*inputs, *_NOTED_INPUTS]:
+        if str(item) == "-":
+            continue
+        if same_file(target, item):
             shown = f" ({item})" if os.path.normpath(item) != os.path.normpath(target) else ""
             raise ParameterError(f"this output is an input of the command{shown}; choose another output file", target)
+        if _inside(target, item):
+            raise ParameterError(
+                f"this output is inside an input folder of the command ({item}); choose another output file", target
+            )
 
 
 def stamp(path: str | Path) -> tuple[int, int, int, int] | None:
@@ -147,6 +177,22 @@ def _is_utf8(data: bytes) -> bool:
     except UnicodeDecodeError:
         return False
     return True
+
+
+def remove_temporaries_of(target: str | Path) -> list[Path]:
+    """Remove the temporary files :class:`AtomicFile` made for ``target`` in another process
+    that died before it could (a batch's worker killed: its ``.part`` file has no owner
+    left); returns them. Only for a target no living process is writing."""
+    real = Path(os.path.realpath(target))
+    stem = _temp_stem(real.name, TEMP_SUFFIX)
+    left = sorted(
+        p
+        for p in real.parent.glob(f".{glob.escape(stem)}.*{TEMP_SUFFIX}")
+        if len(p.name) == len(stem) + _TEMP_EXTRA + len(TEMP_SUFFIX)
+    )
+    for path in left:
+        path.unlink(missing_ok=True)
+    return left
 
 
 def make_folders(folder: Path) -> list[Path]:

@@ -23,6 +23,8 @@ from __future__ import annotations
 import importlib
 import logging
 import os
+import signal
+import sys
 import threading
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
@@ -199,11 +201,42 @@ def open_cluster(spec: str) -> Iterator[DaskRunner]:
 
 
 def _local_cluster(distributed: Any, workers: int) -> Any:
-    """A ``LocalCluster`` of ``workers`` processes, one thread each."""
-    return distributed.LocalCluster(
-        n_workers=workers,
-        threads_per_worker=1,
-        processes=True,
-        dashboard_address=":0",
-        silence_logs=logging.CRITICAL,
-    )
+    """A ``LocalCluster`` of ``workers`` processes, one thread each, each with this module
+    preloaded (:func:`dask_setup`) and its standard error on the null device: a worker's
+    failure comes back to the command as its task's error (one line), and a Ctrl-C that
+    reaches a worker still starting (before :func:`dask_setup` runs) prints no traceback."""
+    with _stderr_for_children(os.devnull):
+        return distributed.LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=":0",
+            silence_logs=logging.CRITICAL,
+            preload=[__name__],
+        )
+
+
+@contextmanager
+def _stderr_for_children(path: str) -> Iterator[None]:
+    """File descriptor 2 on ``path`` while the block runs (the processes it starts keep it),
+    then back on the command's standard error."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    target = os.open(path, os.O_WRONLY)
+    try:
+        os.dup2(target, 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(target)
+
+
+def dask_setup(worker: object) -> None:
+    """A ``local:N`` worker process's start (Dask's preload hook): it ignores SIGINT and
+    SIGHUP. Ctrl-C reaches the whole process group; the command decides, and stops its
+    cluster (its workers with it), instead of each worker printing a KeyboardInterrupt
+    traceback of its own (as :mod:`semnet_cli.pipelines.workers` does for ``--jobs``)."""
+    for signum in (signal.SIGINT, getattr(signal, "SIGHUP", None)):
+        if signum is not None:
+            signal.signal(signum, signal.SIG_IGN)

@@ -18,14 +18,15 @@ from pathlib import Path
 from typing import Any
 
 from semnet_cli.errors import ParameterError, SemnetError
+from semnet_cli.io.atomic import note_input
 from semnet_cli.io.bags import KIND_NAMES, describe, open_log
-from semnet_cli.io.input_files import refuse_repeated, require_text_name
+from semnet_cli.io.input_files import refuse_copies, refuse_repeated, require_text_name
 from semnet_cli.io.jsonl import LineFaults, read_jsonl
 from semnet_cli.io.live import LiveSource, is_live, open_live
 from semnet_cli.io.live import describe_live as describe_live  # (``inspect --live``, beside describe_input)
 from semnet_cli.io.messages import LogMessage
 from semnet_cli.io.normalize import try_bind_roles
-from semnet_cli.io.topic_map import TopicMap, default_map
+from semnet_cli.io.topic_map import RECORD, TopicMap, default_map
 
 
 @dataclass
@@ -64,6 +65,7 @@ def expand_inputs(names: Sequence[str]) -> list[str]:
 
 
 def _read_list(path: Path) -> list[str]:
+    note_input(path)  # an input of the command as the files it lists are: no output may replace it
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
@@ -72,23 +74,33 @@ def _read_list(path: Path) -> list[str]:
     return [str(path.parent / line) for line in lines if line and not line.startswith("#")]
 
 
-def check_input_names(names: list[str], topic_map: TopicMap | None = None) -> None:
+def check_input_names(names: list[str], topic_map: TopicMap | None = None, pooled: bool = True) -> None:
     """The ``--input``s of one command, checked before any is opened (docs/model.md §8,
     "Inputs"): stdin is read once (``-`` given twice would make the second run empty); a
-    file is given once, whatever the spelling of its path (it would be counted twice); a
-    file's name is text (it is stored in the session); and a topic map
+    file is given once, whatever the spelling of its path (it would be counted twice), nor
+    beside a copy of itself when the inputs are ``pooled`` into one session; a file's name
+    is text (it is stored in the session); and a topic map
     (``--topic``/``--topics``) needs a log or bag to apply to: stdin's JSON lines carry
     semnet's own topics, so a map given with stdin alone would be ignored without a word."""
     if names.count("-") > 1:
         raise ParameterError("--input - (stdin) can be given once; it is read to its end the first time")
     refuse_repeated(names, "--input")
+    if pooled:  # inputs pooled into one session: a copy's runs would be counted twice
+        refuse_copies(names, "--input")
     for name in names:
         if name != "-":
             require_text_name(name)
-    if names and all(name == "-" for name in names) and topic_map is not None and not topic_map.is_default:
+    if not names or any(name != "-" for name in names) or topic_map is None:
+        return
+    if not topic_map.is_default:
         raise ParameterError(
             f"{topic_map.sources[-1]}: a topic map applies to logs and bags; --input - (JSON lines on stdin) "
             "carries semnet's own topics (/rfid, /cmd, /scan, /pose): drop the map, or convert the topics"
+        )
+    if topic_map.time != RECORD:
+        raise ParameterError(
+            f"--time {topic_map.time} applies to logs and bags; --input - (JSON lines on stdin) gives each "
+            'message its time in "t": drop --time'
         )
 
 
