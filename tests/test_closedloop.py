@@ -174,7 +174,9 @@ def test_closed_loop_cli(two_behaviours, tmp_path, semnet):
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--situation", "red-ball"], "--situation and --task go with --sim"),
+        (["--situation", "red-ball"], "--situation goes with --sim"),
+        (["--seed", "3"], "--seed goes with --sim"),
+        (["--max-duration", "5", "--task", "fetch-ball"], "--task and --max-duration go with --sim"),
         (["--sim", str(WORLD), "--script", "red-ball"], "perform --script is now --situation"),
         (["--sim", str(WORLD)], "--sim needs --situation"),
         (["--sim", str(WORLD), "--situation", "nowhere"], "unknown situation 'nowhere'"),

@@ -207,12 +207,21 @@ _CLOSED_LOOP: dict[str, Any] = {
             help="Closed loop: the task judged (moving-object | fetch-ball; default: the situation's).",
         ),
     ],
-    "seed": Annotated[int, typer.Option("--seed", help="Closed loop: start-pose jitter, wheel slip and sensor noise.")],
+    "seed": Annotated[
+        int | None,
+        typer.Option("--seed", help="Closed loop: start-pose jitter, wheel slip and sensor noise (default 0)."),
+    ],
     "max_duration": Annotated[
-        float,
-        typer.Option("--max-duration", help="Closed loop (--sim, or --live --drive): give up after this many seconds."),
+        float | None,
+        typer.Option(
+            "--max-duration", help="Closed loop (--sim, or --live --drive): give up after this many seconds (120)."
+        ),
     ],
 }
+
+#: What ``--seed`` and ``--max-duration`` are when not given: not given is told apart from
+#: the default, so that one given without the closed loop is an error, not ignored.
+CLOSED_LOOP_DEFAULTS: dict[str, Any] = {"seed": 0, "max_duration": 120.0}
 
 
 @dataclass(frozen=True)
@@ -224,11 +233,16 @@ class ClosedLoopOptions:
     task: str | None
     seed: int
     max_duration: float
+    given: tuple[str, ...] = ()  #: the options given besides --sim, as typed (``--seed``, ...)
 
-    @property
-    def given(self) -> bool:
-        """Whether any closed-loop option but --sim was given."""
-        return self.situation is not None or self.task is not None
+    @classmethod
+    def from_values(cls, values: Mapping[str, Any]) -> ClosedLoopOptions:
+        """The options from the parsed values, the defaults filled in where none was given."""
+        given_names = [name for name in _CLOSED_LOOP if name != "sim" and values[name] is not None]
+        given = tuple(f"--{name.replace('_', '-')}" for name in given_names)
+        filled = {name: values[name] for name in given_names if name in CLOSED_LOOP_DEFAULTS}
+        filled = {**CLOSED_LOOP_DEFAULTS, **filled}
+        return cls(values["sim"], values["situation"], values["task"], given=given, **filled)
 
 
 #: ``perform``'s live robot (docs/live.md), as one :class:`LiveRobot`.
@@ -273,8 +287,10 @@ def perform_mode(
         raise ParameterError("--drive goes with --live ws://HOST:PORT and --world WORLD.yaml (the robot's speeds)")
     if robot.world is not None and not robot.drive:
         raise ParameterError("--world goes with --live ws://HOST:PORT --drive (the robot's speeds)")
-    if sim is None and closed_loop.given:
-        raise ParameterError("--situation and --task go with --sim WORLD.yaml (the closed loop)")
+    unused = [name for name in closed_loop.given if sim is None and not (name == "--max-duration" and robot.drive)]
+    if unused:
+        verb = "goes" if len(unused) == 1 else "go"
+        raise ParameterError(f"{' and '.join(unused)} {verb} with --sim WORLD.yaml (the closed loop)")
     if sim is not None and (inputs or robot.live is not None):
         raise ParameterError("give either --input (a log) or --live (a robot) or --sim (the closed loop), not two")
     if robot.drive and inputs:
@@ -358,8 +374,8 @@ def recording_options(command: F) -> F:
 def closed_loop_options(command: F) -> F:
     """Gives ``command`` ``--sim``, ``--situation``, ``--task``, ``--seed`` and
     ``--max-duration`` as its ``closed_loop`` parameter."""
-    defaults: dict[str, Any] = {"sim": None, "situation": None, "task": None, "seed": 0, "max_duration": 120.0}
-    return _grouped(command, "closed_loop", _CLOSED_LOOP, defaults, lambda values: ClosedLoopOptions(**values))
+    defaults: dict[str, Any] = dict.fromkeys(_CLOSED_LOOP)
+    return _grouped(command, "closed_loop", _CLOSED_LOOP, defaults, ClosedLoopOptions.from_values)
 
 
 def live_options(command: F) -> F:
