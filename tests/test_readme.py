@@ -36,6 +36,8 @@ MANUAL_MARK = "manual"
 MANUAL = {
     ("On a fresh machine", 0): "make demo and make test: the test suite itself (demo scripts: test_demo_e2e.py)",
     ("A large ontology: WordNet", 0): "installs a system package as root, then benchmarks all of WordNet",
+    ("On the robot", 0): "installs and starts foxglove_bridge on a ROS 2 robot",
+    ("On the robot", 1): "drives a robot at ws://ROBOT:8765 (the next block serves the simulator instead)",
 }
 
 
