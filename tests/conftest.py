@@ -41,7 +41,8 @@ HANG_GUARD_S = 2400
 
 #: Tests of more than a few seconds' work (a simulated run, a learned network, many hypothesis
 #: examples): ``make test-fast`` leaves them out, ``make test`` runs them. Measured with
-#: ``pytest --durations=0`` (2 s or more on a loaded 2-core machine). A name here that its
+#: ``pytest --durations=0`` (2 s or more on a loaded 2-core machine, or 0.5 s or more idle,
+#: summed over a test's parameters, so that the fast tier stays near 20 s). A name here that its
 #: module no longer defines is an error, so that the list stays true.
 SLOW_TESTS = frozenset(
     {
@@ -54,6 +55,15 @@ SLOW_TESTS = frozenset(
         "tests/test_activation_reference.py::test_engine_equals_the_reference_engine",
         "tests/test_activation_reference.py::test_large_decay_merges_equal_the_reference",
         "tests/test_activation_reference.py::test_spread_equals_the_whole_batch_spread",
+        "tests/test_bag_corrupt.py::test_inf_and_nan_are_written_as_null_and_read_back_by_every_command",
+        "tests/test_bag_kinds.py::test_a_custom_reader_message_is_read_by_its_field_names",
+        "tests/test_bag_kinds.py::test_each_bag_kind_learns_the_same_contexts_as_json",
+        "tests/test_bag_kinds.py::test_equal_times_in_another_file_order_learn_the_same_network",
+        "tests/test_bag_kinds.py::test_session_logs_and_perform_logs_keep_the_foxglove_laser_scan",
+        "tests/test_bag_kinds.py::test_the_one_laser_scan_topic_is_the_scan_role_and_it_is_said",
+        "tests/test_bag_kinds.py::test_time_header_undoes_transport_latency",
+        "tests/test_bag_speed.py::test_beams_rounded_together_are_those_rounded_one_scan_at_a_time",
+        "tests/test_bags.py::test_a_shared_value_is_written_as_json_dumps_writes_the_whole",
         "tests/test_bags.py::test_bags_learn_the_same_context_as_json_logs",
         "tests/test_bags.py::test_renamed_topics_with_topic_options_and_perform",
         "tests/test_bags.py::test_rfid_strings_split_on_commas_and_whitespace",
@@ -70,6 +80,7 @@ SLOW_TESTS = frozenset(
         "tests/test_closedloop.py::test_closed_loop_cli",
         "tests/test_closedloop.py::test_closed_loop_runs_the_robot_and_writes_a_deterministic_log",
         "tests/test_closedloop.py::test_fetch_ball_tutor_delivers_the_ball_to_the_kitchen",
+        "tests/test_closedloop.py::test_two_contexts_with_their_own_libraries_and_a_normal_state",
         "tests/test_coding_vectorised.py::test_a_sampler_coding_ahead_gives_the_events_of_one_coding_each_scan",
         "tests/test_coding_vectorised.py::test_a_sampler_keeps_each_reads_strength_as_one_pass_over_the_reads",
         "tests/test_coding_vectorised.py::test_held_masks_leave_out_the_same_beams",
@@ -82,6 +93,7 @@ SLOW_TESTS = frozenset(
         "tests/test_json_decoding.py::test_decoding_equals_the_standard_library",
         "tests/test_learn_cluster.py::test_a_cluster_learns_the_same_bytes_as_one_process",
         "tests/test_learn_cluster.py::test_a_scheduler_that_does_not_answer_is_a_one_line_error",
+        "tests/test_learn_cluster.py::test_an_unreadable_log_fails_the_whole_learn_with_the_log_named",
         "tests/test_learn_cluster.py::test_semnet_starts_without_importing_dask",
         "tests/test_learn_jobs.py::test_learn_with_two_jobs_writes_the_same_bytes_as_one",
         "tests/test_learning_effective.py::test_learn_prints_why_each_node_is_kept_or_not",
@@ -90,10 +102,15 @@ SLOW_TESTS = frozenset(
         "tests/test_live.py::test_a_signal_aborts_any_other_command_leaving_nothing",
         "tests/test_live.py::test_a_signal_ends_a_live_recording_with_a_valid_log",
         "tests/test_live.py::test_ctrl_c_during_a_live_perform_keeps_what_was_performed",
+        "tests/test_live_ws.py::test_a_server_that_never_answers_is_a_one_line_error",
+        "tests/test_live_ws.py::test_the_robot_is_stopped_when_the_drive_ends_or_fails",
+        "tests/test_live_ws.py::test_without_drive_nothing_is_published",
         "tests/test_mcap_reader.py::test_reader_gives_the_library_order",
+        "tests/test_nearest_known.py::test_a_substitute_that_keeps_the_object_percept_is_the_first_closest_by_its_distance",
         "tests/test_nearest_known.py::test_nearest_known_is_the_first_closest_known_event",
         "tests/test_negation.py::test_cli_cups_with_a_person_trigger_only_under_the_paper_method",
         "tests/test_negation.py::test_show_draws_inhibitors_red_with_a_bar_head",
+        "tests/test_negation.py::test_show_draws_inhibits_links_of_the_ontology",
         "tests/test_negation.py::test_the_demonstrated_peak_scores_one_and_an_inhibitor_pushes_it_under",
         "tests/test_outputs.py::test_an_output_is_never_an_input",
         "tests/test_outputs.py::test_an_unwritable_output_is_one_line_and_leaves_nothing",
@@ -104,7 +121,9 @@ SLOW_TESTS = frozenset(
         "tests/test_percepts.py::test_sensing_tutor_logs_are_deterministic_and_its_events_are_what_it_saw",
         "tests/test_perform_fast_paths.py::test_emit_gives_out_what_due_gives",
         "tests/test_perform_fast_paths.py::test_perception_gives_the_sources_the_per_sample_code_gave",
+        "tests/test_promises_live.py::test_a_line_wrong_in_meaning_costs_only_itself",
         "tests/test_psl.py::test_same_data_and_seed_give_identical_bytes_in_other_processes",
+        "tests/test_psl_fuzzy.py::test_fuzzy_gives_crisp_predictions_as_tolerances_go_to_zero",
         "tests/test_show.py::test_cli_show_writes_the_figure",
         "tests/test_show.py::test_dot_of_the_network_links_the_context_to_each_kept_node_with_its_weight",
         "tests/test_show.py::test_pictures_are_byte_identical_across_runs",
