@@ -177,16 +177,20 @@ live_loop() {  # the closed loop of situation $1 over the protocol (docs/live.md
         return 0
     fi
     local served="$OUT/perform/live-served-$1.json" log="$OUT/perform/live-served-$1.log" url="" i pid
+    : > "$log"  # there before the server starts: the loop below reads it at once
     $SEMNET simulate --world "$WORLD" --serve ws://127.0.0.1:0 --situation "$1" --seed "$TEST_SEED" --speed 0 \
         --json > "$served" 2> "$log" &
     pid=$!
-    for ((i = 0; i < 600; i++)); do  # the first line on stderr names the port the system chose
-        url="$(sed -n 's/^serving //p' "$log")"
+    # the first line on stderr names the port the system chose; waits while the server lives
+    # (at most 20 min, a guard against a hang, not a limit a loaded machine reaches)
+    for ((i = 0; i < 12000; i++)); do
+        url="$(sed -n 's/^serving //p' "$log" 2> /dev/null || true)"
         [[ -n "$url" ]] && break
+        kill -0 "$pid" 2> /dev/null || break
         sleep 0.1
     done
     if [[ -z "$url" ]]; then
-        kill "$pid"
+        kill "$pid" 2> /dev/null || true
         echo "simulate --serve did not start: $(cat "$log")" >&2
         return 1
     fi
