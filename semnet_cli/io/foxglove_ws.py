@@ -70,8 +70,9 @@ class LiveError(SemnetError):
 
 
 @dataclass(frozen=True)
-class ServerChannel:
-    """One channel the server advertised."""
+class Channel:
+    """One channel of the protocol: one the server advertised (:func:`parse_channel`), or
+    one this client advertises to publish on (:meth:`to_json`, the inverse)."""
 
     id: int
     topic: str
@@ -79,6 +80,16 @@ class ServerChannel:
     schema_name: str
     schema: str
     schema_encoding: str
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "id": self.id,
+            "topic": self.topic,
+            "encoding": self.encoding,
+            "schemaName": self.schema_name,
+            "schema": self.schema,
+            "schemaEncoding": self.schema_encoding,
+        }
 
 
 @dataclass(frozen=True)
@@ -123,7 +134,7 @@ def client_message(channel_id: int, payload: bytes) -> bytes:
     return _CLIENT_HEADER.pack(OP_MESSAGE_DATA, channel_id) + payload
 
 
-def parse_channel(raw: Any) -> ServerChannel | None:
+def parse_channel(raw: Any) -> Channel | None:
     """One entry of an ``advertise`` message (None: not a channel of the protocol)."""
     if not isinstance(raw, dict):
         return None
@@ -131,7 +142,7 @@ def parse_channel(raw: Any) -> ServerChannel | None:
     if isinstance(cid, bool) or not isinstance(cid, int) or not isinstance(topic, str) or not topic:
         return None
     schema = raw.get("schema", "")
-    return ServerChannel(
+    return Channel(
         cid,
         topic,
         str(raw.get("encoding", "")),
@@ -139,26 +150,6 @@ def parse_channel(raw: Any) -> ServerChannel | None:
         schema if isinstance(schema, str) else "",
         str(raw.get("schemaEncoding") or ""),
     )
-
-
-@dataclass(frozen=True)
-class _ClientChannel:
-    id: int
-    topic: str
-    encoding: str
-    schema_name: str
-    schema: str
-    schema_encoding: str
-
-    def to_json(self) -> dict[str, Any]:
-        return {
-            "id": self.id,
-            "topic": self.topic,
-            "encoding": self.encoding,
-            "schemaName": self.schema_name,
-            "schema": self.schema,
-            "schemaEncoding": self.schema_encoding,
-        }
 
 
 class FoxgloveClient:
@@ -183,7 +174,7 @@ class FoxgloveClient:
         self.reconnect_s = reconnect_s
         self.settle_s = settle_s  #: quiet time after the last advertisement before connect() returns
         self.stats = ClientStats()
-        self.channels: dict[int, ServerChannel] = {}
+        self.channels: dict[int, Channel] = {}
         self.capabilities: list[str] = []
         self.subprotocol: str | None = None
         self.server_name = ""
@@ -192,7 +183,7 @@ class FoxgloveClient:
         self._subscriptions: dict[int, str] = {}  #: subscription id -> topic
         self._subscribed_channels: set[int] = set()
         self._next_sub = 1
-        self._client_channels: dict[str, _ClientChannel] = {}
+        self._client_channels: dict[str, Channel] = {}
         self._loop = asyncio.new_event_loop()
         self._ws: ClientConnection | None = None
         self._thread: threading.Thread | None = None
@@ -227,7 +218,7 @@ class FoxgloveClient:
         """Advertise a channel of this client, to publish on (the ``clientPublish`` capability)."""
         if "clientPublish" not in self.capabilities:
             raise LiveError("the robot's server does not let clients publish (no clientPublish capability)", self.url)
-        channel = _ClientChannel(len(self._client_channels) + 1, topic, encoding, schema_name, schema, schema_encoding)
+        channel = Channel(len(self._client_channels) + 1, topic, encoding, schema_name, schema, schema_encoding)
         self._client_channels[topic] = channel
         self._call(self._send_json({"op": "advertise", "channels": [channel.to_json()]}))
 

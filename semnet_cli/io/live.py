@@ -40,7 +40,7 @@ from semnet_cli.io.bags import (
     standard_types,
     tie_ranks,
 )
-from semnet_cli.io.foxglove_ws import FoxgloveClient, Frame, LiveError, ServerChannel
+from semnet_cli.io.foxglove_ws import Channel, FoxgloveClient, Frame, LiveError
 from semnet_cli.io.jsonl import LineFaults
 from semnet_cli.io.messages import NS_PER_S, LogMessage
 from semnet_cli.io.normalize import Bindings, ChannelInfo, Normalizer, bind, try_bind_roles
@@ -93,7 +93,7 @@ class LiveStats:
         return out
 
 
-def _channel_types(channels: list[ServerChannel], name: str) -> tuple[list[ChannelInfo], _Types]:
+def _channel_types(channels: list[Channel], name: str) -> tuple[list[ChannelInfo], _Types]:
     """The advertised channels as the normaliser's ChannelInfo (count 1: advertised) and a
     typestore from their schemas."""
     store = get_typestore(Stores.EMPTY)
