@@ -81,6 +81,26 @@ def update_reports(
             report.selected_samples += 1
 
 
+def controller_json(
+    contexts: dict[str, ContextReport],
+    recognition: list[Segment],
+    actions: dict[str, int],
+    fallbacks: int,
+    normal_ticks: int,
+) -> dict[str, Any]:
+    """The controller's part of a driven run's summary, in the order ``perform --sim --json``
+    and ``perform --live --drive --json`` print it: the contexts, which behaviour was
+    recognised when, the actions taken, and how often the normal state or a fallback acted."""
+    return {
+        "contexts": {name: report.to_json() for name, report in contexts.items()},
+        "controller": "psl",
+        "recognition": [segment.to_json() for segment in recognition],
+        "actions": dict(sorted(actions.items())),
+        "fallbacks": fallbacks,
+        "normal_ticks": normal_ticks,
+    }
+
+
 def contexts_message(states: list[ContextState], selected: str | None, sample_no: int) -> dict[str, Any]:
     """The /semnet/contexts message of one activation sample."""
     return {

@@ -32,7 +32,14 @@ from typing import Any
 from semnet_cli.core.activation import ActivationEngine
 from semnet_cli.core.network import Network
 from semnet_cli.core.perception import Perception
-from semnet_cli.core.report import ContextReport, Segment, contexts_message, extend_recognition, update_reports
+from semnet_cli.core.report import (
+    ContextReport,
+    Segment,
+    contexts_message,
+    controller_json,
+    extend_recognition,
+    update_reports,
+)
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.atomic import refuse_inputs
 from semnet_cli.io.mcap_log import LogWriter
@@ -147,12 +154,7 @@ class ClosedLoopResult:
             "samples": self.samples,
             "duration_s": round(self.duration_s, 9),
             "ticks": self.ticks,
-            "contexts": {name: report.to_json() for name, report in self.contexts.items()},
-            "controller": "psl",
-            "recognition": [segment.to_json() for segment in self.recognition],
-            "actions": dict(sorted(self.actions.items())),
-            "fallbacks": self.fallbacks,
-            "normal_ticks": self.normal_ticks,
+            **controller_json(self.contexts, self.recognition, self.actions, self.fallbacks, self.normal_ticks),
             "distance_m": round(self.distance_m, 3),
             "blocked_steps": self.blocked_steps,
             "holding": self.holding,

@@ -37,7 +37,7 @@ from rosbags.typesys import Stores, get_typestore
 from semnet_cli.core.activation import ActivationEngine
 from semnet_cli.core.network import Network
 from semnet_cli.core.perception import Perception
-from semnet_cli.core.report import ContextReport, Segment, extend_recognition, update_reports
+from semnet_cli.core.report import ContextReport, Segment, controller_json, extend_recognition, update_reports
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.live import LiveSource, open_live
 from semnet_cli.io.messages import NS_PER_S, LogMessage
@@ -91,12 +91,7 @@ class DriveResult:
             "samples": self.samples,
             "ticks": self.ticks,
             "duration_s": round(self.duration_s, 9),
-            "contexts": {name: report.to_json() for name, report in self.contexts.items()},
-            "controller": "psl",
-            "recognition": [segment.to_json() for segment in self.recognition],
-            "actions": dict(sorted(self.actions.items())),
-            "fallbacks": self.fallbacks,
-            "normal_ticks": self.normal_ticks,
+            **controller_json(self.contexts, self.recognition, self.actions, self.fallbacks, self.normal_ticks),
             "commands": self.commands,
             "stopped": self.stopped,
             "latency_ms": self.latency_summary(),
