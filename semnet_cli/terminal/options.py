@@ -241,8 +241,9 @@ class ClosedLoopOptions:
         """The options from the parsed values, the defaults filled in where none was given."""
         given_names = [name for name in _CLOSED_LOOP if name != "sim" and values[name] is not None]
         given = tuple(f"--{name.replace('_', '-')}" for name in given_names)
-        filled = {name: values[name] for name in given_names if name in CLOSED_LOOP_DEFAULTS}
-        filled = {**CLOSED_LOOP_DEFAULTS, **filled}
+        filled = {
+            name: default if values[name] is None else values[name] for name, default in CLOSED_LOOP_DEFAULTS.items()
+        }
         return cls(values["sim"], values["situation"], values["task"], given=given, **filled)
 
 
@@ -288,7 +289,7 @@ def perform_mode(
         raise ParameterError("--drive goes with --live ws://HOST:PORT and --world WORLD.yaml (the robot's speeds)")
     if robot.world is not None and not robot.drive:
         raise ParameterError("--world goes with --live ws://HOST:PORT --drive (the robot's speeds)")
-    unused = [name for name in closed_loop.given if sim is None and not (name == "--max-duration" and robot.drive)]
+    unused = [] if sim is not None else [n for n in closed_loop.given if not (n == "--max-duration" and robot.drive)]
     if unused:
         verb = "goes" if len(unused) == 1 else "go"
         raise ParameterError(f"{' and '.join(unused)} {verb} with --sim WORLD.yaml (the closed loop)")
