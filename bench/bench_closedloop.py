@@ -97,17 +97,18 @@ class Setup:
 
 #: ``--world``: the apartment (the rows above) and the workshop, with its own Moving Object
 #: task (the metal crate from the corridor to the loading bay) and the second behaviour
-#: its world file names (fetch-ball: the metal can from the hall to the office); the wood
-#: can takes the crate's place for Moving Object alone (the paper's generalisation test).
+#: its world file names (fetch-ball: the metal can from the crate's spot to the office);
+#: the wood can takes the crate's place for Moving Object alone (the paper's
+#: generalisation test).
 SETUPS: dict[str, Setup] = {
     "apartment": Setup(WORLD, ONTOLOGY, BEHAVIOURS, CLOSED_LOOP, HISTORY_S),
     "workshop": Setup(
         ROOT / "demos" / "workshop" / "world.yaml",
         ROOT / "ontologies" / "workshop.yaml",
-        {"moving_object": ("moving-object", "metal-crate", 59.0), "fetch_ball": ("fetch-ball", "can-in-hall", 59.0)},
+        {"moving_object": ("moving-object", "metal-crate", 59.0), "fetch_ball": ("fetch-ball", "metal-can", 49.0)},
         {
             "metal crate (demonstrated, Moving Object)": ("both", "metal-crate", "moving-object", "moving_object"),
-            "metal can in the hall (demonstrated, fetch_ball)": ("both", "can-in-hall", "fetch-ball", "fetch_ball"),
+            "metal can (demonstrated, fetch_ball, to the office)": ("both", "metal-can", "fetch-ball", "fetch_ball"),
             "wood can, Moving Object alone": ("moving_object", "wood-can", "moving-object", "moving_object"),
         },
         41.0,

@@ -394,7 +394,7 @@ def test_cli_scripts_take_their_situation_and_room_from_the_world_file(tmp_path:
     out = tmp_path / "fetch.mcap"
     args = ["simulate", "--world", str(workshop), "--script", "fetch-ball", "--duration", "1", "--json"]
     assert main([*args, "--out", str(out)]) == 0
-    assert json.loads(capsys.readouterr().out)["situation"] == "can-in-hall"
+    assert json.loads(capsys.readouterr().out)["situation"] == "metal-can"
     # a world without a scripts block: Moving Object runs in the situation whose object
     # stands at the task's spot; fetch-ball has no default: one line naming what to set
     plain = tmp_path / "plain.yaml"

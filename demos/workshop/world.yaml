@@ -42,7 +42,9 @@ situations:
   metal-can:   [{object: metal_can, at: [7.0, 1.0]}]
   wood-only:   [{object: wood_thing, at: [7.0, 1.0]}]
   can-only:    [{object: plain_can, at: [7.0, 1.0]}]
-  # the second behaviour's: the metal can in the hall, fetched to the office
+  # the metal can in the hall, by the first workbench: off the sensing tutor's way (it
+  # finds objects on its way, it does not search), so the second behaviour fetches the
+  # metal can from the crate's spot (metal-can) to the office instead
   can-in-hall: [{object: metal_can, at: [6.0, 4.5]}]
 
 task: {deliver_to: loading_bay, spot: [7.0, 1.0]}
@@ -50,7 +52,7 @@ task: {deliver_to: loading_bay, spot: [7.0, 1.0]}
 # defaults, blue-box and the kitchen, do not exist here)
 scripts:
   moving-object: {situation: metal-crate}
-  fetch-ball: {situation: can-in-hall, deliver_to: office}
+  fetch-ball: {situation: metal-can, deliver_to: office}
 
 robot:
   start: [2.0, 2.0, 0.0]
@@ -63,5 +65,7 @@ robot:
   reach: 0.12
 
 laser: {beams: 181, fov: 3.14159, range_max: 8.0, noise: 0.01, rate: 10}
-rfid: {range: 1.5, full_strength_range: 0.5, min_strength: 0.2, miss_probability: 0.2, rate: 10}
+# an angle-of-arrival reader (an antenna array): each point tag's bearing from the antenna,
+# +-0.05 rad, which tells the tagged object from a wall beside it (docs/simulator.md)
+rfid: {range: 1.5, full_strength_range: 0.5, min_strength: 0.2, miss_probability: 0.2, rate: 10, bearing_noise: 0.05}
 physics: {rate: 20, control_rate: 10}

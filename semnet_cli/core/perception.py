@@ -18,7 +18,7 @@ import numpy as np
 from semnet_cli.core.ontology import Ontology
 from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.errors import LogFormatError
-from semnet_cli.io.messages import NS_PER_S, LogMessage, rfid_problem
+from semnet_cli.io.messages import NS_PER_S, LogMessage, bearing_problem, rfid_problem
 from semnet_cli.io.sampling import Sample
 from semnet_cli.io.topics import RFID_TOPIC
 
@@ -62,7 +62,12 @@ class Perception:
         msg = scan.msg
         tags = msg.get("tags")
         strength = msg.get("strength")
-        if isinstance(tags, list) and all(isinstance(t, str) for t in tags):
+        bad_bearing = (
+            isinstance(tags, list)
+            and msg.get("bearing") is not None
+            and bearing_problem(tags, msg["bearing"]) is not None
+        )
+        if isinstance(tags, list) and all(isinstance(t, str) for t in tags) and not bad_bearing:
             if strength is None:
                 return [(tag, 1.0) for tag in tags]
             if isinstance(strength, list) and len(strength) == len(tags):

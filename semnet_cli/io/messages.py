@@ -7,6 +7,7 @@ Its body is decoded lazily: copying a message from one log to another costs no J
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 from typing import Any
 
@@ -182,18 +183,34 @@ def decode_json_message(path: str | Path, topic: str, t_ns: int, data: bytes) ->
 
 def rfid_problem(msg: dict[str, Any]) -> str | None:
     """What is wrong in meaning with an ``/rfid`` message (None: nothing): ``tags`` a list of
-    tag ids, ``strength`` (optional) a list as long, each a number in [0, 1]. One rule for
+    tag ids, ``strength`` (optional) a list as long, each a number in [0, 1], ``bearing``
+    (optional) likewise, each radians in [-pi, pi] or null. One rule for
     every reader: a log's bad read is an error, a live stream's is skipped
     (:mod:`semnet_cli.io.jsonl`)."""
     tags = msg.get("tags")
     if not isinstance(tags, list) or not all(isinstance(t, str) for t in tags):
         return '"tags" must be a list of tag ids'
     strength = msg.get("strength")
-    if strength is None:
+    if strength is not None:
+        if not isinstance(strength, list) or len(strength) != len(tags):
+            return '"strength" must be a list as long as "tags"'
+        for tag, value in zip(tags, strength):
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
+                return f"strength of {tag} must be in [0, 1], got {value!r}"  # (NaN fails the comparison)
+    return bearing_problem(tags, msg.get("bearing"))
+
+
+def bearing_problem(tags: list[str], bearing: Any) -> str | None:
+    """What is wrong with an ``/rfid`` message's optional ``bearing`` (an antenna array's
+    angle of arrival): a list as long as ``tags``, each radians in [-pi, pi] or null (a tag
+    read without one, such as a room's area tag)."""
+    if bearing is None:
         return None
-    if not isinstance(strength, list) or len(strength) != len(tags):
-        return '"strength" must be a list as long as "tags"'
-    for tag, value in zip(tags, strength):
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
-            return f"strength of {tag} must be in [0, 1], got {value!r}"  # (NaN fails the comparison)
+    if not isinstance(bearing, list) or len(bearing) != len(tags):
+        return '"bearing" must be a list as long as "tags"'
+    for tag, value in zip(tags, bearing):
+        if value is None:
+            continue
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not -math.pi <= value <= math.pi:
+            return f"bearing of {tag} must be radians in [-pi, pi] or null, got {value!r}"
     return None

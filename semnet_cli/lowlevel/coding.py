@@ -11,7 +11,7 @@ describes both. Two codings have names: :data:`SECTOR_CODING` (sectors only) and
 
 An event's sensory values are, in this order: the ``n_sectors`` laser sectors, then the
 laser percepts that are configured (front clearance, nearest-return bearing and range,
-largest-gap bearing), then the RFID percepts (room, object). Its gripper state is the
+largest-gap bearing), then the RFID percepts (room, object bearing, object). Its gripper state is the
 latest one commanded (when ``include_gripper``), its action that of the sample's ``/cmd``.
 
 Which command belongs to a sample (``command_timing``):
@@ -78,6 +78,9 @@ class EventCoding:
     fixed_tags: tuple[str, ...] = ()  #: landmark tags (furniture): neither a room nor an object
     object_edges: tuple[float, ...] = ()  #: RFID strength bins of the strongest object tag read lately (0: none)
     tag_memory: int = 10  #: RFID reads an object tag read is remembered for
+    #: the bearing bin (``bearing_edges``) of the object tag from a reader with an antenna
+    #: array (docs/model.md §8's optional ``bearing``); 0 when no read gave one
+    object_bearing: bool = False
     version: int = field(default=CODING_FORMAT_VERSION, repr=False)
 
     def __post_init__(self) -> None:
@@ -124,8 +127,8 @@ class EventCoding:
             or not self.held_ignore >= 0
         ):
             out.append(f"held_ignore must be a number >= 0, got {self.held_ignore!r}")
-        if (self.nearest or self.gap) and not self.bearing_edges:
-            out.append("nearest and gap need bearing_edges")
+        if (self.nearest or self.gap or self.object_bearing) and not self.bearing_edges:
+            out.append("nearest, gap and object_bearing need bearing_edges")
         if isinstance(self.tag_memory, bool) or not isinstance(self.tag_memory, int) or self.tag_memory < 1:
             out.append(f"tag_memory must be a whole number >= 1, got {self.tag_memory!r}")
         if self.command_timing not in COMMAND_TIMINGS:
@@ -299,26 +302,40 @@ class EventCoding:
 
     def dimension_names(self) -> tuple[str, ...]:
         """A name for each sensory value of an event, in order (``sector1`` ..., ``front``,
-        ``nearest``, ``nearest_range``, ``gap``, ``room``, ``object``, as configured): how
+        ``nearest``, ``nearest_range``, ``gap``, ``room``, ``object_bearing``, ``object``, as configured): how
         ``learn --psl-tolerance`` names a percept (:mod:`semnet_cli.lowlevel.fuzzy`)."""
         names = [f"sector{i + 1}" for i in range(self.n_sectors)]
         names += ["front"] if self.front_edges else []
         names += (["nearest"] + (["nearest_range"] if self.nearest_edges else [])) if self.nearest else []
         names += ["gap"] if self.gap else []
         names += ["room"] if self.room_tags else []
+        names += ["object_bearing"] if self.object_bearing else []
         names += ["object"] if self.object_edges else []
         return tuple(names)
 
     @cached_property
     def uses_tags(self) -> bool:  # (cached, as uses_laser_features)
-        return bool(self.room_tags) or bool(self.object_edges)
+        return bool(self.room_tags) or bool(self.object_edges) or self.object_bearing
 
     def tag_features(
-        self, room: str | None, reads: Iterable[Mapping[str, Any]], strengths: Iterable[float] | None = None
+        self,
+        room: str | None,
+        reads: Iterable[Mapping[str, Any]],
+        strengths: Iterable[float] | None = None,
+        aims: Sequence[float | None] | None = None,
     ) -> tuple[int, ...]:
-        """The RFID features (:func:`semnet_cli.lowlevel.percepts.tag_features`): the room
-        and the strength bin of the strongest object tag read lately."""
-        return percepts.tag_features(room, reads, self.room_tags, self.fixed_tags, self.object_edges, strengths)
+        """The RFID features (:func:`semnet_cli.lowlevel.percepts.tag_features`): the room,
+        the strength bin of the strongest object tag read lately and its bearing bin."""
+        return percepts.tag_features(
+            room,
+            reads,
+            self.room_tags,
+            self.fixed_tags,
+            self.object_edges,
+            strengths,
+            self.bearing_edges if self.object_bearing else (),
+            aims,
+        )
 
     def action(self, cmd: Mapping[str, Any] | None) -> str:
         """The discrete action of a ``/cmd`` message: its ``action`` field, else derived."""
@@ -373,6 +390,8 @@ class EventCoding:
         out = self._base_dict()
         if self.uses_laser_features or self.uses_tags or self.held_ignore:
             for f in fields(self):
+                if f.name == "object_bearing" and not self.object_bearing:
+                    continue  # (written only when used: networks without it keep their bytes)
                 if f.name not in out and f.name != "version":
                     value = getattr(self, f.name)
                     out[f.name] = list(value) if isinstance(value, tuple) else value
@@ -417,7 +436,7 @@ class EventCoding:
         for name in ("front_edges", "bearing_edges", "object_edges", "nearest_edges", "room_tags", "fixed_tags"):
             if name in kwargs and not isinstance(kwargs[name], (list, tuple)):
                 raise SemnetError(f"event coding: {name} must be a list, got {kwargs[name]!r}", source)
-        for name in ("nearest", "gap"):
+        for name in ("nearest", "gap", "object_bearing"):
             if name in kwargs and not isinstance(kwargs[name], bool):
                 raise SemnetError(f"event coding: {name} must be true or false", source)
         if "include_gripper" in kwargs and not isinstance(kwargs["include_gripper"], bool):

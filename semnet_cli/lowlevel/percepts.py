@@ -14,6 +14,8 @@ same situation. Each is a small integer, from one scan (and the RFID reads):
   farthest, widened to the whole opening around it; its middle bearing as ``1 + bin``, 0
   when no window reaches ``gap_min``;
 * the *room*: 1 + the index in ``room_tags`` of the last room tag read, 0 before any;
+* the *object bearing* (a reader with an antenna array only): the bearing bin of the
+  strongest object tag from the antenna, as ``1 + bin``, 0 when no read gave one;
 * the *object*: the strength bin of the strongest object tag (a tag neither a room nor a
   fixed landmark) among the remembered RFID reads, 0 when none.
 
@@ -226,24 +228,55 @@ def tag_features(
     fixed_tags: Sequence[str],
     object_edges: Sequence[float],
     strengths: Iterable[float] | None = None,
+    aim_edges: Sequence[float] = (),
+    aims: Sequence[float | None] | None = None,
 ) -> tuple[int, ...]:
     """The RFID features: the room (1 + index in ``room_tags`` of the last room tag read,
-    0 before any; only with ``room_tags``) and the strength bin of the strongest object tag
-    (any tag neither a room nor a fixed tag) in the remembered reads (0: none; only with
-    ``object_edges``). ``strengths``, when given, are the reads' :func:`read_strength`
-    already taken (a sampler takes each once, when the read comes)."""
+    0 before any; only with ``room_tags``); with ``aim_edges``, the *object bearing*: the
+    bearing bin (``1 + bin``) of the strongest object tag of the latest remembered read
+    that gave one a bearing (:func:`read_aim`; 0: none); and the strength bin of the
+    strongest object tag (any tag neither a room nor a fixed tag) in the remembered reads
+    (0: none; only with ``object_edges``), last, where a controller looks for it.
+    ``strengths`` and ``aims``, when given, are the reads' :func:`read_strength` and
+    :func:`read_aim` already taken (a sampler takes each once, when the read comes)."""
     out: list[int] = []
+    reads = reads if isinstance(reads, Sequence) else list(reads)
+    known = set(room_tags) | set(fixed_tags)
     if room_tags:
         out.append(0 if room is None or room not in room_tags else 1 + room_tags.index(room))
+    if aim_edges:
+        if aims is None:
+            aims = [read_aim(msg, known) for msg in reads]
+        latest = next((a for a in reversed(aims) if a is not None), None)
+        out.append(0 if latest is None else 1 + bisect_right(aim_edges, latest))
     if object_edges:
         if strengths is None:
-            known = set(room_tags) | set(fixed_tags)
             strengths = [read_strength(msg, known) for msg in reads]
         strongest = 0.0
         for value in strengths:  # (each is >= 0.0 and no NaN: the maximum of all the reads' tags)
             strongest = max(strongest, value)
         out.append(0 if strongest <= 0 else 1 + bisect_right(object_edges, strongest))
     return tuple(out)
+
+
+def read_aim(msg: Mapping[str, Any], known: Container[str]) -> float | None:
+    """The bearing (radians, positive to the left) of the strongest object tag (one not
+    ``known``) of one /rfid read that has a bearing (an antenna array's, docs/model.md §8);
+    None when the read gives none (a missing strength counts 1.0, as in :func:`read_strength`)."""
+    tags, strength, bearing = msg.get("tags"), msg.get("strength"), msg.get("bearing")
+    if not isinstance(tags, list) or not isinstance(bearing, list):
+        return None
+    best: tuple[float, float] | None = None
+    for k, tag in enumerate(tags):
+        if tag in known or k >= len(bearing):
+            continue
+        aim = number(bearing[k], math.nan)
+        if not math.isfinite(aim):
+            continue
+        value = number(strength[k], 1.0) if isinstance(strength, list) and k < len(strength) else 1.0
+        if best is None or value > best[0]:
+            best = (value, aim)
+    return None if best is None else best[1]
 
 
 def read_strength(msg: Mapping[str, Any], known: Container[str]) -> float:

@@ -46,6 +46,8 @@ class EventSampler:
     tags: tuple[int, ...] | None = field(default=None, repr=False)
     #: :func:`~semnet_cli.lowlevel.percepts.read_strength` of each of ``reads`` (with ``coding.object_edges``)
     strengths: list[float] = field(default_factory=list, repr=False)
+    #: :func:`~semnet_cli.lowlevel.percepts.read_aim` of each of ``reads`` (with ``coding.object_bearing``)
+    aims: list[float | None] = field(default_factory=list, repr=False)
     _known: frozenset[str] | None = field(default=None, repr=False)
     #: laser features coded ahead for a block of scans (:meth:`precode`): id -> (scan, features)
     coded: dict[int, tuple[Mapping[str, Any], tuple[int, ...]]] = field(default_factory=dict, repr=False)
@@ -96,11 +98,14 @@ class EventSampler:
                             self.room = tag
                 self.reads.append(message.msg)
                 del self.reads[: -self.coding.tag_memory]
+                if self._known is None:
+                    self._known = frozenset(self.coding.room_tags) | frozenset(self.coding.fixed_tags)
                 if self.coding.object_edges:
-                    if self._known is None:
-                        self._known = frozenset(self.coding.room_tags) | frozenset(self.coding.fixed_tags)
                     self.strengths.append(percepts.read_strength(message.msg, self._known))
                     del self.strengths[: -self.coding.tag_memory]
+                if self.coding.object_bearing:
+                    self.aims.append(percepts.read_aim(message.msg, self._known))
+                    del self.aims[: -self.coding.tag_memory]
                 self.tags = None
         elif message.topic == SCAN_TOPIC:
             self.scan = message.msg
@@ -128,7 +133,8 @@ class EventSampler:
             cmd, gripper = self.before
         if self.tags is None and self.coding.uses_tags:
             strengths = self.strengths if len(self.strengths) == len(self.reads) else None
-            self.tags = self.coding.tag_features(self.room, self.reads, strengths)
+            aims = self.aims if len(self.aims) == len(self.reads) else None
+            self.tags = self.coding.tag_features(self.room, self.reads, strengths, aims)
         laser = _coded(self.coded, self.scan)
         held = _coded(self.coded_held, self.scan) if self.mask is not None and self.mask is self.held_for else None
         return self.coding.encode(self.scan, cmd, gripper, self.room, self.reads, self.mask, self.tags, laser, held)
@@ -138,6 +144,7 @@ class EventSampler:
         self.scan = self.cmd = self.gripper = self.cmd_t_ns = self.room = self.mask = None
         self.reads = []
         self.strengths = []
+        self.aims = []
         self.before = (None, None)
         self.tags = None  # (``coded`` is kept: it holds scans by identity, not the stream's state)
 

@@ -29,6 +29,7 @@ from semnet_cli.io.yamlfile import YamlDocument, parse_yaml
 from semnet_cli.lowlevel.coding import PERCEPT_CODING, EventCoding
 from semnet_cli.lowlevel.sampler import EventSampler
 from semnet_cli.sim.foxglove import FOXGLOVE_LASER_SCAN_SCHEMA, FOXGLOVE_SCAN_TOPIC
+from semnet_cli.sim.geometry import wrap_angle
 from semnet_cli.sim.sensors import Observation
 from semnet_cli.sim.simulation import ACTIONS, Simulation
 from semnet_cli.sim.tutors import (
@@ -115,11 +116,13 @@ def check_seed(seed: int, option: str = "--seed") -> None:
 
 def world_coding(world: World) -> EventCoding:
     """The demo's percept coding (:data:`semnet_cli.lowlevel.coding.PERCEPT_CODING`) with the world's
-    room tags (in the world's order) and furniture tags."""
+    room tags (in the world's order) and furniture tags, and the object tag's bearing when
+    the world's reader gives one (``rfid.bearing_noise``)."""
     return replace(
         PERCEPT_CODING,
         room_tags=tuple(r.tag for r in world.rooms.values()),
         fixed_tags=tuple(f.tag for f in world.furniture.values()),
+        object_bearing=world.rfid.bearing_noise is not None,
     )
 
 
@@ -136,7 +139,16 @@ def sensing_tutor(sim: Simulation, script: str, coding: EventCoding) -> SensingT
         for topic, t, body in obs.messages(foxglove=False):
             sampler.take(LogMessage(topic, t, body))
         event = coding.encode(sampler.scan, None, obs.gripper, sampler.room, sampler.reads, sampler.mask)
-        return Percepts(*event.sectors[coding.n_sectors :])
+        value = dict(zip(coding.dimension_names(), event.sectors))
+        return Percepts(
+            value["front"],
+            value["nearest"],
+            value["nearest_range"],
+            value["gap"],
+            value["room"],
+            value["object"],
+            value.get("object_bearing", 0),
+        )
 
     if sim.deliver_to not in sim.world.rooms:
         raise SemnetError(
@@ -146,7 +158,53 @@ def sensing_tutor(sim: Simulation, script: str, coding: EventCoding) -> SensingT
         )
     goal_tag = sim.world.rooms[sim.deliver_to].tag
     goal_room = 1 + coding.room_tags.index(goal_tag) if coding.room_tags else 0
-    return SensingTutor(sim, script, percepts, goal_room)
+    side, angle = turn_round(sim)
+    steps = round(max(0.0, angle - LOOK_AHEAD) / (sim.world.robot.turn_speed * sim.control_period_ns / NS_PER_S))
+    return SensingTutor(sim, script, percepts, goal_room, side, steps)
+
+
+#: radians: the tutor turning round stops counting when the way on is this far from ahead
+#: (within the gap's side bins, +-0.9 rad) and then turns on until it sees a far gap there
+LOOK_AHEAD = 0.6
+#: radians: a way on within this of straight behind may be turned to either way
+STRAIGHT_BEHIND = 0.35
+
+
+def turn_round(sim: Simulation) -> tuple[str, float]:
+    """Which way (``left``, ``right``; "" for none) and how far (radians) the tutor turns
+    round after the grasp, from the map a tutor knows, as a tele-operator knows the
+    building. It turns when the doorway the delivery route leaves the object's room by is
+    nearer the robot's way in (the doorway it entered that room by, or its start) than the
+    object is: the robot passed it on the way, and the largest far gap ahead after the
+    grasp is not the way on (a dead end beyond the object, or the far wall). It turns to
+    the side that doorway lies on, seen along the way in to the object (when it is about
+    straight behind, away from the room's other doorways, else left), by the angle between
+    the way in and the way on."""
+    world, placed = sim.world, sim.world.situations[sim.situation]
+    start_room = world.room_at(sim.x, sim.y)
+    if not placed or start_room is None:
+        return "", 0.0
+    ox, oy = placed[0].x, placed[0].y
+    room = world.room_at(ox, oy)
+    goal = world.goal_room(sim.deliver_to)
+    if room is None or room == goal:
+        return "", 0.0
+    way_in = world.room_path(start_room, room)[-1][1]
+    ex, ey = way_in.center if way_in is not None else (sim.x, sim.y)
+    way_on = world.room_path(room, goal)[1][1]
+    assert way_on is not None
+    dx, dy = way_on.center
+    if math.hypot(dx - ex, dy - ey) >= math.hypot(ox - ex, oy - ey):
+        return "", 0.0
+
+    def side(x: float, y: float) -> float:  # > 0: (x, y) lies to the left of the way in, seen from the object
+        return (ox - ex) * (y - oy) - (oy - ey) * (x - ox)
+
+    angle = abs(wrap_angle(math.atan2(dy - oy, dx - ox) - math.atan2(oy - ey, ox - ex)))
+    turn = side(dx, dy)
+    if angle > math.pi - STRAIGHT_BEHIND:  # either way: turn away from the room's other doorways
+        turn = -sum(math.copysign(1.0, side(*d.center)) for d in world.doors if room in d.rooms and d is not way_on)
+    return ("left" if turn >= 0 else "right"), angle
 
 
 SIM_FORMATS = ("mcap", "ros2")

@@ -6,7 +6,9 @@
 - the RFID reader reads point tags within ``range``, each missed independently with
   ``miss_probability``; strength is 1 near the antenna and falls linearly to
   ``min_strength`` at the edge of the range; room tags are area tags
-  (:mod:`semnet_cli.sim.world`);
+  (:mod:`semnet_cli.sim.world`); a reader with ``bearing_noise`` (an antenna array) also
+  gives each point tag's bearing from the antenna, relative to the heading (``null`` for
+  an area tag, which has none);
 - the pose is ground truth, for plots and checks.
 
 Each reading becomes a raw-log message exactly as docs/model.md §8 gives it (``/scan``,
@@ -26,9 +28,12 @@ import numpy as np
 from semnet_cli.io.messages import NS_PER_S
 from semnet_cli.io.topics import POSE_TOPIC, RFID_TOPIC, SCAN_TOPIC
 from semnet_cli.sim.foxglove import FOXGLOVE_SCAN_TOPIC, laser_scan_message
+from semnet_cli.sim.geometry import wrap_angle
 from semnet_cli.sim.raycast import cast_rays
 from semnet_cli.sim.world import LaserSpec, World
 
+#: The largest bearing a read gives, rounded to 3 places (pi rounds to 3.142, beyond pi).
+BEARING_LIMIT = 3.141
 #: Codes of the surfaces a laser beam can hit.
 WALL, FURNITURE, OBJECT = 0, 1, 2
 #: Laser return intensity by surface code (a beam with no return within range_max has 0).
@@ -86,14 +91,19 @@ class ScanReading:
 
 @dataclass(frozen=True)
 class RfidReading:
-    """One reader scan: the tags read (sorted) and their strengths."""
+    """One reader scan: the tags read (sorted), their strengths and, from a reader with an
+    antenna array, their bearings (None for an area tag; ``bearing`` None: a plain reader)."""
 
     t_ns: int
     tags: tuple[str, ...]
     strength: tuple[float, ...]
+    bearing: tuple[float | None, ...] | None = None
 
     def to_msg(self) -> dict[str, Any]:
-        return {"tags": list(self.tags), "strength": list(self.strength)}
+        msg: dict[str, Any] = {"tags": list(self.tags), "strength": list(self.strength)}
+        if self.bearing is not None:
+            msg["bearing"] = list(self.bearing)
+        return msg
 
 
 @dataclass
@@ -153,27 +163,42 @@ def scan_laser(
 
 
 def read_rfid(
-    world: World, t_ns: int, x: float, y: float, objects: Iterable[tuple[str, float, float]], rng: np.random.Generator
+    world: World,
+    t_ns: int,
+    x: float,
+    y: float,
+    objects: Iterable[tuple[str, float, float]],
+    rng: np.random.Generator,
+    theta: float = 0.0,
+    bearing_rng: np.random.Generator | None = None,
 ) -> RfidReading:
-    """One read of the reader at (x, y): the area tag of the room it is in, and the point tags
-    of the furniture and of the ``objects`` (tag, x, y) within range, each missed with the
-    reader's ``miss_probability`` (one draw from ``rng`` per tag in range, in that order)."""
+    """One read of the reader at (x, y), heading ``theta``: the area tag of the room it is in,
+    and the point tags of the furniture and of the ``objects`` (tag, x, y) within range, each
+    missed with the reader's ``miss_probability`` (one draw from ``rng`` per tag in range, in
+    that order). A reader with ``bearing_noise`` > 0 draws each read point tag's bearing
+    error from ``bearing_rng`` (default: ``rng``), so that giving bearings changes no read."""
+    noise_rng = rng if bearing_rng is None else bearing_rng
     rfid = world.rfid
-    candidates: list[tuple[str, float]] = []
+    candidates: list[tuple[str, float, float | None]] = []
     room = world.room_at(x, y)
     for r in world.rooms.values():
         if r.id == room:
-            candidates.append((r.tag, 0.0))
+            candidates.append((r.tag, 0.0, None))
     for f in world.furniture.values():
-        candidates.append((f.tag, math.hypot(f.tag_at[0] - x, f.tag_at[1] - y)))
+        fx, fy = f.tag_at
+        candidates.append((f.tag, math.hypot(fx - x, fy - y), math.atan2(fy - y, fx - x) - theta))
     for tag, ox, oy in objects:
-        candidates.append((tag, math.hypot(ox - x, oy - y)))
-    read: list[tuple[str, float]] = []
-    for tag, d in candidates:
+        candidates.append((tag, math.hypot(ox - x, oy - y), math.atan2(oy - y, ox - x) - theta))
+    read: list[tuple[str, float, float | None]] = []
+    for tag, d, bearing in candidates:
         if d > rfid.range:
             continue
         if float(rng.random()) < rfid.miss_probability:
             continue
-        read.append((tag, round(rfid.strength(d), 3)))
+        if bearing is not None and rfid.bearing_noise:
+            bearing += rfid.bearing_noise * float(noise_rng.standard_normal())
+        aim = None if bearing is None else max(-BEARING_LIMIT, min(BEARING_LIMIT, round(wrap_angle(bearing), 3)))
+        read.append((tag, round(rfid.strength(d), 3), aim))
     read.sort()
-    return RfidReading(t_ns, tuple(t for t, _ in read), tuple(s for _, s in read))
+    bearings = tuple(b for _, _, b in read) if rfid.bearing_noise is not None else None
+    return RfidReading(t_ns, tuple(t for t, _, _ in read), tuple(s for _, s, _ in read), bearings)

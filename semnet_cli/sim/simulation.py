@@ -159,8 +159,10 @@ class Simulation:
         """Put the robot at its (jittered) start and the situation's objects in place."""
         if seed is not None:
             self.seed = int(seed)
-        streams = np.random.SeedSequence(self.seed).spawn(4)
-        start_rng, self._motion_rng, self._laser_rng, self._rfid_rng = (np.random.default_rng(s) for s in streams)
+        streams = np.random.SeedSequence(self.seed).spawn(5)  # (the first four as spawn(4) gives them)
+        start_rng, self._motion_rng, self._laser_rng, self._rfid_rng, self._bearing_rng = (
+            np.random.default_rng(s) for s in streams
+        )
         spec = self.world.robot
         x0, y0, th0 = spec.start
         sx, sy, sth = spec.start_jitter
@@ -431,4 +433,4 @@ class Simulation:
 
     def _read_rfid(self) -> RfidReading:
         objects = ((self.world.objects[b.kind].tag, b.x, b.y) for b in self.bodies)
-        return read_rfid(self.world, self.t_ns, self.x, self.y, objects, self._rfid_rng)
+        return read_rfid(self.world, self.t_ns, self.x, self.y, objects, self._rfid_rng, self.theta, self._bearing_rng)

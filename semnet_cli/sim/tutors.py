@@ -350,6 +350,7 @@ class Percepts(NamedTuple):
     gap: int  #: bearing bin of the largest far gap (a doorway seen from inside a room)
     room: int  #: the room whose tag was read last (0: none yet)
     seen: int  #: whether an object's tag was read lately (0: not)
+    aim: int = 0  #: bearing bin of the object's tag, from a reader with an antenna array (0: none)
 
 
 class SensingTutor:
@@ -362,8 +363,15 @@ class SensingTutor:
     (docs/closed_loop.md). ``goal_room`` is the ``room`` bin of the delivery room.
 
     * with the gripper open and an object's tag read (the moving-object and fetch-ball
-      scripts): turn towards the nearest return, drive at it, grasp when it is in front
-      and nearer than the first front edge;
+      scripts): turn towards the tag's bearing (``aim``, from a reader with an antenna
+      array; else towards the nearest return, which is the object only where it stands in
+      open floor), drive at it, grasp when it is in front and nearer than the first front
+      edge;
+    * after the grasp, where the way on lies behind the object (``turn_round``, from the
+      map: :func:`semnet_cli.pipelines.simulate.turn_round`): turn that way for
+      ``turn_steps`` control periods and on until a far gap shows beside the held object,
+      then keep to that side's doorway while in the room (another gap on the far side,
+      such as a dead end's, is not it);
     * holding: release as soon as the delivery room's tag is read;
     * otherwise (and always for ``explore``): follow the largest far gap, a doorway
       seen from inside a room, turning on the spot when it is far to a side, arcing
@@ -371,30 +379,54 @@ class SensingTutor:
     """
 
     def __init__(
-        self, sim: Simulation, script: str, percepts: Callable[[Observation], Percepts], goal_room: int
+        self,
+        sim: Simulation,
+        script: str,
+        percepts: Callable[[Observation], Percepts],
+        goal_room: int,
+        turn_round: str = "",
+        turn_steps: int = 0,
     ) -> None:
         self.sim, self.script, self.percepts, self.goal_room = sim, script, percepts, goal_room
+        self.turn_round = turn_round  #: the way it turns round after the grasp ("": none; simulate.turn_round)
+        self.turn_steps = turn_steps  #: control periods it turns so before it looks for a far gap
         self.done = False
         self.last_gap = 0
+        self.leaving = ""  #: just grasped: the way it turns until the largest far gap is ahead
+        self.turned = 0  #: control periods turned since the grasp
+        self.chosen = False  #: a doorway was chosen after the grasp (until the room changes)
+        self.room = 0
 
     def command(self, obs: Observation) -> Command:
         """The tutor's command for the coming control period, given what it senses now."""
         sim = self.sim
         if self.done:
             return sim.command("stop")
-        front, nearest, near, gap, room, seen = self.percepts(obs)
+        front, nearest, near, gap, room, seen, aim = self.percepts(obs)
+        if room != self.room:
+            self.room, self.chosen = room, False
         if obs.gripper == "closed":
             if room == self.goal_room:
                 self.done = True
                 return sim.command("release")
         elif self.script != "explore" and seen > 0:
-            if nearest == 3:
+            target = aim or nearest  # the tag's own bearing where the reader gives one
+            if target == 3:
                 if front == 0:
                     self.last_gap = 0
+                    self.leaving, self.turned = self.turn_round, 0
                     return sim.command("grasp")
                 return sim.command("forward")
-            return sim.command("left" if nearest in (4, 5, 0) else "right")
-        seen_gap, self.last_gap = self.last_gap, gap or self.last_gap
+            return sim.command("left" if target in (4, 5, 0) else "right")
+        if self.leaving and obs.gripper == "closed":
+            self.turned += 1
+            if self.turned <= self.turn_steps or gap not in (2, 3, 4):
+                return sim.command(self.leaving)
+            self.leaving, self.chosen = "", True
+        seen_gap = self.last_gap
+        if obs.gripper == "closed" and self.chosen and (seen_gap, gap) in ((4, 1), (4, 2), (2, 4), (2, 5)):
+            gap = seen_gap  # carrying towards a doorway on one side: another on the far side is not it
+        self.last_gap = gap or self.last_gap
         if gap == 0 and obs.gripper == "closed" and seen_gap in (2, 3, 4) and front > 0:
             return sim.command("forward")  # the doorway is behind the held object: keep going
         if front == 0:

@@ -158,6 +158,11 @@ class RfidSpec:
     Strength is 1 up to ``full_strength_range`` and falls linearly to ``min_strength`` at
     ``range``; beyond ``range`` nothing is read. Each tag in range is missed independently
     with ``miss_probability`` in every read.
+
+    ``bearing_noise`` (radians), when set, makes it a reader with an antenna array, as
+    angle-of-arrival readers are: each point tag read comes with its bearing from the
+    antenna, relative to the heading, with Gaussian noise of that standard deviation
+    (None: a plain reader, which gives no bearing, the apartment's and the paper's).
     """
 
     range: float = 1.5
@@ -165,6 +170,7 @@ class RfidSpec:
     min_strength: float = 0.2
     miss_probability: float = 0.2
     rate: float = 10.0
+    bearing_noise: float | None = None
 
     def strength(self, distance: float) -> float:
         """Signal strength of a tag at ``distance`` metres (0 when out of range)."""

@@ -390,7 +390,10 @@ def _parse_laser(r: _Reader, raw: Any) -> LaserSpec:
 
 def _parse_rfid(r: _Reader, raw: Any) -> RfidSpec:
     spec = r.mapping(
-        raw, ("rfid",), "'rfid'", {"range", "full_strength_range", "min_strength", "miss_probability", "rate"}
+        raw,
+        ("rfid",),
+        "'rfid'",
+        {"range", "full_strength_range", "min_strength", "miss_probability", "rate", "bearing_noise"},
     )
     d = RfidSpec()
     rng = r.number(spec.get("range"), ("rfid", "range"), "rfid range", d.range, positive=True)
@@ -424,6 +427,11 @@ def _parse_rfid(r: _Reader, raw: Any) -> RfidSpec:
             maximum=0.99,
         ),
         rate=r.number(spec.get("rate"), ("rfid", "rate"), "rfid rate", d.rate, positive=True),
+        bearing_noise=None
+        if spec.get("bearing_noise") is None
+        else r.number(
+            spec.get("bearing_noise"), ("rfid", "bearing_noise"), "rfid bearing_noise", 0.0, minimum=0.0, maximum=1.0
+        ),
     )
 
 
