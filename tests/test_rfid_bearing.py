@@ -16,9 +16,12 @@ import pytest
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.messages import LogMessage, rfid_problem
 from semnet_cli.lowlevel.coding import PERCEPT_CODING, EventCoding
+from semnet_cli.lowlevel.events import Event, sensory_distance
 from semnet_cli.lowlevel.percepts import read_aim
+from semnet_cli.lowlevel.psl import PSL
 from semnet_cli.lowlevel.sampler import EventSampler
-from semnet_cli.pipelines.simulate import sensing_tutor, turn_round, world_coding
+from semnet_cli.pipelines.simulate import sensing_tutor, simulate, turn_round, world_coding
+from semnet_cli.pipelines.train_lowlevel import reads_bearings
 from semnet_cli.sim.sensors import read_rfid
 from semnet_cli.sim.simulation import Simulation
 from semnet_cli.sim.world_file import load_world, world_from_text
@@ -151,3 +154,25 @@ def test_the_sensing_tutor_delivers_past_the_wall_beside_the_object(script: str,
     while obs.t < 60 and not tutor.done:
         obs = sim.step(tutor.command(obs))
     assert sim.task_succeeded() and sim.holding is None  # released in the target room
+
+
+def test_a_substitute_keeps_the_object_bearing_bin_where_it_decides_a_grasp() -> None:
+    """front, object bearing, object: the unseen event (front 0, the can to the left) stood
+    for "in front and ahead, grasp" by the fewest bins; with the bearing's bin kept, for
+    "to the left, turn left" (the workshop's early grasps, 9 of 20 runs before)."""
+    ahead = Event((0, 3, 1), "open", "forward")
+    left = Event((2, 4, 1), "open", "left")
+    library = PSL().fit([[ahead, left, ahead, left]])
+    unseen = Event((0, 4, 1), "open", "forward")
+    assert library.nearest_known(unseen, sensory=True, kept=(-1,)) == ahead
+    assert library.nearest_known(unseen, sensory=True, kept=(-1,), exact=(-2,)) == left
+    assert sensory_distance(unseen, ahead, (-1,), (-2,)) == (0, 1, 1, 1, 0)
+    assert sensory_distance(unseen, left, (-1,), (-2,)) == (0, 0, 1, 2, 1)
+
+
+def test_a_network_learned_from_a_bearing_reader_codes_the_bearing(tmp_path: Path) -> None:
+    workshop, apartment = tmp_path / "w.mcap", tmp_path / "a.mcap"
+    simulate(WORKSHOP, "explore", workshop, seed=0, duration=1.0, tutor="sensing")
+    simulate(APARTMENT, "explore", apartment, seed=0, duration=1.0, tutor="sensing")
+    assert reads_bearings([str(workshop)]) and not reads_bearings([str(apartment)])
+    assert not reads_bearings([str(workshop), str(apartment)]) and not reads_bearings([])

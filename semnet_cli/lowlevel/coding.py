@@ -79,7 +79,8 @@ class EventCoding:
     object_edges: tuple[float, ...] = ()  #: RFID strength bins of the strongest object tag read lately (0: none)
     tag_memory: int = 10  #: RFID reads an object tag read is remembered for
     #: the bearing bin (``bearing_edges``) of the object tag from a reader with an antenna
-    #: array (docs/model.md §8's optional ``bearing``); 0 when no read gave one
+    #: array (docs/model.md §8's optional ``bearing``); 0 when no read gave one, and while
+    #: the gripper is closed (the held object's tag, at the gripper, tells nothing)
     object_bearing: bool = False
     version: int = field(default=CODING_FORMAT_VERSION, repr=False)
 
@@ -382,7 +383,11 @@ class EventCoding:
             ahead = laser_held if holding and mask else laser
             sectors += ahead if ahead is not None else self.laser_features(scan, holding, mask)
         if self.uses_tags:
-            sectors += self.tag_features(room, reads) if tags is None else tags
+            found = self.tag_features(room, reads) if tags is None else tags
+            if self.object_bearing and (gripper if gripper is not None else (cmd or {}).get("gripper")) == "closed":
+                at = 1 if self.room_tags else 0  # the held object's tag is at the gripper: its bearing tells nothing
+                found = (*found[:at], 0, *found[at + 1 :])
+            sectors += found
         return Event(sectors, grip, self.action(cmd))
 
     def to_dict(self) -> dict[str, Any]:

@@ -165,6 +165,7 @@ class BehaviourRecognizer:
         unknown: str = DEFAULT_UNKNOWN,
         kept: tuple[int, ...] = (),
         dominance: float | None = None,
+        exact: tuple[int, ...] = (),
     ) -> None:
         if not (math.isfinite(half_life) and half_life > 0):
             raise ValueError(f"half_life must be a positive number of samples, got {half_life}")
@@ -176,6 +177,7 @@ class BehaviourRecognizer:
         #: positions of the percepts a substitute must keep (module docstring); only the
         #: policies that weigh them use them
         self.kept = kept if unknown in ("nearest_sensory", "refuse") else ()
+        self.exact = exact if unknown in ("nearest_sensory", "refuse") else ()  #: ... and whose bin it must keep
         if dominance is not None and not (math.isfinite(dominance) and dominance >= 1):
             raise ValueError(f"dominance must be a number >= 1, got {dominance}")
         self.dominance = dominance
@@ -197,7 +199,7 @@ class BehaviourRecognizer:
             seen = event
             if self.unknown != "stop":
                 sensory = self.unknown in SENSORY_POLICIES
-                seen = model.nearest_known(event, sensory, self.kept, self.unknown == "refuse")
+                seen = model.nearest_known(event, sensory, self.kept, self.unknown == "refuse", self.exact)
                 if seen is None:
                     seen = event
             own = self.histories[name]
@@ -281,6 +283,7 @@ class ContextController:
         kept: tuple[int, ...] = (),
         dominance: float | None = DOMINANCE,
         hold_grace: int | None = HOLD_GRACE,
+        exact: tuple[int, ...] = (),
     ) -> None:
         if arbitration not in ARBITRATIONS:
             raise ValueError(f"arbitration must be one of {', '.join(ARBITRATIONS)}, got {arbitration!r}")
@@ -291,7 +294,7 @@ class ContextController:
         self.arbitration = arbitration
         self.fallback_action = fallback_action
         self.unknown = unknown
-        self.recognizer = BehaviourRecognizer(self.libraries, half_life, unknown, kept)
+        self.recognizer = BehaviourRecognizer(self.libraries, half_life, unknown, kept, exact=exact)
         if dominance is not None and not (math.isfinite(dominance) and dominance >= 1):
             raise ValueError(f"dominance must be a number >= 1, got {dominance}")
         #: a candidate with this many times the holder's ratio takes control from it (:class:`Hold`)

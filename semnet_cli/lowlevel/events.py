@@ -71,7 +71,9 @@ def event_distance(a: Event, b: Event) -> tuple[int, int, int]:
     )
 
 
-def sensory_distance(a: Event, b: Event, kept: Sequence[int] = ()) -> tuple[int, int, int, int, int]:
+def sensory_distance(
+    a: Event, b: Event, kept: Sequence[int] = (), exact: Sequence[int] = ()
+) -> tuple[int, int, int, int, int]:
     """How unlike two events are in what the robot perceived, compared lexicographically: a
     different gripper state, then how many of the ``kept`` sensory values differ in whether
     they are 0 or not, then how many sensory values differ, then their summed bin
@@ -83,12 +85,15 @@ def sensory_distance(a: Event, b: Event, kept: Sequence[int] = ()) -> tuple[int,
     object's tag read (0: none). Counted above every bin, a substitute never erases an
     object the robot sees, nor invents one, while a known event that keeps it exists; the
     gripper state (a grasp, a held object) weighs above that. Without ``kept`` the second
-    value is 0 (the older ordering: object seen -> not seen cost one bin)."""
+    value is 0 (the older ordering: object seen -> not seen cost one bin). ``exact`` are
+    positions counted there too whenever their bins differ at all: the object's bearing,
+    whose "ahead" or "to a side" decides a grasp."""
     if len(a.sectors) != len(b.sectors):
         far = 1 << 30
-        return (int(a.gripper != b.gripper), far if kept else 0, far, far, int(a.action != b.action))
+        return (int(a.gripper != b.gripper), far if kept or exact else 0, far, far, int(a.action != b.action))
     diff = [abs(x - y) for x, y in zip(a.sectors, b.sectors)]
     presence = sum(1 for i in kept if (a.sectors[i] > 0) != (b.sectors[i] > 0))
+    presence += sum(1 for i in exact if a.sectors[i] != b.sectors[i])
     return (int(a.gripper != b.gripper), presence, sum(1 for d in diff if d), sum(diff), int(a.action != b.action))
 
 

@@ -66,6 +66,9 @@ EVENT_MODES = ("changes", "samples")
 #: Where the object percept sits in a percept coding's event (its last sensory value: an
 #: object's tag read lately, 0 for none): what a substitute must keep (lowlevel.control).
 OBJECT_PERCEPT = (-1,)
+#: Where the object bearing sits (just before the object percept, when the coding has one):
+#: a substitute must keep its very bin ("ahead" or "to a side" decides a grasp).
+OBJECT_BEARING = (-2,)
 #: The key of the normal-state library in the ``low_level`` block.
 NORMAL_KEY = "normal"
 
@@ -328,6 +331,7 @@ class LowLevelModel:
             normal=None if self.normal is None else settings.reader(self.normal.psl),
             attend=1 if settings.attend and settings.coding.object_edges else 0,
             kept=OBJECT_PERCEPT if settings.coding.object_edges else (),
+            exact=OBJECT_BEARING if settings.coding.object_edges and settings.coding.object_bearing else (),
         )
 
     def to_dict(self) -> dict[str, Any]:

@@ -132,7 +132,12 @@ class Library:
         return i
 
     def nearest_known(
-        self, event: Any, sensory: bool = False, kept: tuple[int, ...] = (), refuse: bool = False
+        self,
+        event: Any,
+        sensory: bool = False,
+        kept: tuple[int, ...] = (),
+        refuse: bool = False,
+        exact: tuple[int, ...] = (),
     ) -> Any | None:
         """See :meth:`PSL.nearest_known`. The cache is emptied whenever the codebook grows."""
         if event in self.index and (not sensory or self._predicts(self.index[event])):
@@ -141,9 +146,9 @@ class Library:
             return None
         if self.nearest_for != len(self.events):
             self.nearest, self.nearest_for = {}, len(self.events)
-        key = (event, sensory, kept, refuse)
+        key = (event, sensory, kept, refuse, exact)
         if key not in self.nearest:
-            self.nearest[key] = self._candidates(sensory).nearest(event, sensory, kept, refuse)
+            self.nearest[key] = self._candidates(sensory).nearest(event, sensory, kept, refuse, exact)
         return self.nearest[key]
 
     def _candidates(self, sensory: bool) -> _Candidates:
@@ -242,10 +247,17 @@ class _Candidates:
             for d, r in rows.items()
         }
 
-    def nearest(self, event: Event, sensory: bool, kept: tuple[int, ...] = (), refuse: bool = False) -> Event | None:
+    def nearest(
+        self,
+        event: Event,
+        sensory: bool,
+        kept: tuple[int, ...] = (),
+        refuse: bool = False,
+        exact: tuple[int, ...] = (),
+    ) -> Event | None:
         """The first closest known event; ``refuse``: None when even that one has another
-        gripper state or another presence at ``kept`` (the first two keys of
-        :func:`~semnet_cli.lowlevel.events.sensory_distance`)."""
+        gripper state, another presence at ``kept`` or another bin at ``exact`` (the first
+        two keys of :func:`~semnet_cli.lowlevel.events.sensory_distance`)."""
         k = len(self.events)
         if k == 0:
             return None
@@ -253,7 +265,7 @@ class _Candidates:
         gripper = (self.grippers != self.gripper_code.get(event.gripper, -1)).astype(np.int64)
         total = np.full(k, self.FAR, dtype=np.int64)
         differing = np.full(k, self.FAR, dtype=np.int64)
-        presence = np.full(k, self.FAR if kept else 0, dtype=np.int64)
+        presence = np.full(k, self.FAR if kept or exact else 0, dtype=np.int64)
         same = self.by_length.get(len(event.sectors))
         if same is not None:
             rows, matrix = same
@@ -261,9 +273,10 @@ class _Candidates:
             diff = np.abs(matrix - seen)
             total[rows] = diff.sum(axis=1)
             differing[rows] = (diff != 0).sum(axis=1)
-            if kept:
-                columns = list(kept)
+            if kept or exact:
+                columns, same_bin = list(kept), list(exact)
                 presence[rows] = ((matrix[:, columns] > 0) != (seen[:, columns] > 0)).sum(axis=1)
+                presence[rows] += (matrix[:, same_bin] != seen[:, same_bin]).sum(axis=1)
         keys = (gripper, presence, differing, total, action) if sensory else (action, gripper, total)
         chosen = np.arange(k)
         for key in keys:
@@ -468,7 +481,12 @@ class PSL:
         return out
 
     def nearest_known(
-        self, event: Hashable, sensory: bool = False, kept: tuple[int, ...] = (), refuse: bool = False
+        self,
+        event: Hashable,
+        sensory: bool = False,
+        kept: tuple[int, ...] = (),
+        refuse: bool = False,
+        exact: tuple[int, ...] = (),
     ) -> Any | None:
         """``event`` if the library has seen it, else the most similar event it has seen.
 
@@ -480,10 +498,11 @@ class PSL:
         perceives first, the action last), among the events that predict something (a
         known event that predicts nothing, e.g. a demonstration's last, is replaced too).
         ``kept``: with ``sensory``, the positions of percepts whose presence (0 or not) a
-        substitute must keep, weighed above every bin (sensory_distance); ``refuse``: None
-        when no known event keeps them and the gripper state.
+        substitute must keep, weighed above every bin (sensory_distance), and ``exact`` those
+        whose very bin it must keep; ``refuse``: None when no known event keeps them and the
+        gripper state.
         """
-        return self.fitted_library().nearest_known(event, sensory, kept, refuse)
+        return self.fitted_library().nearest_known(event, sensory, kept, refuse, exact)
 
     @property
     def size(self) -> int:

@@ -41,7 +41,7 @@ from semnet_cli.pipelines.summaries import (
     session_activations,
     summarise_session,
 )
-from semnet_cli.pipelines.train_lowlevel import network_settings, train_low_level, with_matching
+from semnet_cli.pipelines.train_lowlevel import network_settings, reads_bearings, train_low_level, with_matching
 
 
 @dataclass
@@ -332,7 +332,8 @@ def _learn_into(
         raise ParameterError(bad[0])
     first = check_sessions(ontology, history, demos, overrides)
     base = existing if existing is not None else Network(ontology, first.params)
-    low_settings, _current = network_settings(base, psl_rate)
+    bearings = base.low_level is None and reads_bearings(history + demos)
+    low_settings, _current = network_settings(base, psl_rate, bearings)
     with_matching(low_settings, matching)  # a choice the coding cannot take: refused before the work
     with _runner(jobs, cluster) as runner:
         params, contexts, demos_by_behavior, summaries = learn_contexts(
@@ -344,7 +345,15 @@ def _learn_into(
             )
         learned = base.with_contexts(contexts)
         trained = train_low_level(
-            learned, contexts, demos_by_behavior, history, psl_rate, summaries=summaries, jobs=runner, matching=matching
+            learned,
+            contexts,
+            demos_by_behavior,
+            history,
+            psl_rate,
+            summaries=summaries,
+            jobs=runner,
+            matching=matching,
+            bearings=bearings,
         )
     warnings: list[str] = []
     warnings += [f"replaced the existing context '{c.name}' in {out_path}" for c in contexts if c.name in base.contexts]

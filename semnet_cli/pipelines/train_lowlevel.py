@@ -27,7 +27,7 @@ from semnet_cli.core.network import Network
 from semnet_cli.core.ontology import Ontology
 from semnet_cli.errors import ParameterError, SemnetError
 from semnet_cli.io.mcap_log import read_messages
-from semnet_cli.io.topics import RAW_TOPICS
+from semnet_cli.io.topics import RAW_TOPICS, RFID_TOPIC
 from semnet_cli.lowlevel.coding import PERCEPT_CODING, SECTOR_CODING, EventCoding
 from semnet_cli.lowlevel.events import Event, EventRun, drop_repeats
 from semnet_cli.lowlevel.fuzzy import MatchingChoice
@@ -103,14 +103,34 @@ def session_events(path: str, rate: float, coding: EventCoding, mode: str) -> li
     return drop_repeats(events) if mode == "changes" else events
 
 
-def network_settings(network: Network, rate: float | None) -> tuple[LowLevelSettings, LowLevelModel | None]:
+def reads_bearings(paths: Sequence[str]) -> bool:
+    """Whether every session's RFID reader gives tag bearings (its first ``/rfid`` read has
+    a ``bearing`` list, docs/model.md §8: an antenna array): a new network's percept
+    coding then has the object bearing (a mixed set would read none in some sessions)."""
+    if not paths:
+        return False
+    for path in paths:
+        reads = iter(read_messages(path, [RFID_TOPIC]))
+        first = next(reads, None)
+        del reads  # (the reader closes as it goes)
+        if first is None or not isinstance(first.msg.get("bearing"), list):
+            return False
+    return True
+
+
+def network_settings(
+    network: Network, rate: float | None, bearings: bool = False
+) -> tuple[LowLevelSettings, LowLevelModel | None]:
     """The low-level settings to train with, and the network's current low-level model
     (None for a network without one yet, which gets the settings of a new network at
-    ``rate``, default 10 Hz). An existing network keeps its own rate: another ``rate`` is
-    an error."""
+    ``rate``, default 10 Hz, with the object bearing percept when its sessions'
+    reader gives ``bearings``, :func:`reads_bearings`). An existing network keeps its own
+    rate and coding: another ``rate`` is an error."""
     check_rate(rate, "--psl-rate")
     if network.low_level is None:
         coding = ontology_coding(network.ontology)
+        if bearings and coding.object_edges:
+            coding = replace(coding, object_bearing=True)
         return LowLevelSettings(coding, rate=float(DEFAULT_RATE if rate is None else rate)), None
     current = LowLevelModel.from_dict({"low_level": network.low_level}, network.params.rate, network.source)
     if rate is not None and float(rate) != current.rate:
@@ -144,6 +164,7 @@ def train_low_level(
     summaries: Mapping[str, SessionSummary] | None = None,
     jobs: int | TaskRunner = 1,
     matching: MatchingChoice | None = None,
+    bearings: bool = False,
 ) -> TrainedLowLevel:
     """Train the PSL library of each of ``contexts`` (newly learned, already in ``network``)
     from its demonstration sessions (``by_behavior``: behaviour -> session paths), and the
@@ -153,9 +174,10 @@ def train_low_level(
     The sessions' events come from their summaries (:mod:`semnet_cli.pipelines.summaries`:
     ``summaries``, when ``learn`` has them already, else computed here in ``jobs``
     processes, or on a :class:`TaskRunner`), and PSL trains on them in session order, streaming.
-    ``matching``: how the libraries are to be read (:func:`with_matching`)."""
+    ``matching``: how the libraries are to be read (:func:`with_matching`); ``bearings``:
+    as :func:`network_settings` takes it."""
     warnings: list[str] = []
-    settings, current = network_settings(network, rate)
+    settings, current = network_settings(network, rate, bearings)
     settings = with_matching(settings, matching)
     history = list(history or [])
     demo_paths = [p for c in contexts for p in by_behavior.get(c.name, [])]
