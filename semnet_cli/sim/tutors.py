@@ -424,7 +424,7 @@ class SensingTutor:
                 return sim.command(self.leaving)
             self.leaving, self.chosen = "", True
         seen_gap = self.last_gap
-        if obs.gripper == "closed" and self.chosen and (seen_gap, gap) in ((4, 1), (4, 2), (2, 4), (2, 5)):
+        if obs.gripper == "closed" and self.chosen and (seen_gap, gap) in ((4, 1), (2, 5)):
             gap = seen_gap  # carrying towards a doorway on one side: another on the far side is not it
         self.last_gap = gap or self.last_gap
         if gap == 0 and obs.gripper == "closed" and seen_gap in (2, 3, 4) and front > 0:
