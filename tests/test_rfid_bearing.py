@@ -15,7 +15,7 @@ import pytest
 
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.messages import LogMessage, rfid_problem
-from semnet_cli.lowlevel.coding import PERCEPT_CODING, EventCoding
+from semnet_cli.lowlevel.coding import PERCEPT_CODING, TURN_EDGES, EventCoding
 from semnet_cli.lowlevel.events import Event, sensory_distance
 from semnet_cli.lowlevel.percepts import read_aim
 from semnet_cli.lowlevel.psl import PSL
@@ -29,6 +29,7 @@ from semnet_cli.sim.world_file import load_world, world_from_text
 ROOT = Path(__file__).resolve().parent.parent
 APARTMENT = ROOT / "demos" / "moving_object" / "world.yaml"
 WORKSHOP = ROOT / "demos" / "workshop" / "world.yaml"
+S = 1_000_000_000
 
 CODING = EventCoding(
     n_sectors=0,
@@ -176,3 +177,25 @@ def test_a_network_learned_from_a_bearing_reader_codes_the_bearing(tmp_path: Pat
     simulate(APARTMENT, "explore", apartment, seed=0, duration=1.0, tutor="sensing")
     assert reads_bearings([str(workshop)]) and not reads_bearings([str(apartment)])
     assert not reads_bearings([str(workshop), str(apartment)]) and not reads_bearings([])
+
+
+def test_the_turn_since_the_grasp_is_summed_from_the_robots_own_commands() -> None:
+    coding = EventCoding(n_sectors=0, range_edges=(), turn_edges=TURN_EDGES)
+    assert coding.dimension_names() == ("turned",) and TURN_EDGES[:3] == (0.4, 0.8, 1.2)
+    sampler = EventSampler(coding)
+
+    def cmd(t: float, angular: float, gripper: str) -> None:
+        sampler.take(LogMessage("/cmd", round(t * S), {"linear": 0.0, "angular": angular, "gripper": gripper}))
+
+    cmd(0.0, 1.0, "open")  # turning with the gripper open counts nothing
+    assert sampler.event(round(0.9 * S)).sectors == (0,)
+    cmd(1.0, 0.0, "closed")  # the grasp starts the count
+    cmd(2.0, 1.0, "closed")  # left at 1 rad/s ...
+    assert sampler.event(round(2.5 * S)).sectors == (1,)  # 0.5 rad: 0.4 <= 0.5 < 0.8
+    cmd(3.0, -1.0, "closed")  # ... then right: the magnitude is summed
+    assert sampler.event(round(3.3 * S)).sectors == (3,)  # 1.0 + 0.3 = 1.3 rad
+    cmd(4.0, 0.0, "open")  # released: back to 0
+    assert sampler.event(round(4.5 * S)).sectors == (0,)
+    assert "turn_edges" not in PERCEPT_CODING.to_dict()
+    assert EventCoding.from_dict(coding.to_dict()) == coding
+    assert world_coding(load_world(WORKSHOP)).turn_edges == TURN_EDGES

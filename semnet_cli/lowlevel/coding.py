@@ -32,8 +32,9 @@ Which command belongs to a sample (``command_timing``):
 from __future__ import annotations
 
 import math
+from bisect import bisect_right
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from functools import cached_property
 from typing import Any
 
@@ -82,11 +83,15 @@ class EventCoding:
     #: array (docs/model.md §8's optional ``bearing``); 0 when no read gave one, and while
     #: the gripper is closed (the held object's tag, at the gripper, tells nothing)
     object_bearing: bool = False
+    #: radians: bins how far the robot has turned (the commanded rotation, summed) since
+    #: the gripper closed, 0 while it is open: dead reckoning of the heading from the
+    #: robot's own commands, so that a turn of a given size after a grasp is perceived
+    turn_edges: tuple[float, ...] = ()
     version: int = field(default=CODING_FORMAT_VERSION, repr=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "range_edges", tuple(float(e) for e in self.range_edges))
-        for name in ("front_edges", "bearing_edges", "object_edges", "nearest_edges"):
+        for name in ("front_edges", "bearing_edges", "object_edges", "nearest_edges", "turn_edges"):
             object.__setattr__(self, name, tuple(float(e) for e in getattr(self, name)))
         for name in ("room_tags", "fixed_tags"):
             object.__setattr__(self, name, tuple(str(t) for t in getattr(self, name)))
@@ -108,7 +113,7 @@ class EventCoding:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 out.append(f"{name} must be a positive number, got {value!r}")
-        for name in ("front_edges", "bearing_edges", "object_edges", "nearest_edges"):
+        for name in ("front_edges", "bearing_edges", "object_edges", "nearest_edges", "turn_edges"):
             values = getattr(self, name)
             if any(not math.isfinite(e) for e in values) or any(b <= a for a, b in zip(values, values[1:])):
                 out.append(f"{name} must be strictly increasing finite numbers, got {list(values)}")
@@ -309,6 +314,7 @@ class EventCoding:
         names += ["front"] if self.front_edges else []
         names += (["nearest"] + (["nearest_range"] if self.nearest_edges else [])) if self.nearest else []
         names += ["gap"] if self.gap else []
+        names += ["turned"] if self.turn_edges else []
         names += ["room"] if self.room_tags else []
         names += ["object_bearing"] if self.object_bearing else []
         names += ["object"] if self.object_edges else []
@@ -360,6 +366,7 @@ class EventCoding:
         tags: tuple[int, ...] | None = None,
         laser: tuple[int, ...] | None = None,
         laser_held: tuple[int, ...] | None = None,
+        turned: float = 0.0,
     ) -> Event:
         """The event of one sample.
 
@@ -382,6 +389,8 @@ class EventCoding:
             holding = (gripper if gripper is not None else (cmd or {}).get("gripper")) == "closed"
             ahead = laser_held if holding and mask else laser
             sectors += ahead if ahead is not None else self.laser_features(scan, holding, mask)
+        if self.turn_edges:
+            sectors += (bisect_right(self.turn_edges, abs(turned)),)
         if self.uses_tags:
             found = self.tag_features(room, reads) if tags is None else tags
             if self.object_bearing and (gripper if gripper is not None else (cmd or {}).get("gripper")) == "closed":
@@ -393,10 +402,12 @@ class EventCoding:
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON/YAML data, for the network file (the percept features only when used)."""
         out = self._base_dict()
-        if self.uses_laser_features or self.uses_tags or self.held_ignore:
+        if self.uses_laser_features or self.uses_tags or self.held_ignore or self.turn_edges:
             for f in fields(self):
-                if f.name == "object_bearing" and not self.object_bearing:
-                    continue  # (written only when used: networks without it keep their bytes)
+                if (f.name == "object_bearing" and not self.object_bearing) or (
+                    f.name == "turn_edges" and not self.turn_edges
+                ):
+                    continue  # (written only when used: networks without them keep their bytes)
                 if f.name not in out and f.name != "version":
                     value = getattr(self, f.name)
                     out[f.name] = list(value) if isinstance(value, tuple) else value
@@ -438,7 +449,15 @@ class EventCoding:
             raise SemnetError(f"event coding: range_edges must be a list of numbers, got {edges!r}", source)
         if "command_timing" in kwargs and kwargs["command_timing"] not in COMMAND_TIMINGS:
             raise SemnetError(f"event coding: command_timing must be one of {', '.join(COMMAND_TIMINGS)}", source)
-        for name in ("front_edges", "bearing_edges", "object_edges", "nearest_edges", "room_tags", "fixed_tags"):
+        for name in (
+            "front_edges",
+            "bearing_edges",
+            "object_edges",
+            "nearest_edges",
+            "turn_edges",
+            "room_tags",
+            "fixed_tags",
+        ):
             if name in kwargs and not isinstance(kwargs[name], (list, tuple)):
                 raise SemnetError(f"event coding: {name} must be a list, got {kwargs[name]!r}", source)
         for name in ("nearest", "gap", "object_bearing"):
@@ -487,6 +506,20 @@ PERCEPT_CODING = EventCoding(
     object_edges=(0.6,),
     tag_memory=10,
 )
+
+
+#: Bins of the turn since the gripper closed (radians, every 0.4 up to 3.2): the coding of
+#: readers with an antenna array has them (:func:`bearing_coding`).
+TURN_EDGES = tuple(round(0.4 * k, 1) for k in range(1, 9))
+
+
+def bearing_coding(coding: EventCoding) -> EventCoding:
+    """``coding`` for a robot whose reader gives tag bearings (an antenna array): the
+    object's bearing, and the turn since the gripper closed (dead reckoning from its own
+    commands), which together let a learner steer to an object beside a wall and turn
+    round with it by a given angle (docs/closed_loop.md, "The workshop"). The apartment's
+    plain reader keeps the coding without them."""
+    return replace(coding, object_bearing=True, turn_edges=TURN_EDGES)
 
 
 #: The geometry scans are coded with in a block: beam count, first bearing, increment, range_max.

@@ -216,14 +216,20 @@ class BehaviourRecognizer:
         return {name: s.value for name, s in self._scores.items()}
 
     def recognise(self, candidates: Mapping[str, float] | Iterable[str]) -> str | None:
-        """The candidate whose library predicted best.
+        """The candidate whose library predicted best, weighed by how well its context
+        matches the situation.
 
-        Ties go to the larger candidate weight when ``candidates`` is a mapping of
-        weights, then to the name; candidates without a library score 0. With
-        ``dominance`` and weights (the context ratios), only the candidates whose ratio is
-        at least the best ratio / ``dominance`` compete: a situation that matches one
-        context far better than another is done as that one, whatever PSL predicted.
+        With ``candidates`` a mapping of weights (the context ratios), each competes with
+        its score times its ratio: two libraries that predict the recent events alike (two
+        behaviours that begin alike, as the workshop's at one spot) are told apart by the
+        situation, and a library far better at predicting still wins over a somewhat
+        higher ratio. Ties go to the larger weight, then to the name; without weights,
+        the best score wins; candidates without a library score 0. With ``dominance``,
+        only the candidates whose ratio is at least the best ratio / ``dominance``
+        compete: a situation that matches one context far better than another is done as
+        that one, whatever PSL predicted.
         """
+        weighed = isinstance(candidates, Mapping)
         weights = dict(candidates) if isinstance(candidates, Mapping) else {c: 0.0 for c in candidates}
         if not weights:
             return None
@@ -231,7 +237,9 @@ class BehaviourRecognizer:
             best = max(weights.values())
             weights = {c: w for c, w in weights.items() if w * self.dominance >= best}
         scores = self.scores
-        return max(sorted(weights), key=lambda c: (scores.get(c, 0.0), weights[c]))
+        if not weighed:
+            return max(sorted(weights), key=lambda c: scores.get(c, 0.0))
+        return max(sorted(weights), key=lambda c: (scores.get(c, 0.0) * weights[c], weights[c]))
 
     def reset(self) -> None:
         """Forget the history and all scores (e.g. between two runs)."""

@@ -14,12 +14,13 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.messages import LogMessage
+from semnet_cli.io.messages import NS_PER_S, LogMessage
 from semnet_cli.io.sampling import SampleGrid, period_ns
 from semnet_cli.io.topics import CMD_TOPIC, RFID_TOPIC, SCAN_TOPIC
 from semnet_cli.lowlevel import percepts
 from semnet_cli.lowlevel.coding import EventCoding
 from semnet_cli.lowlevel.events import GRIPPER_STATES, Event
+from semnet_cli.lowlevel.fields import number
 
 
 @dataclass
@@ -54,6 +55,8 @@ class EventSampler:
     #: the same with the beams of ``held_for`` (the mask in force when they were coded) left out
     coded_held: dict[int, tuple[Mapping[str, Any], tuple[int, ...]]] = field(default_factory=dict, repr=False)
     held_for: dict[int, float] | None = field(default=None, repr=False)
+    #: radians turned as commanded since the gripper closed, up to ``cmd_t_ns`` (``coding.turn_edges``)
+    turned: float = 0.0
 
     def precode(self, scans: Sequence[Mapping[str, Any]]) -> None:
         """Code the laser features of scans about to be fed, together
@@ -112,14 +115,27 @@ class EventSampler:
             if self.gripper == "closed" and self.mask is None and self.coding.held_ignore:
                 self.mask = self.coding.held_mask(message.msg)
         elif message.topic == CMD_TOPIC:
+            if self.coding.turn_edges:
+                self.turned = self._turned(message.t_ns)
             if self.cmd_t_ns is not None and self.cmd_t_ns < message.t_ns:
                 self.before = (self.cmd, self.gripper)
             self.cmd_t_ns = message.t_ns
             self.cmd = message.msg
             if message.msg.get("gripper") in GRIPPER_STATES:
+                if message.msg["gripper"] != self.gripper:
+                    self.turned = 0.0  # (closing starts the count; open, it stays 0)
                 self.gripper = message.msg["gripper"]
                 if self.gripper != "closed":
                     self.mask = None
+
+    def _turned(self, t_ns: int) -> float:
+        """Radians turned as commanded since the gripper closed, up to ``t_ns``: the sum of
+        each command's |angular| over the time it was in force (0 while the gripper is open)."""
+        if self.gripper != "closed":
+            return 0.0
+        if self.cmd is None or self.cmd_t_ns is None or t_ns <= self.cmd_t_ns:
+            return self.turned
+        return self.turned + abs(number(self.cmd.get("angular"), 0.0)) * (t_ns - self.cmd_t_ns) / NS_PER_S
 
     def event(self, t_ns: int | None = None) -> Event:
         """The event of a sample taken now (at ``t_ns``: needed for ``before_sample``)."""
@@ -137,7 +153,10 @@ class EventSampler:
             self.tags = self.coding.tag_features(self.room, self.reads, strengths, aims)
         laser = _coded(self.coded, self.scan)
         held = _coded(self.coded_held, self.scan) if self.mask is not None and self.mask is self.held_for else None
-        return self.coding.encode(self.scan, cmd, gripper, self.room, self.reads, self.mask, self.tags, laser, held)
+        turned = self._turned(t_ns) if self.coding.turn_edges and t_ns is not None else self.turned
+        return self.coding.encode(
+            self.scan, cmd, gripper, self.room, self.reads, self.mask, self.tags, laser, held, turned
+        )
 
     def reset(self) -> None:
         """Forget everything (a new run starts)."""
@@ -146,6 +165,7 @@ class EventSampler:
         self.strengths = []
         self.aims = []
         self.before = (None, None)
+        self.turned = 0.0
         self.tags = None  # (``coded`` is kept: it holds scans by identity, not the stream's state)
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+from bisect import bisect_right
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -26,12 +27,12 @@ from semnet_cli.io.ros2_bag import Ros2BagWriter
 from semnet_cli.io.stop import signals_held
 from semnet_cli.io.topics import CMD_TOPIC, RAW_TOPICS
 from semnet_cli.io.yamlfile import YamlDocument, parse_yaml
-from semnet_cli.lowlevel.coding import PERCEPT_CODING, EventCoding
+from semnet_cli.lowlevel.coding import PERCEPT_CODING, EventCoding, bearing_coding
 from semnet_cli.lowlevel.sampler import EventSampler
 from semnet_cli.sim.foxglove import FOXGLOVE_LASER_SCAN_SCHEMA, FOXGLOVE_SCAN_TOPIC
 from semnet_cli.sim.geometry import wrap_angle
 from semnet_cli.sim.sensors import Observation
-from semnet_cli.sim.simulation import ACTIONS, Simulation
+from semnet_cli.sim.simulation import ACTIONS, Command, Simulation
 from semnet_cli.sim.tutors import (
     SCRIPTS,
     Percepts,
@@ -118,12 +119,12 @@ def world_coding(world: World) -> EventCoding:
     """The demo's percept coding (:data:`semnet_cli.lowlevel.coding.PERCEPT_CODING`) with the world's
     room tags (in the world's order) and furniture tags, and the object tag's bearing when
     the world's reader gives one (``rfid.bearing_noise``)."""
-    return replace(
+    coding = replace(
         PERCEPT_CODING,
         room_tags=tuple(r.tag for r in world.rooms.values()),
         fixed_tags=tuple(f.tag for f in world.furniture.values()),
-        object_bearing=world.rfid.bearing_noise is not None,
     )
+    return bearing_coding(coding) if world.rfid.bearing_noise is not None else coding
 
 
 def sensing_tutor(sim: Simulation, script: str, coding: EventCoding) -> SensingTutor:
@@ -138,7 +139,8 @@ def sensing_tutor(sim: Simulation, script: str, coding: EventCoding) -> SensingT
             sampler.mask = None
         for topic, t, body in obs.messages(foxglove=False):
             sampler.take(LogMessage(topic, t, body))
-        event = coding.encode(sampler.scan, None, obs.gripper, sampler.room, sampler.reads, sampler.mask)
+        turned = sampler._turned(obs.t_ns) if coding.turn_edges else 0.0
+        event = coding.encode(sampler.scan, None, obs.gripper, sampler.room, sampler.reads, sampler.mask, turned=turned)
         value = dict(zip(coding.dimension_names(), event.sectors))
         return Percepts(
             value["front"],
@@ -148,7 +150,12 @@ def sensing_tutor(sim: Simulation, script: str, coding: EventCoding) -> SensingT
             value["room"],
             value["object"],
             value.get("object_bearing", 0),
+            value.get("turned", 0),
         )
+
+    def told(t_ns: int, command: Command) -> None:  # the tutor's own commands: its turn since the grasp
+        if coding.turn_edges:
+            sampler.take(LogMessage(CMD_TOPIC, t_ns, command.to_msg()))
 
     if sim.deliver_to not in sim.world.rooms:
         raise SemnetError(
@@ -159,8 +166,12 @@ def sensing_tutor(sim: Simulation, script: str, coding: EventCoding) -> SensingT
     goal_tag = sim.world.rooms[sim.deliver_to].tag
     goal_room = 1 + coding.room_tags.index(goal_tag) if coding.room_tags else 0
     side, angle = turn_round(sim)
-    steps = round(max(0.0, angle - LOOK_AHEAD) / (sim.world.robot.turn_speed * sim.control_period_ns / NS_PER_S))
-    return SensingTutor(sim, script, percepts, goal_room, side, steps)
+    need = max(0.0, angle - LOOK_AHEAD)
+    if coding.turn_edges:  # turn on to the next bin edge: the learner perceives where the turn ends
+        until: int | float = bisect_right(coding.turn_edges, need) + 1
+    else:
+        until = need / (sim.world.robot.turn_speed * sim.control_period_ns / NS_PER_S)
+    return SensingTutor(sim, script, percepts, goal_room, side, until, told)
 
 
 #: radians: the tutor turning round stops counting when the way on is this far from ahead

@@ -28,7 +28,7 @@ from semnet_cli.core.ontology import Ontology
 from semnet_cli.errors import ParameterError, SemnetError
 from semnet_cli.io.mcap_log import read_messages
 from semnet_cli.io.topics import RAW_TOPICS, RFID_TOPIC
-from semnet_cli.lowlevel.coding import PERCEPT_CODING, SECTOR_CODING, EventCoding
+from semnet_cli.lowlevel.coding import PERCEPT_CODING, SECTOR_CODING, EventCoding, bearing_coding
 from semnet_cli.lowlevel.events import Event, EventRun, drop_repeats
 from semnet_cli.lowlevel.fuzzy import MatchingChoice
 from semnet_cli.lowlevel.model import DEFAULT_RATE, LowLevelModel, LowLevelSettings, check_rate
@@ -130,7 +130,7 @@ def network_settings(
     if network.low_level is None:
         coding = ontology_coding(network.ontology)
         if bearings and coding.object_edges:
-            coding = replace(coding, object_bearing=True)
+            coding = bearing_coding(coding)
         return LowLevelSettings(coding, rate=float(DEFAULT_RATE if rate is None else rate)), None
     current = LowLevelModel.from_dict({"low_level": network.low_level}, network.params.rate, network.source)
     if rate is not None and float(rate) != current.rate:

@@ -351,6 +351,7 @@ class Percepts(NamedTuple):
     room: int  #: the room whose tag was read last (0: none yet)
     seen: int  #: whether an object's tag was read lately (0: not)
     aim: int = 0  #: bearing bin of the object's tag, from a reader with an antenna array (0: none)
+    turned: int = 0  #: bin of the turn since the gripper closed (with an antenna array's coding; else 0)
 
 
 class SensingTutor:
@@ -385,11 +386,15 @@ class SensingTutor:
         percepts: Callable[[Observation], Percepts],
         goal_room: int,
         turn_round: str = "",
-        turn_steps: int = 0,
+        turn_until: float = 0,
+        told: Callable[[int, Command], None] | None = None,
     ) -> None:
         self.sim, self.script, self.percepts, self.goal_room = sim, script, percepts, goal_room
         self.turn_round = turn_round  #: the way it turns round after the grasp ("": none; simulate.turn_round)
-        self.turn_steps = turn_steps  #: control periods it turns so before it looks for a far gap
+        #: how far it turns so before it looks for a far gap: the ``turned`` percept bin to
+        #: reach, where ``told`` hears its commands (the percept counts them), else control periods
+        self.turn_until = turn_until
+        self.told = told
         self.done = False
         self.last_gap = 0
         self.leaving = ""  #: just grasped: the way it turns until the largest far gap is ahead
@@ -402,7 +407,14 @@ class SensingTutor:
         sim = self.sim
         if self.done:
             return sim.command("stop")
-        front, nearest, near, gap, room, seen, aim = self.percepts(obs)
+        command = self._command(obs)
+        if self.told is not None:
+            self.told(obs.t_ns, command)
+        return command
+
+    def _command(self, obs: Observation) -> Command:
+        sim = self.sim
+        front, nearest, near, gap, room, seen, aim, turned = self.percepts(obs)
         if room != self.room:
             self.room, self.chosen = room, False
         if obs.gripper == "closed":
@@ -420,7 +432,8 @@ class SensingTutor:
             return sim.command("left" if target in (4, 5, 0) else "right")
         if self.leaving and obs.gripper == "closed":
             self.turned += 1
-            if self.turned <= self.turn_steps or gap not in (2, 3, 4):
+            progress = turned if self.told is not None else self.turned - 1
+            if progress < self.turn_until or gap not in (2, 3, 4):
                 return sim.command(self.leaving)
             self.leaving, self.chosen = "", True
         seen_gap = self.last_gap
