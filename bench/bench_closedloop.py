@@ -19,9 +19,10 @@ with PSL at its own 10 Hz, then measure
 - with ``--seed-sets``, all of it for several sets of demonstration seeds, and the spread;
 - targets: accuracy above both baselines; success in the demonstrated situation >= 80 %.
 
-With ``--world workshop``, the same for the workshop world's two behaviours (:data:`SETUPS`).
+With ``--world workshop``, the same for the workshop world's two behaviours, and with
+``--world depot`` for a third world (:data:`SETUPS`).
 
-Run alone (``python bench/bench_closedloop.py [--world apartment|workshop] [--seeds N] [--demos N]
+Run alone (``python bench/bench_closedloop.py [--world apartment|workshop|depot] [--seeds N] [--demos N]
 [--seed-sets 0,50,60,70] [--runs]``) or through
 ``bench/bench.py``, which calls :func:`run`.
 """
@@ -104,6 +105,19 @@ SETUPS: dict[str, Setup] = {
     "apartment": Setup(WORLD, ONTOLOGY, BEHAVIOURS, CLOSED_LOOP, HISTORY_S),
     "workshop": Setup(
         ROOT / "demos" / "workshop" / "world.yaml",
+        ROOT / "ontologies" / "workshop.yaml",
+        {"moving_object": ("moving-object", "metal-crate", 59.0), "fetch_ball": ("fetch-ball", "metal-can", 49.0)},
+        {
+            "metal crate (demonstrated, Moving Object)": ("both", "metal-crate", "moving-object", "moving_object"),
+            "metal can (demonstrated, fetch_ball, to the office)": ("both", "metal-can", "fetch-ball", "fetch_ball"),
+            "wood can, Moving Object alone": ("moving_object", "wood-can", "moving-object", "moving_object"),
+        },
+        41.0,
+    ),
+    # a third world, laid out after the choices above were made and never used to make
+    # them: the workshop's rooms and objects arranged otherwise (demos/depot/world.yaml)
+    "depot": Setup(
+        ROOT / "demos" / "depot" / "world.yaml",
         ROOT / "ontologies" / "workshop.yaml",
         {"moving_object": ("moving-object", "metal-crate", 59.0), "fetch_ball": ("fetch-ball", "metal-can", 49.0)},
         {

@@ -16,7 +16,7 @@ def test_every_closed_loop_bench_setup_names_what_its_world_has():
         sys.path.pop(0)
     from semnet_cli.sim.world_file import load_world
 
-    assert set(bench.SETUPS) == {"apartment", "workshop"}
+    assert set(bench.SETUPS) == {"apartment", "workshop", "depot"}
     for setup in bench.SETUPS.values():
         world = load_world(setup.world)
         assert setup.ontology.exists()

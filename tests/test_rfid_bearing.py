@@ -29,6 +29,7 @@ from semnet_cli.sim.world_file import load_world, world_from_text
 ROOT = Path(__file__).resolve().parent.parent
 APARTMENT = ROOT / "demos" / "moving_object" / "world.yaml"
 WORKSHOP = ROOT / "demos" / "workshop" / "world.yaml"
+DEPOT = ROOT / "demos" / "depot" / "world.yaml"
 S = 1_000_000_000
 
 CODING = EventCoding(
@@ -138,16 +139,25 @@ def test_the_tutor_turns_round_where_the_way_on_lies_behind_the_object() -> None
 
 
 @pytest.mark.parametrize(
-    ("script", "situation", "seed"),
-    [("moving-object", "metal-crate", 0), ("moving-object", "metal-crate", 2), ("fetch-ball", "metal-can", 0)],
+    ("world_path", "script", "situation", "seed"),
+    [
+        (WORKSHOP, "moving-object", "metal-crate", 0),
+        (WORKSHOP, "moving-object", "metal-crate", 2),
+        (WORKSHOP, "fetch-ball", "metal-can", 0),
+        (DEPOT, "moving-object", "metal-crate", 0),
+        (DEPOT, "fetch-ball", "metal-can", 0),
+    ],
 )
-def test_the_sensing_tutor_delivers_past_the_wall_beside_the_object(script: str, situation: str, seed: int) -> None:
+def test_the_sensing_tutor_delivers_past_the_wall_beside_the_object(
+    world_path: Path, script: str, situation: str, seed: int
+) -> None:
     """The trace of the last round: the crate's tag read 1.5 m away, the nearest return the
     wall by the hall door. With the tag's bearing the tutor turns to the crate; after the
     grasp, in the corridor (two doorways and a dead end), it turns round towards the way
     on and keeps the doorway it chose (seed 2 turned back to the dead end without that).
-    The can goes the other way, to the office."""
-    world = load_world(WORKSHOP)
+    The can goes the other way, to the office. The depot (the same rooms laid out
+    otherwise, the way on ahead of the crate) was never used to choose any of it."""
+    world = load_world(world_path)
     goal = "office" if script == "fetch-ball" else None
     sim = Simulation(world, situation, seed, goal)
     obs = sim.reset(seed)
