@@ -241,16 +241,18 @@ def tag_features(
     :func:`read_aim` already taken (a sampler takes each once, when the read comes)."""
     out: list[int] = []
     reads = reads if isinstance(reads, Sequence) else list(reads)
-    known = set(room_tags) | set(fixed_tags)
+    known: set[str] | None = None  # (made only when a read's tags must be sorted here)
     if room_tags:
         out.append(0 if room is None or room not in room_tags else 1 + room_tags.index(room))
     if aim_edges:
         if aims is None:
+            known = set(room_tags) | set(fixed_tags)
             aims = [read_aim(msg, known) for msg in reads]
         latest = next((a for a in reversed(aims) if a is not None), None)
         out.append(0 if latest is None else 1 + bisect_right(aim_edges, latest))
     if object_edges:
         if strengths is None:
+            known = known if known is not None else set(room_tags) | set(fixed_tags)
             strengths = [read_strength(msg, known) for msg in reads]
         strongest = 0.0
         for value in strengths:  # (each is >= 0.0 and no NaN: the maximum of all the reads' tags)
