@@ -17,9 +17,10 @@ from test_bag_corrupt import GOOD_SCAN, RFID, RFID_DEF, SCAN_MSGDEF, _scan
 from test_bags import _mcap_with
 
 from semnet_cli.errors import LogFormatError
-from semnet_cli.io import bags
+from semnet_cli.io import normalize_block
 from semnet_cli.io.bags import open_log
 from semnet_cli.io.normalize import Normalizer, f32_list, f32_lists
+from semnet_cli.io.normalize_block import BlockNormalizer
 from semnet_cli.pipelines.stream import rounded_values
 
 #: float32 values where rounding or JSON could go wrong
@@ -82,6 +83,8 @@ def _read(path: Path) -> list[tuple[str, int, bytes]]:
 
 
 def _slow(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Every message read on its own: no block reader, no scans rounded together."""
+    monkeypatch.setattr(BlockNormalizer, "_reader", lambda self, binding: None)
     monkeypatch.setattr(Normalizer, "prepare_scans", lambda self, block: {})
 
 
@@ -92,7 +95,7 @@ def test_scans_prepared_in_blocks_give_the_messages_of_one_at_a_time(
     special = np.array(SPECIAL, dtype=np.float32)
     scans = [GOOD_SCAN, _scan(special), _scan(special[::-1]), _scan(np.array([], dtype=np.float32))]
     path = _scans_bag(tmp_path / "s.mcap", scans)
-    monkeypatch.setattr(bags, "SCAN_BLOCK", block)
+    monkeypatch.setattr(normalize_block, "BLOCK", block)
     fast = _read(path)
     _slow(monkeypatch)
     slow = _read(path)
@@ -103,7 +106,7 @@ def test_scans_prepared_in_blocks_give_the_messages_of_one_at_a_time(
 @pytest.mark.parametrize("block", [3, 256])
 def test_a_bad_scan_in_a_block_is_said_where_it_is(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, block: int) -> None:
     path = _scans_bag(tmp_path / "bad.mcap", [GOOD_SCAN, GOOD_SCAN, GOOD_SCAN[:60]])
-    monkeypatch.setattr(bags, "SCAN_BLOCK", block)
+    monkeypatch.setattr(normalize_block, "BLOCK", block)
     seen: list[list[tuple[str, int, bytes]]] = []
     errors: list[str] = []
     for slow in (False, True):

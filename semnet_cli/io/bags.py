@@ -21,7 +21,6 @@ import heapq
 import struct
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
-from itertools import islice
 from pathlib import Path
 from typing import Any, cast
 
@@ -35,10 +34,11 @@ from rosbags.typesys.store import Typestore
 
 from semnet_cli.errors import LogFormatError, SemnetError
 from semnet_cli.io.cdr_fast import fast_decoder, standard_layout
-from semnet_cli.io.foxglove import FOXGLOVE_SCAN_TOPIC, bag_scan_message
+from semnet_cli.io.foxglove import FOXGLOVE_SCAN_TOPIC
 from semnet_cli.io.mcap_log import MCAP_MAGIC, iter_records, read_contents, require_regular_file
-from semnet_cli.io.messages import NS_PER_S, LogMessage, SharedJson, decode_json
+from semnet_cli.io.messages import NS_PER_S, LogMessage, decode_json
 from semnet_cli.io.normalize import JSON, Bindings, ChannelInfo, Decoder, InputTypes, Normalizer, bind
+from semnet_cli.io.normalize_block import BlockNormalizer
 from semnet_cli.io.sampling import MAX_TIME_NS
 from semnet_cli.io.topic_map import HEADER, TopicMap, default_map
 from semnet_cli.io.yamlfile import load_yaml
@@ -556,29 +556,16 @@ class OpenedLog:
         return ordered(raw, None, self.info.path, ranks=ranks)
 
     def messages(self) -> Iterator[LogMessage]:
-        """semnet's messages (docs/model.md §8) from the bound topics, in semnet's order; a
-        scan decoded from a bag is followed by its ``foxglove.LaserScan`` on
-        ``/scan/foxglove`` (unless the input has that topic), so Foxglove draws it."""
+        """semnet's messages (docs/model.md §8) from the bound topics, in semnet's order,
+        normalised a block at a time (:mod:`semnet_cli.io.normalize_block`); a scan decoded
+        from a bag is followed by its ``foxglove.LaserScan`` on ``/scan/foxglove`` (unless
+        the input has that topic), so Foxglove draws it."""
         normalizer = Normalizer(self.bindings, self.info.path)
         topics = [b.channel.topic for b in self.bindings.roles.values()] + [c.topic for c in self.bindings.passthrough]
-        take = normalizer.message
         scan = self.bindings.roles.get("scan")
         has_foxglove = any(c.topic == FOXGLOVE_SCAN_TOPIC for c in self.info.channels)
         bag_scan = scan.channel.topic if scan is not None and scan.decode is not None and not has_foxglove else None
-        origin = self.info.path
-        for topic, t_ns, data, prepared in _with_scans_prepared(self._ordered_raw(topics), normalizer, bag_scan):
-            message = take(topic, t_ns, data, prepared)
-            if message is not None:
-                if topic == bag_scan:  # the beams' JSON is written once for both messages
-                    beams = SharedJson(message.msg["ranges"], finite=message.finite)
-                    message.share("ranges", beams)
-                    yield message
-                    body = bag_scan_message(t_ns, normalizer.scan_frame, message.msg)
-                    foxglove = LogMessage(FOXGLOVE_SCAN_TOPIC, t_ns, body, origin=origin, finite=True)
-                    foxglove.share("ranges", beams)
-                    yield foxglove
-                else:
-                    yield message
+        return BlockNormalizer(normalizer, bag_scan).messages(self._ordered_raw(topics))
 
     def notices(self) -> list[str]:
         """What the user is told about the binding: roles bound by type, topics ignored."""
@@ -599,26 +586,6 @@ class OpenedLog:
         more = f" and {len(ignored) - 8} more" if len(ignored) > 8 else ""
         total = sum(c.count for c in ignored)
         return f"{self.info.path}: {total} message(s) on {len(ignored)} topic(s) no role reads, ignored: {listed}{more}"
-
-
-#: How many input messages are read ahead so that their scans are normalised together.
-SCAN_BLOCK = 256
-
-
-def _with_scans_prepared(
-    raw: Iterator[tuple[str, int, bytes]], normalizer: Normalizer, bag_scan: str | None
-) -> Iterator[tuple[str, int, bytes, tuple[Any, dict[str, Any]] | None]]:
-    """The raw messages, each with its scan decoded and normalised ahead (or None), taken
-    :data:`SCAN_BLOCK` at a time (:meth:`Normalizer.prepare_scans`): the same messages
-    in the same order, the scans' beams rounded per block instead of per scan."""
-    if bag_scan is None:
-        for topic, t_ns, data in raw:
-            yield topic, t_ns, data, None
-        return
-    while block := list(islice(raw, SCAN_BLOCK)):
-        prepared = normalizer.prepare_scans(block)
-        for i, (topic, t_ns, data) in enumerate(block):
-            yield topic, t_ns, data, prepared.get(i)
 
 
 def open_log(path: str | Path, topic_map: TopicMap | None = None) -> OpenedLog:

@@ -16,7 +16,8 @@ they change how fast a message is read, never what is read or which error is sai
 from __future__ import annotations
 
 import struct
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from types import SimpleNamespace
 from typing import Any
 
@@ -172,3 +173,125 @@ def fast_decoder(msgtype: str, full: Callable[[bytes], Any]) -> Callable[[bytes]
         return full(data)
 
     return decode
+
+
+# ----------------------------------------------------------------------------- blocks of messages
+#
+# The readers below take many little-endian messages of one type at once (a block of a
+# bag's topic) and give only the values semnet's normalisers read, as tuples and arrays:
+# no namespace per message. A block they cannot read whole (a big-endian message, one cut
+# short, a size that does not match) gives None, and the caller reads it message by
+# message with the readers above, whose errors it then says: the checks are theirs.
+
+_LE_HEAD = b"\x00\x01"
+_U32_LE = struct.Struct("<I")
+_SCAN_LE = struct.Struct("<7fI")  #: the seven float32 fields, then the beams' count
+_TWIST_LE = struct.Struct("<6d")
+_POSE_LE = struct.Struct("<7d")
+
+
+def _string_end(data: bytes, pos: int) -> int:
+    """The end of the CDR string at data offset ``pos`` (the body's 4-alignment, checked as
+    :func:`_string` checks it); -1 when it is not one."""
+    pos = (pos + 3) & -4  # (the body starts 4-aligned: its alignment is the payload's)
+    if pos + 4 > len(data):
+        return -1
+    size: int = _U32_LE.unpack_from(data, pos)[0]
+    stop = pos + 4 + size
+    if size < 1 or stop > len(data) or data[stop - 1] != 0:
+        return -1
+    return stop
+
+
+def _text(data: bytes, start: int, stop: int) -> str | None:
+    try:
+        return data[start : stop - 1].decode()
+    except UnicodeDecodeError:
+        return None
+
+
+def _fits(end: int, data: bytes) -> bool:
+    """As :func:`_check_size`: the fields end within the payload, at most 3 bytes before its end."""
+    return end <= len(data) and end + 3 >= len(data)
+
+
+@dataclass
+class ScanBlock:
+    """A block of LaserScans: per scan, its frame, the bytes of its seven float32 fields
+    (the key of what is made from them), those fields, and its beams (float32)."""
+
+    frames: list[str]
+    fields_raw: list[bytes]
+    fields: list[tuple[float, ...]]
+    ranges: list[np.ndarray]
+
+
+def read_scans(datas: Sequence[bytes]) -> ScanBlock | None:
+    """The LaserScans of ``datas`` (module section comment), or None."""
+    out = ScanBlock([], [], [], [])
+    for data in datas:
+        if data[:2] != _LE_HEAD:
+            return None
+        stop = _string_end(data, 12)
+        if stop < 0:
+            return None
+        frame = _text(data, 16, stop)
+        pos = (stop + 3) & -4  # (the body starts 4-aligned: its alignment is the payload's)
+        if frame is None or pos + 32 > len(data):
+            return None
+        *fields, count = _SCAN_LE.unpack_from(data, pos)
+        start = pos + 32
+        end = start + 4 * count
+        if end + 4 > len(data):
+            return None
+        end += 4 + 4 * _U32_LE.unpack_from(data, end)[0]  # the intensities, which semnet does not read
+        if not _fits(end, data):
+            return None
+        out.frames.append(frame)
+        out.fields_raw.append(data[pos : pos + 28])
+        out.fields.append(tuple(fields))
+        out.ranges.append(np.frombuffer(data, dtype="<f4", count=count, offset=start))
+    return out
+
+
+def read_poses(datas: Sequence[bytes]) -> list[tuple[float, ...]] | None:
+    """The Odometry messages of ``datas``: each pose's position and orientation (x, y, z,
+    qx, qy, qz, qw), or None (module section comment)."""
+    out = []
+    for data in datas:
+        if data[:2] != _LE_HEAD:
+            return None
+        frame_stop = _string_end(data, 12)  # header.frame_id
+        stop = _string_end(data, frame_stop) if frame_stop >= 0 else -1  # child_frame_id
+        if stop < 0 or _text(data, 16, frame_stop) is None or _text(data, ((frame_stop + 3) & -4) + 4, stop) is None:
+            return None
+        pos = ((stop - 4 + 7) & -8) + 4
+        end = pos + 56 + _COVARIANCE + 48 + _COVARIANCE
+        if not _fits(end, data):
+            return None
+        out.append(_POSE_LE.unpack_from(data, pos))
+    return out
+
+
+def read_twists(datas: Sequence[bytes]) -> list[tuple[float, ...]] | None:
+    """The Twists of ``datas``: each one's six float64 (linear x, y, z, angular x, y, z), or None."""
+    out = []
+    for data in datas:
+        if data[:2] != _LE_HEAD or not _fits(52, data):
+            return None
+        out.append(_TWIST_LE.unpack_from(data, 4))
+    return out
+
+
+def read_strings(datas: Sequence[bytes]) -> list[str] | None:
+    """The Strings of ``datas``, or None."""
+    out = []
+    for data in datas:
+        if data[:2] != _LE_HEAD:
+            return None
+        stop = _string_end(data, 4)
+        text = _text(data, 8, stop) if stop >= 0 else None
+        if text is None or not _fits(stop, data):
+            return None
+        out.append(text)
+    return out

@@ -406,6 +406,8 @@ class Binding:
     decode: Decoder | None  #: None: copied unchanged (semnet's own JSON message)
     normalise: Callable[[Any], dict[str, Any]] | None
     how: str  #: what reads it (``semnet JSON``, ``built-in``, ``field map``)
+    #: its type is the standard one, read by :mod:`semnet_cli.io.cdr_fast` (also in blocks)
+    standard: bool = False
 
     @property
     def out_topic(self) -> str:
@@ -476,7 +478,8 @@ def _bind_role(spec: RoleMap, channel: ChannelInfo, types: InputTypes) -> Bindin
             return Binding(role, channel, decode, _custom(role, fields), "reader fields")
     if normalise is None:
         raise SemnetError(f"{where}: this type is not supported for {role} (supported: {_supported(role)}); {hint}")
-    return Binding(role, channel, types.fast_decoder(channel, decode) or decode, normalise, "built-in")
+    fast = types.fast_decoder(channel, decode)
+    return Binding(role, channel, fast or decode, normalise, "built-in", standard=fast is not None)
 
 
 def _by_type(topic_map: TopicMap, role: str, channels: list[ChannelInfo], source: str) -> ChannelInfo | None:
