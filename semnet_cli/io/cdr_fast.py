@@ -218,17 +218,19 @@ def _fits(end: int, data: bytes) -> bool:
 @dataclass
 class ScanBlock:
     """A block of LaserScans: per scan, its frame, the bytes of its seven float32 fields
-    (the key of what is made from them), those fields, and its beams (float32)."""
+    (the key of what is made from them), those fields and its beam count; and every scan's
+    beams, one after the other, in one float32 array."""
 
     frames: list[str]
     fields_raw: list[bytes]
     fields: list[tuple[float, ...]]
-    ranges: list[np.ndarray]
+    counts: list[int]
+    beams: np.ndarray
 
 
 def read_scans(datas: Sequence[bytes]) -> ScanBlock | None:
     """The LaserScans of ``datas`` (module section comment), or None."""
-    out = ScanBlock([], [], [], [])
+    frames, fields_raw, fields, counts, beams = [], [], [], [], []
     for data in datas:
         if data[:2] != _LE_HEAD:
             return None
@@ -239,19 +241,20 @@ def read_scans(datas: Sequence[bytes]) -> ScanBlock | None:
         pos = (stop + 3) & -4  # (the body starts 4-aligned: its alignment is the payload's)
         if frame is None or pos + 32 > len(data):
             return None
-        *fields, count = _SCAN_LE.unpack_from(data, pos)
+        *values, count = _SCAN_LE.unpack_from(data, pos)
         start = pos + 32
         end = start + 4 * count
         if end + 4 > len(data):
             return None
-        end += 4 + 4 * _U32_LE.unpack_from(data, end)[0]  # the intensities, which semnet does not read
-        if not _fits(end, data):
+        stop = end + 4 + 4 * _U32_LE.unpack_from(data, end)[0]  # the intensities, which semnet does not read
+        if not _fits(stop, data):
             return None
-        out.frames.append(frame)
-        out.fields_raw.append(data[pos : pos + 28])
-        out.fields.append(tuple(fields))
-        out.ranges.append(np.frombuffer(data, dtype="<f4", count=count, offset=start))
-    return out
+        frames.append(frame)
+        fields_raw.append(data[pos : pos + 28])
+        fields.append(tuple(values))
+        counts.append(count)
+        beams.append(data[start:end])
+    return ScanBlock(frames, fields_raw, fields, counts, np.frombuffer(b"".join(beams), dtype="<f4"))
 
 
 def read_poses(datas: Sequence[bytes]) -> list[tuple[float, ...]] | None:

@@ -29,6 +29,15 @@ from pathlib import Path
 from semnet_cli.errors import InputFileError, ParameterError
 from semnet_cli.io.atomic import same_file, stamp
 
+#: An ``--input`` / ``--live`` that begins with one of these names a robot's server (docs/live.md).
+LIVE_PREFIXES = ("ws://", "wss://")
+
+
+def is_live(name: str) -> bool:
+    """Whether an ``--input`` / ``--live`` names a robot's server rather than a file (told
+    from its name alone, so that a command on files never loads the live client)."""
+    return name.startswith(LIVE_PREFIXES)
+
 
 def refuse_repeated(paths: Sequence[str | Path], what: str = "input") -> None:
     """A one-line error when two of ``paths`` are one file (``-``, stdin, is left alone)."""

@@ -51,14 +51,8 @@ from semnet_cli.io.topic_map import HEADER, RECORD, RoleMap, TopicMap, default_m
 #: The ROS clock (``use_sim_time``): a simulated robot publishes its time there after each
 #: step's messages, so a clock message at t says that every message up to t has been sent.
 CLOCK_TOPIC, CLOCK_TYPE = "/clock", "rosgraph_msgs/msg/Clock"
-LIVE_PREFIXES = ("ws://", "wss://")
 #: How long the consumer waits for a frame before it checks for a stop request.
 POLL_S = 0.05
-
-
-def is_live(name: str) -> bool:
-    """Whether an ``--input`` / ``--live`` names a robot's server rather than a file."""
-    return name.startswith(LIVE_PREFIXES)
 
 
 class LiveFaults(LineFaults):
@@ -327,4 +321,4 @@ def describe_live(url: str, topic_map: TopicMap | None = None, connect_timeout: 
     ]
 
 
-__all__ = ["LiveError", "LiveSource", "describe_live", "is_live", "open_live"]
+__all__ = ["LiveError", "LiveSource", "describe_live", "open_live"]

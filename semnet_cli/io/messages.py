@@ -10,6 +10,7 @@ import json
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import orjson
 
 from semnet_cli.errors import SemnetError
@@ -96,6 +97,17 @@ def encode_json(msg: Any, *, finite: bool = False) -> bytes:
     if data and data.isascii() and (finite or b"null" not in data) and _orjson_writes_as_json(data):
         return data
     return json.dumps(msg, separators=(",", ":"), sort_keys=True, allow_nan=False).encode()
+
+
+def encode_json_numbers(values: np.ndarray) -> bytes:
+    """:func:`encode_json` of a float64 array's values as a list, NaN as ``null``
+    (:func:`semnet_cli.io.normalize.f32_array`'s beams): orjson writes an array's numbers
+    as it writes floats, without a Python float each, and its bytes are kept on the same
+    condition (:func:`_orjson_writes_as_json`)."""
+    data = orjson.dumps(values, option=orjson.OPT_SERIALIZE_NUMPY)
+    if _orjson_writes_as_json(data):
+        return data
+    return json.dumps([None if v != v else v for v in values.tolist()], separators=(",", ":"), allow_nan=False).encode()
 
 
 class SharedJson:

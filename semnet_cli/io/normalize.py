@@ -131,8 +131,9 @@ def f32_finite(value: float) -> float | None:
     return f32(value) if math.isfinite(value) else None
 
 
-def f32_list(values: np.ndarray) -> list[float | None]:
-    """A float32 array as JSON numbers: 7 significant digits; inf and nan as None (REP 117).
+def f32_array(values: np.ndarray) -> np.ndarray:
+    """A float32 array's values as semnet writes them (7 significant digits, :func:`f32`),
+    as a float64 array: NaN for inf and NaN (``null``), +0.0 for a zero.
 
     One pass of whole-array operations (a scan's few hundred beams cost microseconds); zero
     and the non-finite values, whose logarithm is not finite, are fixed up afterwards.
@@ -141,11 +142,18 @@ def f32_list(values: np.ndarray) -> list[float | None]:
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         scale = 10.0 ** (6.0 - np.floor(np.log10(np.abs(x))))
         rounded = np.round(x * scale) / scale
+    bad = ~np.isfinite(rounded)
+    if bad.any():
+        rounded[bad] = np.where(x[bad] == 0, 0.0, np.nan)
+    return rounded
+
+
+def f32_list(values: np.ndarray) -> list[float | None]:
+    """A float32 array as JSON numbers: 7 significant digits; inf and nan as None (REP 117)."""
+    rounded = f32_array(values)
     out: list[float | None] = rounded.tolist()
-    bad = np.flatnonzero(~np.isfinite(rounded))
-    if bad.size:
-        for i in bad.tolist():
-            out[i] = 0.0 if x[i] == 0 else None
+    for i in np.flatnonzero(np.isnan(rounded)).tolist():
+        out[i] = None
     return out
 
 

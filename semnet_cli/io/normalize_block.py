@@ -20,8 +20,8 @@ from typing import Any
 
 from semnet_cli.io.cdr_fast import read_poses, read_scans, read_strings, read_twists
 from semnet_cli.io.foxglove import FOXGLOVE_SCAN_TOPIC, bag_scan_message
-from semnet_cli.io.messages import NS_PER_S, LogMessage, SharedJson, encode_json
-from semnet_cli.io.normalize import Binding, Normalizer, f32_finite, f32_lists, finite, rfid_items
+from semnet_cli.io.messages import NS_PER_S, LogMessage, SharedJson, encode_json, encode_json_numbers
+from semnet_cli.io.normalize import Binding, Normalizer, f32_array, f32_finite, finite, rfid_items
 from semnet_cli.io.topics import CMD_TOPIC, POSE_TOPIC, RFID_TOPIC, SCAN_TOPIC
 
 #: How many input messages (in semnet's order) are normalised together.
@@ -182,27 +182,30 @@ class BlockNormalizer:
         return out
 
     def _scans(self, datas: list[bytes], times: list[int]) -> list[tuple[LogMessage, ...]] | None:
+        """The block's scans (their bodies read from their JSON when asked for: most are only
+        written), each with its Foxglove scan; the beams rounded and written a block at a time."""
         scans = read_scans(datas)
         if scans is None:
             return None
         origin, heads = self.normalizer.source, self._scan_heads
+        rounded = f32_array(scans.beams)
         out: list[tuple[LogMessage, ...]] = []
-        rows = zip(times, scans.frames, scans.fields_raw, scans.fields, f32_lists(scans.ranges))
-        for t_ns, frame, raw, fields, beams in rows:
+        start = 0
+        for t_ns, frame, raw, fields, count in zip(times, scans.frames, scans.fields_raw, scans.fields, scans.counts):
+            beams_json = encode_json_numbers(rounded[start : start + count])
+            start += count
             piece = heads.get(raw)
             if piece is None:
                 piece = _remember(heads, raw, _scan_head(fields))
             head_msg, head = piece
-            beams_json = encode_json(beams, finite=True)
-            msg = {"ranges": beams, **head_msg}
-            scan = LogMessage(SCAN_TOPIC, t_ns, msg, data=head + beams_json + b"}", origin=origin, finite=True)
+            scan = LogMessage(SCAN_TOPIC, t_ns, data=head + beams_json + b"}", origin=origin, finite=True)
             if self.foxglove_of is None:
                 out.append((scan,))
                 continue
-            key = (frame, raw, len(beams))
+            key = (frame, raw, count)
             parts = self._foxglove_parts.get(key)
             if parts is None:
-                parts = _remember(self._foxglove_parts, key, _foxglove_parts(frame, msg))
+                parts = _remember(self._foxglove_parts, key, _foxglove_parts(frame, head_msg, count))
             before, after = parts
             stamp = b'{"nsec":%d,"sec":%d}}' % (t_ns % NS_PER_S, t_ns // NS_PER_S)
             body = before + beams_json + after + stamp
@@ -223,9 +226,10 @@ def _scan_head(fields: tuple[float, ...]) -> tuple[dict[str, Any], bytes]:
     return head, _split_at(encode_json({**head, "ranges": 0}, finite=True), b"ranges")[0]
 
 
-def _foxglove_parts(frame: str, scan: dict[str, Any]) -> tuple[bytes, bytes]:
-    """A scan's ``foxglove.LaserScan`` JSON (:func:`bag_scan_message`) before its beams and
-    after them up to its timestamp's value (``timestamp`` is the last key)."""
-    template = {**bag_scan_message(0, frame, scan), "ranges": 0, "timestamp": 0}
+def _foxglove_parts(frame: str, head: dict[str, Any], count: int) -> tuple[bytes, bytes]:
+    """The JSON of a ``foxglove.LaserScan`` (:func:`bag_scan_message`) of a scan with these
+    fixed fields and ``count`` beams: before its beams, and after them up to its
+    timestamp's value (``timestamp`` is the last key)."""
+    template = {**bag_scan_message(0, frame, {**head, "ranges": [0.0] * count}), "ranges": 0, "timestamp": 0}
     before, rest = _split_at(encode_json(template, finite=True), b"ranges")
     return before, _split_at(rest, b"timestamp")[0]

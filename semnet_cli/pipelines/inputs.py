@@ -15,18 +15,19 @@ import sys
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from semnet_cli.errors import ParameterError, SemnetError
 from semnet_cli.io.atomic import note_input
 from semnet_cli.io.bags import KIND_NAMES, describe, open_log
-from semnet_cli.io.input_files import refuse_copies, refuse_repeated, require_text_name
+from semnet_cli.io.input_files import is_live, refuse_copies, refuse_repeated, require_text_name
 from semnet_cli.io.jsonl import LineFaults, read_jsonl
-from semnet_cli.io.live import LiveSource, is_live, open_live
-from semnet_cli.io.live import describe_live as describe_live  # (``inspect --live``, beside describe_input)
 from semnet_cli.io.messages import LogMessage
 from semnet_cli.io.normalize import try_bind_roles
 from semnet_cli.io.topic_map import RECORD, TopicMap, default_map
+
+if TYPE_CHECKING:  # the live client (asyncio, websockets) is loaded only for a live input
+    from semnet_cli.io.live import LiveSource
 
 
 @dataclass
@@ -132,6 +133,8 @@ def _live_messages(source: LiveSource, run: InputRun) -> Iterator[LogMessage]:
 
 def open_live_input(name: str, topic_map: TopicMap | None, live: LiveOptions | None) -> InputRun:
     """A live input as a run: the robot's server, the map bound to its advertised topics."""
+    from semnet_cli.io.live import open_live
+
     options = live or LiveOptions()
     source = open_live(
         name,
@@ -187,6 +190,13 @@ class InputDescription:
             "topics": {t["topic"]: {k: v for k, v in t.items() if k != "topic"} for t in self.topics},
             "metadata": self.metadata,
         }
+
+
+def describe_live(url: str, topic_map: TopicMap | None = None) -> list[dict[str, Any]]:
+    """``inspect --live``: what a robot's server advertises (:func:`semnet_cli.io.live.describe_live`)."""
+    from semnet_cli.io import live
+
+    return live.describe_live(url, topic_map)
 
 
 def describe_input(name: str, topic_map: TopicMap | None = None) -> InputDescription:

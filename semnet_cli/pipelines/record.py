@@ -29,7 +29,7 @@ from semnet_cli.core.ontology_file import load_ontology
 from semnet_cli.core.parameters import ActivationOverrides, ActivationParams
 from semnet_cli.errors import ParameterError, SemnetError
 from semnet_cli.io.atomic import refuse_inputs, remove_temporaries_of, stamp
-from semnet_cli.io.live import is_live
+from semnet_cli.io.input_files import is_live
 from semnet_cli.io.mcap_log import SESSION_METADATA, LogWriter
 from semnet_cli.io.stop import Interrupted, stop_input_on_signals, stop_requested
 from semnet_cli.io.topic_map import TopicMap, default_map
