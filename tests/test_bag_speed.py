@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from types import SimpleNamespace
+from typing import Any
 
 import numpy as np
 import pytest
@@ -16,12 +18,14 @@ from hypothesis import strategies as st
 from test_bag_corrupt import GOOD_SCAN, RFID, RFID_DEF, SCAN_MSGDEF, _scan
 from test_bags import _mcap_with
 
+from semnet_cli.core.activation import SparseActivation
 from semnet_cli.errors import LogFormatError
 from semnet_cli.io import normalize_block
 from semnet_cli.io.bags import open_log
+from semnet_cli.io.messages import encode_json
 from semnet_cli.io.normalize import Normalizer, f32_list, f32_lists
 from semnet_cli.io.normalize_block import BlockNormalizer
-from semnet_cli.pipelines.stream import rounded_values
+from semnet_cli.pipelines.stream import ActivationJson, SampleActivation, activation_message, rounded_values
 
 #: float32 values where rounding or JSON could go wrong
 SPECIAL = [
@@ -136,3 +140,27 @@ def test_activation_values_round_as_round_does(values: list[float]) -> None:
     twice = values + values  # the second time from the table
     assert _exact(rounded_values(twice)) == _exact([round(v, 12) for v in twice])
     assert _exact(rounded_values([-0.0, 0.0, -0.0])) == ["-0.0", "0.0", "-0.0"]
+
+
+_IDS = ["place", "kök", 'a"b', "ball", "\u007f", "x" * 30]
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    st.lists(
+        st.tuples(
+            st.lists(st.integers(0, len(_IDS) - 1), unique=True, max_size=6).map(sorted),
+            st.lists(st.sampled_from([1.0, 0.5, 1 / 3, 1e-13, 5e-324, 0.1 + 0.2, 2.0**-20]), min_size=6, max_size=6),
+            st.lists(st.integers(0, len(_IDS) - 1), unique=True, max_size=3).map(sorted),
+            st.integers(0, 3),
+        ),
+        max_size=12,
+    )
+)
+def test_activation_json_is_the_activation_message_encoded(samples: list[Any]) -> None:
+    ontology = SimpleNamespace(node_ids=_IDS)
+    writer = ActivationJson(ontology)  # type: ignore[arg-type]
+    for k, (index, values, sources, run) in enumerate(samples * 2):  # the second time from what it keeps
+        activation = SparseActivation(np.array(index, dtype=np.int64), np.array(values[: len(index)]))
+        item = SampleActivation(run, None, np.array(sources, dtype=np.int64), activation, np.zeros(0))  # type: ignore[arg-type]
+        assert writer.encode(item, k) == encode_json(activation_message(ontology, item, k))  # type: ignore[arg-type]

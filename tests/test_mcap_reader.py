@@ -69,28 +69,38 @@ def test_chunks_in_turn_give_the_library_order(tmp_path: Path, chunk_size: int) 
 
 def test_fast_message_writing_writes_the_librarys_bytes(tmp_path: Path) -> None:
     from semnet_cli.io.mcap_log import LogWriter
+    from semnet_cli.io.messages import encode_json
 
     rng = random.Random(3)
     messages = [
         (
-            rng.choice(["/a", "/b", "/c"]),
+            rng.choice(["/a", "/b", "/c"] if k < 1500 else ["/a", "/b", "/c", "/d"]),
             1000 * k + rng.choice([0, 0, 1700]),
             {"k": k, "x": "y" * rng.randrange(0, 3000)},
         )
         for k in range(3000)
     ]
     paths = []
-    for fast in (True, False):
-        path = tmp_path / f"{fast}.mcap"
+    for fast, many in ((True, False), (False, False), (True, True), (False, True)):
+        path = tmp_path / f"{fast}{many}.mcap"
         with LogWriter(path) as log:
             if not fast:
                 log._fast = None
             assert fast == (log._fast is not None)
-            for topic, t_ns, msg in messages:
-                log.write(topic, t_ns, msg)
+            if many:  # in windows of 0-7 messages, new topics among them
+                k = 0
+                while k < len(messages):
+                    size = rng.randrange(0, 8)
+                    window = [(topic, t_ns, encode_json(msg)) for topic, t_ns, msg in messages[k : k + size]]
+                    log.write_many(iter(window))
+                    k += size
+            else:
+                for topic, t_ns, msg in messages:
+                    log.write(topic, t_ns, msg)
             log.add_metadata("m", {"a": "b"})
+            assert log.message_count == len(messages)
         paths.append(path.read_bytes())
-    assert paths[0] == paths[1]
-    with (tmp_path / "True.mcap").open("rb") as f:
+    assert paths[0] == paths[1] == paths[2] == paths[3]
+    with (tmp_path / "TrueTrue.mcap").open("rb") as f:
         summary = make_reader(f).get_summary()
     assert summary is not None and len(summary.chunk_indexes) > 2  # the chunk boundaries are the library's too

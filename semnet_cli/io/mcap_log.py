@@ -27,7 +27,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any
 
-from mcap.data_stream import ReadDataStream
+import numpy as np
+from mcap.data_stream import ReadDataStream, RecordBuilder
+from mcap.opcode import Opcode
 from mcap.reader import McapReader, NonSeekingReader, make_reader
 from mcap.records import Chunk, ChunkIndex, Message, MessageIndex
 from mcap.stream_reader import breakup_chunk
@@ -178,7 +180,7 @@ class LogWriter:
         self._sequence: dict[str, int] = {}
         self._closed = False
         self.message_count = 0
-        self._fast = _fast_add_message(self._writer)
+        self._fast = _fast_add_messages(self._writer)
 
     def register(self, topic: str, schema: dict[str, Any] | None = None, schema_name: str | None = None) -> int:
         """Register a topic (with its JSON schema) and return its channel id."""
@@ -205,23 +207,54 @@ class LogWriter:
         message copied by mistake begins with its encapsulation header, never ``{``) is
         refused rather than written into a channel that declares another encoding.
         """
-        if data[:1] != b"{" and data.lstrip()[:1] != b"{":
-            raise SemnetError(
-                f"{topic} at {t_ns / NS_PER_S:.3f} s: refusing to write a payload that is not a JSON object "
-                f"into a json channel (it begins {bytes(data[:8])!r})",
-                self.path,
-            )
+        if data[:1] != b"{":
+            self._refuse_non_object(topic, t_ns, data)
         channel_id = self._channels.get(topic)
         if channel_id is None:
             channel_id = self.register(topic)
         if self._fast is not None:
-            self._fast(channel_id, t_ns, data, self._sequence[topic])
+            self._fast([(channel_id, t_ns, data, self._sequence[topic])])
         else:
             self._writer.add_message(
                 channel_id=channel_id, log_time=t_ns, publish_time=t_ns, data=data, sequence=self._sequence[topic]
             )
         self._sequence[topic] += 1
         self.message_count += 1
+
+    def write_many(self, messages: Iterable[tuple[str, int, bytes]]) -> None:
+        """:meth:`write_data` of each (topic, time, JSON bytes), written together (a
+        sample's window at a time: most of a session log's messages)."""
+        if self._fast is None:
+            for topic, t_ns, data in messages:
+                self.write_data(topic, t_ns, data)
+            return
+        channels, sequence, fast = self._channels, self._sequence, self._fast
+        rows: list[MessageRow] = []
+        count = 0
+        for topic, t_ns, data in messages:
+            if data[:1] != b"{":
+                self._refuse_non_object(topic, t_ns, data)
+            channel_id = channels.get(topic)
+            if channel_id is None:
+                fast(rows)  # (a new channel's record comes after the messages before it)
+                rows = []
+                channel_id = self.register(topic)
+            number = sequence[topic]
+            rows.append((channel_id, t_ns, data, number))
+            sequence[topic] = number + 1
+            count += 1
+        fast(rows)
+        self.message_count += count
+
+    def _refuse_non_object(self, topic: str, t_ns: int, data: bytes) -> None:
+        """Every channel of a semnet log is ``json`` (:meth:`write_data`): a payload that is
+        not a JSON object is refused."""
+        if data.lstrip()[:1] != b"{":
+            raise SemnetError(
+                f"{topic} at {t_ns / NS_PER_S:.3f} s: refusing to write a payload that is not a JSON object "
+                f"into a json channel (it begins {bytes(data[:8])!r})",
+                self.path,
+            )
 
     def add_metadata(self, name: str, data: dict[str, str]) -> None:
         """Add a metadata record (string keys and values, as MCAP requires)."""
@@ -278,15 +311,32 @@ def require_regular_file(path: Path) -> os.stat_result:
 _MESSAGE_RECORD = struct.Struct("<BQHIQQ")  #: opcode, length, channel id, sequence, log time, publish time
 
 
-def _fast_add_message(writer: Writer) -> Callable[[int, int, bytes, int], None] | None:
-    """``writer.add_message`` for a chunked writer, doing exactly what the mcap library's does
-    (statistics, chunk time range and message index, the record's bytes, the chunk size
-    check) without building a record object and nine small writes per message: writing is
-    a third of ``record``'s time otherwise (docs/performance.md). None when this mcap
-    version's writer does not have the parts it relies on (the library's call is used
-    then); tests/test_mcap_reader.py compares the bytes of both. These are the writer's
-    private names, so pyproject.toml pins mcap to the minor version they are tested with
-    (it saves 1.4 s of 8.9 s CPU of record-history on a 10^5-message bag)."""
+class _PackedMessageIndex(MessageIndex):
+    """A chunk's index of one channel's messages, written as the library writes it, its
+    entries (time, offset) packed in one call instead of two ``write8`` each."""
+
+    def write(self, stream: RecordBuilder) -> None:
+        stream.start_record(Opcode.MESSAGE_INDEX)
+        stream.write2(self.channel_id)
+        stream.write4(len(self.records) * 16)
+        stream.write(np.array(self.records, dtype="<u8").tobytes())
+        stream.finish_record()  # type: ignore[no-untyped-call]
+
+
+#: (channel id, log time, JSON bytes, sequence number) of a message to write
+MessageRow = tuple[int, int, bytes, int]
+
+
+def _fast_add_messages(writer: Writer) -> Callable[[list[MessageRow]], None] | None:
+    """``writer.add_message`` of each row, for a chunked writer, doing exactly what the mcap
+    library's does (statistics, chunk time range and message index, the record's bytes, the
+    chunk size check after each message) without building a record object and nine small
+    writes per message, and with the counts kept in local names over the rows (a sample's
+    window at a time): writing is a third of ``record``'s time otherwise
+    (docs/performance.md). None when this mcap version's writer does not have the parts it
+    relies on (the library's call is used then); tests/test_mcap_reader.py compares the
+    bytes of both. These are the writer's private names, so pyproject.toml pins mcap to the
+    minor version they are tested with."""
     stats = getattr(writer, "_Writer__statistics", None)
     chunks = getattr(writer, "_Writer__chunk_builder", None)
     finalize = getattr(writer, "_Writer__maybe_finalize_chunk", None)
@@ -296,30 +346,40 @@ def _fast_add_message(writer: Writer) -> Callable[[int, int, bytes, int], None] 
         return None
     pack, head = _MESSAGE_RECORD.pack, _MESSAGE_RECORD.size
     counts = stats.channel_message_counts
-    indices = chunks.message_indices
+    indices = chunks.message_indices  # (cleared, never replaced, when a chunk is written)
 
-    def add(channel_id: int, t_ns: int, data: bytes, sequence: int) -> None:
-        if stats.message_count == 0 or t_ns < stats.message_start_time:
-            stats.message_start_time = t_ns
-        if t_ns > stats.message_end_time:
-            stats.message_end_time = t_ns
-        counts[channel_id] += 1
-        stats.message_count += 1
-        if chunks.num_messages == 0 or t_ns < chunks.message_start_time:
-            chunks.message_start_time = t_ns
-        if t_ns > chunks.message_end_time:
-            chunks.message_end_time = t_ns
-        index = indices.get(channel_id)
-        if not index:
-            index = indices[channel_id] = MessageIndex(channel_id=channel_id, records=[])
+    def add(rows: list[MessageRow]) -> None:
+        if not rows:
+            return
         out = chunks.record_writer._buffer  # (a new buffer after each chunk)
-        start = out.tell()
-        index.records.append((t_ns, start))
-        chunks.num_messages += 1
-        out.write(pack(0x05, 22 + len(data), channel_id, sequence, t_ns, t_ns))
-        out.write(data)
-        if start + head + len(data) > chunk_size:  # the chunk's size, as the library checks it
-            finalize()
+        in_chunk, first, last = chunks.num_messages, chunks.message_start_time, chunks.message_end_time
+        for channel_id, t_ns, data, sequence in rows:
+            if in_chunk == 0 or t_ns < first:
+                first = t_ns
+            if t_ns > last:
+                last = t_ns
+            index = indices.get(channel_id)
+            if not index:
+                index = indices[channel_id] = _PackedMessageIndex(channel_id=channel_id, records=[])
+            start = out.tell()
+            index.records.append((t_ns, start))
+            in_chunk += 1
+            counts[channel_id] += 1
+            out.write(pack(0x05, 22 + len(data), channel_id, sequence, t_ns, t_ns))
+            out.write(data)
+            if start + head + len(data) > chunk_size:  # the chunk's size, as the library checks it
+                chunks.num_messages, chunks.message_start_time, chunks.message_end_time = in_chunk, first, last
+                finalize()
+                out = chunks.record_writer._buffer
+                in_chunk, first, last = chunks.num_messages, chunks.message_start_time, chunks.message_end_time
+        chunks.num_messages, chunks.message_start_time, chunks.message_end_time = in_chunk, first, last
+        times = [row[1] for row in rows]
+        earliest, latest = min(times), max(times)
+        if stats.message_count == 0 or earliest < stats.message_start_time:
+            stats.message_start_time = earliest
+        if latest > stats.message_end_time:
+            stats.message_end_time = latest
+        stats.message_count += len(rows)
 
     return add
 

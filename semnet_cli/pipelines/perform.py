@@ -30,7 +30,7 @@ from semnet_cli.lowlevel.evaluation import ActionAccuracy
 from semnet_cli.lowlevel.model import LowLevelModel
 from semnet_cli.pipelines.inputs import InputRun, LiveOptions, check_input_names, input_files, open_input
 from semnet_cli.pipelines.lowlevel_model import network_low_level
-from semnet_cli.pipelines.stream import SEMNET_TOPIC_PREFIX, RunStats, activation_message, activation_stream
+from semnet_cli.pipelines.stream import SEMNET_TOPIC_PREFIX, ActivationJson, RunStats, activation_stream
 
 
 @dataclass
@@ -70,7 +70,7 @@ class _Evaluated:
     sample: Sample
     sample_no: int
     states: list[ContextState]
-    activation: dict[str, Any] | None
+    activation: bytes | None
 
 
 class LowLevelPass:
@@ -257,11 +257,12 @@ def perform_runs(
         block.clear()
 
     block: list[_Evaluated] = []
+    activation_json = ActivationJson(network.ontology)
     for item in activation_stream(network.ontology, network.params, runs, stats, on_sample):
         if origin_ns is None:
             origin_ns = item.pooled_ns
         sample_no = stats.samples - 1
-        activation = activation_message(network.ontology, item, sample_no) if writer is not None else None
+        activation = activation_json.encode(item, sample_no) if writer is not None else None
         states = recognizer.evaluate(item.dense)  # (the dense vector is valid until the next sample)
         block.append(_Evaluated(item.run, item.offset_ns, item.sample, sample_no, states, activation))
         if len(block) == BLOCK_SAMPLES:
@@ -336,5 +337,5 @@ def _write_sample(
         else:
             writer.write(ACTION_TOPIC, t_ns, actions[i][1])
     assert item.activation is not None  # (formed when a writer is given)
-    writer.write(ACTIVATION_TOPIC, sample_ns, item.activation)
+    writer.write_data(ACTIVATION_TOPIC, sample_ns, item.activation)
     writer.write(CONTEXTS_TOPIC, sample_ns, contexts_message(item.states, selected, item.sample_no))

@@ -36,7 +36,7 @@ from semnet_cli.io.topic_map import TopicMap, default_map
 from semnet_cli.io.topics import ACTIVATION_TOPIC
 from semnet_cli.pipelines.inputs import LiveOptions, check_input_names, expand_inputs, input_files, open_input
 from semnet_cli.pipelines.sessions import SESSION_KINDS
-from semnet_cli.pipelines.stream import SEMNET_TOPIC_PREFIX, RunStats, activation_message, activation_stream
+from semnet_cli.pipelines.stream import SEMNET_TOPIC_PREFIX, ActivationJson, RunStats, activation_stream
 from semnet_cli.pipelines.workers import WorkerPool
 
 
@@ -100,12 +100,16 @@ def record_session(
     protected = [*ontology.files, *input_files([*inputs, *protect], topic_map)]
     signals = nullcontext() if whole_only else stop_input_on_signals()
     with signals, LogWriter(out, inputs=protected, keep_on_interrupt=not whole_only) as writer:
+        activation_json = ActivationJson(ontology)
         try:
             for item in activation_stream(ontology, params, runs, stats, on_sample):
-                for message in item.sample.window:
-                    if not message.topic.startswith(SEMNET_TOPIC_PREFIX):
-                        writer.write_data(message.topic, message.t_ns + item.offset_ns, message.data)
-                writer.write(ACTIVATION_TOPIC, item.pooled_ns, activation_message(ontology, item, stats.samples - 1))
+                offset_ns = item.offset_ns
+                writer.write_many(
+                    (m.topic, m.t_ns + offset_ns, m.data)
+                    for m in item.sample.window
+                    if not m.topic.startswith(SEMNET_TOPIC_PREFIX)
+                )
+                writer.write_data(ACTIVATION_TOPIC, item.pooled_ns, activation_json.encode(item, stats.samples - 1))
         except KeyboardInterrupt as exc:  # a second signal, or one the readers did not see
             if whole_only:
                 raise

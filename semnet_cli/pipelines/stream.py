@@ -20,7 +20,7 @@ from semnet_cli.core.ontology import Ontology
 from semnet_cli.core.parameters import ActivationParams
 from semnet_cli.core.perception import Perception
 from semnet_cli.errors import SemnetError
-from semnet_cli.io.messages import NS_PER_S, LogMessage
+from semnet_cli.io.messages import NS_PER_S, LogMessage, encode_json
 from semnet_cli.io.sampling import MAX_GAP_NS, MAX_TIME_NS, MAX_TOPICS, MAX_WINDOW_MESSAGES, Sample, iter_samples
 from semnet_cli.io.stop import stop_requested
 from semnet_cli.io.topics import RFID_TOPIC
@@ -159,6 +159,49 @@ def rounded_values(values: list[float]) -> list[float]:
     other than zeros (never kept) round alike."""
     get = _ROUNDED.get
     return [get(v) or _round12(v) for v in values]
+
+
+#: How many distinct node lists and value lists :class:`ActivationJson` keeps written.
+_PIECES_MAX = 4096
+
+
+class ActivationJson:
+    """The /semnet/activation message of each sample as its JSON bytes: those of
+    :func:`activation_message` written by :func:`encode_json`, always.
+
+    Its parts are written once each: an activation's nodes, values and sources repeat from
+    sample to sample (a node list is met again whenever the same tags are in view), so each
+    list's JSON is remembered by the bytes of its array (bits, not values: -0.0 is not 0.0),
+    and the message is the keys, in ``encode_json``'s sorted order, around them.
+    """
+
+    def __init__(self, ontology: Ontology) -> None:
+        self.ids = ontology.node_ids
+        self._nodes: dict[bytes, bytes] = {}
+        self._values: dict[bytes, bytes] = {}
+        self._sources: dict[bytes, bytes] = {}  #: (apart from the nodes: their arrays' types may differ)
+
+    def _piece(self, cache: dict[bytes, bytes], array: np.ndarray, make: Callable[[], Any]) -> bytes:
+        key = array.tobytes()
+        piece = cache.get(key)
+        if piece is None:
+            if len(cache) >= _PIECES_MAX:
+                cache.clear()
+            piece = cache[key] = encode_json(make())
+        return piece
+
+    def encode(self, item: SampleActivation, sample_no: int) -> bytes:
+        ids, index, values, sources = self.ids, item.activation.index, item.activation.values, item.sources
+        nodes_json = self._piece(self._nodes, index, lambda: [ids[i] for i in index.tolist()])
+        values_json = self._piece(self._values, values, lambda: rounded_values(values.tolist()))
+        sources_json = self._piece(self._sources, sources, lambda: [ids[i] for i in sources.tolist()])
+        return b'{"nodes":%b,"run":%d,"sample":%d,"sources":%b,"values":%b}' % (
+            nodes_json,
+            item.run,
+            sample_no,
+            sources_json,
+            values_json,
+        )
 
 
 def activation_message(ontology: Ontology, item: SampleActivation, sample_no: int) -> dict[str, Any]:
