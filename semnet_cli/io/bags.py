@@ -17,6 +17,7 @@ one sqlite3 cursor page at a time, so memory stays bounded however long the bag 
 
 from __future__ import annotations
 
+import functools
 import heapq
 import struct
 from collections.abc import Callable, Iterable, Iterator
@@ -123,9 +124,12 @@ def ros2_name(msgtype: str) -> str:
 _DISTRO_STORES = {store.value.split("_", 1)[1]: store for store in Stores if "_" in store.value}
 
 
-#: The definitions io/cdr_fast's readers are written for (the same in every ROS 2 distro
-#: rosbags knows: a bag's own definition is compared with them).
-_STANDARD_CDR = get_typestore(Stores.ROS2_HUMBLE)
+@functools.cache
+def _standard_cdr() -> Typestore:
+    """The definitions io/cdr_fast's readers are written for (the same in every ROS 2 distro
+    rosbags knows: a bag's own definition is compared with them; only read, never added to).
+    Made on first use: a command on semnet's own JSON logs never loads a distro's types."""
+    return get_typestore(Stores.ROS2_HUMBLE)
 
 
 def standard_types(kind: str, distro: str | None) -> tuple[Typestore, str]:
@@ -161,11 +165,18 @@ class _Types(InputTypes):
     """Decoders from the bag's stored definitions, else the standard types of its distro
     (a channel with an empty or missing schema), and the channels' encodings."""
 
-    def __init__(self, store: Typestore, fallback: Typestore, path: str, unknown: dict[str, str] | None = None) -> None:
+    def __init__(
+        self, store: Typestore, fallback: Callable[[], Typestore], path: str, unknown: dict[str, str] | None = None
+    ) -> None:
         self.store = store
-        self.fallback = fallback
+        self._make_fallback = fallback
         self.path = path
         self.unknown = unknown or {}  #: msgtype -> why its stored definition cannot be read
+
+    @functools.cached_property
+    def fallback(self) -> Typestore:
+        """The standard types (made when first needed: most logs define every type they hold)."""
+        return self._make_fallback()
 
     def _store_of(self, msgtype: str) -> Typestore | None:
         if msgtype in self.store.fielddefs:
@@ -196,7 +207,7 @@ class _Types(InputTypes):
     def fast_decoder(self, channel: ChannelInfo, decode: Decoder) -> Decoder | None:
         """io/cdr_fast's reader for a CDR channel of a type defined as the standard one."""
         store = self._store_of(channel.msgtype) if channel.encoding == "cdr" else None
-        if store is None or not standard_layout(store.fielddefs, _STANDARD_CDR.fielddefs, channel.msgtype):
+        if store is None or not standard_layout(store.fielddefs, _standard_cdr().fielddefs, channel.msgtype):
             return None
         return fast_decoder(channel.msgtype, decode)
 
@@ -269,7 +280,7 @@ def _mcap_info(path: Path) -> tuple[LogInfo, _Types]:
                 unknown[msgtype] = why
         per_topic.setdefault(channel.topic, []).append((msgtype, channel.encoding, channel.count))
     distro = contents.metadata.get("rosbag2", {}).get("ros_distro")
-    fallback, _ = standard_types(ROS1 if ros1 else MCAP, distro)
+    kind = ROS1 if ros1 else MCAP
     info = LogInfo(
         str(path),
         MCAP,
@@ -279,7 +290,7 @@ def _mcap_info(path: Path) -> tuple[LogInfo, _Types]:
         contents.end_ns,
         contents.metadata,
     )
-    return info, _Types(store, fallback, str(path), unknown)
+    return info, _Types(store, lambda: standard_types(kind, distro)[0], str(path), unknown)
 
 
 def _channels(per_topic: dict[str, list[tuple[str, str, int]]]) -> list[ChannelInfo]:
@@ -374,7 +385,7 @@ def _bag_info(path: Path, kind: str) -> tuple[LogInfo, _Types]:
         _check_time(end - 1 if type(end) is int else end, "the last message", path)
     # rosbags' end_time is one past the last message; semnet's spans end at it
     info = LogInfo(str(path), kind, _channels(per_topic), count, start, max(start, end - 1))
-    return info, _Types(store, fallback, str(path))
+    return info, _Types(store, lambda: fallback, str(path))
 
 
 def _bag_messages(path: Path, kind: str, topics: list[str]) -> Iterator[RawMessage]:

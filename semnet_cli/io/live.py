@@ -91,7 +91,6 @@ def _channel_types(channels: list[Channel], name: str) -> tuple[list[ChannelInfo
     """The advertised channels as the normaliser's ChannelInfo (count 1: advertised) and a
     typestore from their schemas."""
     store = get_typestore(Stores.EMPTY)
-    fallback, _distro = standard_types(MCAP, None)  # the standard types, for a channel without a schema
     unknown: dict[str, str] = {}
     infos: dict[str, ChannelInfo] = {}
     for c in sorted(channels, key=lambda c: c.id):
@@ -102,7 +101,8 @@ def _channel_types(channels: list[Channel], name: str) -> tuple[list[ChannelInfo
             if why is not None:
                 unknown[c.schema_name] = why
         infos[c.topic] = ChannelInfo(c.topic, c.schema_name, c.encoding, 1)
-    return [infos[t] for t in sorted(infos)], _Types(store, fallback, name, unknown)
+    types = _Types(store, lambda: standard_types(MCAP, None)[0], name, unknown)  # (for a channel without a schema)
+    return [infos[t] for t in sorted(infos)], types
 
 
 def header_stamp_ns(data: bytes) -> int | None:
