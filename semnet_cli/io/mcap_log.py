@@ -352,6 +352,7 @@ def _fast_add_messages(writer: Writer) -> Callable[[list[MessageRow]], None] | N
         if not rows:
             return
         out = chunks.record_writer._buffer  # (a new buffer after each chunk)
+        at = out.tell()
         in_chunk, first, last = chunks.num_messages, chunks.message_start_time, chunks.message_end_time
         for channel_id, t_ns, data, sequence in rows:
             if in_chunk == 0 or t_ns < first:
@@ -361,16 +362,18 @@ def _fast_add_messages(writer: Writer) -> Callable[[list[MessageRow]], None] | N
             index = indices.get(channel_id)
             if not index:
                 index = indices[channel_id] = _PackedMessageIndex(channel_id=channel_id, records=[])
-            start = out.tell()
-            index.records.append((t_ns, start))
+            index.records.append((t_ns, at))
             in_chunk += 1
             counts[channel_id] += 1
-            out.write(pack(0x05, 22 + len(data), channel_id, sequence, t_ns, t_ns))
+            size = len(data)
+            out.write(pack(0x05, 22 + size, channel_id, sequence, t_ns, t_ns))
             out.write(data)
-            if start + head + len(data) > chunk_size:  # the chunk's size, as the library checks it
+            at += head + size
+            if at > chunk_size:  # the chunk's size, as the library checks it
                 chunks.num_messages, chunks.message_start_time, chunks.message_end_time = in_chunk, first, last
                 finalize()
                 out = chunks.record_writer._buffer
+                at = out.tell()
                 in_chunk, first, last = chunks.num_messages, chunks.message_start_time, chunks.message_end_time
         chunks.num_messages, chunks.message_start_time, chunks.message_end_time = in_chunk, first, last
         times = [row[1] for row in rows]
