@@ -10,6 +10,8 @@ A rosbag2 folder (MCAP storage, CDR) of a robot publishing at 10 Hz each: /rfid
   reading, decoding, normalising to semnet's JSON, perception, activation and writing the
   session log, messages/s, and its ratio to rosbags' (target: at least 0.5), in wall and
   in CPU time, the median of three alternating rounds (the machine is shared);
+- the same read and deserialisation by rosbags as a process of its own (interpreter start
+  and imports included, as the CLI's are), and record-history's ratio to that too;
 - peak memory of record-history on a 10^5- and a 10^6-message bag (target: flat).
 
 Run alone with ``python bench/bench_bags.py [--quick]`` (``--quick`` skips 10^6).
@@ -19,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 import tempfile
 import time
 from collections.abc import Callable
@@ -26,7 +29,7 @@ from pathlib import Path
 from statistics import median
 
 import numpy as np
-from measure import CliRun, cli_run, run_cli
+from measure import CliRun, cli_run, process_run, run_cli
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
@@ -118,6 +121,22 @@ def rosbags_read(path: Path) -> tuple[int, float, float]:
     return count, time.perf_counter() - t, time.process_time() - c
 
 
+#: rosbags' read and deserialisation of every message of a bag (argv[1]) as a process of its
+#: own: the same floor with an interpreter's start and its imports, as the CLI pays them.
+ROSBAGS_PROCESS = """
+import sys
+from pathlib import Path
+from rosbags.highlevel import AnyReader
+with AnyReader([Path(sys.argv[1])]) as reader:
+    for connection, _, raw in reader.messages():
+        reader.deserialize(raw, connection.msgtype)
+"""
+
+
+def rosbags_process(path: Path) -> CliRun:
+    return process_run([sys.executable, "-c", ROSBAGS_PROCESS, str(path)])
+
+
 def record(bag: Path, out: Path) -> tuple[float, float]:
     return run_cli(["record-history", "--ontology", ONTOLOGY, "--input", str(bag), "--out", str(out)])
 
@@ -135,13 +154,16 @@ def run(emit: Callable[[str], None], million: bool = True) -> None:
         bag = tmp / "robot"
         write_bag(bag, n)
         theirs: list[tuple[float, float]] = []
+        theirs_as_process: list[CliRun] = []
         ours_runs: list[CliRun] = []
         count = 0
-        for _ in range(3):  # alternating, so that a burst of load hits both alike
+        for _ in range(3):  # alternating, so that a burst of load hits all alike
             count, wall, cpu = rosbags_read(bag)
             theirs.append((wall, cpu))
+            theirs_as_process.append(rosbags_process(bag))
             ours_runs.append(record_run(bag, tmp / "h.mcap"))
         wall_r, cpu_r = median(w for w, _ in theirs), median(c for _, c in theirs)
+        wall_p, cpu_p = median(r.wall for r in theirs_as_process), median(r.cpu for r in theirs_as_process)
         wall_s, cpu_s = median(r.wall for r in ours_runs), median(r.cpu for r in ours_runs)
         mem = max(r.peak_mib for r in ours_runs)
         rows.append(
@@ -152,12 +174,21 @@ def run(emit: Callable[[str], None], million: bool = True) -> None:
         )
         rows.append(
             (
+                "the same as a process of its own (interpreter start and imports included)",
+                f"{count / wall_p:,.0f} messages/s ({wall_p:.1f} s wall, {cpu_p:.1f} s CPU)",
+            )
+        )
+        rows.append(
+            (
                 "semnet record-history on the same bag (CLI, process start included)",
                 f"{count / wall_s:,.0f} messages/s ({wall_s:.1f} s wall, {cpu_s:.1f} s CPU, peak {mem:.0f} MiB)",
             )
         )
         rows.append(("ratio record-history / rosbags, wall (target >= 0.5)", f"{wall_r / wall_s:.2f}"))
         rows.append(("ratio record-history / rosbags, CPU (target >= 0.5)", f"{cpu_r / cpu_s:.2f}"))
+        rows.append(
+            ("ratio record-history / rosbags as a process, wall / CPU", f"{wall_p / wall_s:.2f} / {cpu_p / cpu_s:.2f}")
+        )
         if million:
             big = tmp / "robot_1m"
             write_bag(big, 1_000_000, seed=1)

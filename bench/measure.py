@@ -23,16 +23,21 @@ class CliRun:
     peak_mib: float
 
 
-def cli_run(args: list[str]) -> CliRun:
-    """Run ``semnet args`` once and measure it; a failure ends the benchmark with its error."""
+def process_run(argv: list[str]) -> CliRun:
+    """Run a command once and measure it; a failure ends the benchmark with its error."""
     t = time.perf_counter()
-    proc = subprocess.Popen([SEMNET, *args], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     _, status, usage = os.wait4(proc.pid, 0)
     elapsed = time.perf_counter() - t
     if status != 0:
         assert proc.stderr is not None
-        raise SystemExit(f"semnet {' '.join(args)} failed: {proc.stderr.read().decode()}")
+        raise SystemExit(f"{' '.join(argv)} failed: {proc.stderr.read().decode()}")
     return CliRun(elapsed, usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024)
+
+
+def cli_run(args: list[str]) -> CliRun:
+    """Run ``semnet args`` once and measure it (:func:`process_run`)."""
+    return process_run([SEMNET, *args])
 
 
 def run_cli(args: list[str]) -> tuple[float, float]:

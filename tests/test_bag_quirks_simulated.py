@@ -121,6 +121,17 @@ def _as_ros1_mcap(bag: Path, out: Path) -> Path:
     """A rosbag2 folder's messages as a ROS 1 MCAP file (mcap-ros1-support): each message
     copied field by field into Noetic's type of the same name (a Header gains its seq)."""
     from bagfiles import write_ros1_mcap_messages
+
+    noetic, ros = _noetic_messages(bag)
+    write_ros1_mcap_messages(out, noetic, ros)
+    with out.open("rb") as f:
+        summary = make_reader(f).get_summary()
+    assert summary is not None and {c.message_encoding for c in summary.channels.values()} == {"ros1"}
+    return out
+
+
+def _noetic_messages(bag: Path) -> tuple[Any, list[tuple[str, str, int, Any]]]:
+    """A rosbag2 folder's messages as Noetic's types of the same names (a Header gains its seq)."""
     from rosbags.highlevel import AnyReader
     from rosbags.typesys import Stores, get_typestore
 
@@ -134,15 +145,117 @@ def _as_ros1_mcap(bag: Path, out: Path) -> Path:
         return cls(**{n: convert(getattr(value, n)) if hasattr(value, n) else 0 for n in names})
 
     with AnyReader([bag]) as reader:
-        ros = [
+        return noetic, [
             (c.topic, c.msgtype, t_ns, convert(reader.deserialize(data, c.msgtype)))
             for c, t_ns, data in reader.messages()
         ]
-    write_ros1_mcap_messages(out, noetic, ros)
-    with out.open("rb") as f:
-        summary = make_reader(f).get_summary()
-    assert summary is not None and {c.message_encoding for c in summary.channels.values()} == {"ros1"}
+
+
+def _as_ros1_bag(bag: Path, out: Path, compression: str) -> Path:
+    """A rosbag2 folder's messages as a ROS 1 bag written by rosbags, its chunks compressed."""
+    from rosbags.rosbag1 import Writer
+
+    noetic, ros = _noetic_messages(bag)
+    writer = Writer(out)
+    writer.set_compression(Writer.CompressionFormat[compression.upper()])
+    with writer:
+        conns: dict[str, Any] = {}
+        for topic, msgtype, t_ns, msg in ros:
+            if topic not in conns:
+                conns[topic] = writer.add_connection(topic, msgtype, typestore=noetic)
+            writer.write(conns[topic], t_ns, noetic.serialize_ros1(msg, msgtype))
     return out
+
+
+def _as_galactic_bag(bag: Path, out: Path) -> Path:
+    """A rosbag2 folder's messages (the same CDR bytes) as Galactic's rosbag2 wrote them:
+    bag version 5, sqlite3 storage, no message definitions (read with the standard types)."""
+    import sqlite3
+
+    from rosbags.highlevel import AnyReader
+
+    out.mkdir()
+    db = sqlite3.connect(out / "run_0.db3")
+    db.executescript(
+        "CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT NOT NULL, type TEXT NOT NULL, "
+        "serialization_format TEXT NOT NULL, offered_qos_profiles TEXT NOT NULL);"
+        "CREATE TABLE messages(id INTEGER PRIMARY KEY, topic_id INTEGER NOT NULL, timestamp INTEGER NOT NULL, "
+        "data BLOB NOT NULL);"
+        "CREATE INDEX timestamp_idx ON messages (timestamp ASC);"
+    )
+    topics: dict[str, tuple[int, str, int]] = {}
+    times: list[int] = []
+    with AnyReader([bag]) as reader:
+        for c, t_ns, data in reader.messages():
+            if c.topic not in topics:
+                topics[c.topic] = (len(topics) + 1, c.msgtype, 0)
+                db.execute("INSERT INTO topics VALUES (?, ?, ?, 'cdr', '')", (len(topics), c.topic, c.msgtype))
+            number, msgtype, count = topics[c.topic]
+            topics[c.topic] = (number, msgtype, count + 1)
+            db.execute("INSERT INTO messages (topic_id, timestamp, data) VALUES (?, ?, ?)", (number, t_ns, data))
+            times.append(t_ns)
+    db.commit()
+    db.close()
+    span = {"nanoseconds": max(times) - min(times)}
+    start = {"nanoseconds_since_epoch": min(times)}
+    info = {
+        "version": 5,
+        "storage_identifier": "sqlite3",
+        "duration": span,
+        "starting_time": start,
+        "message_count": len(times),
+        "topics_with_message_count": [
+            {
+                "topic_metadata": {"name": t, "type": m, "serialization_format": "cdr", "offered_qos_profiles": ""},
+                "message_count": n,
+            }
+            for t, (_, m, n) in topics.items()
+        ],
+        "compression_format": "",
+        "compression_mode": "",
+        "relative_file_paths": ["run_0.db3"],
+        "files": [{"path": "run_0.db3", "starting_time": start, "duration": span, "message_count": len(times)}],
+    }
+    (out / "metadata.yaml").write_text(yaml.safe_dump({"rosbag2_bagfile_information": info}))
+    return out
+
+
+def _as_sqlite3_bag(bag: Path, out: Path, version: int) -> Path:
+    """A rosbag2 folder's messages (the same CDR bytes) in sqlite3 storage of another bag version."""
+    from rosbags.highlevel import AnyReader
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    store = get_typestore(Stores.ROS2_HUMBLE)
+    with AnyReader([bag]) as reader, Writer(out, version=version, storage_plugin=StoragePlugin.SQLITE3) as writer:
+        conns: dict[str, Any] = {}
+        for c, t_ns, data in reader.messages():
+            if c.topic not in conns:
+                conns[c.topic] = writer.add_connection(c.topic, c.msgtype, typestore=store)
+            writer.write(conns[c.topic], t_ns, data)
+    return out
+
+
+#: The run written by rosbags' writers in the storages issue 21's table found read right
+#: only on hand-written bags: ROS 1 with compressed chunks, and older sqlite3 bag versions.
+WRITERS: dict[str, Callable[[Path, Path], Path]] = {
+    "ros1-bz2": lambda bag, out: _as_ros1_bag(bag, out.with_suffix(".bag"), "bz2"),
+    "ros1-lz4": lambda bag, out: _as_ros1_bag(bag, out.with_suffix(".bag"), "lz4"),
+    "sqlite3-v5-galactic": _as_galactic_bag,
+    "sqlite3-v8": lambda bag, out: _as_sqlite3_bag(bag, out, 8),
+}
+
+
+@pytest.mark.parametrize("kind", sorted(WRITERS))
+def test_the_run_in_another_storage_gives_the_network_and_ratios_of_the_bag_as_simulated(
+    tmp_path: Path, simulated: tuple[Path, Path], kind: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    history, demo = simulated
+    (tmp_path / "plain").mkdir()
+    plain = _learn_and_perform(tmp_path / "plain", history, demo, (), capsys)
+    other_h, other_d = WRITERS[kind](history, tmp_path / "h-other"), WRITERS[kind](demo, tmp_path / "d-other")
+    (tmp_path / "other").mkdir()
+    assert _learn_and_perform(tmp_path / "other", other_h, other_d, (), capsys) == plain
 
 
 def test_a_ros1_mcap_of_the_run_gives_the_network_and_ratios_of_the_bag_as_simulated(
