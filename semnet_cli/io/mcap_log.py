@@ -354,11 +354,16 @@ def _fast_add_messages(writer: Writer) -> Callable[[list[MessageRow]], None] | N
         out = chunks.record_writer._buffer  # (a new buffer after each chunk)
         at = out.tell()
         in_chunk, first, last = chunks.num_messages, chunks.message_start_time, chunks.message_end_time
+        earliest = latest = rows[0][1]
         for channel_id, t_ns, data, sequence in rows:
             if in_chunk == 0 or t_ns < first:
                 first = t_ns
             if t_ns > last:
                 last = t_ns
+            if t_ns < earliest:
+                earliest = t_ns
+            elif t_ns > latest:
+                latest = t_ns
             index = indices.get(channel_id)
             if not index:
                 index = indices[channel_id] = _PackedMessageIndex(channel_id=channel_id, records=[])
@@ -376,8 +381,6 @@ def _fast_add_messages(writer: Writer) -> Callable[[list[MessageRow]], None] | N
                 at = out.tell()
                 in_chunk, first, last = chunks.num_messages, chunks.message_start_time, chunks.message_end_time
         chunks.num_messages, chunks.message_start_time, chunks.message_end_time = in_chunk, first, last
-        times = [row[1] for row in rows]
-        earliest, latest = min(times), max(times)
         if stats.message_count == 0 or earliest < stats.message_start_time:
             stats.message_start_time = earliest
         if latest > stats.message_end_time:

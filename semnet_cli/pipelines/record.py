@@ -104,12 +104,13 @@ def record_session(
         try:
             for item in activation_stream(ontology, params, runs, stats, on_sample):
                 offset_ns = item.offset_ns
-                writer.write_many(
+                rows = [
                     (m.topic, m.t_ns + offset_ns, m.data)
                     for m in item.sample.window
                     if not m.topic.startswith(SEMNET_TOPIC_PREFIX)
-                )
-                writer.write_data(ACTIVATION_TOPIC, item.pooled_ns, activation_json.encode(item, stats.samples - 1))
+                ]
+                rows.append((ACTIVATION_TOPIC, item.pooled_ns, activation_json.encode(item, stats.samples - 1)))
+                writer.write_many(rows)
         except KeyboardInterrupt as exc:  # a second signal, or one the readers did not see
             if whole_only:
                 raise
