@@ -135,19 +135,27 @@ def ros_messages(
     return store, out
 
 
+def write_ros1_bag(path: Path, store: Any, ros: list[tuple[str, str, int, Any]], compression: str = "") -> Path:
+    """ROS messages (topic, type, t_ns, message) as a ROS 1 bag written by rosbags, its
+    chunks compressed with ``compression`` (``bz2``, ``lz4``; none by default)."""
+    writer = Ros1Writer(path)
+    if compression:
+        writer.set_compression(Ros1Writer.CompressionFormat[compression.upper()])
+    with writer:
+        conns: dict[str, Any] = {}
+        for topic, msgtype, t_ns, msg in ros:
+            if topic not in conns:
+                conns[topic] = writer.add_connection(topic, msgtype, typestore=store)
+            writer.write(conns[topic], t_ns, store.serialize_ros1(msg, msgtype))
+    return path
+
+
 def write_bag(path: Path, messages: list[Message], storage: str = "mcap", **kwargs: Any) -> Path:
     """The scenario as a ROS bag: ``storage`` mcap or sqlite3 (a rosbag2 folder), or ros1 (a .bag file)."""
     ros1 = storage == "ros1"
     store, ros = ros_messages(messages, ros1=ros1, **kwargs)
     if ros1:
-        writer1 = Ros1Writer(path)
-        with writer1:
-            conns: dict[str, Any] = {}
-            for topic, msgtype, t_ns, msg in ros:
-                if topic not in conns:
-                    conns[topic] = writer1.add_connection(topic, msgtype, typestore=store)
-                writer1.write(conns[topic], t_ns, store.serialize_ros1(msg, msgtype))
-        return path
+        return write_ros1_bag(path, store, ros)
     plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
     with Ros2Writer(path, version=9, storage_plugin=plugin) as writer2:
         conns = {}

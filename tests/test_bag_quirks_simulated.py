@@ -7,6 +7,8 @@ simulated (``--time header`` for the lagged one)."""
 
 from __future__ import annotations
 
+import contextlib
+import io
 import json
 from collections.abc import Callable
 from pathlib import Path
@@ -91,7 +93,7 @@ KINDS: dict[str, tuple[dict[str, Any], tuple[str, ...]]] = {
 }
 
 
-def _learn_and_perform(d: Path, history: Path, demo: Path, extra: tuple[str, ...], capsys: Any) -> tuple[Any, Any]:
+def _learn_and_perform(d: Path, history: Path, demo: Path, extra: tuple[str, ...] = ()) -> tuple[Any, Any]:
     """The network (less its session paths) and perform --json on the demonstration."""
     hs, ds, net = d / "h.mcap", d / "d.mcap", d / "n.yaml"
     assert run("record-history", "--ontology", ONT, "--rate", 2, "-i", history, "--out", hs, "-q", *extra) == 0
@@ -101,10 +103,10 @@ def _learn_and_perform(d: Path, history: Path, demo: Path, extra: tuple[str, ...
     network = yaml.safe_load(net.read_text())
     for context in network["contexts"].values():
         context.pop("sessions", None)
-    capsys.readouterr()
-    assert run("perform", "-n", net, "-i", demo, "--json", *extra) == 0
-    summary = json.loads(capsys.readouterr().out)
-    return network, summary
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        assert run("perform", "-n", net, "-i", demo, "--json", *extra) == 0
+    return network, json.loads(out.getvalue())
 
 
 @pytest.fixture(scope="module")
@@ -115,6 +117,12 @@ def simulated(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
     demo_args = ("-s", "moving-object", "--situation", "blue-box", "--duration", 30)
     assert run("simulate", "-w", WORLD, *demo_args, "--format", "ros2", "--out", demo) == 0
     return history, demo
+
+
+@pytest.fixture(scope="module")
+def plain(tmp_path_factory: pytest.TempPathFactory, simulated: tuple[Path, Path]) -> tuple[Any, Any]:
+    """The network and perform summary of the bags as simulated: what every other kind must give."""
+    return _learn_and_perform(tmp_path_factory.mktemp("plain"), *simulated)
 
 
 def _as_ros1_mcap(bag: Path, out: Path) -> Path:
@@ -153,18 +161,9 @@ def _noetic_messages(bag: Path) -> tuple[Any, list[tuple[str, str, int, Any]]]:
 
 def _as_ros1_bag(bag: Path, out: Path, compression: str) -> Path:
     """A rosbag2 folder's messages as a ROS 1 bag written by rosbags, its chunks compressed."""
-    from rosbags.rosbag1 import Writer
+    from bagfiles import write_ros1_bag
 
-    noetic, ros = _noetic_messages(bag)
-    writer = Writer(out)
-    writer.set_compression(Writer.CompressionFormat[compression.upper()])
-    with writer:
-        conns: dict[str, Any] = {}
-        for topic, msgtype, t_ns, msg in ros:
-            if topic not in conns:
-                conns[topic] = writer.add_connection(topic, msgtype, typestore=noetic)
-            writer.write(conns[topic], t_ns, noetic.serialize_ros1(msg, msgtype))
-    return out
+    return write_ros1_bag(out, *_noetic_messages(bag), compression=compression)
 
 
 def _as_galactic_bag(bag: Path, out: Path) -> Path:
@@ -236,51 +235,36 @@ def _as_sqlite3_bag(bag: Path, out: Path, version: int) -> Path:
     return out
 
 
-#: The run written by rosbags' writers in the storages issue 21's table found read right
-#: only on hand-written bags: ROS 1 with compressed chunks, and older sqlite3 bag versions.
+#: The run written in other storages: by rosbags' writers as ROS 1 with compressed chunks and
+#: as sqlite3 bag version 8, as Galactic wrote version 5, and by mcap-ros1-support as a ROS 1
+#: MCAP file.
 WRITERS: dict[str, Callable[[Path, Path], Path]] = {
     "ros1-bz2": lambda bag, out: _as_ros1_bag(bag, out.with_suffix(".bag"), "bz2"),
     "ros1-lz4": lambda bag, out: _as_ros1_bag(bag, out.with_suffix(".bag"), "lz4"),
     "sqlite3-v5-galactic": _as_galactic_bag,
     "sqlite3-v8": lambda bag, out: _as_sqlite3_bag(bag, out, 8),
+    "ros1-mcap": lambda bag, out: _as_ros1_mcap(bag, out.with_suffix(".mcap")),
 }
 
 
 @pytest.mark.parametrize("kind", sorted(WRITERS))
 def test_the_run_in_another_storage_gives_the_network_and_ratios_of_the_bag_as_simulated(
-    tmp_path: Path, simulated: tuple[Path, Path], kind: str, capsys: pytest.CaptureFixture[str]
+    tmp_path: Path, simulated: tuple[Path, Path], plain: tuple[Any, Any], kind: str
 ) -> None:
     history, demo = simulated
-    (tmp_path / "plain").mkdir()
-    plain = _learn_and_perform(tmp_path / "plain", history, demo, (), capsys)
     other_h, other_d = WRITERS[kind](history, tmp_path / "h-other"), WRITERS[kind](demo, tmp_path / "d-other")
-    (tmp_path / "other").mkdir()
-    assert _learn_and_perform(tmp_path / "other", other_h, other_d, (), capsys) == plain
-
-
-def test_a_ros1_mcap_of_the_run_gives_the_network_and_ratios_of_the_bag_as_simulated(
-    tmp_path: Path, simulated: tuple[Path, Path], capsys: pytest.CaptureFixture[str]
-) -> None:
-    history, demo = simulated
-    (tmp_path / "plain").mkdir()
-    plain = _learn_and_perform(tmp_path / "plain", history, demo, (), capsys)
-    ros1_h, ros1_d = _as_ros1_mcap(history, tmp_path / "h1.mcap"), _as_ros1_mcap(demo, tmp_path / "d1.mcap")
-    (tmp_path / "ros1").mkdir()
-    assert _learn_and_perform(tmp_path / "ros1", ros1_h, ros1_d, (), capsys) == plain
+    assert _learn_and_perform(tmp_path, other_h, other_d) == plain
 
 
 @pytest.mark.parametrize("kind", sorted(KINDS))
 def test_a_recorder_quirk_gives_the_network_and_ratios_of_the_bag_as_simulated(
-    tmp_path: Path, simulated: tuple[Path, Path], kind: str, capsys: pytest.CaptureFixture[str]
+    tmp_path: Path, simulated: tuple[Path, Path], plain: tuple[Any, Any], kind: str
 ) -> None:
     history, demo = simulated
-    (tmp_path / "plain").mkdir()
-    plain = _learn_and_perform(tmp_path / "plain", history, demo, (), capsys)
     options, extra = KINDS[kind]
     (storage_h,), (storage_d,) = history.glob("*.mcap"), demo.glob("*.mcap")
     quirky_h = _rewrite(storage_h, tmp_path / "h-quirk.mcap", **options)
     quirky_d = _rewrite(storage_d, tmp_path / "d-quirk.mcap", **options)
-    (tmp_path / "quirk").mkdir()
-    network, summary = _learn_and_perform(tmp_path / "quirk", quirky_h, quirky_d, extra, capsys)
+    network, summary = _learn_and_perform(tmp_path, quirky_h, quirky_d, extra)
     assert network == plain[0]
     assert summary == plain[1]
