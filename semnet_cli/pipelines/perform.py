@@ -20,7 +20,7 @@ from semnet_cli.core.network import Network
 from semnet_cli.core.report import ContextReport, Segment, contexts_message, extend_recognition, update_reports
 from semnet_cli.errors import SemnetError
 from semnet_cli.io.mcap_log import LogWriter
-from semnet_cli.io.messages import NS_PER_S, LogMessage
+from semnet_cli.io.messages import NS_PER_S, LogMessage, encode_json
 from semnet_cli.io.sampling import Sample, SampleGrid
 from semnet_cli.io.stop import stop_input_on_signals, stop_requested
 from semnet_cli.io.topic_map import TopicMap
@@ -330,12 +330,12 @@ def _write_sample(
         (m.t_ns + offset, 0, i) for i, m in enumerate(item.sample.window) if not m.topic.startswith(SEMNET_TOPIC_PREFIX)
     ]
     ticks = [(t, 1, i) for i, (t, _) in enumerate(actions)]
-    for t_ns, kind, i in sorted(raw + ticks):
-        if kind == 0:
-            message = item.sample.window[i]
-            writer.write_data(message.topic, t_ns, message.data)
-        else:
-            writer.write(ACTION_TOPIC, t_ns, actions[i][1])
+    window = item.sample.window
+    rows = [
+        (window[i].topic, t_ns, window[i].data) if kind == 0 else (ACTION_TOPIC, t_ns, encode_json(actions[i][1]))
+        for t_ns, kind, i in sorted(raw + ticks)
+    ]
     assert item.activation is not None  # (formed when a writer is given)
-    writer.write_data(ACTIVATION_TOPIC, sample_ns, item.activation)
-    writer.write(CONTEXTS_TOPIC, sample_ns, contexts_message(item.states, selected, item.sample_no))
+    rows.append((ACTIVATION_TOPIC, sample_ns, item.activation))
+    rows.append((CONTEXTS_TOPIC, sample_ns, encode_json(contexts_message(item.states, selected, item.sample_no))))
+    writer.write_many(rows)
