@@ -1,4 +1,4 @@
-"""A bag's messages normalised a block at a time (docs/performance.md, "Reading a bag").
+"""A bag's messages normalised a block at a time (docs/performance.md, record-history on a bag).
 
 Reading a bag is mostly normalising it: every message is decoded, turned into semnet's JSON
 object (:mod:`semnet_cli.io.normalize`) and written to the session log as JSON. Message by
