@@ -112,7 +112,8 @@ def test_a_block_with_a_bad_message_is_refused_whole(
     topic = TOPICS[kind][0]
     for bad in [*(data[:n] for n in range(0, len(data), 3)), data + b"\x00" * 4, data + b"\x00" * 3]:
         _check_block(normalizers, topic, [data, bad])
-    assert _check_block(normalizers, topic, [data, data])
+    valid = not any(isinstance(m, tuple) for m in _one_at_a_time(normalizers, topic, [data]))
+    assert _check_block(normalizers, topic, [data, data]) == valid  # (an RFID text such as ":" is refused)
 
 
 def test_special_values_are_written_as_json_writes_them(normalizers: tuple[Normalizer, BlockNormalizer]) -> None:
@@ -182,3 +183,58 @@ def test_a_simulated_bag_read_in_blocks_of_any_size_gives_the_same_messages(
     monkeypatch.setattr(BlockNormalizer, "_reader", lambda self, binding: None)
     seen.append([(m.topic, m.t_ns, m.data) for m in open_log(bag).messages()])
     assert seen[0] == seen[1] == seen[2] == seen[3] and len(seen[0]) > 100
+
+
+_f32 = st.floats(width=32, allow_nan=True, allow_infinity=True)
+_f64 = st.floats(allow_nan=True, allow_infinity=True)
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.data())
+def test_a_block_of_one_layout_read_as_one_array_gives_the_messages_of_one_at_a_time(
+    normalizers: tuple[Normalizer, BlockNormalizer], data: st.DataObject
+) -> None:
+    """Payloads sharing a layout (a frame, a beam count: a laser's and an odometry's usual
+    stream) take the array path; their values, stamps and fixed fields may differ."""
+    t = STORE.types
+    n = data.draw(st.integers(2, 6))
+    frame = data.draw(st.text(max_size=6))
+    count = data.draw(st.integers(0, 7))
+    same_fields = data.draw(st.booleans())
+    fixed = data.draw(st.lists(_f32, min_size=7, max_size=7))
+
+    def header(k: int) -> Any:
+        return t["std_msgs/msg/Header"](stamp=t["builtin_interfaces/msg/Time"](sec=k, nanosec=k), frame_id=frame)
+
+    scans, poses, twists = [], [], []
+    names = ["angle_min", "angle_max", "angle_increment", "time_increment", "scan_time", "range_min", "range_max"]
+    vector = t["geometry_msgs/msg/Vector3"]
+    for k in range(n):
+        values = fixed if same_fields else data.draw(st.lists(_f32, min_size=7, max_size=7))
+        beams = np.array(data.draw(st.lists(_f32, min_size=count, max_size=count)), dtype=np.float32)
+        scan = t["sensor_msgs/msg/LaserScan"](
+            header=header(k), ranges=beams, intensities=np.zeros(2, dtype=np.float32), **dict(zip(names, values))
+        )
+        scans.append(bytes(STORE.serialize_cdr(scan, "sensor_msgs/msg/LaserScan")))
+        v = data.draw(st.lists(_f64, min_size=13, max_size=13))
+        pose = t["geometry_msgs/msg/Pose"](
+            position=t["geometry_msgs/msg/Point"](x=v[0], y=v[1], z=v[2]),
+            orientation=t["geometry_msgs/msg/Quaternion"](x=v[3], y=v[4], z=v[5], w=v[6]),
+        )
+        twist = t["geometry_msgs/msg/Twist"](
+            linear=vector(x=v[7], y=v[8], z=v[9]), angular=vector(x=v[10], y=0.0, z=v[12])
+        )
+        odometry = t["nav_msgs/msg/Odometry"](
+            header=header(k),
+            child_frame_id="base",
+            pose=t["geometry_msgs/msg/PoseWithCovariance"](pose=pose, covariance=np.full(36, float(k))),
+            twist=t["geometry_msgs/msg/TwistWithCovariance"](twist=twist, covariance=np.zeros(36)),
+        )
+        poses.append(bytes(STORE.serialize_cdr(odometry, "nav_msgs/msg/Odometry")))
+        twists.append(bytes(STORE.serialize_cdr(twist, "geometry_msgs/msg/Twist")))
+    assert _check_block(normalizers, "/scan", scans)
+    assert _check_block(normalizers, "/odom", poses)
+    assert _check_block(normalizers, "/cmd_vel", twists)
+    other = scans[-1].replace(frame.encode() + b"\x00", b"?" * len(frame.encode()) + b"\x00", 1) if frame else None
+    if other is not None:  # one frame other than the rest: the message-by-message readers
+        assert _check_block(normalizers, "/scan", [*scans[:-1], other])

@@ -215,6 +215,28 @@ def _fits(end: int, data: bytes) -> bool:
     return end <= len(data) and end + 3 >= len(data)
 
 
+def _rows(datas: Sequence[bytes]) -> np.ndarray | None:
+    """Several payloads of one length as the rows of one byte array; None for fewer than
+    two, or payloads of other lengths."""
+    if len(datas) < 2:
+        return None
+    size = len(datas[0])
+    if any(len(data) != size for data in datas):
+        return None
+    return np.frombuffer(b"".join(datas), dtype=np.uint8).reshape(len(datas), size)
+
+
+def _alike(rows: np.ndarray, *spans: tuple[int, int]) -> bool:
+    """Whether every row holds the first row's bytes in each span (start, stop): then every
+    payload has the first one's layout, and what the first one's checks found holds for all."""
+    return all(bool((rows[:, a:b] == rows[0, a:b]).all()) for a, b in spans if b > a)
+
+
+def _as(rows: np.ndarray, start: int, stop: int, dtype: str) -> np.ndarray:
+    """The bytes ``start:stop`` of every row read as ``dtype``: one row of values a payload."""
+    return np.ascontiguousarray(rows[:, start:stop]).view(dtype)
+
+
 @dataclass
 class ScanBlock:
     """A block of LaserScans: per scan, its frame, the bytes of its seven float32 fields
@@ -228,57 +250,99 @@ class ScanBlock:
     beams: np.ndarray
 
 
+def _scan_layout(data: bytes) -> tuple[str, int, int, int] | None:
+    """A LaserScan's frame, and where its seven float32 fields and its beams lie (fields at
+    ``pos``, beams from ``start`` to ``end``), its checks made; None: not one."""
+    if data[:2] != _LE_HEAD:
+        return None
+    stop = _string_end(data, 12)
+    if stop < 0:
+        return None
+    frame = _text(data, 16, stop)
+    pos = (stop + 3) & -4  # (the body starts 4-aligned: its alignment is the payload's)
+    if frame is None or pos + 32 > len(data):
+        return None
+    count: int = _U32_LE.unpack_from(data, pos + 28)[0]
+    start = pos + 32
+    end = start + 4 * count
+    if end + 4 > len(data):
+        return None
+    stop = end + 4 + 4 * _U32_LE.unpack_from(data, end)[0]  # the intensities, which semnet does not read
+    return (frame, pos, start, end) if _fits(stop, data) else None
+
+
 def read_scans(datas: Sequence[bytes]) -> ScanBlock | None:
-    """The LaserScans of ``datas`` (module section comment), or None."""
-    frames, fields_raw, fields, counts, beams = [], [], [], [], []
+    """The LaserScans of ``datas`` (module section comment), or None. Payloads that all
+    share the first one's layout (frame, beam count: a laser's usual stream) are read as
+    the rows of one array."""
+    first = _scan_layout(datas[0]) if datas else None
+    if first is None:
+        return None
+    rows = _rows(datas)
+    frame, pos, start, end = first
+    if rows is not None and _alike(rows, (0, 4), (12, pos), (pos + 28, start), (end, end + 4)):
+        n = len(datas)
+        fields = rows[:, pos : pos + 28]
+        if _alike(fields, (0, 28)):
+            fields_raw, values = [bytes(fields[0])] * n, [_SCAN_LE.unpack_from(datas[0], pos)[:7]] * n
+        else:
+            fields_raw = [row.tobytes() for row in fields]
+            values = [tuple(v) for v in _as(rows, pos, pos + 28, "<f4").tolist()]
+        beams = _as(rows, start, end, "<f4").reshape(-1) if end > start else np.zeros(0, dtype="<f4")
+        return ScanBlock([frame] * n, fields_raw, values, [(end - start) // 4] * n, beams)
+    frames, fields_raw, values, counts, beams_parts = [], [], [], [], []
     for data in datas:
-        if data[:2] != _LE_HEAD:
+        layout = _scan_layout(data)
+        if layout is None:
             return None
-        stop = _string_end(data, 12)
-        if stop < 0:
-            return None
-        frame = _text(data, 16, stop)
-        pos = (stop + 3) & -4  # (the body starts 4-aligned: its alignment is the payload's)
-        if frame is None or pos + 32 > len(data):
-            return None
-        *values, count = _SCAN_LE.unpack_from(data, pos)
-        start = pos + 32
-        end = start + 4 * count
-        if end + 4 > len(data):
-            return None
-        stop = end + 4 + 4 * _U32_LE.unpack_from(data, end)[0]  # the intensities, which semnet does not read
-        if not _fits(stop, data):
-            return None
+        frame, pos, start, end = layout
         frames.append(frame)
         fields_raw.append(data[pos : pos + 28])
-        fields.append(tuple(values))
-        counts.append(count)
-        beams.append(data[start:end])
-    return ScanBlock(frames, fields_raw, fields, counts, np.frombuffer(b"".join(beams), dtype="<f4"))
+        values.append(_SCAN_LE.unpack_from(data, pos)[:7])
+        counts.append((end - start) // 4)
+        beams_parts.append(data[start:end])
+    return ScanBlock(frames, fields_raw, values, counts, np.frombuffer(b"".join(beams_parts), dtype="<f4"))
 
 
-def read_poses(datas: Sequence[bytes]) -> list[tuple[float, ...]] | None:
+def _pose_layout(data: bytes) -> int | None:
+    """Where an Odometry message's pose (seven float64) lies, its checks made; None: not one."""
+    if data[:2] != _LE_HEAD:
+        return None
+    frame_stop = _string_end(data, 12)  # header.frame_id
+    stop = _string_end(data, frame_stop) if frame_stop >= 0 else -1  # child_frame_id
+    if stop < 0 or _text(data, 16, frame_stop) is None or _text(data, ((frame_stop + 3) & -4) + 4, stop) is None:
+        return None
+    pos = ((stop - 4 + 7) & -8) + 4
+    return pos if _fits(pos + 56 + _COVARIANCE + 48 + _COVARIANCE, data) else None
+
+
+def read_poses(datas: Sequence[bytes]) -> list[Sequence[float]] | None:
     """The Odometry messages of ``datas``: each pose's position and orientation (x, y, z,
-    qx, qy, qz, qw), or None (module section comment)."""
-    out = []
+    qx, qy, qz, qw), or None (module section comment); payloads of the first one's layout
+    (its frames) are read as the rows of one array."""
+    first = _pose_layout(datas[0]) if datas else None
+    if first is None:
+        return None
+    rows = _rows(datas)
+    if rows is not None and _alike(rows, (0, 4), (12, first)):
+        values: list[Sequence[float]] = _as(rows, first, first + 56, "<f8").tolist()
+        return values
+    out: list[Sequence[float]] = []
     for data in datas:
-        if data[:2] != _LE_HEAD:
-            return None
-        frame_stop = _string_end(data, 12)  # header.frame_id
-        stop = _string_end(data, frame_stop) if frame_stop >= 0 else -1  # child_frame_id
-        if stop < 0 or _text(data, 16, frame_stop) is None or _text(data, ((frame_stop + 3) & -4) + 4, stop) is None:
-            return None
-        pos = ((stop - 4 + 7) & -8) + 4
-        end = pos + 56 + _COVARIANCE + 48 + _COVARIANCE
-        if not _fits(end, data):
+        pos = _pose_layout(data)
+        if pos is None:
             return None
         out.append(_POSE_LE.unpack_from(data, pos))
     return out
 
 
-def read_twists(datas: Sequence[bytes]) -> list[tuple[float, ...]] | None:
+def read_twists(datas: Sequence[bytes]) -> list[Sequence[float]] | None:
     """The Twists of ``datas``: each one's six float64 (linear x, y, z, angular x, y, z), or None."""
-    out = []
+    rows = _rows(datas)
+    if rows is not None and _fits(52, datas[0]) and datas[0][:2] == _LE_HEAD and _alike(rows, (0, 4)):
+        values: list[Sequence[float]] = _as(rows, 4, 52, "<f8").tolist()
+        return values
+    out: list[Sequence[float]] = []
     for data in datas:
         if data[:2] != _LE_HEAD or not _fits(52, data):
             return None
