@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from types import SimpleNamespace
+from typing import Any
 
 import numpy as np
 import pytest
@@ -16,11 +18,14 @@ from hypothesis import strategies as st
 from test_bag_corrupt import GOOD_SCAN, RFID, RFID_DEF, SCAN_MSGDEF, _scan
 from test_bags import _mcap_with
 
+from semnet_cli.core.activation import SparseActivation
 from semnet_cli.errors import LogFormatError
-from semnet_cli.io import bags
+from semnet_cli.io import normalize_block
 from semnet_cli.io.bags import open_log
+from semnet_cli.io.messages import encode_json
 from semnet_cli.io.normalize import Normalizer, f32_list, f32_lists
-from semnet_cli.pipelines.stream import rounded_values
+from semnet_cli.io.normalize_block import BlockNormalizer
+from semnet_cli.pipelines.stream import ActivationJson, SampleActivation, activation_message, rounded_values
 
 #: float32 values where rounding or JSON could go wrong
 SPECIAL = [
@@ -82,6 +87,8 @@ def _read(path: Path) -> list[tuple[str, int, bytes]]:
 
 
 def _slow(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Every message read on its own: no block reader, no scans rounded together."""
+    monkeypatch.setattr(BlockNormalizer, "_reader", lambda self, binding: None)
     monkeypatch.setattr(Normalizer, "prepare_scans", lambda self, block: {})
 
 
@@ -92,7 +99,7 @@ def test_scans_prepared_in_blocks_give_the_messages_of_one_at_a_time(
     special = np.array(SPECIAL, dtype=np.float32)
     scans = [GOOD_SCAN, _scan(special), _scan(special[::-1]), _scan(np.array([], dtype=np.float32))]
     path = _scans_bag(tmp_path / "s.mcap", scans)
-    monkeypatch.setattr(bags, "SCAN_BLOCK", block)
+    monkeypatch.setattr(normalize_block, "BLOCK", block)
     fast = _read(path)
     _slow(monkeypatch)
     slow = _read(path)
@@ -103,7 +110,7 @@ def test_scans_prepared_in_blocks_give_the_messages_of_one_at_a_time(
 @pytest.mark.parametrize("block", [3, 256])
 def test_a_bad_scan_in_a_block_is_said_where_it_is(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, block: int) -> None:
     path = _scans_bag(tmp_path / "bad.mcap", [GOOD_SCAN, GOOD_SCAN, GOOD_SCAN[:60]])
-    monkeypatch.setattr(bags, "SCAN_BLOCK", block)
+    monkeypatch.setattr(normalize_block, "BLOCK", block)
     seen: list[list[tuple[str, int, bytes]]] = []
     errors: list[str] = []
     for slow in (False, True):
@@ -133,3 +140,27 @@ def test_activation_values_round_as_round_does(values: list[float]) -> None:
     twice = values + values  # the second time from the table
     assert _exact(rounded_values(twice)) == _exact([round(v, 12) for v in twice])
     assert _exact(rounded_values([-0.0, 0.0, -0.0])) == ["-0.0", "0.0", "-0.0"]
+
+
+_IDS = ["place", "kök", 'a"b', "ball", "\u007f", "x" * 30]
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    st.lists(
+        st.tuples(
+            st.lists(st.integers(0, len(_IDS) - 1), unique=True, max_size=6).map(sorted),
+            st.lists(st.sampled_from([1.0, 0.5, 1 / 3, 1e-13, 5e-324, 0.1 + 0.2, 2.0**-20]), min_size=6, max_size=6),
+            st.lists(st.integers(0, len(_IDS) - 1), unique=True, max_size=3).map(sorted),
+            st.integers(0, 3),
+        ),
+        max_size=12,
+    )
+)
+def test_activation_json_is_the_activation_message_encoded(samples: list[Any]) -> None:
+    ontology = SimpleNamespace(node_ids=_IDS)
+    writer = ActivationJson(ontology)  # type: ignore[arg-type]
+    for k, (index, values, sources, run) in enumerate(samples * 2):  # the second time from what it keeps
+        activation = SparseActivation(np.array(index, dtype=np.int64), np.array(values[: len(index)]))
+        item = SampleActivation(run, None, np.array(sources, dtype=np.int64), activation, np.zeros(0))  # type: ignore[arg-type]
+        assert writer.encode(item, k) == encode_json(activation_message(ontology, item, k))  # type: ignore[arg-type]

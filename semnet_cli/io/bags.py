@@ -17,11 +17,11 @@ one sqlite3 cursor page at a time, so memory stays bounded however long the bag 
 
 from __future__ import annotations
 
+import functools
 import heapq
 import struct
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
-from itertools import islice
 from pathlib import Path
 from typing import Any, cast
 
@@ -35,10 +35,11 @@ from rosbags.typesys.store import Typestore
 
 from semnet_cli.errors import LogFormatError, SemnetError
 from semnet_cli.io.cdr_fast import fast_decoder, standard_layout
-from semnet_cli.io.foxglove import FOXGLOVE_SCAN_TOPIC, bag_scan_message
+from semnet_cli.io.foxglove import FOXGLOVE_SCAN_TOPIC
 from semnet_cli.io.mcap_log import MCAP_MAGIC, iter_records, read_contents, require_regular_file
-from semnet_cli.io.messages import NS_PER_S, LogMessage, SharedJson, decode_json
+from semnet_cli.io.messages import NS_PER_S, LogMessage, decode_json
 from semnet_cli.io.normalize import JSON, Bindings, ChannelInfo, Decoder, InputTypes, Normalizer, bind
+from semnet_cli.io.normalize_block import BlockNormalizer
 from semnet_cli.io.sampling import MAX_TIME_NS
 from semnet_cli.io.topic_map import HEADER, TopicMap, default_map
 from semnet_cli.io.yamlfile import load_yaml
@@ -123,9 +124,12 @@ def ros2_name(msgtype: str) -> str:
 _DISTRO_STORES = {store.value.split("_", 1)[1]: store for store in Stores if "_" in store.value}
 
 
-#: The definitions io/cdr_fast's readers are written for (the same in every ROS 2 distro
-#: rosbags knows: a bag's own definition is compared with them).
-_STANDARD_CDR = get_typestore(Stores.ROS2_HUMBLE)
+@functools.cache
+def _standard_cdr() -> Typestore:
+    """The definitions io/cdr_fast's readers are written for (the same in every ROS 2 distro
+    rosbags knows: a bag's own definition is compared with them; only read, never added to).
+    Made on first use: a command on semnet's own JSON logs never loads a distro's types."""
+    return get_typestore(Stores.ROS2_HUMBLE)
 
 
 def standard_types(kind: str, distro: str | None) -> tuple[Typestore, str]:
@@ -161,11 +165,18 @@ class _Types(InputTypes):
     """Decoders from the bag's stored definitions, else the standard types of its distro
     (a channel with an empty or missing schema), and the channels' encodings."""
 
-    def __init__(self, store: Typestore, fallback: Typestore, path: str, unknown: dict[str, str] | None = None) -> None:
+    def __init__(
+        self, store: Typestore, fallback: Callable[[], Typestore], path: str, unknown: dict[str, str] | None = None
+    ) -> None:
         self.store = store
-        self.fallback = fallback
+        self._make_fallback = fallback
         self.path = path
         self.unknown = unknown or {}  #: msgtype -> why its stored definition cannot be read
+
+    @functools.cached_property
+    def fallback(self) -> Typestore:
+        """The standard types (made when first needed: most logs define every type they hold)."""
+        return self._make_fallback()
 
     def _store_of(self, msgtype: str) -> Typestore | None:
         if msgtype in self.store.fielddefs:
@@ -196,7 +207,7 @@ class _Types(InputTypes):
     def fast_decoder(self, channel: ChannelInfo, decode: Decoder) -> Decoder | None:
         """io/cdr_fast's reader for a CDR channel of a type defined as the standard one."""
         store = self._store_of(channel.msgtype) if channel.encoding == "cdr" else None
-        if store is None or not standard_layout(store.fielddefs, _STANDARD_CDR.fielddefs, channel.msgtype):
+        if store is None or not standard_layout(store.fielddefs, _standard_cdr().fielddefs, channel.msgtype):
             return None
         return fast_decoder(channel.msgtype, decode)
 
@@ -269,7 +280,7 @@ def _mcap_info(path: Path) -> tuple[LogInfo, _Types]:
                 unknown[msgtype] = why
         per_topic.setdefault(channel.topic, []).append((msgtype, channel.encoding, channel.count))
     distro = contents.metadata.get("rosbag2", {}).get("ros_distro")
-    fallback, _ = standard_types(ROS1 if ros1 else MCAP, distro)
+    kind = ROS1 if ros1 else MCAP
     info = LogInfo(
         str(path),
         MCAP,
@@ -279,7 +290,7 @@ def _mcap_info(path: Path) -> tuple[LogInfo, _Types]:
         contents.end_ns,
         contents.metadata,
     )
-    return info, _Types(store, fallback, str(path), unknown)
+    return info, _Types(store, lambda: standard_types(kind, distro)[0], str(path), unknown)
 
 
 def _channels(per_topic: dict[str, list[tuple[str, str, int]]]) -> list[ChannelInfo]:
@@ -374,7 +385,7 @@ def _bag_info(path: Path, kind: str) -> tuple[LogInfo, _Types]:
         _check_time(end - 1 if type(end) is int else end, "the last message", path)
     # rosbags' end_time is one past the last message; semnet's spans end at it
     info = LogInfo(str(path), kind, _channels(per_topic), count, start, max(start, end - 1))
-    return info, _Types(store, fallback, str(path))
+    return info, _Types(store, lambda: fallback, str(path))
 
 
 def _bag_messages(path: Path, kind: str, topics: list[str]) -> Iterator[RawMessage]:
@@ -556,29 +567,16 @@ class OpenedLog:
         return ordered(raw, None, self.info.path, ranks=ranks)
 
     def messages(self) -> Iterator[LogMessage]:
-        """semnet's messages (docs/model.md §8) from the bound topics, in semnet's order; a
-        scan decoded from a bag is followed by its ``foxglove.LaserScan`` on
-        ``/scan/foxglove`` (unless the input has that topic), so Foxglove draws it."""
+        """semnet's messages (docs/model.md §8) from the bound topics, in semnet's order,
+        normalised a block at a time (:mod:`semnet_cli.io.normalize_block`); a scan decoded
+        from a bag is followed by its ``foxglove.LaserScan`` on ``/scan/foxglove`` (unless
+        the input has that topic), so Foxglove draws it."""
         normalizer = Normalizer(self.bindings, self.info.path)
         topics = [b.channel.topic for b in self.bindings.roles.values()] + [c.topic for c in self.bindings.passthrough]
-        take = normalizer.message
         scan = self.bindings.roles.get("scan")
         has_foxglove = any(c.topic == FOXGLOVE_SCAN_TOPIC for c in self.info.channels)
         bag_scan = scan.channel.topic if scan is not None and scan.decode is not None and not has_foxglove else None
-        origin = self.info.path
-        for topic, t_ns, data, prepared in _with_scans_prepared(self._ordered_raw(topics), normalizer, bag_scan):
-            message = take(topic, t_ns, data, prepared)
-            if message is not None:
-                if topic == bag_scan:  # the beams' JSON is written once for both messages
-                    beams = SharedJson(message.msg["ranges"], finite=message.finite)
-                    message.share("ranges", beams)
-                    yield message
-                    body = bag_scan_message(t_ns, normalizer.scan_frame, message.msg)
-                    foxglove = LogMessage(FOXGLOVE_SCAN_TOPIC, t_ns, body, origin=origin, finite=True)
-                    foxglove.share("ranges", beams)
-                    yield foxglove
-                else:
-                    yield message
+        return BlockNormalizer(normalizer, bag_scan).messages(self._ordered_raw(topics))
 
     def notices(self) -> list[str]:
         """What the user is told about the binding: roles bound by type, topics ignored."""
@@ -599,26 +597,6 @@ class OpenedLog:
         more = f" and {len(ignored) - 8} more" if len(ignored) > 8 else ""
         total = sum(c.count for c in ignored)
         return f"{self.info.path}: {total} message(s) on {len(ignored)} topic(s) no role reads, ignored: {listed}{more}"
-
-
-#: How many input messages are read ahead so that their scans are normalised together.
-SCAN_BLOCK = 256
-
-
-def _with_scans_prepared(
-    raw: Iterator[tuple[str, int, bytes]], normalizer: Normalizer, bag_scan: str | None
-) -> Iterator[tuple[str, int, bytes, tuple[Any, dict[str, Any]] | None]]:
-    """The raw messages, each with its scan decoded and normalised ahead (or None), taken
-    :data:`SCAN_BLOCK` at a time (:meth:`Normalizer.prepare_scans`): the same messages
-    in the same order, the scans' beams rounded per block instead of per scan."""
-    if bag_scan is None:
-        for topic, t_ns, data in raw:
-            yield topic, t_ns, data, None
-        return
-    while block := list(islice(raw, SCAN_BLOCK)):
-        prepared = normalizer.prepare_scans(block)
-        for i, (topic, t_ns, data) in enumerate(block):
-            yield topic, t_ns, data, prepared.get(i)
 
 
 def open_log(path: str | Path, topic_map: TopicMap | None = None) -> OpenedLog:

@@ -51,14 +51,8 @@ from semnet_cli.io.topic_map import HEADER, RECORD, RoleMap, TopicMap, default_m
 #: The ROS clock (``use_sim_time``): a simulated robot publishes its time there after each
 #: step's messages, so a clock message at t says that every message up to t has been sent.
 CLOCK_TOPIC, CLOCK_TYPE = "/clock", "rosgraph_msgs/msg/Clock"
-LIVE_PREFIXES = ("ws://", "wss://")
 #: How long the consumer waits for a frame before it checks for a stop request.
 POLL_S = 0.05
-
-
-def is_live(name: str) -> bool:
-    """Whether an ``--input`` / ``--live`` names a robot's server rather than a file."""
-    return name.startswith(LIVE_PREFIXES)
 
 
 class LiveFaults(LineFaults):
@@ -97,7 +91,6 @@ def _channel_types(channels: list[Channel], name: str) -> tuple[list[ChannelInfo
     """The advertised channels as the normaliser's ChannelInfo (count 1: advertised) and a
     typestore from their schemas."""
     store = get_typestore(Stores.EMPTY)
-    fallback, _distro = standard_types(MCAP, None)  # the standard types, for a channel without a schema
     unknown: dict[str, str] = {}
     infos: dict[str, ChannelInfo] = {}
     for c in sorted(channels, key=lambda c: c.id):
@@ -108,7 +101,8 @@ def _channel_types(channels: list[Channel], name: str) -> tuple[list[ChannelInfo
             if why is not None:
                 unknown[c.schema_name] = why
         infos[c.topic] = ChannelInfo(c.topic, c.schema_name, c.encoding, 1)
-    return [infos[t] for t in sorted(infos)], _Types(store, fallback, name, unknown)
+    types = _Types(store, lambda: standard_types(MCAP, None)[0], name, unknown)  # (for a channel without a schema)
+    return [infos[t] for t in sorted(infos)], types
 
 
 def header_stamp_ns(data: bytes) -> int | None:
@@ -327,4 +321,4 @@ def describe_live(url: str, topic_map: TopicMap | None = None, connect_timeout: 
     ]
 
 
-__all__ = ["LiveError", "LiveSource", "describe_live", "is_live", "open_live"]
+__all__ = ["LiveError", "LiveSource", "describe_live", "open_live"]

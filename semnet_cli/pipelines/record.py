@@ -29,14 +29,14 @@ from semnet_cli.core.ontology_file import load_ontology
 from semnet_cli.core.parameters import ActivationOverrides, ActivationParams
 from semnet_cli.errors import ParameterError, SemnetError
 from semnet_cli.io.atomic import refuse_inputs, remove_temporaries_of, stamp
-from semnet_cli.io.live import is_live
+from semnet_cli.io.input_files import is_live
 from semnet_cli.io.mcap_log import SESSION_METADATA, LogWriter
 from semnet_cli.io.stop import Interrupted, stop_input_on_signals, stop_requested
 from semnet_cli.io.topic_map import TopicMap, default_map
 from semnet_cli.io.topics import ACTIVATION_TOPIC
 from semnet_cli.pipelines.inputs import LiveOptions, check_input_names, expand_inputs, input_files, open_input
 from semnet_cli.pipelines.sessions import SESSION_KINDS
-from semnet_cli.pipelines.stream import SEMNET_TOPIC_PREFIX, RunStats, activation_message, activation_stream
+from semnet_cli.pipelines.stream import SEMNET_TOPIC_PREFIX, ActivationJson, RunStats, activation_stream
 from semnet_cli.pipelines.workers import WorkerPool
 
 
@@ -100,12 +100,17 @@ def record_session(
     protected = [*ontology.files, *input_files([*inputs, *protect], topic_map)]
     signals = nullcontext() if whole_only else stop_input_on_signals()
     with signals, LogWriter(out, inputs=protected, keep_on_interrupt=not whole_only) as writer:
+        activation_json = ActivationJson(ontology)
         try:
             for item in activation_stream(ontology, params, runs, stats, on_sample):
-                for message in item.sample.window:
-                    if not message.topic.startswith(SEMNET_TOPIC_PREFIX):
-                        writer.write_data(message.topic, message.t_ns + item.offset_ns, message.data)
-                writer.write(ACTIVATION_TOPIC, item.pooled_ns, activation_message(ontology, item, stats.samples - 1))
+                offset_ns = item.offset_ns
+                rows = [
+                    (m.topic, m.t_ns + offset_ns, m.data)
+                    for m in item.sample.window
+                    if not m.topic.startswith(SEMNET_TOPIC_PREFIX)
+                ]
+                rows.append((ACTIVATION_TOPIC, item.pooled_ns, activation_json.encode(item, stats.samples - 1)))
+                writer.write_many(rows)
         except KeyboardInterrupt as exc:  # a second signal, or one the readers did not see
             if whole_only:
                 raise
