@@ -116,7 +116,7 @@ class EventSampler:
                 self.mask = self.coding.held_mask(message.msg)
         elif message.topic == CMD_TOPIC:
             if self.coding.turn_edges:
-                self.turned = self._turned(message.t_ns)
+                self.turned = self.turned_at(message.t_ns)
             if self.cmd_t_ns is not None and self.cmd_t_ns < message.t_ns:
                 self.before = (self.cmd, self.gripper)
             self.cmd_t_ns = message.t_ns
@@ -128,7 +128,7 @@ class EventSampler:
                 if self.gripper != "closed":
                     self.mask = None
 
-    def _turned(self, t_ns: int) -> float:
+    def turned_at(self, t_ns: int) -> float:
         """Radians turned as commanded since the gripper closed, up to ``t_ns``: the sum of
         each command's |angular| over the time it was in force (0 while the gripper is open)."""
         if self.gripper != "closed":
@@ -153,7 +153,7 @@ class EventSampler:
             self.tags = self.coding.tag_features(self.room, self.reads, strengths, aims)
         laser = _coded(self.coded, self.scan)
         held = _coded(self.coded_held, self.scan) if self.mask is not None and self.mask is self.held_for else None
-        turned = self._turned(t_ns) if self.coding.turn_edges and t_ns is not None else self.turned
+        turned = self.turned_at(t_ns) if self.coding.turn_edges and t_ns is not None else self.turned
         return self.coding.encode(
             self.scan, cmd, gripper, self.room, self.reads, self.mask, self.tags, laser, held, turned
         )

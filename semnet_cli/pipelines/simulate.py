@@ -139,7 +139,7 @@ def sensing_tutor(sim: Simulation, script: str, coding: EventCoding) -> SensingT
             sampler.mask = None
         for topic, t, body in obs.messages(foxglove=False):
             sampler.take(LogMessage(topic, t, body))
-        turned = sampler._turned(obs.t_ns) if coding.turn_edges else 0.0
+        turned = sampler.turned_at(obs.t_ns) if coding.turn_edges else 0.0
         event = coding.encode(sampler.scan, None, obs.gripper, sampler.room, sampler.reads, sampler.mask, turned=turned)
         value = dict(zip(coding.dimension_names(), event.sectors))
         return Percepts(
