@@ -50,7 +50,7 @@ from semnet_cli.lowlevel.control import NORMAL
 from semnet_cli.lowlevel.driver import LowLevelDriver, Tick
 from semnet_cli.pipelines.lowlevel_model import network_low_level
 from semnet_cli.pipelines.simulate import check_run_length, check_seed, read_world, world_files
-from semnet_cli.pipelines.stream import SampleActivation, activation_message
+from semnet_cli.pipelines.stream import ActivationJson, SampleActivation
 from semnet_cli.sim.foxglove import FOXGLOVE_LASER_SCAN_SCHEMA, FOXGLOVE_SCAN_TOPIC
 from semnet_cli.sim.simulation import ACTIONS, Simulation
 from semnet_cli.sim.tutors import SCRIPTS, script_goal, script_radius
@@ -211,6 +211,7 @@ class ClosedLoop:
             for n in self.recognizer.names
         }
         self.segments: list[Segment] = []
+        self.activation_json = ActivationJson(network.ontology)  #: the /semnet/activation messages' JSON
         self.perception = Perception(network.ontology, network.params, "<simulation>")
         self.engine = ActivationEngine(network.ontology, network.params)
         self.driver = LowLevelDriver(low)
@@ -334,7 +335,7 @@ class ClosedLoop:
         period_s = self.network.params.period_ns / NS_PER_S
         extend_recognition(self.segments, selected, t_ns / NS_PER_S, period_s)
         if writer is not None:
-            writer.write(ACTIVATION_TOPIC, t_ns, activation_message(self.network.ontology, item, self.samples - 1))
+            writer.write_data(ACTIVATION_TOPIC, t_ns, self.activation_json.encode(item, self.samples - 1))
             writer.write(CONTEXTS_TOPIC, t_ns, contexts_message(states, selected, self.samples - 1))
 
     def _result(self, success_ns: int | None, end_ns: int) -> ClosedLoopResult:
