@@ -96,35 +96,38 @@ class Setup:
     history_s: float
 
 
-#: ``--world``: the apartment (the rows above) and the workshop, with its own Moving Object
-#: task (the metal crate from the corridor to the loading bay) and the second behaviour
-#: its world file names (fetch-ball: the metal can from the crate's spot to the office);
-#: the wood can takes the crate's place for Moving Object alone (the paper's
-#: generalisation test).
+#: The workshop's behaviours, demonstrated from its situations: its own Moving Object task
+#: (the metal crate from the corridor to the loading bay) and the second behaviour its
+#: world file names (fetch-ball: the metal can from the crate's spot to the office).
+WORKSHOP_BEHAVIOURS = {
+    "moving_object": ("moving-object", "metal-crate", 59.0),
+    "fetch_ball": ("fetch-ball", "metal-can", 49.0),
+}
+#: The workshop's closed-loop rows; the wood can takes the crate's place for Moving Object
+#: alone (the paper's generalisation test).
+WORKSHOP_CLOSED_LOOP = {
+    "metal crate (demonstrated, Moving Object)": ("both", "metal-crate", "moving-object", "moving_object"),
+    "metal can (demonstrated, fetch_ball, to the office)": ("both", "metal-can", "fetch-ball", "fetch_ball"),
+    "wood can, Moving Object alone": ("moving_object", "wood-can", "moving-object", "moving_object"),
+}
+
+#: ``--world``: the apartment (the rows above), the workshop, and a third world laid out
+#: after the workshop's choices were made and never used to make them: the depot, the
+#: workshop's rooms and objects arranged otherwise (so its ontology, behaviours and rows).
 SETUPS: dict[str, Setup] = {
     "apartment": Setup(WORLD, ONTOLOGY, BEHAVIOURS, CLOSED_LOOP, HISTORY_S),
     "workshop": Setup(
         ROOT / "demos" / "workshop" / "world.yaml",
         ROOT / "ontologies" / "workshop.yaml",
-        {"moving_object": ("moving-object", "metal-crate", 59.0), "fetch_ball": ("fetch-ball", "metal-can", 49.0)},
-        {
-            "metal crate (demonstrated, Moving Object)": ("both", "metal-crate", "moving-object", "moving_object"),
-            "metal can (demonstrated, fetch_ball, to the office)": ("both", "metal-can", "fetch-ball", "fetch_ball"),
-            "wood can, Moving Object alone": ("moving_object", "wood-can", "moving-object", "moving_object"),
-        },
+        WORKSHOP_BEHAVIOURS,
+        WORKSHOP_CLOSED_LOOP,
         41.0,
     ),
-    # a third world, laid out after the choices above were made and never used to make
-    # them: the workshop's rooms and objects arranged otherwise (demos/depot/world.yaml)
     "depot": Setup(
         ROOT / "demos" / "depot" / "world.yaml",
         ROOT / "ontologies" / "workshop.yaml",
-        {"moving_object": ("moving-object", "metal-crate", 59.0), "fetch_ball": ("fetch-ball", "metal-can", 49.0)},
-        {
-            "metal crate (demonstrated, Moving Object)": ("both", "metal-crate", "moving-object", "moving_object"),
-            "metal can (demonstrated, fetch_ball, to the office)": ("both", "metal-can", "fetch-ball", "fetch_ball"),
-            "wood can, Moving Object alone": ("moving_object", "wood-can", "moving-object", "moving_object"),
-        },
+        WORKSHOP_BEHAVIOURS,
+        WORKSHOP_CLOSED_LOOP,
         41.0,
     ),
 }
