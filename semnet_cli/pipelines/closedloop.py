@@ -27,7 +27,7 @@ import hashlib
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 from semnet_cli.core.activation import ActivationEngine
 from semnet_cli.core.network import Network
@@ -94,6 +94,67 @@ class Handling:
                 "context": self.context}  # fmt: skip
 
 
+class SimRunResult(Protocol):
+    """The fields every result of a run of the simulator has (:func:`sim_outcome`): the
+    closed loop's (``perform --sim``) and the served run's (``simulate --serve``)."""
+
+    world: str
+    situation: str
+    task: str
+    deliver_to: str
+    seed: int
+    succeeded: bool
+    success_s: float | None
+    distance_m: float
+    blocked_steps: int
+    holding: str | None
+    object_at: list[float] | None
+
+
+def sim_outcome(
+    world: str, situation: str, task: str, seed: int, sim: Simulation, success_ns: int | None
+) -> dict[str, Any]:
+    """A simulated run's :class:`SimRunResult` fields, read from its simulation at the end."""
+    body = sim.bodies[0] if sim.bodies else None
+    return {
+        "world": world,
+        "situation": situation,
+        "task": task,
+        "deliver_to": sim.deliver_to,
+        "seed": seed,
+        "succeeded": success_ns is not None,
+        "success_s": None if success_ns is None else success_ns / NS_PER_S,
+        "distance_m": sim.distance,
+        "blocked_steps": sim.blocked_steps,
+        "holding": sim.holding,
+        "object_at": None if body is None else [round(body.x, 3), round(body.y, 3)],
+    }
+
+
+def run_json(result: SimRunResult) -> dict[str, Any]:
+    """The first fields of a simulated run's JSON summary: which run it was and whether the
+    task succeeded (``perform --sim --json`` and ``simulate --serve --json`` alike)."""
+    return {
+        "world": result.world,
+        "situation": result.situation,
+        "task": result.task,
+        "deliver_to": result.deliver_to,
+        "seed": result.seed,
+        "succeeded": result.succeeded,
+        "success_s": None if result.success_s is None else round(result.success_s, 9),
+    }
+
+
+def object_json(result: SimRunResult) -> dict[str, Any]:
+    """What became of the robot and the object in a simulated run's JSON summary."""
+    return {
+        "distance_m": round(result.distance_m, 3),
+        "blocked_steps": result.blocked_steps,
+        "holding": result.holding,
+        "object_at": result.object_at,
+    }
+
+
 @dataclass
 class ClosedLoopResult:
     """What one closed-loop run did (``perform --sim --json``)."""
@@ -144,21 +205,12 @@ class ClosedLoopResult:
 
     def to_json(self) -> dict[str, Any]:
         return {
-            "world": self.world,
-            "situation": self.situation,
-            "task": self.task,
-            "deliver_to": self.deliver_to,
-            "seed": self.seed,
-            "succeeded": self.succeeded,
-            "success_s": None if self.success_s is None else round(self.success_s, 9),
+            **run_json(self),
             "samples": self.samples,
             "duration_s": round(self.duration_s, 9),
             "ticks": self.ticks,
             **controller_json(self.contexts, self.recognition, self.actions, self.fallbacks, self.normal_ticks),
-            "distance_m": round(self.distance_m, 3),
-            "blocked_steps": self.blocked_steps,
-            "holding": self.holding,
-            "object_at": self.object_at,
+            **object_json(self),
             "ran": self.ran,
             "control": dict(sorted(self.control.items())),
             "handling": [h.to_json() for h in self.handling],
@@ -340,15 +392,8 @@ class ClosedLoop:
 
     def _result(self, success_ns: int | None, end_ns: int) -> ClosedLoopResult:
         sim = self.sim
-        body = sim.bodies[0] if sim.bodies else None
         return ClosedLoopResult(
-            world=self.world.name,
-            situation=sim.situation,
-            task=self.task,
-            deliver_to=sim.deliver_to,
-            seed=self.seed,
-            succeeded=success_ns is not None,
-            success_s=None if success_ns is None else success_ns / NS_PER_S,
+            **sim_outcome(self.world.name, sim.situation, self.task, self.seed, sim, success_ns),
             duration_s=end_ns / NS_PER_S,
             samples=self.samples,
             ticks=self.ticks,
@@ -357,10 +402,6 @@ class ClosedLoop:
             actions=dict(self.actions),
             fallbacks=self.fallbacks,
             normal_ticks=self.normal_ticks,
-            distance_m=sim.distance,
-            blocked_steps=sim.blocked_steps,
-            holding=sim.holding,
-            object_at=None if body is None else [round(body.x, 3), round(body.y, 3)],
             control=dict(self.control),
             carried_by=self.carried_by,
             handling=list(self.handling),

@@ -56,7 +56,7 @@ from semnet_cli.io.messages import NS_PER_S
 from semnet_cli.io.ros2_bag import WALL_CLOCK_BASE_NS, Ros2BagWriter
 from semnet_cli.io.stop import stop_requested
 from semnet_cli.io.topics import CMD_TOPIC, RAW_TOPICS, RFID_TOPIC
-from semnet_cli.pipelines.closedloop import task_of
+from semnet_cli.pipelines.closedloop import object_json, run_json, sim_outcome, task_of
 from semnet_cli.pipelines.simulate import check_run_length, check_seed, load_checked_world
 from semnet_cli.sim.sensors import Observation
 from semnet_cli.sim.simulation import Command, Simulation
@@ -186,22 +186,13 @@ class ServeResult:
 
     def to_json(self) -> dict[str, Any]:
         return {
-            "world": self.world,
-            "situation": self.situation,
-            "task": self.task,
-            "deliver_to": self.deliver_to,
-            "seed": self.seed,
-            "succeeded": self.succeeded,
-            "success_s": None if self.success_s is None else round(self.success_s, 9),
+            **run_json(self),
             "duration_s": round(self.duration_s, 9),
             "steps": self.steps,
             "commands": self.commands,
             "timeouts": self.timeouts,
             "bad_commands": self.bad_commands,
-            "distance_m": round(self.distance_m, 3),
-            "blocked_steps": self.blocked_steps,
-            "holding": self.holding,
-            "object_at": self.object_at,
+            **object_json(self),
             "url": self.url,
         }
 
@@ -415,24 +406,13 @@ class SimServer:
             self.server.stop()
         if self.listener.dropped:
             warnings.append(f"{self.listener.dropped} client message(s) dropped: sent faster than the robot stepped")
-        body = sim.bodies[0] if sim.bodies else None
         return ServeResult(
-            world=self.world.name,
-            situation=self.situation,
-            task=self.task,
-            deliver_to=sim.deliver_to,
-            seed=self.seed,
-            succeeded=success_ns is not None,
-            success_s=None if success_ns is None else success_ns / NS_PER_S,
+            **sim_outcome(self.world.name, self.situation, self.task, self.seed, sim, success_ns),
             duration_s=obs.t_ns / NS_PER_S,
             steps=steps,
             commands=self.commands,
             timeouts=self.timeouts,
             bad_commands=self.bad,
-            distance_m=sim.distance,
-            blocked_steps=sim.blocked_steps,
-            holding=sim.holding,
-            object_at=None if body is None else [round(body.x, 3), round(body.y, 3)],
             url=self.url,
             warnings=warnings,
         )
