@@ -62,14 +62,30 @@ def standard_layout(fielddefs: dict[str, Any], standard: dict[str, Any], msgtype
     )
 
 
-def _string(body: bytes, pos: int, end: str) -> tuple[str, int]:
-    """A CDR string at ``pos`` (4-aligned): its length counts the terminating NUL."""
+def _read_text(data: bytes, pos: int, size_of: struct.Struct) -> tuple[str, int] | None:
+    """The CDR string at offset ``pos`` (its length, read with ``size_of``, 4-aligned, counts
+    the terminating NUL) and the offset after it; None when it is not one (cut short, no
+    NUL, not UTF-8). Offsets from the body's start or the payload's give the same
+    alignment: the body starts 4 bytes in."""
     pos = (pos + 3) & -4
-    (size,) = _U32[end].unpack_from(body, pos)
+    if pos + 4 > len(data):
+        return None
+    size: int = size_of.unpack_from(data, pos)[0]
     stop = pos + 4 + size
-    if size < 1 or stop > len(body) or body[stop - 1] != 0:
+    if size < 1 or stop > len(data) or data[stop - 1] != 0:
+        return None
+    try:
+        return data[pos + 4 : stop - 1].decode(), stop
+    except UnicodeDecodeError:
+        return None
+
+
+def _string(body: bytes, pos: int, end: str) -> tuple[str, int]:
+    """A CDR string at ``pos`` and the offset after it (:func:`_read_text`), or ValueError."""
+    found = _read_text(body, pos, _U32[end])
+    if found is None:
         raise ValueError("bad string")
-    return body[pos + 4 : stop - 1].decode(), stop
+    return found
 
 
 def _header(body: bytes, end: str) -> tuple[SimpleNamespace, int]:
@@ -190,26 +206,6 @@ _TWIST_LE = struct.Struct("<6d")
 _POSE_LE = struct.Struct("<7d")
 
 
-def _string_end(data: bytes, pos: int) -> int:
-    """The end of the CDR string at data offset ``pos`` (the body's 4-alignment, checked as
-    :func:`_string` checks it); -1 when it is not one."""
-    pos = (pos + 3) & -4  # (the body starts 4-aligned: its alignment is the payload's)
-    if pos + 4 > len(data):
-        return -1
-    size: int = _U32_LE.unpack_from(data, pos)[0]
-    stop = pos + 4 + size
-    if size < 1 or stop > len(data) or data[stop - 1] != 0:
-        return -1
-    return stop
-
-
-def _text(data: bytes, start: int, stop: int) -> str | None:
-    try:
-        return data[start : stop - 1].decode()
-    except UnicodeDecodeError:
-        return None
-
-
 def _fits(end: int, data: bytes) -> bool:
     """As :func:`_check_size`: the fields end within the payload, at most 3 bytes before its end."""
     return end <= len(data) and end + 3 >= len(data)
@@ -255,12 +251,12 @@ def _scan_layout(data: bytes) -> tuple[str, int, int, int] | None:
     ``pos``, beams from ``start`` to ``end``), its checks made; None: not one."""
     if data[:2] != _LE_HEAD:
         return None
-    stop = _string_end(data, 12)
-    if stop < 0:
+    found = _read_text(data, 12, _U32_LE)  # header.frame_id
+    if found is None:
         return None
-    frame = _text(data, 16, stop)
-    pos = (stop + 3) & -4  # (the body starts 4-aligned: its alignment is the payload's)
-    if frame is None or pos + 32 > len(data):
+    frame, stop = found
+    pos = (stop + 3) & -4
+    if pos + 32 > len(data):
         return None
     count: int = _U32_LE.unpack_from(data, pos + 28)[0]
     start = pos + 32
@@ -308,10 +304,11 @@ def _pose_layout(data: bytes) -> int | None:
     """Where an Odometry message's pose (seven float64) lies, its checks made; None: not one."""
     if data[:2] != _LE_HEAD:
         return None
-    frame_stop = _string_end(data, 12)  # header.frame_id
-    stop = _string_end(data, frame_stop) if frame_stop >= 0 else -1  # child_frame_id
-    if stop < 0 or _text(data, 16, frame_stop) is None or _text(data, ((frame_stop + 3) & -4) + 4, stop) is None:
+    frame = _read_text(data, 12, _U32_LE)  # header.frame_id
+    child = _read_text(data, frame[1], _U32_LE) if frame is not None else None  # child_frame_id
+    if child is None:
         return None
+    stop = child[1]
     pos = ((stop - 4 + 7) & -8) + 4
     return pos if _fits(pos + 56 + _COVARIANCE + 48 + _COVARIANCE, data) else None
 
@@ -356,9 +353,8 @@ def read_strings(datas: Sequence[bytes]) -> list[str] | None:
     for data in datas:
         if data[:2] != _LE_HEAD:
             return None
-        stop = _string_end(data, 4)
-        text = _text(data, 8, stop) if stop >= 0 else None
-        if text is None or not _fits(stop, data):
+        found = _read_text(data, 4, _U32_LE)
+        if found is None or not _fits(found[1], data):
             return None
-        out.append(text)
+        out.append(found[0])
     return out
