@@ -234,6 +234,19 @@ def _ros1_time(stamp: Any) -> Any:
     return Time(stamp.sec, stamp.nanosec)
 
 
+def quirky_mcap_writer(f: Any, chunked: bool = True, summary_channels: bool = True) -> McapWriter:
+    """The mcap library's writer as other recorders use it: ``chunked=False`` writes no
+    chunks (and so no index), ``summary_channels=False`` leaves the channels and schemas
+    out of the summary (only in the data section)."""
+    return McapWriter(
+        f,
+        use_chunking=chunked,
+        repeat_channels=summary_channels,
+        repeat_schemas=summary_channels,
+        index_types=IndexType.ALL if chunked else IndexType.NONE,
+    )
+
+
 def write_mcap_raw(
     path: Path,
     messages: list[Message],
@@ -254,13 +267,7 @@ def write_mcap_raw(
     if reverse_ties:
         ros = sorted(reversed(ros), key=lambda m: m[2])  # (a stable sort: each time's messages reversed)
     with path.open("wb") as f:
-        writer = McapWriter(
-            f,
-            use_chunking=chunked,
-            repeat_channels=summary_channels,
-            repeat_schemas=summary_channels,
-            index_types=IndexType.ALL if chunked else IndexType.NONE,
-        )
+        writer = quirky_mcap_writer(f, chunked, summary_channels)
         writer.start(profile="ros2", library="semnet-tests")
         channels: dict[str, int] = {}
         for topic, msgtype, t_ns, msg in ros:

@@ -16,9 +16,8 @@ from typing import Any
 
 import pytest
 import yaml
+from bagfiles import quirky_mcap_writer
 from mcap.reader import make_reader
-from mcap.writer import IndexType
-from mcap.writer import Writer as McapWriter
 
 from semnet_cli.cli import main
 
@@ -52,13 +51,7 @@ def _rewrite(
     if reverse_ties:  # each time's messages in the opposite file order (a stable sort)
         items = sorted(reversed(items), key=lambda item: item[2].log_time)
     with out.open("wb") as g:
-        writer = McapWriter(
-            g,
-            use_chunking=chunked,
-            repeat_channels=summary_channels,
-            repeat_schemas=summary_channels,
-            index_types=IndexType.ALL if chunked else IndexType.NONE,
-        )
+        writer = quirky_mcap_writer(g, chunked, summary_channels)
         writer.start(header.profile, "a recorder with quirks")
         schemas: dict[int, int] = {}
         channels: dict[int, int] = {}
