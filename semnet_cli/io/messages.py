@@ -108,7 +108,7 @@ def encode_json_numbers(values: np.ndarray) -> bytes:
     data = orjson.dumps(values, option=orjson.OPT_SERIALIZE_NUMPY)
     if _orjson_writes_as_json(data):
         return data
-    return json.dumps([None if v != v else v for v in values.tolist()], separators=(",", ":"), allow_nan=False).encode()
+    return encode_json([None if v != v else v for v in values.tolist()], finite=True)
 
 
 class SharedJson:
