@@ -139,7 +139,7 @@ def test_a_batch_whose_process_is_killed_leaves_only_whole_sessions(
         assert code == 2 and len(lines) == 1 and "a worker process died" in lines[0], err
         assert "session(s) w" in lines[0], err  # and what was written
     _no_orphans(workers)
-    left = sorted(p.name for p in out.iterdir())
+    left = sorted(p.name for p in out.iterdir()) if out.exists() else []  # (no session whole: no folder made)
     assert not [n for n in left if ".part" in n], left
     for name in left:
         assert read_session(out / name).samples == whole, name
