@@ -280,7 +280,9 @@ def test_the_behaviour_that_ran_is_the_one_that_carried_the_object_last():
     from semnet_cli.pipelines.closedloop import ClosedLoopResult
 
     result = ClosedLoopResult(
-        "w", "s", "moving-object", "storage_room", 0, False, None, 1.0, 1, 10, {}, [], {}, 0, 0, 0.0, 0, None, None,
+        world="w", situation="s", task="moving-object", deliver_to="storage_room", seed=0, succeeded=False,
+        success_s=None, distance_m=0.0, blocked_steps=0, holding=None, object_at=None, duration_s=1.0, samples=1,
+        ticks=10, contexts={}, recognition=[], actions={}, fallbacks=0, normal_ticks=0,
         control={"(normal)": 6, "moving_object": 3, "fetch_ball": 1},
     )  # fmt: skip
     assert result.ran == "moving_object" and not result.ever_held  # never held: the most ticks in control

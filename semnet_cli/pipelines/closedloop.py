@@ -27,7 +27,7 @@ import hashlib
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any
 
 from semnet_cli.core.activation import ActivationEngine
 from semnet_cli.core.network import Network
@@ -94,7 +94,8 @@ class Handling:
                 "context": self.context}  # fmt: skip
 
 
-class SimRunResult(Protocol):
+@dataclass
+class SimRunResult:
     """The fields every result of a run of the simulator has (:func:`sim_outcome`): the
     closed loop's (``perform --sim``) and the served run's (``simulate --serve``)."""
 
@@ -109,6 +110,28 @@ class SimRunResult(Protocol):
     blocked_steps: int
     holding: str | None
     object_at: list[float] | None
+
+    def run_json(self) -> dict[str, Any]:
+        """The first fields of the run's JSON summary: which run it was and whether the task
+        succeeded (``perform --sim --json`` and ``simulate --serve --json`` alike)."""
+        return {
+            "world": self.world,
+            "situation": self.situation,
+            "task": self.task,
+            "deliver_to": self.deliver_to,
+            "seed": self.seed,
+            "succeeded": self.succeeded,
+            "success_s": None if self.success_s is None else round(self.success_s, 9),
+        }
+
+    def object_json(self) -> dict[str, Any]:
+        """What became of the robot and the object, in the run's JSON summary."""
+        return {
+            "distance_m": round(self.distance_m, 3),
+            "blocked_steps": self.blocked_steps,
+            "holding": self.holding,
+            "object_at": self.object_at,
+        }
 
 
 def sim_outcome(
@@ -131,41 +154,10 @@ def sim_outcome(
     }
 
 
-def run_json(result: SimRunResult) -> dict[str, Any]:
-    """The first fields of a simulated run's JSON summary: which run it was and whether the
-    task succeeded (``perform --sim --json`` and ``simulate --serve --json`` alike)."""
-    return {
-        "world": result.world,
-        "situation": result.situation,
-        "task": result.task,
-        "deliver_to": result.deliver_to,
-        "seed": result.seed,
-        "succeeded": result.succeeded,
-        "success_s": None if result.success_s is None else round(result.success_s, 9),
-    }
-
-
-def object_json(result: SimRunResult) -> dict[str, Any]:
-    """What became of the robot and the object in a simulated run's JSON summary."""
-    return {
-        "distance_m": round(result.distance_m, 3),
-        "blocked_steps": result.blocked_steps,
-        "holding": result.holding,
-        "object_at": result.object_at,
-    }
-
-
 @dataclass
-class ClosedLoopResult:
+class ClosedLoopResult(SimRunResult):
     """What one closed-loop run did (``perform --sim --json``)."""
 
-    world: str
-    situation: str
-    task: str
-    deliver_to: str
-    seed: int
-    succeeded: bool
-    success_s: float | None
     duration_s: float
     samples: int
     ticks: int
@@ -174,10 +166,6 @@ class ClosedLoopResult:
     actions: dict[str, int]
     fallbacks: int
     normal_ticks: int  #: ticks with no candidate context (the normal-state library in control)
-    distance_m: float
-    blocked_steps: int
-    holding: str | None
-    object_at: list[float] | None
     control: dict[str, int] = field(default_factory=dict)  #: ticks each context was in control
     carried_by: str | None = None  #: the context in control at the last tick an object was held
     handling: list[Handling] = field(default_factory=list)
@@ -205,12 +193,12 @@ class ClosedLoopResult:
 
     def to_json(self) -> dict[str, Any]:
         return {
-            **run_json(self),
+            **self.run_json(),
             "samples": self.samples,
             "duration_s": round(self.duration_s, 9),
             "ticks": self.ticks,
             **controller_json(self.contexts, self.recognition, self.actions, self.fallbacks, self.normal_ticks),
-            **object_json(self),
+            **self.object_json(),
             "ran": self.ran,
             "control": dict(sorted(self.control.items())),
             "handling": [h.to_json() for h in self.handling],

@@ -56,7 +56,7 @@ from semnet_cli.io.messages import NS_PER_S
 from semnet_cli.io.ros2_bag import WALL_CLOCK_BASE_NS, Ros2BagWriter
 from semnet_cli.io.stop import stop_requested
 from semnet_cli.io.topics import CMD_TOPIC, RAW_TOPICS, RFID_TOPIC
-from semnet_cli.pipelines.closedloop import object_json, run_json, sim_outcome, task_of
+from semnet_cli.pipelines.closedloop import SimRunResult, sim_outcome, task_of
 from semnet_cli.pipelines.simulate import check_run_length, check_seed, load_checked_world
 from semnet_cli.sim.sensors import Observation
 from semnet_cli.sim.simulation import Command, Simulation
@@ -162,37 +162,26 @@ class _Listener:
 
 
 @dataclass
-class ServeResult:
+class ServeResult(SimRunResult):
     """What a served run did (``simulate --serve --json``): the fields ``perform --sim --json`` has."""
 
-    world: str
-    situation: str
-    task: str
-    deliver_to: str
-    seed: int
-    succeeded: bool
-    success_s: float | None
     duration_s: float
     steps: int
     commands: int  #: Twists obeyed (from clients)
     timeouts: int  #: steps a driving client did not command in time (the robot stopped)
     bad_commands: int
-    distance_m: float
-    blocked_steps: int
-    holding: str | None
-    object_at: list[float] | None
     url: str
     warnings: list[str]
 
     def to_json(self) -> dict[str, Any]:
         return {
-            **run_json(self),
+            **self.run_json(),
             "duration_s": round(self.duration_s, 9),
             "steps": self.steps,
             "commands": self.commands,
             "timeouts": self.timeouts,
             "bad_commands": self.bad_commands,
-            **object_json(self),
+            **self.object_json(),
             "url": self.url,
         }
 
